@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.18)
+project(wetsweep VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_CXX_FLAGS_RELEASE "-O2")  # no -DNDEBUG: engine guards stay on; they are off the hot path
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(nlohmann_json 3 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(GTest REQUIRED)
+
+# The engine: no JSON, no logging, nothing heavy; everything else links it.
+add_library(wetsweep_engine STATIC
+  engine/engine.cpp
+  engine/checkpoint.cpp
+  engine/init.cpp
+  engine/scene.cpp)
+target_include_directories(wetsweep_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Command-line layer: scene files, result files, subcommands.
+add_library(wetsweep_app STATIC
+  app/scene_json.cpp
+  app/result_json.cpp
+  app/run_command.cpp
+  app/bench_command.cpp)
+target_link_libraries(wetsweep_app PUBLIC wetsweep_engine nlohmann_json::nlohmann_json spdlog::spdlog)
+target_compile_definitions(wetsweep_app PUBLIC WETSWEEP_VERSION="${PROJECT_VERSION}")
+
+add_executable(wetsweep app/main.cpp)
+target_link_libraries(wetsweep PRIVATE wetsweep_app)
+
+enable_testing()
+add_subdirectory(tests)

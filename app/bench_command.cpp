@@ -1,0 +1,166 @@
+// `wetsweep bench`: the engine's speed on two fixed scenes, printed as one JSON object.
+// Each scene runs in a child process so that its peak RSS is its own.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+
+#include "app/commands.hpp"
+#include "engine/init.hpp"
+
+namespace wetsweep::app {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+double temperature(const Engine& e) {
+    const Vec3 p = e.momentum();
+    const double n = static_cast<double>(e.size());
+    const Sample s = e.measure();
+    return (2.0 * s.kinetic - (p.x * p.x + p.y * p.y + p.z * p.z) / n) / (3.0 * n);
+}
+
+json finish(const Engine& e, std::uint64_t events, double wall, double sim_time) {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    const double n = static_cast<double>(e.size());
+    return {{"N", e.size()},
+            {"events", events},
+            {"wall_s", wall},
+            {"events_per_s", events / wall},
+            {"events_per_particle_time", events / (n * sim_time)},
+            {"temperature", temperature(e)},
+            {"peak_rss_kb", ru.ru_maxrss},
+            {"peak_rss_bytes_per_particle", ru.ru_maxrss * 1024.0 / n}};
+}
+
+// Reference scene of the issue: L = 20, h = 5, E_cb = 3/8, s_cb = 1/16, T0 = 40 E_cb, F = 0,
+// t = 0 to 50 (the setup of the random start is not timed).
+json bench_reference(double nl_skin) {
+    Scene s;
+    s.L = 20;
+    s.h = 5;
+    s.F = 0;
+    s.t_max = 50;
+    s.sample_dt = 1.0;
+    s.nl_skin = nl_skin;
+    s.seed = 1;
+    if (!complete_and_validate(s).empty()) throw std::logic_error("reference scene invalid");
+    const InitialState st = initial_state(s);
+    Engine e(config_for(s), st.pos, st.vel);
+    const auto t0 = Clock::now();
+    e.run(s.t_max);
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    json j = finish(e, e.counters().physical(), wall, s.t_max);
+    j["bridges"] = e.bridges();
+    j["energy_drift"] = e.ledger().drift / e.ledger().initial;
+    return j;
+}
+
+// Pure hard spheres in a periodic cube (no gravity, no bridges, no walls) at packing
+// fraction 0.43 with about 5,000 particles, equilibrated at T = 1 before timing.
+json bench_hardspheres(std::uint64_t events, double nl_skin) {
+    const std::size_t n = 5000;
+    const double phi = 0.43;
+    const double L = std::cbrt(n * kSphereVolume / phi);
+    const int m = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(n))));
+    std::vector<Vec3> sites;
+    for (int k = 0; k < m; ++k)
+        for (int j = 0; j < m; ++j)
+            for (int i = 0; i < m; ++i) sites.push_back({(i + 0.5) * L / m, (j + 0.5) * L / m, (k + 0.5) * L / m});
+    std::mt19937_64 rng(7);
+    for (std::size_t i = 0; i < n; ++i) std::swap(sites[i], sites[i + rng() % (sites.size() - i)]);
+    sites.resize(n);
+    EngineConfig c;
+    c.Lx = c.Ly = c.H = L;
+    c.walls = false;
+    c.g = 0;
+    c.bridges = false;
+    c.F = 0;
+    c.sample_dt = 0;
+    c.nl_skin = nl_skin;
+    Engine warm(c, sites, maxwell_velocities(n, 1.0, 11));
+    warm.step(30 * n);  // melt the lattice and equilibrate
+    std::vector<Vec3> pos(n);
+    for (std::uint32_t i = 0; i < n; ++i) pos[i] = warm.position(i);
+    std::vector<Vec3> vel(n);
+    const double T = temperature(warm);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const Vec3 v = warm.velocity(i);
+        const double f = 1.0 / std::sqrt(T);
+        vel[i] = {v.x * f, v.y * f, v.z * f};
+    }
+    Engine e(c, pos, vel);
+    const auto t0 = Clock::now();
+    while (e.counters().physical() < events) e.step(100000);
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    return finish(e, e.counters().physical(), wall, e.time());
+}
+
+// Runs f in a child process and returns what it printed (JSON) parsed.
+template <class F>
+json in_child(F&& f) {
+    int fd[2];
+    if (pipe(fd) != 0) throw std::runtime_error("pipe failed");
+    const pid_t pid = fork();
+    if (pid < 0) throw std::runtime_error("fork failed");
+    if (pid == 0) {
+        close(fd[0]);
+        std::string out;
+        try {
+            out = f().dump();
+        } catch (const std::exception& ex) {
+            out = json{{"error", ex.what()}}.dump();
+        }
+        const char* p = out.data();
+        std::size_t left = out.size();
+        while (left > 0) {
+            const ssize_t w = write(fd[1], p, left);
+            if (w <= 0) break;
+            p += w;
+            left -= static_cast<std::size_t>(w);
+        }
+        close(fd[1]);
+        _exit(0);
+    }
+    close(fd[1]);
+    std::string text;
+    char buf[4096];
+    ssize_t r;
+    while ((r = read(fd[0], buf, sizeof buf)) > 0) text.append(buf, static_cast<std::size_t>(r));
+    close(fd[0]);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return json::parse(text);
+}
+}  // namespace
+
+int bench_command(int argc, char** argv) {
+    std::uint64_t events = 5'000'000;
+    std::string only;
+    double skin = Scene{}.nl_skin;
+    for (int a = 1; a < argc; ++a) {
+        const std::string arg = argv[a];
+        if (arg == "--events" && a + 1 < argc) events = std::stoull(argv[++a]);
+        else if (arg == "--only" && a + 1 < argc) only = argv[++a];
+        else if (arg == "--nl-skin" && a + 1 < argc) skin = std::stod(argv[++a]);
+        else {
+            std::fprintf(stderr, "error: unknown bench option %s\n", arg.c_str());
+            return 2;
+        }
+    }
+    json out;
+    if (only.empty() || only == "reference") out["reference"] = in_child([&] { return bench_reference(skin); });
+    if (only.empty() || only == "hardspheres") out["hardspheres"] = in_child([&] { return bench_hardspheres(events, skin); });
+    std::puts(out.dump(1).c_str());
+    return 0;
+}
+
+}  // namespace wetsweep::app

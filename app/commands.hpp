@@ -1,0 +1,10 @@
+// The subcommands of the wetsweep executable. Each returns the process exit code:
+// 0 success, 1 failure while running, 2 bad input (nothing written).
+#pragma once
+
+namespace wetsweep::app {
+
+int run_command(int argc, char** argv);
+int bench_command(int argc, char** argv);
+
+}  // namespace wetsweep::app

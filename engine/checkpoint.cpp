@@ -1,0 +1,178 @@
+// Checkpoints: the engine's whole state, byte for byte, so that a restored run makes exactly
+// the same floating-point operations as the uninterrupted one. Layout: magic, format version,
+// payload size, payload, FNV-1a 64 checksum of the payload. A file of another version, a
+// truncated or altered one, is refused with a message saying which.
+#include <cstring>
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+#include "engine/engine.hpp"
+
+namespace wetsweep {
+
+namespace {
+constexpr char kMagic[8] = {'W', 'E', 'T', 'S', 'W', 'C', 'K', '\0'};
+constexpr std::uint32_t kFormatVersion = 1;
+
+std::uint64_t fnv1a(const std::string& s) {
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (unsigned char c : s) {
+        h ^= c;
+        h *= 0x100000001b3ull;
+    }
+    return h;
+}
+
+struct Writer {
+    std::string buf;
+    template <class T>
+    void pod(const T& v) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        buf.append(reinterpret_cast<const char*>(&v), sizeof(T));
+    }
+    template <class T>
+    void vec(const std::vector<T>& v) {
+        pod<std::uint64_t>(v.size());
+        buf.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    }
+    void str(const std::string& s) {
+        pod<std::uint64_t>(s.size());
+        buf.append(s);
+    }
+};
+
+struct Reader {
+    const std::string& buf;
+    std::size_t at = 0;
+    void need(std::size_t n) {
+        if (buf.size() - at < n) throw std::runtime_error("checkpoint truncated inside its payload");
+    }
+    template <class T>
+    void pod(T& v) {
+        need(sizeof(T));
+        std::memcpy(&v, buf.data() + at, sizeof(T));
+        at += sizeof(T);
+    }
+    template <class T>
+    void vec(std::vector<T>& v) {
+        std::uint64_t n = 0;
+        pod(n);
+        if (n > (buf.size() - at) / sizeof(T)) throw std::runtime_error("checkpoint array longer than the file");
+        v.resize(n);
+        std::memcpy(v.data(), buf.data() + at, n * sizeof(T));
+        at += n * sizeof(T);
+    }
+    void str(std::string& s) {
+        std::uint64_t n = 0;
+        pod(n);
+        need(n);
+        s.assign(buf, at, n);
+        at += n;
+    }
+};
+}  // namespace
+
+void Engine::save(std::ostream& out, const std::string& meta) const {
+    Writer w;
+    w.str(meta);
+    w.pod(cfg_);
+    w.pod(now_);
+    w.vec(p_);
+    w.vec(ev_);
+    w.vec(kick_t_);
+    w.vec(kick_phase_);
+    w.vec(centre_);
+    w.vec(queue_.entries());
+    w.vec(cell_head_);
+    w.vec(cell_next_);
+    w.vec(cell_prev_);
+    w.vec(cell_of_);
+    w.pod(nl_cap_);
+    w.vec(nl_);
+    w.vec(nl_len_);
+    w.pod(ctr_);
+    w.pod(bridges_);
+    w.pod(work_);
+    w.pod(energy0_);
+    w.pod(floor_impulse_);
+    w.pod(ceiling_impulse_);
+    w.pod(next_sample_);
+    w.pod(last_sample_t_);
+    w.pod(since_check_);
+    w.vec(series_);
+    w.vec(profile_log_);
+    const std::uint64_t size = w.buf.size(), sum = fnv1a(w.buf);
+    out.write(kMagic, sizeof kMagic);
+    out.write(reinterpret_cast<const char*>(&kFormatVersion), sizeof kFormatVersion);
+    out.write(reinterpret_cast<const char*>(&size), sizeof size);
+    out.write(w.buf.data(), static_cast<std::streamsize>(w.buf.size()));
+    out.write(reinterpret_cast<const char*>(&sum), sizeof sum);
+    if (!out) throw std::runtime_error("could not write the checkpoint");
+}
+
+Engine Engine::load(std::istream& in, std::string* meta) {
+    char magic[sizeof kMagic];
+    std::uint32_t version = 0;
+    std::uint64_t size = 0, sum = 0;
+    if (!in.read(magic, sizeof magic) || std::memcmp(magic, kMagic, sizeof magic) != 0)
+        throw std::runtime_error("not a wetsweep checkpoint (bad magic)");
+    if (!in.read(reinterpret_cast<char*>(&version), sizeof version) || version != kFormatVersion)
+        throw std::runtime_error("checkpoint format version " + std::to_string(version) + ", this engine reads " +
+                                 std::to_string(kFormatVersion));
+    if (!in.read(reinterpret_cast<char*>(&size), sizeof size) || size > (std::uint64_t{1} << 40))
+        throw std::runtime_error("checkpoint header truncated");
+    std::string buf(size, '\0');
+    if (!in.read(buf.data(), static_cast<std::streamsize>(size)) || !in.read(reinterpret_cast<char*>(&sum), sizeof sum))
+        throw std::runtime_error("checkpoint truncated");
+    if (fnv1a(buf) != sum) throw std::runtime_error("checkpoint checksum mismatch (file altered or corrupt)");
+
+    Engine e;
+    Reader r{buf};
+    std::string m;
+    r.str(m);
+    if (meta) *meta = m;
+    r.pod(e.cfg_);
+    e.setup_derived();
+    r.pod(e.now_);
+    r.vec(e.p_);
+    r.vec(e.ev_);
+    r.vec(e.kick_t_);
+    r.vec(e.kick_phase_);
+    r.vec(e.centre_);
+    std::vector<EventQueue::Entry> heap;
+    r.vec(heap);
+    e.queue_.restore(std::move(heap), e.p_.size());
+    r.vec(e.cell_head_);
+    r.vec(e.cell_next_);
+    r.vec(e.cell_prev_);
+    r.vec(e.cell_of_);
+    r.pod(e.nl_cap_);
+    r.vec(e.nl_);
+    r.vec(e.nl_len_);
+    r.pod(e.ctr_);
+    r.pod(e.bridges_);
+    r.pod(e.work_);
+    r.pod(e.energy0_);
+    r.pod(e.floor_impulse_);
+    r.pod(e.ceiling_impulse_);
+    r.pod(e.next_sample_);
+    r.pod(e.last_sample_t_);
+    r.pod(e.since_check_);
+    r.vec(e.series_);
+    r.vec(e.profile_log_);
+    if (r.at != buf.size()) throw std::runtime_error("checkpoint has trailing data");
+    const std::size_t n = e.p_.size();
+    if (e.ev_.size() != n || e.nl_.size() != n * e.nl_cap_ || e.cell_of_.size() != n)
+        throw std::runtime_error("checkpoint arrays disagree in size");
+    // Marks only matter relative to the epoch; a fresh start of both behaves the same.
+    e.mark_.assign(n, 0);
+    e.epoch_ = 0;
+    e.scratch_old_.reserve(e.nl_cap_);
+    e.scratch_new_.reserve(e.nl_cap_);
+    return e;
+}
+
+}  // namespace wetsweep

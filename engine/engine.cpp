@@ -1,0 +1,710 @@
+#include "engine/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "engine/geometry.hpp"
+#include "engine/pair_rules.hpp"
+
+namespace wetsweep {
+
+namespace {
+constexpr std::uint32_t kBridgedBit = 0x80000000u;
+constexpr std::uint32_t kIdMask = 0x7fffffffu;
+constexpr std::uint32_t kNoPartner = 0xffffffffu;
+constexpr double kTwoPi = 6.283185307179586476925;
+constexpr double kPi = 3.14159265358979323846;
+// A particle that meets the floor with a normal speed below this leaves it at this speed.
+// Exact elastic dynamics would let a particle at rest on the floor bounce infinitely often in
+// zero time; this replaces that limit by bounces of period 2e-8. Its kinetic energy, 5e-17,
+// is below the roundoff of the particle's potential energy (z = 1/2 has an ulp of 1.1e-16),
+// and it only arises for a particle that really sits on the floor, as in a resting column.
+constexpr double kFloorRestSpeed = 1e-8;
+
+void fail(const std::string& what) { throw std::logic_error("invariant broken: " + what); }
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Setup
+
+Engine::Engine(const EngineConfig& cfg, const std::vector<Vec3>& pos, const std::vector<Vec3>& vel)
+    : cfg_(cfg) {
+    if (pos.size() != vel.size()) throw std::invalid_argument("positions and velocities differ in number");
+    if (pos.size() >= kIdMask) throw std::invalid_argument("too many particles");
+    setup_derived();
+    const std::size_t n = pos.size();
+    p_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        Particle& q = p_[i];
+        q.x = pos[i].x - cfg_.Lx * std::floor(pos[i].x / cfg_.Lx);
+        q.y = pos[i].y - cfg_.Ly * std::floor(pos[i].y / cfg_.Ly);
+        q.z = cfg_.walls ? pos[i].z : pos[i].z - cfg_.H * std::floor(pos[i].z / cfg_.H);
+        if (q.x >= cfg_.Lx) q.x = 0;  // floor() roundoff at the upper edge
+        if (q.y >= cfg_.Ly) q.y = 0;
+        q.t = 0;
+        q.vx = vel[i].x;
+        q.vy = vel[i].y;
+        q.vz = vel[i].z;
+        q.count = 0;
+        q.pad = 0;
+    }
+    ev_.assign(n, Event{EventKind::None, kNoPartner, 0});
+    kick_phase_.resize(n);
+    kick_t_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        // Staggered impulses: particle i is kicked at phase_i + k kick_dt, so the kicks (and
+        // the re-predictions they cause) are spread evenly in time instead of all at once.
+        kick_phase_[i] = cfg_.kick_dt * (static_cast<double>(i) + 0.5) / static_cast<double>(n);
+        kick_t_[i] = cfg_.F != 0.0 ? kick_phase_[i] : geom::kNever;
+    }
+    build_cells_and_lists();
+    queue_.build(std::vector<double>(n, geom::kNever));
+    for (std::uint32_t i = 0; i < n; ++i) predict(i);
+    const Sample s0 = measure();
+    energy0_ = s0.kinetic + s0.potential;
+    next_sample_ = 0;
+    last_sample_t_ = 0;
+}
+
+void Engine::setup_derived() {
+    const EngineConfig& c = cfg_;
+    if (!(c.Lx > 0 && c.Ly > 0 && c.H > 0)) throw std::invalid_argument("box sides must be > 0");
+    hLx_ = 0.5 * c.Lx;
+    hLy_ = 0.5 * c.Ly;
+    hLz_ = 0.5 * c.H;
+    zf_ = 0.5;
+    zc_ = c.H - 0.5;
+    r_int_ = c.bridges ? 1.0 + c.s_cb : 1.0;
+    edge2_ = (1.0 + c.s_cb) * (1.0 + c.s_cb);
+    const double rnl = r_int_ + c.nl_skin;
+    rnl2_ = rnl * rnl;
+    // Each particle may wander inside a vertical cylinder of radius a and half-height a around
+    // its list centre (an exact quadratic exit time even under gravity); its distance from the
+    // centre is then at most a sqrt(2), so two particles close in by at most 2 sqrt(2) a.
+    region_a_ = c.nl_skin / (2.0 * std::sqrt(2.0));
+    region_a2_ = region_a_ * region_a_;
+    kwave_ = kTwoPi / c.Lx;
+    ncx_ = static_cast<int>(std::floor(c.Lx / rnl));
+    ncy_ = static_cast<int>(std::floor(c.Ly / rnl));
+    ncz_ = std::max(1, static_cast<int>(std::floor(c.H / rnl)));
+    if (ncx_ < 3 || ncy_ < 3 || (!c.walls && ncz_ < 3))
+        throw std::invalid_argument("box too small for the cell list: each periodic side must be >= 3 (r_int + nl_skin)");
+    csx_ = c.Lx / ncx_;
+    csy_ = c.Ly / ncy_;
+    csz_ = c.H / ncz_;
+    nbx_ = c.profile_bins_x > 0 ? c.profile_bins_x : std::max(4, static_cast<int>(std::lround(c.Lx)));
+    nbz_ = std::max(1, static_cast<int>(std::ceil(c.H / c.profile_dz)));
+}
+
+std::uint32_t Engine::cell_index(double x, double y, double z) const {
+    int ix = static_cast<int>(x / csx_), iy = static_cast<int>(y / csy_), iz = static_cast<int>(z / csz_);
+    ix = std::clamp(ix, 0, ncx_ - 1);
+    iy = std::clamp(iy, 0, ncy_ - 1);
+    iz = std::clamp(iz, 0, ncz_ - 1);
+    return static_cast<std::uint32_t>((iz * ncy_ + iy) * ncx_ + ix);
+}
+
+void Engine::cell_insert(std::uint32_t i, std::uint32_t c) {
+    cell_of_[i] = c;
+    cell_prev_[i] = -1;
+    cell_next_[i] = cell_head_[c];
+    if (cell_head_[c] >= 0) cell_prev_[cell_head_[c]] = static_cast<std::int32_t>(i);
+    cell_head_[c] = static_cast<std::int32_t>(i);
+}
+
+void Engine::cell_erase(std::uint32_t i) {
+    const std::uint32_t c = cell_of_[i];
+    if (cell_prev_[i] >= 0) cell_next_[cell_prev_[i]] = cell_next_[i];
+    else cell_head_[c] = cell_next_[i];
+    if (cell_next_[i] >= 0) cell_prev_[cell_next_[i]] = cell_prev_[i];
+}
+
+// Calls f(k) for every particle k whose list centre is in the 27 (fewer at the walls) cells
+// around the cell of point c.
+template <class F>
+static inline void for_cells_around(int ix, int iy, int iz, int ncx, int ncy, int ncz, bool pz,
+                                    const std::vector<std::int32_t>& head,
+                                    const std::vector<std::int32_t>& next, F&& f) {
+    for (int dz = -1; dz <= 1; ++dz) {
+        int jz = iz + dz;
+        if (pz) jz = (jz + ncz) % ncz;
+        else if (jz < 0 || jz >= ncz) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+            const int jy = (iy + dy + ncy) % ncy;
+            for (int dx = -1; dx <= 1; ++dx) {
+                const int jx = (ix + dx + ncx) % ncx;
+                for (std::int32_t k = head[(jz * ncy + jy) * ncx + jx]; k >= 0; k = next[k]) f(static_cast<std::uint32_t>(k));
+            }
+        }
+    }
+}
+
+void Engine::build_cells_and_lists() {
+    const std::size_t n = p_.size();
+    centre_.resize(n);
+    cell_head_.assign(static_cast<std::size_t>(ncx_) * ncy_ * ncz_, -1);
+    cell_next_.assign(n, -1);
+    cell_prev_.assign(n, -1);
+    cell_of_.assign(n, 0);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        centre_[i] = {p_[i].x, p_[i].y, p_[i].z};
+        cell_insert(i, cell_index(p_[i].x, p_[i].y, p_[i].z));
+    }
+    nl_cap_ = 32;
+    nl_len_.assign(n, 0);
+    mark_.assign(n, 0);
+    epoch_ = 0;
+    std::vector<std::vector<std::uint32_t>> lists(n);
+    std::uint32_t longest = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const Vec3 c = centre_[i];
+        const std::uint32_t ci = cell_of_[i];
+        const int ix = static_cast<int>(ci % ncx_), iy = static_cast<int>((ci / ncx_) % ncy_),
+                  iz = static_cast<int>(ci / (static_cast<std::uint32_t>(ncx_) * ncy_));
+        for_cells_around(ix, iy, iz, ncx_, ncy_, ncz_, !cfg_.walls, cell_head_, cell_next_, [&](std::uint32_t k) {
+            if (k == i) return;
+            const double dx = geom::min_image(centre_[k].x - c.x, cfg_.Lx, hLx_);
+            const double dy = geom::min_image(centre_[k].y - c.y, cfg_.Ly, hLy_);
+            const double dz = cfg_.walls ? centre_[k].z - c.z : geom::min_image(centre_[k].z - c.z, cfg_.H, hLz_);
+            if (dx * dx + dy * dy + dz * dz < rnl2_) lists[i].push_back(k);
+        });
+        longest = std::max<std::uint32_t>(longest, static_cast<std::uint32_t>(lists[i].size()));
+    }
+    while (nl_cap_ < longest + 8) nl_cap_ *= 2;
+    nl_.assign(n * nl_cap_, 0);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        std::copy(lists[i].begin(), lists[i].end(), nl_.begin() + static_cast<std::ptrdiff_t>(i) * nl_cap_);
+        nl_len_[i] = static_cast<std::uint32_t>(lists[i].size());
+    }
+    scratch_old_.reserve(nl_cap_);
+    scratch_new_.reserve(nl_cap_);
+}
+
+void Engine::grow_lists() {
+    const std::uint32_t cap = nl_cap_ * 2;
+    std::vector<std::uint32_t> grown(p_.size() * cap, 0);
+    for (std::size_t i = 0; i < p_.size(); ++i)
+        std::copy_n(nl_.begin() + static_cast<std::ptrdiff_t>(i * nl_cap_), nl_len_[i],
+                    grown.begin() + static_cast<std::ptrdiff_t>(i * cap));
+    nl_.swap(grown);
+    nl_cap_ = cap;
+    ++ctr_.list_growths;
+}
+
+void Engine::list_append(std::uint32_t owner, std::uint32_t entry) {
+    if (nl_len_[owner] == nl_cap_) grow_lists();
+    nl_[static_cast<std::size_t>(owner) * nl_cap_ + nl_len_[owner]++] = entry;
+}
+
+void Engine::list_remove(std::uint32_t owner, std::uint32_t j) {
+    std::uint32_t* l = &nl_[static_cast<std::size_t>(owner) * nl_cap_];
+    const std::uint32_t n = nl_len_[owner];
+    for (std::uint32_t k = 0; k < n; ++k)
+        if ((l[k] & kIdMask) == j) {
+            l[k] = l[n - 1];
+            --nl_len_[owner];
+            return;
+        }
+}
+
+void Engine::set_bridge(std::uint32_t i, std::uint32_t j, bool on) {
+    auto flip = [&](std::uint32_t a, std::uint32_t b) {
+        std::uint32_t* l = &nl_[static_cast<std::size_t>(a) * nl_cap_];
+        for (std::uint32_t k = 0; k < nl_len_[a]; ++k)
+            if ((l[k] & kIdMask) == b) {
+                l[k] = on ? (b | kBridgedBit) : b;
+                return;
+            }
+        fail("bridged pair missing from a neighbour list");
+    };
+    flip(i, j);
+    flip(j, i);
+}
+
+bool Engine::bridged(std::uint32_t i, std::uint32_t j) const {
+    const std::uint32_t* l = &nl_[static_cast<std::size_t>(i) * nl_cap_];
+    for (std::uint32_t k = 0; k < nl_len_[i]; ++k)
+        if ((l[k] & kIdMask) == j) return (l[k] & kBridgedBit) != 0;
+    return false;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Free flight: a particle is brought to the current time only when an event touches it.
+
+void Engine::advance(std::uint32_t i) {
+    Particle& q = p_[i];
+    const double dt = now_ - q.t;
+    if (dt == 0.0) return;
+    q.x += q.vx * dt;
+    q.y += q.vy * dt;
+    q.z += (q.vz - 0.5 * cfg_.g * dt) * dt;
+    q.vz -= cfg_.g * dt;
+    q.t = now_;
+    if (q.x >= cfg_.Lx) q.x -= cfg_.Lx;
+    else if (q.x < 0.0) q.x += cfg_.Lx;
+    if (q.y >= cfg_.Ly) q.y -= cfg_.Ly;
+    else if (q.y < 0.0) q.y += cfg_.Ly;
+    if (!cfg_.walls) {
+        if (q.z >= cfg_.H) q.z -= cfg_.H;
+        else if (q.z < 0.0) q.z += cfg_.H;
+    }
+}
+
+Vec3 Engine::position(std::uint32_t i) const {
+    const Particle& q = p_[i];
+    const double dt = now_ - q.t;
+    Vec3 r{q.x + q.vx * dt, q.y + q.vy * dt, q.z + (q.vz - 0.5 * cfg_.g * dt) * dt};
+    r.x -= cfg_.Lx * std::floor(r.x / cfg_.Lx);
+    r.y -= cfg_.Ly * std::floor(r.y / cfg_.Ly);
+    if (!cfg_.walls) r.z -= cfg_.H * std::floor(r.z / cfg_.H);
+    return r;
+}
+
+Vec3 Engine::velocity(std::uint32_t i) const {
+    const Particle& q = p_[i];
+    return {q.vx, q.vy, q.vz - cfg_.g * (now_ - q.t)};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Prediction: the one place where a particle's next event is chosen. i must be at now_.
+
+void Engine::predict(std::uint32_t i) {
+    const Particle& a = p_[i];
+    const double g = cfg_.g;
+    double best = kick_t_[i] - now_;
+    EventKind kind = EventKind::Kick;
+    std::uint32_t partner = kNoPartner;
+
+    {   // leaving the neighbour-list region around the list centre
+        const Vec3& c = centre_[i];
+        const double dx = geom::min_image(a.x - c.x, cfg_.Lx, hLx_);
+        const double dy = geom::min_image(a.y - c.y, cfg_.Ly, hLy_);
+        const double dz = cfg_.walls ? a.z - c.z : geom::min_image(a.z - c.z, cfg_.H, hLz_);
+        double t = geom::leave_disc_time(dx * dx + dy * dy, dx * a.vx + dy * a.vy, a.vx * a.vx + a.vy * a.vy, region_a2_);
+        const double tz = geom::leave_slab_time(dz, a.vz, g, region_a_);
+        if (tz < t) t = tz;
+        if (t < best) {
+            best = t;
+            kind = EventKind::Rebuild;
+        }
+    }
+    if (cfg_.walls) {
+        const double tf = geom::floor_time(a.z, a.vz, g, zf_);
+        if (tf < best) {
+            best = tf;
+            kind = EventKind::Floor;
+        }
+        const double tc = geom::ceiling_time(a.z, a.vz, g, zc_);
+        if (tc < best) {
+            best = tc;
+            kind = EventKind::Ceiling;
+        }
+    }
+
+    const std::uint32_t* list = &nl_[static_cast<std::size_t>(i) * nl_cap_];
+    const std::uint32_t n = nl_len_[i];
+    for (std::uint32_t k = 0; k < n; ++k) {
+        const std::uint32_t e = list[k];
+        const std::uint32_t j = e & kIdMask;
+        const Particle& b = p_[j];
+        const double dtj = now_ - b.t;
+        const double rx = geom::min_image(b.x + b.vx * dtj - a.x, cfg_.Lx, hLx_);
+        const double ry = geom::min_image(b.y + b.vy * dtj - a.y, cfg_.Ly, hLy_);
+        double rz = b.z + (b.vz - 0.5 * g * dtj) * dtj - a.z;
+        if (!cfg_.walls) rz = geom::min_image(rz, cfg_.H, hLz_);
+        const double vx = b.vx - a.vx, vy = b.vy - a.vy, vz = b.vz - g * dtj - a.vz;
+        const double rv = rx * vx + ry * vy + rz * vz;
+        const double rr = rx * rx + ry * ry + rz * rz;
+        const double vv = vx * vx + vy * vy + vz * vz;
+        if (!(e & kBridgedBit)) {
+            if (!(rv < 0.0)) continue;  // receding unbridged pairs: rejected before any sqrt
+            const double t = geom::contact_time(rr, rv, vv, 1.0, best);
+            if (t < best) {
+                best = t;
+                kind = EventKind::Contact;
+                partner = j;
+            }
+        } else {
+            double t = geom::contact_time(rr, rv, vv, 1.0, best);
+            EventKind kk = EventKind::Contact;
+            if (t == geom::kNever) {
+                t = geom::exit_time(rr, rv, vv, edge2_);
+                kk = EventKind::Edge;
+            }
+            if (t < best) {
+                best = t;
+                kind = kk;
+                partner = j;
+            }
+        }
+    }
+    ev_[i] = Event{kind, partner, partner != kNoPartner ? p_[partner].count : 0};
+    queue_.update(i, now_ + best);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Event processing
+
+void Engine::process_next() {
+    const std::uint32_t i = queue_.top().id;
+    now_ = queue_.top().t;
+    const Event e = ev_[i];
+    switch (e.kind) {
+        case EventKind::Contact:
+        case EventKind::Edge: pair_event(i, e); break;
+        case EventKind::Floor: wall_event(i, true); break;
+        case EventKind::Ceiling: wall_event(i, false); break;
+        case EventKind::Kick: kick_event(i); break;
+        case EventKind::Rebuild:
+            advance(i);
+            rebuild_list(i);
+            predict(i);
+            break;
+        case EventKind::None: throw std::logic_error("event queue holds a particle with no event");
+    }
+    if (cfg_.check_every != 0 && ++since_check_ >= cfg_.check_every) {
+        since_check_ = 0;
+        check_invariants();
+    }
+}
+
+void Engine::pair_event(std::uint32_t i, const Event& e) {
+    const std::uint32_t j = e.partner;
+    advance(i);
+    if (p_[j].count != e.partner_count) {  // the partner moved on since: lazy invalidation
+        ++ctr_.stale;
+        predict(i);
+        return;
+    }
+    advance(j);
+    Particle& a = p_[i];
+    Particle& b = p_[j];
+    const double rx = geom::min_image(b.x - a.x, cfg_.Lx, hLx_);
+    const double ry = geom::min_image(b.y - a.y, cfg_.Ly, hLy_);
+    const double rz = cfg_.walls ? b.z - a.z : geom::min_image(b.z - a.z, cfg_.H, hLz_);
+    const double vx = b.vx - a.vx, vy = b.vy - a.vy, vz = b.vz - a.vz;
+    rules::Kick dv;
+    if (e.kind == EventKind::Contact) {
+        dv = rules::contact(rx, ry, rz, vx, vy, vz);
+        ++ctr_.collisions;
+        if (cfg_.bridges && !bridged(i, j)) {
+            set_bridge(i, j, true);
+            ++bridges_;
+            ++ctr_.bridges_formed;
+        }
+    } else {
+        const rules::EdgeOutcome out = rules::edge(rx, ry, rz, vx, vy, vz, edge2_, cfg_.E_cb);
+        dv = out.kick;
+        if (out.ruptured) {
+            set_bridge(i, j, false);
+            --bridges_;
+            ++ctr_.ruptures;
+        } else {
+            ++ctr_.edge_reflections;
+        }
+    }
+    b.vx += dv.dx;
+    b.vy += dv.dy;
+    b.vz += dv.dz;
+    a.vx -= dv.dx;
+    a.vy -= dv.dy;
+    a.vz -= dv.dz;
+    ++a.count;
+    ++b.count;
+    predict(i);
+    predict(j);
+}
+
+void Engine::wall_event(std::uint32_t i, bool floor) {
+    advance(i);
+    Particle& a = p_[i];
+    // The wall plane is the particle's position at the event, exactly: no roundoff can
+    // accumulate into a drift through the wall.
+    if (floor) {
+        const double out = std::max(std::fabs(a.vz), kFloorRestSpeed);
+        floor_impulse_ += out + std::fabs(a.vz);
+        a.z = zf_;
+        a.vz = out;
+        ++ctr_.floor_hits;
+    } else {
+        ceiling_impulse_ += 2.0 * std::fabs(a.vz);
+        a.z = zc_;
+        a.vz = -std::fabs(a.vz);
+        ++ctr_.ceiling_hits;
+    }
+    ++a.count;
+    predict(i);
+}
+
+void Engine::kick_event(std::uint32_t i) {
+    advance(i);
+    Particle& a = p_[i];
+    // Midpoint rule: the impulse at t_k stands for the force over [t_k - dt/2, t_k + dt/2];
+    // the first one covers [0, phase + dt/2].
+    const double weight = kick_t_[i] < cfg_.kick_dt ? kick_phase_[i] + 0.5 * cfg_.kick_dt : cfg_.kick_dt;
+    const double dvy = cfg_.F * std::cos(kwave_ * a.x) * weight;
+    const double vy_new = a.vy + dvy;
+    work_ += 0.5L * (static_cast<long double>(vy_new) * vy_new - static_cast<long double>(a.vy) * a.vy);
+    a.vy = vy_new;
+    kick_t_[i] += cfg_.kick_dt;
+    ++ctr_.kicks;
+    ++a.count;
+    predict(i);
+}
+
+// Rebuild of one particle's neighbour list around its current position; the lists stay
+// symmetric (j in list(i) iff i in list(j)) and keep their bridge flags.
+void Engine::rebuild_list(std::uint32_t i) {
+    ++ctr_.rebuilds;
+    const std::uint64_t old_mark = 4 * ++epoch_;  // mark: old_mark + bridged, +2 once kept
+    std::uint32_t* l = &nl_[static_cast<std::size_t>(i) * nl_cap_];
+    scratch_old_.assign(l, l + nl_len_[i]);
+    for (std::uint32_t e : scratch_old_) mark_[e & kIdMask] = old_mark + ((e & kBridgedBit) ? 1 : 0);
+
+    const Particle& a = p_[i];
+    centre_[i] = {a.x, a.y, a.z};
+    const std::uint32_t c = cell_index(a.x, a.y, a.z);
+    if (c != cell_of_[i]) {
+        cell_erase(i);
+        cell_insert(i, c);
+    }
+    const Vec3 ci = centre_[i];
+    scratch_new_.clear();
+    const int ix = static_cast<int>(c % ncx_), iy = static_cast<int>((c / ncx_) % ncy_),
+              iz = static_cast<int>(c / (static_cast<std::uint32_t>(ncx_) * ncy_));
+    for_cells_around(ix, iy, iz, ncx_, ncy_, ncz_, !cfg_.walls, cell_head_, cell_next_, [&](std::uint32_t k) {
+        if (k == i) return;
+        const double dx = geom::min_image(centre_[k].x - ci.x, cfg_.Lx, hLx_);
+        const double dy = geom::min_image(centre_[k].y - ci.y, cfg_.Ly, hLy_);
+        const double dz = cfg_.walls ? centre_[k].z - ci.z : geom::min_image(centre_[k].z - ci.z, cfg_.H, hLz_);
+        if (dx * dx + dy * dy + dz * dz >= rnl2_) return;
+        std::uint64_t& m = mark_[k];
+        if ((m & ~std::uint64_t{3}) == old_mark) {  // already a neighbour: keep, with its flag
+            const bool br = (m & 1) != 0;
+            m |= 2;
+            scratch_new_.push_back(br ? (k | kBridgedBit) : k);
+        } else {
+            list_append(k, i);
+            scratch_new_.push_back(k);
+        }
+    });
+    for (std::uint32_t e : scratch_old_) {
+        const std::uint32_t j = e & kIdMask;
+        if ((mark_[j] & 2) == 0) {
+            // A bridged pair is always within 1 + s_cb, so its centres are within the list
+            // radius: dropping it would be a bug in the region bound.
+            if (e & kBridgedBit) fail("bridged pair dropped from neighbour lists");
+            list_remove(j, i);
+        }
+    }
+    while (scratch_new_.size() > nl_cap_) grow_lists();
+    std::copy(scratch_new_.begin(), scratch_new_.end(), nl_.begin() + static_cast<std::ptrdiff_t>(i) * nl_cap_);
+    nl_len_[i] = static_cast<std::uint32_t>(scratch_new_.size());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Running
+
+Engine::Stop Engine::run(double t_stop, const std::function<bool(const Engine&)>& on_sample) {
+    for (;;) {
+        const double t_next = queue_.empty() ? geom::kNever : queue_.top().t;
+        if (cfg_.sample_dt > 0 && next_sample_ <= t_next && next_sample_ <= t_stop) {
+            now_ = next_sample_;
+            take_sample();
+            if (on_sample && on_sample(*this)) return Stop::Requested;
+            continue;
+        }
+        if (t_next > t_stop) {
+            if (t_stop > now_) now_ = t_stop;
+            return Stop::TimeReached;
+        }
+        process_next();
+    }
+}
+
+std::uint64_t Engine::step(std::uint64_t n) {
+    std::uint64_t k = 0;
+    for (; k < n && !queue_.empty() && queue_.top().t < geom::kNever; ++k) process_next();
+    return k;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Observables
+
+Sample Engine::measure() const {
+    long double ex = 0, ey = 0, ez = 0, pot = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+        const Particle& q = p_[i];
+        const double dt = now_ - q.t;
+        const double vz = q.vz - cfg_.g * dt;
+        const double z = q.z + (q.vz - 0.5 * cfg_.g * dt) * dt;
+        ex += 0.5 * q.vx * q.vx;
+        ey += 0.5 * q.vy * q.vy;
+        ez += 0.5 * vz * vz;
+        pot += cfg_.g * z;
+    }
+    Sample s{};
+    s.t = now_;
+    s.E_x = static_cast<double>(ex);
+    s.E_y = static_cast<double>(ey);
+    s.E_z = static_cast<double>(ez);
+    s.kinetic = static_cast<double>(ex + ey + ez);
+    s.potential = static_cast<double>(pot);
+    s.work = static_cast<double>(work_);
+    s.dissipated = static_cast<double>(ctr_.ruptures) * cfg_.E_cb;
+    s.bridges = bridges_;
+    s.ruptures = ctr_.ruptures;
+    s.collisions = ctr_.collisions;
+    return s;
+}
+
+void Engine::take_sample() {
+    Sample s = measure();
+    const double span = now_ - last_sample_t_;
+    s.floor_force = span > 0 ? floor_impulse_ / span : 0.0;
+    s.ceiling_force = span > 0 ? ceiling_impulse_ / span : 0.0;
+    floor_impulse_ = ceiling_impulse_ = 0;
+    last_sample_t_ = now_;
+    series_.push_back(s);
+    record_profiles();
+    next_sample_ = static_cast<double>(series_.size()) * cfg_.sample_dt;
+}
+
+void Engine::record_profiles() {
+    const std::size_t base = profile_log_.size();
+    profile_log_.resize(base + 2 * nbx_ + nbz_, 0.0);
+    double* vy = &profile_log_[base];
+    double* cnt = vy + nbx_;
+    double* phi = cnt + nbx_;
+    const double bin_vol = cfg_.Lx * cfg_.Ly * cfg_.profile_dz;
+    for (std::uint32_t i = 0; i < p_.size(); ++i) {
+        const Vec3 r = position(i);
+        const int bx = std::clamp(static_cast<int>(r.x / cfg_.Lx * nbx_), 0, nbx_ - 1);
+        vy[bx] += p_[i].vy;
+        cnt[bx] += 1;
+        // exact volume of the sphere's slices: pi (u / 4 - u^3 / 3) between slab bounds
+        const int lo = std::max(0, static_cast<int>(std::floor((r.z - 0.5) / cfg_.profile_dz)));
+        const int hi = std::min(nbz_ - 1, static_cast<int>(std::floor((r.z + 0.5) / cfg_.profile_dz)));
+        auto cap = [](double u) { return kPi * (0.25 * u - u * u * u / 3.0); };
+        for (int b = lo; b <= hi; ++b) {
+            const double u0 = std::clamp(b * cfg_.profile_dz - r.z, -0.5, 0.5);
+            const double u1 = std::clamp((b + 1) * cfg_.profile_dz - r.z, -0.5, 0.5);
+            phi[b] += (cap(u1) - cap(u0)) / bin_vol;
+        }
+    }
+}
+
+Engine::Profiles Engine::profiles(double t_from) const {
+    Profiles out;
+    out.x.resize(nbx_);
+    out.vy.assign(nbx_, 0.0);
+    out.z.resize(nbz_);
+    out.phi.assign(nbz_, 0.0);
+    for (int b = 0; b < nbx_; ++b) out.x[b] = (b + 0.5) * cfg_.Lx / nbx_;
+    for (int b = 0; b < nbz_; ++b) out.z[b] = (b + 0.5) * cfg_.profile_dz;
+    std::vector<double> vsum(nbx_, 0.0), csum(nbx_, 0.0);
+    const std::size_t stride = 2 * nbx_ + nbz_;
+    for (std::size_t s = 0; s < series_.size(); ++s) {
+        if (series_[s].t < t_from) continue;
+        const double* blk = &profile_log_[s * stride];
+        for (int b = 0; b < nbx_; ++b) {
+            vsum[b] += blk[b];
+            csum[b] += blk[nbx_ + b];
+        }
+        for (int b = 0; b < nbz_; ++b) out.phi[b] += blk[2 * nbx_ + b];
+        ++out.samples;
+    }
+    if (out.samples == 0) return out;
+    for (int b = 0; b < nbz_; ++b) out.phi[b] /= out.samples;
+    double vmax = -geom::kNever, vmin = geom::kNever, c1 = 0;
+    for (int b = 0; b < nbx_; ++b) {
+        out.vy[b] = csum[b] > 0 ? vsum[b] / csum[b] : 0.0;
+        vmax = std::max(vmax, out.vy[b]);
+        vmin = std::min(vmin, out.vy[b]);
+        c1 += out.vy[b] * std::cos(kwave_ * out.x[b]) / nbx_;
+    }
+    out.dvy = 0.5 * (vmax - vmin);
+    out.c1 = c1;
+    out.C_f = out.dvy > 0 ? c1 / out.dvy : 0.0;
+    return out;
+}
+
+Ledger Engine::ledger() const {
+    const Sample s = measure();
+    Ledger l{};
+    l.kinetic = s.kinetic;
+    l.potential = s.potential;
+    l.dissipated = s.dissipated;
+    l.work = s.work;
+    l.initial = energy0_;
+    l.drift = static_cast<double>(static_cast<long double>(s.kinetic) + s.potential + s.dissipated - work_ - energy0_);
+    return l;
+}
+
+Vec3 Engine::momentum() const {
+    long double px = 0, py = 0, pz = 0;
+    for (std::uint32_t i = 0; i < p_.size(); ++i) {
+        const Vec3 v = velocity(i);
+        px += v.x;
+        py += v.y;
+        pz += v.z;
+    }
+    return {static_cast<double>(px), static_cast<double>(py), static_cast<double>(pz)};
+}
+
+void Engine::check_invariants() const {
+    constexpr double tol = 1e-9;
+    const std::size_t n = p_.size();
+    std::int64_t flagged = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const Vec3 r = position(i);
+        if (cfg_.walls && (r.z < zf_ - tol || r.z > zc_ + tol))
+            fail("particle " + std::to_string(i) + " through a wall at z = " + std::to_string(r.z));
+        for (std::uint32_t k = 0; k < nl_len_[i]; ++k) {
+            const std::uint32_t e = nl_[static_cast<std::size_t>(i) * nl_cap_ + k];
+            const std::uint32_t j = e & kIdMask;
+            if (bridged(j, i) != ((e & kBridgedBit) != 0)) fail("asymmetric bridge flag");
+            if (e & kBridgedBit) ++flagged;
+        }
+    }
+    if (flagged != 2 * bridges_) fail("bridge count differs from the flagged pairs");
+    if (bridges_ != static_cast<std::int64_t>(ctr_.bridges_formed - ctr_.ruptures)) fail("bridges != formed - ruptured");
+    // Every pair, by brute force over the cell grid of current positions (list completeness
+    // is checked too: a pair closer than the interaction range must be in both lists).
+    std::vector<Vec3> pos(n);
+    for (std::uint32_t i = 0; i < n; ++i) pos[i] = position(i);
+    const double reach = r_int_ + tol;
+    for (std::uint32_t i = 0; i < n; ++i)
+        for (std::uint32_t j = i + 1; j < n; ++j) {
+            const double dx = geom::min_image(pos[j].x - pos[i].x, cfg_.Lx, hLx_);
+            const double dy = geom::min_image(pos[j].y - pos[i].y, cfg_.Ly, hLy_);
+            const double dz = cfg_.walls ? pos[j].z - pos[i].z : geom::min_image(pos[j].z - pos[i].z, cfg_.H, hLz_);
+            const double rr = dx * dx + dy * dy + dz * dz;
+            if (rr > reach * reach) continue;
+            const double r = std::sqrt(rr);
+            if (r < 1.0 - tol) fail("overlap of " + std::to_string(i) + " and " + std::to_string(j) + ": r = " + std::to_string(r));
+            const bool listed = std::find_if(&nl_[i * static_cast<std::size_t>(nl_cap_)],
+                                             &nl_[i * static_cast<std::size_t>(nl_cap_)] + nl_len_[i],
+                                             [&](std::uint32_t e) { return (e & kIdMask) == j; }) !=
+                                &nl_[i * static_cast<std::size_t>(nl_cap_)] + nl_len_[i];
+            if (!listed) fail("interacting pair missing from the neighbour lists");
+        }
+    for (std::uint32_t i = 0; i < n; ++i)
+        for (std::uint32_t k = 0; k < nl_len_[i]; ++k) {
+            const std::uint32_t e = nl_[static_cast<std::size_t>(i) * nl_cap_ + k];
+            if (!(e & kBridgedBit)) continue;
+            const std::uint32_t j = e & kIdMask;
+            const double dx = geom::min_image(pos[j].x - pos[i].x, cfg_.Lx, hLx_);
+            const double dy = geom::min_image(pos[j].y - pos[i].y, cfg_.Ly, hLy_);
+            const double dz = cfg_.walls ? pos[j].z - pos[i].z : geom::min_image(pos[j].z - pos[i].z, cfg_.H, hLz_);
+            const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+            if (r > 1.0 + cfg_.s_cb + tol) fail("bridged pair outside its well: r = " + std::to_string(r));
+        }
+    const Ledger l = ledger();
+    const double scale = std::max(1.0, std::fabs(l.initial) + std::fabs(l.work) + l.dissipated);
+    if (std::fabs(l.drift) > 1e-9 * scale) fail("energy ledger drift " + std::to_string(l.drift));
+}
+
+}  // namespace wetsweep

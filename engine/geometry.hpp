@@ -1,0 +1,91 @@
+// Pure geometric functions of the engine: minimum images and the times at which a free
+// flight meets a surface. No state, no physics rules: those live in pair_rules.hpp.
+//
+// Stable event detection is done here. Every time function takes the overlap function
+// f(t) of the surface (for a pair f = |r|^2 - sigma^2, for a wall the signed distance) and
+// decides with f and its derivative at t = 0, not with a root alone:
+//   - already across the surface (f on the wrong side by roundoff) and moving further in:
+//     the event is now (0), never a negative time;
+//   - across the surface but moving back out: no event from that crossing;
+//   - otherwise the first root, computed in the cancellation-free form.
+// So roundoff can never let a particle through a wall, two cores pass through each other or a
+// bridged pair leave its well unseen, and no time returned is ever negative.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+namespace wetsweep::geom {
+
+inline constexpr double kNever = std::numeric_limits<double>::infinity();
+
+// Minimum image of a separation along a periodic axis of length L (|d| < L on entry).
+inline double min_image(double d, double L, double half_L) {
+    if (d > half_L) return d - L;
+    if (d < -half_L) return d + L;
+    return d;
+}
+
+// Time until an approaching pair reaches |r| = sigma from outside (hard-core contact).
+// rr = |r|^2, b = r.v, vv = |v|^2. Returns kNever if the pair is not approaching or misses.
+// `horizon` lets the caller skip the square root for pairs that cannot beat its best event:
+// the root is >= c / (-2b), so that bound is tested first.
+inline double contact_time(double rr, double b, double vv, double sigma2, double horizon) {
+    if (!(b < 0.0)) return kNever;  // receding or tangential (also -0.0): no contact
+    const double c = rr - sigma2;
+    if (c <= 0.0) return 0.0;        // overlapped by roundoff and approaching: now
+    if (c >= -2.0 * b * horizon) return kNever;  // cheap rejection: cannot come first
+    const double disc = b * b - vv * c;
+    if (disc < 0.0) return kNever;   // misses
+    return c / (-b + std::sqrt(disc));
+}
+
+// Time until a pair inside |r| < sigma reaches |r| = sigma moving outward (bridge edge).
+// A bridged pair always has this event: its separation is bounded by the well.
+inline double exit_time(double rr, double b, double vv, double sigma2) {
+    const double c = sigma2 - rr;    // > 0 inside
+    if (c <= 0.0 && b > 0.0) return 0.0;  // outside by roundoff and receding: now
+    if (vv == 0.0) return kNever;
+    const double disc = b * b + vv * c;
+    const double s = std::sqrt(disc > 0.0 ? disc : 0.0);
+    // Outside by roundoff and moving in but too slowly to re-enter (disc < 0): the reflection
+    // rule in pair_rules.hpp never leaves a pair so; for safety fall back to closest approach.
+    if (b > 0.0) return c / (b + s);  // c > 0 here
+    return (s - b) / vv;
+}
+
+// Time until z(t) = z + vz t - g t^2 / 2 comes down to the floor plane z = zf (g >= 0).
+inline double floor_time(double z, double vz, double g, double zf) {
+    const double dz = z - zf;
+    const bool falling = vz < 0.0 || (g > 0.0 && vz == 0.0);
+    if (dz <= 0.0 && falling) return 0.0;  // on or below the floor and falling: now
+    if (g == 0.0) return vz < 0.0 ? dz / -vz : kNever;
+    const double d = vz * vz + 2.0 * g * dz;
+    const double s = std::sqrt(d > 0.0 ? d : 0.0);
+    if (vz <= 0.0) return 2.0 * dz / (s - vz);  // s - vz > 0 here
+    return (vz + s) / g;
+}
+
+// Time until z(t) rises to the ceiling plane z = zc, or kNever if its apex stays below.
+inline double ceiling_time(double z, double vz, double g, double zc) {
+    if (!(vz > 0.0)) return kNever;
+    const double dz = zc - z;
+    if (dz <= 0.0) return 0.0;  // at or above the ceiling and rising: now
+    const double d = vz * vz - 2.0 * g * dz;
+    if (d < 0.0) return kNever;
+    return 2.0 * dz / (vz + std::sqrt(d));
+}
+
+// Time until a displacement d(t) = d0 + v t (2-D, horizontal) reaches |d| = a.
+inline double leave_disc_time(double dd, double b, double vv, double a2) {
+    return exit_time(dd, b, vv, a2);
+}
+
+// Time until dz(t) = dz0 + vz t - g t^2 / 2 leaves [-a, a].
+inline double leave_slab_time(double dz0, double vz, double g, double a) {
+    const double up = ceiling_time(dz0, vz, g, a);
+    const double down = floor_time(dz0, vz, g, -a);
+    return up < down ? up : down;
+}
+
+}  // namespace wetsweep::geom

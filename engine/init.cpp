@@ -1,0 +1,110 @@
+#include "engine/init.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace wetsweep {
+
+namespace {
+// std::mt19937_64 is specified bit for bit by the standard; the distributions are not, so the
+// conversions to uniform and normal numbers are written here to keep seeds portable.
+double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+double normal(std::mt19937_64& rng) {
+    double u1;
+    do u1 = uniform01(rng);
+    while (u1 <= 0.0);
+    const double u2 = uniform01(rng);
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+}
+std::uint64_t mix(std::uint64_t seed, std::uint64_t stream) {  // splitmix64 step
+    std::uint64_t z = seed + 0x9e3779b97f4a7c15ull * (stream + 1);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+}  // namespace
+
+EngineConfig config_for(const Scene& s) {
+    EngineConfig c;
+    c.Lx = s.L;
+    c.Ly = s.aspect * s.L;
+    c.H = s.H;
+    c.walls = true;
+    c.g = 1.0;
+    c.bridges = true;
+    c.E_cb = s.E_cb;
+    c.s_cb = s.s_cb;
+    c.F = s.F;
+    c.kick_dt = s.kick_dt;
+    c.nl_skin = s.nl_skin;
+    c.sample_dt = s.sample_dt;
+    return c;
+}
+
+std::vector<Vec3> maxwell_velocities(std::size_t n, double T, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::vector<Vec3> v(n);
+    for (auto& q : v) q = {normal(rng), normal(rng), normal(rng)};
+    if (n < 2) {
+        for (auto& q : v) q = {0, 0, 0};
+        return v;
+    }
+    Vec3 mean;
+    for (const auto& q : v) mean = {mean.x + q.x, mean.y + q.y, mean.z + q.z};
+    mean = {mean.x / n, mean.y / n, mean.z / n};
+    double sum2 = 0;
+    for (auto& q : v) {
+        q = {q.x - mean.x, q.y - mean.y, q.z - mean.z};
+        sum2 += q.x * q.x + q.y * q.y + q.z * q.z;
+    }
+    const double scale = std::sqrt(3.0 * T * n / sum2);
+    for (auto& q : v) q = {q.x * scale, q.y * scale, q.z * scale};
+    return v;
+}
+
+InitialState initial_state(const Scene& s) {
+    const std::size_t n = static_cast<std::size_t>(s.N);
+    const double Lx = s.L, Ly = s.aspect * s.L, H = s.H;
+    // FCC sites: grid points (i, j, k) with i + j + k even, spacings >= a / 2 where the
+    // nearest-neighbour distance a / sqrt(2) is a little above one diameter.
+    const double a = std::sqrt(2.0) * 1.0005;
+    const int nx = static_cast<int>(std::floor(Lx / a)) * 2, ny = static_cast<int>(std::floor(Ly / a)) * 2;
+    const int nz = static_cast<int>(std::floor((H - 1.0) / (0.5 * a))) + 1;
+    if (nx < 2 || ny < 2) throw std::invalid_argument("box too small for the initial lattice");
+    const double sx = Lx / nx, sy = Ly / ny, sz = nz > 1 ? (H - 1.0) / (nz - 1) : 0.0;
+    std::vector<Vec3> sites;
+    for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i)
+                if ((i + j + k) % 2 == 0) sites.push_back({(i + 0.25) * sx, (j + 0.25) * sy, 0.5 + k * sz});
+    if (sites.size() < n)
+        throw std::invalid_argument("N = " + std::to_string(n) + " does not fit the initial lattice of " +
+                                    std::to_string(sites.size()) + " sites; raise H");
+    std::mt19937_64 rng(mix(s.seed, 0));
+    for (std::size_t i = 0; i < n; ++i) {  // partial Fisher-Yates: the first n sites at random
+        const std::size_t j = i + static_cast<std::size_t>(uniform01(rng) * (sites.size() - i));
+        std::swap(sites[i], sites[std::min(j, sites.size() - 1)]);
+    }
+    sites.resize(n);
+
+    EngineConfig melt = config_for(s);
+    melt.g = 0.0;
+    melt.bridges = false;
+    melt.F = 0.0;
+    melt.sample_dt = 0.0;
+    melt.nl_skin = 0.5;
+    Engine e(melt, sites, maxwell_velocities(n, 1.0, mix(s.seed, 1)));
+    const std::uint64_t target = 20 * static_cast<std::uint64_t>(n);
+    while (e.counters().collisions < target && e.time() < 200.0)
+        if (e.step(std::max<std::uint64_t>(n, 1000)) == 0) break;  // nothing can move
+
+    InitialState st;
+    st.pos.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) st.pos[i] = e.position(i);
+    st.vel = maxwell_velocities(n, s.T0_over_Ecb * s.E_cb, mix(s.seed, 2));
+    return st;
+}
+
+}  // namespace wetsweep

@@ -1,0 +1,78 @@
+#include "engine/scene.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "engine/engine.hpp"
+
+namespace wetsweep {
+
+std::int64_t particles_for_height(double L, double aspect, double h) {
+    return std::llround(kPhiRcp * L * aspect * L * h / kSphereVolume);
+}
+
+namespace {
+bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
+std::string str(double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+}
+}  // namespace
+
+std::vector<FieldError> complete_and_validate(Scene& s) {
+    std::vector<FieldError> err;
+    auto need_positive = [&](const char* name, double v) {
+        if (!finite_positive(v)) {
+            err.push_back({name, "must be a finite number > 0, got " + str(v)});
+            return false;
+        }
+        return true;
+    };
+    const bool L_ok = need_positive("L", s.L);
+    const bool A_ok = need_positive("aspect", s.aspect);
+    need_positive("E_cb", s.E_cb);
+    need_positive("s_cb", s.s_cb);
+    need_positive("t_max", s.t_max);
+    need_positive("sample_dt", s.sample_dt);
+    need_positive("T0_over_Ecb", s.T0_over_Ecb);
+    need_positive("kick_dt", s.kick_dt);
+    need_positive("nl_skin", s.nl_skin);
+    if (!std::isfinite(s.F) || s.F < 0.0) err.push_back({"F", "must be a finite number >= 0, got " + str(s.F)});
+    if (s.s_cb > 0.5) err.push_back({"s_cb", "must be <= 0.5 (a bridge longer than a radius is outside the model)"});
+    if (std::isfinite(s.t_max) && std::isfinite(s.sample_dt) && s.sample_dt > 0 && s.t_max / s.sample_dt > 1e7)
+        err.push_back({"sample_dt", "gives more than 1e7 samples over t_max"});
+
+    const bool h_given = s.h != 0.0;
+    if (h_given && !finite_positive(s.h)) err.push_back({"h", "must be a finite number > 0, got " + str(s.h)});
+    if (s.N < 0) err.push_back({"N", "must be > 0"});
+    if (h_given && s.N > 0) err.push_back({"N", "give either h or N, not both"});
+    if (!h_given && s.N == 0) err.push_back({"h", "one of h or N is required"});
+    if (!err.empty() || !L_ok || !A_ok) return err;
+
+    if (h_given) s.N = particles_for_height(s.L, s.aspect, s.h);
+    else s.h = s.N * kSphereVolume / (kPhiRcp * s.L * s.aspect * s.L);
+    if (s.N < 1) err.push_back({"h", "gives no particle (N = 0)"});
+    if (s.N > 20'000'000) err.push_back({"N", "above the engine's limit of 2e7 particles"});
+    if (s.H == 0.0) s.H = 1.5 * s.h;
+    if (!finite_positive(s.H)) {
+        err.push_back({"H", "must be a finite number > 0, got " + str(s.H)});
+        return err;
+    }
+    if (s.H < 2.0) err.push_back({"H", "must be >= 2 (room for a particle to move between floor and ceiling)"});
+    const double volume = s.L * s.aspect * s.L * s.H;
+    const double phi_box = s.N * kSphereVolume / volume;
+    if (s.N * kSphereVolume > kPhiRcp * volume)
+        err.push_back({"N", "cannot fit below H at random close packing (N = " + std::to_string(s.N) +
+                                ", box packing fraction " + str(phi_box) + " > 0.64)"});
+    else if (phi_box > kMaxBoxPacking)
+        err.push_back({"H", "leaves a mean packing fraction of " + str(phi_box) +
+                                " > 0.5; the random start needs a higher box"});
+    const double cell = 1.0 + s.s_cb + s.nl_skin;
+    if (s.L < 3.0 * cell || s.aspect * s.L < 3.0 * cell)
+        err.push_back({"L", "box too small for the cell list: L and aspect*L must be >= 3 (1 + s_cb + nl_skin) = " +
+                                str(3.0 * cell)});
+    return err;
+}
+
+}  // namespace wetsweep
