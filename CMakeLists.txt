@@ -7,8 +7,10 @@ endif()
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_CXX_FLAGS_RELEASE "-O2")  # no -DNDEBUG: engine guards stay on; they are off the hot path
 add_compile_options(-Wall -Wextra -Wpedantic)
+# sqrt without errno lets the compiler inline it; results are unchanged (no -ffast-math: the
+# engine relies on IEEE infinities and on results that do not depend on optimisation).
+add_compile_options(-fno-math-errno -ffp-contract=off)
 
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)

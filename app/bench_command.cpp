@@ -37,18 +37,21 @@ json finish(const Engine& e, std::uint64_t events, double wall, double sim_time)
             {"events_per_s", events / wall},
             {"events_per_particle_time", events / (n * sim_time)},
             {"temperature", temperature(e)},
+            {"mean_list_length", e.mean_list_length()},
+            {"stale_per_event", static_cast<double>(e.counters().stale) / static_cast<double>(events)},
+            {"rebuilds_per_event", static_cast<double>(e.counters().rebuilds) / static_cast<double>(events)},
             {"peak_rss_kb", ru.ru_maxrss},
             {"peak_rss_bytes_per_particle", ru.ru_maxrss * 1024.0 / n}};
 }
 
 // Reference scene of the issue: L = 20, h = 5, E_cb = 3/8, s_cb = 1/16, T0 = 40 E_cb, F = 0,
 // t = 0 to 50 (the setup of the random start is not timed).
-json bench_reference(double nl_skin) {
+json bench_reference(double nl_skin, double L = 20, double t_max = 50) {
     Scene s;
-    s.L = 20;
+    s.L = L;
     s.h = 5;
     s.F = 0;
-    s.t_max = 50;
+    s.t_max = t_max;
     s.sample_dt = 1.0;
     s.nl_skin = nl_skin;
     s.seed = 1;
@@ -65,7 +68,8 @@ json bench_reference(double nl_skin) {
 }
 
 // Pure hard spheres in a periodic cube (no gravity, no bridges, no walls) at packing
-// fraction 0.43 with about 5,000 particles, equilibrated at T = 1 before timing.
+// fraction 0.43 with about 5,000 particles, equilibrated at T = 1 before timing. Its list
+// radius defaults to 1.5 diameters (skin 0.5), the choice of the fastest published codes.
 json bench_hardspheres(std::uint64_t events, double nl_skin) {
     const std::size_t n = 5000;
     const double phi = 0.43;
@@ -97,6 +101,7 @@ json bench_hardspheres(std::uint64_t events, double nl_skin) {
         const double f = 1.0 / std::sqrt(T);
         vel[i] = {v.x * f, v.y * f, v.z * f};
     }
+    sort_spatially(pos, vel, L, L);
     Engine e(c, pos, vel);
     const auto t0 = Clock::now();
     while (e.counters().physical() < events) e.step(100000);
@@ -145,7 +150,7 @@ json in_child(F&& f) {
 int bench_command(int argc, char** argv) {
     std::uint64_t events = 5'000'000;
     std::string only;
-    double skin = Scene{}.nl_skin;
+    double skin = 0;  // 0: each scene's own default
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
         if (arg == "--events" && a + 1 < argc) events = std::stoull(argv[++a]);
@@ -157,8 +162,10 @@ int bench_command(int argc, char** argv) {
         }
     }
     json out;
-    if (only.empty() || only == "reference") out["reference"] = in_child([&] { return bench_reference(skin); });
-    if (only.empty() || only == "hardspheres") out["hardspheres"] = in_child([&] { return bench_hardspheres(events, skin); });
+    if (only.empty() || only == "reference") out["reference"] = in_child([&] { return bench_reference(skin > 0 ? skin : Scene{}.nl_skin); });
+    if (only.empty() || only == "hardspheres") out["hardspheres"] = in_child([&] { return bench_hardspheres(events, skin > 0 ? skin : 0.5); });
+    // Memory at the literature's reference size (L = 60, about 44,000 particles), short run.
+    if (only == "memory") out["memory"] = in_child([&] { return bench_reference(skin > 0 ? skin : Scene{}.nl_skin, 60, 5); });
     std::puts(out.dump(1).c_str());
     return 0;
 }

@@ -11,7 +11,7 @@ void usage() {
         "usage:\n"
         "  wetsweep run SCENE.json --out RESULT.json [--checkpoint FILE --checkpoint-every SECONDS]\n"
         "                          [--resume FILE] [--check-every N]\n"
-        "  wetsweep bench [--events N] [--only reference|hardspheres]\n"
+        "  wetsweep bench [--events N] [--only reference|hardspheres|memory] [--nl-skin X]\n"
         "  wetsweep --version\n",
         stderr);
 }

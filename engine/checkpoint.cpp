@@ -93,6 +93,7 @@ void Engine::save(std::ostream& out, const std::string& meta) const {
     w.pod(nl_cap_);
     w.vec(nl_);
     w.vec(nl_len_);
+    w.vec(nl_bonds_);
     w.pod(ctr_);
     w.pod(bridges_);
     w.pod(work_);
@@ -152,6 +153,7 @@ Engine Engine::load(std::istream& in, std::string* meta) {
     r.pod(e.nl_cap_);
     r.vec(e.nl_);
     r.vec(e.nl_len_);
+    r.vec(e.nl_bonds_);
     r.pod(e.ctr_);
     r.pod(e.bridges_);
     r.pod(e.work_);

@@ -83,8 +83,10 @@ void Engine::setup_derived() {
     // Each particle may wander inside a vertical cylinder of radius a and half-height a around
     // its list centre (an exact quadratic exit time even under gravity); its distance from the
     // centre is then at most a sqrt(2), so two particles close in by at most 2 sqrt(2) a.
+    // Without gravity the region is simply a sphere of radius nl_skin / 2.
     region_a_ = c.nl_skin / (2.0 * std::sqrt(2.0));
     region_a2_ = region_a_ * region_a_;
+    region_r2_ = 0.25 * c.nl_skin * c.nl_skin;
     kwave_ = kTwoPi / c.Lx;
     ncx_ = static_cast<int>(std::floor(c.Lx / rnl));
     ncy_ = static_cast<int>(std::floor(c.Ly / rnl));
@@ -154,6 +156,7 @@ void Engine::build_cells_and_lists() {
     }
     nl_cap_ = 32;
     nl_len_.assign(n, 0);
+    nl_bonds_.assign(n, 0);
     mark_.assign(n, 0);
     epoch_ = 0;
     std::vector<std::vector<std::uint32_t>> lists(n);
@@ -198,23 +201,28 @@ void Engine::list_append(std::uint32_t owner, std::uint32_t entry) {
     nl_[static_cast<std::size_t>(owner) * nl_cap_ + nl_len_[owner]++] = entry;
 }
 
+// Removes an unbridged partner (bridged ones are never dropped), keeping bonds in front.
 void Engine::list_remove(std::uint32_t owner, std::uint32_t j) {
     std::uint32_t* l = &nl_[static_cast<std::size_t>(owner) * nl_cap_];
     const std::uint32_t n = nl_len_[owner];
-    for (std::uint32_t k = 0; k < n; ++k)
-        if ((l[k] & kIdMask) == j) {
+    for (std::uint32_t k = nl_bonds_[owner]; k < n; ++k)
+        if (l[k] == j) {
             l[k] = l[n - 1];
             --nl_len_[owner];
             return;
         }
 }
 
+// Bridged partners sit at the front of each list (nl_bonds_ of them): the bond array of the
+// particle, so prediction loops over bonds and plain neighbours separately.
 void Engine::set_bridge(std::uint32_t i, std::uint32_t j, bool on) {
     auto flip = [&](std::uint32_t a, std::uint32_t b) {
         std::uint32_t* l = &nl_[static_cast<std::size_t>(a) * nl_cap_];
         for (std::uint32_t k = 0; k < nl_len_[a]; ++k)
             if ((l[k] & kIdMask) == b) {
-                l[k] = on ? (b | kBridgedBit) : b;
+                const std::uint32_t to = on ? nl_bonds_[a]++ : --nl_bonds_[a];
+                l[k] = l[to];
+                l[to] = on ? (b | kBridgedBit) : b;
                 return;
             }
         fail("bridged pair missing from a neighbour list");
@@ -282,9 +290,15 @@ void Engine::predict(std::uint32_t i) {
         const double dx = geom::min_image(a.x - c.x, cfg_.Lx, hLx_);
         const double dy = geom::min_image(a.y - c.y, cfg_.Ly, hLy_);
         const double dz = cfg_.walls ? a.z - c.z : geom::min_image(a.z - c.z, cfg_.H, hLz_);
-        double t = geom::leave_disc_time(dx * dx + dy * dy, dx * a.vx + dy * a.vy, a.vx * a.vx + a.vy * a.vy, region_a2_);
-        const double tz = geom::leave_slab_time(dz, a.vz, g, region_a_);
-        if (tz < t) t = tz;
+        double t;
+        if (g == 0.0) {  // straight flight: a sphere of radius nl_skin / 2, one quadratic
+            t = geom::exit_time(dx * dx + dy * dy + dz * dz, dx * a.vx + dy * a.vy + dz * a.vz,
+                                a.vx * a.vx + a.vy * a.vy + a.vz * a.vz, region_r2_);
+        } else {
+            t = geom::leave_disc_time(dx * dx + dy * dy, dx * a.vx + dy * a.vy, a.vx * a.vx + a.vy * a.vy, region_a2_);
+            const double tz = geom::leave_slab_time(dz, a.vz, g, region_a_);
+            if (tz < t) t = tz;
+        }
         if (t < best) {
             best = t;
             kind = EventKind::Rebuild;
@@ -303,39 +317,60 @@ void Engine::predict(std::uint32_t i) {
         }
     }
 
+    // Pair kinematics at now_: i is there already, j's local clock is brought forward here.
+    // Everything the loops read is copied to locals first: the compiler cannot prove that
+    // members do not alias the particle array, and would reload them for every neighbour.
+    struct Rel {
+        double rr, rv, vv;
+    };
+    const Particle* P = p_.data();
+    const double now = now_, half_g = 0.5 * g;
+    const double Lx = cfg_.Lx, hLx = hLx_, Ly = cfg_.Ly, hLy = hLy_, Lz = cfg_.H, hLz = hLz_;
+    const bool periodic_z = !cfg_.walls;
+    const double ax = a.x, ay = a.y, az = a.z, avx = a.vx, avy = a.vy, avz = a.vz;
+    auto relative = [&](std::uint32_t j) __attribute__((always_inline)) {
+        const Particle& b = P[j];
+        const double dtj = now - b.t;
+        const double rx = geom::min_image(b.x + b.vx * dtj - ax, Lx, hLx);
+        const double ry = geom::min_image(b.y + b.vy * dtj - ay, Ly, hLy);
+        double rz = b.z + (b.vz - half_g * dtj) * dtj - az;
+        if (periodic_z) rz = geom::min_image(rz, Lz, hLz);
+        const double vx = b.vx - avx, vy = b.vy - avy, vz = b.vz - g * dtj - avz;
+        return Rel{rx * rx + ry * ry + rz * rz, rx * vx + ry * vy + rz * vz, vx * vx + vy * vy + vz * vz};
+    };
     const std::uint32_t* list = &nl_[static_cast<std::size_t>(i) * nl_cap_];
-    const std::uint32_t n = nl_len_[i];
-    for (std::uint32_t k = 0; k < n; ++k) {
-        const std::uint32_t e = list[k];
-        const std::uint32_t j = e & kIdMask;
-        const Particle& b = p_[j];
-        const double dtj = now_ - b.t;
-        const double rx = geom::min_image(b.x + b.vx * dtj - a.x, cfg_.Lx, hLx_);
-        const double ry = geom::min_image(b.y + b.vy * dtj - a.y, cfg_.Ly, hLy_);
-        double rz = b.z + (b.vz - 0.5 * g * dtj) * dtj - a.z;
-        if (!cfg_.walls) rz = geom::min_image(rz, cfg_.H, hLz_);
-        const double vx = b.vx - a.vx, vy = b.vy - a.vy, vz = b.vz - g * dtj - a.vz;
-        const double rv = rx * vx + ry * vy + rz * vz;
-        const double rr = rx * rx + ry * ry + rz * rz;
-        const double vv = vx * vx + vy * vy + vz * vz;
-        if (!(e & kBridgedBit)) {
-            if (!(rv < 0.0)) continue;  // receding unbridged pairs: rejected before any sqrt
-            const double t = geom::contact_time(rr, rv, vv, 1.0, best);
+    const std::uint32_t nb = nl_bonds_[i], n = nl_len_[i];
+    // Bridged partners, kept at the front of the list: hard-core contact or the bridge edge.
+    for (std::uint32_t k = 0; k < nb; ++k) {
+        const std::uint32_t j = list[k] & kIdMask;
+        const Rel q = relative(j);
+        double t = geom::contact_time(q.rr, q.rv, q.vv, 1.0, best);
+        EventKind kk = EventKind::Contact;
+        if (t == geom::kNever) {
+            t = geom::exit_time(q.rr, q.rv, q.vv, edge2_, best);
+            kk = EventKind::Edge;
+        }
+        if (t < best) {
+            best = t;
+            kind = kk;
+            partner = j;
+        }
+    }
+    // Unbridged partners: contact only. This is contact_time with its tests merged into one
+    // branch, because the usual answer (receding, missing, or not before best) comes in no
+    // order a branch predictor could learn; the square root is taken only for a winner.
+    for (std::uint32_t k = nb; k < n; ++k) {
+        const std::uint32_t j = list[k];
+        const Rel q = relative(j);
+        const double c = q.rr - 1.0;
+        const double disc = q.rv * q.rv - q.vv * c;
+        const double x = c + best * q.rv;
+        const bool later = (x >= 0.0) & (x * x >= best * best * disc);
+        if ((q.rv < 0.0) & (disc >= 0.0) & !later) {
+            const double t = c <= 0.0 ? 0.0 : c / (-q.rv + std::sqrt(disc));
             if (t < best) {
                 best = t;
                 kind = EventKind::Contact;
-                partner = j;
-            }
-        } else {
-            double t = geom::contact_time(rr, rv, vv, 1.0, best);
-            EventKind kk = EventKind::Contact;
-            if (t == geom::kNever) {
-                t = geom::exit_time(rr, rv, vv, edge2_);
-                kk = EventKind::Edge;
-            }
-            if (t < best) {
-                best = t;
-                kind = kk;
                 partner = j;
             }
         }
@@ -500,6 +535,9 @@ void Engine::rebuild_list(std::uint32_t i) {
         }
     }
     while (scratch_new_.size() > nl_cap_) grow_lists();
+    const auto bonds_end = std::partition(scratch_new_.begin(), scratch_new_.end(),
+                                          [](std::uint32_t e) { return (e & kBridgedBit) != 0; });
+    nl_bonds_[i] = static_cast<std::uint32_t>(bonds_end - scratch_new_.begin());
     std::copy(scratch_new_.begin(), scratch_new_.end(), nl_.begin() + static_cast<std::ptrdiff_t>(i) * nl_cap_);
     nl_len_[i] = static_cast<std::uint32_t>(scratch_new_.size());
 }
@@ -643,6 +681,12 @@ Ledger Engine::ledger() const {
     return l;
 }
 
+double Engine::mean_list_length() const {
+    double sum = 0;
+    for (std::uint32_t len : nl_len_) sum += len;
+    return p_.empty() ? 0.0 : sum / static_cast<double>(p_.size());
+}
+
 Vec3 Engine::momentum() const {
     long double px = 0, py = 0, pz = 0;
     for (std::uint32_t i = 0; i < p_.size(); ++i) {
@@ -666,6 +710,7 @@ void Engine::check_invariants() const {
             const std::uint32_t e = nl_[static_cast<std::size_t>(i) * nl_cap_ + k];
             const std::uint32_t j = e & kIdMask;
             if (bridged(j, i) != ((e & kBridgedBit) != 0)) fail("asymmetric bridge flag");
+            if (((e & kBridgedBit) != 0) != (k < nl_bonds_[i])) fail("bonds not at the front of a list");
             if (e & kBridgedBit) ++flagged;
         }
     }

@@ -93,6 +93,7 @@ public:
     Vec3 velocity(std::uint32_t i) const;
     bool bridged(std::uint32_t i, std::uint32_t j) const;
     std::int64_t bridges() const { return bridges_; }
+    double mean_list_length() const;  // neighbour-list entries per particle (tuning figure)
     Ledger ledger() const;
     Vec3 momentum() const;
     Sample measure() const;  // observables now, without recording
@@ -150,7 +151,7 @@ private:
     EngineConfig cfg_;
     // derived constants
     double hLx_ = 0, hLy_ = 0, hLz_ = 0, zf_ = 0, zc_ = 0;
-    double r_int_ = 1, edge2_ = 1, rnl2_ = 1, region_a_ = 0, region_a2_ = 0, kwave_ = 0;
+    double r_int_ = 1, edge2_ = 1, rnl2_ = 1, region_a_ = 0, region_a2_ = 0, region_r2_ = 0, kwave_ = 0;
     int ncx_ = 1, ncy_ = 1, ncz_ = 1;
     double csx_ = 1, csy_ = 1, csz_ = 1;
     int nbx_ = 1, nbz_ = 1;
@@ -168,7 +169,7 @@ private:
     std::vector<std::uint32_t> cell_of_;
     // neighbour lists: particle i owns nl_[i * nl_cap_ .. + nl_len_[i]); bit 31 = bridged
     std::uint32_t nl_cap_ = 0;
-    std::vector<std::uint32_t> nl_, nl_len_;
+    std::vector<std::uint32_t> nl_, nl_len_, nl_bonds_;  // bonds first: nl_bonds_[i] of them
     std::vector<std::uint64_t> mark_;
     std::uint64_t epoch_ = 0;
     std::vector<std::uint32_t> scratch_old_, scratch_new_;

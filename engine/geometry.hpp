@@ -21,37 +21,48 @@ inline constexpr double kNever = std::numeric_limits<double>::infinity();
 
 // Minimum image of a separation along a periodic axis of length L (|d| < L on entry).
 inline double min_image(double d, double L, double half_L) {
-    if (d > half_L) return d - L;
-    if (d < -half_L) return d + L;
-    return d;
+    d = d > half_L ? d - L : d;
+    return d < half_L - L ? d + L : d;  // half_L - L = -half_L, without a negation
 }
 
 // Time until an approaching pair reaches |r| = sigma from outside (hard-core contact).
-// rr = |r|^2, b = r.v, vv = |v|^2. Returns kNever if the pair is not approaching or misses.
-// `horizon` lets the caller skip the square root for pairs that cannot beat its best event:
-// the root is >= c / (-2b), so that bound is tested first.
+// rr = |r|^2, b = r.v, vv = |v|^2. Returns kNever if the pair is not approaching, misses, or
+// cannot meet before `horizon` (the caller's best event so far): that last test compares
+// squares, so most pairs are rejected before the square root and the division. Comparisons
+// are written so that an infinite horizon (and inf * 0 = NaN) never rejects.
 inline double contact_time(double rr, double b, double vv, double sigma2, double horizon) {
     if (!(b < 0.0)) return kNever;  // receding or tangential (also -0.0): no contact
     const double c = rr - sigma2;
     if (c <= 0.0) return 0.0;        // overlapped by roundoff and approaching: now
-    if (c >= -2.0 * b * horizon) return kNever;  // cheap rejection: cannot come first
     const double disc = b * b - vv * c;
     if (disc < 0.0) return kNever;   // misses
+    // t = c / (-b + sqrt(disc)) >= horizon  <=>  c + horizon b >= horizon sqrt(disc)
+    const double x = c + horizon * b;
+    if (x >= 0.0 && x * x >= horizon * horizon * disc) return kNever;
     return c / (-b + std::sqrt(disc));
 }
 
-// Time until a pair inside |r| < sigma reaches |r| = sigma moving outward (bridge edge).
-// A bridged pair always has this event: its separation is bounded by the well.
-inline double exit_time(double rr, double b, double vv, double sigma2) {
+// Time until a pair inside |r| < sigma reaches |r| = sigma moving outward (bridge edge),
+// or kNever if not before `horizon` (same square test as contact_time). A bridged pair
+// always has this event: its separation is bounded by the well.
+inline double exit_time(double rr, double b, double vv, double sigma2, double horizon = kNever) {
     const double c = sigma2 - rr;    // > 0 inside
     if (c <= 0.0 && b > 0.0) return 0.0;  // outside by roundoff and receding: now
     if (vv == 0.0) return kNever;
-    const double disc = b * b + vv * c;
-    const double s = std::sqrt(disc > 0.0 ? disc : 0.0);
-    // Outside by roundoff and moving in but too slowly to re-enter (disc < 0): the reflection
-    // rule in pair_rules.hpp never leaves a pair so; for safety fall back to closest approach.
-    if (b > 0.0) return c / (b + s);  // c > 0 here
-    return (s - b) / vv;
+    double disc = b * b + vv * c;
+    // Outside by roundoff and moving in too slowly to re-enter (disc < 0): the reflection rule
+    // in pair_rules.hpp never leaves a pair so; for safety fall back to closest approach.
+    if (disc < 0.0) disc = 0.0;
+    if (b > 0.0) {
+        // t = c / (b + s) >= horizon  <=>  c - horizon b >= horizon s
+        const double x = c - horizon * b;
+        if (x >= 0.0 && x * x >= horizon * horizon * disc) return kNever;
+        return c / (b + std::sqrt(disc));
+    }
+    // t = (s - b) / vv >= horizon  <=>  s >= horizon vv + b
+    const double y = horizon * vv + b;
+    if (y <= 0.0 || disc >= y * y) return kNever;
+    return (std::sqrt(disc) - b) / vv;
 }
 
 // Time until z(t) = z + vz t - g t^2 / 2 comes down to the floor plane z = zf (g >= 0).

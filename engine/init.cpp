@@ -64,6 +64,28 @@ std::vector<Vec3> maxwell_velocities(std::size_t n, double T, std::uint64_t seed
     return v;
 }
 
+void sort_spatially(std::vector<Vec3>& pos, std::vector<Vec3>& vel, double Lx, double Ly) {
+    const int nx = std::max(1, static_cast<int>(Lx / 2.0)), ny = std::max(1, static_cast<int>(Ly / 2.0));
+    auto column = [&](const Vec3& r) {
+        const int ix = std::clamp(static_cast<int>(r.x / Lx * nx), 0, nx - 1);
+        const int iy = std::clamp(static_cast<int>(r.y / Ly * ny), 0, ny - 1);
+        return iy * nx + (iy % 2 ? nx - 1 - ix : ix);  // serpentine: consecutive columns touch
+    };
+    std::vector<std::size_t> order(pos.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        const int ca = column(pos[a]), cb = column(pos[b]);
+        return ca != cb ? ca < cb : pos[a].z < pos[b].z;
+    });
+    std::vector<Vec3> p2(pos.size()), v2(vel.size());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+        p2[k] = pos[order[k]];
+        v2[k] = vel[order[k]];
+    }
+    pos.swap(p2);
+    vel.swap(v2);
+}
+
 InitialState initial_state(const Scene& s) {
     const std::size_t n = static_cast<std::size_t>(s.N);
     const double Lx = s.L, Ly = s.aspect * s.L, H = s.H;
@@ -104,6 +126,7 @@ InitialState initial_state(const Scene& s) {
     st.pos.resize(n);
     for (std::uint32_t i = 0; i < n; ++i) st.pos[i] = e.position(i);
     st.vel = maxwell_velocities(n, s.T0_over_Ecb * s.E_cb, mix(s.seed, 2));
+    sort_spatially(st.pos, st.vel, Lx, Ly);
     return st;
 }
 

@@ -23,6 +23,11 @@ struct InitialState {
 // walls on) of about 20 collisions per particle. Velocities are then drawn afresh.
 InitialState initial_state(const Scene& s);
 
+// Reorders particles (positions with their velocities) along the box in columns of about
+// two diameters, bottom to top within a column, so that neighbours sit close in memory: a
+// bed barely moves, and the engine's neighbour loops then stay in cache.
+void sort_spatially(std::vector<Vec3>& pos, std::vector<Vec3>& vel, double Lx, double Ly);
+
 // Gaussian velocities of granular temperature T (m <|v - <v>|^2> / 3 = T exactly) and zero
 // total momentum.
 std::vector<Vec3> maxwell_velocities(std::size_t n, double T, std::uint64_t seed);
