@@ -64,8 +64,12 @@ SceneParse parse_scene(const json& j, const std::vector<std::string>& allow) {
     }
     if (!has_L) err.push_back({"L", "is required"});
     if (!has_F && !allowed.count("F")) err.push_back({"F", "is required"});
-    if (!err.empty()) return out;
-    err = complete_and_validate(s);
+    // Value checks too, so that one answer lists every problem; a field already reported
+    // (wrong type, missing) is not reported again for the default it was left at.
+    std::set<std::string> reported;
+    for (const auto& e : err) reported.insert(e.field);
+    for (auto& e : complete_and_validate(s))
+        if (!reported.count(e.field)) err.push_back(std::move(e));
     return out;
 }
 
@@ -73,7 +77,11 @@ SceneParse parse_scene_text(const std::string& text, const std::vector<std::stri
     json j;
     try {
         j = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::out_of_range& e) {  // a number beyond the range of a double
+        SceneParse out;
+        out.errors.push_back({"(json)", std::string("number out of range: ") + e.what()});
+        return out;
+    } catch (const json::exception& e) {
         SceneParse out;
         out.errors.push_back({"(json)", std::string("malformed JSON: ") + e.what()});
         return out;

@@ -123,11 +123,22 @@ Engine Engine::load(std::istream& in, std::string* meta) {
     if (!in.read(reinterpret_cast<char*>(&version), sizeof version) || version != kFormatVersion)
         throw std::runtime_error("checkpoint format version " + std::to_string(version) + ", this engine reads " +
                                  std::to_string(kFormatVersion));
-    if (!in.read(reinterpret_cast<char*>(&size), sizeof size) || size > (std::uint64_t{1} << 40))
-        throw std::runtime_error("checkpoint header truncated");
-    std::string buf(size, '\0');
-    if (!in.read(buf.data(), static_cast<std::streamsize>(size)) || !in.read(reinterpret_cast<char*>(&sum), sizeof sum))
-        throw std::runtime_error("checkpoint truncated");
+    if (!in.read(reinterpret_cast<char*>(&size), sizeof size)) throw std::runtime_error("checkpoint header truncated");
+    // Read what the stream holds before trusting the size field: a damaged field must not
+    // make the reader allocate gigabytes.
+    std::string buf;
+    {
+        char chunk[1 << 16];
+        while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+            buf.append(chunk, static_cast<std::size_t>(in.gcount()));
+            if (buf.size() > size + sizeof sum) break;
+        }
+    }
+    if (buf.size() != size + sizeof sum)
+        throw std::runtime_error("checkpoint truncated or with trailing data (size field " + std::to_string(size) +
+                                 ", payload " + std::to_string(buf.size()) + " bytes)");
+    std::memcpy(&sum, buf.data() + size, sizeof sum);
+    buf.resize(size);
     if (fnv1a(buf) != sum) throw std::runtime_error("checkpoint checksum mismatch (file altered or corrupt)");
 
     Engine e;

@@ -88,9 +88,9 @@ void Engine::setup_derived() {
     region_a2_ = region_a_ * region_a_;
     region_r2_ = 0.25 * c.nl_skin * c.nl_skin;
     kwave_ = kTwoPi / c.Lx;
-    ncx_ = static_cast<int>(std::floor(c.Lx / rnl));
-    ncy_ = static_cast<int>(std::floor(c.Ly / rnl));
-    ncz_ = std::max(1, static_cast<int>(std::floor(c.H / rnl)));
+    ncx_ = geom::cells_along(c.Lx, rnl);
+    ncy_ = geom::cells_along(c.Ly, rnl);
+    ncz_ = std::max(1, geom::cells_along(c.H, rnl));
     if (ncx_ < 3 || ncy_ < 3 || (!c.walls && ncz_ < 3))
         throw std::invalid_argument("box too small for the cell list: each periodic side must be >= 3 (r_int + nl_skin)");
     csx_ = c.Lx / ncx_;
@@ -384,7 +384,19 @@ void Engine::predict(std::uint32_t i) {
 
 void Engine::process_next() {
     const std::uint32_t i = queue_.top().id;
-    now_ = queue_.top().t;
+    const double t = queue_.top().t;
+    // Events at one instant are legitimate, but not without end: a closed ring of exactly
+    // touching spheres (a Newton's cradle bent round a periodic side) passes a roundoff-sized
+    // pulse round for ever in zero time. That state has no hard-sphere evolution; say so.
+    if (t == now_) {
+        if (++same_instant_ > 100 * p_.size() + 100000)
+            throw std::runtime_error("zero-time event loop at t = " + std::to_string(t) +
+                                     ": events keep coming without time advancing (a closed chain of exactly "
+                                     "touching spheres has no hard-sphere evolution)");
+    } else {
+        same_instant_ = 0;
+    }
+    now_ = t;
     const Event e = ev_[i];
     switch (e.kind) {
         case EventKind::Contact:
@@ -455,17 +467,17 @@ void Engine::pair_event(std::uint32_t i, const Event& e) {
 void Engine::wall_event(std::uint32_t i, bool floor) {
     advance(i);
     Particle& a = p_[i];
-    // The wall plane is the particle's position at the event, exactly: no roundoff can
-    // accumulate into a drift through the wall.
+    // The position is left as the flight put it (within roundoff of the plane): every wall
+    // time aims at the plane itself, so the roundoff cannot accumulate into a drift, and
+    // particles that reach the wall together stay exactly level (moving one of them onto the
+    // plane would tilt a row of touching spheres by an ulp and start contacts among them).
     if (floor) {
         const double out = std::max(std::fabs(a.vz), kFloorRestSpeed);
         floor_impulse_ += out + std::fabs(a.vz);
-        a.z = zf_;
         a.vz = out;
         ++ctr_.floor_hits;
     } else {
         ceiling_impulse_ += 2.0 * std::fabs(a.vz);
-        a.z = zc_;
         a.vz = -std::fabs(a.vz);
         ++ctr_.ceiling_hits;
     }
@@ -564,7 +576,15 @@ Engine::Stop Engine::run(double t_stop, const std::function<bool(const Engine&)>
 
 std::uint64_t Engine::step(std::uint64_t n) {
     std::uint64_t k = 0;
-    for (; k < n && !queue_.empty() && queue_.top().t < geom::kNever; ++k) process_next();
+    while (k < n && !queue_.empty() && queue_.top().t < geom::kNever) {
+        if (cfg_.sample_dt > 0 && next_sample_ <= queue_.top().t) {  // samples as run() takes them
+            now_ = next_sample_;
+            take_sample();
+            continue;
+        }
+        process_next();
+        ++k;
+    }
     return k;
 }
 

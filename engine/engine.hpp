@@ -182,6 +182,7 @@ private:
     double next_sample_ = 0;
     double last_sample_t_ = 0;
     std::uint64_t since_check_ = 0;
+    std::uint64_t same_instant_ = 0;  // events in a row at one time: the zero-time loop guard
     std::vector<Sample> series_;
     std::vector<double> profile_log_;  // per sample: vy sums [nbx], counts [nbx], phi [nbz]
 };

@@ -25,6 +25,13 @@ inline double min_image(double d, double L, double half_L) {
     return d < half_L - L ? d + L : d;  // half_L - L = -half_L, without a negation
 }
 
+// Number of whole cells of at least `cell` along a side L. The relative slack absorbs the
+// roundoff of L / cell for a side of exactly k cells; a cell short of `cell` by 1e-9 of its
+// size changes nothing, since the list radius holds the skin far beyond the interaction range.
+inline int cells_along(double L, double cell) {
+    return static_cast<int>(std::floor(L / cell * (1.0 + 1e-9)));
+}
+
 // Time until an approaching pair reaches |r| = sigma from outside (hard-core contact).
 // rr = |r|^2, b = r.v, vv = |v|^2. Returns kNever if the pair is not approaching, misses, or
 // cannot meet before `horizon` (the caller's best event so far): that last test compares

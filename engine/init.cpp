@@ -89,18 +89,26 @@ void sort_spatially(std::vector<Vec3>& pos, std::vector<Vec3>& vel, double Lx, d
 InitialState initial_state(const Scene& s) {
     const std::size_t n = static_cast<std::size_t>(s.N);
     const double Lx = s.L, Ly = s.aspect * s.L, H = s.H;
-    // FCC sites: grid points (i, j, k) with i + j + k even, spacings >= a / 2 where the
-    // nearest-neighbour distance a / sqrt(2) is a little above one diameter.
-    const double a = std::sqrt(2.0) * 1.0005;
-    const int nx = static_cast<int>(std::floor(Lx / a)) * 2, ny = static_cast<int>(std::floor(Ly / a)) * 2;
-    const int nz = static_cast<int>(std::floor((H - 1.0) / (0.5 * a))) + 1;
-    if (nx < 2 || ny < 2) throw std::invalid_argument("box too small for the initial lattice");
-    const double sx = Lx / nx, sy = Ly / ny, sz = nz > 1 ? (H - 1.0) / (nz - 1) : 0.0;
+    // Sites: points (i, j, k) of a grid with spacings (sx, sy, sz) and i + j + k even (FCC when
+    // all three are equal). Nearest sites are at sqrt(sx^2 + sy^2), sqrt(sx^2 + sz^2),
+    // sqrt(sy^2 + sz^2) and 2 sz, all kept above one diameter. The layer spacing sz is
+    // chosen from a few values for the most sites: thin boxes hold more in flatter layers.
+    const double gap = 1.0005;
     std::vector<Vec3> sites;
-    for (int k = 0; k < nz; ++k)
-        for (int j = 0; j < ny; ++j)
-            for (int i = 0; i < nx; ++i)
-                if ((i + j + k) % 2 == 0) sites.push_back({(i + 0.25) * sx, (j + 0.25) * sy, 0.5 + k * sz});
+    for (int variant = 0; variant <= 8; ++variant) {
+        const double sz = gap * (0.5 + variant * (std::sqrt(0.5) - 0.5) / 8.0);
+        const double sxy = std::max(gap * std::sqrt(0.5), std::sqrt(gap * gap - sz * sz));
+        const int nx = static_cast<int>(std::floor(Lx / sxy / 2.0)) * 2, ny = static_cast<int>(std::floor(Ly / sxy / 2.0)) * 2;
+        const int nz = static_cast<int>(std::floor((H - 1.0) / sz)) + 1;
+        if (nx < 2 || ny < 2) continue;
+        const double sx = Lx / nx, sy = Ly / ny, dz = nz > 1 ? (H - 1.0) / (nz - 1) : 0.0;
+        if (static_cast<std::size_t>(nx) * ny * nz / 2 <= sites.size()) continue;
+        sites.clear();
+        for (int k = 0; k < nz; ++k)
+            for (int j = 0; j < ny; ++j)
+                for (int i = 0; i < nx; ++i)
+                    if ((i + j + k) % 2 == 0) sites.push_back({(i + 0.25) * sx, (j + 0.25) * sy, 0.5 + k * dz});
+    }
     if (sites.size() < n)
         throw std::invalid_argument("N = " + std::to_string(n) + " does not fit the initial lattice of " +
                                     std::to_string(sites.size()) + " sites; raise H");
@@ -116,7 +124,6 @@ InitialState initial_state(const Scene& s) {
     melt.bridges = false;
     melt.F = 0.0;
     melt.sample_dt = 0.0;
-    melt.nl_skin = 0.5;
     Engine e(melt, sites, maxwell_velocities(n, 1.0, mix(s.seed, 1)));
     const std::uint64_t target = 20 * static_cast<std::uint64_t>(n);
     while (e.counters().collisions < target && e.time() < 200.0)

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "engine/engine.hpp"
+#include "engine/geometry.hpp"
 
 namespace wetsweep {
 
@@ -48,7 +48,12 @@ std::vector<FieldError> complete_and_validate(Scene& s) {
     if (s.N < 0) err.push_back({"N", "must be > 0"});
     if (h_given && s.N > 0) err.push_back({"N", "give either h or N, not both"});
     if (!h_given && s.N == 0) err.push_back({"h", "one of h or N is required"});
-    if (!err.empty() || !L_ok || !A_ok) return err;
+    const double cell = 1.0 + s.s_cb + s.nl_skin;
+    // the engine's own test (engine.cpp, setup_derived): at least 3 whole cells per side
+    if (L_ok && A_ok && std::isfinite(cell) && (geom::cells_along(s.L, cell) < 3 || geom::cells_along(s.aspect * s.L, cell) < 3))
+        err.push_back({"L", "box too small for the cell list: L and aspect*L must be >= 3 (1 + s_cb + nl_skin) = " +
+                                str(3.0 * cell)});
+    if (!err.empty()) return err;
 
     if (h_given) s.N = particles_for_height(s.L, s.aspect, s.h);
     else s.h = s.N * kSphereVolume / (kPhiRcp * s.L * s.aspect * s.L);
@@ -68,10 +73,6 @@ std::vector<FieldError> complete_and_validate(Scene& s) {
     else if (phi_box > kMaxBoxPacking)
         err.push_back({"H", "leaves a mean packing fraction of " + str(phi_box) +
                                 " > 0.5; the random start needs a higher box"});
-    const double cell = 1.0 + s.s_cb + s.nl_skin;
-    if (s.L < 3.0 * cell || s.aspect * s.L < 3.0 * cell)
-        err.push_back({"L", "box too small for the cell list: L and aspect*L must be >= 3 (1 + s_cb + nl_skin) = " +
-                                str(3.0 * cell)});
     return err;
 }
 

@@ -1,5 +1,12 @@
+# The engine test suite: one GoogleTest executable, every TEST registered with CTest.
 add_executable(engine_tests
-  engine_hard_cases_test.cpp)
+  engine_hard_cases_test.cpp
+  engine_reference_test.cpp
+  engine_invariants_test.cpp
+  engine_forcing_test.cpp
+  engine_checkpoint_test.cpp
+  scene_validation_test.cpp)
 target_link_libraries(engine_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
+target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 include(GoogleTest)
-gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
