@@ -24,13 +24,19 @@ add_library(wetsweep_engine STATIC
   engine/scene.cpp)
 target_include_directories(wetsweep_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+# Measurement on top of the engine: arrest criterion and critical-force estimator.
+add_library(wetsweep_orchestrator STATIC
+  orchestrator/outcome.cpp
+  orchestrator/estimator.cpp)
+target_link_libraries(wetsweep_orchestrator PUBLIC wetsweep_engine)
+
 # Command-line layer: scene files, result files, subcommands.
 add_library(wetsweep_app STATIC
   app/scene_json.cpp
   app/result_json.cpp
   app/run_command.cpp
   app/bench_command.cpp)
-target_link_libraries(wetsweep_app PUBLIC wetsweep_engine nlohmann_json::nlohmann_json spdlog::spdlog)
+target_link_libraries(wetsweep_app PUBLIC wetsweep_engine wetsweep_orchestrator nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_definitions(wetsweep_app PUBLIC WETSWEEP_VERSION="${PROJECT_VERSION}")
 
 add_executable(wetsweep app/main.cpp)

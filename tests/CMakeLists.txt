@@ -8,5 +8,14 @@ add_executable(engine_tests
   scene_validation_test.cpp)
 target_link_libraries(engine_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The orchestrator's tests: arrest criterion and F_ex estimator.
+add_executable(orchestrator_tests
+  orchestrator_outcome_test.cpp
+  orchestrator_estimator_test.cpp)
+target_link_libraries(orchestrator_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
+target_include_directories(orchestrator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
 include(GoogleTest)
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(orchestrator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -1,0 +1,1 @@
+#include "orchestrator/outcome.hpp"
