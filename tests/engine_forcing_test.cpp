@@ -6,6 +6,9 @@
 // and the energy ledger must book the forcing's work as the particle's kinetic energy change.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <string>
+
 #include <cmath>
 #include <vector>
 
@@ -57,6 +60,9 @@ TEST(Forcing, MidpointKicksConvergeAtSecondOrder) {
         const double lead = -dt * dt / 24.0 * (fprime(kT) - fprime(0.0));
         EXPECT_NEAR(err.back(), lead, 0.02 * std::fabs(lead)) << "dt = " << dt;
     }
+    for (std::size_t i = 0; i < err.size(); ++i)
+        std::printf("kick_dt %-6g  v_y error %.3e%s\n", dts[i], err[i],
+                    i ? ("  order " + std::to_string(std::log2(std::fabs(err[i - 1] / err[i])))).c_str() : "");
     for (std::size_t i = 0; i + 1 < err.size(); ++i) {
         const double order = std::log2(std::fabs(err[i] / err[i + 1]));
         EXPECT_GT(order, 1.8) << "dt " << dts[i] << " -> " << dts[i + 1];
