@@ -123,21 +123,32 @@ void Engine::cell_erase(std::uint32_t i) {
     if (cell_next_[i] >= 0) cell_prev_[cell_next_[i]] = cell_prev_[i];
 }
 
-// Calls f(k) for every particle k whose list centre is in the 27 (fewer at the walls) cells
-// around the cell of point c.
+Vec3 Engine::separation(const Vec3& from, const Vec3& to) const {
+    return {geom::min_image(to.x - from.x, cfg_.Lx, hLx_), geom::min_image(to.y - from.y, cfg_.Ly, hLy_),
+            cfg_.walls ? to.z - from.z : geom::min_image(to.z - from.z, cfg_.H, hLz_)};
+}
+
+// Calls f(k) for every particle k != i whose list centre lies within the list radius of i's,
+// scanning the 27 cells (fewer at the walls) around i's cell.
 template <class F>
-static inline void for_cells_around(int ix, int iy, int iz, int ncx, int ncy, int ncz, bool pz,
-                                    const std::vector<std::int32_t>& head,
-                                    const std::vector<std::int32_t>& next, F&& f) {
+void Engine::for_centres_near(std::uint32_t i, F&& f) const {
+    const Vec3 c = centre_[i];
+    const std::uint32_t ci = cell_of_[i];
+    const int ix = static_cast<int>(ci % ncx_), iy = static_cast<int>((ci / ncx_) % ncy_),
+              iz = static_cast<int>(ci / (static_cast<std::uint32_t>(ncx_) * ncy_));
     for (int dz = -1; dz <= 1; ++dz) {
         int jz = iz + dz;
-        if (pz) jz = (jz + ncz) % ncz;
-        else if (jz < 0 || jz >= ncz) continue;
+        if (!cfg_.walls) jz = (jz + ncz_) % ncz_;
+        else if (jz < 0 || jz >= ncz_) continue;
         for (int dy = -1; dy <= 1; ++dy) {
-            const int jy = (iy + dy + ncy) % ncy;
+            const int jy = (iy + dy + ncy_) % ncy_;
             for (int dx = -1; dx <= 1; ++dx) {
-                const int jx = (ix + dx + ncx) % ncx;
-                for (std::int32_t k = head[(jz * ncy + jy) * ncx + jx]; k >= 0; k = next[k]) f(static_cast<std::uint32_t>(k));
+                const int jx = (ix + dx + ncx_) % ncx_;
+                for (std::int32_t k = cell_head_[(jz * ncy_ + jy) * ncx_ + jx]; k >= 0; k = cell_next_[k]) {
+                    if (static_cast<std::uint32_t>(k) == i) continue;
+                    const Vec3 d = separation(c, centre_[k]);
+                    if (d.x * d.x + d.y * d.y + d.z * d.z < rnl2_) f(static_cast<std::uint32_t>(k));
+                }
             }
         }
     }
@@ -162,17 +173,7 @@ void Engine::build_cells_and_lists() {
     std::vector<std::vector<std::uint32_t>> lists(n);
     std::uint32_t longest = 0;
     for (std::uint32_t i = 0; i < n; ++i) {
-        const Vec3 c = centre_[i];
-        const std::uint32_t ci = cell_of_[i];
-        const int ix = static_cast<int>(ci % ncx_), iy = static_cast<int>((ci / ncx_) % ncy_),
-                  iz = static_cast<int>(ci / (static_cast<std::uint32_t>(ncx_) * ncy_));
-        for_cells_around(ix, iy, iz, ncx_, ncy_, ncz_, !cfg_.walls, cell_head_, cell_next_, [&](std::uint32_t k) {
-            if (k == i) return;
-            const double dx = geom::min_image(centre_[k].x - c.x, cfg_.Lx, hLx_);
-            const double dy = geom::min_image(centre_[k].y - c.y, cfg_.Ly, hLy_);
-            const double dz = cfg_.walls ? centre_[k].z - c.z : geom::min_image(centre_[k].z - c.z, cfg_.H, hLz_);
-            if (dx * dx + dy * dy + dz * dz < rnl2_) lists[i].push_back(k);
-        });
+        for_centres_near(i, [&](std::uint32_t k) { lists[i].push_back(k); });
         longest = std::max<std::uint32_t>(longest, static_cast<std::uint32_t>(lists[i].size()));
     }
     while (nl_cap_ < longest + 8) nl_cap_ *= 2;
@@ -428,9 +429,8 @@ void Engine::pair_event(std::uint32_t i, const Event& e) {
     advance(j);
     Particle& a = p_[i];
     Particle& b = p_[j];
-    const double rx = geom::min_image(b.x - a.x, cfg_.Lx, hLx_);
-    const double ry = geom::min_image(b.y - a.y, cfg_.Ly, hLy_);
-    const double rz = cfg_.walls ? b.z - a.z : geom::min_image(b.z - a.z, cfg_.H, hLz_);
+    const Vec3 r = separation({a.x, a.y, a.z}, {b.x, b.y, b.z});
+    const double rx = r.x, ry = r.y, rz = r.z;
     const double vx = b.vx - a.vx, vy = b.vy - a.vy, vz = b.vz - a.vz;
     rules::Kick dv;
     if (e.kind == EventKind::Contact) {
@@ -517,16 +517,8 @@ void Engine::rebuild_list(std::uint32_t i) {
         cell_erase(i);
         cell_insert(i, c);
     }
-    const Vec3 ci = centre_[i];
     scratch_new_.clear();
-    const int ix = static_cast<int>(c % ncx_), iy = static_cast<int>((c / ncx_) % ncy_),
-              iz = static_cast<int>(c / (static_cast<std::uint32_t>(ncx_) * ncy_));
-    for_cells_around(ix, iy, iz, ncx_, ncy_, ncz_, !cfg_.walls, cell_head_, cell_next_, [&](std::uint32_t k) {
-        if (k == i) return;
-        const double dx = geom::min_image(centre_[k].x - ci.x, cfg_.Lx, hLx_);
-        const double dy = geom::min_image(centre_[k].y - ci.y, cfg_.Ly, hLy_);
-        const double dz = cfg_.walls ? centre_[k].z - ci.z : geom::min_image(centre_[k].z - ci.z, cfg_.H, hLz_);
-        if (dx * dx + dy * dy + dz * dz >= rnl2_) return;
+    for_centres_near(i, [&](std::uint32_t k) {
         std::uint64_t& m = mark_[k];
         if ((m & ~std::uint64_t{3}) == old_mark) {  // already a neighbour: keep, with its flag
             const bool br = (m & 1) != 0;
@@ -743,10 +735,8 @@ void Engine::check_invariants() const {
     const double reach = r_int_ + tol;
     for (std::uint32_t i = 0; i < n; ++i)
         for (std::uint32_t j = i + 1; j < n; ++j) {
-            const double dx = geom::min_image(pos[j].x - pos[i].x, cfg_.Lx, hLx_);
-            const double dy = geom::min_image(pos[j].y - pos[i].y, cfg_.Ly, hLy_);
-            const double dz = cfg_.walls ? pos[j].z - pos[i].z : geom::min_image(pos[j].z - pos[i].z, cfg_.H, hLz_);
-            const double rr = dx * dx + dy * dy + dz * dz;
+            const Vec3 d = separation(pos[i], pos[j]);
+            const double rr = d.x * d.x + d.y * d.y + d.z * d.z;
             if (rr > reach * reach) continue;
             const double r = std::sqrt(rr);
             if (r < 1.0 - tol) fail("overlap of " + std::to_string(i) + " and " + std::to_string(j) + ": r = " + std::to_string(r));
@@ -761,10 +751,8 @@ void Engine::check_invariants() const {
             const std::uint32_t e = nl_[static_cast<std::size_t>(i) * nl_cap_ + k];
             if (!(e & kBridgedBit)) continue;
             const std::uint32_t j = e & kIdMask;
-            const double dx = geom::min_image(pos[j].x - pos[i].x, cfg_.Lx, hLx_);
-            const double dy = geom::min_image(pos[j].y - pos[i].y, cfg_.Ly, hLy_);
-            const double dz = cfg_.walls ? pos[j].z - pos[i].z : geom::min_image(pos[j].z - pos[i].z, cfg_.H, hLz_);
-            const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+            const Vec3 d = separation(pos[i], pos[j]);
+            const double r = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
             if (r > 1.0 + cfg_.s_cb + tol) fail("bridged pair outside its well: r = " + std::to_string(r));
         }
     const Ledger l = ledger();

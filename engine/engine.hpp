@@ -144,6 +144,9 @@ private:
     void list_remove(std::uint32_t owner, std::uint32_t j);
     void grow_lists();
     std::uint32_t cell_index(double x, double y, double z) const;
+    Vec3 separation(const Vec3& from, const Vec3& to) const;  // minimum image of to - from
+    template <class F>
+    void for_centres_near(std::uint32_t i, F&& f) const;
     void cell_insert(std::uint32_t i, std::uint32_t c);
     void cell_erase(std::uint32_t i);
     void record_profiles();
