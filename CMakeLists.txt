@@ -27,7 +27,8 @@ target_include_directories(wetsweep_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Measurement on top of the engine: arrest criterion and critical-force estimator.
 add_library(wetsweep_orchestrator STATIC
   orchestrator/outcome.cpp
-  orchestrator/estimator.cpp)
+  orchestrator/estimator.cpp
+  orchestrator/judged_run.cpp)
 target_link_libraries(wetsweep_orchestrator PUBLIC wetsweep_engine)
 
 # Command-line layer: scene files, result files, subcommands.
@@ -35,7 +36,8 @@ add_library(wetsweep_app STATIC
   app/scene_json.cpp
   app/result_json.cpp
   app/run_command.cpp
-  app/bench_command.cpp)
+  app/bench_command.cpp
+  app/threshold_command.cpp)
 target_link_libraries(wetsweep_app PUBLIC wetsweep_engine wetsweep_orchestrator nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_definitions(wetsweep_app PUBLIC WETSWEEP_VERSION="${PROJECT_VERSION}")
 

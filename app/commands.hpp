@@ -6,5 +6,6 @@ namespace wetsweep::app {
 
 int run_command(int argc, char** argv);
 int bench_command(int argc, char** argv);
+int threshold_command(int argc, char** argv);
 
 }  // namespace wetsweep::app

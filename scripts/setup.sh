@@ -5,7 +5,7 @@
 set -euo pipefail
 
 packages=(
-  g++ cmake ninja-build pkg-config python3
+  g++ cmake ninja-build pkg-config python3 gnuplot-nox
   libeigen3-dev libsqlite3-dev nlohmann-json3-dev libspdlog-dev libgtest-dev libcpp-httplib-dev
 )
 
