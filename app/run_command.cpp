@@ -91,7 +91,11 @@ int run_command(int argc, char** argv) {
         return 2;
     }
     const Scene& scene = parsed.scene;
-    const std::string meta = scene_to_json(scene).dump();
+    // What a checkpoint must match to be resumed: the scene without t_max, so that a run can
+    // also be resumed to go on further than it was first meant to.
+    json identity = scene_to_json(scene);
+    identity.erase("t_max");
+    const std::string meta = identity.dump();
 
     try {
         const auto wall0 = Clock::now();

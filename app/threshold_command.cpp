@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -40,16 +41,17 @@ std::vector<FieldError> parse_point(const std::string& text, PointFile& out) {
     if (!j.is_object()) return {{"(point)", "must be a JSON object"}};
     std::vector<FieldError> err;
     if (j.contains("F")) err.push_back({"F", "not allowed in a point: the estimator chooses the amplitudes"});
-    auto num = [&](const char* key, double& dst, double lo) {
+    auto num = [&](const char* key, double& dst, bool zero_ok) {
         if (!j.contains(key)) return;
         const json& v = j[key];
-        if (!v.is_number() || !(v.get<double>() > lo) || !std::isfinite(v.get<double>()))
-            err.push_back({key, "must be a finite number > " + std::to_string(lo) + ", got " + v.dump()});
-        else dst = v.get<double>();
+        const double x = v.is_number() ? v.get<double>() : -1.0;
+        if (!v.is_number() || !std::isfinite(x) || x < 0.0 || (x == 0.0 && !zero_ok))
+            err.push_back({key, std::string("must be a finite number ") + (zero_ok ? ">= 0" : "> 0") + ", got " + v.dump()});
+        else dst = x;
     };
-    num("tolerance", out.settings.tolerance, 0.0);
-    num("budget", out.settings.cpu_budget_s, 0.0);
-    num("F_guess", out.settings.F_guess, 0.0);
+    num("tolerance", out.settings.tolerance, false);
+    num("budget", out.settings.cpu_budget_s, true);  // 0: no limit
+    num("F_guess", out.settings.F_guess, false);
     if (j.contains("max_runs")) {
         const json& v = j["max_runs"];
         if (!v.is_number_integer() || v.get<long long>() < 1 || v.get<long long>() > 100000)

@@ -19,3 +19,7 @@ target_include_directories(orchestrator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
 include(GoogleTest)
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 gtest_discover_tests(orchestrator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# End-to-end tests of the wetsweep command line.
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:wetsweep>)
+set_tests_properties(cli PROPERTIES TIMEOUT 300)
