@@ -149,7 +149,13 @@ int threshold_command(int argc, char** argv) {
                 s.F = p.F;
                 s.seed = p.seed;
                 threads.emplace_back([&, s, p] {
-                    JudgedRun r = run_judged(s, pt.criterion);
+                    JudgedRun r;
+                    try {
+                        r = run_judged(s, pt.criterion);
+                    } catch (const std::exception& ex) {  // a failed run is undecided, never arrested
+                        r.verdict.reason = std::string("engine error: ") + ex.what();
+                        r.stop_reason = "error";
+                    }
                     std::lock_guard<std::mutex> lock(mu);
                     finished.push_back({p, std::move(r)});
                     cv.notify_all();
