@@ -81,7 +81,7 @@ print("tradeoff: wrote", os.path.join(out, "tradeoff.csv"), "with", len(rows), "
 PY
 
 gnuplot <<GP
-set terminal pngcairo size 900,600
+set terminal pngcairo size 900,600 noenhanced
 set output "$out/tradeoff.png"
 set datafile separator ","
 set logscale xy
