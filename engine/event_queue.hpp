@@ -75,9 +75,15 @@ private:
             const std::size_t first = 4 * k + 1;
             if (first >= n) break;
             std::size_t best = first;
-            const std::size_t last = first + 4 < n ? first + 4 : n;
-            for (std::size_t c = first + 1; c < last; ++c)
-                if (heap_[c].t < heap_[best].t) best = c;
+            if (first + 4 <= n) {  // all four children: selects without branches (same ties)
+                const Entry* ch = &heap_[first];
+                std::size_t b01 = ch[1].t < ch[0].t ? 1 : 0;
+                std::size_t b23 = ch[3].t < ch[2].t ? 3 : 2;
+                best = first + (ch[b23].t < ch[b01].t ? b23 : b01);
+            } else {
+                for (std::size_t c = first + 1; c < n; ++c)
+                    if (heap_[c].t < heap_[best].t) best = c;
+            }
             if (!(heap_[best].t < e.t)) break;
             place(k, heap_[best]);
             k = best;
