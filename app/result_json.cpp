@@ -70,7 +70,6 @@ json result_json(const Engine& e, const Scene& scene, const std::string& stop_re
                      {"c1", p.c1},       {"C_f", p.C_f},         {"z", p.z}, {"phi", p.phi}};
     r["floor_force"] = second_half_stats(ser, t_from, &Sample::floor_force);
     r["ceiling_force"] = second_half_stats(ser, t_from, &Sample::ceiling_force);
-    (void)scene;
     return r;
 }
 

@@ -296,7 +296,7 @@ void Engine::predict(std::uint32_t i) {
             t = geom::exit_time(dx * dx + dy * dy + dz * dz, dx * a.vx + dy * a.vy + dz * a.vz,
                                 a.vx * a.vx + a.vy * a.vy + a.vz * a.vz, region_r2_);
         } else {
-            t = geom::leave_disc_time(dx * dx + dy * dy, dx * a.vx + dy * a.vy, a.vx * a.vx + a.vy * a.vy, region_a2_);
+            t = geom::exit_time(dx * dx + dy * dy, dx * a.vx + dy * a.vy, a.vx * a.vx + a.vy * a.vy, region_a2_);
             const double tz = geom::leave_slab_time(dz, a.vz, g, region_a_);
             if (tz < t) t = tz;
         }

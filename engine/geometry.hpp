@@ -94,11 +94,6 @@ inline double ceiling_time(double z, double vz, double g, double zc) {
     return 2.0 * dz / (vz + std::sqrt(d));
 }
 
-// Time until a displacement d(t) = d0 + v t (2-D, horizontal) reaches |d| = a.
-inline double leave_disc_time(double dd, double b, double vv, double a2) {
-    return exit_time(dd, b, vv, a2);
-}
-
 // Time until dz(t) = dz0 + vz t - g t^2 / 2 leaves [-a, a].
 inline double leave_slab_time(double dz0, double vz, double g, double a) {
     const double up = ceiling_time(dz0, vz, g, a);
