@@ -15,6 +15,10 @@ add_compile_options(-fno-math-errno -ffp-contract=off)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(GTest REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+find_package(Threads REQUIRED)
 
 # The engine: no JSON, no logging, nothing heavy; everything else links it.
 add_library(wetsweep_engine STATIC
@@ -28,8 +32,32 @@ target_include_directories(wetsweep_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(wetsweep_orchestrator STATIC
   orchestrator/outcome.cpp
   orchestrator/estimator.cpp
-  orchestrator/judged_run.cpp)
+  orchestrator/judged_run.cpp
+  orchestrator/fits.cpp)
 target_link_libraries(wetsweep_orchestrator PUBLIC wetsweep_engine)
+# Eigen stays inside fits.cpp: no header of the project includes it.
+target_link_libraries(wetsweep_orchestrator PRIVATE Eigen3::Eigen)
+
+# The service around them: study specs, the SQLite store, executors, the daemon's scheduler.
+# The schema is one SQL file, compiled into the store.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/orchestrator/schema.sql WETSWEEP_SCHEMA_SQL)
+configure_file(orchestrator/schema.sql.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/schema_sql.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS orchestrator/schema.sql)
+add_library(wetsweep_service STATIC
+  orchestrator/spec.cpp
+  orchestrator/store.cpp
+  orchestrator/local_executor.cpp
+  orchestrator/slurm_executor.cpp
+  orchestrator/daemon.cpp)
+target_include_directories(wetsweep_service PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(wetsweep_service PUBLIC wetsweep_orchestrator nlohmann_json::nlohmann_json spdlog::spdlog
+  PkgConfig::SQLITE3 Threads::Threads)
+target_compile_definitions(wetsweep_service PUBLIC WETSWEEP_VERSION="${PROJECT_VERSION}")
+
+# The HTTP/JSON API (cpp-httplib stays inside server/*.cpp).
+add_library(wetsweep_server STATIC
+  server/api.cpp)
+target_link_libraries(wetsweep_server PUBLIC wetsweep_service)
 
 # Command-line layer: scene files, result files, subcommands.
 add_library(wetsweep_app STATIC
@@ -37,8 +65,13 @@ add_library(wetsweep_app STATIC
   app/result_json.cpp
   app/run_command.cpp
   app/bench_command.cpp
-  app/threshold_command.cpp)
-target_link_libraries(wetsweep_app PUBLIC wetsweep_engine wetsweep_orchestrator nlohmann_json::nlohmann_json spdlog::spdlog)
+  app/threshold_command.cpp
+  app/fit_json.cpp
+  app/serve_command.cpp
+  app/client_commands.cpp
+  app/report_command.cpp)
+target_link_libraries(wetsweep_app PUBLIC wetsweep_engine wetsweep_orchestrator wetsweep_service wetsweep_server
+  nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_definitions(wetsweep_app PUBLIC WETSWEEP_VERSION="${PROJECT_VERSION}")
 
 add_executable(wetsweep app/main.cpp)

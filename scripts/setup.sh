@@ -7,7 +7,14 @@ set -euo pipefail
 packages=(
   g++ cmake ninja-build pkg-config python3 gnuplot-nox
   libeigen3-dev libsqlite3-dev nlohmann-json3-dev libspdlog-dev libgtest-dev libcpp-httplib-dev
+  sqlite3 curl jq
+  clang-14 libclang-rt-14-dev
+  slurm-wlm munge
+  chromium
 )
+# The web page is built with Node.js and npm: the machine's own when it has them, else Debian's.
+command -v node >/dev/null 2>&1 || packages+=(nodejs)
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 
 installed() {  # true when dpkg reports the package as fully installed
   [ "$(dpkg-query -W -f='${Status}' "$1" 2>/dev/null || true)" = "install ok installed" ]

@@ -12,13 +12,24 @@ target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The orchestrator's tests: arrest criterion and F_ex estimator.
 add_executable(orchestrator_tests
   orchestrator_outcome_test.cpp
-  orchestrator_estimator_test.cpp)
+  orchestrator_estimator_test.cpp
+  orchestrator_fits_test.cpp)
 target_link_libraries(orchestrator_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
 target_include_directories(orchestrator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The service's tests: study specs, the store, the daemon's pieces, the API.
+add_executable(service_tests
+  service_spec_test.cpp
+  service_store_test.cpp
+  service_slurm_executor_test.cpp
+  server_api_test.cpp)
+target_link_libraries(service_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
+target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 include(GoogleTest)
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 gtest_discover_tests(orchestrator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # End-to-end tests of the wetsweep command line.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:wetsweep>)
