@@ -44,6 +44,7 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/orchestrator/schema.sql WETSWEEP_SCHEMA_SQ
 configure_file(orchestrator/schema.sql.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/schema_sql.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS orchestrator/schema.sql)
 add_library(wetsweep_service STATIC
+  orchestrator/scene_json.cpp
   orchestrator/spec.cpp
   orchestrator/store.cpp
   orchestrator/local_executor.cpp
@@ -61,7 +62,6 @@ target_link_libraries(wetsweep_server PUBLIC wetsweep_service)
 
 # Command-line layer: scene files, result files, subcommands.
 add_library(wetsweep_app STATIC
-  app/scene_json.cpp
   app/result_json.cpp
   app/run_command.cpp
   app/bench_command.cpp

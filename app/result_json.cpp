@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "app/scene_json.hpp"
+#include "orchestrator/scene_json.hpp"
 
 namespace wetsweep::app {
 

@@ -13,7 +13,7 @@
 
 #include "app/commands.hpp"
 #include "app/result_json.hpp"
-#include "app/scene_json.hpp"
+#include "orchestrator/scene_json.hpp"
 #include "engine/init.hpp"
 
 namespace wetsweep::app {

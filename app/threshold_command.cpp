@@ -15,7 +15,7 @@
 #include <thread>
 
 #include "app/commands.hpp"
-#include "app/scene_json.hpp"
+#include "orchestrator/scene_json.hpp"
 #include "orchestrator/estimator.hpp"
 #include "orchestrator/judged_run.hpp"
 

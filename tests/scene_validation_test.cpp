@@ -1,4 +1,4 @@
-// Scene files (app/scene_json.hpp): every bad input is refused with an error naming its field;
+// Scene files (orchestrator/scene_json.hpp): every bad input is refused with an error naming its field;
 // valid scenes derive N = round(0.64 L A L h / (pi / 6)) and H = 1.5 h. And a scene the
 // validation accepts must be one the engine can start.
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "app/scene_json.hpp"
+#include "orchestrator/scene_json.hpp"
 #include "engine/engine.hpp"
 #include "engine/init.hpp"
 #include "engine/scene.hpp"
@@ -16,8 +16,6 @@
 namespace wetsweep {
 namespace {
 
-using app::parse_scene_text;
-using app::SceneParse;
 
 std::set<std::string> fields(const SceneParse& p) {
     std::set<std::string> f;
@@ -33,9 +31,9 @@ void expect_refused(const std::string& text, const std::string& field, const std
     ASSERT_NO_THROW(p = parse_scene_text(text)) << text;
     ASSERT_FALSE(p.errors.empty()) << "accepted: " << text;
     const std::set<std::string> f = fields(p);
-    EXPECT_TRUE(f.count(field)) << text << " does not name " << field << ":\n" << app::format_errors(p.errors);
+    EXPECT_TRUE(f.count(field)) << text << " does not name " << field << ":\n" << format_errors(p.errors);
     for (const std::string& x : f)
-        EXPECT_TRUE(x == field || also.count(x)) << text << " blames " << x << ":\n" << app::format_errors(p.errors);
+        EXPECT_TRUE(x == field || also.count(x)) << text << " blames " << x << ":\n" << format_errors(p.errors);
     for (const auto& e : p.errors) EXPECT_FALSE(e.reason.empty()) << text;
 }
 
@@ -71,7 +69,7 @@ TEST(SceneValidation, NotANumberNamesItsField) {
         ASSERT_FALSE(p.errors.empty()) << text;
         const std::string f = p.errors.front().field;
         EXPECT_TRUE(f == "L" || f == "E_cb" || p.errors.front().reason.find("1e400") != std::string::npos)
-            << text << ": " << app::format_errors(p.errors);
+            << text << ": " << format_errors(p.errors);
     }
 }
 
@@ -110,7 +108,7 @@ TEST(SceneValidation, UnknownKeysAreRefused) {
     expect_refused(R"({"L": 10, "h": 4, "F": 1, "l": 10})", "l");
     // a key the caller handles itself is let through
     const SceneParse p = parse_scene_text(R"({"L": 10, "h": 4, "F": 1, "label": "x"})", {"label"});
-    EXPECT_TRUE(p.errors.empty()) << app::format_errors(p.errors);
+    EXPECT_TRUE(p.errors.empty()) << format_errors(p.errors);
 }
 
 TEST(SceneValidation, RequiredFields) {
@@ -120,7 +118,7 @@ TEST(SceneValidation, RequiredFields) {
     expect_refused(R"({"L": 10, "h": 4, "N": 900, "F": 1})", "N");  // both
     const SceneParse p = parse_scene_text(R"({})");
     const std::set<std::string> f = fields(p);
-    EXPECT_TRUE(f.count("L") && f.count("F")) << app::format_errors(p.errors);
+    EXPECT_TRUE(f.count("L") && f.count("F")) << format_errors(p.errors);
     for (const std::string& x : f) EXPECT_TRUE(x == "L" || x == "F" || x == "h") << x;
 }
 
@@ -163,7 +161,7 @@ TEST(SceneValidation, DerivedParticleNumberAndHeight) {
         const std::string text = "{\"L\": " + std::to_string(c.L) + ", \"aspect\": " + std::to_string(c.aspect) +
                                  ", \"h\": " + std::to_string(c.h) + ", \"F\": 0.5}";
         const SceneParse p = parse_scene_text(text);
-        ASSERT_TRUE(p.errors.empty()) << text << "\n" << app::format_errors(p.errors);
+        ASSERT_TRUE(p.errors.empty()) << text << "\n" << format_errors(p.errors);
         const double pi = std::acos(-1.0);
         const long long N = std::llround(0.64 * c.L * (c.aspect * c.L) * c.h / (pi / 6.0));
         EXPECT_EQ(N, c.N_by_hand);
@@ -176,7 +174,7 @@ TEST(SceneValidation, DerivedParticleNumberAndHeight) {
     }
     // N given instead of h: h is derived back, H given is kept
     const SceneParse p = parse_scene_text(R"({"L": 10, "N": 500, "H": 5, "F": 0})");
-    ASSERT_TRUE(p.errors.empty()) << app::format_errors(p.errors);
+    ASSERT_TRUE(p.errors.empty()) << format_errors(p.errors);
     EXPECT_EQ(p.scene.N, 500);
     EXPECT_NEAR(p.scene.h, 500 * (std::acos(-1.0) / 6.0) / (0.64 * 10 * 20), 1e-12);
     EXPECT_EQ(p.scene.H, 5.0);

@@ -9,7 +9,7 @@
 
 #include "engine/scene.hpp"
 
-namespace wetsweep::app {
+namespace wetsweep {
 
 struct SceneParse {
     Scene scene;
@@ -26,4 +26,4 @@ nlohmann::json scene_to_json(const Scene& s);
 
 std::string format_errors(const std::vector<FieldError>& errors);
 
-}  // namespace wetsweep::app
+}  // namespace wetsweep

@@ -1,11 +1,11 @@
-#include "app/scene_json.hpp"
+#include "orchestrator/scene_json.hpp"
 
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
-namespace wetsweep::app {
+namespace wetsweep {
 
 using nlohmann::json;
 
@@ -102,4 +102,4 @@ std::string format_errors(const std::vector<FieldError>& errors) {
     return out;
 }
 
-}  // namespace wetsweep::app
+}  // namespace wetsweep
