@@ -57,7 +57,8 @@ target_compile_definitions(wetsweep_service PUBLIC WETSWEEP_VERSION="${PROJECT_V
 
 # The HTTP/JSON API (cpp-httplib stays inside server/*.cpp).
 add_library(wetsweep_server STATIC
-  server/api.cpp)
+  server/api.cpp
+  app/fit_json.cpp)
 target_link_libraries(wetsweep_server PUBLIC wetsweep_service)
 
 # Command-line layer: scene files, result files, subcommands.
@@ -66,7 +67,6 @@ add_library(wetsweep_app STATIC
   app/run_command.cpp
   app/bench_command.cpp
   app/threshold_command.cpp
-  app/fit_json.cpp
   app/serve_command.cpp
   app/client_commands.cpp
   app/report_command.cpp)
