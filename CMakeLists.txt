@@ -46,6 +46,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS orchestrator/sche
 add_library(wetsweep_service STATIC
   orchestrator/scene_json.cpp
   orchestrator/spec.cpp
+  orchestrator/point_json.cpp
   orchestrator/store.cpp
   orchestrator/local_executor.cpp
   orchestrator/slurm_executor.cpp

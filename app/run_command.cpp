@@ -15,6 +15,9 @@
 #include "app/result_json.hpp"
 #include "orchestrator/scene_json.hpp"
 #include "engine/init.hpp"
+#include "orchestrator/outcome.hpp"
+
+#include <sys/resource.h>
 
 namespace wetsweep::app {
 
@@ -44,6 +47,13 @@ bool write_atomically(const std::string& path, const std::string& data) {
     return std::rename(tmp.c_str(), path.c_str()) == 0;
 }
 
+double process_cpu_seconds() {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+           1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
 void save_checkpoint(const Engine& e, const std::string& path, const std::string& meta) {
     std::ostringstream buf;
     e.save(buf, meta);
@@ -55,6 +65,7 @@ int run_command(int argc, char** argv) {
     std::string scene_path, out_path, ckpt_path, resume_path;
     double ckpt_every = 0;
     std::uint64_t check_every = 0;
+    bool judge = false, early_stop = true;
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
         auto value = [&](const char* name) -> std::string {
@@ -66,6 +77,8 @@ int run_command(int argc, char** argv) {
             else if (arg == "--checkpoint") ckpt_path = value("--checkpoint");
             else if (arg == "--checkpoint-every") ckpt_every = std::stod(value("--checkpoint-every"));
             else if (arg == "--resume") resume_path = value("--resume");
+            else if (arg == "--judge") judge = true;
+            else if (arg == "--no-early-stop") early_stop = false;
             else if (arg == "--check-every") check_every = std::stoull(value("--check-every"));
             else if (!arg.empty() && arg[0] == '-') throw std::invalid_argument("unknown option " + arg);
             else if (scene_path.empty()) scene_path = arg;
@@ -122,10 +135,22 @@ int run_command(int argc, char** argv) {
                          scene.aspect * scene.L, scene.H, scene.F,
                          std::chrono::duration<double>(Clock::now() - wall0).count());
         }
+        // The arrest criterion (--judge) sees every sample from t = 0: after a resume it first
+        // replays the samples the checkpoint holds, so a resumed run stops exactly where an
+        // uninterrupted one would.
+        std::optional<ArrestCriterion> criterion;
+        bool decided = false;
+        if (judge) {
+            CriterionParams cp;
+            cp.early_stop = early_stop;
+            criterion.emplace(scene, cp);
+            for (const Sample& s : engine->series()) decided = decided || criterion->observe(s);
+        }
         const std::uint64_t events0 = engine->counters().physical();
         const auto t0 = Clock::now();
         auto last_ckpt = t0, last_log = t0;
-        engine->run(scene.t_max, [&](const Engine& e) {
+        Engine::Stop stop = Engine::Stop::Requested;
+        if (!decided) stop = engine->run(scene.t_max, [&](const Engine& e) {
             const auto now = Clock::now();
             if (!ckpt_path.empty() && std::chrono::duration<double>(now - last_ckpt).count() >= ckpt_every) {
                 save_checkpoint(e, ckpt_path, meta);
@@ -137,13 +162,21 @@ int run_command(int argc, char** argv) {
                              s.E_y / scene.N, s.bridges, e.counters().physical());
                 last_log = now;
             }
-            return false;
+            return criterion ? criterion->observe(e.series().back()) : false;
         });
         const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
         if (!ckpt_path.empty()) save_checkpoint(*engine, ckpt_path, meta);
-        json result = result_json(*engine, scene, "t_max");
+        const bool stopped_early = criterion && stop == Engine::Stop::Requested;
+        json result = result_json(*engine, scene, stopped_early ? "decided" : "t_max");
+        if (criterion) {
+            const Verdict v = stopped_early ? criterion->verdict() : criterion->finish(engine->time());
+            result["verdict"] = {{"outcome", to_string(v.outcome)}, {"t_decided", v.t_decided}, {"reason", v.reason}};
+        }
         const std::uint64_t events = engine->counters().physical() - events0;
-        result["perf"] = {{"wall_s", wall}, {"events", events}, {"events_per_s", wall > 0 ? events / wall : 0.0}};
+        result["perf"] = {{"wall_s", wall},
+                          {"events", events},
+                          {"events_per_s", wall > 0 ? events / wall : 0.0},
+                          {"cpu_s", process_cpu_seconds()}};
         if (!write_atomically(out_path, result.dump(1) + "\n")) {
             std::fprintf(stderr, "error: cannot write %s\n", out_path.c_str());
             return 1;

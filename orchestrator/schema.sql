@@ -57,7 +57,8 @@ CREATE TABLE runs (
   events         INTEGER NOT NULL DEFAULT 0,
   cpu_s          REAL NOT NULL DEFAULT 0,   -- all attempts
   wall_s         REAL NOT NULL DEFAULT 0,
-  attempts       INTEGER NOT NULL DEFAULT 0,
+  attempts       INTEGER NOT NULL DEFAULT 0,   -- starts (a daemon restart counts too)
+  failures       INTEGER NOT NULL DEFAULT 0,   -- attempts that ended badly (retried up to a limit)
   host           TEXT NOT NULL DEFAULT '',
   dir            TEXT NOT NULL,        -- run directory: scene.json, checkpoint.bin, result.json, logs
   job_id         TEXT NOT NULL DEFAULT '', -- the executor's handle (pid, Slurm job id)

@@ -64,7 +64,7 @@ struct RunRow {
     std::uint64_t seed = 0;
     double t_decided = 0, t_end = 0, cpu_s = 0, wall_s = 0;
     std::uint64_t events = 0;
-    int attempts = 0;
+    int attempts = 0, failures = 0;
     std::string summary_json, series_json;  // series_json only when asked for
     double created_at = 0, started_at = 0, finished_at = 0;
     int round = -1;                         // in the context of a point; -1 otherwise
@@ -157,8 +157,9 @@ public:
     std::vector<RunRow> runs_with_status(const std::string& status);
     void mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host);
     void mark_run_done(std::int64_t run_id, const RunResult& r);
-    // Back to the queue (to be resumed or restarted); counts_attempt: the attempt failed.
-    void mark_run_requeued(std::int64_t run_id, double cpu_s, const std::string& why);
+    // Back to the queue (to be resumed or restarted); failed_attempt: the attempt ended badly
+    // (counted against the retry limit), rather than being cut short by a daemon restart.
+    void mark_run_requeued(std::int64_t run_id, double cpu_s, const std::string& why, bool failed_attempt);
     void mark_run_failed(std::int64_t run_id, double cpu_s, const std::string& why);
     void mark_run_canceled(std::int64_t run_id, const std::string& why);
     // Running runs that no active point wants any more (their studies were canceled).
