@@ -1,7 +1,8 @@
 // Study specs: the JSON a user submits, validated into the list of grid points the daemon
-// estimates F_ex at. The format is documented in the README and in studies/study.schema.json;
-// every error names its field (a JSON path such as "grid.h.steps") and the reason.
-// Uses the JSON library's forward header only.
+// estimates F_ex at. The format is documented in studies/SPEC.md and in
+// studies/study.schema.json; every error names its field (a JSON path such as
+// "grid.h.steps", "points[3].h", or "grid (L=10, h=0.5, E_cb=0.375, s_cb=0.0625).h" for a
+// grid point) and the reason. Uses the JSON library's forward header only.
 #pragma once
 
 #include <cstdint>
@@ -27,20 +28,43 @@ struct PointSpec {
 
 struct StudySpec {
     std::string name;
+    std::string description;        // free text, "" when not given
     int priority = 1;               // share of the workers relative to other studies (>= 1)
+    std::uint64_t seed = 1;         // the study's base seed (protocol.seed)
     std::vector<PointSpec> points;  // in a canonical order (the grid's, or the list's)
 };
 
 struct SpecLimits {
-    std::size_t max_points = 1000;  // a grid above this is refused
+    std::size_t max_points = 1000;      // a grid (or list) above this is refused
+    std::size_t max_bytes = 1u << 20;   // parse_spec_text: longer text is refused
+    int max_depth = 64;                 // parse_spec_text: deeper nesting is refused before parsing
+    std::size_t max_errors = 100;       // errors listed; beyond, one last error counts the rest
 };
 
 struct SpecParse {
     StudySpec spec;
-    std::vector<FieldError> errors;  // empty: spec usable
+    std::vector<FieldError> errors;  // empty: spec usable (spec.points is empty otherwise)
 };
 
 SpecParse parse_spec(const nlohmann::json& j, const SpecLimits& limits = {});
 SpecParse parse_spec_text(const std::string& text, const SpecLimits& limits = {});
+
+// The seed of the point (L, h, E_cb, s_cb) in a study of base seed `base`, from the IEEE 754
+// bit patterns b(x) of the values:
+//     z = splitmix64(base); z = splitmix64(z ^ b(L)); z = splitmix64(z ^ b(h));
+//     z = splitmix64(z ^ b(E_cb)); seed = splitmix64(z ^ b(s_cb))
+// The same point and base seed give the same seed in every study (so the store can share its
+// runs); each step is a bijection, so points that differ in one parameter never collide.
+std::uint64_t point_seed(std::uint64_t base, double L, double h, double E_cb, double s_cb);
+
+// "L=10, h=5, E_cb=0.375, s_cb=0.0625" (shortest round-trip decimals).
+std::string point_label(const PointSpec& p);
+
+// The point's parameters for the store and the API:
+// {"L", "h", "E_cb", "s_cb", "aspect", "H", "N", "seed"}.
+nlohmann::json spec_point_json(const PointSpec& p);
+
+// One line per error: "error: spec field 'grid.h.steps': must be ...".
+std::string format_spec_errors(const std::vector<FieldError>& errors);
 
 }  // namespace wetsweep
