@@ -73,7 +73,7 @@ add_library(wetsweep_app STATIC
   app/report_command.cpp)
 target_link_libraries(wetsweep_app PUBLIC wetsweep_engine wetsweep_orchestrator wetsweep_service wetsweep_server
   nlohmann_json::nlohmann_json spdlog::spdlog)
-target_compile_definitions(wetsweep_app PUBLIC WETSWEEP_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(wetsweep_app PRIVATE WETSWEEP_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web/dist")
 
 add_executable(wetsweep app/main.cpp)
 target_link_libraries(wetsweep PRIVATE wetsweep_app)

@@ -7,5 +7,11 @@ namespace wetsweep::app {
 int run_command(int argc, char** argv);
 int bench_command(int argc, char** argv);
 int threshold_command(int argc, char** argv);
+int serve_command(int argc, char** argv);
+int submit_command(int argc, char** argv);
+int status_command(int argc, char** argv);
+int cancel_command(int argc, char** argv);
+int export_command(int argc, char** argv);
+int report_command(int argc, char** argv);
 
 }  // namespace wetsweep::app
