@@ -1,0 +1,218 @@
+// End-to-end test of the web page in headless Chromium (Debian's /usr/bin/chromium, driven by
+// playwright-core from web/node_modules; no browser download). Against a daemon (or the mock)
+// that serves the page at BASE and holds the finished study STUDY:
+//   node tests/web/e2e.mjs --base http://127.0.0.1:PORT --study ID --artifacts DIR [--bad-spec FILE]
+// Checks: the list shows the study with its status and progress; the study page draws every
+// plot (uPlot canvases of non-zero size whose plot area has ink in the data's colours, the
+// E_y axis on a log scale); it polls with GETs only; a bad spec in the form shows the API's
+// field errors inline, and a spec that is not JSON shows where; no page error. Screenshots go
+// to DIR. Prints one line per check and 'N passed, M failed'; exits non-zero on a failure.
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { createRequire } from 'node:module';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const args = process.argv.slice(2);
+const opt = (name, def) => {
+  const i = args.indexOf(name);
+  return i >= 0 && i + 1 < args.length ? args[i + 1] : def;
+};
+const BASE = opt('--base', 'http://127.0.0.1:8089').replace(/\/$/, '');
+const STUDY = opt('--study', '7');
+const ART = path.resolve(opt('--artifacts', 'build/web-artifacts'));
+const BAD_SPEC = opt('--bad-spec', '');
+const WEB = path.resolve(opt('--web-src', path.join(here, '../../web')));
+const CHROMIUM = opt('--chromium', process.env.CHROMIUM || '/usr/bin/chromium');
+
+const require = createRequire(path.join(WEB, 'package.json'));
+const { chromium } = require('playwright-core');
+
+fs.mkdirSync(ART, { recursive: true });
+let passed = 0, failed = 0;
+function check(name, ok, detail = '') {
+  if (ok) passed++;
+  else failed++;
+  console.log(`${ok ? 'PASS' : 'FAIL'} ${name}${detail ? ` — ${detail}` : ''}`);
+  return ok;
+}
+
+// What a uPlot chart inside `selector` shows: canvas size, its series, scales, and how many
+// pixels of the plot area carry ink (not white, not the light grid), and of given colours.
+async function plotInfo(page, selector, colours = []) {
+  return page.evaluate(
+    ({ selector, colours }) => {
+      const box = document.querySelector(selector);
+      if (!box) return { found: false };
+      const canvas = box.querySelector('canvas');
+      const u = box._plot?.u;
+      if (!canvas || !u) return { found: !!canvas, plot: !!u };
+      const ctx = canvas.getContext('2d');
+      const { left, top, width, height } = u.bbox;
+      const img = ctx.getImageData(Math.round(left), Math.round(top), Math.max(1, Math.round(width)), Math.max(1, Math.round(height))).data;
+      const rgb = colours.map((c) => [1, 3, 5].map((i) => parseInt(c.slice(i, i + 2), 16)));
+      let ink = 0;
+      const hits = colours.map(() => 0);
+      for (let i = 0; i < img.length; i += 4) {
+        const [r, g, b, a] = [img[i], img[i + 1], img[i + 2], img[i + 3]];
+        if (a < 128) continue;
+        const max = Math.max(r, g, b), min = Math.min(r, g, b);
+        if (max < 200 || max - min > 40) ink++;
+        rgb.forEach((c, k) => {
+          if (Math.abs(r - c[0]) + Math.abs(g - c[1]) + Math.abs(b - c[2]) < 60) hits[k]++;
+        });
+      }
+      const rect = canvas.getBoundingClientRect();
+      return {
+        found: true,
+        plot: true,
+        cssWidth: rect.width,
+        cssHeight: rect.height,
+        series: u.series.length - 1,
+        values: u.data.slice(1).reduce((n, s) => n + s.filter((v) => v !== null && v !== undefined).length, 0),
+        yDistr: u.scales.y?.distr,
+        axisLabels: u.axes.map((a) => a.label || ''),
+        ink,
+        hits,
+      };
+    },
+    { selector, colours },
+  );
+}
+
+const COL = { flowing: '#1f6fb4', arrested: '#c8322d', data: '#1b1b1b', fit: '#2a9d5c', diagonal: '#777777' };
+
+const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'wetsweep-chromium-'));
+// A fresh profile of its own (playwright passes it as --user-data-dir).
+const context = await chromium.launchPersistentContext(profile, {
+  executablePath: CHROMIUM,
+  headless: true,
+  args: [
+    '--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+    '--disable-component-update', '--no-first-run', '--disable-quic', '--disable-sync',
+    '--disable-dev-shm-usage',
+  ],
+  viewport: { width: 1280, height: 900 },
+  deviceScaleFactor: 1,
+  timeout: 60000,
+});
+let exitCode = 1;
+try {
+  const page = context.pages()[0] || (await context.newPage());
+  page.setDefaultTimeout(20000);
+  const pageErrors = [];
+  page.on('pageerror', (e) => pageErrors.push(`page error: ${e.message}`));
+  page.on('console', (m) => {
+    if (m.type() === 'error' && !/status of 4\d\d/.test(m.text())) pageErrors.push(`console: ${m.text()}`);
+  });
+  const requests = [];
+  page.on('request', (r) => requests.push({ method: r.method(), url: r.url(), at: Date.now() }));
+  const badResponses = [];
+  page.on('response', (r) => {
+    if (r.status() >= 500 || (r.status() === 404 && !/\/fit$/.test(r.url()))) badResponses.push(`${r.status()} ${r.url()}`);
+  });
+
+  // ---- the list ----
+  await page.goto(`${BASE}/`, { waitUntil: 'load' });
+  const row = page.locator(`#studies tr.study-row[data-id="${STUDY}"]`);
+  await row.waitFor({ state: 'visible' }).catch(() => {});
+  check('list shows the study', (await row.count()) === 1);
+  const rowText = (await row.count()) ? await row.innerText() : '';
+  check('list shows its status', /complete/.test(rowText), rowText.replace(/\s+/g, ' ').slice(0, 160));
+  const bar = await page.locator(`#studies tr[data-id="${STUDY}"] .progress .done`).evaluate((e) => e.getBoundingClientRect().width).catch(() => 0);
+  check('list shows a filled progress bar', bar > 0, `done bar ${bar.toFixed(0)} px`);
+  await page.screenshot({ path: path.join(ART, 'list.png'), fullPage: true });
+
+  // ---- the study page ----
+  await page.locator(`#studies tr[data-id="${STUDY}"] a`).first().click();
+  await page.waitForFunction(() => document.querySelector('#sections .plot canvas') && document.querySelector('#collapse-plot canvas'), null, { timeout: 30000 }).catch(() => {});
+  await page.waitForFunction(
+    () => {
+      const b = document.querySelector('#trace-plot');
+      return b && b._plot && b._plot.u.series.length > 1 && b._plot.u.data[0].length > 0;
+    },
+    null,
+    { timeout: 30000 },
+  ).catch(() => {});
+  await page.waitForTimeout(300);
+
+  const sections = await page.locator('#sections .plot').count();
+  check('study page has a phase-boundary plot per section', sections >= 1, `${sections} section plots`);
+  for (let i = 0; i < sections; i++) {
+    const info = await plotInfo(page, `#sections .plot-card:nth-child(${i + 1}) .plot`, [COL.data, COL.fit]);
+    check(
+      `section plot ${i + 1} drawn`,
+      info.plot && info.cssWidth > 100 && info.cssHeight > 100 && info.values > 0 && info.ink > 200 && info.hits[0] > 20,
+      `size ${info.cssWidth}x${info.cssHeight}, ${info.values} values, ink ${info.ink}, data px ${info.hits?.[0]}, fit px ${info.hits?.[1]}, axes ${JSON.stringify(info.axisLabels)}`,
+    );
+    check(`section plot ${i + 1} has labelled axes with units`, info.plot && info.axisLabels.every((l) => /\[.+\]/.test(l)), JSON.stringify(info.axisLabels));
+  }
+  const col = await plotInfo(page, '#collapse-plot', [COL.diagonal, '#1f6fb4', '#c8322d', '#2a9d5c']);
+  check(
+    'collapse plot drawn (points and the diagonal)',
+    col.plot && col.cssWidth > 100 && col.cssHeight > 100 && col.values > 0 && col.ink > 200 && col.hits[0] > 20 && col.hits.slice(1).some((n) => n > 20),
+    `size ${col.cssWidth}x${col.cssHeight}, ${col.values} values, ink ${col.ink}, colour px ${JSON.stringify(col.hits)}`,
+  );
+  const fitRows = await page.locator('#constants tbody tr').count();
+  check('fitted constants listed', fitRows >= 2, `${fitRows} constants`);
+  const verdict = (await page.locator('#verdict').count()) ? await page.locator('#verdict').innerText() : '';
+  check('consistency verdict in words', verdict.length > 20, verdict.slice(0, 160));
+  const runRows = await page.locator('#runs tbody tr').count();
+  check('runs of the chosen point listed', runRows >= 1, `${runRows} runs`);
+  const runText = runRows ? await page.locator('#runs tbody').innerText() : '';
+  check('runs show amplitude and outcome', /flowing|arrested/.test(runText));
+  const tr = await plotInfo(page, '#trace-plot', [COL.flowing, COL.arrested]);
+  check(
+    'E_y(t) traces drawn on a log scale, coloured by outcome',
+    tr.plot && tr.cssWidth > 100 && tr.values > 0 && tr.yDistr === 3 && tr.ink > 200 && tr.hits[0] + tr.hits[1] > 50,
+    `size ${tr.cssWidth}x${tr.cssHeight}, ${tr.series} runs, ${tr.values} values, log=${tr.yDistr === 3}, flowing px ${tr.hits?.[0]}, arrested px ${tr.hits?.[1]}`,
+  );
+  await page.screenshot({ path: path.join(ART, 'study.png'), fullPage: true });
+
+  // Polling: over the next 7 s the page asks again, and with GETs only.
+  const t0 = Date.now();
+  await page.waitForTimeout(7000);
+  const polled = requests.filter((r) => r.at >= t0 && new URL(r.url).pathname.startsWith('/api/'));
+  check('study page polls the API', polled.filter((r) => new URL(r.url).pathname === `/api/studies/${STUDY}`).length >= 2, `${polled.length} API requests in 7 s`);
+  check('polling uses GET only', polled.every((r) => r.method === 'GET'), [...new Set(polled.map((r) => r.method))].join(','));
+
+  // ---- the submit form ----
+  await page.goto(`${BASE}/#/submit`);
+  await page.locator('#spec-text').waitFor();
+  const options = await page.locator('#spec-pick option').count();
+  check('form offers the ready specs', options >= 2, `${options - 1} ready specs`);
+  await page.locator('#spec-text').fill('{"name": "broken", ');
+  await page.locator('#spec-submit').click();
+  await page.locator('#spec-errors').waitFor({ state: 'visible' });
+  const jsonErr = await page.locator('#spec-errors').innerText();
+  check('text that is not JSON is refused with its position', /not valid JSON/i.test(jsonErr), jsonErr.replace(/\s+/g, ' ').slice(0, 120));
+
+  let bad = BAD_SPEC ? fs.readFileSync(BAD_SPEC, 'utf8') : '{"name": "bad", "priority": 0, "grid": {}}';
+  await page.locator('#spec-text').fill(bad);
+  const posts = [];
+  const onResp = (r) => {
+    if (r.request().method() === 'POST') posts.push(r.status());
+  };
+  page.on('response', onResp);
+  await page.locator('#spec-submit').click();
+  await page.waitForFunction(() => document.querySelectorAll('#spec-errors li.field-error').length > 0, null, { timeout: 10000 }).catch(() => {});
+  page.off('response', onResp);
+  const errText = await page.locator('#spec-errors').innerText();
+  const items = await page.locator('#spec-errors li.field-error').count();
+  check('a bad spec gets 422 from the API', posts.includes(422), `POST answered ${posts.join(',')}`);
+  check('its field errors are shown inline', items >= 1 && /priority/.test(errText), errText.replace(/\s+/g, ' ').slice(0, 200));
+  await page.screenshot({ path: path.join(ART, 'submit-error.png'), fullPage: true });
+
+  check('no page errors', pageErrors.length === 0, pageErrors.slice(0, 5).join(' | '));
+  check('no failed requests', badResponses.length === 0, badResponses.slice(0, 5).join(' | '));
+  exitCode = failed ? 1 : 0;
+} catch (err) {
+  check('test ran to the end', false, err.stack || String(err));
+} finally {
+  await context.close().catch(() => {});
+  fs.rmSync(profile, { recursive: true, force: true });
+}
+console.log(`web e2e: ${passed} passed, ${failed} failed`);
+console.log(`screenshots in ${ART}`);
+process.exit(failed ? 1 : exitCode);

@@ -1,0 +1,231 @@
+// Reading the API's JSON (server/API.md) into what the views draw, in one place.
+import { isNum, num } from './util.js';
+
+export function studiesOf(d) {
+  if (Array.isArray(d)) return d;
+  return Array.isArray(d?.studies) ? d.studies : [];
+}
+
+const PROGRESS_KEYS = [
+  'points_total', 'points_done', 'points_failed', 'points_running',
+  'runs_done', 'runs_running', 'runs_queued', 'runs_failed', 'cpu_s',
+];
+
+// The progress of a study; remaining_s is null while there is no estimate.
+export function progressOf(s) {
+  const src = s?.progress && typeof s.progress === 'object' ? s.progress : {};
+  const p = {};
+  for (const k of PROGRESS_KEYS) p[k] = isNum(src[k]) ? src[k] : 0;
+  p.remaining_s = isNum(src.remaining_s) ? src.remaining_s : null;
+  return p;
+}
+
+// A study's time in Unix seconds ("created", "updated", "finished"), null when not yet.
+export function time(obj, name) {
+  const t = obj?.[`${name}_at_unix`];
+  if (isNum(t)) return t;
+  const iso = obj?.[`${name}_at`];
+  if (typeof iso === 'string') {
+    const ms = Date.parse(iso);
+    if (Number.isFinite(ms)) return ms / 1000;
+  }
+  return null;
+}
+
+// A point with lo, hi taken out of its interval; an open upper bound is Infinity.
+function normPoint(p) {
+  const iv = Array.isArray(p.interval) ? p.interval : [p.lo, p.hi];
+  return { ...p, lo: isNum(iv[0]) ? iv[0] : null, hi: isNum(iv[1]) ? iv[1] : Infinity };
+}
+
+export function pointsOf(d) {
+  const pts = Array.isArray(d) ? d : Array.isArray(d?.points) ? d.points : [];
+  return pts.map(normPoint).sort((a, b) => (a.idx ?? 0) - (b.idx ?? 0));
+}
+
+export function runsOf(d) {
+  return Array.isArray(d) ? d : Array.isArray(d?.runs) ? d.runs : [];
+}
+
+export const PARAMS = ['L', 'h', 'E_cb', 's_cb'];
+
+export function pointLabel(p) {
+  return PARAMS.map((k) => `${k} = ${isNum(p[k]) ? Number(p[k].toPrecision(6)) : '?'}`).join(', ');
+}
+
+const PARAM_LABEL = { L: 'L  [d]', h: 'h  [d]', E_cb: 'E_cb  [m g d]', s_cb: 's_cb  [d]' };
+const SYMBOL = { 'a~': 'ã', 'b~': 'b̃', 'a~chi': 'ã χ', chi: 'χ', 'C_U dh': 'C_U δh' };
+
+function linspace(a, b, n) {
+  if (!(b > a)) return [a];
+  return Array.from({ length: n }, (_, i) => a + ((b - a) * i) / (n - 1));
+}
+
+const same = (a, b) => isNum(a) && isNum(b) && Math.abs(a - b) <= 1e-9 * Math.max(Math.abs(a), Math.abs(b), 1e-300);
+
+// The fixed parameters of a section as [[name, value]] (the report gives pairs or an object).
+function fixedPairs(f) {
+  if (Array.isArray(f)) return f.map((x) => (Array.isArray(x) ? x : [x.name ?? x.key, x.value])).filter((x) => x[0] !== undefined);
+  if (f && typeof f === 'object') return Object.entries(f);
+  return [];
+}
+
+function constant(fit, name) {
+  return (fit?.constants || []).find((c) => c.name === name) || null;
+}
+const val = (c) => (c && isNum(c.value) ? c.value : null);
+
+// The fit answer of GET /api/studies/{id}/fit ({"studies", "points_used", "fit": report}):
+//   { sections: [{key, title, caption, xLabel, points: [{x, F_ex, lo, hi}], line: [{x, y}]}],
+//     collapse: [{label, points: [{pred, meas, lo, hi}]}],
+//     constants: [{model, name, value, error, lo95, hi95, note}], verdict, consistent, notes }
+export function fitOf(answer, studyPoints = []) {
+  const d = answer?.fit && typeof answer.fit === 'object' ? answer.fit : answer;
+  if (!d || typeof d !== 'object') return null;
+  const fits = Array.isArray(d.models) ? d.models : Array.isArray(d.fits) ? d.fits : [];
+  const byModel = (m) => fits.find((f) => f.model === m) || null;
+  let sections = Array.isArray(d.sections) ? d.sections : fits.filter((f) => String(f.model || '').startsWith('section'));
+  sections = sections.map((sec, k) => sectionOf(sec, k, studyPoints));
+  const naive = byModel('naive');
+  const master = byModel('master');
+  const constants = [];
+  for (const [model, fit] of [['master', master], ['naive', naive]]) {
+    for (const c of fit?.constants || []) constants.push(constOf(model, c, fit));
+  }
+  // The interpretation: nu and C_U dh from the stated C_f, and from the measured one.
+  const interp = d.interpretation || {};
+  const stated = isNum(interp.C_f) ? `with the stated C_f = ${num(interp.C_f, 3)}` : '';
+  const meas = interp.measured || {};
+  const measNote = isNum(meas.n) && meas.n > 0 ? `from C_f measured at ${meas.n} points` : 'from the measured C_f';
+  for (const [c, note] of [[interp.nu, stated], [interp.C_U_dh, stated], [meas.C_f, measNote], [meas.nu, measNote], [meas.C_U_dh, measNote]]) {
+    if (c && typeof c === 'object' && c.identified !== false && isNum(c.value)) {
+      constants.push(constOf(interp.available === false ? 'interpretation (n/a)' : 'interpretation', c, { formula: 'a = 4 ν / C_f, b = 2 C_U δh / C_f' }, note));
+    }
+  }
+  const cons = d.consistency || {};
+  const verdict = typeof cons === 'string' ? cons : cons.verdict || '';
+  // Green when the master model fits its points (p of chi2 not small), red when it does not.
+  const pm = isNum(cons.p_fit_master) ? cons.p_fit_master : master?.p_fit;
+  const consistent = isNum(pm) ? pm >= 0.01 : undefined;
+  const notes = [];
+  if (master) notes.push(fitSummary('master', master));
+  if (naive) notes.push(fitSummary('naive', naive));
+  if (interp.message) notes.push(interp.message);
+  if (Array.isArray(d.excluded) && d.excluded.length) notes.push(`left out: ${d.excluded.join('; ')}`);
+  const collapse = collapseOf(d, sections, studyPoints);
+  return { sections, collapse, constants, verdict, naiveRejected: !!cons.naive_rejected, compared: !!cons.compared, consistent, notes };
+}
+
+function constOf(model, c, fit, note = '') {
+  const ok = c.identified !== false && isNum(c.value);
+  return {
+    model,
+    formula: fit?.formula || '',
+    name: SYMBOL[c.name] || c.name,
+    value: ok ? c.value : null,
+    error: c.has_error !== false && isNum(c.stderr ?? c.std_error) ? c.stderr ?? c.std_error : null,
+    lo95: isNum(c.lo95) ? c.lo95 : null,
+    hi95: isNum(c.hi95) ? c.hi95 : null,
+    note: ok ? note : 'not identified',
+  };
+}
+
+function fitSummary(name, f) {
+  const parts = [`${name}: ${f.formula || ''}`];
+  if (isNum(f.n_used)) parts.push(`${f.n_used} points`);
+  if (isNum(f.chi2_red)) parts.push(`χ²/dof = ${num(f.chi2_red, 3)} (dof ${f.dof})`);
+  if (isNum(f.p_fit)) parts.push(`p = ${num(f.p_fit, 2)}`);
+  if (f.message) parts.push(f.message);
+  return parts.join(', ');
+}
+
+// One section: its points (every study point that shares the fixed parameters, so that an
+// unbracketed one shows as a bound), and the fitted F_ex L = intercept + slope x drawn as
+// F_ex = (intercept + slope x) / L.
+function sectionOf(sec, k, studyPoints) {
+  const info = sec;
+  const varied = info.varied || String(sec.model || '').replace(/^section:/, '') || 'x';
+  const fixed = fixedPairs(info.fixed);
+  const used = new Set((sec.used_ids || []).map(String));
+  const resid = new Map((sec.residuals || []).map((r) => [String(r.id), r]));
+  const matches = (p) =>
+    fixed.every(([name, v]) => {
+      if (name === 'E_cb/s_cb') return isNum(p.E_cb) && isNum(p.s_cb) && p.s_cb > 0 && same(p.E_cb / p.s_cb, v);
+      return same(p[name], v);
+    });
+  let members = studyPoints.filter((p) => used.has(String(p.id)) || resid.has(String(p.id)));
+  if (fixed.length) {
+    const extra = studyPoints.filter((p) => !members.includes(p) && matches(p));
+    members = members.concat(extra);
+  }
+  const pts = members.map((p) => ({ id: p.id, x: p[varied], F_ex: p.F_ex, lo: p.lo, hi: p.hi, L: p.L }));
+  const fixedText = fixed.map(([n, v]) => `${n} = ${num(v, 4)}`).join(', ');
+  const xs = pts.map((p) => p.x).filter(isNum);
+  const icpt = val(constant(sec, 'intercept'));
+  const slope = val(constant(sec, 'slope'));
+  let line = [];
+  if ((icpt !== null || slope !== null) && xs.length) {
+    const lx = Array.isArray(sec.line?.x) ? sec.line.x.filter(isNum) : [];
+    const lo = lx.length === 2 ? Math.min(...lx) : Math.min(...xs);
+    const hi = lx.length === 2 ? Math.max(...lx) : Math.max(...xs);
+    const pad = 0.04 * (hi - lo);
+    const Lfix = (fixed.find(([n]) => n === 'L') || [])[1] ?? pts.find((p) => isNum(p.L))?.L;
+    line = linspace(lo - pad, hi + pad, varied === 'L' ? 80 : 2)
+      .map((x) => {
+        const L = varied === 'L' ? x : Lfix;
+        return { x, y: isNum(L) && L > 0 ? ((icpt || 0) + (slope || 0) * x) / L : null };
+      })
+      .filter((p) => isNum(p.y));
+  }
+  const capParts = [];
+  if (sec.formula) capParts.push(`fit ${sec.formula}`);
+  const cs = (sec.constants || []).filter((c) => c.identified !== false && isNum(c.value));
+  if (cs.length) capParts.push(cs.map((c) => `${c.name} = ${fmtErr(c)}`).join(', '));
+  if (isNum(sec.chi2_red)) capParts.push(`χ²/dof = ${num(sec.chi2_red, 3)}`);
+  if (sec.mean && isNum(sec.mean.value)) capParts.push(`weighted mean F_ex L = ${fmtErr(sec.mean)}`);
+  const sz = sec.slope_zero || {};
+  if (sz.verdict || info.slope_verdict) capParts.push(sz.verdict || info.slope_verdict);
+  if (sec.message) capParts.push(sec.message);
+  return {
+    key: `${sec.model || varied}|${fixedText}|${k}`,
+    title: `${varied} varied${fixedText ? ` at ${fixedText}` : ''}`,
+    caption: capParts.join('; '),
+    xLabel: PARAM_LABEL[varied] || varied,
+    varied,
+    points: pts,
+    line,
+    lineLabel: `fit (F_ex L linear in ${varied})`,
+  };
+}
+
+function fmtErr(c) {
+  const se = c.stderr ?? c.std_error;
+  if (c.has_error && isNum(se) && se > 0) {
+    const e = Number(se.toPrecision(2));
+    const decimals = Math.max(0, Math.min(8, 1 - Math.floor(Math.log10(e || 1))));
+    return `${c.value.toFixed(decimals)} ± ${e.toFixed(decimals)}`;
+  }
+  return num(c.value, 4);
+}
+
+// The collapse: measured F_ex L against the master prediction, grouped by the first section
+// each point belongs to.
+function collapseOf(d, sections, studyPoints) {
+  const list = Array.isArray(d.collapse) ? d.collapse : [];
+  const sectionOfId = new Map();
+  for (const s of sections) for (const p of s.points) if (!sectionOfId.has(String(p.id))) sectionOfId.set(String(p.id), `${s.varied} varied`);
+  const byId = new Map(studyPoints.map((p) => [String(p.id), p]));
+  const groups = new Map();
+  for (const c of list) {
+    if (!isNum(c.prediction)) continue;
+    const sp = byId.get(String(c.id)) || {};
+    const L = isNum(c.L) ? c.L : sp.L;
+    const meas = isNum(c.y) ? c.y : isNum(sp.F_ex) && isNum(L) ? sp.F_ex * L : null;
+    const lo = isNum(c.y_lo) ? c.y_lo : isNum(sp.lo) && isNum(L) ? sp.lo * L : null;
+    const hi = isNum(c.y_hi) ? c.y_hi : isNum(sp.hi) && isNum(L) ? sp.hi * L : null;
+    const label = sectionOfId.get(String(c.id)) || 'other points';
+    if (!groups.has(label)) groups.set(label, []);
+    groups.get(label).push({ id: c.id, pred: c.prediction, meas, lo, hi });
+  }
+  return [...groups.entries()].map(([label, points]) => ({ label, points }));
+}

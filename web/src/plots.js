@@ -1,0 +1,336 @@
+// The dashboard's plots, drawn by uPlot: the phase boundary of a section, the master
+// collapse, and E_y(t) traces. Error bars are drawn by a small uPlot plugin from the same
+// scales (uPlot has scatter points and lines but no error bars of its own).
+import uPlot from 'uplot';
+import 'uplot/dist/uPlot.min.css';
+import { isNum, num } from './util.js';
+
+export const COLOURS = {
+  flowing: '#1f6fb4',
+  arrested: '#c8322d',
+  undecided: '#8a8a8a',
+  running: '#e69a1c',
+  data: '#1b1b1b',
+  fit: '#2a9d5c',
+  diagonal: '#777777',
+};
+// Distinct colours for several sections drawn together.
+export const PALETTE = ['#1f6fb4', '#c8322d', '#2a9d5c', '#8e44ad', '#e67e22', '#16a2b8', '#7f6a00', '#d63384'];
+
+const FONT = '12px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
+const LABEL_FONT = 'bold 12px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
+
+function axis(label, extra = {}) {
+  return {
+    label,
+    labelFont: LABEL_FONT,
+    font: FONT,
+    stroke: '#333',
+    grid: { stroke: '#e6e6e6', width: 1 },
+    ticks: { stroke: '#bbb', width: 1, size: 5 },
+    ...extra,
+  };
+}
+
+// Value formatter for linear axes: short, no float noise.
+const linValues = (u, splits) => splits.map((v) => (v == null ? '' : num(v, 4)));
+// Log axes: label powers of ten (and 2, 5 between them when there is room).
+const logValues = (u, splits) =>
+  splits.map((v) => {
+    if (v == null || v <= 0) return '';
+    const e = Math.log10(v);
+    const m = v / 10 ** Math.floor(e + 1e-9);
+    if (Math.abs(m - 1) < 1e-6) return Math.abs(e) <= 3 ? num(v, 1) : `1e${Math.round(e)}`;
+    return splits.length <= 12 && (Math.abs(m - 2) < 1e-6 || Math.abs(m - 5) < 1e-6) ? num(v, 1) : '';
+  });
+
+// Range [lo, hi] of a set of values with a margin; linear or log.
+function padRange(vals, log, includeZero = false) {
+  const v = vals.filter((x) => isNum(x) && (!log || x > 0));
+  if (includeZero && !log) v.push(0);
+  if (!v.length) return log ? [1e-3, 1] : [0, 1];
+  let lo = Math.min(...v), hi = Math.max(...v);
+  if (log) {
+    const a = Math.log10(lo), b = Math.log10(hi);
+    const m = Math.max(0.1, 0.05 * (b - a));
+    return [10 ** (a - m), 10 ** (b + m)];
+  }
+  if (lo === hi) {
+    const d = lo === 0 ? 1 : Math.abs(lo) * 0.1;
+    return [lo - d, hi + d];
+  }
+  const m = 0.08 * (hi - lo);
+  return [includeZero && lo >= 0 ? Math.max(0, lo - m) : lo - m, hi + m];
+}
+
+// uPlot plugin: vertical error bars for the series given, from arrays lo[i], hi[i] aligned
+// with the plot's x values. hi = Infinity (an open bound) is drawn to the top with an arrow.
+function errorBars(bars) {
+  return {
+    hooks: {
+      draw: [
+        (u) => {
+          const ctx = u.ctx;
+          const { left, top, width, height } = u.bbox;
+          ctx.save();
+          ctx.beginPath();
+          ctx.rect(left, top, width, height);
+          ctx.clip();
+          const px = uPlot.pxRatio;
+          for (const b of bars) {
+            const s = u.series[b.series];
+            if (!s || !s.show) continue;
+            ctx.strokeStyle = b.colour;
+            ctx.fillStyle = b.colour;
+            ctx.lineWidth = 1.5 * px;
+            const xs = u.data[0];
+            for (let i = 0; i < xs.length; i++) {
+              const lo = b.lo[i], hi = b.hi[i];
+              if (!isNum(lo) && !isNum(hi) && hi !== Infinity) continue;
+              const x = Math.round(u.valToPos(xs[i], 'x', true));
+              const ylo = isNum(lo) ? u.valToPos(lo, s.scale, true) : top + height;
+              const open = hi === Infinity || (!isNum(hi) && hi !== undefined && hi !== null);
+              const yhi = isNum(hi) ? u.valToPos(hi, s.scale, true) : top;
+              const cap = 4 * px;
+              ctx.beginPath();
+              ctx.moveTo(x, ylo);
+              ctx.lineTo(x, yhi);
+              if (isNum(lo)) {
+                ctx.moveTo(x - cap, ylo);
+                ctx.lineTo(x + cap, ylo);
+              }
+              if (isNum(hi)) {
+                ctx.moveTo(x - cap, yhi);
+                ctx.lineTo(x + cap, yhi);
+              }
+              ctx.stroke();
+              if (open) {
+                ctx.beginPath();
+                ctx.moveTo(x, top);
+                ctx.lineTo(x - cap, top + 2 * cap);
+                ctx.lineTo(x + cap, top + 2 * cap);
+                ctx.closePath();
+                ctx.fill();
+              }
+            }
+          }
+          ctx.restore();
+        },
+      ],
+    },
+  };
+}
+
+// Draws (or updates) a uPlot chart in container. make(width) returns the options; data is
+// uPlot's aligned table; key names the chart's structure: the same key updates the data in
+// place (keeping the zoom unless the data's extent changed), another rebuilds the chart.
+export function drawPlot(container, key, make, data, height = 300) {
+  const width = Math.max(280, container.clientWidth || 600);
+  const prev = container._plot;
+  if (prev && prev.key === key && prev.json === JSON.stringify(data)) return prev.u;
+  if (prev) prev.u.destroy();
+  container.replaceChildren();
+  const u = new uPlot({ ...make(width), width, height }, data, container);
+  container._plot = { key, u, json: JSON.stringify(data) };
+  if (!container._ro && typeof ResizeObserver !== 'undefined') {
+    let last = width;
+    container._ro = new ResizeObserver(() => {
+      const w = Math.max(280, container.clientWidth || 600);
+      if (container._plot && Math.abs(w - last) > 4) {
+        last = w;
+        container._plot.u.setSize({ width: w, height });
+      }
+    });
+    container._ro.observe(container);
+  }
+  return u;
+}
+
+export function destroyPlot(container) {
+  if (container._plot) container._plot.u.destroy();
+  container._plot = null;
+  if (container._ro) container._ro.disconnect();
+  container._ro = null;
+}
+
+const scatter = (label, colour, extra = {}) => ({
+  label,
+  stroke: colour,
+  fill: colour,
+  width: 0,
+  paths: () => null,
+  points: { show: true, size: 8, stroke: colour, fill: colour, width: 1 },
+  ...extra,
+});
+
+const line = (label, colour, extra = {}) => ({
+  label,
+  stroke: colour,
+  width: 2,
+  spanGaps: true,
+  points: { show: false },
+  ...extra,
+});
+
+// Aligns scattered points and smooth curves on one sorted x array (nulls elsewhere).
+function align(xsets) {
+  const xs = [...new Set(xsets.flat().filter(isNum))].sort((a, b) => a - b);
+  const index = new Map(xs.map((x, i) => [x, i]));
+  return { xs, at: (x) => index.get(x) };
+}
+
+// Phase boundary of one section: F_ex at each point against the varied parameter, with the
+// estimate's interval [lo, hi] as a bar, and the section's fitted line.
+//   sec = { varied, xLabel, points: [{x, F_ex, lo, hi}], line: [{x, y}] | null, lineLabel }
+export function phasePlot(container, sec) {
+  const pts = sec.points.filter((p) => isNum(p.x));
+  const curve = (sec.line || []).filter((p) => isNum(p.x) && isNum(p.y));
+  const { xs, at } = align([pts.map((p) => p.x), curve.map((p) => p.x)]);
+  const F = xs.map(() => null), lo = xs.map(() => null), hi = xs.map(() => null), fit = xs.map(() => null);
+  for (const p of pts) {
+    const i = at(p.x);
+    F[i] = isNum(p.F_ex) ? p.F_ex : null;
+    lo[i] = isNum(p.lo) ? p.lo : null;
+    hi[i] = isNum(p.hi) ? p.hi : p.hi === Infinity ? Infinity : null;
+  }
+  for (const p of curve) fit[at(p.x)] = p.y;
+  const xr = padRange(xs, false);
+  const yr = padRange([...F, ...lo, ...hi.filter(isNum), ...fit], false, true);
+  const series = [{ label: sec.xLabel }, scatter('F_ex', COLOURS.data)];
+  const data = [xs, F];
+  if (curve.length) {
+    series.push(line(sec.lineLabel || 'fit', COLOURS.fit, { dash: [6, 4] }));
+    data.push(fit);
+  }
+  return drawPlot(
+    container,
+    `phase:${sec.xLabel}:${curve.length > 0}`,
+    () => ({
+      scales: { x: { time: false, range: () => xr }, y: { range: () => yr } },
+      axes: [axis(sec.xLabel, { values: linValues }), axis('F_ex  [m g]', { values: linValues, size: 60 })],
+      series,
+      legend: { show: true },
+      plugins: [errorBars([{ series: 1, lo, hi, colour: COLOURS.data }])],
+    }),
+    data,
+    280,
+  );
+}
+
+// The master collapse: measured F_ex L against the master model's prediction, one colour
+// per section, the diagonal, and the measurement's interval (lo L, hi L) as bars.
+//   groups = [{ label, points: [{pred, meas, lo, hi}] }]
+export function collapsePlot(container, groups) {
+  const all = groups.flatMap((g) => g.points).filter((p) => isNum(p.pred));
+  const { xs, at } = align([all.map((p) => p.pred)]);
+  const r = padRange([...all.map((p) => p.pred), ...all.map((p) => p.meas)], false);
+  const series = [{ label: 'master model F_ex L' }];
+  const data = [xs];
+  const bars = [];
+  groups.forEach((g, k) => {
+    const colour = PALETTE[k % PALETTE.length];
+    const y = xs.map(() => null), lo = xs.map(() => null), hi = xs.map(() => null);
+    for (const p of g.points) {
+      if (!isNum(p.pred)) continue;
+      const i = at(p.pred);
+      y[i] = isNum(p.meas) ? p.meas : null;
+      lo[i] = isNum(p.lo) ? p.lo : null;
+      hi[i] = isNum(p.hi) ? p.hi : p.hi === Infinity ? Infinity : null;
+    }
+    series.push(scatter(g.label, colour));
+    data.push(y);
+    bars.push({ series: series.length - 1, lo, hi, colour });
+  });
+  // The diagonal, measured = predicted, over the whole range.
+  const dx = [...new Set([...xs, r[0], r[1]])].sort((a, b) => a - b);
+  const remap = (arr) => dx.map((x) => (at(x) === undefined ? null : arr[at(x)]));
+  const data2 = [dx, ...data.slice(1).map(remap), dx.slice()];
+  for (const b of bars) {
+    b.lo = remap(b.lo);
+    b.hi = remap(b.hi);
+  }
+  series.push(line('measured = predicted', COLOURS.diagonal, { width: 1.5, dash: [4, 4] }));
+  return drawPlot(
+    container,
+    `collapse:${groups.map((g) => g.label).join('|')}`,
+    () => ({
+      scales: { x: { time: false, range: () => r }, y: { range: () => r } },
+      axes: [
+        axis('master model prediction of F_ex L  [m g d]', { values: linValues }),
+        axis('measured F_ex L  [m g d]', { values: linValues, size: 60 }),
+      ],
+      series,
+      plugins: [errorBars(bars)],
+    }),
+    data2,
+    380,
+  );
+}
+
+// E_y(t) of one or more runs on a log scale, coloured by outcome.
+//   runs = [{ id, F, outcome, series: {t: [], E_y: []}, t_decided }]
+export function tracePlot(container, runs) {
+  const usable = runs.filter((r) => r.series && Array.isArray(r.series.t) && Array.isArray(r.series.E_y));
+  const tables = usable.map((r) => [
+    r.series.t,
+    r.series.E_y.map((v) => (isNum(v) && v > 0 ? v : null)),
+  ]);
+  const data = tables.length ? uPlot.join(tables) : [[], []];
+  const series = [{ label: 't' }];
+  usable.forEach((r) => {
+    const colour = COLOURS[r.outcome] || COLOURS.undecided;
+    series.push(
+      line(`run ${r.id}: F = ${num(r.F, 4)}, ${r.outcome || r.status || '?'}`, colour, {
+        width: usable.length > 6 ? 1.25 : 1.75,
+        value: (u, v) => (v == null ? '–' : num(v, 3)),
+      }),
+    );
+  });
+  if (!usable.length) series.push(line('no series', COLOURS.undecided));
+  const decided = usable.map((r) => (isNum(r.t_decided) && r.t_decided > 0 ? r.t_decided : null));
+  const colours = usable.map((r) => COLOURS[r.outcome] || COLOURS.undecided);
+  return drawPlot(
+    container,
+    `trace:${usable.map((r) => `${r.id}:${r.outcome}`).join(',')}`,
+    () => ({
+      scales: { x: { time: false }, y: { distr: 3, log: 10 } },
+      axes: [
+        axis('t  [√(d/g)]', { values: linValues }),
+        axis('E_y  [m g d]', { values: logValues, size: 64 }),
+      ],
+      series,
+      plugins: [decisionMarks(decided, colours)],
+    }),
+    data,
+    320,
+  );
+}
+
+// Small triangles on the time axis where each run was decided.
+function decisionMarks(times, colours) {
+  return {
+    hooks: {
+      draw: [
+        (u) => {
+          const ctx = u.ctx;
+          const px = uPlot.pxRatio;
+          const { top, height } = u.bbox;
+          times.forEach((t, k) => {
+            const s = u.series[k + 1];
+            if (t == null || !s || !s.show) return;
+            const x = u.valToPos(t, 'x', true);
+            ctx.save();
+            ctx.fillStyle = colours[k];
+            ctx.beginPath();
+            ctx.moveTo(x, top + height);
+            ctx.lineTo(x - 4 * px, top + height - 8 * px);
+            ctx.lineTo(x + 4 * px, top + height - 8 * px);
+            ctx.closePath();
+            ctx.fill();
+            ctx.restore();
+          });
+        },
+      ],
+    },
+  };
+}
