@@ -1,11 +1,13 @@
 // End-to-end test of the web page in headless Chromium (Debian's /usr/bin/chromium, driven by
 // playwright-core from web/node_modules; no browser download). Against a daemon (or the mock)
 // that serves the page at BASE and holds the finished study STUDY:
-//   node tests/web/e2e.mjs --base http://127.0.0.1:PORT --study ID --artifacts DIR [--bad-spec FILE]
+//   node tests/web/e2e.mjs --base http://127.0.0.1:PORT --study ID --artifacts DIR
+//        [--bad-spec FILE] [--good-spec FILE] [--web-src web/] [--chromium /usr/bin/chromium]
 // Checks: the list shows the study with its status and progress; the study page draws every
 // plot (uPlot canvases of non-zero size whose plot area has ink in the data's colours, the
 // E_y axis on a log scale); it polls with GETs only; a bad spec in the form shows the API's
-// field errors inline, and a spec that is not JSON shows where; no page error. Screenshots go
+// field errors inline, and a spec that is not JSON shows where; a good spec (--good-spec) is
+// accepted and its study canceled with the page's button; no page error. Screenshots go
 // to DIR. Prints one line per check and 'N passed, M failed'; exits non-zero on a failure.
 import fs from 'node:fs';
 import os from 'node:os';
@@ -23,6 +25,7 @@ const BASE = opt('--base', 'http://127.0.0.1:8089').replace(/\/$/, '');
 const STUDY = opt('--study', '7');
 const ART = path.resolve(opt('--artifacts', 'build/web-artifacts'));
 const BAD_SPEC = opt('--bad-spec', '');
+const GOOD_SPEC = opt('--good-spec', '');
 const WEB = path.resolve(opt('--web-src', path.join(here, '../../web')));
 const CHROMIUM = opt('--chromium', process.env.CHROMIUM || '/usr/bin/chromium');
 
@@ -180,6 +183,7 @@ try {
   // ---- the submit form ----
   await page.goto(`${BASE}/#/submit`);
   await page.locator('#spec-text').waitFor();
+  await page.waitForFunction(() => !/loading/.test(document.querySelector('#spec-pick option')?.textContent || 'loading'), null, { timeout: 10000 }).catch(() => {});
   const options = await page.locator('#spec-pick option').count();
   check('form offers the ready specs', options >= 2, `${options - 1} ready specs`);
   await page.locator('#spec-text').fill('{"name": "broken", ');
@@ -203,6 +207,33 @@ try {
   check('a bad spec gets 422 from the API', posts.includes(422), `POST answered ${posts.join(',')}`);
   check('its field errors are shown inline', items >= 1 && /priority/.test(errText), errText.replace(/\s+/g, ' ').slice(0, 200));
   await page.screenshot({ path: path.join(ART, 'submit-error.png'), fullPage: true });
+
+  // A good spec is accepted, links to its study, and that study can be canceled from its page.
+  if (GOOD_SPEC) {
+    await page.locator('#spec-text').fill(fs.readFileSync(GOOD_SPEC, 'utf8'));
+    await page.locator('#spec-submit').click();
+    const link = page.locator('#spec-ok a');
+    await link.waitFor({ state: 'visible', timeout: 10000 }).catch(() => {});
+    const ok = (await link.count()) === 1;
+    check('a good spec is accepted and links to its study', ok, ok ? await page.locator('#spec-ok').innerText() : await page.locator('#spec-errors').innerText().catch(() => ''));
+    if (ok) {
+      const newId = (await link.innerText()).replace('#', '');
+      await link.click();
+      await page.locator('#cancel').waitFor({ state: 'visible', timeout: 10000 }).catch(() => {});
+      const canCancel = await page.locator('#cancel').isVisible();
+      check('an unfinished study offers a cancel button', canCancel);
+      if (canCancel) {
+        page.once('dialog', (d) => d.accept());
+        const del = page.waitForResponse((r) => r.request().method() === 'DELETE', { timeout: 10000 }).catch(() => null);
+        await page.locator('#cancel').click();
+        const resp = await del;
+        await page.waitForFunction(() => /canceled/.test(document.querySelector('h1')?.innerText || ''), null, { timeout: 10000 }).catch(() => {});
+        const api = await (await fetch(`${BASE}/api/studies/${newId}`)).json().catch(() => ({}));
+        check('cancel sends DELETE and the study is canceled', resp && resp.status() === 202 && api.status === 'canceled',
+          `DELETE answered ${resp ? resp.status() : 'nothing'}, study ${newId} is ${api.status}`);
+      }
+    }
+  }
 
   check('no page errors', pageErrors.length === 0, pageErrors.slice(0, 5).join(' | '));
   check('no failed requests', badResponses.length === 0, badResponses.slice(0, 5).join(' | '));

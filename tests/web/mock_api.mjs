@@ -146,7 +146,7 @@ function fitReport() {
 // ---- HTTP ----
 const send = (res, status, body, type = 'application/json') => {
   res.writeHead(status, { 'Content-Type': type, 'Cache-Control': 'no-cache' });
-  res.end(type === 'application/json' ? JSON.stringify(body) : body);
+  res.end(Buffer.isBuffer(body) || typeof body === 'string' ? body : JSON.stringify(body));
 };
 const err = (res, status, code, message, extra = {}) => send(res, status, { error: { code, message, ...extra } });
 const MIME = { '.html': 'text/html; charset=utf-8', '.js': 'text/javascript', '.css': 'text/css', '.json': 'application/json', '.svg': 'image/svg+xml', '.png': 'image/png' };
@@ -183,7 +183,9 @@ http.createServer((req, res) => {
       try { spec = JSON.parse(body); } catch (e) { return err(res, 400, 'malformed_json', `the body is not JSON: ${e.message}`); }
       const fields = validate(spec);
       if (fields.length) return err(res, 422, 'invalid_spec', `the spec has ${fields.length} error${fields.length > 1 ? 's' : ''}: ${fields.map((f) => `'${f.field}': ${f.reason}`).join('; ')}`, { fields });
-      send(res, 201, { id: 10, name: spec.name, status: 'queued', priority: 1, points_total: 4, links: { self: '/api/studies/10' } });
+      const id = studies.length + 7;
+      studies.push({ ...studies[2], id, name: spec.name, status: 'queued', message: '' });
+      send(res, 201, { id, name: spec.name, status: 'queued', priority: 1, points_total: 60, links: { self: `/api/studies/${id}` } });
     });
     return;
   }

@@ -25,8 +25,10 @@ function append(el, children) {
   }
 }
 
-export function clear(el) {
-  while (el.firstChild) el.removeChild(el.firstChild);
+// Replaces el's children (arrays are flattened; null, undefined and false are skipped).
+export function fill(el, ...children) {
+  el.replaceChildren();
+  append(el, children);
   return el;
 }
 

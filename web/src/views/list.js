@@ -1,6 +1,6 @@
 // The list of studies: status, progress, runs, CPU time, estimated time remaining.
 import { api, workers } from '../api.js';
-import { h, duration, when, statusBadge, progressBar } from '../util.js';
+import { h, fill, duration, when, statusBadge, progressBar } from '../util.js';
 import { studiesOf, progressOf, time } from '../model.js';
 
 export function listView(root) {
@@ -40,7 +40,7 @@ export function listView(root) {
       const studies = studiesOf(await api.studies());
       studies.sort((a, b) => b.id - a.id);
       empty.hidden = studies.length > 0;
-      body.replaceChildren(
+      fill(body,
         ...studies.map((s) => {
           const p = progressOf(s);
           const href = `#/study/${s.id}`;

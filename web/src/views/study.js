@@ -2,7 +2,7 @@
 // of each section, the master collapse, the points, and per point its runs and the E_y(t)
 // traces of the chosen runs.
 import { api, ApiError, workers } from '../api.js';
-import { h, num, duration, when, statusBadge, progressBar, isNum, withErr, FINAL_STUDY, FINAL_RUN } from '../util.js';
+import { h, fill, num, duration, when, statusBadge, progressBar, isNum, withErr, FINAL_STUDY, FINAL_RUN } from '../util.js';
 import { progressOf, pointsOf, runsOf, fitOf, pointLabel, time } from '../model.js';
 import { phasePlot, collapsePlot, tracePlot, destroyPlot, COLOURS } from '../plots.js';
 import { remainingText } from './list.js';
@@ -149,11 +149,11 @@ export function studyView(root, id, query) {
 
   function renderHeader(s) {
     const p = progressOf(s);
-    title.replaceChildren(`Study #${s.id ?? id}: ${s.name || '(unnamed)'} `, statusBadge(s.status));
+    fill(title, `Study #${s.id ?? id}: ${s.name || '(unnamed)'} `, statusBadge(s.status));
     cancelBtn.hidden = FINAL_STUDY.has(s.status);
     showMessage(s.message && s.status !== 'complete' ? s.message : '');
     const stat = (k, v, t) => h('div', { class: 'stat', title: t || '' }, h('div', { class: 'k' }, k), h('div', { class: 'v' }, v));
-    stats.replaceChildren(
+    fill(stats,
       h('div', { class: 'stat', style: { gridColumn: 'span 2' } }, h('div', { class: 'k' }, 'points done / total'),
         progressBar(p.points_done, p.points_total, p.points_failed, p.points_running)),
       stat('runs done / running / queued', `${p.runs_done} / ${p.runs_running} / ${p.runs_queued}${p.runs_failed ? `, ${p.runs_failed} failed` : ''}`),
@@ -166,7 +166,7 @@ export function studyView(root, id, query) {
   }
 
   function renderPoints() {
-    pointsBody.replaceChildren(
+    fill(pointsBody,
       ...state.points.map((pt) => {
         const tr = h(
           'tr',
@@ -203,10 +203,10 @@ export function studyView(root, id, query) {
 
   function renderFit(fit, why) {
     if (!fit) {
-      fitBox.replaceChildren(h('p', { class: 'note' }, `No fit yet${why ? `: ${why}` : '.'}`));
+      fill(fitBox, h('p', { class: 'note' }, `No fit yet${why ? `: ${why}` : '.'}`));
       sectionsNote.textContent = 'No sections yet.';
       for (const c of sectionsBox.children) destroyPlot(c.querySelector('.plot'));
-      sectionsBox.replaceChildren();
+      fill(sectionsBox);
       collapseNote.textContent = 'No master fit yet.';
       collapsePlot(collapseBox, []);
       return;
@@ -228,7 +228,7 @@ export function studyView(root, id, query) {
       );
     });
     const verdictClass = fit.consistent === true ? 'good' : fit.consistent === false ? 'bad' : '';
-    fitBox.replaceChildren(
+    fill(fitBox,
       rows.length
         ? h(
             'table',
@@ -251,7 +251,7 @@ export function studyView(root, id, query) {
       return card;
     });
     for (const c of keep.values()) destroyPlot(c.querySelector('.plot'));
-    sectionsBox.replaceChildren(...cards);
+    fill(sectionsBox, ...cards);
     fit.sections.forEach((sec, i) => {
       cards[i].querySelector('h3').textContent = sec.title;
       phasePlot(cards[i].querySelector('.plot'), sec);
@@ -267,13 +267,13 @@ export function studyView(root, id, query) {
     const pt = state.points.find((p) => String(p.id) === String(state.pointId));
     if (!pt) {
       pointTitle.textContent = 'Runs';
-      runsBody.replaceChildren();
+      fill(runsBody);
       traceNote.textContent = 'Choose a point above to see its runs.';
       tracePlot(traceBox, []);
       return;
     }
     pointTitle.textContent = `Runs of point ${pt.idx ?? ''} (${pointLabel(pt)})`;
-    runsBody.replaceChildren(
+    fill(runsBody,
       ...state.runs.map((r) => {
         const rid = String(r.id);
         const box = h('input', {

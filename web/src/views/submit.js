@@ -2,7 +2,7 @@
 // Errors come back inline: the JSON's own syntax error with its line, or the API's 422
 // {"error": {"code", "message", "fields": [{"field", "reason"}]}} as a list of fields.
 import { api, readySpecs, readySpecText, ApiError } from '../api.js';
-import { h } from '../util.js';
+import { h, fill, isNum } from '../util.js';
 
 export function submitView(root) {
   const picker = h('select', { id: 'spec-pick', 'aria-label': 'ready study specs' }, h('option', { value: '' }, 'loading…'));
@@ -20,7 +20,7 @@ export function submitView(root) {
   function showErrors(title, list) {
     errors.hidden = false;
     ok.hidden = true;
-    errors.replaceChildren(
+    fill(errors,
       h('strong', null, title),
       list.length
         ? h(
@@ -34,7 +34,7 @@ export function submitView(root) {
   }
   function clearErrors() {
     errors.hidden = true;
-    errors.replaceChildren();
+    fill(errors);
     area.classList.remove('invalid');
   }
 
@@ -54,14 +54,17 @@ export function submitView(root) {
       const res = await api.submit(text);
       const id = res?.id ?? res?.study?.id;
       ok.hidden = false;
-      ok.replaceChildren(
-        'Study submitted',
-        id !== undefined ? [' as ', h('a', { href: `#/study/${id}` }, `#${id}`)] : '',
-        res?.points !== undefined ? ` (${Array.isArray(res.points) ? res.points.length : res.points} points)` : '',
-        '.',
+      const n = res?.points_total;
+      fill(ok,
+        h('span', null, 'Study submitted',
+          id !== undefined ? [' as ', h('a', { href: `#/study/${id}` }, `#${id}`)] : '',
+          isNum(n) ? ` with ${n} point${n === 1 ? '' : 's'}` : '', '.'),
       );
     } catch (err) {
-      if (err instanceof ApiError && err.status) showErrors(`Refused: ${err.message}`, err.fields);
+      if (err instanceof ApiError && err.status && err.fields.length) {
+        const n = err.fields.length;
+        showErrors(`The daemon refused the spec: ${n} error${n === 1 ? '' : 's'}`, err.fields);
+      } else if (err instanceof ApiError && err.status) showErrors(`Refused: ${err.message}`, []);
       else showErrors(err.message || String(err), []);
     } finally {
       submit.disabled = false;
@@ -75,7 +78,7 @@ export function submitView(root) {
     } catch {
       list = [];
     }
-    picker.replaceChildren(
+    fill(picker,
       h('option', { value: '' }, list.length ? '— start from a ready spec —' : 'no ready specs in this build'),
       list.map((s) => h('option', { value: s.file }, `${s.file} — ${s.name}`)),
     );
