@@ -61,6 +61,18 @@ std::string describe(const json& v) {
 
 // ---- errors --------------------------------------------------------------------------------
 
+// The path of `key` in the object at `prefix` ("" for the top level): prefix.key for a plain
+// key, prefix["odd key"] (quoted, cut at 40 bytes) for an empty or unusual one, so that every
+// error names a field that can be found in the text.
+std::string key_path(const std::string& prefix, const std::string& key) {
+    bool plain = !key.empty() && key.size() <= 40;
+    for (unsigned char c : key) plain = plain && c < 128 && (std::isalnum(c) || c == '_');
+    if (plain) return prefix.empty() ? key : prefix + "." + key;
+    std::string q = json(key.size() > 40 ? key.substr(0, 40) : key).dump(-1, ' ', false, json::error_handler_t::replace);
+    if (key.size() > 40) q.insert(q.size() - 1, "...");
+    return (prefix.empty() ? "(spec)" : prefix) + "[" + q + "]";
+}
+
 class Errors {
 public:
     explicit Errors(std::size_t cap) : cap_(cap) {}
@@ -223,7 +235,7 @@ void parse_axis(const json& v, const std::string& path, int a, Axis& ax, Errors&
         bool from_ok = false, to_ok = false, steps_ok = false;
         for (auto it = v.begin(); it != v.end(); ++it) {
             const std::string& k = it.key();
-            const std::string p = path + "." + k;
+            const std::string p = key_path(path, k);
             if (k == "from") { has_from = true; from_ok = read_number(*it, p, 0, false, hi, ax.from, e); }
             else if (k == "to") { has_to = true; to_ok = read_number(*it, p, 0, false, hi, ax.to, e); }
             else if (k == "steps") { has_steps = true; steps_ok = read_int(*it, p, 1, kMaxSteps, ax.steps, e); }
@@ -269,7 +281,7 @@ void parse_protocol(const json& p, Protocol& pr, Errors& e) {
     for (auto it = p.begin(); it != p.end(); ++it) {
         const std::string& k = it.key();
         const json& v = *it;
-        const std::string path = "protocol." + k;
+        const std::string path = key_path("protocol", k);
         long long n = 0;
         if (k == "T0_over_Ecb") read_number(v, path, 0, false, 1e6, pr.scene.T0_over_Ecb, e);
         else if (k == "t_max") read_number(v, path, 0, false, 1e7, pr.scene.t_max, e);
@@ -314,7 +326,7 @@ void parse_geometry(const json& g, Geometry& geo, Errors& e) {
     bool has_H = false, has_ratio = false;
     for (auto it = g.begin(); it != g.end(); ++it) {
         const std::string& k = it.key();
-        const std::string path = "geometry." + k;
+        const std::string path = key_path("geometry", k);
         if (k == "aspect") read_number(*it, path, 0, false, 100, geo.aspect, e);
         else if (k == "H_over_h") { has_ratio = true; read_number(*it, path, 0, false, 1000, geo.H_over_h, e); }
         else if (k == "H") {
@@ -348,7 +360,7 @@ void parse_link(const json& l, Link& link, Errors& e) {
     const std::size_t before = e.total();
     const std::string key = l.begin().key();
     const json& v = l.begin().value();
-    const std::string path = "link." + key;
+    const std::string path = key_path("link", key);
     const int t = axis_index(key);
     link.named = t;
     if (t < 0) e.add(path, "unknown parameter (one of L, h, E_cb, s_cb can be linked)");
@@ -363,7 +375,7 @@ void parse_link(const json& l, Link& link, Errors& e) {
             s = it->is_string() ? axis_index(it->get<std::string>()) : -1;
             if (s < 0) e.add(path + ".of", "must be one of \"L\", \"h\", \"E_cb\", \"s_cb\", got " + describe(*it));
             else if (s == t) e.add(path + ".of", "must name another parameter than the linked one");
-        } else e.add(path + "." + k, "unknown key (a link has ratio and of)");
+        } else e.add(key_path(path, k), "unknown key (a link has ratio and of)");
     }
     if (!has_ratio) e.add(path + ".ratio", "is required");
     if (!has_of) e.add(path + ".of", "is required");
@@ -395,7 +407,7 @@ bool parse_grid(const json& g, const Link& link, const SpecLimits& limits, std::
         const std::string& k = it.key();
         const int a = axis_index(k);
         if (a < 0) {
-            e.add("grid." + k, unknown_key_reason(k, " (the axes are L, h, E_cb, s_cb)"));
+            e.add(key_path("grid", k), unknown_key_reason(k, " (the axes are L, h, E_cb, s_cb)"));
             ok = false;
         } else if (a == link.named) {
             e.add("grid." + k, "is linked (link." + k + "): give it no values here");
@@ -489,7 +501,7 @@ bool parse_points(const json& p, const Link& link, const SpecLimits& limits, std
         for (auto it = q.begin(); it != q.end(); ++it) {
             const std::string& k = it.key();
             const int a = axis_index(k);
-            if (a < 0) e.add(path + "." + k, unknown_key_reason(k, " (a point has L, h, E_cb, s_cb)"));
+            if (a < 0) e.add(key_path(path, k), unknown_key_reason(k, " (a point has L, h, E_cb, s_cb)"));
             else if (a == link.named) e.add(path + "." + k, "is linked (link." + k + "): leave it out of the points");
             else {
                 given[a] = true;
@@ -590,7 +602,7 @@ SpecParse parse_spec(const json& j, const SpecLimits& limits) {
         else if (k == "seed" || k == "method" || k == "tolerance" || k == "t_max")
             e.add(k, "unknown key (it belongs in protocol)");
         else if (k == "aspect" || k == "H" || k == "H_over_h") e.add(k, "unknown key (it belongs in geometry)");
-        else e.add(k, unknown_key_reason(k, ""));
+        else e.add(key_path("", k), unknown_key_reason(k, ""));
     }
 
     Protocol pr;
@@ -737,7 +749,7 @@ SpecParse parse_spec_text(const std::string& text, const SpecLimits& limits) {
     auto child_path = [&]() -> std::string {
         if (stack.empty()) return "";
         Frame& f = stack.back();
-        if (f.object) return f.path.empty() ? f.key : f.path + "." + f.key;
+        if (f.object) return key_path(f.path, f.key);
         return f.path + "[" + std::to_string(f.index++) + "]";
     };
     const json::parser_callback_t cb = [&](int, json::parse_event_t ev, json& parsed) {
@@ -757,7 +769,7 @@ SpecParse parse_spec_text(const std::string& text, const SpecLimits& limits) {
                     Frame& f = stack.back();
                     f.key = parsed.get<std::string>();
                     if (!f.keys.insert(f.key).second && dups.size() < limits.max_errors)
-                        dups.push_back({f.path.empty() ? f.key : f.path + "." + f.key,
+                        dups.push_back({key_path(f.path, f.key),
                                         "given twice (the keys of a JSON object must differ)"});
                 }
                 break;
@@ -767,14 +779,21 @@ SpecParse parse_spec_text(const std::string& text, const SpecLimits& limits) {
         }
         return true;
     };
+    // The library's messages quote the text near the error, which may hold any bytes: keep
+    // them ASCII, so that every error can itself be written as JSON.
+    auto ascii = [](std::string m) {
+        for (char& c : m)
+            if (static_cast<unsigned char>(c) >= 0x80 || static_cast<unsigned char>(c) < 0x20) c = '?';
+        return m;
+    };
     json j;
     try {
         j = json::parse(text, cb, true, false);
     } catch (const json::out_of_range& ex) {  // a number beyond the range of a double
-        out.errors.push_back({"(json)", std::string("number out of range: ") + ex.what()});
+        out.errors.push_back({"(json)", "number out of range: " + ascii(ex.what())});
         return out;
     } catch (const json::exception& ex) {
-        out.errors.push_back({"(json)", std::string("malformed JSON: ") + ex.what()});
+        out.errors.push_back({"(json)", "malformed JSON: " + ascii(ex.what())});
         return out;
     }
     out = parse_spec(j, limits);

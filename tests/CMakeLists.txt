@@ -34,3 +34,7 @@ gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 # End-to-end tests of the wetsweep command line.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:wetsweep>)
 set_tests_properties(cli PROPERTIES TIMEOUT 300)
+
+# libFuzzer over the study-spec parser (clang++-14, ASan + UBSan), for a bounded time.
+add_test(NAME fuzz_spec COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_spec_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz)
+set_tests_properties(fuzz_spec PROPERTIES TIMEOUT 300)

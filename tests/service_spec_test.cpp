@@ -385,6 +385,9 @@ TEST(Spec, TextErrors) {
     p = parse_spec_text(R"({"name": "x", "grid": {"L": 1e400, "h": 4}})");
     ASSERT_EQ(p.errors.size(), 1u);
     EXPECT_NE(p.errors[0].reason.find("out of range"), std::string::npos);
+    p = parse_spec_text("{\"name\": \xff\xfe}");  // the library quotes the bytes: kept ASCII
+    ASSERT_EQ(p.errors.size(), 1u);
+    EXPECT_NO_THROW((void)json(p.errors[0].reason).dump());
     p = parse_spec_text("[1, 2]");
     ASSERT_EQ(p.errors.size(), 1u);
     EXPECT_EQ(p.errors[0].field, "(spec)");
@@ -425,6 +428,9 @@ TEST(Spec, EveryErrorNamesItsField) {
         {[](json& j) { j["priority"] = "2"; }, "priority", "integer"},
         {[](json& j) { j["colour"] = "red"; }, "colour", "unknown key"},
         {[](json& j) { j["h"] = 4; }, "h", "grid or points"},
+        {[](json& j) { j[""] = 4; }, "(spec)[\"\"]", "unknown key"},  // found by the fuzzer
+        {[](json& j) { j["grid"]["a b"] = 4; }, "grid[\"a b\"]", "unknown key"},
+        {[](json& j) { j["grid"][std::string(50, 'x')] = 4; }, "grid[\"" + std::string(40, 'x') + "...\"]", "unknown key"},
         {[](json& j) { j["seed"] = 4; }, "seed", "protocol"},
         {[](json& j) { j.erase("grid"); }, "grid", "required"},
         {[](json& j) { j["points"] = json::array(); }, "points", "not both"},
