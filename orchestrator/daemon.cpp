@@ -247,7 +247,7 @@ void Daemon::advance(const PointRow& p) {
         Scene s = ps.scene;
         s.F = q.F;
         s.seed = q.seed;
-        json sj = scene_to_json(s);
+        json sj = scene_to_input_json(s);
         sj["seed"] = q.seed;
         RunRequest r;
         r.scene_json = sj.dump();

@@ -11,7 +11,7 @@ using nlohmann::json;
 
 std::string point_spec_json(const PointSpec& p) {
     const EstimatorSettings& s = p.settings;
-    json j = {{"scene", scene_to_json(p.scene)},
+    json j = {{"scene", scene_to_input_json(p.scene)},
               {"estimator",
                {{"method", s.method == EstimatorMethod::Adaptive ? "adaptive" : "bisection"},
                 {"F_guess", s.F_guess},

@@ -33,7 +33,9 @@ SceneParse parse_scene(const json& j, const std::vector<std::string>& allow) {
         dst = v.get<double>();
     };
     auto integer = [&](const std::string& key, const json& v, auto& dst, double max) {
-        if (!(v.is_number_integer() || v.is_number_unsigned()) || (v.is_number_integer() && v.get<std::int64_t>() < 0)) {
+        // is_number_integer() holds for unsigned values too: test unsigned first, so that a
+        // seed above 2^63 is not read as a negative int64.
+        if (!v.is_number_integer() || (!v.is_number_unsigned() && v.get<std::int64_t>() < 0)) {
             err.push_back({key, std::string("must be a non-negative integer, got ") + v.dump()});
             return;
         }
@@ -100,6 +102,12 @@ std::string format_errors(const std::vector<FieldError>& errors) {
     std::string out;
     for (const auto& e : errors) out += "error: scene field '" + e.field + "': " + e.reason + "\n";
     return out;
+}
+
+json scene_to_input_json(const Scene& s) {
+    json j = scene_to_json(s);
+    j.erase("N");
+    return j;
 }
 
 }  // namespace wetsweep

@@ -23,6 +23,9 @@ SceneParse parse_scene_text(const std::string& text, const std::vector<std::stri
 
 // The scene as run: every field, including the derived N, h and H.
 nlohmann::json scene_to_json(const Scene& s);
+// The scene as an input file that parses back to the same scene: like scene_to_json but
+// without N, which the parser derives from h again (giving both is an error).
+nlohmann::json scene_to_input_json(const Scene& s);
 
 std::string format_errors(const std::vector<FieldError>& errors);
 

@@ -35,6 +35,10 @@ gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:wetsweep>)
 set_tests_properties(cli PROPERTIES TIMEOUT 300)
 
+# The daemon end to end: kill -9 of the daemon and of a child, recovery, same F_ex.
+add_test(NAME daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+set_tests_properties(daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+
 # libFuzzer over the study-spec parser (clang++-14, ASan + UBSan), for a bounded time.
 add_test(NAME fuzz_spec COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_spec_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz)
 set_tests_properties(fuzz_spec PROPERTIES TIMEOUT 300)
