@@ -42,3 +42,7 @@ set_tests_properties(daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 # libFuzzer over the study-spec parser (clang++-14, ASan + UBSan), for a bounded time.
 add_test(NAME fuzz_spec COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_spec_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz)
 set_tests_properties(fuzz_spec PROPERTIES TIMEOUT 300)
+
+# The Slurm executor against a real single-node cluster (needs root, slurm-wlm and munge).
+add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(slurm PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
