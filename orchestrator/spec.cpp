@@ -523,7 +523,8 @@ std::pair<std::string, std::string> spec_field(const std::string& f, const std::
         return {"protocol." + f, ""};
     if (f == "H")
         return {point_path + ".H", geo.H_absolute ? " (H = geometry.H)"
-                                                  : " (H = geometry.H_over_h x h = " + num(s.H) + ")"};
+                                                  : " (H = geometry.H_over_h x h = " + num(geo.H_over_h) + " x " +
+                                                        num(s.h) + " = " + num(s.H) + ")"};
     return {point_path + "." + f, ""};
 }
 
