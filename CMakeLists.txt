@@ -56,11 +56,18 @@ target_link_libraries(wetsweep_service PUBLIC wetsweep_orchestrator nlohmann_jso
   PkgConfig::SQLITE3 Threads::Threads)
 target_compile_definitions(wetsweep_service PUBLIC WETSWEEP_VERSION="${PROJECT_VERSION}")
 
-# The HTTP/JSON API (cpp-httplib stays inside server/*.cpp).
+# The HTTP/JSON API (cpp-httplib stays inside server/*.cpp). Debian's cpp-httplib is a compiled
+# library (libcpp-httplib.so), not header-only: it is linked here.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_library(wetsweep_server STATIC
   server/api.cpp
+  server/routes.cpp
+  server/json_views.cpp
+  server/metrics.cpp
+  server/static_files.cpp
+  server/fit_view.cpp
   app/fit_json.cpp)
-target_link_libraries(wetsweep_server PUBLIC wetsweep_service)
+target_link_libraries(wetsweep_server PUBLIC wetsweep_service PRIVATE PkgConfig::HTTPLIB)
 
 # Command-line layer: scene files, result files, subcommands.
 add_library(wetsweep_app STATIC

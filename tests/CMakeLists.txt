@@ -46,3 +46,11 @@ set_tests_properties(fuzz_spec PROPERTIES TIMEOUT 300)
 # The Slurm executor against a real single-node cluster (needs root, slurm-wlm and munge).
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(slurm PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+# Load benchmark of the HTTP API (tests/api_load_bench.cpp): GET /api/studies/{id} from 4 client
+# threads for 3 s, asserting no errors only (exit code); speed figures are recorded separately.
+add_executable(api_load_bench api_load_bench.cpp)
+target_link_libraries(api_load_bench PRIVATE wetsweep_server)
+target_include_directories(api_load_bench PRIVATE ${CMAKE_SOURCE_DIR})
+add_test(NAME api_load_bench COMMAND api_load_bench --seconds 3 --threads 4)
+set_tests_properties(api_load_bench PROPERTIES LABELS bench TIMEOUT 60)

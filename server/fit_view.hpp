@@ -1,0 +1,17 @@
+// Inside the API server: the collapse fits (orchestrator/fits.hpp) over stored points, as
+// app/fit_json.hpp writes them.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "orchestrator/store.hpp"
+
+namespace wetsweep::api_detail {
+
+// The fit report over the points with a bracketed estimate; null (with why) when no fit can be
+// made. used: the points given to the fits.
+nlohmann::json collapse_fit(const std::vector<PointRow>& points, int& used, std::string& why);
+
+}  // namespace wetsweep::api_detail

@@ -1,0 +1,223 @@
+#include "server/json_views.hpp"
+
+#include <cmath>
+#include <ctime>
+#include <sstream>
+
+namespace wetsweep::api_detail {
+
+std::string iso_time(double t) {
+    if (!std::isfinite(t) || t <= 0 || t > 253402300799.0) return "";  // up to 9999-12-31
+    const std::time_t s = static_cast<std::time_t>(std::floor(t));
+    std::tm tm{};
+    gmtime_r(&s, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return buf;
+}
+
+json num_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json parse_stored(const std::string& text) {
+    if (text.empty()) return nullptr;
+    json j = json::parse(text, nullptr, false);
+    return j.is_discarded() ? json(nullptr) : j;
+}
+
+std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+namespace {
+
+// "name": ISO or null, "name_unix": seconds or null.
+void put_time(json& j, const char* name, double t) {
+    const std::string iso = iso_time(t);
+    j[name] = iso.empty() ? json(nullptr) : json(iso);
+    j[std::string(name) + "_unix"] = iso.empty() ? json(nullptr) : json(t);
+}
+
+json progress_json(const Progress& p) {
+    return {{"points_total", p.points_total},
+            {"points_done", p.points_done},
+            {"points_failed", p.points_failed},
+            {"points_running", p.points_running},
+            {"runs_done", p.runs_done},
+            {"runs_running", p.runs_running},
+            {"runs_queued", p.runs_queued},
+            {"runs_failed", p.runs_failed},
+            {"cpu_s", p.cpu_s},
+            {"remaining_s", p.remaining_s >= 0 ? num_or_null(p.remaining_s) : json(nullptr)},
+            {"fraction", p.points_total > 0 ? json(static_cast<double>(p.points_done) / p.points_total) : json(0.0)}};
+}
+
+bool run_done(const RunRow& r) { return r.status == "done"; }
+
+// Shortest round-trip text of a number (an integral value without ".0"); "" when unknown.
+std::string csv_num(double v) {
+    if (!std::isfinite(v)) return "";
+    if (v == std::floor(v) && std::fabs(v) < 1e15) return std::to_string(static_cast<long long>(v));
+    return json(v).dump();
+}
+
+std::string csv_text(const std::string& s) {
+    if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+    std::string out = "\"";
+    for (char c : s) {
+        if (c == '"') out += '"';
+        out += c;
+    }
+    return out + "\"";
+}
+
+}  // namespace
+
+json study_links(std::int64_t id, bool all) {
+    const std::string self = "/api/studies/" + std::to_string(id);
+    if (!all) return {{"self", self}};
+    return {{"self", self}, {"points", self + "/points"}, {"fit", self + "/fit"}, {"export", self + "/export.csv"}};
+}
+
+json study_summary(const StudyRow& s) {
+    json j = {{"id", s.id},
+              {"name", s.name},
+              {"status", s.status},
+              {"priority", s.priority},
+              {"progress", progress_json(s.progress)}};
+    put_time(j, "created_at", s.created_at);
+    put_time(j, "updated_at", s.updated_at);
+    put_time(j, "finished_at", s.finished_at);
+    j["links"] = study_links(s.id, false);
+    return j;
+}
+
+json study_detail(const StudyRow& s) {
+    json j = study_summary(s);
+    json spec = parse_stored(s.spec_json);
+    j["description"] = spec.is_object() && spec.contains("description") && spec["description"].is_string()
+                           ? spec["description"]
+                           : json("");
+    j["message"] = s.message;
+    j["spec"] = std::move(spec);
+    j["links"] = study_links(s.id, true);
+    return j;
+}
+
+json point_view(const PointRow& p) {
+    const bool known = std::isfinite(p.F_ex);
+    const json lo = known ? num_or_null(p.lo) : json(nullptr);
+    const json hi = known ? num_or_null(p.hi) : json(nullptr);  // +inf: open
+    json j = {{"id", p.id},
+              {"study_id", p.study_id},
+              {"idx", p.idx},
+              {"L", p.L},
+              {"h", p.h},
+              {"E_cb", p.E_cb},
+              {"s_cb", p.s_cb},
+              {"N", p.N},
+              {"seed", std::to_string(p.seed)},
+              {"status", p.status},
+              {"round", p.round},
+              {"bracketed", p.bracketed},
+              {"F_ex", num_or_null(p.F_ex)},
+              {"interval", json::array({lo, hi})},
+              {"lo", lo},
+              {"hi", hi},
+              {"F_ex_L", known ? num_or_null(p.F_ex * p.L) : json(nullptr)},
+              {"w", num_or_null(p.w)},
+              {"w_rel", num_or_null(p.w_rel)},
+              {"runs", p.runs},
+              {"undecided", p.undecided},
+              {"cpu_s", p.cpu_s},
+              {"stop_reason", p.stop_reason},
+              {"message", p.message}};
+    put_time(j, "updated_at", p.updated_at);
+    const std::string self = "/api/studies/" + std::to_string(p.study_id) + "/points/" + std::to_string(p.id);
+    j["links"] = {{"self", self}, {"runs", self + "/runs"}};
+    return j;
+}
+
+json point_detail(const PointRow& p, const std::vector<RunRow>& runs) {
+    json j = point_view(p);
+    j["settings"] = parse_stored(p.point_json);
+    json list = json::array();
+    for (const RunRow& r : runs) list.push_back(run_view(r, false, false));
+    j["runs"] = std::move(list);
+    return j;
+}
+
+json run_view(const RunRow& r, bool detail, bool with_series) {
+    const bool done = run_done(r);
+    json j = {{"id", r.id}};
+    if (r.round >= 0) j["round"] = r.round;
+    j.update({{"F", r.F},
+              {"seed", std::to_string(r.seed)},
+              {"status", r.status},
+              {"outcome", done && !r.outcome.empty() ? json(r.outcome) : json(nullptr)},
+              {"stop_reason", r.stop_reason},
+              {"verdict", r.verdict},
+              {"t_decided", done && r.outcome != "undecided" ? num_or_null(r.t_decided) : json(nullptr)},
+              {"t_end", done ? num_or_null(r.t_end) : json(nullptr)},
+              {"events", r.events},
+              {"cpu_s", r.cpu_s},
+              {"wall_s", r.wall_s},
+              {"attempts", r.attempts},
+              {"failures", r.failures},
+              {"host", r.host},
+              {"engine_version", r.engine_version}});
+    put_time(j, "created_at", r.created_at);
+    put_time(j, "started_at", r.started_at);
+    put_time(j, "finished_at", r.finished_at);
+    const std::string self = "/api/runs/" + std::to_string(r.id);
+    j["links"] = {{"self", self}, {"series", self + "?series=1"}};
+    if (detail) {
+        j["summary"] = parse_stored(r.summary_json);
+        j["scene"] = parse_stored(r.scene_json);
+        j["dir"] = r.dir;
+        j["job_id"] = r.job_id;
+    }
+    if (with_series) j["series"] = parse_stored(r.series_json);
+    return j;
+}
+
+json event_view(const EventRow& e) {
+    auto id_or_null = [](std::int64_t v) { return v > 0 ? json(v) : json(nullptr); };
+    json j = {{"id", e.id}, {"kind", e.kind}, {"message", e.message}};
+    put_time(j, "at", e.at);
+    j["study_id"] = id_or_null(e.study_id);
+    j["point_id"] = id_or_null(e.point_id);
+    j["run_id"] = id_or_null(e.run_id);
+    return j;
+}
+
+std::string points_csv(const std::vector<PointRow>& points) {
+    std::ostringstream o;
+    o << "point_id,idx,L,h,E_cb,s_cb,N,seed,status,round,bracketed,F_ex,lo,hi,F_ex_L,w,w_rel,runs,undecided,cpu_s,"
+         "stop_reason\r\n";
+    for (const PointRow& p : points) {
+        const bool known = std::isfinite(p.F_ex);
+        o << p.id << ',' << p.idx << ',' << csv_num(p.L) << ',' << csv_num(p.h) << ',' << csv_num(p.E_cb) << ','
+          << csv_num(p.s_cb) << ',' << p.N << ',' << p.seed << ',' << csv_text(p.status) << ',' << p.round << ','
+          << (p.bracketed ? "true" : "false") << ',' << csv_num(p.F_ex) << ',' << (known ? csv_num(p.lo) : "") << ','
+          << (known ? csv_num(p.hi) : "") << ',' << (known ? csv_num(p.F_ex * p.L) : "") << ',' << csv_num(p.w) << ','
+          << csv_num(p.w_rel) << ',' << p.runs << ',' << p.undecided << ',' << csv_num(p.cpu_s) << ','
+          << csv_text(p.stop_reason) << "\r\n";
+    }
+    return o.str();
+}
+
+std::string runs_csv(const std::vector<std::pair<std::int64_t, std::vector<RunRow>>>& runs_by_point) {
+    std::ostringstream o;
+    o << "point_id,round,run_id,F,seed,status,outcome,stop_reason,t_decided,t_end,events,cpu_s,wall_s,attempts,host\r\n";
+    for (const auto& [pid, runs] : runs_by_point) {
+        for (const RunRow& r : runs) {
+            const bool done = run_done(r);
+            o << pid << ',' << r.round << ',' << r.id << ',' << csv_num(r.F) << ',' << r.seed << ','
+              << csv_text(r.status) << ',' << (done ? csv_text(r.outcome) : "") << ',' << csv_text(r.stop_reason)
+              << ',' << (done && r.outcome != "undecided" ? csv_num(r.t_decided) : "") << ','
+              << (done ? csv_num(r.t_end) : "") << ',' << r.events << ',' << csv_num(r.cpu_s) << ','
+              << csv_num(r.wall_s) << ',' << r.attempts << ',' << csv_text(r.host) << "\r\n";
+        }
+    }
+    return o.str();
+}
+
+}  // namespace wetsweep::api_detail
