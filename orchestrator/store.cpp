@@ -610,8 +610,10 @@ std::string Store::refresh_study(std::int64_t study_id) {
 }
 
 std::vector<RunRow> Store::runnable_runs(int limit) {
-    // Fair share: the study with the fewest running runs per unit of priority goes first
-    // (ties: the older study); within a study, points in order, runs by id.
+    // Fair share over time: the study that has been given the fewest runs (running or
+    // finished) per unit of priority goes first (ties: the older study); within a study,
+    // points in order, runs by id. Counting only the runs running now would starve the
+    // younger studies whenever there are fewer workers than studies (ties go to the older).
     static const std::string sql = std::string("SELECT ") + kRunCols +
         ", s.id, s.priority, p.idx FROM runs r "
         "JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON p.id=pr.point_id JOIN studies s ON s.id=p.study_id "
@@ -625,7 +627,7 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
         int priority;
     };
     std::vector<Candidate> cand;
-    std::map<std::int64_t, int> running;  // study -> runs running now
+    std::map<std::int64_t, int> running;  // study -> runs given to it so far
     while (sqlite3_step(st) == SQLITE_ROW) {
         Candidate c{read_run(st), col_int(st, 24), static_cast<int>(col_int(st, 25))};
         bool dup = false;  // a run wanted by two points appears twice
@@ -636,7 +638,7 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
     {
         sqlite3_stmt* rs = prepare(
             "SELECT p.study_id, count(DISTINCT r.id) FROM runs r JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON "
-            "p.id=pr.point_id WHERE r.status='running' GROUP BY p.study_id");
+            "p.id=pr.point_id WHERE r.status IN ('running','done','failed') GROUP BY p.study_id");
         Reset rr{rs};
         while (sqlite3_step(rs) == SQLITE_ROW) running[col_int(rs, 0)] = static_cast<int>(col_int(rs, 1));
     }

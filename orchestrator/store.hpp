@@ -152,7 +152,7 @@ public:
     // failed when every point failed); returns the new status.
     std::string refresh_study(std::int64_t study_id);
     // Queued runs that some active point still wants, in the order to start them: studies by
-    // fair share of the running runs per priority, then point order.
+    // fair share (runs given so far per unit of priority), then point order.
     std::vector<RunRow> runnable_runs(int limit);
     std::vector<RunRow> runs_with_status(const std::string& status);
     void mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host);

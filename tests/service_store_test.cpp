@@ -142,6 +142,25 @@ TEST(Store, FairShareFollowsPriority) {
     std::remove(db.c_str());
 }
 
+TEST(Store, FairShareCountsRunsAlreadyGiven) {
+    // With fewer workers than studies, a study that has had its runs waits for one that has
+    // had none, however the ties of the moment fall.
+    const std::string db = temp_path("f.db");
+    Store s(db);
+    const std::int64_t a = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const std::int64_t b = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const auto ra = s.add_runs(s.points(a)[0].id, 1, {request(1.1, 1), request(1.2, 2), request(1.3, 3)}, "test");
+    s.add_runs(s.points(b)[0].id, 1, {request(2.1, 4)}, "test");
+    RunResult done;
+    done.outcome = "arrested";
+    s.mark_run_done(ra[0], done);
+    s.mark_run_done(ra[1], done);
+    const auto next = s.runnable_runs(1);
+    ASSERT_EQ(next.size(), 1u);
+    EXPECT_EQ(s.point(s.points_of_run(next[0].id)[0])->study_id, b);
+    std::remove(db.c_str());
+}
+
 TEST(Store, RefusesForeignNewerAndDamagedFilesUntouched) {
     // Not SQLite at all.
     const std::string junk = temp_path("junk.db");
