@@ -402,9 +402,12 @@ void SlurmExecutor::start(const Job& job) {
     cmd << " --out result.json --checkpoint checkpoint.bin --checkpoint-every "
         << format_number(opt_.checkpoint_every_s);
     if (job.resume) cmd << " --resume checkpoint.bin";
+    std::string label = job.label;  // goes into a comment: nothing that could end the line
+    for (char& c : label)
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
     std::ostringstream sh;
     sh << "#!/bin/bash\n"
-       << "# Written by wetsweep's SlurmExecutor: run " << job.run_id << " (" << job.label << ")\n"
+       << "# Written by wetsweep's SlurmExecutor: run " << job.run_id << " (" << label << ")\n"
        << "cd " << sh_quote(d) << " || exit 3\n"
        << "rm -f exit_code exit_code.tmp\n"
        << "hostname >host 2>/dev/null\n";

@@ -193,7 +193,7 @@ TEST_F(SlurmFake, JobScriptQuotesItsPathsAndRecordsTheExitCode) {
     o.wetsweep = bin;
     o.run_flags = {"--judge", "--x=$(touch /tmp/wetsweep-injected)"};
     SlurmExecutor ex(o);
-    ex.start(Job{1, odd, false, 0, "odd"});
+    ex.start(Job{1, odd, false, 0, "odd\ntouch /tmp/wetsweep-injected"});
     ASSERT_EQ(std::system(("bash '" + root_ + "/it'\\''s $HOME `id` dir/job.sh'").c_str()), 0);
     EXPECT_EQ(slurp(odd + "/exit_code"), "2\n");
     EXPECT_EQ(slurp(odd + "/stdout.log"),
