@@ -1,19 +1,41 @@
 #include "server/fit_view.hpp"
 
 #include <cmath>
+#include <exception>
+
+#include "app/fit_json.hpp"
+#include "orchestrator/fits.hpp"
 
 namespace wetsweep::api_detail {
 
 nlohmann::json collapse_fit(const std::vector<PointRow>& points, int& used, std::string& why) {
-    used = 0;
-    for (const PointRow& p : points)
-        if (p.bracketed && std::isfinite(p.F_ex)) ++used;
-    if (used == 0) {
-        why = points.empty() ? "the study has no points" : "no point has a bracketed F_ex estimate yet";
+    std::vector<FitPoint> given;
+    for (const PointRow& p : points) {
+        if (!p.bracketed || !std::isfinite(p.F_ex)) continue;
+        FitPoint f;
+        f.id = p.id;
+        f.L = p.L;
+        f.h = p.h;
+        f.E_cb = p.E_cb;
+        f.s_cb = p.s_cb;
+        f.F_ex = p.F_ex;
+        f.lo = p.lo;
+        f.hi = p.hi;
+        given.push_back(f);
+    }
+    used = static_cast<int>(given.size());
+    if (given.empty()) {
+        why = points.empty() ? "no fit: the study has no points"
+                             : "no fit yet: no point has a bracketed F_ex estimate (" + std::to_string(points.size()) +
+                                   " points, none bracketed)";
         return nullptr;
     }
-    why = "the collapse fits are not available in this build yet";
-    return nullptr;
+    try {
+        return fit_report_json(fit_all(given));
+    } catch (const std::exception& e) {
+        why = std::string("the collapse fits cannot be made: ") + e.what();
+        return nullptr;
+    }
 }
 
 }  // namespace wetsweep::api_detail

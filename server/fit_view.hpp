@@ -10,8 +10,8 @@
 
 namespace wetsweep::api_detail {
 
-// The fit report over the points with a bracketed estimate; null (with why) when no fit can be
-// made. used: the points given to the fits.
-nlohmann::json collapse_fit(const std::vector<PointRow>& points, int& used, std::string& why);
+// fit_report_json(fit_all(...)) over the points with a bracketed estimate; null (with why) when
+// no fit can be made. bracketed: the points given to the fits.
+nlohmann::json collapse_fit(const std::vector<PointRow>& points, int& bracketed, std::string& why);
 
 }  // namespace wetsweep::api_detail

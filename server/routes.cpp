@@ -347,10 +347,14 @@ HttpResponse fit_of(Context& ctx, const std::vector<std::int64_t>& ids) {
         return all;
     });
     std::string why;
-    int used = 0;
-    json fit = collapse_fit(points, used, why);
+    int bracketed = 0;
+    json fit = collapse_fit(points, bracketed, why);
     if (fit.is_null()) fail(404, "no_fit", why);
-    return json_response(200, json{{"studies", ids}, {"points_used", used}, {"fit", std::move(fit)}});
+    // The report as app/fit_json.hpp writes it, with what it was made from beside it.
+    fit["studies"] = ids;
+    fit["points"] = points.size();
+    fit["points_bracketed"] = bracketed;
+    return json_response(200, fit);
 }
 
 HttpResponse study_fit(Context& ctx, const HttpRequest&, const Params& p) {

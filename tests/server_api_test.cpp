@@ -424,6 +424,43 @@ TEST_F(ApiTest, FitIsNotFoundUntilAPointIsBracketed) {
         json err = expect_error(cli->Get(bad), 400, "bad_parameter");
         EXPECT_EQ(err["field"], "studies") << bad;
     }
+
+    // Bracketed estimates at both points (and one point of a second study): fits.
+    const std::int64_t id2 = submit();
+    {
+        Store s(db);
+        double F = 1.2;
+        for (std::int64_t sid : {id, id2}) {
+            for (const auto& p : s.points(sid)) {
+                wetsweep::PointUpdate u;
+                u.status = "complete";
+                u.bracketed = true;
+                u.F_ex = F;
+                u.lo = F - 0.05;
+                u.hi = F + 0.05;
+                F += 0.1;
+                s.update_point(p.id, u);
+                if (sid == id2) break;  // the second study's other point stays unbracketed
+            }
+        }
+    }
+    auto r = cli->Get("/api/studies/" + std::to_string(id) + "/fit");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+    json fit = json::parse(r->body);
+    EXPECT_EQ(fit["studies"], json::array({id}));
+    EXPECT_EQ(fit["points"], 2);
+    EXPECT_EQ(fit["points_bracketed"], 2);
+    EXPECT_EQ(fit["points_given"], 2);
+    ASSERT_TRUE(fit["models"].is_array());
+    EXPECT_EQ(fit["models"][0]["model"], "naive");
+    EXPECT_TRUE(fit["sections"].is_array());
+    json both = body_of(cli->Get("/api/fit?studies=" + std::to_string(id) + "," + std::to_string(id2) + "," +
+                                 std::to_string(id)));
+    EXPECT_EQ(both["studies"], json::array({id, id2}));
+    EXPECT_EQ(both["points"], 4);
+    EXPECT_EQ(both["points_bracketed"], 3);
+    EXPECT_EQ(both["points_given"], 3);
 }
 
 TEST_F(ApiTest, EventsHealthAndMetrics) {
