@@ -3,7 +3,8 @@
 #   bash tests/web_e2e_test.sh SOURCE_DIR BUILD_DIR
 # Builds web/dist (web/build.sh) when it is missing or older than its sources, starts
 # `wetsweep serve` on a free loopback port with a fresh database and 2 workers, submits a
-# small study (studies/smoke.json), waits until it is complete, then runs tests/web/e2e.mjs
+# small study (studies/smoke.json's protocol on a 2 x 2 grid of h and E_cb, so that the master
+# collapse has a prediction at every point), waits until it is complete, then runs tests/web/e2e.mjs
 # in headless Chromium (Debian's /usr/bin/chromium via playwright-core). Screenshots go to
 # BUILD_DIR/web-artifacts/ (list.png, study.png, submit-error.png); the daemon's log too.
 set -euo pipefail
@@ -73,10 +74,13 @@ if [ "$up" != 1 ]; then
 fi
 
 # ---- a small study, run to the end ----
+# The smoke spec (two points, h = 2 and 3, L = 6) with a second E_cb: four points, enough for
+# the master model's three constants, sections along h and along E_cb. About a minute.
 SPEC="$SRC/studies/smoke.json"
 [ -f "$SPEC" ] || fail "no $SPEC"
+jq '.name = "web-e2e" | .grid.E_cb = [0.375, 0.5]' "$SPEC" >"$TMP/study.json"
 code=$(curl -s -o "$TMP/submit.json" -w '%{http_code}' -X POST "$B/api/studies" \
-  -H 'Content-Type: application/json' --data-binary @"$SPEC")
+  -H 'Content-Type: application/json' --data-binary @"$TMP/study.json")
 [ "$code" = 201 ] || { cat "$TMP/submit.json" >&2; fail "POST /api/studies answered $code"; }
 ID=$(jq -r '.id' "$TMP/submit.json")
 say "submitted study $ID ($(jq -r '.points_total // "?"' "$TMP/submit.json") points); waiting for it (up to ${STUDY_TIMEOUT} s)"
@@ -100,7 +104,7 @@ say "study $ID complete in ${elapsed} s"
 # A spec the daemon must refuse with field errors: the smoke spec with a bad priority.
 jq '.priority = 0 | .name = "bad spec of the web e2e test"' "$SPEC" >"$TMP/bad.json"
 # And one it accepts, whose runs are new (another seed), for the page to cancel.
-jq '.name = "web e2e: to be canceled" | .protocol.seed = ((.protocol.seed // 1) + 1000)' "$SPEC" >"$TMP/good.json"
+jq '.name = "web e2e to be canceled" | .protocol.seed = ((.protocol.seed // 1) + 1000)' "$SPEC" >"$TMP/good.json"
 
 # ---- the browser ----
 set +e

@@ -57,6 +57,7 @@ export function withErr(v, err) {
 // Seconds as "42 s", "7.5 min", "3 h 20 min", "2 d 4 h".
 export function duration(s) {
   if (!isNum(s) || s < 0) return '–';
+  if (s < 10) return `${s.toFixed(1)} s`;
   if (s < 90) return `${Math.round(s)} s`;
   if (s < 3600) return `${(s / 60).toFixed(s < 600 ? 1 : 0)} min`;
   if (s < 86400) {

@@ -195,6 +195,7 @@ export function studyView(root, id, query) {
     if (String(pid) === String(state.pointId)) return;
     state.pointId = String(pid);
     state.chosen.clear();
+    state.defaulted = false;
     state.runs = [];
     setQuery();
     renderPoints();
@@ -298,7 +299,7 @@ export function studyView(root, id, query) {
           h('td', { class: 'num' }, isNum(r.t_decided) && r.t_decided > 0 ? num(r.t_decided, 4) : '–'),
           h('td', { class: 'num' }, isNum(r.t_end) && r.t_end > 0 ? num(r.t_end, 4) : '–'),
           h('td', { class: 'num' }, duration(r.cpu_s)),
-          h('td', { class: 'note' }, r.verdict || r.stop_reason || ''),
+          h('td', { class: 'note verdict', title: r.verdict || '' }, h('div', null, r.verdict || r.stop_reason || '')),
         );
       }),
     );
@@ -320,10 +321,17 @@ export function studyView(root, id, query) {
     const runs = runsOf(await api.pointRuns(id, state.pointId));
     if (state.destroyed) return;
     state.runs = runs;
-    // By default draw every finished run of the point (the newest ones when there are many).
-    if (!state.chosen.size) {
+    // By default draw the point's finished runs: the decided ones first (flowing and
+    // arrested, nearest F_ex first), then undecided ones, at most MAX_TRACES.
+    if (!state.chosen.size && !state.defaulted) {
+      const pt = state.points.find((p) => String(p.id) === String(state.pointId));
+      const F = pt && isNum(pt.F_ex) ? pt.F_ex : null;
+      const near = (r) => (F === null ? 0 : Math.abs(r.F - F));
       const done = runs.filter((r) => r.status === 'done');
-      for (const r of done.slice(-MAX_TRACES)) state.chosen.add(String(r.id));
+      const decided = done.filter((r) => r.outcome === 'flowing' || r.outcome === 'arrested').sort((a, b) => near(a) - near(b));
+      const other = done.filter((r) => !decided.includes(r)).sort((a, b) => near(a) - near(b));
+      for (const r of [...decided, ...other].slice(0, MAX_TRACES)) state.chosen.add(String(r.id));
+      if (state.chosen.size) state.defaulted = true;
       setQuery();
     }
     renderRuns();
