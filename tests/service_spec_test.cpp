@@ -361,16 +361,20 @@ TEST(Spec, DeepNestingIsRefusedWithoutParsing) {
                                   R"(", "grid": {"L": 10, "h": 4}})";
     p = parse_spec_text(in_string);
     EXPECT_TRUE(p.errors.empty()) << all(p.errors);
-    // A deep value built in memory is never dumped whole into a message.
-    json deep_json = 1;
-    for (int i = 0; i < 10000; ++i) {
-        json outer = json::array();
-        outer.push_back(std::move(deep_json));
-        deep_json = std::move(outer);
-    }
+    // A deep value built in memory is neither copied nor dumped whole into a message (both
+    // recurse). Built and placed by moves: copying it would recurse here.
+    auto make_deep = [] {
+        json d = 1;
+        for (int i = 0; i < 10000; ++i) {
+            json outer = json::array();
+            outer.push_back(std::move(d));
+            d = std::move(outer);
+        }
+        return d;
+    };
     json j = good_grid();
-    j["note"] = deep_json;
-    j["grid"]["h"] = deep_json;
+    j["note"] = make_deep();
+    j["grid"]["h"] = make_deep();
     const SpecParse q = parse_spec(j);
     ASSERT_NE(find(q.errors, "note"), nullptr);
     ASSERT_NE(find(q.errors, "grid.h[0]"), nullptr) << all(q.errors);
