@@ -54,3 +54,7 @@ target_link_libraries(api_load_bench PRIVATE wetsweep_server)
 target_include_directories(api_load_bench PRIVATE ${CMAKE_SOURCE_DIR})
 add_test(NAME api_load_bench COMMAND api_load_bench --seconds 3 --threads 4)
 set_tests_properties(api_load_bench PROPERTIES LABELS bench TIMEOUT 60)
+
+# `wetsweep report` on a finished smoke study: report.md, PNGs, CSVs; bad input refused.
+add_test(NAME report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+set_tests_properties(report PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
