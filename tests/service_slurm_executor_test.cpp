@@ -572,8 +572,12 @@ TEST(SlurmReal, RunsCancelsTimesOutAndAdopts) {
     ASSERT_TRUE(exists(bin)) << bin;
     const std::string root = make_temp_dir("slurmreal");
 
+    // Runs 3 and 4 must go on until they are canceled or time out, whatever a judged run of the
+    // engine would decide: a wrapper stands in for the engine in directories marked "endless".
+    const std::string wrapper = root + "/wetsweep-or-sleep";
+    spit(wrapper, "#!/bin/bash\nif [ -e endless ]; then exec sleep 3600; fi\nexec '" + bin + "' \"$@\"\n", true);
     SlurmExecutorOptions o;
-    o.wetsweep = bin;
+    o.wetsweep = wrapper;
     o.name_prefix = slurm_job_prefix(root + "/db.sqlite");
     o.poll_interval_s = 0.25;
     o.bundle_window_s = 0.5;
@@ -586,16 +590,16 @@ TEST(SlurmReal, RunsCancelsTimesOutAndAdopts) {
             o.run_flags.clear();
         }
     }
-    auto make = [&](std::int64_t id, const std::string& scene, double timeout_s) {
+    auto make = [&](std::int64_t id, const std::string& scene, double timeout_s, bool endless = false) {
         const std::string d = root + "/run-" + std::to_string(id);
         ::mkdir(d.c_str(), 0755);
         spit(d + "/scene.json", scene);
+        if (endless) spit(d + "/endless", "");
         return Job{id, d, false, timeout_s, "real" + std::to_string(id)};
     };
     const std::string tiny = "{\"L\": 6, \"h\": 2, \"F\": 0.5, \"t_max\": 2}\n";
-    const std::string endless = "{\"L\": 6, \"h\": 2, \"F\": 0.5, \"t_max\": 1e5}\n";
-    const std::vector<Job> jobs = {make(1, tiny, 0), make(2, tiny, 120), make(3, endless, 0), make(4, endless, 3),
-                                   make(5, "{\"L\": -1}\n", 0)};
+    const std::vector<Job> jobs = {make(1, tiny, 0), make(2, tiny, 120), make(3, tiny, 0, true),
+                                   make(4, tiny, 3, true), make(5, "{\"L\": -1}\n", 0)};
     std::map<std::int64_t, Finished> ended;
     std::map<std::int64_t, double> took;
     auto wait_for = [&](Executor& ex, const std::set<std::int64_t>& want, double limit_s, Clock::time_point t0) {
@@ -627,8 +631,8 @@ TEST(SlurmReal, RunsCancelsTimesOutAndAdopts) {
         EXPECT_TRUE(exists(jobs[0].dir + "/result.json"));
         EXPECT_EQ(slurp(jobs[0].dir + "/slurm_job").find(o.name_prefix + "a1."), 0u);
         std::printf("latency from start to reported end: run 1 %.2f s, run 2 %.2f s, run 5 %.2f s; "
-                    "timeout of 3 s reported after %.2f s\n",
-                    took[1], took[2], took[5], took[4]);
+                    "timeout of 3 s reported after %.2f s; run 1 on %s, cpu_s %.3f\n",
+                    took[1], took[2], took[5], took[4], ended[1].host.c_str(), ended[1].cpu_s);
         EXPECT_FALSE(ended.count(3));
         // The executor goes away (a daemon restart); run 3 goes on in the cluster.
     }
