@@ -160,7 +160,17 @@ void ApiServer::start() {
         [ctx](const httplib::Request& req, httplib::Response& res) {
             if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
             ctx->counters.add(req.method, route_pattern(req.path), res.status);
-            res.set_content(library_error_body(res.status), "application/json");
+            std::string body = library_error_body(res.status);
+            // The library refuses a body of unknown length: say so, and how to send one.
+            const bool with_body = req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
+            if (res.status == 400 && with_body && !req.has_header("Content-Length") &&
+                req.get_header_value("Transfer-Encoding").find("chunked") == std::string::npos)
+                body = error_response(400, "bad_request",
+                                      req.method + " needs a body with a Content-Length header (curl: -H "
+                                                   "'Content-Type: application/json' --data-binary @spec.json)",
+                                      "Content-Length")
+                           .body;
+            res.set_content(body, "application/json");
             return httplib::Server::HandlerResponse::Handled;
         }));
     s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {

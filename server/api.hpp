@@ -26,6 +26,10 @@ struct ApiOptions {
     int threads = 8;
     SpecLimits limits;
     double read_timeout_s = 5, write_timeout_s = 5;
+    // GET /api/studies and GET /api/studies/{id} (the polled, costly answers: progress is
+    // counted over every run) are reused for up to this long; a submission or a cancel through
+    // the API makes them fresh at once. 0: never reused.
+    double cache_s = 1;
 };
 
 // What the daemon knows and the store does not. Called from request threads (for /metrics and

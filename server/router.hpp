@@ -2,6 +2,8 @@
 // the routes (server/routes.cpp) know nothing of the HTTP library (server/api.cpp adapts it).
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -83,6 +85,17 @@ struct Context {
         return *writer_;
     }
     void drop_writer() { writer_.reset(); }
+
+    // Answers reused for opt.cache_s: key -> (when, generation, answer). A write through the
+    // API bumps the generation, which makes every entry stale.
+    struct Cached {
+        std::chrono::steady_clock::time_point at;
+        std::uint64_t generation = 0;
+        HttpResponse res;
+    };
+    std::mutex cache_mu;
+    std::map<std::string, Cached> cache;
+    std::atomic<std::uint64_t> generation{0};
 
 private:
     std::unique_ptr<Store> writer_;

@@ -578,6 +578,33 @@ bool cookie_safe(const std::string& t) {
     });
 }
 
+// The answer for the path (and query) from the cache when it is fresh, else computed and,
+// if 200, kept. The generation is read before computing, so an answer computed across a write
+// is never kept as fresh.
+template <class F>
+HttpResponse cached(Context& ctx, const HttpRequest& req, F&& compute) {
+    if (!(ctx.opt.cache_s > 0)) return compute();
+    std::string key = req.path;
+    for (const auto& [k, v] : req.query)
+        if (k != "token") key += "\n" + k + "=" + v;
+    const auto now = std::chrono::steady_clock::now();
+    const std::uint64_t gen = ctx.generation.load();
+    const auto ttl = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(ctx.opt.cache_s));
+    {
+        std::lock_guard<std::mutex> lock(ctx.cache_mu);
+        auto it = ctx.cache.find(key);
+        if (it != ctx.cache.end() && it->second.generation == gen && now - it->second.at < ttl) return it->second.res;
+    }
+    HttpResponse res = compute();
+    if (res.status == 200) {
+        std::lock_guard<std::mutex> lock(ctx.cache_mu);
+        if (ctx.cache.size() >= 1000) ctx.cache.clear();  // bounded: at most 1000 answers
+        ctx.cache[key] = Context::Cached{now, gen, res};
+    }
+    return res;
+}
+
 enum class Auth { ok, ok_set_cookie, refused };
 
 Auth authenticate(const Context& ctx, const HttpRequest& req) {
@@ -616,8 +643,16 @@ HttpResponse answer(Context& ctx, const HttpRequest& req) {
                 o.headers.emplace_back("Allow", allow_header(*r));
                 return o;
             }
-            for (const auto& [m, h] : r->methods)
-                if (req.method == m || (get && std::strcmp(m, "GET") == 0)) return h(ctx, req, params);
+            for (const auto& [m, h] : r->methods) {
+                if (req.method == m || (get && std::strcmp(m, "GET") == 0)) {
+                    if (get && (r->pattern == std::string("/api/studies") ||
+                                r->pattern == std::string("/api/studies/{id}")))
+                        return cached(ctx, req, [&] { return h(ctx, req, params); });
+                    HttpResponse res = h(ctx, req, params);
+                    if (!get) ++ctx.generation;  // a write: cached answers are stale
+                    return res;
+                }
+            }
             HttpResponse e = error_response(405, "method_not_allowed",
                                             req.method + " is not allowed on " + r->pattern + " (allowed: " +
                                                 allow_header(*r) + ")");

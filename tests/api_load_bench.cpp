@@ -2,12 +2,14 @@
 // loopback connections for a fixed time and report requests/s, p50/p99 latency and errors as
 // one line of JSON on stdout. Exit code 0 without errors, 1 with errors, 2 for bad arguments.
 //
-//   api_load_bench [--seconds S] [--threads N] [--server-threads T]
+//   api_load_bench [--seconds S] [--threads N] [--server-threads T] [--fill R] [--cache-s C]
 //                  [--busy-runs K --wetsweep PATH]     K busy `wetsweep run` children meanwhile
 //                  [--port P --study ID [--token T]]   an already running server on 127.0.0.1:P
 //
 // Without --port it starts its own ApiServer (port 0) on a temporary database holding one
-// submitted study. Loopback only; bounded: S <= 600, N <= 64, K <= 16, the children are killed
+// submitted study of 20 points; --fill R gives each point R finished runs (with a series of
+// 200 samples), so the study's progress is counted over 20 R runs; --cache-s sets the server's
+// ApiOptions::cache_s (default 1 s; 0 measures every request against the database). Loopback only; bounded: S <= 600, N <= 64, K <= 16, the children are killed
 // at the end. Its ctest entry (label "bench") runs 3 s and asserts no errors, never a speed.
 #ifndef CPPHTTPLIB_OPENSSL_SUPPORT
 #define CPPHTTPLIB_OPENSSL_SUPPORT
@@ -40,6 +42,7 @@
 #include <thread>
 #include <vector>
 
+#include "orchestrator/store.hpp"
 #include "server/api.hpp"
 
 extern char** environ;
@@ -49,7 +52,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const char* kSpec = R"({"name": "load-bench", "grid": {"L": 6, "h": [2, 3], "E_cb": 0.375, "s_cb": 0.0625},
+const char* kSpec = R"({"name": "load-bench",
+  "grid": {"L": [6, 8], "h": {"from": 2, "to": 5, "steps": 10}, "E_cb": 0.375, "s_cb": 0.0625},
   "protocol": {"t_max": 60, "tolerance": 0.1, "seed": 7}})";
 
 // A scene that keeps a core busy for much longer than any benchmark.
@@ -57,8 +61,9 @@ const char* kBusyScene = R"({"L": 12, "h": 5, "F": 1.5, "t_max": 1000000, "seed"
 
 struct Args {
     double seconds = 10;
-    int threads = 4, server_threads = 8, busy_runs = 0, port = 0;
+    int threads = 4, server_threads = 8, busy_runs = 0, port = 0, fill = 0;
     long long study = 0;
+    double cache_s = 1;
     std::string wetsweep, token;
 };
 
@@ -75,6 +80,8 @@ bool parse_args(int argc, char** argv, Args& a) {
             else if (k == "--threads") a.threads = std::stoi(v);
             else if (k == "--server-threads") a.server_threads = std::stoi(v);
             else if (k == "--busy-runs") a.busy_runs = std::stoi(v);
+            else if (k == "--fill") a.fill = std::stoi(v);
+            else if (k == "--cache-s") a.cache_s = std::stod(v);
             else if (k == "--wetsweep") a.wetsweep = v;
             else if (k == "--port") a.port = std::stoi(v);
             else if (k == "--study") a.study = std::stoll(v);
@@ -89,8 +96,9 @@ bool parse_args(int argc, char** argv, Args& a) {
         }
     }
     if (!(a.seconds > 0 && a.seconds <= 600) || a.threads < 1 || a.threads > 64 || a.server_threads < 1 ||
-        a.server_threads > 256 || a.busy_runs < 0 || a.busy_runs > 16 || a.port < 0 || a.port > 65535) {
-        std::fprintf(stderr, "error: need 0 < seconds <= 600, 1 <= threads <= 64, 0 <= busy-runs <= 16\n");
+        a.server_threads > 256 || a.busy_runs < 0 || a.busy_runs > 16 || a.port < 0 || a.port > 65535 || a.fill < 0 || a.fill > 1000 || !(a.cache_s >= 0 && a.cache_s <= 60)) {
+        std::fprintf(stderr,
+                     "error: need 0 < seconds <= 600, 1 <= threads <= 64, 0 <= busy-runs <= 16, 0 <= fill <= 1000, 0 <= cache-s <= 60\n");
         return false;
     }
     if (a.busy_runs > 0 && a.wetsweep.empty()) {
@@ -102,6 +110,41 @@ bool parse_args(int argc, char** argv, Args& a) {
         return false;
     }
     return true;
+}
+
+// R finished runs per point of the study, as the daemon would record them.
+void fill_study(const std::string& db, long long study, int runs_per_point) {
+    wetsweep::Store s(db);
+    json series = {{"t", json::array()}, {"E_x", json::array()}, {"E_y", json::array()}, {"E_z", json::array()}};
+    for (int i = 0; i < 200; ++i) {
+        series["t"].push_back(0.5 * i);
+        for (const char* k : {"E_x", "E_y", "E_z"}) series[k].push_back(1000.0 / (1 + i));
+    }
+    const std::string series_text = series.dump();
+    for (const wetsweep::PointRow& p : s.points(study)) {
+        s.transaction([&] {
+            for (int k = 0; k < runs_per_point; ++k) {
+                wetsweep::RunRequest q;
+                q.run_key = "bench-" + std::to_string(p.id) + "-" + std::to_string(k);
+                q.F = 1 + 0.01 * k;
+                q.seed = static_cast<std::uint64_t>(k + 1);
+                q.scene_json = json{{"L", p.L}, {"h", p.h}, {"F", q.F}, {"seed", q.seed}}.dump();
+                const std::int64_t id = s.add_runs(p.id, k / 2, {q}, "bench").at(0);
+                s.mark_run_started(id, "0", "bench");
+                wetsweep::RunResult x;
+                x.outcome = k % 2 ? "flowing" : "arrested";
+                x.stop_reason = "decided";
+                x.verdict = "bench";
+                x.t_decided = x.t_end = 50;
+                x.cpu_s = x.wall_s = 10;
+                x.events = 1000000;
+                x.host = "bench";
+                x.summary_json = "{}";
+                x.series_json = series_text;
+                s.mark_run_done(id, x);
+            }
+        });
+    }
 }
 
 double percentile(std::vector<double>& v, double q) {
@@ -132,6 +175,7 @@ int main(int argc, char** argv) {
             o.db_path = (dir / "bench.db").string();
             o.port = 0;
             o.threads = a.server_threads;
+            o.cache_s = a.cache_s;
             server = std::make_unique<wetsweep::ApiServer>(o, [] {
                 wetsweep::DaemonGauges g;
                 g.executor = "none";
@@ -147,6 +191,7 @@ int main(int argc, char** argv) {
                 return 1;
             }
             study = json::parse(r->body)["id"].get<long long>();
+            if (a.fill > 0) fill_study(o.db_path, study, a.fill);
         }
 
         // Busy engine runs on the cores, as the daemon's workers would be.
@@ -231,6 +276,8 @@ int main(int argc, char** argv) {
                     {"client_threads", a.threads},
                     {"server_threads", a.port ? json(nullptr) : json(a.server_threads)},
                     {"busy_runs", a.busy_runs},
+                    {"runs_in_study", a.port ? json(nullptr) : json(20 * a.fill)},
+                    {"cache_s", a.port ? json(nullptr) : json(a.cache_s)},
                     {"cores", std::thread::hardware_concurrency()}};
         if (!why.empty()) out["first_error"] = why;
         std::printf("%s\n", out.dump().c_str());

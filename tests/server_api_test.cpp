@@ -507,6 +507,35 @@ TEST_F(ApiTest, EventsHealthAndMetrics) {
     EXPECT_GT(gauge_calls.load(), 0);
 }
 
+TEST_F(ApiTest, PolledAnswersAreReusedBrieflyAndWritesRefreshThem) {
+    ApiOptions o;
+    o.cache_s = 0.5;
+    start(o);
+    const std::int64_t id = submit();
+    const std::string path = "/api/studies/" + std::to_string(id);
+    EXPECT_EQ(body_of(cli->Get(path))["progress"]["runs_queued"], 0);
+    const auto changed = std::chrono::steady_clock::now();
+    {
+        Store s(db);  // the daemon's side
+        wetsweep::RunRequest q;
+        q.run_key = "k";
+        q.scene_json = "{}";
+        q.F = 1;
+        s.add_runs(s.points(id).at(0).id, 0, {q}, "0.1.0");
+    }
+    // Within cache_s the answer may be the earlier one; after it, it is the new one.
+    std::this_thread::sleep_until(changed + std::chrono::milliseconds(600));
+    EXPECT_EQ(body_of(cli->Get(path))["progress"]["runs_queued"], 1);
+    EXPECT_EQ(body_of(cli->Get(path))["status"], "running");
+    // A write through the API is seen at once, by the list and by the study.
+    EXPECT_EQ(body_of(cli->Get("/api/studies"))["studies"].size(), 1u);
+    submit();
+    EXPECT_EQ(body_of(cli->Get("/api/studies"))["studies"].size(), 2u);
+    ASSERT_EQ(cli->Delete(path)->status, 202);
+    EXPECT_EQ(body_of(cli->Get(path))["status"], "canceled");
+    EXPECT_EQ(body_of(cli->Get("/api/studies"))["studies"][0]["status"], "canceled");
+}
+
 TEST_F(ApiTest, HeadAndOptions) {
     start();
     auto h = cli->Head("/api/studies");
@@ -639,6 +668,25 @@ TEST_F(ApiTest, BodyLimitAndContentType) {
                                                 "Content-Length: " + std::to_string(std::string(kSpec).size()) +
                                                     "\r\n\r\n" + kSpec);
     EXPECT_EQ(raw.status, 201) << raw.head << raw.body;
+    // A body of unknown length is refused, saying how to send one; a chunked one is read,
+    // within the same limit.
+    raw = raw_request(server->port(), "POST /api/studies HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    EXPECT_EQ(raw.status, 400) << raw.head;
+    EXPECT_NE(raw.body.find("\"field\":\"Content-Length\""), std::string::npos) << raw.body;
+    auto chunked = [](const std::string& body) {
+        char len[32];
+        std::snprintf(len, sizeof len, "%zx", body.size());
+        return "POST /api/studies HTTP/1.1\r\nHost: x\r\nConnection: close\r\nContent-Type: application/json\r\n"
+               "Transfer-Encoding: chunked\r\n\r\n" +
+               std::string(len) + "\r\n" + body + "\r\n0\r\n\r\n";
+    };
+    raw = raw_request(server->port(), chunked(kSpec));
+    EXPECT_EQ(raw.status, 201) << raw.head << raw.body;
+    raw = raw_request(server->port(), chunked(big));
+    EXPECT_EQ(raw.status, 413) << raw.head << raw.body;
+    EXPECT_NE(raw.body.find("payload_too_large"), std::string::npos) << raw.body;
+    Store s(db, true);
+    EXPECT_EQ(s.studies().size(), 3u);
 }
 
 TEST_F(ApiTest, UnknownAndMalformedIds) {
