@@ -55,6 +55,10 @@ target_include_directories(api_load_bench PRIVATE ${CMAKE_SOURCE_DIR})
 add_test(NAME api_load_bench COMMAND api_load_bench --seconds 3 --threads 4)
 set_tests_properties(api_load_bench PROPERTIES LABELS bench TIMEOUT 60)
 
+# The web dashboard in headless Chromium against a daemon with a small finished study.
+add_test(NAME web_e2e COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web_e2e_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(web_e2e PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
 # `wetsweep report` on a finished smoke study: report.md, PNGs, CSVs; bad input refused.
 add_test(NAME report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(report PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)

@@ -6,7 +6,8 @@
 # small study (studies/smoke.json's protocol on a 2 x 2 grid of h and E_cb, so that the master
 # collapse has a prediction at every point), waits until it is complete, then runs tests/web/e2e.mjs
 # in headless Chromium (Debian's /usr/bin/chromium via playwright-core). Screenshots go to
-# BUILD_DIR/web-artifacts/ (list.png, study.png, submit-error.png); the daemon's log too.
+# BUILD_DIR/web-artifacts/ (list, study, sections, collapse, runs, submit-error .png); the
+# daemon's log too.
 set -euo pipefail
 
 SRC=$(cd "${1:?usage: web_e2e_test.sh SOURCE_DIR BUILD_DIR}" && pwd)
@@ -15,7 +16,7 @@ BIN="$BUILD/wetsweep"
 WEB="$SRC/web"
 ART="$BUILD/web-artifacts"
 CHROMIUM=${CHROMIUM:-/usr/bin/chromium}
-STUDY_TIMEOUT=${WEB_E2E_STUDY_TIMEOUT:-150}
+STUDY_TIMEOUT=${WEB_E2E_STUDY_TIMEOUT:-240}  # the study takes about 90 s on 2 idle cores
 
 say() { echo "web_e2e: $*"; }
 fail() { echo "web_e2e: FAIL: $*" >&2; exit 1; }

@@ -8,7 +8,8 @@
 // E_y axis on a log scale); it polls with GETs only; a bad spec in the form shows the API's
 // field errors inline, and a spec that is not JSON shows where; a good spec (--good-spec) is
 // accepted and its study canceled with the page's button; no page error. Screenshots go
-// to DIR. Prints one line per check and 'N passed, M failed'; exits non-zero on a failure.
+// to DIR (list, study, sections, collapse, runs, submit-error). Prints one line per check and
+// 'N passed, M failed'; exits non-zero on a failure.
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -172,6 +173,9 @@ try {
     `size ${tr.cssWidth}x${tr.cssHeight}, ${tr.series} runs, ${tr.values} values, log=${tr.yDistr === 3}, flowing px ${tr.hits?.[0]}, arrested px ${tr.hits?.[1]}`,
   );
   await page.screenshot({ path: path.join(ART, 'study.png'), fullPage: true });
+  for (const [sel, name] of [['#sections', 'sections.png'], ['#collapse-plot', 'collapse.png'], ['#point-card', 'runs.png']]) {
+    await page.locator(sel).screenshot({ path: path.join(ART, name) }).catch(() => {});
+  }
 
   // Polling: over the next 7 s the page asks again, and with GETs only.
   const t0 = Date.now();

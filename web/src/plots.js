@@ -73,6 +73,7 @@ function errorBars(bars) {
           const ctx = u.ctx;
           const { left, top, width, height } = u.bbox;
           ctx.save();
+          ctx.setLineDash([]);
           ctx.beginPath();
           ctx.rect(left, top, width, height);
           ctx.clip();
@@ -224,6 +225,8 @@ export function collapsePlot(container, groups) {
   const all = groups.flatMap((g) => g.points).filter((p) => isNum(p.pred));
   const { xs, at } = align([all.map((p) => p.pred)]);
   const r = padRange([...all.map((p) => p.pred), ...all.map((p) => p.meas)], false);
+  // The measured axis also holds the bars (open ones are drawn to the edge).
+  const ry = padRange([r[0], r[1], ...all.map((p) => p.lo), ...all.map((p) => p.hi).filter(isNum)], false);
   const series = [{ label: 'master model F_ex L' }];
   const data = [xs];
   const bars = [];
@@ -254,7 +257,7 @@ export function collapsePlot(container, groups) {
     container,
     `collapse:${groups.map((g) => g.label).join('|')}`,
     () => ({
-      scales: { x: { time: false, range: () => r }, y: { range: () => r } },
+      scales: { x: { time: false, range: () => r }, y: { range: () => ry } },
       axes: [
         axis('master model prediction of F_ex L  [m g d]', { values: linValues }),
         axis('measured F_ex L  [m g d]', { values: linValues, size: 60 }),

@@ -299,7 +299,7 @@ export function studyView(root, id, query) {
           h('td', { class: 'num' }, isNum(r.t_decided) && r.t_decided > 0 ? num(r.t_decided, 4) : '–'),
           h('td', { class: 'num' }, isNum(r.t_end) && r.t_end > 0 ? num(r.t_end, 4) : '–'),
           h('td', { class: 'num' }, duration(r.cpu_s)),
-          h('td', { class: 'note verdict', title: r.verdict || '' }, h('div', null, r.verdict || r.stop_reason || '')),
+          h('td', { class: 'note run-verdict', title: r.verdict || '' }, h('div', null, r.verdict || r.stop_reason || '')),
         );
       }),
     );
