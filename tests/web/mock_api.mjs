@@ -121,9 +121,8 @@ function fitReport() {
   };
   const chi = m.c[1] / m.c[0];
   return {
-    studies: [7], points_used: used.length,
-    fit: {
-      points_given: points.length, points_used: used.length, excluded: ['point 39: hi = inf (unbracketed: only a lower bound)'],
+    studies: [7], points: points.length, points_bracketed: used.length,
+      points_given: used.length, points_used: used.length, excluded: ['point 39: hi = inf (unbracketed: only a lower bound)'],
       models: [
         { model: 'naive', formula: 'F_ex L = a E_cb + b h', ok: true, solved: true, message: '', n_used: used.length, constants: [fc('a', nv.c[0], nv.err[0]), fc('b', nv.c[1], nv.err[1])], dof: nv.dof, chi2: nv.chi2, chi2_red: nv.chi2 / nv.dof, p_fit: 0.01 },
         { model: 'master', formula: 'F_ex L = (1 + chi h / s_cb) a~ E_cb + b~ h', ok: true, solved: true, message: '', n_used: used.length,
@@ -139,7 +138,6 @@ function fitReport() {
         measured: { n: 0, C_f: { name: 'C_f', value: null, identified: false }, nu: { name: 'nu', value: null, identified: false }, C_U_dh: { name: 'C_U dh', value: null, identified: false } } },
       collapse: used.map((p) => { const pred = [p.E_cb, (p.E_cb * p.h) / p.s_cb, p.h].reduce((a, x, j) => a + x * m.c[j], 0);
         return { id: p.id, L: p.L, h: p.h, E_cb: p.E_cb, s_cb: p.s_cb, y: p.F_ex * p.L, y_lo: p.interval[0] * p.L, y_hi: p.interval[1] * p.L, prediction: pred, prediction_error: 0.1 }; }),
-    },
   };
 }
 

@@ -343,7 +343,8 @@ export function studyView(root, id, query) {
     for (const r of wanted) {
       const rid = String(r.id);
       const cached = state.series.get(rid);
-      if (cached && FINAL_RUN.has(cached.status)) continue;
+      // A run's series is fetched once per state it is in (a finished run's never changes).
+      if (cached && (FINAL_RUN.has(cached.status) || cached.status === r.status)) continue;
       if (r.status === 'queued') continue;
       try {
         const full = await api.run(rid, true);
