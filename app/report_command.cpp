@@ -275,10 +275,10 @@ const char* section_letter(const std::string& varied) {
     return "";
 }
 const char* section_theory(const std::string& varied) {
-    if (varied == "L") return "theory: F_ex L does not depend on L (slope 0)";
-    if (varied == "h") return "theory: slope = chi a~ E_cb / s_cb + b~";
-    if (varied == "E_cb") return "theory: slope = (1 + chi h / s_cb) a~, intercept = b~ h";
-    if (varied == "s_cb") return "theory: slope = a~ R, intercept = (a~ chi R + b~) h, R = E_cb / s_cb";
+    if (varied == "L") return "Theory: F_ex L does not depend on L (slope 0)";
+    if (varied == "h") return "Theory: slope = chi a~ E_cb / s_cb + b~";
+    if (varied == "E_cb") return "Theory: slope = (1 + chi h / s_cb) a~, intercept = b~ h";
+    if (varied == "s_cb") return "Theory: slope = a~ R, intercept = (a~ chi R + b~) h, R = E_cb / s_cb";
     return "";
 }
 
@@ -1173,19 +1173,27 @@ std::string make_markdown(Report& rep, const std::vector<SectionPlot>& sections,
     }
     for (const PointInfo& pi : rep.points) point_cpu += pi.row.cpu_s;
     md << "## Summary\n\n";
-    md << "- Points: " << rep.points.size() << " in the studies, " << distinct
-       << " distinct (a point repeated by another study with the same seed shares its runs and enters the fits "
-          "once), "
-       << fitted << " given to the fits, " << rep.fits.points_used << " used by the naive and master models.\n";
+    md << "- Points: " << rep.points.size() << " in the studies";
+    if (distinct < static_cast<int>(rep.points.size()))
+        md << ", " << distinct
+           << " distinct (a point repeated by another study with the same seed shares its runs and enters the fits "
+              "once)";
+    md << "; " << fitted << " complete and given to the fits, " << rep.fits.points_used
+       << " used by the naive and master models.\n";
     md << "- Runs: " << rep.runs.size() << " distinct runs: " << done << " done (" << flowing << " flowing, "
        << arrested << " arrested, " << undecided << " undecided), " << failed << " failed"
        << (other ? ", " + std::to_string(other) + " queued, running or canceled" : std::string()) << ".\n";
     md << "- CPU time: " << duration(cpu) << " over the distinct runs (a run shared by points or studies counted once";
     if (point_cpu > cpu * (1 + 1e-9) + 1e-9) md << "; the points' own totals add up to " << duration(point_cpu);
     md << ").\n";
-    md << "- Wall time: first run started " << utc_time(first_start) << ", last run finished " << utc_time(last_end);
-    if (first_start > 0 && last_end >= first_start) md << " (span " << duration(last_end - first_start) << ")";
-    md << ".\n\n";
+    if (first_start > 0) {
+        md << "- Wall time: first run started " << utc_time(first_start) << ", last run finished "
+           << (last_end > 0 ? utc_time(last_end) : std::string("(none yet)"));
+        if (last_end >= first_start) md << " (span " << duration(last_end - first_start) << ")";
+        md << ".\n\n";
+    } else {
+        md << "- Wall time: no run has started yet.\n\n";
+    }
 
     // ---- notes
     std::vector<std::string> notes = make_notes(rep);
@@ -1263,7 +1271,8 @@ std::string make_markdown(Report& rep, const std::vector<SectionPlot>& sections,
 
     // ---- sections
     md << "## Sections\n\n";
-    if (sections.empty()) md << "No section: no two points differ in exactly one parameter.\n\n";
+    if (sections.empty())
+        md << "No section: no two complete points differ in exactly one parameter (the others held fixed).\n\n";
     for (const SectionPlot& sp : sections) {
         const Fit& f = *sp.fit;
         const SectionInfo& s = f.section;
@@ -1287,6 +1296,7 @@ std::string make_markdown(Report& rep, const std::vector<SectionPlot>& sections,
     // ---- runs
     md << "## Runs\n\nE_y(t) / N of every finished run (log scale): flowing blue, arrested red, undecided grey. "
           "Runs in runs.csv.\n\n";
+    if (ey.empty()) md << "No finished run with an E_y series yet.\n\n";
     for (const EyPage& p : ey)
         if (p.drawn) md << md_image("E_y(t)/N of the runs", p.name + ".png");
     for (const StudyInfo& s : rep.studies) {
