@@ -21,7 +21,7 @@ export function listView(root) {
           h('th', null, 'name'),
           h('th', null, 'status'),
           h('th', { class: 'wide' }, 'points done / total'),
-          h('th', { title: 'runs done / running / queued (failed)' }, 'runs'),
+          h('th', { title: 'runs done / running / queued (failed)' }, 'runs done / running / queued'),
           h('th', { class: 'num', title: 'CPU time of the finished runs' }, 'CPU time'),
           h('th', { class: 'num', title: 'estimated CPU time still to go' }, 'remaining'),
           h('th', null, 'submitted'),
