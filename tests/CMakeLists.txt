@@ -62,3 +62,8 @@ set_tests_properties(web_e2e PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 # `wetsweep report` on a finished smoke study: report.md, PNGs, CSVs; bad input refused.
 add_test(NAME report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(report PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+# The daemon through the Slurm executor on a private single-node cluster: kill -9 and adoption
+# of queued jobs (by id and by name), no resubmission, the local executor's F_ex, cancel.
+add_test(NAME slurm_daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_daemon_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+set_tests_properties(slurm_daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
