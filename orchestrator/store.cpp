@@ -325,22 +325,7 @@ bool Store::cancel_study(std::int64_t id, const std::string& why) {
 namespace {
 const char* kStudySelect =
     "SELECT s.id, s.name, s.spec_json, s.status, s.message, s.priority, s.created_at, s.updated_at, "
-    "IFNULL(s.finished_at,0), "
-    "(SELECT count(*) FROM points p WHERE p.study_id=s.id), "
-    "(SELECT count(*) FROM points p WHERE p.study_id=s.id AND p.status IN ('complete','failed')), "
-    "(SELECT count(*) FROM points p WHERE p.study_id=s.id AND p.status='failed'), "
-    "(SELECT count(*) FROM points p WHERE p.study_id=s.id AND p.status='running'), "
-    "(SELECT count(DISTINCT r.id) FROM points p JOIN point_runs pr ON pr.point_id=p.id JOIN runs r ON r.id=pr.run_id "
-    "  WHERE p.study_id=s.id AND r.status='done'), "
-    "(SELECT count(DISTINCT r.id) FROM points p JOIN point_runs pr ON pr.point_id=p.id JOIN runs r ON r.id=pr.run_id "
-    "  WHERE p.study_id=s.id AND r.status='running'), "
-    "(SELECT count(DISTINCT r.id) FROM points p JOIN point_runs pr ON pr.point_id=p.id JOIN runs r ON r.id=pr.run_id "
-    "  WHERE p.study_id=s.id AND r.status='queued'), "
-    "(SELECT count(DISTINCT r.id) FROM points p JOIN point_runs pr ON pr.point_id=p.id JOIN runs r ON r.id=pr.run_id "
-    "  WHERE p.study_id=s.id AND r.status='failed'), "
-    "(SELECT IFNULL(sum(cpu), 0) FROM (SELECT DISTINCT r.id, r.cpu_s AS cpu FROM points p JOIN point_runs pr "
-    "  ON pr.point_id=p.id JOIN runs r ON r.id=pr.run_id WHERE p.study_id=s.id AND r.status IN ('done','failed'))) "
-    "FROM studies s ";
+    "IFNULL(s.finished_at,0) FROM studies s ";
 
 StudyRow read_study(sqlite3_stmt* st) {
     StudyRow s;
@@ -354,22 +339,6 @@ StudyRow read_study(sqlite3_stmt* st) {
     s.created_at = col_double(st, c++, 0);
     s.updated_at = col_double(st, c++, 0);
     s.finished_at = col_double(st, c++, 0);
-    Progress& p = s.progress;
-    p.points_total = static_cast<int>(col_int(st, c++));
-    p.points_done = static_cast<int>(col_int(st, c++));
-    p.points_failed = static_cast<int>(col_int(st, c++));
-    p.points_running = static_cast<int>(col_int(st, c++));
-    p.runs_done = static_cast<int>(col_int(st, c++));
-    p.runs_running = static_cast<int>(col_int(st, c++));
-    p.runs_queued = static_cast<int>(col_int(st, c++));
-    p.runs_failed = static_cast<int>(col_int(st, c++));
-    p.cpu_s = col_double(st, c++, 0);
-    // Remaining: the finished points' mean cost times the points to go; before any point has
-    // finished, nothing honest can be said.
-    const int finished = p.points_done;
-    const int to_go = p.points_total - finished;
-    if (s.status == "complete" || s.status == "failed" || s.status == "canceled") p.remaining_s = 0;
-    else if (finished > 0) p.remaining_s = p.cpu_s / finished * to_go;
     return s;
 }
 }  // namespace
@@ -380,6 +349,7 @@ std::vector<StudyRow> Store::studies() {
     Reset r{st};
     std::vector<StudyRow> out;
     while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_study(st));
+    for (StudyRow& s : out) fill_progress(s);
     return out;
 }
 
@@ -389,7 +359,51 @@ std::optional<StudyRow> Store::study(std::int64_t id) {
     Reset r{st};
     Binder{st}(id);
     if (sqlite3_step(st) != SQLITE_ROW) return std::nullopt;
-    return read_study(st);
+    StudyRow row = read_study(st);
+    fill_progress(row);
+    return row;
+}
+
+// Two grouped passes, over the study's points and over the distinct runs its points use (a
+// run shared by two of its points counted once); the row data of the runs is not read.
+void Store::fill_progress(StudyRow& s) {
+    Progress& p = s.progress;
+    p = Progress{};
+    {
+        sqlite3_stmt* st = prepare("SELECT status, count(*) FROM points WHERE study_id=? GROUP BY status");
+        Reset r{st};
+        Binder{st}(s.id);
+        while (sqlite3_step(st) == SQLITE_ROW) {
+            const std::string status = col_text(st, 0);
+            const int n = static_cast<int>(col_int(st, 1));
+            p.points_total += n;
+            if (status == "complete" || status == "failed") p.points_done += n;
+            if (status == "failed") p.points_failed += n;
+            if (status == "running") p.points_running += n;
+        }
+    }
+    {
+        sqlite3_stmt* st = prepare(
+            "SELECT r.status, count(*), IFNULL(sum(r.cpu_s),0) FROM (SELECT DISTINCT pr.run_id FROM points p JOIN "
+            "point_runs pr ON pr.point_id=p.id WHERE p.study_id=?) x JOIN runs r ON r.id=x.run_id GROUP BY r.status");
+        Reset r{st};
+        Binder{st}(s.id);
+        while (sqlite3_step(st) == SQLITE_ROW) {
+            const std::string status = col_text(st, 0);
+            const int n = static_cast<int>(col_int(st, 1));
+            const double cpu = col_double(st, 2, 0);
+            if (status == "done") p.runs_done = n;
+            else if (status == "running") p.runs_running = n;
+            else if (status == "queued") p.runs_queued = n;
+            else if (status == "failed") p.runs_failed = n;
+            if (status == "done" || status == "failed") p.cpu_s += cpu;
+        }
+    }
+    // Remaining: the finished points' mean cost times the points to go; before any point has
+    // finished, nothing honest can be said.
+    const int to_go = p.points_total - p.points_done;
+    if (is_terminal(s.status)) p.remaining_s = 0;
+    else if (p.points_done > 0) p.remaining_s = p.cpu_s / p.points_done * to_go;
 }
 
 std::vector<StudyRow> Store::active_studies() {
@@ -398,6 +412,7 @@ std::vector<StudyRow> Store::active_studies() {
     Reset r{st};
     std::vector<StudyRow> out;
     while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_study(st));
+    for (StudyRow& s : out) fill_progress(s);
     return out;
 }
 

@@ -189,6 +189,7 @@ private:
     void commit();
     void rollback();
     void check_and_migrate();
+    void fill_progress(StudyRow& s);
     int depth_ = 0;  // nested transaction() calls join the outermost one
 
     std::string path_;
