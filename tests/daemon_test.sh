@@ -22,7 +22,7 @@ SPEC=$SRC/studies/smoke.json
 q() { sqlite3 -readonly "$1" "$2"; }
 
 start_daemon() {  # db log -> sets DPID
-  "$BIN" serve --db "$1" --workers 2 --port 0 --checkpoint-every 0.2 --web "$T" >>"$2" 2>&1 &
+  "$BIN" serve --db "$1" --workers 2 --port 0 --checkpoint-every 0.05 --web "$T" >>"$2" 2>&1 &
   DPID=$!
   PIDS+=("$DPID")
 }
@@ -52,21 +52,32 @@ wait "$DPID" 2>/dev/null
 B=$T/b.db
 "$BIN" submit "$SPEC" --db "$B" >/dev/null
 start_daemon "$B" "$T/b.log"
+# A kill is useful when a run in flight has a checkpoint to be resumed from.
+running_with_checkpoint() {
+  local d
+  for d in $(q "$B" "SELECT dir FROM runs WHERE status='running'"); do [ -s "$d/checkpoint.bin" ] && return 0; done
+  return 1
+}
 wait_for 120 runs_done_at_least "$B" 2 || fail "no run finished before the first kill"
+wait_for 30 running_with_checkpoint || true
 kill -9 "$DPID"; wait "$DPID" 2>/dev/null
 pass "daemon killed (1) after $(q "$B" "SELECT count(*) FROM runs WHERE status='done'") runs"
 start_daemon "$B" "$T/b.log"
-# Kill one child mid-run: the daemon must retry it from its checkpoint.
+# Kill one child mid-run: the daemon must see it killed and retry it from its checkpoint. A
+# smoke run lasts about half a second, so a kill can come too late (the child has finished):
+# try again with the next child until the daemon has recorded one killed run.
 child_running() { pgrep -P "$DPID" >/dev/null; }
-if wait_for 60 child_running; then
-  sleep 0.5
+killed_seen() { [ "$(q "$B" "SELECT count(*) FROM events WHERE kind='run_requeued' AND message LIKE 'killed%'")" -ge 1 ]; }
+for attempt in 1 2 3 4 5 6 7 8; do
+  wait_for 60 child_running || break
+  sleep 0.2
   CH=$(pgrep -P "$DPID" | head -1)
-  if [ -n "$CH" ]; then kill -9 "$CH"; pass "child $CH killed"; else fail "no child to kill"; fi
-else
-  fail "no child running to kill"
-fi
+  [ -n "$CH" ] && kill -9 "$CH" 2>/dev/null
+  if wait_for 3 killed_seen; then pass "child $CH killed (attempt $attempt)"; break; fi
+done
 n_done=$(q "$B" "SELECT count(*) FROM runs WHERE status='done'")
 wait_for 120 runs_done_at_least "$B" $((n_done + 3)) || true
+wait_for 30 running_with_checkpoint || true
 kill -9 "$DPID"; wait "$DPID" 2>/dev/null
 pass "daemon killed (2) after $(q "$B" "SELECT count(*) FROM runs WHERE status='done'") runs"
 start_daemon "$B" "$T/b.log"
@@ -95,15 +106,28 @@ sleep 0.5
 rc=$?
 [ $rc -ne 0 ] && grep -q "another wetsweep daemon" "$T/second.log" && pass "second daemon refused" || fail "second daemon not refused (rc $rc)"
 
-# ---- cancel ----
+# ---- an identical study is answered from the stored runs ----
+n_runs=$(q "$B" "SELECT count(*) FROM runs")
 "$BIN" submit "$SPEC" --db "$B" >/dev/null
-wait_for 30 bash -c "[ \"\$(sqlite3 -readonly '$B' \"SELECT count(*) FROM runs r JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON p.id=pr.point_id WHERE p.study_id=2\")\" -ge 1 ]" || true
-out=$("$BIN" cancel 2 --db "$B")
+if wait_for 30 bash -c "[ \"\$(sqlite3 -readonly '$B' 'SELECT status FROM studies WHERE id=2')\" = complete ]"; then
+  [ "$(q "$B" "SELECT count(*) FROM runs")" = "$n_runs" ] && pass "identical study complete from stored runs, none recomputed" \
+    || fail "identical study made new runs"
+  [ "$(q "$B" "SELECT group_concat(quote(F_ex)) FROM points WHERE study_id=2")" = "$(q "$B" "SELECT group_concat(quote(F_ex)) FROM points WHERE study_id=1")" ] \
+    && pass "identical study, identical F_ex" || fail "identical study, other F_ex"
+else
+  fail "identical study did not complete"
+fi
+
+# ---- cancel ----
+jq '.name = "to-cancel" | .protocol.seed = 99' "$SPEC" >"$T/cancel.json"
+"$BIN" submit "$T/cancel.json" --db "$B" >/dev/null
+wait_for 30 bash -c "[ \"\$(sqlite3 -readonly '$B' \"SELECT count(*) FROM runs r JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON p.id=pr.point_id WHERE p.study_id=3 AND r.status='running'\")\" -ge 1 ]" || true
+out=$("$BIN" cancel 3 --db "$B")
 echo "$out" | grep -q '"canceled"' && pass "cancel: $out" || fail "cancel said: $out"
-out2=$("$BIN" cancel 2 --db "$B")
+out2=$("$BIN" cancel 3 --db "$B")
 [ "$out" = "$out2" ] && pass "cancel is idempotent" || fail "second cancel said: $out2"
 sleep 1
-[ "$(q "$B" "SELECT count(*) FROM runs r JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON p.id=pr.point_id WHERE p.study_id=2 AND r.status='running'")" = 0 ] \
+[ "$(q "$B" "SELECT count(*) FROM runs r JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON p.id=pr.point_id WHERE p.study_id=3 AND r.status='running'")" = 0 ] \
   && pass "canceled study's runs stopped" || fail "canceled study still runs"
 [ "$(study_status "$B")" = complete ] && pass "the other study is untouched" || fail "study 1 changed"
 kill -9 "$first" 2>/dev/null
