@@ -84,10 +84,24 @@ json study_summary(const StudyRow& s) {
             {"remaining_s", p.remaining_s >= 0 ? json(p.remaining_s) : json(nullptr)},
             {"message", s.message}};
 }
+// Runs a client's body: bad input (std::invalid_argument) is exit code 2, any other failure
+// (a refused database, an unknown study) 1, each with one line on stderr.
+template <class Body>
+int guarded(Body body) {
+    try {
+        return body();
+    } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
+        return 1;
+    }
+}
 }  // namespace
 
 int submit_command(int argc, char** argv) {
-    try {
+    return guarded([&] {
         const ClientArgs c = parse_client(argc, argv);
         if (c.positional.size() != 1) throw std::invalid_argument("usage: wetsweep submit SPEC.json [--db PATH]");
         std::ifstream in(c.positional[0], std::ios::binary);
@@ -104,18 +118,12 @@ int submit_command(int argc, char** argv) {
         const std::int64_t id = store.insert_study(sp.spec, ss.str());
         std::printf("%s\n", json{{"id", id}, {"name", sp.spec.name}, {"points", sp.spec.points.size()},
                                  {"status", "queued"}}.dump().c_str());
-    } catch (const std::invalid_argument& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return 2;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return 1;
-    }
-    return 0;
+        return 0;
+    });
 }
 
 int status_command(int argc, char** argv) {
-    try {
+    return guarded([&] {
         const ClientArgs c = parse_client(argc, argv);
         if (c.positional.size() > 1) throw std::invalid_argument("usage: wetsweep status [ID] [--db PATH] [--json]");
         Store store(c.db, true);
@@ -159,18 +167,12 @@ int status_command(int argc, char** argv) {
             std::printf("%6lld %8g %6g %7g %8g  %-9s %10s %10s %10s %9s %5d\n", static_cast<long long>(p.id), p.L, p.h,
                         p.E_cb, p.s_cb, p.status.c_str(), num(p.F_ex, 5).c_str(), num(p.lo, 5).c_str(),
                         num(p.hi, 5).c_str(), num(p.F_ex * p.L, 5).c_str(), p.runs);
-    } catch (const std::invalid_argument& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return 2;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return 1;
-    }
-    return 0;
+        return 0;
+    });
 }
 
 int cancel_command(int argc, char** argv) {
-    try {
+    return guarded([&] {
         const ClientArgs c = parse_client(argc, argv);
         if (c.positional.size() != 1) throw std::invalid_argument("usage: wetsweep cancel ID [--db PATH]");
         const std::int64_t id = parse_id(c.positional[0]);
@@ -178,14 +180,8 @@ int cancel_command(int argc, char** argv) {
         if (!store.cancel_study(id, "canceled by wetsweep cancel")) throw std::runtime_error("no study " + c.positional[0]);
         const auto s = store.study(id);
         std::printf("%s\n", json{{"id", id}, {"status", s->status}}.dump().c_str());
-    } catch (const std::invalid_argument& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return 2;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return 1;
-    }
-    return 0;
+        return 0;
+    });
 }
 
 std::string export_points_csv(Store& store, std::int64_t id) {
@@ -214,7 +210,7 @@ std::string export_runs_csv(Store& store, std::int64_t id) {
 }
 
 int export_command(int argc, char** argv) {
-    try {
+    return guarded([&] {
         const ClientArgs c = parse_client(argc, argv);
         if (c.positional.size() != 1 || !c.csv)
             throw std::invalid_argument("usage: wetsweep export ID --csv [--points|--runs] [--db PATH]");
@@ -222,14 +218,8 @@ int export_command(int argc, char** argv) {
         Store store(c.db, true);
         if (!store.study(id)) throw std::runtime_error("no study " + c.positional[0]);
         std::fputs((c.kind == "runs" ? export_runs_csv(store, id) : export_points_csv(store, id)).c_str(), stdout);
-    } catch (const std::invalid_argument& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return 2;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return 1;
-    }
-    return 0;
+        return 0;
+    });
 }
 
 }  // namespace wetsweep::app

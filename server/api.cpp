@@ -2,19 +2,7 @@
 // goes to one dispatcher (so unknown routes are 404 and wrong methods 405 with an Allow header,
 // always with a JSON body); errors the library produces itself (413, a malformed request) get
 // a JSON body in the error handler; every answer is counted for /metrics.
-//
-// Debian's cpp-httplib is a compiled library built with these options; the header must see the
-// same ones, or the classes would not have the library's layout.
-#ifndef CPPHTTPLIB_OPENSSL_SUPPORT
-#define CPPHTTPLIB_OPENSSL_SUPPORT
-#endif
-#ifndef CPPHTTPLIB_ZLIB_SUPPORT
-#define CPPHTTPLIB_ZLIB_SUPPORT
-#endif
-#ifndef CPPHTTPLIB_BROTLI_SUPPORT
-#define CPPHTTPLIB_BROTLI_SUPPORT
-#endif
-#include <httplib.h>
+#include "server/httplib.hpp"
 
 #include <arpa/inet.h>
 #include <sys/socket.h>

@@ -11,16 +11,7 @@
 // 200 samples), so the study's progress is counted over 20 R runs; --cache-s sets the server's
 // ApiOptions::cache_s (default 1 s; 0 measures every request against the database). Loopback only; bounded: S <= 600, N <= 64, K <= 16, the children are killed
 // at the end. Its ctest entry (label "bench") runs 3 s and asserts no errors, never a speed.
-#ifndef CPPHTTPLIB_OPENSSL_SUPPORT
-#define CPPHTTPLIB_OPENSSL_SUPPORT
-#endif
-#ifndef CPPHTTPLIB_ZLIB_SUPPORT
-#define CPPHTTPLIB_ZLIB_SUPPORT
-#endif
-#ifndef CPPHTTPLIB_BROTLI_SUPPORT
-#define CPPHTTPLIB_BROTLI_SUPPORT
-#endif
-#include <httplib.h>
+#include "server/httplib.hpp"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -1,16 +1,7 @@
 // The HTTP/JSON API (server/API.md) against a real ApiServer on a free port and a temporary
 // database: happy paths, and bad input of every kind answered with the right 4xx, a JSON error
 // naming what is wrong, and nothing stored.
-#ifndef CPPHTTPLIB_OPENSSL_SUPPORT
-#define CPPHTTPLIB_OPENSSL_SUPPORT
-#endif
-#ifndef CPPHTTPLIB_ZLIB_SUPPORT
-#define CPPHTTPLIB_ZLIB_SUPPORT
-#endif
-#ifndef CPPHTTPLIB_BROTLI_SUPPORT
-#define CPPHTTPLIB_BROTLI_SUPPORT
-#endif
-#include <httplib.h>
+#include "server/httplib.hpp"
 
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
