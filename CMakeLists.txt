@@ -66,7 +66,7 @@ add_library(wetsweep_server STATIC
   server/metrics.cpp
   server/static_files.cpp
   server/fit_view.cpp
-  app/fit_json.cpp)
+  server/fit_json.cpp)
 target_link_libraries(wetsweep_server PUBLIC wetsweep_service PRIVATE PkgConfig::HTTPLIB)
 
 # Command-line layer: scene files, result files, subcommands.

@@ -6,7 +6,7 @@
 //                    CPU time, the runs of every point
 // DIR/points.csv     one row per point of the studies (the data behind the tables and fits)
 // DIR/runs.csv       one row per (point, run) link, with the run's outcome and times
-// DIR/fits.json      the fit report (app/fit_json.hpp), the same as GET /api/studies/{id}/fit
+// DIR/fits.json      the fit report (server/fit_json.hpp), the same as GET /api/studies/{id}/fit
 // DIR/spec-ID.json   each study's spec as submitted
 // DIR/plots/         the PNGs and, beside each, the gnuplot script (NAME.gp) and the data files
 //                    it reads; `cd DIR/plots && gnuplot NAME.gp` redraws NAME.png
@@ -46,7 +46,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
-#include "app/fit_json.hpp"
+#include "server/fit_json.hpp"
 #include "orchestrator/fits.hpp"
 #include "orchestrator/store.hpp"
 

@@ -1,6 +1,6 @@
 // Collapse fits of the phase boundary: the power-balance theory of engine/MODEL.md fitted to
 // the F_ex measured at grid points (L, h, E_cb, s_cb). Plain structs in, plain structs out; the
-// linear algebra (Eigen) stays in fits.cpp and app/fit_json.hpp turns a FitReport into JSON.
+// linear algebra (Eigen) stays in fits.cpp and server/fit_json.hpp turns a FitReport into JSON.
 //
 // ## The fitted quantity and its weights
 // Each point brings F_ex and its 95% interval [lo, hi]. The fits work with y = F_ex L, the

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <exception>
 
-#include "app/fit_json.hpp"
+#include "server/fit_json.hpp"
 #include "orchestrator/fits.hpp"
 
 namespace wetsweep::api_detail {

@@ -1,5 +1,5 @@
 // Inside the API server: the collapse fits (orchestrator/fits.hpp) over stored points, as
-// app/fit_json.hpp writes them.
+// server/fit_json.hpp writes them.
 #pragma once
 
 #include <nlohmann/json.hpp>

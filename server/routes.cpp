@@ -350,7 +350,7 @@ HttpResponse fit_of(Context& ctx, const std::vector<std::int64_t>& ids) {
     int bracketed = 0;
     json fit = collapse_fit(points, bracketed, why);
     if (fit.is_null()) fail(404, "no_fit", why);
-    // The report as app/fit_json.hpp writes it, with what it was made from beside it.
+    // The report as server/fit_json.hpp writes it, with what it was made from beside it.
     fit["studies"] = ids;
     fit["points"] = points.size();
     fit["points_bracketed"] = bracketed;

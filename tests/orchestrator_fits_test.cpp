@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "app/fit_json.hpp"
+#include "server/fit_json.hpp"
 #include "orchestrator/fits.hpp"
 
 namespace {

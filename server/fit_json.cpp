@@ -1,5 +1,5 @@
 // FitReport -> JSON; the shape is documented in fit_json.hpp.
-#include "app/fit_json.hpp"
+#include "server/fit_json.hpp"
 
 #include <cmath>
 #include <nlohmann/json.hpp>
