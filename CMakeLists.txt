@@ -47,6 +47,7 @@ add_library(wetsweep_service STATIC
   orchestrator/scene_json.cpp
   orchestrator/spec.cpp
   orchestrator/point_json.cpp
+  orchestrator/measured_cf.cpp
   orchestrator/store.cpp
   orchestrator/local_executor.cpp
   orchestrator/slurm_executor.cpp

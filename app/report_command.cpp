@@ -48,6 +48,7 @@
 #include "app/commands.hpp"
 #include "server/fit_json.hpp"
 #include "orchestrator/fits.hpp"
+#include "orchestrator/measured_cf.hpp"
 #include "orchestrator/store.hpp"
 
 namespace wetsweep::app {
@@ -443,26 +444,9 @@ std::string point_params(const PointRow& p) {
 std::string point_name(const PointRow& p) { return "point " + std::to_string(p.id) + " (" + point_params(p) + ")"; }
 
 void measure_C_f(PointInfo& pi) {
-    if (!finite(pi.row.F_ex)) return;
-    std::vector<std::pair<double, double>> near;  // (|F - F_ex|, C_f)
-    for (const RunRow& r : pi.runs) {
-        if (r.status != "done" || r.outcome != "flowing" || r.summary_json.empty()) continue;
-        try {
-            const json s = json::parse(r.summary_json);
-            if (s.is_object() && s.contains("C_f") && s["C_f"].is_number()) {
-                const double c = s["C_f"].get<double>();
-                if (finite(c)) near.emplace_back(std::abs(r.F - pi.row.F_ex), c);
-            }
-        } catch (const std::exception&) {
-        }
-    }
-    std::sort(near.begin(), near.end());
-    if (near.size() > 4) near.resize(4);
-    if (near.empty()) return;
-    double s = 0;
-    for (const auto& [d, c] : near) s += c;
-    pi.C_f = s / near.size();
-    pi.n_C_f = static_cast<int>(near.size());
+    const MeasuredCf m = measured_C_f(pi.runs, pi.row.F_ex);
+    pi.C_f = m.C_f;
+    pi.n_C_f = m.runs;
 }
 
 void load(Store& store, const ReportArgs& args, Report& rep) {

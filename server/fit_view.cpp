@@ -8,9 +8,11 @@
 
 namespace wetsweep::api_detail {
 
-nlohmann::json collapse_fit(const std::vector<PointRow>& points, int& used, std::string& why) {
+nlohmann::json collapse_fit(const std::vector<PointRow>& points, const std::vector<double>& C_f, int& used,
+                            std::string& why) {
     std::vector<FitPoint> given;
-    for (const PointRow& p : points) {
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const PointRow& p = points[i];
         if (!p.bracketed || !std::isfinite(p.F_ex)) continue;
         FitPoint f;
         f.id = p.id;
@@ -21,6 +23,7 @@ nlohmann::json collapse_fit(const std::vector<PointRow>& points, int& used, std:
         f.F_ex = p.F_ex;
         f.lo = p.lo;
         f.hi = p.hi;
+        if (i < C_f.size()) f.C_f = C_f[i];
         given.push_back(f);
     }
     used = static_cast<int>(given.size());

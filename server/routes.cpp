@@ -8,6 +8,7 @@
 #include <cstring>
 #include <exception>
 
+#include "orchestrator/measured_cf.hpp"
 #include "orchestrator/spec.hpp"
 #include "server/fit_view.hpp"
 #include "server/json_views.hpp"
@@ -338,17 +339,22 @@ HttpResponse get_run(Context& ctx, const HttpRequest& req, const Params& p) {
 // Fits, exports, events
 
 HttpResponse fit_of(Context& ctx, const std::vector<std::int64_t>& ids) {
+    std::vector<double> C_f;
     const auto points = with_read(ctx, [&](Store& s) {
         std::vector<PointRow> all;
+        C_f.clear();
         for (std::int64_t id : ids) {
             need_study(s, id);
-            for (PointRow& pt : s.points(id)) all.push_back(std::move(pt));
+            for (PointRow& pt : s.points(id)) {
+                C_f.push_back(measured_C_f(s.point_runs(pt.id), pt.F_ex).C_f);
+                all.push_back(std::move(pt));
+            }
         }
         return all;
     });
     std::string why;
     int bracketed = 0;
-    json fit = collapse_fit(points, bracketed, why);
+    json fit = collapse_fit(points, C_f, bracketed, why);
     if (fit.is_null()) fail(404, "no_fit", why);
     // The report as server/fit_json.hpp writes it, with what it was made from beside it.
     fit["studies"] = ids;

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "orchestrator/daemon.hpp"
+#include "orchestrator/measured_cf.hpp"
 #include "orchestrator/point_json.hpp"
 #include "orchestrator/spec.hpp"
 #include "orchestrator/store.hpp"
@@ -159,6 +160,25 @@ TEST(Store, FairShareCountsRunsAlreadyGiven) {
     ASSERT_EQ(next.size(), 1u);
     EXPECT_EQ(s.point(s.points_of_run(next[0].id)[0])->study_id, b);
     std::remove(db.c_str());
+}
+
+TEST(MeasuredCf, MeanOfTheFlowingRunsNearestFex) {
+    auto run = [](double F, const char* outcome, double C_f) {
+        RunRow r;
+        r.F = F;
+        r.status = "done";
+        r.outcome = outcome;
+        r.summary_json = "{\"C_f\": " + std::to_string(C_f) + "}";
+        return r;
+    };
+    // Near F_ex = 1: flowing at 1.02, 1.05, 1.1, 1.2 (C_f 0.6, 0.62, 0.64, 0.66) and 2.0 (0.9, too
+    // far: the 5th nearest), arrested at 0.99 (0.1: no flow profile).
+    const std::vector<RunRow> runs = {run(2.0, "flowing", 0.9), run(1.05, "flowing", 0.62), run(0.99, "arrested", 0.1),
+                                      run(1.2, "flowing", 0.66), run(1.02, "flowing", 0.6), run(1.1, "flowing", 0.64)};
+    const MeasuredCf m = measured_C_f(runs, 1.0);
+    EXPECT_EQ(m.runs, 4);
+    EXPECT_NEAR(m.C_f, (0.6 + 0.62 + 0.64 + 0.66) / 4, 1e-12);
+    EXPECT_TRUE(std::isnan(measured_C_f({run(0.9, "arrested", 0.5)}, 1.0).C_f));
 }
 
 TEST(Store, RefusesForeignNewerAndDamagedFilesUntouched) {
