@@ -22,6 +22,7 @@ struct ClientArgs {
     std::vector<std::string> positional;
     bool json_out = false, csv = false;
     std::string kind = "points";
+    SpecLimits limits;
 };
 
 // Parses the options every client shares; throws std::invalid_argument naming the problem.
@@ -32,6 +33,19 @@ ClientArgs parse_client(int argc, char** argv) {
         if (arg == "--db") {
             if (a + 1 >= argc) throw std::invalid_argument("--db needs a value");
             c.db = argv[++a];
+        } else if (arg == "--max-points") {
+            if (a + 1 >= argc) throw std::invalid_argument("--max-points needs a value");
+            const std::string v = argv[++a];
+            std::size_t used = 0;
+            long n = 0;
+            try {
+                n = std::stol(v, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used != v.size() || n < 1 || n > 1000000)
+                throw std::invalid_argument("--max-points must be an integer in [1, 1000000], got '" + v + "'");
+            c.limits.max_points = static_cast<std::size_t>(n);
         } else if (arg == "--json") c.json_out = true;
         else if (arg == "--csv") c.csv = true;
         else if (arg == "--runs") c.kind = "runs";
@@ -103,12 +117,12 @@ int guarded(Body body) {
 int submit_command(int argc, char** argv) {
     return guarded([&] {
         const ClientArgs c = parse_client(argc, argv);
-        if (c.positional.size() != 1) throw std::invalid_argument("usage: wetsweep submit SPEC.json [--db PATH]");
+        if (c.positional.size() != 1) throw std::invalid_argument("usage: wetsweep submit SPEC.json [--db PATH] [--max-points N]");
         std::ifstream in(c.positional[0], std::ios::binary);
         if (!in) throw std::invalid_argument("cannot read spec file " + c.positional[0]);
         std::stringstream ss;
         ss << in.rdbuf();
-        const SpecParse sp = parse_spec_text(ss.str());
+        const SpecParse sp = parse_spec_text(ss.str(), c.limits);
         if (!sp.errors.empty()) {
             for (const auto& e : sp.errors)
                 std::fprintf(stderr, "error: spec field '%s': %s\n", e.field.c_str(), e.reason.c_str());

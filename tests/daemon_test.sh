@@ -142,6 +142,10 @@ rc=$?
 echo '{"name": ' >"$T/broken.json"
 "$BIN" submit "$T/broken.json" --db "$B" 2>"$T/broken.err"
 [ $? -eq 2 ] && grep -qi "json" "$T/broken.err" && pass "malformed spec refused" || fail "malformed spec: $(cat "$T/broken.err")"
+echo '{"name": "big", "grid": {"L": [6, 7, 8], "h": [2, 3]}}' >"$T/big.json"
+"$BIN" submit "$T/big.json" --db "$B" --max-points 5 2>"$T/big.err"
+[ $? -eq 2 ] && grep -q "6 points" "$T/big.err" && grep -q "limit of 5" "$T/big.err" && pass "grid above --max-points refused" \
+  || fail "big grid: $(cat "$T/big.err")"
 [ "$(q "$B" "SELECT count(*) FROM studies")" = "$n0" ] && pass "nothing stored for bad specs" || fail "bad specs stored something"
 
 # ---- corrupt and foreign databases are refused, untouched ----
