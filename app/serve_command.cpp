@@ -164,7 +164,9 @@ int serve_command(int argc, char** argv) {
             }
             std::this_thread::sleep_for(std::chrono::milliseconds(changed ? 20 : 200));
         }
-        spdlog::info("stopping: runs in flight will be resumed from their checkpoints at the next start");
+        spdlog::info(executor == "local"
+                         ? "stopping: runs in flight will be resumed from their checkpoints at the next start"
+                         : "stopping: the jobs in the cluster's queue go on and are adopted at the next start");
         server.stop();
         store.log("daemon_stopped", "signal");
     } catch (const std::exception& e) {

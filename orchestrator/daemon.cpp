@@ -124,6 +124,7 @@ void Daemon::recover() {
         j.run_id = r.id;
         j.dir = r.dir;
         j.label = "r" + std::to_string(r.id);
+        j.timeout_s = opt_.run_timeout_s;
         jobs.push_back(j);
     }
     const std::vector<std::int64_t> adopted = exec_.adopt(jobs);
