@@ -2,7 +2,7 @@
 // goes to one dispatcher (so unknown routes are 404 and wrong methods 405 with an Allow header,
 // always with a JSON body); errors the library produces itself (413, a malformed request) get
 // a JSON body in the error handler; every answer is counted for /metrics.
-#include "server/httplib.hpp"
+#include <httplib.h>  // Debian's build options come from pkg-config (PkgConfig::HTTPLIB)
 
 #include <arpa/inet.h>
 #include <sys/socket.h>

@@ -23,7 +23,7 @@ add_executable(service_tests
   service_store_test.cpp
   service_slurm_executor_test.cpp
   server_api_test.cpp)
-target_link_libraries(service_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
+target_link_libraries(service_tests PRIVATE wetsweep_app PkgConfig::HTTPLIB GTest::gtest GTest::gtest_main)
 target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 include(GoogleTest)
@@ -50,7 +50,7 @@ set_tests_properties(slurm PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 # Load benchmark of the HTTP API (tests/api_load_bench.cpp): GET /api/studies/{id} from 4 client
 # threads for 3 s, asserting no errors only (exit code); speed figures are recorded separately.
 add_executable(api_load_bench api_load_bench.cpp)
-target_link_libraries(api_load_bench PRIVATE wetsweep_server)
+target_link_libraries(api_load_bench PRIVATE wetsweep_server PkgConfig::HTTPLIB)
 target_include_directories(api_load_bench PRIVATE ${CMAKE_SOURCE_DIR})
 add_test(NAME api_load_bench COMMAND api_load_bench --seconds 3 --threads 4)
 set_tests_properties(api_load_bench PROPERTIES LABELS bench TIMEOUT 60)

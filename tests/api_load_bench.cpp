@@ -11,7 +11,7 @@
 // 200 samples), so the study's progress is counted over 20 R runs; --cache-s sets the server's
 // ApiOptions::cache_s (default 1 s; 0 measures every request against the database). Loopback only; bounded: S <= 600, N <= 64, K <= 16, the children are killed
 // at the end. Its ctest entry (label "bench") runs 3 s and asserts no errors, never a speed.
-#include "server/httplib.hpp"
+#include <httplib.h>  // Debian's build options come from pkg-config (PkgConfig::HTTPLIB)
 
 #include <fcntl.h>
 #include <signal.h>

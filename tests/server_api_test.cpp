@@ -1,7 +1,7 @@
 // The HTTP/JSON API (server/API.md) against a real ApiServer on a free port and a temporary
 // database: happy paths, and bad input of every kind answered with the right 4xx, a JSON error
 // naming what is wrong, and nothing stored.
-#include "server/httplib.hpp"
+#include <httplib.h>  // Debian's build options come from pkg-config (PkgConfig::HTTPLIB)
 
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
