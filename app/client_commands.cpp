@@ -11,6 +11,7 @@
 #include "app/commands.hpp"
 #include "orchestrator/spec.hpp"
 #include "orchestrator/store.hpp"
+#include "server/json_views.hpp"
 
 namespace wetsweep::app {
 
@@ -75,29 +76,6 @@ std::string num(double x, int prec = 6) {
     return buf;
 }
 
-// A CSV field: quoted when it holds a separator, a quote or a line break.
-std::string csv_field(const std::string& s) {
-    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-    std::string q = "\"";
-    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return q + "\"";
-}
-
-json study_summary(const StudyRow& s) {
-    const Progress& p = s.progress;
-    return {{"id", s.id},
-            {"name", s.name},
-            {"status", s.status},
-            {"priority", s.priority},
-            {"points_done", p.points_done},
-            {"points_total", p.points_total},
-            {"points_failed", p.points_failed},
-            {"runs_done", p.runs_done},
-            {"runs_running", p.runs_running},
-            {"cpu_s", p.cpu_s},
-            {"remaining_s", p.remaining_s >= 0 ? json(p.remaining_s) : json(nullptr)},
-            {"message", s.message}};
-}
 // Runs a client's body: bad input (std::invalid_argument) is exit code 2, any other failure
 // (a refused database, an unknown study) 1, each with one line on stderr.
 template <class Body>
@@ -141,34 +119,32 @@ int status_command(int argc, char** argv) {
         const ClientArgs c = parse_client(argc, argv);
         if (c.positional.size() > 1) throw std::invalid_argument("usage: wetsweep status [ID] [--db PATH] [--json]");
         Store store(c.db, true);
+        // --json prints what the API answers (server/API.md): GET /api/studies, and
+        // GET /api/studies/{id} with its points.
         if (c.positional.empty()) {
-            json all = json::array();
-            for (const StudyRow& s : store.studies()) all.push_back(study_summary(s));
+            const std::vector<StudyRow> all = store.studies();
             if (c.json_out) {
-                std::printf("%s\n", all.dump(1).c_str());
+                json list = json::array();
+                for (const StudyRow& s : all) list.push_back(api_detail::study_summary(s));
+                std::printf("%s\n", json{{"studies", list}}.dump(1).c_str());
                 return 0;
             }
             std::printf("%5s  %-24s %-9s %11s %9s %10s\n", "id", "name", "status", "points", "runs", "CPU s");
-            for (const auto& s : all)
-                std::printf("%5lld  %-24s %-9s %5d/%-5d %9d %10.0f\n", s["id"].get<long long>(),
-                            s["name"].get<std::string>().c_str(), s["status"].get<std::string>().c_str(),
-                            s["points_done"].get<int>(), s["points_total"].get<int>(), s["runs_done"].get<int>(),
-                            s["cpu_s"].get<double>());
+            for (const StudyRow& s : all)
+                std::printf("%5lld  %-24s %-9s %5d/%-5d %9d %10.0f\n", static_cast<long long>(s.id), s.name.c_str(),
+                            s.status.c_str(), s.progress.points_done, s.progress.points_total, s.progress.runs_done,
+                            s.progress.cpu_s);
             return 0;
         }
         const std::int64_t id = parse_id(c.positional[0]);
         const auto s = store.study(id);
         if (!s) throw std::runtime_error("no study " + std::to_string(id));
-        json out = study_summary(*s);
-        json pts = json::array();
-        for (const PointRow& p : store.points(id))
-            pts.push_back({{"id", p.id}, {"L", p.L}, {"h", p.h}, {"E_cb", p.E_cb}, {"s_cb", p.s_cb}, {"status", p.status},
-                           {"F_ex", std::isfinite(p.F_ex) ? json(p.F_ex) : json(nullptr)},
-                           {"lo", std::isfinite(p.lo) ? json(p.lo) : json(nullptr)},
-                           {"hi", std::isfinite(p.hi) ? json(p.hi) : json(nullptr)},
-                           {"runs", p.runs}, {"message", p.message}});
-        out["points"] = pts;
+        const std::vector<PointRow> points = store.points(id);
         if (c.json_out) {
+            json out = api_detail::study_detail(*s);
+            json pts = json::array();
+            for (const PointRow& p : points) pts.push_back(api_detail::point_view(p));
+            out["points"] = pts;
             std::printf("%s\n", out.dump(1).c_str());
             return 0;
         }
@@ -177,7 +153,7 @@ int status_command(int argc, char** argv) {
                     s->progress.runs_done, s->progress.cpu_s, s->message.empty() ? "" : (" (" + s->message + ")").c_str());
         std::printf("%6s %8s %6s %7s %8s  %-9s %10s %10s %10s %9s %5s\n", "point", "L", "h", "E_cb", "s_cb", "status",
                     "F_ex", "lo", "hi", "F_ex L", "runs");
-        for (const PointRow& p : store.points(id))
+        for (const PointRow& p : points)
             std::printf("%6lld %8g %6g %7g %8g  %-9s %10s %10s %10s %9s %5d\n", static_cast<long long>(p.id), p.L, p.h,
                         p.E_cb, p.s_cb, p.status.c_str(), num(p.F_ex, 5).c_str(), num(p.lo, 5).c_str(),
                         num(p.hi, 5).c_str(), num(p.F_ex * p.L, 5).c_str(), p.runs);
@@ -198,31 +174,6 @@ int cancel_command(int argc, char** argv) {
     });
 }
 
-std::string export_points_csv(Store& store, std::int64_t id) {
-    std::ostringstream o;
-    o << "point_id,idx,L,h,E_cb,s_cb,N,status,F_ex,lo,hi,F_ex_L,w,runs,undecided,cpu_s,stop_reason,message\n";
-    for (const PointRow& p : store.points(id))
-        o << p.id << ',' << p.idx << ',' << num(p.L, 17) << ',' << num(p.h, 17) << ',' << num(p.E_cb, 17) << ','
-          << num(p.s_cb, 17) << ',' << p.N << ',' << p.status << ',' << num(p.F_ex, 17) << ',' << num(p.lo, 17) << ','
-          << num(p.hi, 17) << ',' << num(p.F_ex * p.L, 17) << ',' << num(p.w, 17) << ',' << p.runs << ','
-          << p.undecided << ',' << num(p.cpu_s, 6) << ',' << csv_field(p.stop_reason) << ',' << csv_field(p.message)
-          << '\n';
-    return o.str();
-}
-
-std::string export_runs_csv(Store& store, std::int64_t id) {
-    std::ostringstream o;
-    o << "point_id,run_id,round,F,seed,status,outcome,stop_reason,t_decided,t_end,events,cpu_s,wall_s,attempts,host,"
-         "verdict\n";
-    for (const PointRow& p : store.points(id))
-        for (const RunRow& r : store.point_runs(p.id))
-            o << p.id << ',' << r.id << ',' << r.round << ',' << num(r.F, 17) << ',' << r.seed << ',' << r.status << ','
-              << r.outcome << ',' << csv_field(r.stop_reason) << ',' << num(r.t_decided) << ',' << num(r.t_end) << ','
-              << r.events << ',' << num(r.cpu_s) << ',' << num(r.wall_s) << ',' << r.attempts << ','
-              << csv_field(r.host) << ',' << csv_field(r.verdict) << '\n';
-    return o.str();
-}
-
 int export_command(int argc, char** argv) {
     return guarded([&] {
         const ClientArgs c = parse_client(argc, argv);
@@ -231,7 +182,15 @@ int export_command(int argc, char** argv) {
         const std::int64_t id = parse_id(c.positional[0]);
         Store store(c.db, true);
         if (!store.study(id)) throw std::runtime_error("no study " + c.positional[0]);
-        std::fputs((c.kind == "runs" ? export_runs_csv(store, id) : export_points_csv(store, id)).c_str(), stdout);
+        // The same CSV as GET /api/studies/{id}/export.csv?kind=points|runs.
+        const std::vector<PointRow> points = store.points(id);
+        if (c.kind == "runs") {
+            std::vector<std::pair<std::int64_t, std::vector<RunRow>>> runs;
+            for (const PointRow& p : points) runs.emplace_back(p.id, store.point_runs(p.id));
+            std::fputs(api_detail::runs_csv(runs).c_str(), stdout);
+        } else {
+            std::fputs(api_detail::points_csv(points).c_str(), stdout);
+        }
         return 0;
     });
 }
