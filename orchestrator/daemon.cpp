@@ -331,10 +331,7 @@ bool Daemon::tick() {
         if (status == "queued") queued = n;
     stats_.busy = static_cast<int>(in_flight_.size());
     stats_.queued = queued;
-    stats_.ticks++;
     return changed;
 }
-
-bool Daemon::idle() { return in_flight_.empty() && store_.active_points().empty(); }
 
 }  // namespace wetsweep

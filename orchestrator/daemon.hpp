@@ -49,7 +49,6 @@ struct DaemonOptions {
 
 struct DaemonStats {
     std::atomic<int> workers{0}, busy{0}, queued{0};
-    std::atomic<std::uint64_t> ticks{0};
 };
 
 class Daemon {
@@ -60,10 +59,7 @@ public:
     // One pass: collect finished jobs, cancel unwanted ones, advance points, start runs.
     // Returns true when something changed.
     bool tick();
-    // True when nothing is running or waiting to run.
-    bool idle();
     const DaemonStats& stats() const { return stats_; }
-    int in_flight() const { return static_cast<int>(in_flight_.size()); }
 
 private:
     void finish(const Finished& f);

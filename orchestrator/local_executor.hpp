@@ -28,7 +28,6 @@ public:
     std::vector<Finished> poll() override;
     void cancel(std::int64_t run_id) override;
     std::vector<std::int64_t> adopt(const std::vector<Job>&) override { return {}; }
-    int in_flight() const { return static_cast<int>(children_.size()); }
 
 private:
     struct Child {

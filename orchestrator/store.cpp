@@ -406,16 +406,6 @@ void Store::fill_progress(StudyRow& s) {
     else if (p.points_done > 0) p.remaining_s = p.cpu_s / p.points_done * to_go;
 }
 
-std::vector<StudyRow> Store::active_studies() {
-    static const std::string sql = std::string(kStudySelect) + "WHERE s.status IN ('queued','running') ORDER BY s.id";
-    sqlite3_stmt* st = prepare(sql.c_str());
-    Reset r{st};
-    std::vector<StudyRow> out;
-    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_study(st));
-    for (StudyRow& s : out) fill_progress(s);
-    return out;
-}
-
 std::vector<PointRow> Store::points(std::int64_t study_id) {
     static const std::string sql = std::string("SELECT ") + kPointCols + " FROM points WHERE study_id=? ORDER BY idx";
     sqlite3_stmt* st = prepare(sql.c_str());
@@ -453,21 +443,6 @@ std::vector<RunRow> Store::point_runs(std::int64_t point_id) {
     sqlite3_stmt* st = prepare(sql.c_str());
     Reset r{st};
     Binder{st}(point_id);
-    std::vector<RunRow> out;
-    while (sqlite3_step(st) == SQLITE_ROW) {
-        out.push_back(read_run(st));
-        out.back().round = static_cast<int>(col_int(st, 24));
-    }
-    return out;
-}
-
-std::vector<RunRow> Store::study_runs(std::int64_t study_id) {
-    static const std::string sql = std::string("SELECT ") + kRunCols +
-                                   ", pr.round, p.id FROM points p JOIN point_runs pr ON pr.point_id=p.id "
-                                   "JOIN runs r ON r.id=pr.run_id WHERE p.study_id=? ORDER BY p.idx, pr.round, r.id";
-    sqlite3_stmt* st = prepare(sql.c_str());
-    Reset r{st};
-    Binder{st}(study_id);
     std::vector<RunRow> out;
     while (sqlite3_step(st) == SQLITE_ROW) {
         out.push_back(read_run(st));

@@ -131,18 +131,14 @@ public:
     std::optional<PointRow> point(std::int64_t id);
     std::vector<RunRow> point_runs(std::int64_t point_id);
     std::optional<RunRow> run(std::int64_t id, bool with_series = false);
-    std::vector<RunRow> study_runs(std::int64_t study_id);  // one row per (point, run) link
     std::vector<EventRow> events(std::int64_t after_id, int limit, std::int64_t run_id = 0);
     // Counts of runs by status, for metrics.
     std::vector<std::pair<std::string, int>> run_counts();
     std::uint64_t events_simulated();  // sum of events over done runs
 
     // ---- the daemon ----
-    // Studies that may still get work (queued or running), by id.
-    std::vector<StudyRow> active_studies();
     // Points of active studies that are not finished.
     std::vector<PointRow> active_points();
-    // Runs linked to a point (with their round) — the daemon's view.
     // Creates (or finds, when an identical run exists) each requested run, links it to the
     // point in round `round`, and stores the point's new round; one transaction.
     std::vector<std::int64_t> add_runs(std::int64_t point_id, int round, const std::vector<RunRequest>& runs,
