@@ -128,7 +128,7 @@ two_done() { [ "$(runs_done "$A")" -ge 2 ]; }
 
 t1=$(now)
 start_slurm_daemon "$T/a1.log"
-QUEUED=()   # runs in flight whose job was in the queue at the kill
+QUEUED=()   # runs in flight whose job was PENDING at the kill
 IN_FLIGHT=()
 BYNAME=
 declare -A ID_AT_KILL
@@ -148,7 +148,9 @@ if wait_for 120 kill_moment; then
   for r in $(echo "$snap" | awk -F'|' '$1 == "run" { print $2 }'); do
     IN_FLIGHT+=("$r")
     id=$(record_id "$r")
-    if [ -n "$id" ] && echo "$active_at_kill" | grep -q "^$id|"; then
+    # Only a PENDING job is sure to be still queued when the next daemon looks (the node is
+    # drained); one already RUNNING may finish while no daemon watches.
+    if [ -n "$id" ] && echo "$active_at_kill" | grep -q "^$id|[^|]*|PENDING$"; then
       QUEUED+=("$r")
       ID_AT_KILL[$r]=$id
     fi
