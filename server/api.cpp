@@ -142,22 +142,30 @@ void ApiServer::start() {
     s.Patch(".*", handler);
     s.Delete(".*", handler);
     s.Options(".*", handler);
+    // A body of unknown length (neither Content-Length nor chunked): the library would read it
+    // until the client closes or the read timeout passes, so a client that keeps the connection
+    // open would wait seconds for an error. Refused before any of it is read, saying how to send one.
+    s.set_pre_routing_handler([ctx](const httplib::Request& req, httplib::Response& res) {
+        const bool with_body = req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
+        if (!with_body || req.has_header("Content-Length") ||
+            req.get_header_value("Transfer-Encoding").find("chunked") != std::string::npos)
+            return httplib::Server::HandlerResponse::Unhandled;
+        const HttpResponse r = error_response(411, "length_required",
+                                              req.method + " needs a body with a Content-Length header (curl: -H "
+                                                           "'Content-Type: application/json' --data-binary @spec.json)",
+                                              "Content-Length");
+        ctx->counters.add(req.method, route_pattern(req.path), r.status);
+        apply(r, res);
+        res.set_header("Connection", "close");
+        return httplib::Server::HandlerResponse::Handled;
+    });
     // Errors the library answers by itself (a body above the limit, a request it cannot
     // parse): the same JSON error body as every other error. Ours already have a body.
     s.set_error_handler(httplib::Server::HandlerWithResponse(
         [ctx](const httplib::Request& req, httplib::Response& res) {
             if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
             ctx->counters.add(req.method, route_pattern(req.path), res.status);
-            std::string body = library_error_body(res.status);
-            // The library refuses a body of unknown length: say so, and how to send one.
-            const bool with_body = req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
-            if (res.status == 400 && with_body && !req.has_header("Content-Length") &&
-                req.get_header_value("Transfer-Encoding").find("chunked") == std::string::npos)
-                body = error_response(400, "bad_request",
-                                      req.method + " needs a body with a Content-Length header (curl: -H "
-                                                   "'Content-Type: application/json' --data-binary @spec.json)",
-                                      "Content-Length")
-                           .body;
+            const std::string body = library_error_body(res.status);
             res.set_content(body, "application/json");
             return httplib::Server::HandlerResponse::Handled;
         }));

@@ -661,8 +661,13 @@ TEST_F(ApiTest, BodyLimitAndContentType) {
     EXPECT_EQ(raw.status, 201) << raw.head << raw.body;
     // A body of unknown length is refused, saying how to send one; a chunked one is read,
     // within the same limit.
-    raw = raw_request(server->port(), "POST /api/studies HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
-    EXPECT_EQ(raw.status, 400) << raw.head;
+    // Answered at once, not after the server's read timeout, while the client keeps the
+    // connection open (no "Connection: close", as curl does).
+    const auto t_unknown = std::chrono::steady_clock::now();
+    raw = raw_request(server->port(), "POST /api/studies HTTP/1.1\r\nHost: x\r\n\r\n");
+    EXPECT_LT(std::chrono::steady_clock::now() - t_unknown, std::chrono::seconds(2));
+    EXPECT_EQ(raw.status, 411) << raw.head;
+    EXPECT_NE(raw.body.find("\"length_required\""), std::string::npos) << raw.body;
     EXPECT_NE(raw.body.find("\"field\":\"Content-Length\""), std::string::npos) << raw.body;
     auto chunked = [](const std::string& body) {
         char len[32];
