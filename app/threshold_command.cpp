@@ -64,12 +64,16 @@ std::vector<FieldError> parse_point(const std::string& text, PointFile& out) {
         else if (v == "bisection") out.settings.method = EstimatorMethod::Bisection;
         else err.push_back({"method", "must be \"adaptive\" or \"bisection\", got " + v.dump()});
     }
+    if (j.contains("cost_aware")) {
+        if (!j["cost_aware"].is_boolean()) err.push_back({"cost_aware", "must be true or false"});
+        else out.settings.cost_aware = j["cost_aware"].get<bool>();
+    }
     if (j.contains("early_stop")) {
         if (!j["early_stop"].is_boolean()) err.push_back({"early_stop", "must be true or false"});
         else out.criterion.early_stop = j["early_stop"].get<bool>();
     }
     json scene_part = j;
-    for (const char* k : {"F", "tolerance", "budget", "F_guess", "max_runs", "method", "early_stop"}) scene_part.erase(k);
+    for (const char* k : {"F", "tolerance", "budget", "F_guess", "max_runs", "method", "early_stop", "cost_aware"}) scene_part.erase(k);
     scene_part["F"] = 0.0;  // validated as a scene with F = 0; each run sets its own F
     SceneParse sp = parse_scene(scene_part);
     for (auto& e : sp.errors) err.push_back(std::move(e));

@@ -32,6 +32,8 @@ struct Config {
     double lapse, ls_min, ls_max;
     int nF, nS, nC, nB, U;
     double radius;
+    bool cost_aware;
+    double cost_h;
 };
 
 Config sanitize(const EstimatorSettings& s) {
@@ -57,6 +59,8 @@ Config sanitize(const EstimatorSettings& s) {
     c.nB = std::clamp(s.max_branches, 1, 1024);
     c.U = std::max(1, s.max_undecided_per_F);
     c.radius = (std::isfinite(s.undecided_radius) && s.undecided_radius >= 0) ? s.undecided_radius : 0.005;
+    c.cost_aware = s.cost_aware;
+    c.cost_h = (std::isfinite(s.cost_bandwidth) && s.cost_bandwidth > 0) ? std::clamp(s.cost_bandwidth, 1e-4, 1.0) : 0.01;
     return c;
 }
 
@@ -362,6 +366,66 @@ void split(std::vector<Branch>& br, const std::vector<double>& p, int nB) {
     br = std::move(out);
 }
 
+// What a run at ln F is expected to cost and how likely it is to end undecided, from the runs
+// already at the point (estimator.hpp, "Cost-aware proposals").
+class RunCosts {
+public:
+    RunCosts(const std::vector<Trial>& trials, double bandwidth) : h_(bandwidth) {
+        double n = 0, nu = 0, sc = 0, nc = 0;
+        for (const Trial& t : trials) {
+            if (!finite_positive(t.F)) continue;
+            const bool u = t.outcome == Outcome::Undecided;
+            const double cpu = std::isfinite(t.cpu_s) && t.cpu_s > 0 ? t.cpu_s : 0;
+            runs_.push_back({std::log(t.F), u, cpu});
+            n += 1;
+            nu += u;
+            if (cpu > 0) {
+                sc += cpu;
+                nc += 1;
+            }
+        }
+        // Sorted, so sums do not depend on the order of the trials.
+        std::sort(runs_.begin(), runs_.end(), [](const Run& a, const Run& b) {
+            return a.x < b.x || (a.x == b.x && (a.u < b.u || (a.u == b.u && a.cpu < b.cpu)));
+        });
+        any_undecided_ = nu > 0;
+        any_cpu_ = nc > 0;
+        mean_u_ = n > 0 ? nu / n : 0;
+        mean_cpu_ = nc > 0 ? sc / nc : 1;
+    }
+    // (1 - P_u) / cost: the factor of the information gain.
+    double decided_per_cpu(double x) const {
+        if (!any_undecided_ && !any_cpu_) return 1;
+        double wsum = 1, usum = mean_u_, wc = 1, csum = mean_cpu_;  // the prior weighs one run
+        const double reach = 4 * h_;
+        auto it = std::lower_bound(runs_.begin(), runs_.end(), x - reach, [](const Run& r, double v) { return r.x < v; });
+        for (; it != runs_.end() && it->x <= x + reach; ++it) {
+            const double z = (it->x - x) / h_;
+            const double k = std::exp(-0.5 * z * z);
+            wsum += k;
+            usum += k * it->u;
+            if (it->cpu > 0) {
+                wc += k;
+                csum += k * it->cpu;
+            }
+        }
+        const double pu = any_undecided_ ? usum / wsum : 0;
+        const double cost = any_cpu_ ? csum / wc : 1;
+        return (1 - pu) / cost;
+    }
+
+private:
+    struct Run {
+        double x;
+        bool u;
+        double cpu;
+    };
+    std::vector<Run> runs_;
+    double h_;
+    bool any_undecided_ = false, any_cpu_ = false;
+    double mean_u_ = 0, mean_cpu_ = 1;
+};
+
 // Everything estimate() and propose() need.
 struct Analysis {
     Config c;
@@ -370,6 +434,7 @@ struct Analysis {
     Estimate e;
     bool have_post = false;
     Grid g;
+    std::vector<Trial> trials;  // as given (for the cost model of the proposals)
     // Bisection: the closest pair with different outcomes.
     double pair_lo = 0, pair_hi = 0;
 };
@@ -380,6 +445,7 @@ Analysis analyse(const EstimatorSettings& settings, const std::vector<Trial>& tr
     const Config& c = an.c;
     an.d = group(trials);
     an.undecided = undecided_logs(trials);
+    an.trials = trials;
     Estimate& e = an.e;
     e.runs = static_cast<int>(trials.size());
     std::vector<double> cpu;  // summed in sorted order: the total does not depend on the trials' order
@@ -530,8 +596,12 @@ std::vector<double> adaptive_amplitudes(const Analysis& an, const std::vector<Pr
     const double mid = 0.5 * (ca + cb);
     ca = mid - 0.6 * wd;
     cb = mid + 0.6 * wd;
-    std::vector<double> cand(c.nC);
+    std::vector<double> cand(c.nC), value(c.nC, 1.0);
     for (int t = 0; t < c.nC; ++t) cand[t] = ca + (cb - ca) * t / (c.nC - 1);
+    if (c.cost_aware) {
+        const RunCosts costs(an.trials, c.cost_h);
+        for (int t = 0; t < c.nC; ++t) value[t] = costs.decided_per_cpu(cand[t]);
+    }
 
     // Avoid amplitudes that keep coming out undecided.
     std::vector<int> nu(c.nC);
@@ -604,6 +674,7 @@ std::vector<double> adaptive_amplitudes(const Analysis& an, const std::vector<Pr
                 // gain = H(M) - pf H(M | flow) - (1 - pf) H(M | arrest), with H = - sum m log m
                 score += b.w * (sf + sa - corr - HM[bi]);
             }
+            score *= value[t];
             if (best < 0 || score > best_score) {
                 best = t;
                 best_score = score;

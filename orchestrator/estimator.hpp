@@ -77,6 +77,24 @@
 // same F forever. Bisection treats such an amplitude as a point splitting its gap, like a run
 // in flight.
 //
+// ## Cost-aware proposals (settings.cost_aware, the default)
+// Near F_ex the runs are the slowest (a weak flow or a late arrest is called only after a long
+// watch) and many end undecided at t_max, which costs a whole run and tells the likelihood
+// nothing. So the adaptive score of a candidate amplitude F is
+//        gain(F) * (1 - P_u(F)) / c(F)
+// (expected information about ln F_ex per expected CPU second, as cost-aware Bayesian
+// optimisation does): P_u(F), the chance a run at F ends undecided, and c(F), its expected
+// CPU seconds, are kernel averages over the runs already at the point (Gaussian in ln F of
+// width cost_bandwidth), each shrunk towards the point's overall figure with the weight of
+// one run, so an amplitude with no runs near it gets the point's mean cost and undecided
+// fraction. Without any undecided run P_u is 0, and without CPU figures c is 1, so the score
+// is the plain Psi gain. The estimate itself (posterior, interval) is unchanged: this only
+// moves proposals off amplitudes that keep ending undecided or that cost most per bit, which
+// at a real point moves them from the middle of a band of undecided runs to its edges.
+// Measured on synthetic points shaped like L = 20 (a 2.6% wide band of 90% undecided runs of
+// 95 CPU s; EstimatorCost test): 26% less CPU and 60% fewer undecided runs, same coverage. The
+// kernel must be narrower than the band to see it: with cost_bandwidth 0.02 there was no saving.
+//
 // ## Stopping (Estimate::done, stop_reason)
 // "tolerance": bracketed and (hi - lo) / 2 / F_ex < tolerance; "cpu_budget": the sum of the
 // trials' cpu_s reached cpu_budget_s; "max_runs": trials.size() >= max_runs (checked in this
@@ -136,6 +154,11 @@ struct EstimatorSettings {
     // Undecided runs (both methods).
     int max_undecided_per_F = 2;      // undecided runs near an amplitude before it is avoided
     double undecided_radius = 0.005;  // "near": |ln F - ln F'| at most this (relative distance)
+    // Cost-aware proposals (Adaptive): score a candidate by its expected information per
+    // expected CPU second, times the chance that it ends decided, both learned from the runs
+    // already at the point within about cost_bandwidth (relative) of it. false: information only.
+    bool cost_aware = true;
+    double cost_bandwidth = 0.01;
 };
 
 struct Trial {

@@ -39,9 +39,21 @@ struct Truth {
     double w_rel = 0;           // sd of the step in ln F; 0: sharp
     double lapse = 0;           // probability of the wrong outcome far from F_ex
     double undecided_band = 0;  // |ln(F / F_ex)| below this: the run is undecided
-    double cpu_s = 1;           // CPU seconds of every run
+    double cpu_s = 1;           // CPU seconds of every run (far from F_ex, with the two below at 0)
     bool logistic_in_F = false; // P = lapse + (1 - 2 lapse) / (1 + exp(-(F - F_ex) / (w_rel F_ex / 1.7)))
+    // Real points (studies/tradeoff): decided runs near F_ex are slower, by slow_cpu_s at F_ex
+    // falling off as a Gaussian of width slow_width in ln F, and a run inside the undecided
+    // band ends undecided with probability undecided_p, after undecided_cpu_s (if > 0: a
+    // run to t_max).
+    double slow_cpu_s = 0, slow_width = 0.03;
+    double undecided_p = 1, undecided_cpu_s = 0;
 };
+
+double run_cpu(const Truth& t, double F, Outcome o) {
+    if (o == Outcome::Undecided && t.undecided_cpu_s > 0) return t.undecided_cpu_s;
+    const double z = std::log(F / t.F_ex) / t.slow_width;
+    return t.cpu_s + t.slow_cpu_s * std::exp(-0.5 * z * z);
+}
 
 double p_flow(const Truth& t, double F) {
     double step;
@@ -52,7 +64,9 @@ double p_flow(const Truth& t, double F) {
 }
 
 Outcome run_outcome(const Truth& t, double F, std::uint64_t seed) {
-    if (t.undecided_band > 0 && std::abs(std::log(F / t.F_ex)) < t.undecided_band) return Outcome::Undecided;
+    if (t.undecided_band > 0 && std::abs(std::log(F / t.F_ex)) < t.undecided_band &&
+        (t.undecided_p >= 1 || uniform01(seed ^ 0x5bd1e995ULL) < t.undecided_p))
+        return Outcome::Undecided;
     return uniform01(seed) < p_flow(t, F) ? Outcome::Flowing : Outcome::Arrested;
 }
 
@@ -75,7 +89,10 @@ PointRun run_point(const EstimatorSettings& s, const Truth& t, std::uint64_t poi
         if (props.empty()) break;
         r.batches.push_back(props);
         ++r.rounds;
-        for (const Proposal& p : props) r.trials.push_back({p.F, p.seed, run_outcome(t, p.F, p.seed), t.cpu_s});
+        for (const Proposal& p : props) {
+            const Outcome o = run_outcome(t, p.F, p.seed);
+            r.trials.push_back({p.F, p.seed, o, run_cpu(t, p.F, o)});
+        }
     }
     r.est = estimate(s, r.trials);
     return r;
@@ -302,7 +319,8 @@ TEST(EstimatorDeterminism, AResumedPointProposesWhatAnUninterruptedOneWould) {
                 ASSERT_EQ(p.size(), 1u);
                 ASSERT_EQ(p[0].F, full.trials[i].F) << "run " << i << " after a restart at " << cut;
                 ASSERT_EQ(p[0].seed, full.trials[i].seed);
-                resumed.push_back({p[0].F, p[0].seed, run_outcome(t, p[0].F, p[0].seed), t.cpu_s});
+                const Outcome o = run_outcome(t, p[0].F, p[0].seed);
+                resumed.push_back({p[0].F, p[0].seed, o, run_cpu(t, p[0].F, o)});
             }
         }
     }
@@ -525,6 +543,63 @@ TEST(EstimatorUndecided, AnAmplitudeThatStaysUndecidedIsNotProposedForever) {
         EXPECT_TRUE(finite_estimate(r.est));
         // The decided runs all lie outside the band, so F_ex is pinned to within it.
         EXPECT_LT(std::abs(r.est.F_ex / t.F_ex - 1), 0.035);
+    }
+}
+
+TEST(EstimatorCost, ProposalsLeaveABandOfSlowUndecidedRunsAndSpendLess) {
+    // A point shaped like the measured one at L = 20, h = 5 (studies/tradeoff/results/
+    // reference): a sharp step (w_rel 1%), and within 1.3% of F_ex 90% of the runs end
+    // undecided after a whole t_max (95 CPU s); decided runs take 20 s far from F_ex and up
+    // to 80 s close to it. The plain Psi score keeps sampling the middle of the band, where
+    // the posterior is widest and nothing gets decided; the cost-aware one moves to its edges.
+    EstimatorSettings plain = settings_for(EstimatorMethod::Adaptive);
+    plain.cost_aware = false;
+    const EstimatorSettings aware = settings_for(EstimatorMethod::Adaptive);
+    const int points = 40;
+    double cpu[2] = {0, 0};
+    int undecided[2] = {0, 0}, covered[2] = {0, 0}, done[2] = {0, 0}, runs[2] = {0, 0};
+    for (int m = 0; m < points; ++m) {
+        Truth t{random_F_ex(900 + m), 0.01, 0.0};
+        t.undecided_band = 0.013;
+        t.undecided_p = 0.9;
+        t.undecided_cpu_s = 95;
+        t.cpu_s = 20;
+        t.slow_cpu_s = 60;
+        t.slow_width = 0.03;
+        for (int a = 0; a < 2; ++a) {
+            const PointRun r = run_point(a ? aware : plain, t, 4000 + m);
+            cpu[a] += r.est.cpu_s;
+            undecided[a] += r.est.undecided;
+            runs[a] += r.est.runs;
+            done[a] += r.est.stop_reason == "tolerance";
+            covered[a] += r.est.lo <= t.F_ex && t.F_ex <= r.est.hi;
+        }
+    }
+    for (int a = 0; a < 2; ++a)
+        std::printf("[ cost] %d points, %s: %.0f CPU s, %.1f runs, %.1f undecided per point; coverage %.2f\n", points,
+                    a ? "cost-aware" : "plain", cpu[a] / points, 1.0 * runs[a] / points, 1.0 * undecided[a] / points,
+                    1.0 * covered[a] / points);
+    EXPECT_EQ(done[0], points);
+    EXPECT_EQ(done[1], points);
+    EXPECT_LT(cpu[1], 0.85 * cpu[0]);
+    EXPECT_LT(undecided[1], 0.6 * undecided[0]);
+    // Both intervals stay honest: the decided runs all lie outside the band.
+    EXPECT_GE(covered[1], 0.9 * points);
+    EXPECT_GE(covered[0], 0.9 * points);
+}
+
+TEST(EstimatorCost, WithoutUndecidedRunsOrCpuFiguresTheScoreIsThePlainOne) {
+    // Constant cost and no undecided run: the factor is the same for every candidate, so the
+    // proposals are exactly those of the information-only score.
+    EstimatorSettings plain = settings_for(EstimatorMethod::Adaptive);
+    plain.cost_aware = false;
+    const EstimatorSettings aware = settings_for(EstimatorMethod::Adaptive);
+    for (double cpu : {0.0, 3.0}) {
+        Truth t{0.8, 0.04, 0.01};
+        t.cpu_s = cpu;
+        const PointRun a = run_point(plain, t, 77), b = run_point(aware, t, 77);
+        ASSERT_EQ(a.trials.size(), b.trials.size());
+        for (std::size_t i = 0; i < a.trials.size(); ++i) EXPECT_EQ(a.trials[i].F, b.trials[i].F);
     }
 }
 
