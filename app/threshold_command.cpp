@@ -201,6 +201,7 @@ int threshold_command(int argc, char** argv) {
                    {"tolerance", pt.settings.tolerance},
                    {"budget", pt.settings.cpu_budget_s},
                    {"early_stop", pt.criterion.early_stop},
+                   {"cost_aware", pt.settings.cost_aware},
                    {"bracketed", est.bracketed},
                    {"F_ex", est.F_ex},
                    {"interval", {est.lo, est.hi}},
