@@ -176,7 +176,7 @@ int threshold_command(int argc, char** argv) {
         for (Done& d : batch) {
             pending.erase(std::find_if(pending.begin(), pending.end(),
                                        [&](const Proposal& q) { return q.F == d.p.F && q.seed == d.p.seed; }));
-            trials.push_back({d.p.F, d.p.seed, d.r.verdict.outcome, d.r.cpu_s});
+            trials.push_back({d.p.F, d.p.seed, d.r.verdict.outcome, d.r.cpu_s, static_cast<double>(d.r.events)});
             runs.push_back({{"F", d.p.F}, {"seed", d.p.seed}, {"outcome", to_string(d.r.verdict.outcome)},
                             {"stop_reason", d.r.stop_reason}, {"reason", d.r.verdict.reason},
                             {"t_decided", d.r.verdict.t_decided}, {"t_end", d.r.t_end}, {"cpu_s", d.r.cpu_s},

@@ -192,7 +192,8 @@ void Daemon::advance(const PointRow& p) {
     bool open = false;
     const RunRow* failed = nullptr;
     for (const RunRow& r : runs) {
-        if (r.status == "done") trials.push_back({r.F, r.seed, outcome_from(r.outcome), r.cpu_s});
+        if (r.status == "done")
+            trials.push_back({r.F, r.seed, outcome_from(r.outcome), r.cpu_s, static_cast<double>(r.events)});
         else if (r.status == "failed") failed = failed ? failed : &r;
         else open = true;
     }

@@ -366,7 +366,7 @@ void split(std::vector<Branch>& br, const std::vector<double>& p, int nB) {
     br = std::move(out);
 }
 
-// What a run at ln F is expected to cost and how likely it is to end undecided, from the runs
+// What a run at ln F is expected to cost (in events) and how likely it is to end undecided, from the runs
 // already at the point (estimator.hpp, "Cost-aware proposals").
 class RunCosts {
 public:
@@ -375,28 +375,28 @@ public:
         for (const Trial& t : trials) {
             if (!finite_positive(t.F)) continue;
             const bool u = t.outcome == Outcome::Undecided;
-            const double cpu = std::isfinite(t.cpu_s) && t.cpu_s > 0 ? t.cpu_s : 0;
-            runs_.push_back({std::log(t.F), u, cpu});
+            const double cost = std::isfinite(t.events) && t.events > 0 ? t.events : 0;
+            runs_.push_back({std::log(t.F), u, cost});
             n += 1;
             nu += u;
-            if (cpu > 0) {
-                sc += cpu;
+            if (cost > 0) {
+                sc += cost;
                 nc += 1;
             }
         }
         // Sorted, so sums do not depend on the order of the trials.
         std::sort(runs_.begin(), runs_.end(), [](const Run& a, const Run& b) {
-            return a.x < b.x || (a.x == b.x && (a.u < b.u || (a.u == b.u && a.cpu < b.cpu)));
+            return a.x < b.x || (a.x == b.x && (a.u < b.u || (a.u == b.u && a.cost < b.cost)));
         });
         any_undecided_ = nu > 0;
-        any_cpu_ = nc > 0;
+        any_cost_ = nc > 0;
         mean_u_ = n > 0 ? nu / n : 0;
-        mean_cpu_ = nc > 0 ? sc / nc : 1;
+        mean_cost_ = nc > 0 ? sc / nc : 1;
     }
     // (1 - P_u) / cost: the factor of the information gain.
-    double decided_per_cpu(double x) const {
-        if (!any_undecided_ && !any_cpu_) return 1;
-        double wsum = 1, usum = mean_u_, wc = 1, csum = mean_cpu_;  // the prior weighs one run
+    double decided_per_cost(double x) const {
+        if (!any_undecided_ && !any_cost_) return 1;
+        double wsum = 1, usum = mean_u_, wc = 1, csum = mean_cost_;  // the prior weighs one run
         const double reach = 4 * h_;
         auto it = std::lower_bound(runs_.begin(), runs_.end(), x - reach, [](const Run& r, double v) { return r.x < v; });
         for (; it != runs_.end() && it->x <= x + reach; ++it) {
@@ -404,13 +404,13 @@ public:
             const double k = std::exp(-0.5 * z * z);
             wsum += k;
             usum += k * it->u;
-            if (it->cpu > 0) {
+            if (it->cost > 0) {
                 wc += k;
-                csum += k * it->cpu;
+                csum += k * it->cost;
             }
         }
         const double pu = any_undecided_ ? usum / wsum : 0;
-        const double cost = any_cpu_ ? csum / wc : 1;
+        const double cost = any_cost_ ? csum / wc : 1;
         return (1 - pu) / cost;
     }
 
@@ -418,12 +418,12 @@ private:
     struct Run {
         double x;
         bool u;
-        double cpu;
+        double cost;
     };
     std::vector<Run> runs_;
     double h_;
-    bool any_undecided_ = false, any_cpu_ = false;
-    double mean_u_ = 0, mean_cpu_ = 1;
+    bool any_undecided_ = false, any_cost_ = false;
+    double mean_u_ = 0, mean_cost_ = 1;
 };
 
 // Everything estimate() and propose() need.
@@ -600,7 +600,7 @@ std::vector<double> adaptive_amplitudes(const Analysis& an, const std::vector<Pr
     for (int t = 0; t < c.nC; ++t) cand[t] = ca + (cb - ca) * t / (c.nC - 1);
     if (c.cost_aware) {
         const RunCosts costs(an.trials, c.cost_h);
-        for (int t = 0; t < c.nC; ++t) value[t] = costs.decided_per_cpu(cand[t]);
+        for (int t = 0; t < c.nC; ++t) value[t] = costs.decided_per_cost(cand[t]);
     }
 
     // Avoid amplitudes that keep coming out undecided.

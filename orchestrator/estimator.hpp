@@ -82,13 +82,15 @@
 // watch) and many end undecided at t_max, which costs a whole run and tells the likelihood
 // nothing. So the adaptive score of a candidate amplitude F is
 //        gain(F) * (1 - P_u(F)) / c(F)
-// (expected information about ln F_ex per expected CPU second, as cost-aware Bayesian
+// (expected information about ln F_ex per expected unit of cost, as cost-aware Bayesian
 // optimisation does): P_u(F), the chance a run at F ends undecided, and c(F), its expected
-// CPU seconds, are kernel averages over the runs already at the point (Gaussian in ln F of
-// width cost_bandwidth), each shrunk towards the point's overall figure with the weight of
-// one run, so an amplitude with no runs near it gets the point's mean cost and undecided
-// fraction. Without any undecided run P_u is 0, and without CPU figures c is 1, so the score
-// is the plain Psi gain. The estimate itself (posterior, interval) is unchanged: this only
+// cost, are kernel averages over the runs already at the point (Gaussian in ln F of width
+// cost_bandwidth), each shrunk towards the point's overall figure with the weight of one run,
+// so an amplitude with no runs near it gets the point's mean cost and undecided fraction. The
+// cost of a run is its number of physical events (Trial::events), which CPU time follows at
+// one point but which, unlike CPU time, is the same whenever and wherever the run is made: a
+// resumed or re-scheduled point still proposes exactly the same amplitudes. Without any
+// undecided run P_u is 0, and without event counts c is 1, so the score is the plain Psi gain. The estimate itself (posterior, interval) is unchanged: this only
 // moves proposals off amplitudes that keep ending undecided or that cost most per bit, which
 // at a real point moves them from the middle of a band of undecided runs to its edges.
 // Measured on synthetic points shaped like L = 20 (a 2.6% wide band of 90% undecided runs of
@@ -155,7 +157,7 @@ struct EstimatorSettings {
     int max_undecided_per_F = 2;      // undecided runs near an amplitude before it is avoided
     double undecided_radius = 0.005;  // "near": |ln F - ln F'| at most this (relative distance)
     // Cost-aware proposals (Adaptive): score a candidate by its expected information per
-    // expected CPU second, times the chance that it ends decided, both learned from the runs
+    // expected cost (events), times the chance that it ends decided, both learned from the runs
     // already at the point within about cost_bandwidth (relative) of it. false: information only.
     bool cost_aware = true;
     double cost_bandwidth = 0.01;
@@ -165,7 +167,9 @@ struct Trial {
     double F = 0;
     std::uint64_t seed = 0;
     Outcome outcome = Outcome::Undecided;
-    double cpu_s = 0;
+    double cpu_s = 0;   // what it used of the machine (budget, reports); varies with the load
+    double events = 0;  // its physical events: the cost model of the proposals (the same for the
+                        // same scene and seed, so proposals never depend on timing)
 };
 
 struct Proposal {

@@ -91,7 +91,8 @@ PointRun run_point(const EstimatorSettings& s, const Truth& t, std::uint64_t poi
         ++r.rounds;
         for (const Proposal& p : props) {
             const Outcome o = run_outcome(t, p.F, p.seed);
-            r.trials.push_back({p.F, p.seed, o, run_cpu(t, p.F, o)});
+            const double cpu = run_cpu(t, p.F, o);
+            r.trials.push_back({p.F, p.seed, o, cpu, 1e6 * cpu});  // a million events per CPU second
         }
     }
     r.est = estimate(s, r.trials);
@@ -312,7 +313,7 @@ TEST(EstimatorDeterminism, AResumedPointProposesWhatAnUninterruptedOneWould) {
             std::vector<Trial> resumed;
             for (std::size_t i = 0; i < cut; ++i) {
                 const Trial& x = full.trials[i];
-                resumed.push_back({x.F, x.seed, x.outcome, x.cpu_s});
+                resumed.push_back({x.F, x.seed, x.outcome, x.cpu_s, x.events});
             }
             for (std::size_t i = cut; i < full.trials.size(); ++i) {
                 const auto p = propose(s2, 42, resumed, {}, 1);
@@ -320,7 +321,8 @@ TEST(EstimatorDeterminism, AResumedPointProposesWhatAnUninterruptedOneWould) {
                 ASSERT_EQ(p[0].F, full.trials[i].F) << "run " << i << " after a restart at " << cut;
                 ASSERT_EQ(p[0].seed, full.trials[i].seed);
                 const Outcome o = run_outcome(t, p[0].F, p[0].seed);
-                resumed.push_back({p[0].F, p[0].seed, o, run_cpu(t, p[0].F, o)});
+                const double cpu = run_cpu(t, p[0].F, o);
+                resumed.push_back({p[0].F, p[0].seed, o, cpu, 1e6 * cpu});
             }
         }
     }
@@ -588,7 +590,33 @@ TEST(EstimatorCost, ProposalsLeaveABandOfSlowUndecidedRunsAndSpendLess) {
     EXPECT_GE(covered[0], 0.9 * points);
 }
 
-TEST(EstimatorCost, WithoutUndecidedRunsOrCpuFiguresTheScoreIsThePlainOne) {
+TEST(EstimatorCost, ProposalsFollowEventCountsNotCpuTime) {
+    // CPU time varies with the machine's load; the proposals must not (a resumed daemon
+    // proposes what an uninterrupted one would). The same runs with other CPU times: the same
+    // next amplitudes. With other event counts: others.
+    Truth t{0.7, 0.01, 0.0};
+    t.undecided_band = 0.013;
+    t.undecided_p = 0.9;
+    t.undecided_cpu_s = 95;
+    t.cpu_s = 20;
+    t.slow_cpu_s = 60;
+    const EstimatorSettings s = settings_for(EstimatorMethod::Adaptive);
+    const PointRun r = run_point(s, t, 31, 1, 14);
+    std::vector<Trial> busier = r.trials, other = r.trials;
+    for (std::size_t i = 0; i < busier.size(); ++i) {
+        busier[i].cpu_s *= 1.0 + 0.7 * uniform01(i);
+        other[i].events = 1e6 * t.cpu_s;  // every run as costly as the cheapest
+    }
+    const auto a = propose(s, 31, r.trials, {}, 2), b = propose(s, 31, busier, {}, 2), c = propose(s, 31, other, {}, 2);
+    ASSERT_EQ(a.size(), 2u);
+    ASSERT_EQ(b.size(), 2u);
+    EXPECT_EQ(a[0].F, b[0].F);
+    EXPECT_EQ(a[1].F, b[1].F);
+    ASSERT_EQ(c.size(), 2u);
+    EXPECT_TRUE(a[0].F != c[0].F || a[1].F != c[1].F);
+}
+
+TEST(EstimatorCost, WithoutUndecidedRunsOrEventCountsTheScoreIsThePlainOne) {
     // Constant cost and no undecided run: the factor is the same for every candidate, so the
     // proposals are exactly those of the information-only score.
     EstimatorSettings plain = settings_for(EstimatorMethod::Adaptive);
