@@ -6,6 +6,7 @@
 #include <string>
 
 #include "engine/geometry.hpp"
+#include "engine/lanes.hpp"
 #include "engine/pair_rules.hpp"
 
 namespace wetsweep {
@@ -319,62 +320,96 @@ void Engine::predict(std::uint32_t i) {
     }
 
     // Pair kinematics at now_: i is there already, j's local clock is brought forward here.
-    // Everything the loops read is copied to locals first: the compiler cannot prove that
-    // members do not alias the particle array, and would reload them for every neighbour.
+    // Two neighbours at a time, one per lane (lanes.hpp: each lane makes exactly the scalar
+    // operations). Everything the loops read is copied to locals first: the compiler cannot
+    // prove that members do not alias the particle array, and would reload them every time.
+    using lanes::D2;
+    using lanes::M2;
     struct Rel {
-        double rr, rv, vv;
+        D2 rr, rv, vv;
     };
     const Particle* P = p_.data();
-    const double now = now_, half_g = 0.5 * g;
-    const double Lx = cfg_.Lx, hLx = hLx_, Ly = cfg_.Ly, hLy = hLy_, Lz = cfg_.H, hLz = hLz_;
+    const D2 now = lanes::splat(now_), g2 = lanes::splat(g), half_g = lanes::splat(0.5 * g);
+    const D2 Lx = lanes::splat(cfg_.Lx), hLx = lanes::splat(hLx_), nLx = lanes::splat(-cfg_.Lx),
+             nhLx = lanes::splat(hLx_ - cfg_.Lx);
+    const D2 Ly = lanes::splat(cfg_.Ly), hLy = lanes::splat(hLy_), nLy = lanes::splat(-cfg_.Ly),
+             nhLy = lanes::splat(hLy_ - cfg_.Ly);
+    const D2 Lz = lanes::splat(cfg_.H), hLz = lanes::splat(hLz_), nLz = lanes::splat(-cfg_.H),
+             nhLz = lanes::splat(hLz_ - cfg_.H);
     const bool periodic_z = !cfg_.walls;
-    const double ax = a.x, ay = a.y, az = a.z, avx = a.vx, avy = a.vy, avz = a.vz;
-    auto relative = [&](std::uint32_t j) __attribute__((always_inline)) {
-        const Particle& b = P[j];
-        const double dtj = now - b.t;
-        const double rx = geom::min_image(b.x + b.vx * dtj - ax, Lx, hLx);
-        const double ry = geom::min_image(b.y + b.vy * dtj - ay, Ly, hLy);
-        double rz = b.z + (b.vz - half_g * dtj) * dtj - az;
-        if (periodic_z) rz = geom::min_image(rz, Lz, hLz);
-        const double vx = b.vx - avx, vy = b.vy - avy, vz = b.vz - g * dtj - avz;
-        return Rel{rx * rx + ry * ry + rz * rz, rx * vx + ry * vy + rz * vz, vx * vx + vy * vy + vz * vz};
+    const D2 ax = lanes::splat(a.x), ay = lanes::splat(a.y), az = lanes::splat(a.z);
+    const D2 avx = lanes::splat(a.vx), avy = lanes::splat(a.vy), avz = lanes::splat(a.vz);
+    auto relative = [&](std::uint32_t j0, std::uint32_t j1) __attribute__((always_inline)) {
+        const Particle& b0 = P[j0];
+        const Particle& b1 = P[j1];
+        D2 x, y, z, t, vx, vy;
+        lanes::load_pairs(&b0.x, &b1.x, x, y);
+        lanes::load_pairs(&b0.z, &b1.z, z, t);
+        lanes::load_pairs(&b0.vx, &b1.vx, vx, vy);
+        const D2 vz = lanes::load_one(&b0.vz, &b1.vz);
+        const D2 dtj = now - t;
+        const D2 rx = lanes::min_image(x + vx * dtj - ax, Lx, hLx, nhLx, nLx);
+        const D2 ry = lanes::min_image(y + vy * dtj - ay, Ly, hLy, nhLy, nLy);
+        D2 rz = z + (vz - half_g * dtj) * dtj - az;
+        if (periodic_z) rz = lanes::min_image(rz, Lz, hLz, nhLz, nLz);
+        const D2 wx = vx - avx, wy = vy - avy, wz = vz - g2 * dtj - avz;
+        return Rel{rx * rx + ry * ry + rz * rz, rx * wx + ry * wy + rz * wz, wx * wx + wy * wy + wz * wz};
     };
     const std::uint32_t* list = &nl_[static_cast<std::size_t>(i) * nl_cap_];
     const std::uint32_t nb = nl_bonds_[i], n = nl_len_[i];
-    // Bridged partners, kept at the front of the list: hard-core contact or the bridge edge.
-    for (std::uint32_t k = 0; k < nb; ++k) {
-        const std::uint32_t j = list[k] & kIdMask;
-        const Rel q = relative(j);
-        double t = geom::contact_time(q.rr, q.rv, q.vv, 1.0, best);
-        EventKind kk = EventKind::Contact;
-        if (t == geom::kNever) {
-            t = geom::exit_time(q.rr, q.rv, q.vv, edge2_, best);
-            kk = EventKind::Edge;
+    // Bridged partners, kept at the front of the list: hard-core contact or the bridge edge,
+    // without branches (geom::bond_time). The lanes are taken in list order, so ties go as in
+    // a scalar loop; an odd last neighbour fills both lanes (its twin cannot beat it).
+    const D2 edge2 = lanes::splat(edge2_);
+    for (std::uint32_t k = 0; k < nb; k += 2) {
+        const std::uint32_t j0 = list[k] & kIdMask;
+        const std::uint32_t j1 = k + 1 < nb ? list[k + 1] & kIdMask : j0;
+        const Rel q = relative(j0, j1);
+        M2 contact;
+        const D2 t = geom::bond_time(q.rr, q.rv, q.vv, edge2, contact);
+        const int hit = lanes::bits(contact);
+        const double t0 = lanes::lane0(t), t1 = lanes::lane1(t);
+        if (t0 < best) {
+            best = t0;
+            kind = (hit & 1) ? EventKind::Contact : EventKind::Edge;
+            partner = j0;
         }
-        if (t < best) {
-            best = t;
-            kind = kk;
-            partner = j;
+        if (t1 < best) {
+            best = t1;
+            kind = (hit & 2) ? EventKind::Contact : EventKind::Edge;
+            partner = j1;
         }
     }
-    // Unbridged partners: contact only. This is contact_time with its tests merged into one
-    // branch, because the usual answer (receding, missing, or not before best) comes in no
-    // order a branch predictor could learn; the square root is taken only for a winner.
-    for (std::uint32_t k = nb; k < n; ++k) {
-        const std::uint32_t j = list[k];
-        const Rel q = relative(j);
-        const double c = q.rr - 1.0;
-        const double disc = q.rv * q.rv - q.vv * c;
-        const double x = c + best * q.rv;
+    // Unbridged partners: contact only. The usual answer (receding, missing, or not before
+    // best) comes in no order a branch predictor could learn, so both lanes are screened with
+    // masks and the square root is taken only for a lane that survives, which is then decided
+    // with exactly the scalar test against the best so far.
+    auto try_contact = [&](double c, double disc, double rv, std::uint32_t j) __attribute__((always_inline)) {
+        const double x = c + best * rv;
         const bool later = (x >= 0.0) & (x * x >= best * best * disc);
-        if ((q.rv < 0.0) & (disc >= 0.0) & !later) {
-            const double t = c <= 0.0 ? 0.0 : c / (-q.rv + std::sqrt(disc));
+        if ((rv < 0.0) & (disc >= 0.0) & !later) {
+            const double t = c <= 0.0 ? 0.0 : c / (-rv + std::sqrt(disc));
             if (t < best) {
                 best = t;
                 kind = EventKind::Contact;
                 partner = j;
             }
         }
+    };
+    const D2 zero = lanes::splat(0.0), one = lanes::splat(1.0);
+    for (std::uint32_t k = nb; k < n; k += 2) {
+        const std::uint32_t j0 = list[k];
+        const std::uint32_t j1 = k + 1 < n ? list[k + 1] : j0;
+        const Rel q = relative(j0, j1);
+        const D2 c = q.rr - one;
+        const D2 disc = q.rv * q.rv - q.vv * c;
+        const D2 h = lanes::splat(best);
+        const D2 x = c + h * q.rv;
+        const M2 later = (zero <= x) & (h * h * disc <= x * x);
+        const int maybe = lanes::bits(and_not((q.rv < zero) & (zero <= disc), later));
+        if (maybe == 0) continue;
+        if (maybe & 1) try_contact(lanes::lane0(c), lanes::lane0(disc), lanes::lane0(q.rv), j0);
+        if (maybe & 2) try_contact(lanes::lane1(c), lanes::lane1(disc), lanes::lane1(q.rv), j1);
     }
     ev_[i] = Event{kind, partner, partner != kNoPartner ? p_[partner].count : 0};
     queue_.update(i, now_ + best);
