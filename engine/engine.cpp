@@ -361,6 +361,9 @@ void Engine::predict(std::uint32_t i) {
     // without branches (geom::bond_time). The lanes are taken in list order, so ties go as in
     // a scalar loop; an odd last neighbour fills both lanes (its twin cannot beat it).
     const D2 edge2 = lanes::splat(edge2_);
+    constexpr std::uint32_t kContactCode = static_cast<std::uint32_t>(EventKind::Contact);
+    constexpr std::uint32_t kEdgeCode = static_cast<std::uint32_t>(EventKind::Edge);
+    std::uint32_t code = static_cast<std::uint32_t>(kind);
     for (std::uint32_t k = 0; k < nb; k += 2) {
         const std::uint32_t j0 = list[k] & kIdMask;
         const std::uint32_t j1 = k + 1 < nb ? list[k + 1] & kIdMask : j0;
@@ -369,17 +372,19 @@ void Engine::predict(std::uint32_t i) {
         const D2 t = geom::bond_time(q.rr, q.rv, q.vv, edge2, contact);
         const int hit = lanes::bits(contact);
         const double t0 = lanes::lane0(t), t1 = lanes::lane1(t);
-        if (t0 < best) {
-            best = t0;
-            kind = (hit & 1) ? EventKind::Contact : EventKind::Edge;
-            partner = j0;
-        }
-        if (t1 < best) {
-            best = t1;
-            kind = (hit & 2) ? EventKind::Contact : EventKind::Edge;
-            partner = j1;
-        }
+        // selects, not branches: which bond wins is as unpredictable as the rest
+        const std::uint32_t w0 = 0u - static_cast<std::uint32_t>(t0 < best);
+        best = lanes::min_of(t0, best);
+        const std::uint32_t k0 = (hit & 1) ? kContactCode : kEdgeCode;
+        code = (k0 & w0) | (code & ~w0);
+        partner = (j0 & w0) | (partner & ~w0);
+        const std::uint32_t w1 = 0u - static_cast<std::uint32_t>(t1 < best);
+        best = lanes::min_of(t1, best);
+        const std::uint32_t k1 = (hit & 2) ? kContactCode : kEdgeCode;
+        code = (k1 & w1) | (code & ~w1);
+        partner = (j1 & w1) | (partner & ~w1);
     }
+    kind = static_cast<EventKind>(code);
     // Unbridged partners: contact only. The usual answer (receding, missing, or not before
     // best) comes in no order a branch predictor could learn, so both lanes are screened with
     // masks and the square root is taken only for a lane that survives, which is then decided

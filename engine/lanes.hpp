@@ -47,6 +47,8 @@ inline M2 and_not(M2 a, M2 b) { return {_mm_andnot_pd(b.m, a.m)}; }  // a and no
 inline D2 select(M2 c, D2 yes, D2 no) { return {_mm_or_pd(_mm_and_pd(c.m, yes.v), _mm_andnot_pd(c.m, no.v))}; }
 // bit 0: lane 0 set, bit 1: lane 1 set
 inline int bits(M2 c) { return _mm_movemask_pd(c.m); }
+// a < b ? a : b, without a branch
+inline double min_of(double a, double b) { return _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(a), _mm_set_sd(b))); }
 
 #else
 
@@ -79,6 +81,7 @@ inline M2 operator|(M2 x, M2 y) { return {x.a || y.a, x.b || y.b}; }
 inline M2 and_not(M2 x, M2 y) { return {x.a && !y.a, x.b && !y.b}; }
 inline D2 select(M2 c, D2 yes, D2 no) { return {c.a ? yes.a : no.a, c.b ? yes.b : no.b}; }
 inline int bits(M2 c) { return (c.a ? 1 : 0) | (c.b ? 2 : 0); }
+inline double min_of(double a, double b) { return a < b ? a : b; }
 
 #endif
 
