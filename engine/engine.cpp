@@ -130,29 +130,44 @@ Vec3 Engine::separation(const Vec3& from, const Vec3& to) const {
 }
 
 // Calls f(k) for every particle k != i whose list centre lies within the list radius of i's,
-// scanning the 27 cells (fewer at the walls) around i's cell.
+// scanning the 27 cells (fewer at the walls) around i's cell, in the order dz, dy, dx.
 template <class F>
 void Engine::for_centres_near(std::uint32_t i, F&& f) const {
     const Vec3 c = centre_[i];
     const std::uint32_t ci = cell_of_[i];
-    const int ix = static_cast<int>(ci % ncx_), iy = static_cast<int>((ci / ncx_) % ncy_),
-              iz = static_cast<int>(ci / (static_cast<std::uint32_t>(ncx_) * ncy_));
+    const int nx = ncx_, ny = ncy_, nz = ncz_;
+    const int ix = static_cast<int>(ci % static_cast<std::uint32_t>(nx)),
+              iy = static_cast<int>((ci / static_cast<std::uint32_t>(nx)) % static_cast<std::uint32_t>(ny)),
+              iz = static_cast<int>(ci / (static_cast<std::uint32_t>(nx) * static_cast<std::uint32_t>(ny)));
+    // neighbouring cell coordinates, wrapped without divisions (every side has >= 3 cells
+    // where it is periodic)
+    auto wrap = [](int j, int n) { return j < 0 ? j + n : (j >= n ? j - n : j); };
+    const int xs[3] = {wrap(ix - 1, nx), ix, wrap(ix + 1, nx)};
+    const int ys[3] = {wrap(iy - 1, ny), iy, wrap(iy + 1, ny)};
+    int zs[3], nzs = 0;
     for (int dz = -1; dz <= 1; ++dz) {
-        int jz = iz + dz;
-        if (!cfg_.walls) jz = (jz + ncz_) % ncz_;
-        else if (jz < 0 || jz >= ncz_) continue;
-        for (int dy = -1; dy <= 1; ++dy) {
-            const int jy = (iy + dy + ncy_) % ncy_;
-            for (int dx = -1; dx <= 1; ++dx) {
-                const int jx = (ix + dx + ncx_) % ncx_;
-                for (std::int32_t k = cell_head_[(jz * ncy_ + jy) * ncx_ + jx]; k >= 0; k = cell_next_[k]) {
-                    if (static_cast<std::uint32_t>(k) == i) continue;
-                    const Vec3 d = separation(c, centre_[k]);
-                    if (d.x * d.x + d.y * d.y + d.z * d.z < rnl2_) f(static_cast<std::uint32_t>(k));
-                }
-            }
-        }
+        const int jz = iz + dz;
+        if (!cfg_.walls) zs[nzs++] = wrap(jz, nz);
+        else if (jz >= 0 && jz < nz) zs[nzs++] = jz;
     }
+    const bool walls = cfg_.walls;
+    const double Lx = cfg_.Lx, hLx = hLx_, Ly = cfg_.Ly, hLy = hLy_, Lz = cfg_.H, hLz = hLz_, rnl2 = rnl2_;
+    const Vec3* C = centre_.data();
+    const std::int32_t* head = cell_head_.data();
+    const std::int32_t* next = cell_next_.data();
+    for (int a = 0; a < nzs; ++a)
+        for (int b = 0; b < 3; ++b) {
+            const int row = (zs[a] * ny + ys[b]) * nx;
+            for (int d = 0; d < 3; ++d)
+                for (std::int32_t k = head[row + xs[d]]; k >= 0; k = next[k]) {
+                    if (static_cast<std::uint32_t>(k) == i) continue;
+                    const Vec3& o = C[k];
+                    const double dx = geom::min_image(o.x - c.x, Lx, hLx);
+                    const double dy = geom::min_image(o.y - c.y, Ly, hLy);
+                    const double dz = walls ? o.z - c.z : geom::min_image(o.z - c.z, Lz, hLz);
+                    if (dx * dx + dy * dy + dz * dz < rnl2) f(static_cast<std::uint32_t>(k));
+                }
+        }
 }
 
 void Engine::build_cells_and_lists() {
