@@ -114,11 +114,11 @@ set ylabel "|F_ex L / F_ex L (most accurate setting at that L) - 1|"
 set title "F_ex at h = 5, E_cb = 3/8, s_cb = 1/16: cost against error (errors below 1e-4 drawn at 1e-4)"
 set key outside right
 set grid
-sel(L, m, c) = sprintf("< awk -F, 'NR>1 && $1==%s && $2!=$21 && $3==\"%s\" && $20==\"%s\"' %s", L, m, c, csv)
+sel(L, m, c) = sprintf("< awk -F, 'NR>1 && $1==%s && $2!=$21 && $3==\"%s\" && (\"%s\"==\"\" || $20==\"%s\")' %s", L, m, c, c, csv)
 err(x) = x > 1e-4 ? x : 1e-4
 plot for [i=1:words(Ls)] sel(word(Ls, i), "adaptive", "False") using 17:(err($13)) with points pt 6 ps 1.5 lc i title sprintf("L = %s adaptive", word(Ls, i)), \
      for [i=1:words(Ls)] sel(word(Ls, i), "adaptive", "True") using 17:(err($13)) with points pt 7 ps 1.5 lc i title sprintf("L = %s adaptive, cost-aware", word(Ls, i)), \
-     for [i=1:words(Ls)] sel(word(Ls, i), "bisection", "False") using 17:(err($13)) with points pt 5 ps 1.5 lc i title sprintf("L = %s bisection", word(Ls, i)), \
+     for [i=1:words(Ls)] sel(word(Ls, i), "bisection", "") using 17:(err($13)) with points pt 5 ps 1.5 lc i title sprintf("L = %s bisection", word(Ls, i)), \
      sprintf("< awk -F, 'NR>1 && $2!=$21' %s", csv) using 17:(err($13)):2 with labels offset 0,1 font ",7" notitle
 GP
 echo "tradeoff: wrote $out/tradeoff.png"
