@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/study_id.hpp"
 #include "orchestrator/spec.hpp"
 #include "orchestrator/store.hpp"
 #include "server/json_views.hpp"
@@ -55,18 +56,6 @@ ClientArgs parse_client(int argc, char** argv) {
         else c.positional.push_back(arg);
     }
     return c;
-}
-
-std::int64_t parse_id(const std::string& s) {
-    std::size_t used = 0;
-    long long v = 0;
-    try {
-        v = std::stoll(s, &used);
-    } catch (const std::exception&) {
-        used = 0;
-    }
-    if (used != s.size() || v < 1) throw std::invalid_argument("study id must be a positive integer, got '" + s + "'");
-    return v;
 }
 
 std::string num(double x, int prec = 6) {
@@ -136,7 +125,7 @@ int status_command(int argc, char** argv) {
                             s.progress.cpu_s);
             return 0;
         }
-        const std::int64_t id = parse_id(c.positional[0]);
+        const std::int64_t id = parse_study_id(c.positional[0]);
         const auto s = store.study(id);
         if (!s) throw std::runtime_error("no study " + std::to_string(id));
         const std::vector<PointRow> points = store.points(id);
@@ -165,7 +154,7 @@ int cancel_command(int argc, char** argv) {
     return guarded([&] {
         const ClientArgs c = parse_client(argc, argv);
         if (c.positional.size() != 1) throw std::invalid_argument("usage: wetsweep cancel ID [--db PATH]");
-        const std::int64_t id = parse_id(c.positional[0]);
+        const std::int64_t id = parse_study_id(c.positional[0]);
         Store store(c.db);
         if (!store.cancel_study(id, "canceled by wetsweep cancel")) throw std::runtime_error("no study " + c.positional[0]);
         const auto s = store.study(id);
@@ -179,7 +168,7 @@ int export_command(int argc, char** argv) {
         const ClientArgs c = parse_client(argc, argv);
         if (c.positional.size() != 1 || !c.csv)
             throw std::invalid_argument("usage: wetsweep export ID --csv [--points|--runs] [--db PATH]");
-        const std::int64_t id = parse_id(c.positional[0]);
+        const std::int64_t id = parse_study_id(c.positional[0]);
         Store store(c.db, true);
         if (!store.study(id)) throw std::runtime_error("no study " + c.positional[0]);
         // The same CSV as GET /api/studies/{id}/export.csv?kind=points|runs.

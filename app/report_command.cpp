@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "app/study_id.hpp"
 #include "server/fit_json.hpp"
 #include "orchestrator/fits.hpp"
 #include "orchestrator/measured_cf.hpp"
@@ -78,19 +79,6 @@ struct ReportArgs {
     bool help = false;
 };
 
-std::int64_t parse_study_id(const std::string& s) {
-    std::size_t used = 0;
-    long long v = 0;
-    try {
-        v = std::stoll(s, &used);
-    } catch (const std::exception&) {
-        used = 0;
-    }
-    if (s.empty() || used != s.size() || v < 1)
-        throw BadInput("study id must be a positive integer, got '" + s + "'");
-    return v;
-}
-
 ReportArgs parse_args(int argc, char** argv) {
     ReportArgs a;
     bool have_out = false;
@@ -105,7 +93,12 @@ ReportArgs parse_args(int argc, char** argv) {
         } else if (!arg.empty() && arg[0] == '-') {
             throw BadInput("unknown option " + arg);
         } else {
-            const std::int64_t id = parse_study_id(arg);
+            std::int64_t id = 0;
+            try {
+                id = parse_study_id(arg);
+            } catch (const std::invalid_argument& e) {
+                throw BadInput(e.what());
+            }
             if (std::find(a.ids.begin(), a.ids.end(), id) == a.ids.end()) a.ids.push_back(id);
         }
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
@@ -354,6 +355,11 @@ void Engine::predict(std::uint32_t i) {
     const bool periodic_z = !cfg_.walls;
     const D2 ax = lanes::splat(a.x), ay = lanes::splat(a.y), az = lanes::splat(a.z);
     const D2 avx = lanes::splat(a.vx), avy = lanes::splat(a.vy), avz = lanes::splat(a.vz);
+    // load_pairs reads two neighbouring fields at once: (x, y), (z, t), (vx, vy).
+    static_assert(offsetof(Particle, y) == offsetof(Particle, x) + sizeof(double) &&
+                      offsetof(Particle, t) == offsetof(Particle, z) + sizeof(double) &&
+                      offsetof(Particle, vy) == offsetof(Particle, vx) + sizeof(double),
+                  "predict loads particle fields in pairs");
     auto relative = [&](std::uint32_t j0, std::uint32_t j1) __attribute__((always_inline)) {
         const Particle& b0 = P[j0];
         const Particle& b1 = P[j1];

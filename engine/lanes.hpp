@@ -42,7 +42,6 @@ inline D2 sqrt(D2 a) { return {_mm_sqrt_pd(a.v)}; }
 inline M2 operator<(D2 a, D2 b) { return {_mm_cmplt_pd(a.v, b.v)}; }
 inline M2 operator<=(D2 a, D2 b) { return {_mm_cmple_pd(a.v, b.v)}; }
 inline M2 operator&(M2 a, M2 b) { return {_mm_and_pd(a.m, b.m)}; }
-inline M2 operator|(M2 a, M2 b) { return {_mm_or_pd(a.m, b.m)}; }
 inline M2 and_not(M2 a, M2 b) { return {_mm_andnot_pd(b.m, a.m)}; }  // a and not b
 inline D2 select(M2 c, D2 yes, D2 no) { return {_mm_or_pd(_mm_and_pd(c.m, yes.v), _mm_andnot_pd(c.m, no.v))}; }
 // bit 0: lane 0 set, bit 1: lane 1 set
@@ -77,7 +76,6 @@ inline D2 sqrt(D2 x) { return {std::sqrt(x.a), std::sqrt(x.b)}; }
 inline M2 operator<(D2 x, D2 y) { return {x.a < y.a, x.b < y.b}; }
 inline M2 operator<=(D2 x, D2 y) { return {x.a <= y.a, x.b <= y.b}; }
 inline M2 operator&(M2 x, M2 y) { return {x.a && y.a, x.b && y.b}; }
-inline M2 operator|(M2 x, M2 y) { return {x.a || y.a, x.b || y.b}; }
 inline M2 and_not(M2 x, M2 y) { return {x.a && !y.a, x.b && !y.b}; }
 inline D2 select(M2 c, D2 yes, D2 no) { return {c.a ? yes.a : no.a, c.b ? yes.b : no.b}; }
 inline int bits(M2 c) { return (c.a ? 1 : 0) | (c.b ? 2 : 0); }

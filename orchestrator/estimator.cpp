@@ -434,7 +434,6 @@ struct Analysis {
     Estimate e;
     bool have_post = false;
     Grid g;
-    std::vector<Trial> trials;  // as given (for the cost model of the proposals)
     // Bisection: the closest pair with different outcomes.
     double pair_lo = 0, pair_hi = 0;
 };
@@ -445,7 +444,6 @@ Analysis analyse(const EstimatorSettings& settings, const std::vector<Trial>& tr
     const Config& c = an.c;
     an.d = group(trials);
     an.undecided = undecided_logs(trials);
-    an.trials = trials;
     Estimate& e = an.e;
     e.runs = static_cast<int>(trials.size());
     std::vector<double> cpu;  // summed in sorted order: the total does not depend on the trials' order
@@ -584,7 +582,8 @@ std::vector<double> bisection_amplitudes(const Analysis& an, const std::vector<P
 }
 
 // Adaptive: greedy maximisation of the expected information about ln F_ex.
-std::vector<double> adaptive_amplitudes(const Analysis& an, const std::vector<Proposal>& pending, int k) {
+std::vector<double> adaptive_amplitudes(const Analysis& an, const std::vector<Trial>& trials,
+                                       const std::vector<Proposal>& pending, int k) {
     const Config& c = an.c;
     const Grid& g = an.g;
     const Link link(c.lapse);
@@ -599,7 +598,7 @@ std::vector<double> adaptive_amplitudes(const Analysis& an, const std::vector<Pr
     std::vector<double> cand(c.nC), value(c.nC, 1.0);
     for (int t = 0; t < c.nC; ++t) cand[t] = ca + (cb - ca) * t / (c.nC - 1);
     if (c.cost_aware) {
-        const RunCosts costs(an.trials, c.cost_h);
+        const RunCosts costs(trials, c.cost_h);
         for (int t = 0; t < c.nC; ++t) value[t] = costs.decided_per_cost(cand[t]);
     }
 
@@ -708,7 +707,7 @@ std::vector<Proposal> propose(const EstimatorSettings& settings, std::uint64_t p
     std::vector<double> F;
     if (!an.e.bracketed) F = bracket_amplitudes(an, pending, k);
     else if (an.c.method == EstimatorMethod::Bisection) F = bisection_amplitudes(an, pending, k);
-    else F = adaptive_amplitudes(an, pending, k);
+    else F = adaptive_amplitudes(an, trials, pending, k);
 
     // Seeds: the n-th run of the point gets splitmix64(point_seed ^ splitmix64(n)), skipping
     // seeds already used at this point.

@@ -165,8 +165,7 @@ void ApiServer::start() {
         [ctx](const httplib::Request& req, httplib::Response& res) {
             if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
             ctx->counters.add(req.method, route_pattern(req.path), res.status);
-            const std::string body = library_error_body(res.status);
-            res.set_content(body, "application/json");
+            res.set_content(library_error_body(res.status), "application/json");
             return httplib::Server::HandlerResponse::Handled;
         }));
     s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {

@@ -14,9 +14,7 @@ cleanup() {
   rm -rf "$T"
 }
 trap cleanup EXIT
-fails=0
-pass() { echo "ok: $*"; }
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 SPEC=$SRC/studies/smoke.json
 q() { sqlite3 -readonly "$1" "$2"; }
@@ -25,15 +23,6 @@ start_daemon() {  # db log -> sets DPID
   "$BIN" serve --db "$1" --workers 2 --port 0 --checkpoint-every 0.05 --web "$T" >>"$2" 2>&1 &
   DPID=$!
   PIDS+=("$DPID")
-}
-
-wait_for() {  # timeout_s command...
-  local deadline=$((SECONDS + $1))
-  shift
-  until "$@"; do
-    [ $SECONDS -ge $deadline ] && return 1
-    sleep 0.2
-  done
 }
 
 study_status() { q "$1" "SELECT status FROM studies WHERE id=1" 2>/dev/null; }

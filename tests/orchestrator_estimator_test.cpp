@@ -548,12 +548,23 @@ TEST(EstimatorUndecided, AnAmplitudeThatStaysUndecidedIsNotProposedForever) {
     }
 }
 
+// A point shaped like the measured one at L = 20, h = 5 (studies/tradeoff/results/
+// reference): a sharp step (w_rel 1%), and within 1.3% of F_ex 90% of the runs end undecided
+// after a whole t_max (95 CPU s); decided runs take 20 s far from F_ex and up to 80 s close to it.
+Truth slow_band_truth(double F_ex) {
+    Truth t{F_ex, 0.01, 0.0};
+    t.undecided_band = 0.013;
+    t.undecided_p = 0.9;
+    t.undecided_cpu_s = 95;
+    t.cpu_s = 20;
+    t.slow_cpu_s = 60;
+    t.slow_width = 0.03;
+    return t;
+}
+
 TEST(EstimatorCost, ProposalsLeaveABandOfSlowUndecidedRunsAndSpendLess) {
-    // A point shaped like the measured one at L = 20, h = 5 (studies/tradeoff/results/
-    // reference): a sharp step (w_rel 1%), and within 1.3% of F_ex 90% of the runs end
-    // undecided after a whole t_max (95 CPU s); decided runs take 20 s far from F_ex and up
-    // to 80 s close to it. The plain Psi score keeps sampling the middle of the band, where
-    // the posterior is widest and nothing gets decided; the cost-aware one moves to its edges.
+    // The plain Psi score keeps sampling the middle of the band, where the posterior is
+    // widest and nothing gets decided; the cost-aware one moves to its edges.
     EstimatorSettings plain = settings_for(EstimatorMethod::Adaptive);
     plain.cost_aware = false;
     const EstimatorSettings aware = settings_for(EstimatorMethod::Adaptive);
@@ -561,13 +572,7 @@ TEST(EstimatorCost, ProposalsLeaveABandOfSlowUndecidedRunsAndSpendLess) {
     double cpu[2] = {0, 0};
     int undecided[2] = {0, 0}, covered[2] = {0, 0}, done[2] = {0, 0}, runs[2] = {0, 0};
     for (int m = 0; m < points; ++m) {
-        Truth t{random_F_ex(900 + m), 0.01, 0.0};
-        t.undecided_band = 0.013;
-        t.undecided_p = 0.9;
-        t.undecided_cpu_s = 95;
-        t.cpu_s = 20;
-        t.slow_cpu_s = 60;
-        t.slow_width = 0.03;
+        const Truth t = slow_band_truth(random_F_ex(900 + m));
         for (int a = 0; a < 2; ++a) {
             const PointRun r = run_point(a ? aware : plain, t, 4000 + m);
             cpu[a] += r.est.cpu_s;
@@ -594,12 +599,7 @@ TEST(EstimatorCost, ProposalsFollowEventCountsNotCpuTime) {
     // CPU time varies with the machine's load; the proposals must not (a resumed daemon
     // proposes what an uninterrupted one would). The same runs with other CPU times: the same
     // next amplitudes. With other event counts: others.
-    Truth t{0.7, 0.01, 0.0};
-    t.undecided_band = 0.013;
-    t.undecided_p = 0.9;
-    t.undecided_cpu_s = 95;
-    t.cpu_s = 20;
-    t.slow_cpu_s = 60;
+    const Truth t = slow_band_truth(0.7);
     const EstimatorSettings s = settings_for(EstimatorMethod::Adaptive);
     const PointRun r = run_point(s, t, 31, 1, 14);
     std::vector<Trial> busier = r.trials, other = r.trials;

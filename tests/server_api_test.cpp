@@ -659,10 +659,9 @@ TEST_F(ApiTest, BodyLimitAndContentType) {
                                                 "Content-Length: " + std::to_string(std::string(kSpec).size()) +
                                                     "\r\n\r\n" + kSpec);
     EXPECT_EQ(raw.status, 201) << raw.head << raw.body;
-    // A body of unknown length is refused, saying how to send one; a chunked one is read,
+    // A body of unknown length is refused at once (not after the server's read timeout, with
+    // the connection kept open as curl does), saying how to send one; a chunked one is read,
     // within the same limit.
-    // Answered at once, not after the server's read timeout, while the client keeps the
-    // connection open (no "Connection: close", as curl does).
     const auto t_unknown = std::chrono::steady_clock::now();
     raw = raw_request(server->port(), "POST /api/studies HTTP/1.1\r\nHost: x\r\n\r\n");
     EXPECT_LT(std::chrono::steady_clock::now() - t_unknown, std::chrono::seconds(2));

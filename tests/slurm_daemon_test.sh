@@ -25,7 +25,6 @@ export WETSWEEP_SLURM_DIR=${WETSWEEP_SLURM_DAEMON_TEST_DIR:-/tmp/wetsweep-slurm-
 export WETSWEEP_SLURM_PORT=${WETSWEEP_SLURM_DAEMON_TEST_PORT:-6837}
 T=$(mktemp -d /tmp/wetsweep-slurm-daemon-work.XXXXXX)
 PIDS=()
-fails=0
 cleanup() {
   for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
   [ -n "${NODE:-}" ] && timeout 10 scontrol update nodename="$NODE" state=resume >/dev/null 2>&1
@@ -33,20 +32,10 @@ cleanup() {
   if [ "$fails" -eq 0 ] && [ "${WETSWEEP_KEEP:-0}" != 1 ]; then rm -rf "$T"; else echo "work directory kept: $T"; fi
 }
 trap cleanup EXIT
-pass() { echo "ok: $*"; }
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 now() { date +%s.%N; }
 since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
 q() { sqlite3 -readonly "$1" "$2"; }
-
-wait_for() {  # timeout_s command...
-  local deadline=$((SECONDS + $1))
-  shift
-  until "$@"; do
-    [ $SECONDS -ge $deadline ] && return 1
-    sleep 0.2
-  done
-}
 
 SPEC=$SRC/studies/smoke.json
 [ -x "$BIN" ] || { echo "slurm_daemon_test: $BIN is not an executable" >&2; fails=1; exit 1; }
