@@ -69,3 +69,7 @@ set_tests_properties(report PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 # of queued jobs (by id and by name), no resubmission, the local executor's F_ex, cancel.
 add_test(NAME slurm_daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_daemon_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(slurm_daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+
+# The web page's model (web/src/model.js) under node's built-in test runner: no browser, no npm.
+add_test(NAME web_unit COMMAND node --test ${CMAKE_CURRENT_SOURCE_DIR}/web/model.test.mjs)
+set_tests_properties(web_unit PROPERTIES TIMEOUT 60)

@@ -1,6 +1,5 @@
 // End-to-end test of the web page in headless Chromium (Debian's /usr/bin/chromium, driven by
-// playwright-core from web/node_modules; no browser download). Against a daemon (or the mock)
-// that serves the page at BASE and holds the finished study STUDY:
+// playwright-core from web/node_modules; no browser download). Against a daemon that serves the page at BASE and holds the finished study STUDY:
 //   node tests/web/e2e.mjs --base http://127.0.0.1:PORT --study ID --artifacts DIR
 //        [--bad-spec FILE] [--good-spec FILE] [--web-src web/] [--chromium /usr/bin/chromium]
 // Checks: the list shows the study with its status and progress; the study page draws every

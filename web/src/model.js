@@ -75,12 +75,13 @@ function constant(fit, name) {
 }
 const val = (c) => (c && isNum(c.value) ? c.value : null);
 
-// The fit answer of GET /api/studies/{id}/fit ({"studies", "points_used", "fit": report}):
+// GET /api/studies/{id}/fit answers with the fit report itself (server/fit_json.hpp: models,
+// sections, consistency, interpretation, collapse, ...), with studies, points and
+// points_bracketed beside it (server/API.md). Read into what the study view draws:
 //   { sections: [{key, title, caption, xLabel, points: [{x, F_ex, lo, hi}], line: [{x, y}]}],
 //     collapse: [{label, points: [{pred, meas, lo, hi}]}],
 //     constants: [{model, name, value, error, lo95, hi95, note}], verdict, consistent, notes }
-export function fitOf(answer, studyPoints = []) {
-  const d = answer?.fit && typeof answer.fit === 'object' ? answer.fit : answer;
+export function fitOf(d, studyPoints = []) {
   if (!d || typeof d !== 'object') return null;
   const fits = Array.isArray(d.models) ? d.models : Array.isArray(d.fits) ? d.fits : [];
   const byModel = (m) => fits.find((f) => f.model === m) || null;

@@ -1,0 +1,239 @@
+// Unit tests of the web page's model (web/src/model.js): how the API's JSON becomes what the
+// views draw. node's built-in runner, no browser: `node --test tests/web/` (ctest web_unit).
+// The inputs are small answers in the shapes server/API.md documents; every expected value is
+// worked out by hand in the comments beside it.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { studiesOf, progressOf, time, pointsOf, runsOf, pointLabel, fitOf } from '../../web/src/model.js';
+
+const close = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol * Math.max(1, Math.abs(b)), `${a} != ${b}`);
+
+test('lists: studies, runs and points from their answers, nothing from garbage', () => {
+  const s = [{ id: 1 }];
+  assert.deepEqual(studiesOf({ studies: s }), s);
+  assert.deepEqual(studiesOf(s), s);
+  assert.deepEqual(studiesOf({ error: {} }), []);
+  assert.deepEqual(studiesOf(null), []);
+  assert.deepEqual(runsOf({ runs: [{ id: 5 }] }), [{ id: 5 }]);
+  assert.deepEqual(runsOf(undefined), []);
+});
+
+test('progress: missing counts are 0, remaining_s is null without an estimate', () => {
+  const p = progressOf({ progress: { points_total: 4, points_done: 3, runs_done: 'x', cpu_s: 12.5 } });
+  assert.equal(p.points_total, 4);
+  assert.equal(p.points_done, 3);
+  assert.equal(p.runs_done, 0);
+  assert.equal(p.runs_failed, 0);
+  assert.equal(p.cpu_s, 12.5);
+  assert.equal(p.remaining_s, null);
+  assert.equal(progressOf({ progress: { remaining_s: 0 } }).remaining_s, 0, 'zero is an estimate');
+  assert.equal(progressOf({}).points_total, 0);
+});
+
+test('time: Unix seconds first, else the ISO string, else null', () => {
+  assert.equal(time({ created_at_unix: 1700000000.5, created_at: '2000-01-01T00:00:00Z' }, 'created'), 1700000000.5);
+  // 2026-01-02 03:04:05 UTC: 20455 days after 1970-01-01 (56 years, 14 of them leap, + 1 day)
+  // = 20455 * 86400 + 3 * 3600 + 4 * 60 + 5 = 1767323045.
+  assert.equal(time({ finished_at: '2026-01-02T03:04:05Z' }, 'finished'), 1767323045);
+  assert.equal(time({ finished_at: null, finished_at_unix: null }, 'finished'), null);
+  assert.equal(time({ updated_at: 'not a date' }, 'updated'), null);
+});
+
+test('points: the interval split into lo and hi, an open bound is Infinity, sorted by idx', () => {
+  const pts = pointsOf({
+    points: [
+      { id: 12, idx: 2, interval: [0.8, null] },
+      { id: 10, idx: 0, interval: [1.2, 1.4] },
+      { id: 11, idx: 1, lo: 2, hi: 3 },
+      { id: 13, idx: 3 },
+    ],
+  });
+  assert.deepEqual(pts.map((p) => p.id), [10, 11, 12, 13]);
+  assert.deepEqual([pts[0].lo, pts[0].hi], [1.2, 1.4]);
+  assert.deepEqual([pts[1].lo, pts[1].hi], [2, 3]);
+  assert.deepEqual([pts[2].lo, pts[2].hi], [0.8, Infinity]);
+  assert.deepEqual([pts[3].lo, pts[3].hi], [null, Infinity], 'nothing known: no lower bound, open upper bound');
+});
+
+test('point label: six significant digits, ? for a missing parameter', () => {
+  assert.equal(pointLabel({ L: 10, h: 1 / 3, s_cb: 0.0625 }), 'L = 10, h = 0.333333, E_cb = ?, s_cb = 0.0625');
+});
+
+// ---- the fit report ----
+// Study points: an h section at L = 10, E_cb = 0.375, s_cb = 1/16 (ids 1-4, of which 4 is not
+// bracketed), a point at another L (5), and a point with E_cb / s_cb = 6 (6).
+const POINTS = [
+  { id: 1, idx: 0, L: 10, h: 2, E_cb: 0.375, s_cb: 0.0625, F_ex: 0.5, lo: 0.45, hi: 0.55 },
+  { id: 2, idx: 1, L: 10, h: 3, E_cb: 0.375, s_cb: 0.0625, F_ex: 0.65, lo: 0.6, hi: 0.7 },
+  { id: 3, idx: 2, L: 10, h: 4, E_cb: 0.375, s_cb: 0.0625, F_ex: 0.8, lo: 0.7, hi: 0.9 },
+  { id: 4, idx: 3, L: 10, h: 5, E_cb: 0.375, s_cb: 0.0625, F_ex: null, lo: 0.9, hi: Infinity },
+  { id: 5, idx: 4, L: 20, h: 5, E_cb: 0.375, s_cb: 0.0625, F_ex: 0.4, lo: 0.38, hi: 0.42 },
+  { id: 6, idx: 5, L: 10, h: 5, E_cb: 0.5, s_cb: 0.5 / 6, F_ex: 1.1, lo: 1.0, hi: 1.2 },
+];
+const c = (name, value, stderr, extra = {}) => ({ name, value, stderr, lo95: value - 2 * stderr, hi95: value + 2 * stderr, identified: true, has_error: true, ...extra });
+// The answer of GET /api/studies/{id}/fit: the report itself, studies and counts beside it.
+const REPORT = {
+  studies: [7],
+  points: 6,
+  points_bracketed: 5,
+  points_given: 5,
+  points_used: 5,
+  excluded: ['point 4: hi = inf'],
+  models: [
+    { model: 'naive', formula: 'F_ex L = a E_cb + b h', n_used: 5, constants: [c('a', 6.1, 0.3), c('b', 0.55, 0.05)], dof: 3, chi2_red: 4.2, p_fit: 0.006 },
+    {
+      model: 'master', formula: 'F_ex L = (1 + chi h / s_cb) a~ E_cb + b~ h', n_used: 5, dof: 2, chi2_red: 0.9, p_fit: 0.41,
+      constants: [c('a~', 5.9, 0.2), c('chi', 0.004, 0.001), c('b~', 0.5, 0, { has_error: false }), { name: 'a~chi', value: null, identified: false }],
+    },
+  ],
+  sections: [
+    {
+      model: 'section:h', formula: 'F_ex L = intercept + slope h', varied: 'h', fixed: { L: 10, E_cb: 0.375, s_cb: 0.0625 },
+      used_ids: [1, 2], residuals: [{ id: 3, residual: 0.1 }], chi2_red: 1.2345,
+      constants: [c('intercept', 2.345, 0.0123), c('slope', 1.5, 0.25)], line: { x: [2, 4] },
+    },
+    {
+      model: 'section:L', formula: 'F_ex L = intercept + slope L', varied: 'L', fixed: { h: 5, E_cb: 0.375, s_cb: 0.0625 },
+      used_ids: [4, 5], residuals: [], constants: [c('intercept', 8, 1), c('slope', 0, 0.1)], line: { x: [10, 20] },
+      mean: c('mean', 8.04, 0.5), slope_zero: { tested: true, verdict: 'slope consistent with zero' },
+    },
+    {
+      model: 'section:s_cb', varied: 's_cb', fixed: [['L', 10], ['h', 5], ['E_cb/s_cb', 6]],
+      used_ids: [], residuals: [], constants: [], line: null, message: 'too few points',
+    },
+  ],
+  consistency: { compared: true, naive_rejected: true, verdict: 'the naive model is rejected', p_fit_master: 0.41 },
+  interpretation: {
+    available: true, C_f: 0.5, message: 'from the master fit',
+    nu: c('nu', 0.74, 0.03), C_U_dh: c('C_U dh', 0.125, 0.01),
+    measured: { n: 3, C_f: c('C_f', 0.47, 0.02), nu: { name: 'nu', value: null, identified: false }, C_U_dh: { name: 'C_U dh', value: 0.13, identified: true, has_error: false } },
+  },
+  collapse: [
+    { id: 1, L: 10, y: 5, y_lo: 4.5, y_hi: 5.5, prediction: 5.1 },
+    { id: 5, prediction: 8.2 },                 // y and its bars from the study point: 0.4 * 20 = 8, 7.6, 8.4
+    { id: 99, L: 10, y: 3, prediction: 'n/a' }, // no prediction: left out
+    { id: 6, L: 10, y: 11, prediction: 10.5 },  // in the s_cb section only (by E_cb / s_cb); bars from the point
+  ],
+};
+
+test('fit: null without an answer', () => {
+  assert.equal(fitOf(null, POINTS), null);
+  assert.equal(fitOf('no', POINTS), null);
+});
+
+test('fit: a section holds its used points, its residual points and the unbracketed ones at its fixed parameters', () => {
+  const fit = fitOf(REPORT, POINTS);
+  assert.equal(fit.sections.length, 3);
+  const [h, L, s] = fit.sections;
+  // h section: used 1, 2; residual 3; 4 matches L = 10, E_cb = 0.375, s_cb = 0.0625 (a bound);
+  // 5 is at L = 20 and 6 at E_cb = 0.5: not in it.
+  assert.deepEqual(h.points.map((p) => p.id), [1, 2, 3, 4]);
+  assert.deepEqual(h.points.map((p) => p.x), [2, 3, 4, 5]);
+  assert.deepEqual([h.points[3].lo, h.points[3].hi, h.points[3].F_ex], [0.9, Infinity, null]);
+  assert.equal(h.title, 'h varied at L = 10, E_cb = 0.375, s_cb = 0.0625');
+  assert.equal(h.xLabel, 'h  [d]');
+  assert.equal(h.varied, 'h');
+  // L section: 4 and 5 used; nothing else has h = 5, E_cb = 0.375, s_cb = 0.0625.
+  assert.deepEqual(L.points.map((p) => p.id), [4, 5]);
+  // s_cb section, fixed given as pairs with the linked ratio: L = 10, h = 5 and E_cb / s_cb = 6
+  // hold for point 4 (0.375 / 0.0625) and point 6 (0.5 / (0.5 / 6)).
+  assert.deepEqual(s.points.map((p) => p.id), [4, 6]);
+  assert.equal(s.title, 's_cb varied at L = 10, h = 5, E_cb/s_cb = 6');
+  assert.deepEqual(s.line, [], 'no constants: no line');
+  // Keys are distinct, so the view keeps one plot per section.
+  assert.equal(new Set(fit.sections.map((x) => x.key)).size, 3);
+});
+
+test('fit: the section line is F_ex = (intercept + slope x) / L over the line range padded by 4%', () => {
+  const [h, L] = fitOf(REPORT, POINTS).sections;
+  // h: x from 2 to 4, pad 0.04 * 2 = 0.08: x = 1.92 and 4.08; L = 10;
+  // y = (2.345 + 1.5 * 1.92) / 10 = 0.5225, (2.345 + 1.5 * 4.08) / 10 = 0.8465.
+  assert.equal(h.line.length, 2);
+  close(h.line[0].x, 1.92);
+  close(h.line[1].x, 4.08);
+  close(h.line[0].y, 0.5225);
+  close(h.line[1].y, 0.8465);
+  // L varied: 80 points from 10 - 0.4 to 20 + 0.4, y = (8 + 0 L) / L, a hyperbola.
+  assert.equal(L.line.length, 80);
+  close(L.line[0].x, 9.6);
+  close(L.line[79].x, 20.4);
+  close(L.line[0].y, 8 / 9.6);
+  close(L.line[79].y, 8 / 20.4);
+  close(L.line[40].y, 8 / L.line[40].x);
+});
+
+test('fit: a section caption says the fit, its constants with errors, chi2 and verdicts', () => {
+  const [h, L, s] = fitOf(REPORT, POINTS).sections;
+  // intercept 2.345 +- 0.0123: the error to 2 digits (0.012) and the value to 3 decimals.
+  // slope 1.5 +- 0.25: 2 digits of the error are 0.25, so 2 decimals; chi2/dof to 3 digits.
+  // L: mean 8.04 +- 0.5 -> 0.50, 2 decimals.
+  assert.equal(h.caption, 'fit F_ex L = intercept + slope h; intercept = 2.345 ± 0.012, slope = 1.50 ± 0.25; χ²/dof = 1.23');
+  assert.match(L.caption, /; weighted mean F_ex L = 8\.04 ± 0\.50; /);
+  assert.match(L.caption, /slope consistent with zero$/);
+  assert.equal(s.caption, 'too few points');
+});
+
+test('fit: constants of master then naive, then the interpretation; names as symbols', () => {
+  const fit = fitOf(REPORT, POINTS);
+  const rows = fit.constants.map((k) => [k.model, k.name, k.value, k.error]);
+  assert.deepEqual(rows, [
+    ['master', 'ã', 5.9, 0.2],
+    ['master', 'χ', 0.004, 0.001],
+    ['master', 'b̃', 0.5, null],          // has_error false: no error shown
+    ['master', 'ã χ', null, null],       // not identified
+    ['naive', 'a', 6.1, 0.3],
+    ['naive', 'b', 0.55, 0.05],
+    ['interpretation', 'nu', 0.74, 0.03],
+    ['interpretation', 'C_U δh', 0.125, 0.01],
+    ['interpretation', 'C_f', 0.47, 0.02], // measured nu is not identified: left out
+    ['interpretation', 'C_U δh', 0.13, null],
+  ]);
+  assert.equal(fit.constants[3].note, 'not identified');
+  assert.equal(fit.constants[6].note, 'with the stated C_f = 0.5');
+  assert.equal(fit.constants[8].note, 'from C_f measured at 3 points');
+  assert.equal(fit.constants[0].formula, 'F_ex L = (1 + chi h / s_cb) a~ E_cb + b~ h');
+  close(fit.constants[0].lo95, 5.5);
+});
+
+test('fit: the verdict, green while the master model fits (p >= 0.01), red when not, unknown without p', () => {
+  const fit = fitOf(REPORT, POINTS);
+  assert.equal(fit.verdict, 'the naive model is rejected');
+  assert.equal(fit.consistent, true);
+  assert.equal(fit.naiveRejected, true);
+  assert.equal(fit.compared, true);
+  const bad = fitOf({ ...REPORT, consistency: { ...REPORT.consistency, p_fit_master: 0.009 } }, POINTS);
+  assert.equal(bad.consistent, false);
+  // Without the consistency block's p, the master fit's own p decides (0.41).
+  assert.equal(fitOf({ ...REPORT, consistency: { verdict: 'x' } }, POINTS).consistent, true);
+  const none = fitOf({ models: [], sections: [] }, POINTS);
+  assert.equal(none.consistent, undefined);
+  assert.deepEqual(none.sections, []);
+  assert.deepEqual(none.collapse, []);
+  assert.deepEqual(none.constants, []);
+});
+
+test('fit: notes summarise each model, the interpretation and what was left out', () => {
+  const notes = fitOf(REPORT, POINTS).notes;
+  assert.deepEqual(notes, [
+    'master: F_ex L = (1 + chi h / s_cb) a~ E_cb + b~ h, 5 points, χ²/dof = 0.9 (dof 2), p = 0.41',
+    'naive: F_ex L = a E_cb + b h, 5 points, χ²/dof = 4.2 (dof 3), p = 0.006',
+    'from the master fit',
+    'left out: point 4: hi = inf',
+  ]);
+});
+
+test('fit: the collapse groups points by the first section holding them, measured values from the point when missing', () => {
+  const groups = fitOf(REPORT, POINTS).collapse;
+  assert.deepEqual(groups.map((g) => g.label), ['h varied', 'L varied', 's_cb varied']);
+  assert.deepEqual(groups[0].points, [{ id: 1, pred: 5.1, meas: 5, lo: 4.5, hi: 5.5 }]);
+  // Point 5 (L = 20, F_ex 0.4 in [0.38, 0.42]): 8, [7.6, 8.4].
+  const p5 = groups[1].points[0];
+  assert.equal(p5.id, 5);
+  close(p5.meas, 8);
+  close(p5.lo, 7.6);
+  close(p5.hi, 8.4);
+  assert.deepEqual(groups[2].points, [{ id: 6, pred: 10.5, meas: 11, lo: 10, hi: 12 }]);
+  // A point in no section goes to "other points".
+  const other = fitOf({ ...REPORT, collapse: [{ id: 42, y: 1, prediction: 1 }] }, POINTS).collapse;
+  assert.deepEqual(other, [{ label: 'other points', points: [{ id: 42, pred: 1, meas: 1, lo: null, hi: null }] }]);
+});
