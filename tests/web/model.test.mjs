@@ -4,7 +4,7 @@
 // worked out by hand in the comments beside it.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { studiesOf, progressOf, time, pointsOf, runsOf, pointLabel, fitOf } from '../../web/src/model.js';
+import { studiesOf, progressOf, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns } from '../../web/src/model.js';
 
 const close = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol * Math.max(1, Math.abs(b)), `${a} != ${b}`);
 
@@ -236,4 +236,20 @@ test('fit: the collapse groups points by the first section holding them, measure
   // A point in no section goes to "other points".
   const other = fitOf({ ...REPORT, collapse: [{ id: 42, y: 1, prediction: 1 }] }, POINTS).collapse;
   assert.deepEqual(other, [{ label: 'other points', points: [{ id: 42, pred: 1, meas: 1, lo: null, hi: null }] }]);
+});
+
+test('default traces: finished runs only, decided ones first, nearest F_ex first, at most max', () => {
+  const runs = [
+    { id: 1, F: 1.0, status: 'done', outcome: 'arrested' },   // |F - 1.2| = 0.2
+    { id: 2, F: 1.25, status: 'done', outcome: 'flowing' },   // 0.05
+    { id: 3, F: 1.21, status: 'done', outcome: 'undecided' }, // 0.01, but undecided: after the decided
+    { id: 4, F: 1.2, status: 'running', outcome: null },      // not finished: never by default
+    { id: 5, F: 2.0, status: 'done', outcome: 'flowing' },    // 0.8
+    { id: 6, F: 1.1, status: 'failed', outcome: null },
+  ];
+  assert.deepEqual(defaultTraceRuns(runs, 1.2, 12), ['2', '1', '5', '3']);
+  assert.deepEqual(defaultTraceRuns(runs, 1.2, 2), ['2', '1']);
+  // Without an estimate, the order of the list within each group.
+  assert.deepEqual(defaultTraceRuns(runs, null, 12), ['1', '2', '5', '3']);
+  assert.deepEqual(defaultTraceRuns([], 1, 12), []);
 });

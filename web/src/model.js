@@ -47,6 +47,17 @@ export function runsOf(d) {
   return Array.isArray(d) ? d : Array.isArray(d?.runs) ? d.runs : [];
 }
 
+// The runs drawn by default for a point: its finished runs, the decided ones first (flowing
+// and arrested, nearest F_ex first), then the undecided ones, at most max; their ids.
+export function defaultTraceRuns(runs, F_ex, max) {
+  const F = isNum(F_ex) ? F_ex : null;
+  const near = (r) => (F === null ? 0 : Math.abs(r.F - F));
+  const done = runs.filter((r) => r.status === 'done');
+  const decided = done.filter((r) => r.outcome === 'flowing' || r.outcome === 'arrested').sort((a, b) => near(a) - near(b));
+  const other = done.filter((r) => !decided.includes(r)).sort((a, b) => near(a) - near(b));
+  return [...decided, ...other].slice(0, max).map((r) => String(r.id));
+}
+
 export const PARAMS = ['L', 'h', 'E_cb', 's_cb'];
 
 export function pointLabel(p) {

@@ -1,0 +1,46 @@
+// The head of a study's page: its name and status, the cancel button, its message, and the
+// progress figures.
+import { h, fill, duration, when, statusBadge, progressBar, FINAL_STUDY } from '../util.js';
+import { progressOf, time } from '../model.js';
+import { remainingText } from './list.js';
+
+export function studyHeader(id, onCancel) {
+  const title = h('h1', null, `Study #${id}`);
+  const cancelBtn = h('button', { class: 'button danger', id: 'cancel', hidden: true, onclick: onCancel }, 'Cancel study');
+  const message = h('div', { class: 'error-box', hidden: true });
+  const stats = h('div', { class: 'stats' });
+
+  function showMessage(text) {
+    message.hidden = !text;
+    message.textContent = text || '';
+  }
+
+  function render(s, workers) {
+    const p = progressOf(s);
+    fill(title, `Study #${s.id ?? id}: ${s.name || '(unnamed)'} `, statusBadge(s.status));
+    cancelBtn.hidden = FINAL_STUDY.has(s.status);
+    showMessage(s.message && s.status !== 'complete' ? s.message : '');
+    const stat = (k, v, t) => h('div', { class: 'stat', title: t || '' }, h('div', { class: 'k' }, k), h('div', { class: 'v' }, v));
+    fill(stats,
+      h('div', { class: 'stat', style: { gridColumn: 'span 2' } }, h('div', { class: 'k' }, 'points done / total'),
+        progressBar(p.points_done, p.points_total, p.points_failed, p.points_running)),
+      stat('runs done / running / queued', `${p.runs_done} / ${p.runs_running} / ${p.runs_queued}${p.runs_failed ? `, ${p.runs_failed} failed` : ''}`),
+      stat('CPU time', duration(p.cpu_s), 'CPU time of the finished runs'),
+      stat('estimated remaining', remainingText(s, p, workers)),
+      stat('submitted', when(time(s, 'created'))),
+      stat(FINAL_STUDY.has(s.status) ? 'finished' : 'updated', when(FINAL_STUDY.has(s.status) ? time(s, 'finished') ?? time(s, 'updated') : time(s, 'updated'))),
+    );
+    if (s.description) stats.append(h('div', { class: 'stat', style: { gridColumn: '1 / -1' } }, h('div', { class: 'note' }, s.description)));
+  }
+
+  return {
+    elements: [h('div', { class: 'head' }, title, cancelBtn), message, h('div', { class: 'card' }, stats)],
+    cancelBtn,
+    showMessage,
+    render,
+    notFound() {
+      title.textContent = `Study #${id}`;
+      showMessage(`No study #${id}.`);
+    },
+  };
+}
