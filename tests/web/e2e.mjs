@@ -1,5 +1,6 @@
 // End-to-end test of the web page in headless Chromium (Debian's /usr/bin/chromium, driven by
-// playwright-core from web/node_modules; no browser download). Against a daemon that serves the page at BASE and holds the finished study STUDY:
+// playwright-core from web/node_modules; no browser download). Against a daemon that serves
+// the page at BASE and holds the finished study STUDY:
 //   node tests/web/e2e.mjs --base http://127.0.0.1:PORT --study ID --artifacts DIR
 //        [--bad-spec FILE] [--good-spec FILE] [--web-src web/] [--chromium /usr/bin/chromium]
 // Checks: the list shows the study with its status and progress; the study page draws every
@@ -7,7 +8,7 @@
 // E_y axis on a log scale); it polls with GETs only; a bad spec in the form shows the API's
 // field errors inline, and a spec that is not JSON shows where; a good spec (--good-spec) is
 // accepted and its study canceled with the page's button; no page error. Screenshots go
-// to DIR (list, study, sections, collapse, runs, submit-error). Prints one line per check and
+// to DIR (list, study, sections, collapse, runs, runs-new-series, submit-error). Prints one line per check and
 // 'N passed, M failed'; exits non-zero on a failure.
 import fs from 'node:fs';
 import os from 'node:os';
@@ -182,6 +183,48 @@ try {
   const polled = requests.filter((r) => r.at >= t0 && new URL(r.url).pathname.startsWith('/api/'));
   check('study page polls the API', polled.filter((r) => new URL(r.url).pathname === `/api/studies/${STUDY}`).length >= 2, `${polled.length} API requests in 7 s`);
   check('polling uses GET only', polled.every((r) => r.method === 'GET'), [...new Set(polled.map((r) => r.method))].join(','));
+
+  // ---- E_y* and c1 beside E_y ----
+  // Runs of the engine that samples them carry E_y_star and c1 in their series; the daemon's
+  // own runs may not yet. Every other run's answer gets synthetic columns here (E_y* = E_y / 2,
+  // c1 = 0.05 sqrt(E_y)): the plot must draw both kinds of run together.
+  const withNew = new Set();
+  await page.route(/\/api\/runs\/\d+\?series=1$/, async (route) => {
+    const resp = await route.fetch();
+    const body = await resp.json();
+    const run = body?.run || body;
+    if (run?.series?.E_y && !run.series.E_y_star && Number(run.id) % 2 === 0) {
+      run.series.E_y_star = run.series.E_y.map((v) => v / 2);
+      run.series.c1 = run.series.E_y.map((v) => 0.05 * Math.sqrt(Math.max(0, v)));
+      withNew.add(String(run.id));
+    }
+    await route.fulfill({ response: resp, json: body });
+  });
+  await page.goto(`${BASE}/#/`);
+  await page.goto(`${BASE}/#/study/${STUDY}`);
+  await page.waitForFunction(
+    () => {
+      const b = document.querySelector('#trace-plot');
+      return b && b._plot && b._plot.u.series.some((s) => /E_y\*/.test(s.label || ''));
+    },
+    null,
+    { timeout: 30000 },
+  ).catch(() => {});
+  await page.waitForTimeout(300);
+  const nt = await plotInfo(page, '#trace-plot', [COL.flowing, COL.arrested]);
+  const labels = await page.evaluate(() => document.querySelector('#trace-plot')?._plot?.u.series.map((s) => s.label || '') ?? []);
+  const runsDrawn = labels.filter((l) => /^run \d+: F = /.test(l)).length;
+  const stars = labels.filter((l) => /: E_y\*$/.test(l)).length, c1s = labels.filter((l) => /: c1$/.test(l)).length;
+  check(
+    'E_y* and c1 drawn beside E_y for the runs that have them, the others as before',
+    withNew.size > 0 && runsDrawn === tr.series && stars === withNew.size && c1s === withNew.size && nt.series === runsDrawn + 2 * withNew.size,
+    `${runsDrawn} runs, ${stars} E_y*, ${c1s} c1 series (${withNew.size} runs with the columns)`,
+  );
+  check('c1 has its own axis with units', nt.axisLabels.includes('c1  [√(g d)]') && nt.yDistr === 3, JSON.stringify(nt.axisLabels));
+  check('the traces with E_y* and c1 have ink in the outcome colours', nt.ink > 200 && nt.hits[0] + nt.hits[1] > tr.hits[0] + tr.hits[1],
+    `flowing px ${nt.hits?.[0]}, arrested px ${nt.hits?.[1]} (without: ${tr.hits?.[0]}, ${tr.hits?.[1]})`);
+  await page.locator('#point-card').screenshot({ path: path.join(ART, 'runs-new-series.png') }).catch(() => {});
+  await page.unroute(/\/api\/runs\/\d+\?series=1$/);
 
   // ---- the submit form ----
   await page.goto(`${BASE}/#/submit`);

@@ -4,7 +4,7 @@
 // worked out by hand in the comments beside it.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { studiesOf, progressOf, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns } from '../../web/src/model.js';
+import { studiesOf, progressOf, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf } from '../../web/src/model.js';
 
 const close = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol * Math.max(1, Math.abs(b)), `${a} != ${b}`);
 
@@ -252,4 +252,30 @@ test('default traces: finished runs only, decided ones first, nearest F_ex first
   // Without an estimate, the order of the list within each group.
   assert.deepEqual(defaultTraceRuns(runs, null, 12), ['1', '2', '5', '3']);
   assert.deepEqual(defaultTraceRuns([], 1, 12), []);
+});
+
+test('traces: E_y always, E_y_star and c1 only when the series carries them at full length', () => {
+  const old = { id: 1, F: 1, outcome: 'arrested', status: 'done', t_decided: 30, series: { t: [0, 1, 2], E_y: [5, 0, -1], E_x: [1, 1, 1] } };
+  const now = {
+    id: 2, F: 1.3, outcome: 'flowing', status: 'done', t_decided: 0,
+    series: { t: [0, 1, 2], E_y: [5, 6, 7], E_y_star: [4, 0, 6.5], c1: [0, -0.1, 0.3] },
+  };
+  const short = { id: 3, F: 1.1, status: 'running', series: { t: [0, 1, 2], E_y: [1, 2, 3], E_y_star: [1, 2], c1: 'x' } };
+  const none = { id: 4, F: 1.2, status: 'queued' }; // no series yet: not drawn
+  const [a, b, c, ...rest] = traceOf([old, now, short, none]);
+  assert.equal(rest.length, 0);
+  // An old run: E_y with the non-positive energies left out of the log axis, nothing else.
+  assert.deepEqual(a.E_y, [5, null, null]);
+  assert.equal(a.E_y_star, null);
+  assert.equal(a.c1, null);
+  assert.equal(a.t_decided, 30);
+  // A new run: E_y* like E_y (0 left out), c1 on a linear axis keeps 0 and negative values.
+  assert.deepEqual(b.E_y, [5, 6, 7]);
+  assert.deepEqual(b.E_y_star, [4, null, 6.5]);
+  assert.deepEqual(b.c1, [0, -0.1, 0.3]);
+  assert.equal(b.t_decided, null, 'not decided: no mark');
+  // Columns shorter than t, or not arrays, are not drawn.
+  assert.equal(c.E_y_star, null);
+  assert.equal(c.c1, null);
+  assert.deepEqual([a.id, b.id, c.id], [1, 2, 3]);
 });

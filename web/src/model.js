@@ -58,6 +58,31 @@ export function defaultTraceRuns(runs, F_ex, max) {
   return [...decided, ...other].slice(0, max).map((r) => String(r.id));
 }
 
+// What the trace plot draws of each run that has a series: E_y(t), and beside it, when the
+// run's series carries them (runs of older engines do not), E_y_star (E_y in the bed's
+// centre-of-mass frame) and c1 (the cosine amplitude of v_y(x)); null for a column that is
+// missing or not as long as t. Energies go on a log axis: values <= 0 become null.
+export function traceOf(runs) {
+  const column = (r, name, positive) => {
+    const c = r.series[name];
+    if (!Array.isArray(c) || c.length !== r.series.t.length) return null;
+    return c.map((v) => (isNum(v) && (!positive || v > 0) ? v : null));
+  };
+  return runs
+    .filter((r) => r.series && Array.isArray(r.series.t) && Array.isArray(r.series.E_y))
+    .map((r) => ({
+      id: r.id,
+      F: r.F,
+      outcome: r.outcome,
+      status: r.status,
+      t_decided: isNum(r.t_decided) && r.t_decided > 0 ? r.t_decided : null,
+      t: r.series.t,
+      E_y: r.series.E_y.map((v) => (isNum(v) && v > 0 ? v : null)),
+      E_y_star: column(r, 'E_y_star', true),
+      c1: column(r, 'c1', false),
+    }));
+}
+
 export const PARAMS = ['L', 'h', 'E_cb', 's_cb'];
 
 export function pointLabel(p) {

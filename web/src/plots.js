@@ -4,6 +4,7 @@
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import { isNum, num } from './util.js';
+import { traceOf } from './model.js';
 
 export const COLOURS = {
   flowing: '#1f6fb4',
@@ -270,39 +271,39 @@ export function collapsePlot(container, groups) {
   );
 }
 
-// E_y(t) of one or more runs on a log scale, coloured by outcome.
-//   runs = [{ id, F, outcome, series: {t: [], E_y: []}, t_decided }]
+// E_y(t) of one or more runs on a log scale, coloured by outcome; dashed beside it E_y*(t)
+// and dotted c1(t) on a linear axis at the right, for the runs whose series have them.
+//   runs = [{ id, F, outcome, series: {t: [], E_y: [], E_y_star?: [], c1?: []}, t_decided }]
 export function tracePlot(container, runs) {
-  const usable = runs.filter((r) => r.series && Array.isArray(r.series.t) && Array.isArray(r.series.E_y));
-  const tables = usable.map((r) => [
-    r.series.t,
-    r.series.E_y.map((v) => (isNum(v) && v > 0 ? v : null)),
-  ]);
+  const traces = traceOf(runs);
+  const tables = traces.map((r) => [r.t, r.E_y, ...(r.E_y_star ? [r.E_y_star] : []), ...(r.c1 ? [r.c1] : [])]);
   const data = tables.length ? uPlot.join(tables) : [[], []];
   const series = [{ label: 't' }];
-  usable.forEach((r) => {
+  const eySeries = []; // index in series of each run's E_y, for the decision marks
+  const width = traces.length > 6 ? 1.25 : 1.75;
+  const value = (u, v) => (v == null ? '–' : num(v, 3));
+  traces.forEach((r) => {
     const colour = COLOURS[r.outcome] || COLOURS.undecided;
-    series.push(
-      line(`run ${r.id}: F = ${num(r.F, 4)}, ${r.outcome || r.status || '?'}`, colour, {
-        width: usable.length > 6 ? 1.25 : 1.75,
-        value: (u, v) => (v == null ? '–' : num(v, 3)),
-      }),
-    );
+    eySeries.push(series.length);
+    series.push(line(`run ${r.id}: F = ${num(r.F, 4)}, ${r.outcome || r.status || '?'}`, colour, { width, value }));
+    if (r.E_y_star) series.push(line(`run ${r.id}: E_y*`, colour, { width, value, dash: [6, 3] }));
+    if (r.c1) series.push(line(`run ${r.id}: c1`, colour, { width, value, dash: [1, 3], scale: 'c1' }));
   });
-  if (!usable.length) series.push(line('no series', COLOURS.undecided));
-  const decided = usable.map((r) => (isNum(r.t_decided) && r.t_decided > 0 ? r.t_decided : null));
-  const colours = usable.map((r) => COLOURS[r.outcome] || COLOURS.undecided);
+  if (!traces.length) series.push(line('no series', COLOURS.undecided));
+  const withC1 = traces.some((r) => r.c1);
+  const axes = [axis('t  [√(d/g)]', { values: linValues }), axis('E_y  [m g d]', { values: logValues, size: 64 })];
+  if (withC1) axes.push(axis('c1  [√(g d)]', { scale: 'c1', side: 1, values: linValues, size: 60, grid: { show: false } }));
+  const decided = traces.map((r) => r.t_decided);
+  const colours = traces.map((r) => COLOURS[r.outcome] || COLOURS.undecided);
+  const columns = (r) => `${r.E_y_star ? '*' : ''}${r.c1 ? 'c' : ''}`;
   return drawPlot(
     container,
-    `trace:${usable.map((r) => `${r.id}:${r.outcome}`).join(',')}`,
+    `trace:${traces.map((r) => `${r.id}:${r.outcome}${columns(r)}`).join(',')}`,
     () => ({
-      scales: { x: { time: false }, y: { distr: 3, log: 10 } },
-      axes: [
-        axis('t  [√(d/g)]', { values: linValues }),
-        axis('E_y  [m g d]', { values: logValues, size: 64 }),
-      ],
+      scales: { x: { time: false }, y: { distr: 3, log: 10 }, ...(withC1 ? { c1: { auto: true } } : {}) },
+      axes,
       series,
-      plugins: [decisionMarks(decided, colours)],
+      plugins: [decisionMarks(decided, colours, eySeries)],
     }),
     data,
     320,
@@ -310,7 +311,7 @@ export function tracePlot(container, runs) {
 }
 
 // Small triangles on the time axis where each run was decided.
-function decisionMarks(times, colours) {
+function decisionMarks(times, colours, seriesIndex) {
   return {
     hooks: {
       draw: [
@@ -319,7 +320,7 @@ function decisionMarks(times, colours) {
           const px = uPlot.pxRatio;
           const { top, height } = u.bbox;
           times.forEach((t, k) => {
-            const s = u.series[k + 1];
+            const s = u.series[seriesIndex[k]];
             if (t == null || !s || !s.show) return;
             const x = u.valToPos(t, 'x', true);
             ctx.save();
