@@ -13,13 +13,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
-#include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <set>
@@ -450,8 +448,11 @@ KilledDaemon kill_with_three_in_flight(Store& store, const std::string& text) {
     d.recover();
     d.tick();
     const auto ids = ex.running_ids();
-    EXPECT_EQ(ids.size(), 3u);
     EXPECT_EQ(store.runs_with_status("running").size(), 3u);
+    if (ids.size() != 3) {
+        ADD_FAILURE() << ids.size() << " jobs in flight, not 3";
+        return k;
+    }
     k.a = ids[0];
     k.b = ids[1];
     k.c = ids[2];
@@ -467,6 +468,7 @@ TEST(DaemonScheduler, RecoveryRecordsFinishedRunsAndRequeuesTheRest) {
     TempDb db;
     Store store(db.path);
     const KilledDaemon k = kill_with_three_in_flight(store, text);
+    ASSERT_NE(k.c, 0);
     const std::string outcome_a = json::parse(slurp(k.dir_a + "/result.json"))["verdict"]["outcome"];
 
     FakeExecutor ex(2);  // a local executor: the children died with their daemon
@@ -497,6 +499,7 @@ TEST(DaemonScheduler, RecoveryAdoptsTheJobsTheExecutorStillRuns) {
     TempDb db;
     Store store(db.path);
     const KilledDaemon k = kill_with_three_in_flight(store, text);
+    ASSERT_NE(k.c, 0);
 
     FakeExecutor ex(3);  // a cluster's executor: b is still in the queue
     ex.adoptable = {k.b};
