@@ -5,6 +5,7 @@ add_executable(engine_tests
   engine_invariants_test.cpp
   engine_forcing_test.cpp
   engine_checkpoint_test.cpp
+  engine_event_queue_test.cpp
   scene_validation_test.cpp)
 target_link_libraries(engine_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -17,11 +18,12 @@ add_executable(orchestrator_tests
 target_link_libraries(orchestrator_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
 target_include_directories(orchestrator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
-# The service's tests: study specs, the store, the daemon's pieces, the API.
+# The service's tests: study specs, the store, the daemon's scheduler (with a fake executor), the API.
 add_executable(service_tests
   service_spec_test.cpp
   service_store_test.cpp
   service_slurm_executor_test.cpp
+  service_daemon_test.cpp
   server_api_test.cpp)
 target_link_libraries(service_tests PRIVATE wetsweep_app PkgConfig::HTTPLIB GTest::gtest GTest::gtest_main)
 target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -67,3 +69,7 @@ set_tests_properties(report PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 # of queued jobs (by id and by name), no resubmission, the local executor's F_ex, cancel.
 add_test(NAME slurm_daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_daemon_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(slurm_daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+
+# The web page's model (web/src/model.js) under node's built-in test runner: no browser, no npm.
+add_test(NAME web_unit COMMAND node --test ${CMAKE_CURRENT_SOURCE_DIR}/web/model.test.mjs)
+set_tests_properties(web_unit PROPERTIES TIMEOUT 60)

@@ -47,6 +47,42 @@ export function runsOf(d) {
   return Array.isArray(d) ? d : Array.isArray(d?.runs) ? d.runs : [];
 }
 
+// The runs drawn by default for a point: its finished runs, the decided ones first (flowing
+// and arrested, nearest F_ex first), then the undecided ones, at most max; their ids.
+export function defaultTraceRuns(runs, F_ex, max) {
+  const F = isNum(F_ex) ? F_ex : null;
+  const near = (r) => (F === null ? 0 : Math.abs(r.F - F));
+  const done = runs.filter((r) => r.status === 'done');
+  const decided = done.filter((r) => r.outcome === 'flowing' || r.outcome === 'arrested').sort((a, b) => near(a) - near(b));
+  const other = done.filter((r) => !decided.includes(r)).sort((a, b) => near(a) - near(b));
+  return [...decided, ...other].slice(0, max).map((r) => String(r.id));
+}
+
+// What the trace plot draws of each run that has a series: E_y(t), and beside it, when the
+// run's series carries them (runs of older engines do not), E_y_star (E_y in the bed's
+// centre-of-mass frame) and c1 (the cosine amplitude of v_y(x)); null for a column that is
+// missing or not as long as t. Energies go on a log axis: values <= 0 become null.
+export function traceOf(runs) {
+  const column = (r, name, positive) => {
+    const c = r.series[name];
+    if (!Array.isArray(c) || c.length !== r.series.t.length) return null;
+    return c.map((v) => (isNum(v) && (!positive || v > 0) ? v : null));
+  };
+  return runs
+    .filter((r) => r.series && Array.isArray(r.series.t) && Array.isArray(r.series.E_y))
+    .map((r) => ({
+      id: r.id,
+      F: r.F,
+      outcome: r.outcome,
+      status: r.status,
+      t_decided: isNum(r.t_decided) && r.t_decided > 0 ? r.t_decided : null,
+      t: r.series.t,
+      E_y: r.series.E_y.map((v) => (isNum(v) && v > 0 ? v : null)),
+      E_y_star: column(r, 'E_y_star', true),
+      c1: column(r, 'c1', false),
+    }));
+}
+
 export const PARAMS = ['L', 'h', 'E_cb', 's_cb'];
 
 export function pointLabel(p) {
@@ -75,12 +111,13 @@ function constant(fit, name) {
 }
 const val = (c) => (c && isNum(c.value) ? c.value : null);
 
-// The fit answer of GET /api/studies/{id}/fit ({"studies", "points_used", "fit": report}):
+// GET /api/studies/{id}/fit answers with the fit report itself (server/fit_json.hpp: models,
+// sections, consistency, interpretation, collapse, ...), with studies, points and
+// points_bracketed beside it (server/API.md). Read into what the study view draws:
 //   { sections: [{key, title, caption, xLabel, points: [{x, F_ex, lo, hi}], line: [{x, y}]}],
 //     collapse: [{label, points: [{pred, meas, lo, hi}]}],
 //     constants: [{model, name, value, error, lo95, hi95, note}], verdict, consistent, notes }
-export function fitOf(answer, studyPoints = []) {
-  const d = answer?.fit && typeof answer.fit === 'object' ? answer.fit : answer;
+export function fitOf(d, studyPoints = []) {
   if (!d || typeof d !== 'object') return null;
   const fits = Array.isArray(d.models) ? d.models : Array.isArray(d.fits) ? d.fits : [];
   const byModel = (m) => fits.find((f) => f.model === m) || null;
