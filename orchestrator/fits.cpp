@@ -337,10 +337,30 @@ struct FitWork {
     Fit fit;
     std::vector<FitPoint> used;
     Solution sol;
-    double t95 = kNaN;  // t(0.975, dof)
+    double t95 = kNaN;        // t(0.975, dof)
+    double scatter = kNaN;    // sqrt(chi2 / dof), not clamped
     std::vector<std::string> causes;  // why constants are not identified
     std::vector<std::string> notes;   // what else limits the fit
 };
+
+// The errors are never scaled below the stated intervals' (fits.hpp, "Error convention").
+double error_scale_of(double scatter) { return std::max(1.0, scatter); }
+
+// Half-width of the 95% interval: the wider of the stated intervals' (1.96 plain) and the
+// scatter's (Student's t at dof times the plain error scaled by sqrt(chi2 / dof)), so that it
+// holds the truth at least 95% of the time whether the stated sizes are right or off by a
+// common factor.
+double half_width95(double plain, double scatter, double t95) {
+    return std::max(kZ95 * plain, t95 * scatter * plain);
+}
+
+// Two-sided p of value = 0 matching half_width95: below 0.05 iff 0 is outside the interval.
+double p_zero(double value, double plain, double scatter, int dof) {
+    if (!(plain > 0)) return value == 0 ? 1.0 : 0.0;
+    const double p_stated = std::erfc(std::abs(value) / plain / std::sqrt(2.0));
+    const double p_scatter = scatter > 0 ? 2 * student_t_sf(std::abs(value) / (scatter * plain), dof) : 0.0;
+    return std::max(p_stated, p_scatter);
+}
 
 FitConstant make_constant(const std::string& name, double value, double var_plain, const FitWork& w) {
     FitConstant c;
@@ -352,8 +372,9 @@ FitConstant make_constant(const std::string& name, double value, double var_plai
     if (w.fit.dof > 0) {
         c.has_error = true;
         c.std_error = c.std_error_plain * w.fit.error_scale;
-        c.lo95 = value - w.t95 * c.std_error;
-        c.hi95 = value + w.t95 * c.std_error;
+        const double half = half_width95(c.std_error_plain, w.scatter, w.t95);
+        c.lo95 = value - half;
+        c.hi95 = value + half;
     }
     return c;
 }
@@ -396,7 +417,8 @@ FitWork linear_fit(const std::string& model, const std::string& formula, const s
     f.chi2 = S.chi2;
     if (f.dof > 0) {
         f.chi2_red = S.chi2 / f.dof;
-        f.error_scale = std::sqrt(f.chi2_red);
+        w.scatter = std::sqrt(f.chi2_red);
+        f.error_scale = error_scale_of(w.scatter);
         f.p_fit = chi2_sf(S.chi2, f.dof);
         w.t95 = student_t_quantile(0.975, f.dof);
     }
@@ -574,10 +596,11 @@ FitConstant weighted_mean_constant(const std::vector<FitResidual>& res) {
         double chi2 = 0;
         for (const FitResidual& r : res) chi2 += std::pow((r.y - c.value) / r.sigma, 2);
         c.has_error = true;
-        c.std_error = c.std_error_plain * std::sqrt(chi2 / dof);
-        const double t = student_t_quantile(0.975, dof);
-        c.lo95 = c.value - t * c.std_error;
-        c.hi95 = c.value + t * c.std_error;
+        const double scatter = std::sqrt(chi2 / dof);
+        c.std_error = c.std_error_plain * error_scale_of(scatter);
+        const double half = half_width95(c.std_error_plain, scatter, student_t_quantile(0.975, dof));
+        c.lo95 = c.value - half;
+        c.hi95 = c.value + half;
     }
     return c;
 }
@@ -638,8 +661,7 @@ FitWork section_work(const std::vector<FitPoint>& points, SectionAxis axis, cons
         if (slope.has_error) {
             sec.slope_tested = true;
             sec.slope_consistent_with_zero = slope.lo95 <= 0 && slope.hi95 >= 0;
-            sec.slope_p = slope.std_error > 0 ? 2 * student_t_sf(std::abs(slope.value) / slope.std_error, f.dof)
-                                              : (slope.value == 0 ? 1.0 : 0.0);
+            sec.slope_p = p_zero(slope.value, slope.std_error_plain, w.scatter, f.dof);
             if (sec.slope_consistent_with_zero)
                 sec.slope_verdict = "slope consistent with zero (p = " + num(sec.slope_p, 2) +
                                     "): F_ex L = " + num(sec.mean.value, 4) + " +- " +

@@ -37,16 +37,18 @@
 // values, residuals and chi-square are unique in either case.
 //
 // ## Error convention
-// The stated intervals fix the relative weights of the points; the scatter about the fit fixes
-// the overall scale. The reported error (std_error) is the covariance error (R^T R)^-1 times
-// sqrt(chi2 / dof), up or down, and the 95% interval is value -/+ t(0.975, dof) std_error with
-// Student's t at dof = n_used - rank. For Gaussian errors whose stated sizes are right up to a
-// common factor that interval holds the true constant 95% of the time, at any dof
-// (tests/orchestrator_fits_test.cpp measures it). std_error_plain is the covariance error
-// alone: the error if the stated intervals are taken at face value (quote +-1.96 of it if you
-// trust them absolutely). Fit::error_scale = sqrt(chi2 / dof) is the factor between the two.
-// A fit that fails the stated intervals (chi2/dof well above 1, p_fit small) has its errors
-// widened accordingly; one with chi2/dof below 1 (conservative intervals) has them narrowed.
+// The stated intervals fix the relative weights of the points; a scatter about the fit larger
+// than they allow widens the errors, a smaller one does not narrow them. The reported error
+// (std_error) is the covariance error (R^T R)^-1 times Fit::error_scale = max(1, sqrt(chi2 /
+// dof)), the usual convention: points lying closer to the fit than their intervals say (by
+// luck, or exactly on a line) do not make a constant better known than those intervals make it.
+// std_error_plain is the covariance error alone: the error if the stated intervals are taken
+// at face value. The 95% interval is value -/+ the wider of 1.96 std_error_plain (the stated
+// intervals' own) and t(0.975, dof) sqrt(chi2 / dof) std_error_plain (Student's t at dof =
+// n_used - rank, the scatter's), so for Gaussian errors it holds the true constant at least
+// 95% of the time, exactly 95% when the stated sizes are too small by a common factor
+// (tests/orchestrator_fits_test.cpp measures both). The section of L's slope test uses the
+// same rule (its p is below 0.05 iff 0 is outside the interval).
 // Derived quantities (chi, nu, C_U dh) carry errors propagated to first order.
 //
 // ## Degenerate designs: what the report says (never a NaN without a flag, never a throw)
@@ -104,7 +106,7 @@ struct FitConstant {
     double value = kFitNaN;            // NaN iff !identified
     double std_error = kFitNaN;        // the convention's error (see above); NaN iff !has_error
     double std_error_plain = kFitNaN;  // from the stated intervals alone
-    double lo95 = kFitNaN, hi95 = kFitNaN;  // value -/+ t(0.975, dof) std_error
+    double lo95 = kFitNaN, hi95 = kFitNaN;  // 95% interval (see above)
     bool identified = false;
     bool has_error = false;            // identified and dof > 0
 };
@@ -152,7 +154,7 @@ struct Fit {
     double p_fit = kFitNaN;        // P(chi2 this large) if the stated sigmas were exact
     double r2 = kFitNaN;           // weighted, about the weighted mean of y (may be < 0 without intercept)
     bool r2_defined = false;       // false when y has no spread
-    double error_scale = kFitNaN;  // std_error / std_error_plain = sqrt(chi2_red); NaN iff dof == 0
+    double error_scale = kFitNaN;  // std_error / std_error_plain = max(1, sqrt(chi2_red)); NaN iff dof == 0
     std::vector<FitResidual> residuals;  // one per point used
     SectionInfo section;
 

@@ -32,8 +32,9 @@
 //            and for "varied": "L" only: "mean": CONST (weighted mean of F_ex L),
 //            "slope_zero": {"tested", "consistent", "p", "verdict"}
 // CONST   = {"name", "value", "stderr", "stderr_plain", "lo95", "hi95", "identified", "has_error"}
-//            stderr: the covariance error scaled by sqrt(chi2/dof), lo95/hi95 with Student's t;
-//            stderr_plain: the covariance error from the stated intervals alone (fits.hpp).
+//            stderr: the covariance error scaled by error_scale = max(1, sqrt(chi2/dof)) (never
+//            below the stated intervals' error); stderr_plain: the covariance error from the
+//            stated intervals alone; lo95/hi95: the wider of the two 95% intervals (fits.hpp).
 // With jq: .models[] | select(.model == "master") | .constants[] | "\(.name) = \(.value) +- \(.stderr)"
 #pragma once
 

@@ -12,6 +12,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "server/fit_json.hpp"
@@ -291,17 +292,39 @@ struct Coverage {
     }
 };
 
-// With the errors scaled by sqrt(chi2/dof) and Student's t at dof = n - p the interval is exact
-// for Gaussian noise, so the fraction is 0.95 within the binomial spread of 2000 draws (0.005).
+// The 95% interval is value -/+ max(1.96 plain, t(0.975, dof) sqrt(chi2/dof) plain) (fits.hpp).
+// For a Gaussian linear fit (value - truth) / plain is k Z, Z standard normal, and chi2 / dof is
+// k^2 X / dof with X ~ chi2(dof) independent of Z, where k = true sigma / stated sigma. The
+// fraction of intervals that hold the truth is therefore P(k |Z| <= max(1.96, t k sqrt(X / dof))),
+// computed here by drawing Z and X directly (400000 draws: +-0.0005), not through the fits.
+// t(0.975, dof) from statistical tables.
+constexpr double kT78 = 1.9908, kT79 = 1.9905, kT10 = 2.228139, kT2 = 4.302653;
+
+double expected_coverage(int dof, double t95, double k) {
+    std::mt19937_64 rng(1234567);
+    std::normal_distribution<double> z;
+    std::chi_squared_distribution<double> x(dof);
+    const int n = 400000;
+    int hit = 0;
+    for (int i = 0; i < n; ++i) {
+        const double err = k * std::abs(z(rng));
+        hit += err <= std::max(1.96, t95 * k * std::sqrt(x(rng) / dof));
+    }
+    return static_cast<double>(hit) / n;
+}
+
+// The fits' fraction over 2000 draws is that within its binomial spread (0.005; 3 sigma allowed).
 constexpr int kDraws = 2000;
-constexpr double kCoverLo = 0.93, kCoverHi = 0.97;
+constexpr double kCoverSlack = 0.015;
 
 TEST(FitCoverage, Master) {
     std::mt19937_64 rng(20240611);
     const std::vector<Params> design = full_design();
     Coverage cov{{"a~", "chi", "b~", "a~chi"}, {kA, kChi, kB, kA * kChi}, {}};
     for (int d = 0; d < kDraws; ++d) cov.add(fit_master(master_points(design, &rng)));
-    cov.expect_between(kCoverLo, kCoverHi, "master");
+    const double e = expected_coverage(78, kT78, 1);
+    EXPECT_GT(e, 0.95);
+    cov.expect_between(e - kCoverSlack, e + kCoverSlack, "master");
 }
 
 TEST(FitCoverage, Naive) {
@@ -309,30 +332,128 @@ TEST(FitCoverage, Naive) {
     const std::vector<Params> design = full_design();
     Coverage cov{{"a", "b"}, {kNaiveA, kNaiveB}, {}};
     for (int d = 0; d < kDraws; ++d) cov.add(fit_naive(naive_points(design, &rng)));
-    cov.expect_between(kCoverLo, kCoverHi, "naive");
+    const double e = expected_coverage(79, kT79, 1);
+    cov.expect_between(e - kCoverSlack, e + kCoverSlack, "naive");
 }
 
-TEST(FitCoverage, SectionOfH) {
-    // h varied at fixed L, E_cb, s_cb, from the master model: a line with
-    // slope chi a~ E_cb / s_cb + b~ and intercept a~ E_cb. Twelve points: dof = 10.
+// h varied at fixed L, E_cb, s_cb, from the master model: a line with slope chi a~ E_cb / s_cb
+// + b~ and intercept a~ E_cb. Twelve points: dof = 10. noise: true sigma / stated sigma.
+void section_of_h_coverage(double noise, std::uint64_t seed, double expected_lo, double expected_hi) {
     const double L = 20, E = 0.375, s = 1.0 / 16;
     std::vector<Params> design;
     for (int k = 0; k < 12; ++k) design.push_back({L, 2.0 + k, E, s});
-    std::mt19937_64 rng(5);
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> gauss;
     Coverage cov{{"intercept", "slope"}, {kA * E, kChi * kA * E / s + kB}, {}};
-    for (int d = 0; d < kDraws; ++d) cov.add(fit_section(master_points(design, &rng), SectionAxis::h));
-    cov.expect_between(kCoverLo, kCoverHi, "section:h");
+    for (int d = 0; d < kDraws; ++d) {
+        std::vector<FitPoint> pts;
+        std::int64_t id = 1;
+        for (const Params& q : design) {
+            const double y = master_y(q.h, q.E, q.s);
+            pts.push_back(make_point(id++, q, y, kRelSigma * y, noise * gauss(rng)));
+        }
+        cov.add(fit_section(pts, SectionAxis::h));
+    }
+    const double e = expected_coverage(10, kT10, noise);
+    EXPECT_GE(e, expected_lo) << noise;
+    EXPECT_LE(e, expected_hi) << noise;
+    cov.expect_between(e - kCoverSlack, e + kCoverSlack, "section:h, noise " + std::to_string(noise));
 }
 
+TEST(FitCoverage, SectionOfH) { section_of_h_coverage(1, 5, 0.95, 0.97); }
+
+// Intervals stated too small (the true noise twice as large): the scatter widens the errors and
+// the interval holds the truth 95% of the time, as Student's t promises.
+TEST(FitCoverage, SectionOfHWithUnderstatedIntervals) { section_of_h_coverage(2, 8, 0.949, 0.953); }
+
+// Intervals stated too large (the true noise half as large): the errors are not narrowed below
+// the stated ones (max(1, sqrt(chi2/dof))), so the interval is conservative, not 95%.
+TEST(FitCoverage, SectionOfHWithOverstatedIntervals) { section_of_h_coverage(0.5, 9, 0.999, 1.0); }
+
 TEST(FitCoverage, SectionOfEcbWithTwoDegreesOfFreedom) {
-    // Four points: the t quantile (4.30) carries the interval, not the normal one (1.96).
+    // Four points: the t quantile (4.30) carries the interval when the scatter is large.
     const double L = 20, h = 5, s = 1.0 / 16;
     std::vector<Params> design;
     for (double E : {0.2, 0.3, 0.45, 0.6}) design.push_back({L, h, E, s});
     std::mt19937_64 rng(6);
     Coverage cov{{"intercept", "slope"}, {kB * h, (1 + kChi * h / s) * kA}, {}};
     for (int d = 0; d < kDraws; ++d) cov.add(fit_section(master_points(design, &rng), SectionAxis::E_cb));
-    cov.expect_between(kCoverLo, kCoverHi, "section:E_cb");
+    const double e = expected_coverage(2, kT2, 1);
+    cov.expect_between(e - kCoverSlack, e + kCoverSlack, "section:E_cb");
+}
+
+// ---------------------------------------------------------------- errors of exact data
+
+// Points exactly on a line have chi2 = 0: their constants' errors are those their intervals
+// give, the closed form of weighted least squares (S = sum w, Sx = sum w x, Sxx = sum w x^2,
+// D = S Sxx - Sx^2: var(intercept) = Sxx / D, var(slope) = S / D), never zero.
+TEST(FitErrors, PointsExactlyOnALineKeepTheirIntervalsErrors) {
+    const double L = 20, E = 0.375, s = 1.0 / 16;
+    const double intercept = 10, slope = 2;
+    const double hs[] = {3, 4, 5, 6, 7};
+    const double sig[] = {0.2, 0.3, 0.25, 0.4, 0.5};  // sigma of F_ex L at each point
+    std::vector<FitPoint> pts;
+    double S = 0, Sx = 0, Sxx = 0;
+    for (int k = 0; k < 5; ++k) {
+        pts.push_back(make_point(k + 1, {L, hs[k], E, s}, intercept + slope * hs[k], sig[k]));
+        const double w = 1 / (sig[k] * sig[k]);
+        S += w;
+        Sx += w * hs[k];
+        Sxx += w * hs[k] * hs[k];
+    }
+    const double D = S * Sxx - Sx * Sx;
+    const double se_intercept = std::sqrt(Sxx / D), se_slope = std::sqrt(S / D);
+    const Fit f = fit_section(pts, SectionAxis::h);
+    ASSERT_TRUE(f.ok) << f.message;
+    EXPECT_EQ(f.dof, 3);
+    EXPECT_NEAR(f.chi2, 0, 1e-12);
+    EXPECT_EQ(f.error_scale, 1.0);
+    for (const auto& [name, value, se] : {std::tuple<const char*, double, double>{"intercept", intercept, se_intercept},
+                                          {"slope", slope, se_slope}}) {
+        const FitConstant& c = get(f, name);
+        ASSERT_TRUE(c.has_error) << name;
+        expect_rel(c.value, value, 1e-9, name);
+        expect_rel(c.std_error_plain, se, 1e-9, std::string(name) + " plain error");
+        expect_rel(c.std_error, se, 1e-9, std::string(name) + " error");
+        // No scatter: the stated intervals' own 95% interval, +-1.96 sigma.
+        expect_rel(c.hi95 - c.value, 1.96 * se, 1e-9, std::string(name) + " hi95");
+        expect_rel(c.value - c.lo95, 1.96 * se, 1e-9, std::string(name) + " lo95");
+    }
+    for (const FitResidual& r : f.residuals) {
+        // The fitted line's error at x: sqrt(var(a) + 2 x cov(a, b) + x^2 var(b)), cov = -Sx / D.
+        const double var = (Sxx - 2 * r.x * Sx + r.x * r.x * S) / D;
+        expect_rel(r.prediction_error, std::sqrt(var), 1e-9, "prediction error");
+    }
+
+    // A section of L with F_ex L the same at every L: its weighted mean's error is 1 / sqrt(S).
+    std::vector<FitPoint> flat;
+    double Sw = 0;
+    for (int k = 0; k < 4; ++k) {
+        flat.push_back(make_point(k + 1, {10.0 * (k + 1), 5, E, s}, 12, sig[k]));
+        Sw += 1 / (sig[k] * sig[k]);
+    }
+    const Fit g = fit_section(flat, SectionAxis::L);
+    ASSERT_TRUE(g.section.mean.has_error);
+    expect_rel(g.section.mean.std_error, 1 / std::sqrt(Sw), 1e-9, "mean error");
+    expect_rel(g.section.mean.hi95 - 12, 1.96 / std::sqrt(Sw), 1e-9, "mean hi95");
+    EXPECT_TRUE(g.section.slope_consistent_with_zero);
+    EXPECT_NEAR(g.section.slope_p, 1, 1e-9);
+}
+
+// A scatter larger than the intervals allow still widens the errors by sqrt(chi2/dof).
+TEST(FitErrors, LargeScatterWidensTheErrors) {
+    const double L = 20, E = 0.375, s = 1.0 / 16, sig = 0.1;
+    const double off[] = {0.3, -0.3, -0.3, 0.3};  // residuals symmetric about the middle
+    std::vector<FitPoint> pts;
+    for (int k = 0; k < 4; ++k) pts.push_back(make_point(k + 1, {L, 3.0 + k, E, s}, 10 + 2 * (3.0 + k) + off[k], sig));
+    const Fit f = fit_section(pts, SectionAxis::h);
+    ASSERT_TRUE(f.ok) << f.message;
+    // The symmetric residuals are orthogonal to the line: chi2 = 4 (0.3 / 0.1)^2 = 36, dof = 2.
+    EXPECT_NEAR(f.chi2, 36, 1e-9);
+    expect_rel(f.error_scale, std::sqrt(18.0), 1e-9, "error scale");
+    const FitConstant& c = get(f, "slope");
+    expect_rel(c.std_error, c.std_error_plain * std::sqrt(18.0), 1e-9, "slope error");
+    expect_rel(c.hi95 - c.value, kT2 * c.std_error, 1e-6, "slope hi95");
 }
 
 // ---------------------------------------------------------------- consistency check
