@@ -48,6 +48,8 @@ add_library(wetsweep_service STATIC
   orchestrator/spec.cpp
   orchestrator/point_json.cpp
   orchestrator/measured_cf.cpp
+  orchestrator/csv.cpp
+  orchestrator/store_csv.cpp
   orchestrator/store.cpp
   orchestrator/local_executor.cpp
   orchestrator/slurm_executor.cpp

@@ -2,7 +2,8 @@
 
 #include <cmath>
 #include <ctime>
-#include <sstream>
+
+#include "orchestrator/store_csv.hpp"
 
 namespace wetsweep::api_detail {
 
@@ -50,23 +51,6 @@ json progress_json(const Progress& p) {
 }
 
 bool run_done(const RunRow& r) { return r.status == "done"; }
-
-// Shortest round-trip text of a number (an integral value without ".0"); "" when unknown.
-std::string csv_num(double v) {
-    if (!std::isfinite(v)) return "";
-    if (v == std::floor(v) && std::fabs(v) < 1e15) return std::to_string(static_cast<long long>(v));
-    return json(v).dump();
-}
-
-std::string csv_text(const std::string& s) {
-    if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
-    std::string out = "\"";
-    for (char c : s) {
-        if (c == '"') out += '"';
-        out += c;
-    }
-    return out + "\"";
-}
 
 }  // namespace
 
@@ -189,35 +173,22 @@ json event_view(const EventRow& e) {
 }
 
 std::string points_csv(const std::vector<PointRow>& points) {
-    std::ostringstream o;
-    o << "point_id,idx,L,h,E_cb,s_cb,N,seed,status,round,bracketed,F_ex,lo,hi,F_ex_L,w,w_rel,runs,undecided,cpu_s,"
-         "stop_reason\r\n";
+    CsvWriter w(point_csv_columns());
     for (const PointRow& p : points) {
-        const bool known = std::isfinite(p.F_ex);
-        o << p.id << ',' << p.idx << ',' << csv_num(p.L) << ',' << csv_num(p.h) << ',' << csv_num(p.E_cb) << ','
-          << csv_num(p.s_cb) << ',' << p.N << ',' << p.seed << ',' << csv_text(p.status) << ',' << p.round << ','
-          << (p.bracketed ? "true" : "false") << ',' << csv_num(p.F_ex) << ',' << (known ? csv_num(p.lo) : "") << ','
-          << (known ? csv_num(p.hi) : "") << ',' << (known ? csv_num(p.F_ex * p.L) : "") << ',' << csv_num(p.w) << ','
-          << csv_num(p.w_rel) << ',' << p.runs << ',' << p.undecided << ',' << csv_num(p.cpu_s) << ','
-          << csv_text(p.stop_reason) << "\r\n";
+        point_csv_fields(w, p);
+        w.end_row();
     }
-    return o.str();
+    return w.str();
 }
 
 std::string runs_csv(const std::vector<std::pair<std::int64_t, std::vector<RunRow>>>& runs_by_point) {
-    std::ostringstream o;
-    o << "point_id,round,run_id,F,seed,status,outcome,stop_reason,t_decided,t_end,events,cpu_s,wall_s,attempts,host\r\n";
-    for (const auto& [pid, runs] : runs_by_point) {
+    CsvWriter w(run_csv_columns());
+    for (const auto& [pid, runs] : runs_by_point)
         for (const RunRow& r : runs) {
-            const bool done = run_done(r);
-            o << pid << ',' << r.round << ',' << r.id << ',' << csv_num(r.F) << ',' << r.seed << ','
-              << csv_text(r.status) << ',' << (done ? csv_text(r.outcome) : "") << ',' << csv_text(r.stop_reason)
-              << ',' << (done && r.outcome != "undecided" ? csv_num(r.t_decided) : "") << ','
-              << (done ? csv_num(r.t_end) : "") << ',' << r.events << ',' << csv_num(r.cpu_s) << ','
-              << csv_num(r.wall_s) << ',' << r.attempts << ',' << csv_text(r.host) << "\r\n";
+            run_csv_fields(w, pid, r);
+            w.end_row();
         }
-    }
-    return o.str();
+    return w.str();
 }
 
 }  // namespace wetsweep::api_detail

@@ -381,7 +381,7 @@ TEST_F(ApiTest, PointEstimatesOpenBoundsAndCompleteStudies) {
     auto csv = cli->Get("/api/studies/" + std::to_string(id) + "/export.csv");
     ASSERT_TRUE(csv);
     EXPECT_NE(csv->body.find(",complete,0,true,1.2,1.1,1.3,"), std::string::npos) << csv->body;
-    EXPECT_NE(csv->body.find(",running,0,false,1.2,1.1,,"), std::string::npos) << csv->body;  // open: empty
+    EXPECT_NE(csv->body.find(",running,0,false,1.2,1.1,inf,"), std::string::npos) << csv->body;  // open: inf
     expect_error(cli->Get("/api/studies/" + std::to_string(id) + "/export.csv?kind=nope"), 400, "bad_parameter");
 
     // Complete: a cancel has nothing to do and says so; the study is left as it is.
