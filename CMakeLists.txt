@@ -48,6 +48,7 @@ add_library(wetsweep_service STATIC
   orchestrator/spec.cpp
   orchestrator/point_json.cpp
   orchestrator/measured_cf.cpp
+  orchestrator/fit_points.cpp
   orchestrator/csv.cpp
   orchestrator/store_csv.cpp
   orchestrator/store.cpp

@@ -6,14 +6,16 @@
 #include <string>
 #include <vector>
 
+#include "orchestrator/fit_points.hpp"
 #include "orchestrator/store.hpp"
 
 namespace wetsweep::api_detail {
 
-// fit_report_json(fit_all(...)) over the points with a bracketed estimate; null (with why) when
-// no fit can be made. C_f: each point's measured C_f (orchestrator/measured_cf.hpp; NaN when
-// unknown), parallel to points. bracketed: the points given to the fits.
-nlohmann::json collapse_fit(const std::vector<PointRow>& points, const std::vector<double>& C_f, int& bracketed,
-                            std::string& why);
+// fit_report_json(fit_all(...)) over the points select_fit_points() picks (the report's rule,
+// orchestrator/fit_points.hpp); null (with why) when no selected point has a bracketed
+// estimate or no fit can be made. C_f: each point's measured C_f (orchestrator/measured_cf.hpp;
+// NaN when unknown), parallel to points. selection: what was picked.
+nlohmann::json collapse_fit(const std::vector<PointRow>& points, const std::vector<double>& C_f,
+                            FitSelection& selection, std::string& why);
 
 }  // namespace wetsweep::api_detail

@@ -353,13 +353,14 @@ HttpResponse fit_of(Context& ctx, const std::vector<std::int64_t>& ids) {
         return all;
     });
     std::string why;
-    int bracketed = 0;
-    json fit = collapse_fit(points, C_f, bracketed, why);
+    FitSelection selection;
+    json fit = collapse_fit(points, C_f, selection, why);
     if (fit.is_null()) fail(404, "no_fit", why);
     // The report as server/fit_json.hpp writes it, with what it was made from beside it.
     fit["studies"] = ids;
     fit["points"] = points.size();
-    fit["points_bracketed"] = bracketed;
+    fit["points_distinct"] = selection.distinct;
+    fit["points_bracketed"] = selection.points.size();  // kept for old clients: = points_given
     return json_response(200, fit);
 }
 

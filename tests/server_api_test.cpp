@@ -450,8 +450,11 @@ TEST_F(ApiTest, FitIsNotFoundUntilAPointIsBracketed) {
                                  std::to_string(id)));
     EXPECT_EQ(both["studies"], json::array({id, id2}));
     EXPECT_EQ(both["points"], 4);
-    EXPECT_EQ(both["points_bracketed"], 3);
-    EXPECT_EQ(both["points_given"], 3);
+    // The second study repeats the first one's points (same spec, same seeds, same runs): each
+    // is counted once (orchestrator/fit_points.hpp).
+    EXPECT_EQ(both["points_distinct"], 2);
+    EXPECT_EQ(both["points_bracketed"], 2);
+    EXPECT_EQ(both["points_given"], 2);
 }
 
 TEST_F(ApiTest, EventsHealthAndMetrics) {
