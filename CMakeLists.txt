@@ -81,7 +81,14 @@ add_library(wetsweep_app STATIC
   app/threshold_command.cpp
   app/serve_command.cpp
   app/client_commands.cpp
-  app/report_command.cpp)
+  app/report_command.cpp
+  app/report_model.cpp
+  app/report_views.cpp
+  app/report_format.cpp
+  app/report_files.cpp
+  app/report_csv.cpp
+  app/report_plots.cpp
+  app/report_markdown.cpp)
 target_link_libraries(wetsweep_app PUBLIC wetsweep_engine wetsweep_orchestrator wetsweep_service wetsweep_server
   nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_definitions(wetsweep_app PRIVATE WETSWEEP_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web/dist")

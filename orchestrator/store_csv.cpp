@@ -5,9 +5,9 @@
 namespace wetsweep {
 
 const std::vector<std::string>& point_csv_columns() {
-    static const std::vector<std::string> c{"point_id", "idx",  "L",      "h",     "E_cb",      "s_cb",   "N",
-                                            "seed",     "status", "round", "bracketed", "F_ex", "lo",   "hi",
-                                            "F_ex_L",   "w",    "w_rel",  "runs",  "undecided", "cpu_s",  "stop_reason"};
+    static const std::vector<std::string> c{
+        "point_id", "idx", "L",  "h",      "E_cb", "s_cb",  "N",    "seed",      "status", "round",      "bracketed",
+        "F_ex",     "lo",  "hi", "F_ex_L", "w",    "w_rel", "runs", "undecided", "cpu_s",  "stop_reason"};
     return c;
 }
 
@@ -21,9 +21,9 @@ void point_csv_fields(CsvWriter& w, const PointRow& p) {
 }
 
 const std::vector<std::string>& run_csv_columns() {
-    static const std::vector<std::string> c{"point_id", "round",     "run_id", "F",      "seed",
-                                            "status",   "outcome",   "stop_reason", "t_decided", "t_end",
-                                            "events",   "cpu_s",     "wall_s", "attempts", "host"};
+    static const std::vector<std::string> c{"point_id", "round",   "run_id",      "F",         "seed",
+                                            "status",   "outcome", "stop_reason", "t_decided", "t_end",
+                                            "events",   "cpu_s",   "wall_s",      "attempts",  "host"};
     return c;
 }
 
@@ -31,10 +31,19 @@ void run_csv_fields(CsvWriter& w, std::int64_t point_id, const RunRow& r) {
     const bool done = r.status == "done";
     const bool decided = done && r.outcome != "undecided";
     w.integer(point_id).integer(r.round).integer(r.id).number(r.F).unsigned_integer(r.seed).text(r.status);
-    if (done) w.text(r.outcome); else w.empty();
+    if (done)
+        w.text(r.outcome);
+    else
+        w.empty();
     w.text(r.stop_reason);
-    if (decided) w.number(r.t_decided); else w.empty();
-    if (done) w.number(r.t_end); else w.empty();
+    if (decided)
+        w.number(r.t_decided);
+    else
+        w.empty();
+    if (done)
+        w.number(r.t_end);
+    else
+        w.empty();
     w.unsigned_integer(r.events).number(r.cpu_s).number(r.wall_s).integer(r.attempts).text(r.host);
 }
 

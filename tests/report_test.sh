@@ -102,8 +102,16 @@ for pid, F, lo, hi in db.execute("SELECT id, F_ex, lo, hi FROM points WHERE stud
     r = rows[pid]
     assert abs(float(r["F_ex"]) - F) <= 1e-12 * F and abs(float(r["lo"]) - lo) <= 1e-12 * lo, (r, F, lo)
     assert abs(float(r["F_ex_L"]) - 6 * F) <= 1e-9, r
-    assert r["in_fits"] == "1", r
+    assert r["in_fits"] == "true", r
 EOF
+# One CSV dialect: CRLF line ends, and the report's CSVs start with the API's export columns.
+check "points.csv lines end in CRLF" python3 -c "
+d = open('$R/points.csv', 'rb').read()
+assert d.endswith(b'\r\n') and d.count(b'\n') == d.count(b'\r\n'), d[:200]"
+api_points_head=$("$BIN" export 1 --csv --db "$DB" | head -1 | tr -d '\r\n')
+api_runs_head=$("$BIN" export 1 --csv --runs --db "$DB" | head -1 | tr -d '\r\n')
+check "points.csv starts with export.csv's columns" grep -qF "$api_points_head,study_id," "$R/points.csv"
+check "runs.csv starts with export.csv's columns" grep -qF "$api_runs_head,study_id," "$R/runs.csv"
 check "spec-1.json is the spec as submitted" python3 -c "
 import json, sys
 assert json.load(open('$R/spec-1.json')) == json.load(open('$SRC/studies/smoke.json'))"

@@ -23,8 +23,10 @@
 #include <thread>
 #include <vector>
 
+#include "app/report_model.hpp"
 #include "orchestrator/store.hpp"
 #include "server/api.hpp"
+#include "server/fit_json.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -455,6 +457,63 @@ TEST_F(ApiTest, FitIsNotFoundUntilAPointIsBracketed) {
     EXPECT_EQ(both["points_distinct"], 2);
     EXPECT_EQ(both["points_bracketed"], 2);
     EXPECT_EQ(both["points_given"], 2);
+}
+
+// A master study and two sections crossing it share points (same parameters and seed): the
+// API's fit over the three counts each shared point once, leaves out a point that is not
+// complete, and is the report's fits.json (app/report_model.hpp) key for key.
+TEST_F(ApiTest, FitOverAMasterAndItsSectionsIsTheReports) {
+    start();
+    auto spec = [](const std::string& name, const std::string& h, const std::string& E) {
+        return R"({"name": ")" + name + R"(", "grid": {"L": 6, "h": )" + h + R"(, "E_cb": )" + E +
+               R"(, "s_cb": 0.0625}, "protocol": {"t_max": 60, "tolerance": 0.1, "batch": 2, "seed": 7,
+               "cpu_budget_s": 0, "max_runs": 40}})";
+    };
+    auto submit_spec = [&](const std::string& body) {
+        auto r = post_spec(body);
+        EXPECT_TRUE(r && r->status == 201) << (r ? r->body : "no answer");
+        return r ? body_of(r).value("id", std::int64_t{0}) : 0;
+    };
+    const std::int64_t master = submit_spec(spec("master", "[2, 3]", "[0.375, 0.5]"));  // 4 points
+    const std::int64_t sec_h = submit_spec(spec("section h", "[2, 3]", "0.375"));       // both shared
+    const std::int64_t sec_E = submit_spec(spec("section E", "2", "[0.375, 0.5, 0.6, 0.7]"));  // 2 shared
+    {
+        // What the daemon would store: the same estimate at a shared point (the same runs), and
+        // at E_cb = 0.7 a bracketed estimate of a point still running.
+        Store s(db);
+        for (std::int64_t sid : {master, sec_h, sec_E})
+            for (const auto& p : s.points(sid)) {
+                wetsweep::PointUpdate u;
+                const bool running = p.E_cb > 0.65;
+                u.status = running ? "running" : "complete";
+                u.bracketed = true;
+                u.F_ex = 0.5 + 0.1 * p.h + 2 * p.E_cb + 0.01 * (p.h * p.h);
+                u.lo = u.F_ex * 0.95;
+                u.hi = u.F_ex * 1.06;
+                u.runs = 12;
+                s.update_point(p.id, u);
+            }
+    }
+    const std::string ids = std::to_string(master) + "," + std::to_string(sec_h) + "," + std::to_string(sec_E);
+    const json api = body_of(cli->Get("/api/fit?studies=" + ids));
+    EXPECT_EQ(api["points"], 10);          // rows of the three studies
+    EXPECT_EQ(api["points_distinct"], 6);  // 4 of the master, E_cb = 0.6 and 0.7 of section E
+    EXPECT_EQ(api["points_given"], 5);     // complete ones: not the running E_cb = 0.7
+    EXPECT_EQ(api["points_used"], 5);
+
+    json report;
+    {
+        Store s(db, true);
+        const wetsweep::app::report::ReportData rep = wetsweep::app::report::load_report(s, {master, sec_h, sec_E});
+        report = json::parse(wetsweep::fit_report_json(rep.fits).dump());
+    }
+    ASSERT_TRUE(report.is_object());
+    for (auto it = report.begin(); it != report.end(); ++it) EXPECT_EQ(api[it.key()], it.value()) << it.key();
+    EXPECT_EQ(api["points_given"], report["points_given"]);
+
+    // One study alone: its own four points.
+    const json one = body_of(cli->Get("/api/studies/" + std::to_string(master) + "/fit"));
+    EXPECT_EQ(one["points_given"], 4);
 }
 
 TEST_F(ApiTest, EventsHealthAndMetrics) {
