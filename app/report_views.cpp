@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 
 #include "app/report_format.hpp"
 
@@ -37,10 +36,10 @@ std::string model_name(const Fit& f) {
     return f.model + " model";
 }
 
-std::vector<std::string> make_notes(const ReportData& rep, const std::vector<std::string>& plot_errors) {
-    std::vector<std::string> notes;
-    const FitReport& fr = rep.fits;
-    // Studies that are not finished.
+namespace {
+
+// Studies that are not finished.
+void study_notes(const ReportData& rep, std::vector<std::string>& notes) {
     for (const StudyInfo& s : rep.studies)
         if (s.row.status != "complete") {
             int done = 0;
@@ -50,7 +49,10 @@ std::vector<std::string> make_notes(const ReportData& rep, const std::vector<std
                             " points complete. This report is a snapshot; the fits use the complete points only." +
                             (s.row.message.empty() ? "" : " Message: " + s.row.message));
         }
-    // Sections of L.
+}
+
+// Sections of L whose F_ex L depends on L, or where that is not tested.
+void section_notes(const FitReport& fr, std::vector<std::string>& notes) {
     for (const Fit& f : fr.fits) {
         if (f.section.varied != "L") continue;
         const SectionInfo& s = f.section;
@@ -65,7 +67,12 @@ std::vector<std::string> make_notes(const ReportData& rep, const std::vector<std
             notes.push_back("Section L (" + fixed_text(s, false) + "): " + s.slope_verdict +
                             "; whether F_ex L depends on L is not tested.");
     }
-    // The models.
+}
+
+// The models: the consistency verdict, a master model that misfits, points off its collapse,
+// a measured C_f unlike the stated one, exact fits.
+void model_notes(const ReportData& rep, std::vector<std::string>& notes) {
+    const FitReport& fr = rep.fits;
     const Consistency& c = fr.consistency;
     auto without = [](std::string v, const std::string& prefix) {
         return v.compare(0, prefix.size(), prefix) == 0 ? v.substr(prefix.size()) : v;
@@ -103,8 +110,10 @@ std::vector<std::string> make_notes(const ReportData& rep, const std::vector<std
         if (f.solved && f.dof == 0)
             notes.push_back("The " + model_name(f) + " fit is exact (" + std::to_string(f.n_used) + " points for " +
                             std::to_string(f.rank) + " constants): its constants have no errors.");
-    // Points.
-    std::set<std::int64_t> said;
+}
+
+// Points failed, canceled, unbracketed, wider than asked or mostly undecided.
+void point_notes(const ReportData& rep, std::vector<std::string>& notes) {
     for (const PointInfo& pi : rep.points) {
         const PointRow& p = pi.row;
         const std::string who = "Point " + std::to_string(p.id) + " (" + point_params(p) + ")";
@@ -131,6 +140,16 @@ std::vector<std::string> make_notes(const ReportData& rep, const std::vector<std
             notes.push_back(who + ": " + std::to_string(p.undecided) + " of " + std::to_string(p.runs) +
                             " runs undecided at t_max (they carry no information on F_ex).");
     }
+}
+
+}  // namespace
+
+std::vector<std::string> make_notes(const ReportData& rep, const std::vector<std::string>& plot_errors) {
+    std::vector<std::string> notes;
+    study_notes(rep, notes);
+    section_notes(rep.fits, notes);
+    model_notes(rep, notes);
+    point_notes(rep, notes);
     int failed_runs = 0;
     for (const auto& [id, r] : rep.runs) failed_runs += r.status == "failed";
     if (failed_runs) notes.push_back(std::to_string(failed_runs) + " runs failed (see runs.csv, status failed).");
