@@ -1,4 +1,4 @@
--- The wetsweep store, schema version 1. Compiled into the binary (orchestrator/store.cpp);
+-- The wetsweep store, schema version 2. Compiled into the binary (orchestrator/store.cpp);
 -- a database is stamped with PRAGMA application_id = 0x57535750 ('WSWP') and
 -- PRAGMA user_version = the schema version, so a foreign or newer file is refused, never
 -- overwritten. Times are Unix seconds (REAL). States use the workflow vocabulary:
@@ -85,6 +85,14 @@ CREATE TABLE events (
   kind     TEXT NOT NULL,
   study_id INTEGER, point_id INTEGER, run_id INTEGER,
   message  TEXT NOT NULL DEFAULT ''
+);
+
+-- Idempotency-Key headers of POST /api/studies (version 2): a retried submission with the
+-- same key finds the study the first one made. Kept for as long as the study.
+CREATE TABLE idempotency_keys (
+  key        TEXT PRIMARY KEY,
+  study_id   INTEGER NOT NULL REFERENCES studies(id),
+  created_at REAL NOT NULL
 );
 
 CREATE INDEX points_by_study ON points(study_id, idx);

@@ -21,9 +21,14 @@ double now_s() {
     return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-// Migrations from version v to v + 1, index v - 1. The schema file is version 1; a later
-// change appends its ALTER statements here and bumps kSchemaVersion and schema.sql together.
-const char* const kMigrations[] = {nullptr};
+// Migrations from version v to v + 1, index v - 1. A change of the schema appends its
+// statements here and bumps kSchemaVersion and schema.sql together (a new store is made
+// from schema.sql directly).
+const char* const kMigrations[] = {
+    // 1 -> 2: the Idempotency-Key headers of submissions.
+    "CREATE TABLE idempotency_keys (key TEXT PRIMARY KEY, study_id INTEGER NOT NULL REFERENCES studies(id), "
+    "created_at REAL NOT NULL);",
+};
 
 // Binds by position, from 1. Doubles that are NaN are stored as NULL; +inf (an open bound)
 // too: the column is read back as NaN or +inf by the caller's convention.
@@ -270,7 +275,8 @@ void Store::check_and_migrate() {
 // ---------------------------------------------------------------------------------------
 // Studies
 
-std::int64_t Store::insert_study(const StudySpec& spec, const std::string& spec_json) {
+std::int64_t Store::insert_study(const StudySpec& spec, const std::string& spec_json,
+                                 const std::string& idempotency_key) {
     std::int64_t id = 0;
     transaction([&] {
         const double t = now_s();
@@ -291,9 +297,23 @@ std::int64_t Store::insert_study(const StudySpec& spec, const std::string& spec_
                 static_cast<std::int64_t>(p.scene.N))(std::to_string(p.scene.seed))(point_spec_json(p))(t);
             if (sqlite3_step(pst) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
         }
+        if (!idempotency_key.empty()) {
+            sqlite3_stmt* kst = prepare("INSERT INTO idempotency_keys(key, study_id, created_at) VALUES(?,?,?)");
+            Reset rk{kst};
+            Binder{kst}(idempotency_key)(id)(t);
+            if (sqlite3_step(kst) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+        }
         log("submitted", spec.name + ": " + std::to_string(spec.points.size()) + " points", id);
     });
     return id;
+}
+
+std::optional<std::int64_t> Store::study_of_key(const std::string& idempotency_key) {
+    sqlite3_stmt* st = prepare("SELECT study_id FROM idempotency_keys WHERE key=?");
+    Reset r{st};
+    Binder{st}(idempotency_key);
+    if (sqlite3_step(st) != SQLITE_ROW) return std::nullopt;
+    return col_int(st, 0);
 }
 
 bool Store::cancel_study(std::int64_t id, const std::string& why) {
@@ -358,6 +378,17 @@ std::optional<StudyRow> Store::study(std::int64_t id) {
     sqlite3_stmt* st = prepare(sql.c_str());
     Reset r{st};
     Binder{st}(id);
+    if (sqlite3_step(st) != SQLITE_ROW) return std::nullopt;
+    StudyRow row = read_study(st);
+    fill_progress(row);
+    return row;
+}
+
+std::optional<StudyRow> Store::study_named(const std::string& name) {
+    static const std::string sql = std::string(kStudySelect) + "WHERE s.name=? ORDER BY s.id LIMIT 1";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(name);
     if (sqlite3_step(st) != SQLITE_ROW) return std::nullopt;
     StudyRow row = read_study(st);
     fill_progress(row);

@@ -114,19 +114,24 @@ public:
     Store(const Store&) = delete;
     Store& operator=(const Store&) = delete;
 
-    static constexpr int kSchemaVersion = 1;
+    static constexpr int kSchemaVersion = 2;
     const std::string& path() const { return path_; }
     // Directory under which run directories are made: PATH.runs/ beside the database.
     std::string runs_dir() const { return path_ + ".runs"; }
 
     // ---- studies (any client) ----
-    std::int64_t insert_study(const StudySpec& spec, const std::string& spec_json);
+    // idempotency_key: stored with the study (unique; a key already stored throws StoreError).
+    std::int64_t insert_study(const StudySpec& spec, const std::string& spec_json,
+                              const std::string& idempotency_key = "");
+    // The study submitted under an Idempotency-Key, if any.
+    std::optional<std::int64_t> study_of_key(const std::string& idempotency_key);
     // Marks a study and its unfinished points canceled; true if it exists. Idempotent.
     bool cancel_study(std::int64_t id, const std::string& why);
 
     // ---- reads ----
     std::vector<StudyRow> studies();
     std::optional<StudyRow> study(std::int64_t id);
+    std::optional<StudyRow> study_named(const std::string& name);  // the oldest of that name
     std::vector<PointRow> points(std::int64_t study_id);
     std::optional<PointRow> point(std::int64_t id);
     std::vector<RunRow> point_runs(std::int64_t point_id);

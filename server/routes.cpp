@@ -213,7 +213,20 @@ std::string media_type(const std::string& content_type) {
     return t;
 }
 
+// The Idempotency-Key header: "" when absent; 1 to 255 visible ASCII characters otherwise.
+std::string idempotency_key(const HttpRequest& req) {
+    const std::string* k = req.header("idempotency-key");
+    if (!k) return "";
+    const bool ok = !k->empty() && k->size() <= 255 &&
+                    std::all_of(k->begin(), k->end(), [](unsigned char c) { return c > 0x20 && c < 0x7f; });
+    if (!ok)
+        fail(400, "bad_parameter", "Idempotency-Key must be 1 to 255 visible ASCII characters (no spaces)",
+             "Idempotency-Key");
+    return *k;
+}
+
 HttpResponse post_study(Context& ctx, const HttpRequest& req, const Params&) {
+    const std::string key = idempotency_key(req);
     if (const std::string* ct = req.header("content-type")) {
         const std::string t = media_type(*ct);
         if (!t.empty() && t != "application/json")
@@ -236,13 +249,33 @@ HttpResponse post_study(Context& ctx, const HttpRequest& req, const Params&) {
     if (!sp.errors.empty()) return spec_errors(sp.errors);
     if (sp.spec.points.empty()) return spec_errors({{"grid", "the spec has no grid point"}});
     const json j = json::parse(req.body);  // valid: parse_spec_text parsed it
+    const std::string spec_json = dump(j);  // keys sorted, no spaces: equal for equal JSON
 
+    // With a key: the lookup and the insert in one write transaction. A key seen before with
+    // the same spec answers the study it made (200); with another spec, 422.
     StudyRow row;
+    bool replayed = false;
     with_write(ctx, [&](Store& w) {
-        const std::int64_t id = w.insert_study(sp.spec, dump(j));
-        auto s = w.study(id);
-        if (!s) fail(500, "internal", "the study was stored but cannot be read back");
-        row = *s;
+        w.transaction([&] {
+            std::int64_t id = 0;
+            if (!key.empty()) {
+                if (const auto old = w.study_of_key(key)) {
+                    auto s = w.study(*old);
+                    if (!s) fail(500, "internal", "Idempotency-Key '" + key + "' names a study that is not stored");
+                    if (s->spec_json != spec_json)
+                        fail(422, "idempotency_conflict",
+                             "Idempotency-Key '" + key + "' was used for study " + std::to_string(s->id) + " ('" +
+                                 s->name + "') with another body; a new submission needs a new key",
+                             "Idempotency-Key");
+                    id = *old;
+                    replayed = true;
+                }
+            }
+            if (!replayed) id = w.insert_study(sp.spec, spec_json, key);
+            auto s = w.study(id);
+            if (!s) fail(500, "internal", "the study was stored but cannot be read back");
+            row = *s;
+        });
     });
     json out = {{"id", row.id},
                 {"name", row.name},
@@ -250,8 +283,9 @@ HttpResponse post_study(Context& ctx, const HttpRequest& req, const Params&) {
                 {"priority", row.priority},
                 {"points_total", row.progress.points_total},
                 {"links", study_links(row.id, true)}};
-    HttpResponse r = json_response(201, out);
+    HttpResponse r = json_response(replayed ? 200 : 201, out);
     r.headers.emplace_back("Location", "/api/studies/" + std::to_string(row.id));
+    if (replayed) r.headers.emplace_back("Idempotent-Replayed", "true");
     return r;
 }
 

@@ -251,6 +251,99 @@ TEST_F(ApiTest, SubmitListGetPointsCancel) {
     for (const json& p : pts2["points"]) EXPECT_EQ(p["status"], "canceled");
 }
 
+// Idempotency-Key: a retry with the same key and the same body (spaces and key order aside)
+// answers the first study, 200; another body under that key is 422 and stores nothing.
+TEST_F(ApiTest, IdempotencyKeySameBodySameStudy) {
+    start();
+    const httplib::Headers key = {{"Idempotency-Key", "retry-1"}};
+    auto first = cli->Post("/api/studies", key, kSpec, "application/json");
+    ASSERT_TRUE(first);
+    ASSERT_EQ(first->status, 201) << first->body;
+    const json a = json::parse(first->body);
+    EXPECT_FALSE(first->has_header("Idempotent-Replayed"));
+    // The same JSON written otherwise: one line, keys in another order.
+    const std::string same = json::parse(kSpec).dump();
+    std::string reordered = R"({"protocol": {"max_runs": 40, "cpu_budget_s": 0, "seed": 7, "batch": 2, "tolerance": 0.1,)"
+                            R"( "t_max": 60}, "grid": {"s_cb": 0.0625, "E_cb": 0.375, "h": [2, 3], "L": 6},)"
+                            R"( "description": "two points", "name": "api-test"})";
+    for (const std::string& body : {std::string(kSpec), same, reordered}) {
+        auto again = cli->Post("/api/studies", key, body, "application/json");
+        ASSERT_TRUE(again);
+        EXPECT_EQ(again->status, 200) << again->body;
+        const json b = json::parse(again->body);
+        EXPECT_EQ(b["id"], a["id"]);
+        EXPECT_EQ(b["name"], "api-test");
+        EXPECT_EQ(b["points_total"], 2);
+        EXPECT_EQ(again->get_header_value("Location"), "/api/studies/" + std::to_string(a["id"].get<std::int64_t>()));
+        EXPECT_EQ(again->get_header_value("Idempotent-Replayed"), "true");
+    }
+    EXPECT_EQ(body_of(cli->Get("/api/studies"))["studies"].size(), 1u);
+    // Another key, or no key: a new study each time.
+    auto other = cli->Post("/api/studies", {{"Idempotency-Key", "retry-2"}}, kSpec, "application/json");
+    ASSERT_TRUE(other);
+    EXPECT_EQ(other->status, 201);
+    EXPECT_NE(json::parse(other->body)["id"], a["id"]);
+    EXPECT_EQ(submit() > 0, true);
+    EXPECT_EQ(body_of(cli->Get("/api/studies"))["studies"].size(), 3u);
+    Store s(db, true);
+    int submitted = 0;
+    for (const auto& e : s.events(0, 100)) submitted += e.kind == "submitted";
+    EXPECT_EQ(submitted, 3);
+}
+
+TEST_F(ApiTest, IdempotencyKeyWithAnotherBodyIs422) {
+    start();
+    const httplib::Headers key = {{"Idempotency-Key", "k-42"}};
+    auto first = cli->Post("/api/studies", key, kSpec, "application/json");
+    ASSERT_TRUE(first);
+    ASSERT_EQ(first->status, 201);
+    const std::int64_t id = json::parse(first->body)["id"];
+    json changed = json::parse(kSpec);
+    changed["protocol"]["seed"] = 8;
+    const json e = expect_error(cli->Post("/api/studies", key, changed.dump(), "application/json"), 422,
+                                "idempotency_conflict");
+    EXPECT_EQ(e["field"], "Idempotency-Key");
+    const std::string msg = e["message"];
+    EXPECT_NE(msg.find("k-42"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("study " + std::to_string(id)), std::string::npos) << msg;
+    EXPECT_EQ(body_of(cli->Get("/api/studies"))["studies"].size(), 1u);
+    // A body that is not a valid spec is refused as such, key or not, and stores no key.
+    expect_error(cli->Post("/api/studies", {{"Idempotency-Key", "k-43"}}, "{\"name\": 3}", "application/json"), 422,
+                 "invalid_spec");
+    auto later = cli->Post("/api/studies", {{"Idempotency-Key", "k-43"}}, kSpec, "application/json");
+    ASSERT_TRUE(later);
+    EXPECT_EQ(later->status, 201) << later->body;
+    // Malformed keys: with a space, a control character, too long. (An empty header field is
+    // dropped by the HTTP library, so an empty key is no key.)
+    for (const std::string& bad : {std::string("a b"), std::string("a\x7f"), std::string(256, 'x')}) {
+        const json b = expect_error(cli->Post("/api/studies", {{"Idempotency-Key", bad}}, kSpec, "application/json"), 400,
+                                    "bad_parameter");
+        EXPECT_EQ(b["field"], "Idempotency-Key");
+    }
+    EXPECT_EQ(body_of(cli->Get("/api/studies"))["studies"].size(), 2u);
+}
+
+// Keys are in the store: a new server on the same database (a daemon restart) still knows them.
+TEST_F(ApiTest, IdempotencyKeysSurviveARestart) {
+    start();
+    const httplib::Headers key = {{"Idempotency-Key", "before-restart"}};
+    auto first = cli->Post("/api/studies", key, kSpec, "application/json");
+    ASSERT_TRUE(first);
+    ASSERT_EQ(first->status, 201);
+    const std::int64_t id = json::parse(first->body)["id"];
+    cli.reset();
+    server.reset();
+    start();
+    auto again = cli->Post("/api/studies", key, kSpec, "application/json");
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->status, 200) << again->body;
+    EXPECT_EQ(json::parse(again->body)["id"], id);
+    json changed = json::parse(kSpec);
+    changed["name"] = "renamed";
+    expect_error(cli->Post("/api/studies", key, changed.dump(), "application/json"), 422, "idempotency_conflict");
+    EXPECT_EQ(body_of(cli->Get("/api/studies"))["studies"].size(), 1u);
+}
+
 TEST_F(ApiTest, RunsAndSeriesOfAFinishedRun) {
     start();
     const std::int64_t id = submit();

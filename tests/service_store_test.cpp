@@ -229,6 +229,60 @@ TEST(Store, RefusesForeignNewerAndDamagedFilesUntouched) {
     for (const auto& p : {junk, other, newer}) std::remove(p.c_str());
 }
 
+// A version-1 store (made before the Idempotency-Key table) is migrated on opening: its
+// studies are kept, the table is there, the version is 2; a reader refuses it until then.
+TEST(Store, Version1StoreIsMigrated) {
+    const std::string db = temp_path("v1.db");
+    std::int64_t id = 0;
+    {
+        Store s(db);
+        id = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    }
+    {
+        sqlite3* d = nullptr;
+        sqlite3_open(db.c_str(), &d);
+        ASSERT_EQ(sqlite3_exec(d, "DROP TABLE idempotency_keys; PRAGMA user_version = 1;", nullptr, nullptr, nullptr),
+                  SQLITE_OK);
+        sqlite3_close(d);
+    }
+    EXPECT_THROW(Store(db, true), StoreError);
+    {
+        Store s(db);
+        ASSERT_TRUE(s.study(id));
+        EXPECT_EQ(s.study(id)->name, "two");
+        EXPECT_EQ(s.points(id).size(), 2u);
+        const std::int64_t id2 = s.insert_study(spec_of(kTwoPoints), kTwoPoints, "key-1");
+        EXPECT_EQ(s.study_of_key("key-1"), id2);
+    }
+    sqlite3* d = nullptr;
+    sqlite3_open(db.c_str(), &d);
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(d, "PRAGMA user_version", -1, &st, nullptr);
+    ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+    EXPECT_EQ(sqlite3_column_int(st, 0), 2);
+    sqlite3_finalize(st);
+    sqlite3_close(d);
+    std::remove(db.c_str());
+}
+
+// A key names one study; a key stored twice is refused and the second study is not stored.
+TEST(Store, IdempotencyKeysAndStudiesByName) {
+    const std::string db = temp_path("keys.db");
+    Store s(db);
+    EXPECT_FALSE(s.study_of_key("k"));
+    EXPECT_FALSE(s.study_named("two"));
+    const std::int64_t a = s.insert_study(spec_of(kTwoPoints), kTwoPoints, "k");
+    const std::int64_t b = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    EXPECT_EQ(s.study_of_key("k"), a);
+    EXPECT_THROW(s.insert_study(spec_of(kTwoPoints), kTwoPoints, "k"), StoreError);
+    EXPECT_EQ(s.studies().size(), 2u);
+    ASSERT_TRUE(s.study_named("two"));
+    EXPECT_EQ(s.study_named("two")->id, std::min(a, b));  // the oldest of that name
+    EXPECT_EQ(s.study_named("two")->progress.points_total, 2);
+    EXPECT_FALSE(s.study_named("tw"));
+    std::remove(db.c_str());
+}
+
 TEST(Store, FailedTransactionLeavesNothing) {
     const std::string db = temp_path("e.db");
     Store s(db);
