@@ -78,7 +78,8 @@ add_library(wetsweep_app STATIC
   app/threshold_command.cpp
   app/serve_command.cpp
   app/client_commands.cpp
-  app/report_command.cpp)
+  app/report_command.cpp
+  app/usage.cpp)
 target_link_libraries(wetsweep_app PUBLIC wetsweep_engine wetsweep_orchestrator wetsweep_service wetsweep_server
   nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_definitions(wetsweep_app PRIVATE WETSWEEP_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web/dist")

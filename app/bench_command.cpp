@@ -12,6 +12,7 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/usage.hpp"
 #include "engine/init.hpp"
 
 namespace wetsweep::app {
@@ -153,13 +154,24 @@ int bench_command(int argc, char** argv) {
     double skin = 0;  // 0: each scene's own default
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
-        if (arg == "--events" && a + 1 < argc) events = std::stoull(argv[++a]);
-        else if (arg == "--only" && a + 1 < argc) only = argv[++a];
-        else if (arg == "--nl-skin" && a + 1 < argc) skin = std::stod(argv[++a]);
-        else {
-            std::fprintf(stderr, "error: unknown bench option %s\n", arg.c_str());
-            return 2;
+        const bool takes_value = arg == "--events" || arg == "--only" || arg == "--nl-skin";
+        if (!takes_value) return usage_error("bench", (arg.empty() || arg[0] != '-' ? "unexpected argument " : "unknown option ") + arg);
+        if (a + 1 >= argc) return usage_error("bench", arg + " needs a value");
+        const std::string v = argv[++a];
+        std::size_t used = 0;
+        try {
+            if (arg == "--events") events = std::stoull(v, &used);
+            else if (arg == "--nl-skin") skin = std::stod(v, &used);
+            else only = v, used = v.size();
+        } catch (const std::exception&) {
+            used = 0;
         }
+        if (used != v.size() || v.empty() || (arg == "--events" && (events < 1 || v[0] == '-')) ||
+            (arg == "--nl-skin" && !(skin > 0 && skin < 10)))
+            return usage_error("bench", arg + (arg == "--events" ? " must be a positive integer" : " must be a number in (0, 10)") +
+                                            ", got '" + v + "'");
+        if (arg == "--only" && only != "reference" && only != "hardspheres" && only != "memory")
+            return usage_error("bench", "--only must be reference, hardspheres or memory, got '" + v + "'");
     }
     json out;
     if (only.empty() || only == "reference") out["reference"] = in_child([&] { return bench_reference(skin > 0 ? skin : Scene{}.nl_skin); });

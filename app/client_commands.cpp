@@ -1,15 +1,18 @@
 // Terminal clients of the store: submit, status, cancel, export. They open the database
 // directly (the daemon picks a new study up at its next pass), so they work whether or not
 // the daemon is running; reads never block it (WAL).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
 #include "app/commands.hpp"
 #include "app/study_id.hpp"
+#include "app/usage.hpp"
 #include "orchestrator/spec.hpp"
 #include "orchestrator/store.hpp"
 #include "server/json_views.hpp"
@@ -22,21 +25,24 @@ namespace {
 struct ClientArgs {
     std::string db = "wetsweep.db";
     std::vector<std::string> positional;
-    bool json_out = false, csv = false;
+    bool json_out = false, csv = false, if_absent = false;
     std::string kind = "points";
     SpecLimits limits;
 };
 
-// Parses the options every client shares; throws std::invalid_argument naming the problem.
-ClientArgs parse_client(int argc, char** argv) {
+// Parses the clients' options, of which the command takes those in `takes`; throws UsageError
+// naming the problem.
+ClientArgs parse_client(int argc, char** argv, std::initializer_list<std::string> takes) {
     ClientArgs c;
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
+        if (!arg.empty() && arg[0] == '-' && std::find(takes.begin(), takes.end(), arg) == takes.end())
+            throw UsageError("unknown option " + arg);
         if (arg == "--db") {
-            if (a + 1 >= argc) throw std::invalid_argument("--db needs a value");
+            if (a + 1 >= argc) throw UsageError("--db needs a value");
             c.db = argv[++a];
         } else if (arg == "--max-points") {
-            if (a + 1 >= argc) throw std::invalid_argument("--max-points needs a value");
+            if (a + 1 >= argc) throw UsageError("--max-points needs a value");
             const std::string v = argv[++a];
             std::size_t used = 0;
             long n = 0;
@@ -46,13 +52,13 @@ ClientArgs parse_client(int argc, char** argv) {
                 used = 0;
             }
             if (used != v.size() || n < 1 || n > 1000000)
-                throw std::invalid_argument("--max-points must be an integer in [1, 1000000], got '" + v + "'");
+                throw UsageError("--max-points must be an integer in [1, 1000000], got '" + v + "'");
             c.limits.max_points = static_cast<std::size_t>(n);
         } else if (arg == "--json") c.json_out = true;
         else if (arg == "--csv") c.csv = true;
         else if (arg == "--runs") c.kind = "runs";
         else if (arg == "--points") c.kind = "points";
-        else if (!arg.empty() && arg[0] == '-') throw std::invalid_argument("unknown option " + arg);
+        else if (arg == "--if-absent") c.if_absent = true;
         else c.positional.push_back(arg);
     }
     return c;
@@ -65,12 +71,15 @@ std::string num(double x, int prec = 6) {
     return buf;
 }
 
-// Runs a client's body: bad input (std::invalid_argument) is exit code 2, any other failure
-// (a refused database, an unknown study) 1, each with one line on stderr.
+// Runs a client's body: bad usage (UsageError) is exit code 2 with the command's usage, other
+// bad input (std::invalid_argument) 2, any other failure (a refused database, an unknown study)
+// 1, each with one line on stderr.
 template <class Body>
-int guarded(Body body) {
+int guarded(const char* cmd, Body body) {
     try {
         return body();
+    } catch (const UsageError& e) {
+        return usage_error(cmd, e.what());
     } catch (const std::invalid_argument& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return 2;
@@ -82,9 +91,10 @@ int guarded(Body body) {
 }  // namespace
 
 int submit_command(int argc, char** argv) {
-    return guarded([&] {
-        const ClientArgs c = parse_client(argc, argv);
-        if (c.positional.size() != 1) throw std::invalid_argument("usage: wetsweep submit SPEC.json [--db PATH] [--max-points N]");
+    return guarded("submit", [&] {
+        const ClientArgs c = parse_client(argc, argv, {"--db", "--max-points", "--if-absent"});
+        if (c.positional.size() != 1)
+            throw UsageError(c.positional.empty() ? "no SPEC.json given" : "one SPEC.json at a time");
         std::ifstream in(c.positional[0], std::ios::binary);
         if (!in) throw std::invalid_argument("cannot read spec file " + c.positional[0]);
         std::stringstream ss;
@@ -96,17 +106,31 @@ int submit_command(int argc, char** argv) {
             return 2;
         }
         Store store(c.db);
-        const std::int64_t id = store.insert_study(sp.spec, ss.str());
+        // The check and the insert in one write transaction: two `--if-absent` at once submit once.
+        std::optional<StudyRow> found;
+        std::int64_t id = 0;
+        store.transaction([&] {
+            if (c.if_absent) found = store.study_named(sp.spec.name);
+            if (!found) id = store.insert_study(sp.spec, ss.str());
+        });
+        if (found) {
+            std::fprintf(stderr, "submit: study '%s' is already stored as study %lld (%s, %d/%d points); nothing submitted\n",
+                         found->name.c_str(), static_cast<long long>(found->id), found->status.c_str(),
+                         found->progress.points_done, found->progress.points_total);
+            std::printf("%s\n", json{{"id", found->id}, {"name", found->name}, {"points", found->progress.points_total},
+                                     {"status", found->status}, {"submitted", false}}.dump().c_str());
+            return 0;
+        }
         std::printf("%s\n", json{{"id", id}, {"name", sp.spec.name}, {"points", sp.spec.points.size()},
-                                 {"status", "queued"}}.dump().c_str());
+                                 {"status", "queued"}, {"submitted", true}}.dump().c_str());
         return 0;
     });
 }
 
 int status_command(int argc, char** argv) {
-    return guarded([&] {
-        const ClientArgs c = parse_client(argc, argv);
-        if (c.positional.size() > 1) throw std::invalid_argument("usage: wetsweep status [ID] [--db PATH] [--json]");
+    return guarded("status", [&] {
+        const ClientArgs c = parse_client(argc, argv, {"--db", "--json"});
+        if (c.positional.size() > 1) throw UsageError("at most one study ID");
         Store store(c.db, true);
         // --json prints what the API answers (server/API.md): GET /api/studies, and
         // GET /api/studies/{id} with its points.
@@ -151,9 +175,9 @@ int status_command(int argc, char** argv) {
 }
 
 int cancel_command(int argc, char** argv) {
-    return guarded([&] {
-        const ClientArgs c = parse_client(argc, argv);
-        if (c.positional.size() != 1) throw std::invalid_argument("usage: wetsweep cancel ID [--db PATH]");
+    return guarded("cancel", [&] {
+        const ClientArgs c = parse_client(argc, argv, {"--db"});
+        if (c.positional.size() != 1) throw UsageError(c.positional.empty() ? "no study ID given" : "one study ID at a time");
         const std::int64_t id = parse_study_id(c.positional[0]);
         Store store(c.db);
         if (!store.cancel_study(id, "canceled by wetsweep cancel")) throw std::runtime_error("no study " + c.positional[0]);
@@ -164,10 +188,11 @@ int cancel_command(int argc, char** argv) {
 }
 
 int export_command(int argc, char** argv) {
-    return guarded([&] {
-        const ClientArgs c = parse_client(argc, argv);
-        if (c.positional.size() != 1 || !c.csv)
-            throw std::invalid_argument("usage: wetsweep export ID --csv [--points|--runs] [--db PATH]");
+    return guarded("export", [&] {
+        const ClientArgs c = parse_client(argc, argv, {"--db", "--csv", "--points", "--runs"});
+        if (c.positional.size() != 1)
+            throw UsageError(c.positional.empty() ? "no study ID given" : "one study ID at a time");
+        if (!c.csv) throw UsageError("--csv is required (the only format)");
         const std::int64_t id = parse_study_id(c.positional[0]);
         Store store(c.db, true);
         if (!store.study(id)) throw std::runtime_error("no study " + c.positional[0]);

@@ -6,56 +6,79 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/usage.hpp"
 
 namespace {
-void usage() {
-    std::fputs(
-        "wetsweep " WETSWEEP_VERSION " - event-driven wet granular shear flow\n"
-        "usage:\n"
-        "  wetsweep run SCENE.json --out RESULT.json [--checkpoint FILE --checkpoint-every SECONDS]\n"
-        "                          [--resume FILE] [--check-every N]\n"
-        "  wetsweep run SCENE.json --judge ...     (as the daemon runs it: stops when the outcome is plain)\n"
-        "  wetsweep threshold POINT.json --out RESULT.json [--jobs N]\n"
-        "  wetsweep serve [--db PATH] [--workers N] [--port P] [--host H --token T] [--web DIR]\n"
-        "                 [--executor local|slurm] [--partition P] [--max-jobs K] [--poll-interval S]\n"
-        "                 [--max-failures N] [--run-timeout S] [--checkpoint-every S] [--max-points N]\n"
-        "  wetsweep submit SPEC.json [--db PATH] [--max-points N]\n"
-        "  wetsweep status [ID] [--db PATH] [--json]\n"
-        "  wetsweep cancel ID [--db PATH]\n"
-        "  wetsweep export ID --csv [--points|--runs] [--db PATH]\n"
-        "  wetsweep report ID... --out DIR [--db PATH]\n"
-        "  wetsweep bench [--events N] [--only reference|hardspheres|memory] [--nl-skin X]\n"
-        "  wetsweep --version\n",
-        stderr);
+struct Command {
+    const char* name;
+    int (*fn)(int, char**);
+};
+
+// The subcommands, in the order `wetsweep --help` lists them (their usage: app/usage.cpp).
+const Command kCommands[] = {
+    {"run", wetsweep::app::run_command},
+    {"threshold", wetsweep::app::threshold_command},
+    {"serve", wetsweep::app::serve_command},
+    {"submit", wetsweep::app::submit_command},
+    {"status", wetsweep::app::status_command},
+    {"cancel", wetsweep::app::cancel_command},
+    {"export", wetsweep::app::export_command},
+    {"report", wetsweep::app::report_command},
+    {"bench", wetsweep::app::bench_command},
+};
+
+void overview(std::FILE* to) {
+    std::fputs("wetsweep " WETSWEEP_VERSION " - event-driven wet granular shear flow\n"
+               "usage: wetsweep COMMAND [ARGS]    (wetsweep COMMAND --help: its usage and options)\n"
+               "commands:\n",
+               to);
+    for (const Command& c : kCommands) {
+        const char* s = wetsweep::app::command_summary(c.name);
+        std::fprintf(to, "  %-10s %s\n", c.name, s ? s : "");
+    }
+    std::fputs("  --version  the version\n", to);
 }
+
+bool is_help(const char* a) { return std::strcmp(a, "-h") == 0 || std::strcmp(a, "--help") == 0; }
 }  // namespace
 
 int main(int argc, char** argv) {
     // Progress and logs go to stderr: stdout is kept for what a command prints as its answer.
     spdlog::set_default_logger(spdlog::stderr_color_mt("wetsweep"));
     if (argc < 2) {
-        usage();
+        overview(stderr);
         return 2;
     }
-    const std::string cmd = argv[1];
-    if (cmd == "run") return wetsweep::app::run_command(argc - 1, argv + 1);
-    if (cmd == "bench") return wetsweep::app::bench_command(argc - 1, argv + 1);
-    if (cmd == "threshold") return wetsweep::app::threshold_command(argc - 1, argv + 1);
-    if (cmd == "serve") return wetsweep::app::serve_command(argc - 1, argv + 1);
-    if (cmd == "submit") return wetsweep::app::submit_command(argc - 1, argv + 1);
-    if (cmd == "status") return wetsweep::app::status_command(argc - 1, argv + 1);
-    if (cmd == "cancel") return wetsweep::app::cancel_command(argc - 1, argv + 1);
-    if (cmd == "export") return wetsweep::app::export_command(argc - 1, argv + 1);
-    if (cmd == "report") return wetsweep::app::report_command(argc - 1, argv + 1);
+    std::string cmd = argv[1];
     if (cmd == "--version") {
         std::puts(WETSWEEP_VERSION);
         return 0;
     }
-    if (cmd == "-h" || cmd == "--help" || cmd == "help") {
-        usage();
+    if (is_help(argv[1]) || cmd == "help") {
+        if (argc < 3) {
+            overview(stdout);
+            return 0;
+        }
+        if (!wetsweep::app::command_usage(argv[2])) {
+            std::fprintf(stderr, "error: unknown subcommand '%s'\n", argv[2]);
+            overview(stderr);
+            return 2;
+        }
+        std::fputs(wetsweep::app::command_usage(argv[2]), stdout);
         return 0;
     }
+    for (const Command& c : kCommands) {
+        if (cmd != c.name) continue;
+        // -h or --help anywhere after the subcommand: its usage, nothing else done.
+        for (int a = 2; a < argc; ++a)
+            if (is_help(argv[a])) {
+                const char* u = wetsweep::app::command_usage(c.name);
+                std::fputs(u ? u : "", stdout);
+                return u ? 0 : 1;
+            }
+        return c.fn(argc - 1, argv + 1);
+    }
     std::fprintf(stderr, "error: unknown subcommand '%s'\n", cmd.c_str());
-    usage();
+    overview(stderr);
     return 2;
 }

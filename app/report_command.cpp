@@ -47,6 +47,7 @@
 
 #include "app/commands.hpp"
 #include "app/study_id.hpp"
+#include "app/usage.hpp"
 #include "server/fit_json.hpp"
 #include "orchestrator/fits.hpp"
 #include "orchestrator/measured_cf.hpp"
@@ -69,8 +70,6 @@ const char* const kPlusMinus = "\xC2\xB1";
 struct BadInput : std::invalid_argument {
     using std::invalid_argument::invalid_argument;
 };
-
-const char* kUsage = "usage: wetsweep report ID... --out DIR [--db PATH]";
 
 struct ReportArgs {
     std::vector<std::int64_t> ids;
@@ -1395,15 +1394,14 @@ int report_command(int argc, char** argv) {
     try {
         const ReportArgs args = parse_args(argc, argv);
         if (args.help) {
-            std::printf("%s\n", kUsage);
+            std::fputs(command_usage("report"), stdout);
             return 0;
         }
         std::string command = "wetsweep";
         for (int i = 0; i < argc; ++i) command += " " + shell_quote(argv[i]);
         return make_report(args, command);
     } catch (const BadInput& e) {
-        std::fprintf(stderr, "error: %s\n%s\n", e.what(), kUsage);
-        return 2;
+        return usage_error("report", e.what());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return 1;

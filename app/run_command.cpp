@@ -13,6 +13,7 @@
 
 #include "app/commands.hpp"
 #include "app/result_json.hpp"
+#include "app/usage.hpp"
 #include "orchestrator/scene_json.hpp"
 #include "engine/init.hpp"
 #include "orchestrator/outcome.hpp"
@@ -84,14 +85,11 @@ int run_command(int argc, char** argv) {
             else if (scene_path.empty()) scene_path = arg;
             else throw std::invalid_argument("unexpected argument " + arg);
         } catch (const std::exception& ex) {
-            std::fprintf(stderr, "error: %s\n", ex.what());
-            return 2;
+            return usage_error("run", ex.what());
         }
     }
-    if (scene_path.empty() || out_path.empty()) {
-        std::fputs("error: usage: wetsweep run SCENE.json --out RESULT.json\n", stderr);
-        return 2;
-    }
+    if (scene_path.empty() || out_path.empty())
+        return usage_error("run", scene_path.empty() ? "no SCENE.json given" : "--out RESULT.json is required");
     if (!ckpt_path.empty() && !(ckpt_every > 0)) ckpt_every = 60;
     std::string text;
     if (!read_file(scene_path, text)) {

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "app/commands.hpp"
+#include "app/usage.hpp"
 #include "orchestrator/daemon.hpp"
 #include "orchestrator/local_executor.hpp"
 #include "orchestrator/slurm_executor.hpp"
@@ -97,14 +98,13 @@ int serve_command(int argc, char** argv) {
             else if (arg == "--run-timeout") dopt.run_timeout_s = parse_seconds(arg, value());
             else if (arg == "--checkpoint-every") ckpt_every = parse_seconds(arg, value());
             else if (arg == "--max-points") api.limits.max_points = static_cast<std::size_t>(parse_int(arg, value(), 1, 1000000));
-            else throw std::invalid_argument("unknown option " + arg);
+            else throw std::invalid_argument((arg.empty() || arg[0] != '-' ? "unexpected argument " : "unknown option ") + arg);
         }
         if (executor != "local" && executor != "slurm")
             throw std::invalid_argument("--executor must be local or slurm, got '" + executor + "'");
         if (!(ckpt_every > 0)) throw std::invalid_argument("--checkpoint-every must be > 0");
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return 2;
+        return usage_error("serve", e.what());
     }
     db = absolute(db);
 

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "app/commands.hpp"
+#include "app/usage.hpp"
 #include "orchestrator/scene_json.hpp"
 #include "orchestrator/estimator.hpp"
 #include "orchestrator/judged_run.hpp"
@@ -98,20 +99,14 @@ int threshold_command(int argc, char** argv) {
             } catch (const std::exception&) {
                 jobs = 0;
             }
-            if (jobs < 1 || jobs > 256) {
-                std::fputs("error: --jobs must be an integer in [1, 256]\n", stderr);
-                return 2;
-            }
+            if (jobs < 1 || jobs > 256) return usage_error("threshold", "--jobs must be an integer in [1, 256]");
         } else if (!arg.empty() && arg[0] != '-' && point_path.empty()) point_path = arg;
-        else {
-            std::fprintf(stderr, "error: unexpected argument %s\n", arg.c_str());
-            return 2;
-        }
+        else if (arg == "--out" || arg == "--jobs") return usage_error("threshold", arg + " needs a value");
+        else if (!arg.empty() && arg[0] == '-') return usage_error("threshold", "unknown option " + arg);
+        else return usage_error("threshold", "unexpected argument " + arg);
     }
-    if (point_path.empty() || out_path.empty()) {
-        std::fputs("error: usage: wetsweep threshold POINT.json --out RESULT.json [--jobs N]\n", stderr);
-        return 2;
-    }
+    if (point_path.empty() || out_path.empty())
+        return usage_error("threshold", point_path.empty() ? "no POINT.json given" : "--out RESULT.json is required");
     std::ifstream in(point_path);
     if (!in) {
         std::fprintf(stderr, "error: cannot read point file %s\n", point_path.c_str());

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# End-to-end tests of the command line: bad input is refused with the field named and
-# nothing written; a run writes its result with logs on stderr only; a resumed run ends
+# End-to-end tests of the command line: every subcommand's --help and -h, unknown options;
+# submit --if-absent; bad input is refused with the field named and nothing written; a run writes its result with logs on stderr only; a resumed run ends
 # identical to an uninterrupted one; `threshold` brackets and estimates F_ex at a tiny point.
 set -euo pipefail
 bin=$(readlink -f "$1")
@@ -13,6 +13,56 @@ check() {  # check NAME COMMAND...: counts a pass when COMMAND succeeds
   local name="$1"; shift
   if "$@"; then pass=$((pass + 1)); else echo "FAILED: $name"; fail=$((fail + 1)); fi
 }
+
+# --help and -h: every subcommand that `wetsweep --help` lists prints its usage on stdout and
+# exits 0; an unknown option is exit 2 with the option named and the usage on stderr.
+"$bin" --help > help.txt
+cmds=$(awk '/^commands:/ { on = 1; next } on && /^  [a-z]+ / { print $1 }' help.txt)
+check "--help lists the subcommands" test "$(echo "$cmds" | wc -w)" -ge 9
+for c in $cmds; do
+  for h in --help -h; do
+    set +e; "$bin" "$c" "$h" > out.txt 2> err.txt; rc=$?; set -e
+    check "$c $h exit 0" test "$rc" = 0
+    check "$c $h usage on stdout" grep -q "^usage: wetsweep $c" out.txt
+    check "$c $h nothing on stderr" test ! -s err.txt
+  done
+  set +e; "$bin" "$c" --no-such-option > out.txt 2> err.txt; rc=$?; set -e
+  check "$c unknown option exit 2" test "$rc" = 2
+  check "$c unknown option named" grep -q -- "--no-such-option" err.txt
+  check "$c unknown option: usage" grep -q "^usage: wetsweep $c" err.txt
+  check "$c unknown option: stdout clean" test ! -s out.txt
+  "$bin" help "$c" > out.txt
+  check "help $c" grep -q "^usage: wetsweep $c" out.txt
+done
+set +e; "$bin" frobnicate > out.txt 2> err.txt; rc=$?; set -e
+check "unknown subcommand exit 2" test "$rc" = 2
+check "unknown subcommand named" grep -q "unknown subcommand 'frobnicate'" err.txt
+# an option of another subcommand is unknown here too
+set +e; "$bin" cancel 1 --json --db x.db 2> err.txt; rc=$?; set -e
+check "cancel --json refused" test "$rc" = 2
+check "cancel --json named" grep -q "unknown option --json" err.txt
+check "refused cancel makes no store" test ! -e x.db
+
+# submit --if-absent: the first submits, the second finds the study by its name and stores
+# nothing; without the flag a second study of that name is stored
+cat > spec.json <<'JSON'
+{"name": "cli-once", "grid": {"L": 6, "h": 2, "E_cb": 0.375, "s_cb": 0.0625},
+ "protocol": {"t_max": 20, "tolerance": 0.2, "batch": 2, "seed": 3, "max_runs": 2}}
+JSON
+"$bin" submit spec.json --db s.db --if-absent > first.txt 2> /dev/null
+"$bin" submit spec.json --db s.db --if-absent > second.txt 2> second_err.txt
+check "if-absent submits the first" python3 -c "
+import json; a = json.load(open('first.txt')); assert a['submitted'] is True and a['id'] == 1, a"
+check "if-absent finds the stored study" python3 -c "
+import json; b = json.load(open('second.txt')); assert b['submitted'] is False and b['id'] == 1 and b['name'] == 'cli-once', b"
+check "if-absent says which study" grep -q "already stored as study 1" second_err.txt
+check "if-absent stored one study" test "$(sqlite3 s.db 'SELECT count(*) FROM studies')" = 1
+"$bin" submit spec.json --db s.db > third.txt 2> /dev/null
+check "without --if-absent a second study" test "$(sqlite3 s.db "SELECT count(*) FROM studies WHERE name = 'cli-once'")" = 2
+sed 's/cli-once/cli-other/' spec.json > other_spec.json
+"$bin" submit other_spec.json --db s.db --if-absent > fourth.txt 2> /dev/null
+check "if-absent submits another name" python3 -c "
+import json; d = json.load(open('fourth.txt')); assert d['submitted'] is True and d['id'] == 3, d"
 
 # bad scene: exit 2, every field named, no result file
 echo '{"L": 3, "h": 5, "F": -1, "colour": 1}' > bad.json

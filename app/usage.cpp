@@ -1,0 +1,100 @@
+#include "app/usage.hpp"
+
+#include <cstdio>
+#include <cstring>
+
+namespace wetsweep::app {
+
+namespace {
+struct CommandText {
+    const char* name;
+    const char* summary;
+    const char* usage;
+};
+
+const CommandText kCommands[] = {
+    {"run", "one engine run from a scene file to a result file",
+     "usage: wetsweep run SCENE.json --out RESULT.json [--checkpoint FILE [--checkpoint-every SECONDS]]\n"
+     "                    [--resume FILE] [--check-every N] [--judge [--no-early-stop]]\n"
+     "  --out RESULT.json        where the result goes (written atomically)\n"
+     "  --checkpoint FILE        save the engine's state there (every 60 s unless --checkpoint-every) and at the end\n"
+     "  --checkpoint-every S     seconds between checkpoints\n"
+     "  --resume FILE            go on from a checkpoint of the same scene (t_max may differ)\n"
+     "  --check-every N          debug mode: check every invariant of the engine after each N events\n"
+     "  --judge                  as the daemon runs it: stop as soon as the arrest criterion decides\n"
+     "  --no-early-stop          with --judge: judge, but run to t_max\n"},
+    {"threshold", "F_ex at one point from the command line",
+     "usage: wetsweep threshold POINT.json --out RESULT.json [--jobs N]\n"
+     "  POINT.json               a scene without F, plus tolerance, budget, F_guess, max_runs, method,\n"
+     "                           cost_aware, early_stop\n"
+     "  --out RESULT.json        where the estimate and every run go\n"
+     "  --jobs N                 runs at once (1 to 256; default 1)\n"},
+    {"serve", "the daemon: scheduler, HTTP API and web page",
+     "usage: wetsweep serve [--db PATH] [--workers N] [--port P] [--host H --token T] [--web DIR]\n"
+     "                      [--executor local|slurm] [--partition P] [--max-jobs K] [--poll-interval S]\n"
+     "                      [--max-failures N] [--run-timeout S] [--checkpoint-every S] [--max-points N]\n"
+     "  --db PATH                the store (default wetsweep.db; created if absent)\n"
+     "  --workers N              runs at once with the local executor (default: one per core)\n"
+     "  --port P, --host H       where the API listens (default 127.0.0.1:8080; port 0: any free port)\n"
+     "  --token T                required of every request (also WETSWEEP_TOKEN); needed off loopback\n"
+     "  --web DIR                the built web page (default web/dist of the source tree)\n"
+     "  --executor local|slurm   where runs go (default local)\n"
+     "  --partition P, --max-jobs K, --poll-interval S   the Slurm executor's partition, jobs and poll period\n"
+     "  --max-failures N         failed attempts before a run is given up (default 3)\n"
+     "  --run-timeout S          seconds a run may take (default 0: no limit)\n"
+     "  --checkpoint-every S     seconds between a run's checkpoints (default 30)\n"
+     "  --max-points N           the largest grid a submission may have (default 1000)\n"},
+    {"submit", "store a study spec (the daemon picks it up)",
+     "usage: wetsweep submit SPEC.json [--db PATH] [--max-points N] [--if-absent]\n"
+     "  --db PATH                the store (default wetsweep.db)\n"
+     "  --max-points N           the largest grid accepted (default 1000)\n"
+     "  --if-absent              submit only when no study of the spec's name is stored; else say which one is\n"},
+    {"status", "the studies, or one study's points",
+     "usage: wetsweep status [ID] [--db PATH] [--json]\n"
+     "  ID                       one study and its points (default: the list of studies)\n"
+     "  --db PATH                the store (default wetsweep.db)\n"
+     "  --json                   what the API answers (GET /api/studies, GET /api/studies/{id} with points)\n"},
+    {"cancel", "cancel a study",
+     "usage: wetsweep cancel ID [--db PATH]\n"
+     "  --db PATH                the store (default wetsweep.db)\n"},
+    {"export", "a study's points or runs as CSV on stdout",
+     "usage: wetsweep export ID --csv [--points|--runs] [--db PATH]\n"
+     "  --csv                    CSV (the only format)\n"
+     "  --points, --runs         one line per point (default), or per run of each point\n"
+     "  --db PATH                the store (default wetsweep.db)\n"},
+    {"report", "a self-contained report (Markdown, plots, CSVs) of studies",
+     "usage: wetsweep report ID... --out DIR [--db PATH]\n"
+     "  ID...                    the studies to report on, together\n"
+     "  --out DIR                where report.md and its files go\n"
+     "  --db PATH                the store (default wetsweep.db)\n"},
+    {"bench", "the engine's speed on fixed scenes, as JSON",
+     "usage: wetsweep bench [--events N] [--only reference|hardspheres|memory] [--nl-skin X]\n"
+     "  --events N               events of the hard-sphere scene (default 5000000)\n"
+     "  --only NAME              one scene: reference, hardspheres, or memory (L = 60, not run by default)\n"
+     "  --nl-skin X              the neighbour lists' skin (default: each scene's own)\n"},
+};
+
+const CommandText* find(const std::string& cmd) {
+    for (const CommandText& c : kCommands)
+        if (cmd == c.name) return &c;
+    return nullptr;
+}
+}  // namespace
+
+const char* command_summary(const std::string& cmd) {
+    const CommandText* c = find(cmd);
+    return c ? c->summary : nullptr;
+}
+
+const char* command_usage(const std::string& cmd) {
+    const CommandText* c = find(cmd);
+    return c ? c->usage : nullptr;
+}
+
+int usage_error(const std::string& cmd, const std::string& message) {
+    std::fprintf(stderr, "error: %s\n", message.c_str());
+    if (const char* u = command_usage(cmd)) std::fputs(u, stderr);
+    return 2;
+}
+
+}  // namespace wetsweep::app
