@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# The main job: builds wetsweep and the web page, starts the daemon on ./wetsweep.db
-# (http://127.0.0.1:8080, 2 workers by default), and submits studies/quick.json unless a
-# study of that name is already in the store. The daemon runs in the foreground: Ctrl-C
-# stops it; started again, it resumes where it was (runs in flight go on from their
-# checkpoints). Environment: WETSWEEP_DB, WETSWEEP_PORT, WETSWEEP_WORKERS, WETSWEEP_SPEC.
+# The main job: installs what is missing (scripts/setup.sh, idempotent), builds wetsweep and
+# the web page, submits studies/quick.json to ./wetsweep.db unless a study of that name is
+# already in it (wetsweep submit --if-absent), and starts the daemon on it
+# (http://127.0.0.1:8080, one worker per core by default). The daemon runs in the foreground:
+# Ctrl-C stops it; started again, it resumes where it was (runs in flight go on from their
+# checkpoints). Environment: WETSWEEP_DB, WETSWEEP_PORT, WETSWEEP_WORKERS, WETSWEEP_SPEC;
+# WETSWEEP_SKIP_SETUP=1 skips scripts/setup.sh (a machine set up by other means).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+[ "${WETSWEEP_SKIP_SETUP:-0}" = 1 ] || bash scripts/setup.sh
 root=$(pwd)
 db=${WETSWEEP_DB:-$root/wetsweep.db}
 port=${WETSWEEP_PORT:-8080}
@@ -18,6 +21,10 @@ fi
 cmake --build build -j 2 --target wetsweep
 bash web/build.sh
 
+# Before the daemon starts, so that its first pass finds the study; a second start finds it
+# stored and says which study it is.
+build/wetsweep submit "$spec" --db "$db" --if-absent
+
 build/wetsweep serve --db "$db" --port "$port" --workers "$workers" --web "$root/web/dist" &
 daemon=$!
 trap 'kill -TERM $daemon 2>/dev/null; wait $daemon' INT TERM
@@ -27,13 +34,6 @@ for _ in $(seq 1 100); do
   kill -0 $daemon 2>/dev/null || { echo "start: the daemon did not start" >&2; exit 1; }
   sleep 0.1
 done
-name=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["name"])' "$spec")
-if curl -sf "$base/api/studies" | python3 -c 'import json,sys; sys.exit(0 if any(s["name"] == sys.argv[1] for s in json.load(sys.stdin)["studies"]) else 1)' "$name"; then
-  echo "start: study '$name' is already in $db"
-else
-  curl -sf -X POST -H 'Content-Type: application/json' --data-binary @"$spec" "$base/api/studies"
-  echo
-fi
 echo "start: dashboard  $base/"
 echo "start: progress   curl -s $base/api/studies | jq"
 echo "start: terminal   build/wetsweep status --db $db"
