@@ -69,6 +69,11 @@ add_library(wetsweep_server STATIC
   server/fit_view.cpp
   server/fit_json.cpp)
 target_link_libraries(wetsweep_server PUBLIC wetsweep_service PRIVATE PkgConfig::HTTPLIB)
+# The OpenAPI document of the routes, compiled in (served at GET /api/openapi.json).
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/server/openapi.json WETSWEEP_OPENAPI_JSON)
+configure_file(server/openapi.json.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/openapi_json.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS server/openapi.json)
+target_include_directories(wetsweep_server PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 # Command-line layer: scene files, result files, subcommands.
 add_library(wetsweep_app STATIC

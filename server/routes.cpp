@@ -13,6 +13,7 @@
 #include "server/fit_view.hpp"
 #include "server/json_views.hpp"
 #include "server/router.hpp"
+#include "openapi_json.hpp"
 
 namespace wetsweep::api_detail {
 
@@ -486,8 +487,15 @@ HttpResponse metrics(Context& ctx, const HttpRequest&, const Params&) {
     return r;
 }
 
+// The OpenAPI document of this table (server/openapi.json), as compiled in.
+HttpResponse openapi(Context&, const HttpRequest&, const Params&) {
+    HttpResponse r;
+    r.body = kOpenApiJson;
+    return r;
+}
+
 // ---------------------------------------------------------------------------------------
-// The table
+// The table (each route is in server/openapi.json too; tests/openapi_test.sh compares them)
 
 using Handler = HttpResponse (*)(Context&, const HttpRequest&, const Params&);
 
@@ -510,6 +518,7 @@ const std::vector<Route>& routes() {
         {"/api/runs/{rid}", {{"GET", get_run}}},
         {"/api/fit", {{"GET", multi_fit}}},
         {"/api/events", {{"GET", get_events}}},
+        {"/api/openapi.json", {{"GET", openapi}}},
         {"/healthz", {{"GET", healthz}}},
         {"/metrics", {{"GET", metrics}}},
     };

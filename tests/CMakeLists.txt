@@ -35,6 +35,11 @@ gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:wetsweep>)
 set_tests_properties(cli PROPERTIES TIMEOUT 300)
 
+# The API against its OpenAPI document (server/openapi.json) on a real daemon: every route of
+# server/routes.cpp is in the document, and every real answer, errors included, validates.
+add_test(NAME openapi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/openapi_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+set_tests_properties(openapi PROPERTIES TIMEOUT 300)
+
 # The daemon end to end: kill -9 of the daemon and of a child, recovery, same F_ex.
 add_test(NAME daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
