@@ -104,6 +104,10 @@ if table:
         routes[pattern] = set(re.findall(r'"([A-Z]+)"', methods))
 if not routes:
     fail("found no route in server/routes.cpp's table (has its format changed? update tests/openapi_test.py)")
+elif table:
+    for line in re.findall(r'\{"(/[^"]*)"', table.group(1)):
+        if line not in routes:
+            fail(f"route {line} of server/routes.cpp's table could not be read by tests/openapi_test.py (its format?)")
 for pattern, methods in sorted(routes.items()):
     for m in sorted(methods):
         if m.lower() not in doc["paths"].get(pattern, {}):
@@ -348,7 +352,15 @@ try:
     expect("POST malformed JSON", request("POST", "/api/studies", "/api/studies", "{", J)[0], 400)
     expect("POST bad key", request("POST", "/api/studies", "/api/studies", tiny("x"), dict(J, **{"Idempotency-Key": "a b"}))[0], 400)
     expect("POST text/plain", request("POST", "/api/studies", "/api/studies", tiny("x"), {"Content-Type": "text/plain"})[0], 415)
-    expect("POST above the limit", request("POST", "/api/studies", "/api/studies", " " * (1 << 20) + tiny("x"), J)[0], 413)
+    # The server answers 413 before reading the body; should it reset the connection before
+    # the answer is read, the request is sent again.
+    for attempt in range(3):
+        try:
+            expect("POST above the limit", request("POST", "/api/studies", "/api/studies", " " * (1 << 20) + tiny("x"), J)[0], 413)
+            break
+        except (ConnectionError, http.client.HTTPException) as e:
+            if attempt == 2:
+                fail(f"POST above the limit: no answer in 3 attempts ({e})")
     expect("POST without a token", request("POST", "/api/studies", "/api/studies", tiny("x"), J, token=False)[0], 401)
     expect("POST without Content-Length",
            raw(f"POST /api/studies HTTP/1.1\r\nHost: localhost\r\nAuthorization: Bearer {TOKEN}\r\n"
