@@ -45,6 +45,7 @@
 #include "app/report_model.hpp"
 #include "app/report_plots.hpp"
 #include "app/study_id.hpp"
+#include "app/usage.hpp"
 #include "orchestrator/store.hpp"
 #include "server/fit_json.hpp"
 
@@ -56,8 +57,6 @@ using nlohmann::json;
 using namespace report;
 
 using BadInput = ReportInputError;
-
-const char* kUsage = "usage: wetsweep report ID... --out DIR [--db PATH]";
 
 struct ReportArgs {
     std::vector<std::int64_t> ids;
@@ -178,15 +177,14 @@ int report_command(int argc, char** argv) {
     try {
         const ReportArgs args = parse_args(argc, argv);
         if (args.help) {
-            std::printf("%s\n", kUsage);
+            std::fputs(command_usage("report"), stdout);
             return 0;
         }
         std::string command = "wetsweep";
         for (int i = 0; i < argc; ++i) command += " " + shell_quote(argv[i]);
         return make_report(args, command);
     } catch (const BadInput& e) {
-        std::fprintf(stderr, "error: %s\n%s\n", e.what(), kUsage);
-        return 2;
+        return usage_error("report", e.what());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return 1;
