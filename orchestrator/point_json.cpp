@@ -17,7 +17,8 @@ std::string point_spec_json(const PointSpec& p) {
                 {"F_guess", s.F_guess},
                 {"tolerance", s.tolerance},
                 {"cpu_budget_s", s.cpu_budget_s},
-                {"max_runs", s.max_runs}}},
+                {"max_runs", s.max_runs},
+                {"cost_aware", s.cost_aware}}},
               {"early_stop", p.criterion.early_stop},
               {"batch", p.batch}};
     // The seed is a uint64: kept exact as an unsigned JSON integer.
@@ -40,6 +41,8 @@ PointSpec point_spec_from_json(const std::string& text) {
         p.settings.tolerance = e.at("tolerance").get<double>();
         p.settings.cpu_budget_s = e.at("cpu_budget_s").get<double>();
         p.settings.max_runs = e.at("max_runs").get<int>();
+        // Rows written before cost_aware was a setting ran with the estimator's default.
+        p.settings.cost_aware = e.value("cost_aware", EstimatorSettings{}.cost_aware);
         p.criterion.early_stop = j.at("early_stop").get<bool>();
         p.batch = j.at("batch").get<int>();
     } catch (const json::exception& ex) {

@@ -3,6 +3,8 @@
 // schema cannot say (a point's scene must be valid, links, limits) are checked here.
 #include "orchestrator/spec.hpp"
 
+#include "orchestrator/scene_json.hpp"
+
 #include <array>
 #include <cctype>
 #include <charconv>
@@ -264,52 +266,63 @@ void parse_axis(const json& v, const std::string& path, int a, Axis& ax, Errors&
 
 // ---- the protocol ---------------------------------------------------------------------------
 
+// ---- the settings of a point: one schema for a spec's protocol and a point file -------------
+
+// Reads the setting `k` (at `path`) if it is one; false for any other key, left to the caller.
+bool read_setting(const std::string& k, const json& v, const std::string& path, PointSettings& s, Errors& e) {
+    long long n = 0;
+    if (k == "tolerance") read_number(v, path, 0, false, 1, s.estimator.tolerance, e);
+    else if (k == "cpu_budget_s") read_number(v, path, 0, true, 1e9, s.estimator.cpu_budget_s, e);
+    else if (k == "max_runs") {
+        if (read_int(v, path, 1, 100000, n, e)) s.estimator.max_runs = static_cast<int>(n);
+    } else if (k == "method") {
+        if (v == "adaptive") s.estimator.method = EstimatorMethod::Adaptive;
+        else if (v == "bisection") s.estimator.method = EstimatorMethod::Bisection;
+        else e.add(path, "must be \"adaptive\" or \"bisection\", got " + describe(v));
+    } else if (k == "cost_aware") read_bool(v, path, s.estimator.cost_aware, e);
+    else if (k == "F_guess") {
+        s.F_guess_given = true;
+        read_number(v, path, 0, false, 1e6, s.F_guess, e);
+    } else if (k == "F_guess_L") {
+        s.F_guess_L_given = true;
+        read_number(v, path, 0, false, 1e6, s.F_guess_L, e);
+    } else if (k == "batch") {
+        if (read_int(v, path, 1, 16, n, e)) s.batch = static_cast<int>(n);
+    } else if (k == "early_stop") read_bool(v, path, s.criterion.early_stop, e);
+    else return false;
+    return true;
+}
+
+// The rules between settings, once all are read.
+void check_settings(const PointSettings& s, const std::string& prefix, Errors& e) {
+    if (s.F_guess_given && s.F_guess_L_given) e.add(key_path(prefix, "F_guess"), "give either F_guess or F_guess_L, not both");
+}
+
+// ---- the protocol ---------------------------------------------------------------------------
+
 struct Protocol {
     Scene scene;  // T0_over_Ecb, t_max, sample_dt, kick_dt, nl_skin
     std::uint64_t seed = 1;
-    EstimatorSettings settings;
-    CriterionParams criterion;
-    int batch = 2;
-    bool F_guess_absolute = false;
-    double F_guess = 0;
-    double F_guess_L = 10;  // default: F_guess = 10 / L (1 at L = 10, the estimator's own default)
+    PointSettings settings;
 };
 
 void parse_protocol(const json& p, Protocol& pr, Errors& e) {
     if (!require_object(p, "protocol", e)) return;
-    bool has_abs = false, has_L = false;
     for (auto it = p.begin(); it != p.end(); ++it) {
         const std::string& k = it.key();
         const json& v = *it;
         const std::string path = key_path("protocol", k);
-        long long n = 0;
+        if (read_setting(k, v, path, pr.settings, e)) continue;
         if (k == "T0_over_Ecb") read_number(v, path, 0, false, 1e6, pr.scene.T0_over_Ecb, e);
         else if (k == "t_max") read_number(v, path, 0, false, 1e7, pr.scene.t_max, e);
         else if (k == "sample_dt") read_number(v, path, 0, false, 1e7, pr.scene.sample_dt, e);
         else if (k == "kick_dt") read_number(v, path, 0, false, 1e3, pr.scene.kick_dt, e);
         else if (k == "nl_skin") read_number(v, path, 0, false, 100, pr.scene.nl_skin, e);
         else if (k == "seed") read_seed(v, path, pr.seed, e);
-        else if (k == "tolerance") read_number(v, path, 0, false, 1, pr.settings.tolerance, e);
-        else if (k == "cpu_budget_s") read_number(v, path, 0, true, 1e9, pr.settings.cpu_budget_s, e);
-        else if (k == "max_runs") {
-            if (read_int(v, path, 1, 100000, n, e)) pr.settings.max_runs = static_cast<int>(n);
-        } else if (k == "method") {
-            if (v == "adaptive") pr.settings.method = EstimatorMethod::Adaptive;
-            else if (v == "bisection") pr.settings.method = EstimatorMethod::Bisection;
-            else e.add(path, "must be \"adaptive\" or \"bisection\", got " + describe(v));
-        } else if (k == "F_guess") {
-            has_abs = true;
-            if (read_number(v, path, 0, false, 1e6, pr.F_guess, e)) pr.F_guess_absolute = true;
-        } else if (k == "F_guess_L") {
-            has_L = true;
-            read_number(v, path, 0, false, 1e6, pr.F_guess_L, e);
-        } else if (k == "batch") {
-            if (read_int(v, path, 1, 16, n, e)) pr.batch = static_cast<int>(n);
-        } else if (k == "early_stop") read_bool(v, path, pr.criterion.early_stop, e);
         else if (k == "budget") e.add(path, "unknown key (the CPU budget of a point is cpu_budget_s)");
         else e.add(path, unknown_key_reason(k, " (see studies/SPEC.md for the protocol's keys)"));
     }
-    if (has_abs && has_L) e.add("protocol.F_guess", "give either F_guess or F_guess_L, not both");
+    check_settings(pr.settings, "protocol", e);
 }
 
 // ---- geometry -------------------------------------------------------------------------------
@@ -696,10 +709,7 @@ SpecParse parse_spec(const json& j, const SpecLimits& limits) {
             point_bad = true;
             if (bad_points <= kMaxPointsListed) e.add(field, fe.reason + note);
         }
-        ps.settings = pr.settings;
-        ps.settings.F_guess = pr.F_guess_absolute ? pr.F_guess : pr.F_guess_L / s.L;
-        ps.criterion = pr.criterion;
-        ps.batch = pr.batch;
+        pr.settings.apply_to(ps);
         points.push_back(std::move(ps));
     }
     if (bad_points > kMaxPointsListed)
@@ -802,6 +812,46 @@ SpecParse parse_spec_text(const std::string& text, const SpecLimits& limits) {
         out.spec.points.clear();
         out.errors.insert(out.errors.begin(), dups.begin(), dups.end());
     }
+    return out;
+}
+
+PointFileParse parse_point_file(const std::string& text) {
+    PointFileParse out;
+    json j;
+    try {
+        j = json::parse(text);
+    } catch (const json::exception& ex) {
+        out.errors.push_back({"(json)", std::string("malformed JSON: ") + ex.what()});
+        return out;
+    }
+    if (!j.is_object()) {
+        out.errors.push_back({"(point)", "must be a JSON object, got " + describe(j)});
+        return out;
+    }
+    Errors e(SpecLimits{}.max_errors);
+    PointSettings settings;
+    json scene_part = json::object();
+    for (auto it = j.begin(); it != j.end(); ++it) {
+        const std::string& k = it.key();
+        const std::string path = key_path("", k);
+        if (read_setting(k, *it, path, settings, e)) continue;
+        if (k == "budget") {  // deprecated: the name cpu_budget_s had before point files and specs shared it
+            if (j.contains("cpu_budget_s")) e.add(path, "give cpu_budget_s only (budget is its deprecated name)");
+            else read_setting("cpu_budget_s", *it, path, settings, e);
+        } else if (k == "F") e.add(path, unknown_key_reason(k, ""));
+        else scene_part[k] = *it;
+    }
+    check_settings(settings, "", e);
+    scene_part["F"] = 0.0;  // validated as a scene with F = 0; each run sets its own F
+    const SceneParse sp = parse_scene(scene_part);
+    for (const FieldError& fe : sp.errors) e.add(fe.field, fe.reason);
+    out.errors = e.finish();
+    if (!out.errors.empty()) return out;
+    PointSpec& p = out.point;
+    p.scene = sp.scene;
+    out.base_seed = sp.scene.seed;
+    p.scene.seed = point_seed(out.base_seed, p.scene.L, p.scene.h, p.scene.E_cb, p.scene.s_cb);
+    settings.apply_to(p);
     return out;
 }
 

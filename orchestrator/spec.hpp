@@ -26,6 +26,25 @@ struct PointSpec {
     int batch = 2;               // runs proposed together per round (the estimator's k)
 };
 
+// The settings of a point besides its scene: how F_ex is estimated there, how each run is
+// judged, how many runs a round has. One schema, read by the same code with the same errors,
+// for a study spec's protocol and a `wetsweep threshold` point file (studies/SPEC.md, Protocol).
+struct PointSettings {
+    EstimatorSettings estimator;  // its F_guess is set per point by apply_to
+    CriterionParams criterion;
+    int batch = 2;
+    bool F_guess_given = false, F_guess_L_given = false;
+    double F_guess = 0;           // F_guess: the same first amplitude at every point
+    double F_guess_L = 10;        // else F_guess = F_guess_L / L (1 at L = 10, the estimator's own default)
+    // Fills p.settings, p.criterion and p.batch for the point's L (p.scene must be set).
+    void apply_to(PointSpec& p) const {
+        p.settings = estimator;
+        p.settings.F_guess = F_guess_given ? F_guess : F_guess_L / p.scene.L;
+        p.criterion = criterion;
+        p.batch = batch;
+    }
+};
+
 struct StudySpec {
     std::string name;
     std::string description;        // free text, "" when not given
@@ -66,5 +85,17 @@ nlohmann::json spec_point_json(const PointSpec& p);
 
 // One line per error: "error: spec field 'grid.h.steps': must be ...".
 std::string format_spec_errors(const std::vector<FieldError>& errors);
+
+// The point file of `wetsweep threshold`: one object holding the scene keys of `wetsweep run`
+// except F, and the point settings under the protocol's names (`budget`, the old name of
+// cpu_budget_s, is still read). Its `seed` is a base seed like protocol.seed, mixed with the
+// point's values by point_seed, so a point file and a one-point study with the same seed make
+// the same runs. Errors name the key ("tolerance", "L", ...).
+struct PointFileParse {
+    PointSpec point;                 // point.scene.seed is the mixed seed
+    std::uint64_t base_seed = 1;     // the seed as written
+    std::vector<FieldError> errors;  // empty: point usable
+};
+PointFileParse parse_point_file(const std::string& text);
 
 }  // namespace wetsweep

@@ -22,6 +22,7 @@ add_executable(service_tests
   service_spec_test.cpp
   service_store_test.cpp
   service_slurm_executor_test.cpp
+  service_point_settings_test.cpp
   server_api_test.cpp)
 target_link_libraries(service_tests PRIVATE wetsweep_app PkgConfig::HTTPLIB GTest::gtest GTest::gtest_main)
 target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
