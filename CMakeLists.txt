@@ -32,7 +32,6 @@ target_include_directories(wetsweep_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(wetsweep_orchestrator STATIC
   orchestrator/outcome.cpp
   orchestrator/estimator.cpp
-  orchestrator/judged_run.cpp
   orchestrator/fits.cpp)
 target_link_libraries(wetsweep_orchestrator PUBLIC wetsweep_engine)
 # Eigen stays inside fits.cpp: no header of the project includes it.
@@ -48,6 +47,8 @@ add_library(wetsweep_service STATIC
   orchestrator/spec.cpp
   orchestrator/point_json.cpp
   orchestrator/measured_cf.cpp
+  orchestrator/result_json.cpp
+  orchestrator/run_contract.cpp
   orchestrator/store.cpp
   orchestrator/local_executor.cpp
   orchestrator/slurm_executor.cpp
@@ -72,7 +73,6 @@ target_link_libraries(wetsweep_server PUBLIC wetsweep_service PRIVATE PkgConfig:
 
 # Command-line layer: scene files, result files, subcommands.
 add_library(wetsweep_app STATIC
-  app/result_json.cpp
   app/run_command.cpp
   app/bench_command.cpp
   app/threshold_command.cpp

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "app/commands.hpp"
+#include "app/self_executable.hpp"
 #include "orchestrator/daemon.hpp"
 #include "orchestrator/local_executor.hpp"
 #include "orchestrator/slurm_executor.hpp"
@@ -27,12 +28,6 @@ namespace wetsweep::app {
 namespace {
 volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
-
-std::string self_executable() {
-    char buf[PATH_MAX] = {};
-    const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-    return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
-}
 
 std::string absolute(const std::string& p) {
     if (!p.empty() && p[0] == '/') return p;

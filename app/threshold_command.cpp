@@ -1,226 +1,220 @@
-// `wetsweep threshold`: F_ex at one point (L, h, E_cb, s_cb) from the command line. The
-// estimator proposes amplitudes, worker threads run them judged by the arrest criterion,
-// and a progress line is printed per finished run.
+// `wetsweep threshold`: F_ex at one point (L, h, E_cb, s_cb) from the command line. The point
+// is a one-point study in a scratch store, driven by the daemon's own scheduler (its rounds,
+// its retries) through the local executor, so it makes exactly the runs a study with the same
+// seed makes. A progress line is printed per finished run.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
 #include "app/commands.hpp"
+#include "app/self_executable.hpp"
+#include "orchestrator/daemon.hpp"
+#include "orchestrator/local_executor.hpp"
 #include "orchestrator/scene_json.hpp"
-#include "orchestrator/estimator.hpp"
-#include "orchestrator/judged_run.hpp"
+#include "orchestrator/store.hpp"
 
 namespace wetsweep::app {
 
 using nlohmann::json;
 
 namespace {
-struct PointFile {
-    Scene scene;  // every field but F; scene.seed is the point's seed
-    EstimatorSettings settings;
-    CriterionParams criterion;
-};
-
-// The point's own keys besides the scene's; every error names its field.
-std::vector<FieldError> parse_point(const std::string& text, PointFile& out) {
-    json j;
-    try {
-        j = json::parse(text);
-    } catch (const json::exception& e) {
-        return {{"(json)", std::string("malformed JSON: ") + e.what()}};
-    }
-    if (!j.is_object()) return {{"(point)", "must be a JSON object"}};
-    std::vector<FieldError> err;
-    if (j.contains("F")) err.push_back({"F", "not allowed in a point: the estimator chooses the amplitudes"});
-    auto num = [&](const char* key, double& dst, bool zero_ok) {
-        if (!j.contains(key)) return;
-        const json& v = j[key];
-        const double x = v.is_number() ? v.get<double>() : -1.0;
-        if (!v.is_number() || !std::isfinite(x) || x < 0.0 || (x == 0.0 && !zero_ok))
-            err.push_back({key, std::string("must be a finite number ") + (zero_ok ? ">= 0" : "> 0") + ", got " + v.dump()});
-        else dst = x;
-    };
-    num("tolerance", out.settings.tolerance, false);
-    num("budget", out.settings.cpu_budget_s, true);  // 0: no limit
-    num("F_guess", out.settings.F_guess, false);
-    if (j.contains("max_runs")) {
-        const json& v = j["max_runs"];
-        if (!v.is_number_integer() || v.get<long long>() < 1 || v.get<long long>() > 100000)
-            err.push_back({"max_runs", "must be an integer in [1, 100000], got " + v.dump()});
-        else out.settings.max_runs = v.get<int>();
-    }
-    if (j.contains("method")) {
-        const json& v = j["method"];
-        if (v == "adaptive") out.settings.method = EstimatorMethod::Adaptive;
-        else if (v == "bisection") out.settings.method = EstimatorMethod::Bisection;
-        else err.push_back({"method", "must be \"adaptive\" or \"bisection\", got " + v.dump()});
-    }
-    if (j.contains("cost_aware")) {
-        if (!j["cost_aware"].is_boolean()) err.push_back({"cost_aware", "must be true or false"});
-        else out.settings.cost_aware = j["cost_aware"].get<bool>();
-    }
-    if (j.contains("early_stop")) {
-        if (!j["early_stop"].is_boolean()) err.push_back({"early_stop", "must be true or false"});
-        else out.criterion.early_stop = j["early_stop"].get<bool>();
-    }
-    json scene_part = j;
-    for (const char* k : {"F", "tolerance", "budget", "F_guess", "max_runs", "method", "early_stop", "cost_aware"}) scene_part.erase(k);
-    scene_part["F"] = 0.0;  // validated as a scene with F = 0; each run sets its own F
-    SceneParse sp = parse_scene(scene_part);
-    for (auto& e : sp.errors) err.push_back(std::move(e));
-    out.scene = sp.scene;
-    return err;
-}
-
-const char* method_name(EstimatorMethod m) { return m == EstimatorMethod::Adaptive ? "adaptive" : "bisection"; }
-
-bool trial_order(const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; }
-}  // namespace
-
-int threshold_command(int argc, char** argv) {
+struct ThresholdArgs {
     std::string point_path, out_path;
     int jobs = 1;
-    for (int a = 1; a < argc; ++a) {
-        const std::string arg = argv[a];
-        if (arg == "--out" && a + 1 < argc) out_path = argv[++a];
-        else if (arg == "--jobs" && a + 1 < argc) {
+};
+
+// 0, or the exit code of bad arguments (the error printed).
+int parse_threshold_args(int argc, char** argv, ThresholdArgs& a) {
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg == "--out" && i + 1 < argc) a.out_path = argv[++i];
+        else if (arg == "--jobs" && i + 1 < argc) {
             try {
-                jobs = std::stoi(argv[++a]);
+                a.jobs = std::stoi(argv[++i]);
             } catch (const std::exception&) {
-                jobs = 0;
+                a.jobs = 0;
             }
-            if (jobs < 1 || jobs > 256) {
+            if (a.jobs < 1 || a.jobs > 256) {
                 std::fputs("error: --jobs must be an integer in [1, 256]\n", stderr);
                 return 2;
             }
-        } else if (!arg.empty() && arg[0] != '-' && point_path.empty()) point_path = arg;
+        } else if (!arg.empty() && arg[0] != '-' && a.point_path.empty()) a.point_path = arg;
         else {
             std::fprintf(stderr, "error: unexpected argument %s\n", arg.c_str());
             return 2;
         }
     }
-    if (point_path.empty() || out_path.empty()) {
+    if (a.point_path.empty() || a.out_path.empty()) {
         std::fputs("error: usage: wetsweep threshold POINT.json --out RESULT.json [--jobs N]\n", stderr);
         return 2;
     }
-    std::ifstream in(point_path);
+    return 0;
+}
+
+bool read_point(const std::string& path, std::string& text, PointFileParse& pt) {
+    std::ifstream in(path);
     if (!in) {
-        std::fprintf(stderr, "error: cannot read point file %s\n", point_path.c_str());
-        return 2;
+        std::fprintf(stderr, "error: cannot read point file %s\n", path.c_str());
+        return false;
     }
     std::stringstream ss;
     ss << in.rdbuf();
-    PointFile pt;
-    const auto errors = parse_point(ss.str(), pt);
-    if (!errors.empty()) {
-        for (const auto& e : errors) std::fprintf(stderr, "error: point field '%s': %s\n", e.field.c_str(), e.reason.c_str());
-        return 2;
-    }
-    const std::uint64_t point_seed = pt.scene.seed;
-    spdlog::info("point L = {}, h = {}, N = {}, E_cb = {}, s_cb = {}; {} estimator, tolerance {}, budget {} CPU s, "
-                 "{} job(s)",
-                 pt.scene.L, pt.scene.h, pt.scene.N, pt.scene.E_cb, pt.scene.s_cb, method_name(pt.settings.method),
-                 pt.settings.tolerance, pt.settings.cpu_budget_s, jobs);
+    text = ss.str();
+    pt = parse_point_file(text);
+    for (const auto& e : pt.errors)
+        std::fprintf(stderr, "error: point field '%s': %s\n", e.field.c_str(), e.reason.c_str());
+    return pt.errors.empty();
+}
 
-    struct Done {
-        Proposal p;
-        JudgedRun r;
-    };
-    std::mutex mu;
-    std::condition_variable cv;
-    std::vector<Done> finished;  // guarded by mu
-    std::vector<std::thread> threads;
-    std::vector<Proposal> pending;
-    std::vector<Trial> trials;
-    json runs = json::array();
-    const auto wall0 = std::chrono::steady_clock::now();
-    Estimate est = estimate(pt.settings, trials);
+// A directory of its own under $TMPDIR, removed with everything in it at the end.
+class ScratchDir {
+public:
+    ScratchDir() {
+        const char* tmp = std::getenv("TMPDIR");
+        std::string tmpl = std::string(tmp && *tmp ? tmp : "/tmp") + "/wetsweep-threshold.XXXXXX";
+        if (!mkdtemp(tmpl.data())) throw std::runtime_error("cannot create a scratch directory in " + tmpl);
+        path_ = tmpl;
+    }
+    ~ScratchDir() {
+        std::error_code ec;
+        std::filesystem::remove_all(path_, ec);
+    }
+    const std::string& path() const { return path_; }
+
+private:
+    std::string path_;
+};
+
+const char* method_name(EstimatorMethod m) { return m == EstimatorMethod::Adaptive ? "adaptive" : "bisection"; }
+
+bool finished(const std::string& status) { return status != "queued" && status != "running"; }
+
+// A progress line for each run of the point that is done and was not reported yet.
+void report_new_runs(Store& store, std::int64_t point_id, std::set<std::int64_t>& reported) {
+    const auto p = store.point(point_id);
+    if (!p) return;
+    for (const RunRow& r : store.point_runs(point_id)) {
+        if (r.status != "done" || !reported.insert(r.id).second) continue;
+        spdlog::info("run {:3d}: F = {:.5g} -> {} at t = {:.1f} ({}), {:.1f} CPU s | F_ex = {:.5g} [{:.5g}, {:.5g}]",
+                     reported.size(), r.F, r.outcome, r.t_end, r.verdict, r.cpu_s, p->F_ex, p->lo, p->hi);
+    }
+}
+
+// The daemon's scheduler until the point is complete or failed.
+PointRow drive(Store& store, Daemon& daemon, std::int64_t point_id) {
+    std::set<std::int64_t> reported;
+    daemon.recover();
     for (;;) {
-        if (!est.done && static_cast<int>(pending.size()) < jobs) {
-            const auto props = propose(pt.settings, point_seed, trials, pending, jobs - static_cast<int>(pending.size()));
-            for (const Proposal& p : props) {
-                pending.push_back(p);
-                Scene s = pt.scene;
-                s.F = p.F;
-                s.seed = p.seed;
-                threads.emplace_back([&, s, p] {
-                    JudgedRun r;
-                    try {
-                        r = run_judged(s, pt.criterion);
-                    } catch (const std::exception& ex) {  // a failed run is undecided, never arrested
-                        r.verdict.reason = std::string("engine error: ") + ex.what();
-                        r.stop_reason = "error";
-                    }
-                    std::lock_guard<std::mutex> lock(mu);
-                    finished.push_back({p, std::move(r)});
-                    cv.notify_all();
-                });
-            }
-        }
-        if (pending.empty()) break;
-        std::vector<Done> batch;
-        {
-            std::unique_lock<std::mutex> lock(mu);
-            cv.wait(lock, [&] { return !finished.empty(); });
-            batch.swap(finished);
-        }
-        for (Done& d : batch) {
-            pending.erase(std::find_if(pending.begin(), pending.end(),
-                                       [&](const Proposal& q) { return q.F == d.p.F && q.seed == d.p.seed; }));
-            trials.push_back({d.p.F, d.p.seed, d.r.verdict.outcome, d.r.cpu_s, static_cast<double>(d.r.events)});
-            runs.push_back({{"F", d.p.F}, {"seed", d.p.seed}, {"outcome", to_string(d.r.verdict.outcome)},
-                            {"stop_reason", d.r.stop_reason}, {"reason", d.r.verdict.reason},
-                            {"t_decided", d.r.verdict.t_decided}, {"t_end", d.r.t_end}, {"cpu_s", d.r.cpu_s},
-                            {"events", d.r.events}});
-        }
-        // The estimator sees the trials in a canonical order, so its answer does not depend
-        // on which of the parallel runs happened to finish first.
-        std::sort(trials.begin(), trials.end(), trial_order);
-        est = estimate(pt.settings, trials);
-        for (const Done& d : batch)
-            spdlog::info("run {:3d}: F = {:.5g} -> {} at t = {:.1f} ({}), {:.1f} CPU s | F_ex = {:.5g} [{:.5g}, {:.5g}]",
-                         trials.size(), d.p.F, to_string(d.r.verdict.outcome), d.r.t_end, d.r.verdict.reason,
-                         d.r.cpu_s, est.F_ex, est.lo, est.hi);
+        const bool changed = daemon.tick();
+        report_new_runs(store, point_id, reported);
+        const auto p = store.point(point_id);
+        if (!p) throw std::runtime_error("the scratch store lost its point");
+        if (finished(p->status)) return *p;
+        std::this_thread::sleep_for(std::chrono::milliseconds(changed ? 5 : 50));
     }
-    for (auto& t : threads) t.join();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+}
 
-    json point = scene_to_json(pt.scene);
+json runs_json(const std::vector<RunRow>& runs) {
+    json out = json::array();
+    for (const RunRow& r : runs)
+        out.push_back({{"round", r.round},         {"F", r.F},
+                       {"seed", r.seed},           {"outcome", r.status == "done" ? r.outcome : r.status},
+                       {"stop_reason", r.stop_reason}, {"reason", r.verdict},
+                       {"t_decided", r.t_decided}, {"t_end", r.t_end},
+                       {"cpu_s", r.cpu_s},         {"events", r.events}});
+    return out;
+}
+
+json threshold_result(const PointFileParse& pt, const PointRow& p, const std::vector<RunRow>& runs, double wall) {
+    const PointSpec& ps = pt.point;
+    json point = scene_to_json(ps.scene);
     point.erase("F");
-    json result = {{"point", point},
-                   {"method", method_name(pt.settings.method)},
-                   {"tolerance", pt.settings.tolerance},
-                   {"budget", pt.settings.cpu_budget_s},
-                   {"early_stop", pt.criterion.early_stop},
-                   {"cost_aware", pt.settings.cost_aware},
-                   {"bracketed", est.bracketed},
-                   {"F_ex", est.F_ex},
-                   {"interval", {est.lo, est.hi}},
-                   {"F_ex_L", est.F_ex * pt.scene.L},
-                   {"w", est.w},
-                   {"stop_reason", est.stop_reason},
-                   {"undecided", est.undecided},
-                   {"runs", runs},
-                   {"cpu_s", est.cpu_s},
-                   {"wall_s", wall}};
-    std::ofstream out(out_path + ".tmp");
-    out << result.dump(1) << "\n";
-    out.close();
-    if (!out || std::rename((out_path + ".tmp").c_str(), out_path.c_str()) != 0) {
-        std::fprintf(stderr, "error: cannot write %s\n", out_path.c_str());
+    point["seed"] = pt.base_seed;
+    return {{"point", point},
+            {"point_seed", ps.scene.seed},
+            {"method", method_name(ps.settings.method)},
+            {"tolerance", ps.settings.tolerance},
+            {"cpu_budget_s", ps.settings.cpu_budget_s},
+            {"max_runs", ps.settings.max_runs},
+            {"F_guess", ps.settings.F_guess},
+            {"batch", ps.batch},
+            {"early_stop", ps.criterion.early_stop},
+            {"cost_aware", ps.settings.cost_aware},
+            {"status", p.status},
+            {"bracketed", p.bracketed},
+            {"F_ex", p.F_ex},
+            {"interval", {p.lo, p.hi}},
+            {"F_ex_L", p.F_ex * ps.scene.L},
+            {"w", p.w},
+            {"stop_reason", p.stop_reason},
+            {"undecided", p.undecided},
+            {"runs", runs_json(runs)},
+            {"cpu_s", p.cpu_s},
+            {"wall_s", wall}};
+}
+
+bool write_result(const std::string& path, const json& result) {
+    {
+        std::ofstream out(path + ".tmp");
+        out << result.dump(1) << "\n";
+        if (!out) return false;
+    }
+    return std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
+}
+
+// The point as a one-point study in a scratch store, estimated by the daemon's scheduler.
+json estimate_point(const PointFileParse& pt, const std::string& point_text, int jobs) {
+    const auto wall0 = std::chrono::steady_clock::now();
+    ScratchDir scratch;
+    Store store(scratch.path() + "/store.sqlite");
+    StudySpec study;
+    study.name = "threshold";
+    study.seed = pt.base_seed;
+    study.points = {pt.point};
+    store.insert_study(study, point_text);
+    const std::int64_t point_id = store.points(store.studies().at(0).id).at(0).id;
+    LocalExecutor exec(LocalExecutorOptions{self_executable(), jobs, 30});
+    Daemon daemon(store, exec);
+    const PointRow p = drive(store, daemon, point_id);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    if (p.status != "complete") throw std::runtime_error("the point " + p.status + ": " + p.message);
+    spdlog::info("F_ex = {:.5g}, 95% interval [{:.5g}, {:.5g}], w = {:.3g}, {} runs, {:.0f} CPU s, {:.0f} s wall ({})",
+                 p.F_ex, p.lo, p.hi, p.w, p.runs, p.cpu_s, wall, p.stop_reason);
+    return threshold_result(pt, p, store.point_runs(point_id), wall);
+}
+}  // namespace
+
+int threshold_command(int argc, char** argv) {
+    ThresholdArgs args;
+    if (const int rc = parse_threshold_args(argc, argv, args)) return rc;
+    std::string text;
+    PointFileParse pt;
+    if (!read_point(args.point_path, text, pt)) return 2;
+    const PointSpec& ps = pt.point;
+    spdlog::info("point L = {}, h = {}, N = {}, E_cb = {}, s_cb = {}; {} estimator, tolerance {}, budget {} CPU s, "
+                 "batch {}, {} job(s)",
+                 ps.scene.L, ps.scene.h, ps.scene.N, ps.scene.E_cb, ps.scene.s_cb, method_name(ps.settings.method),
+                 ps.settings.tolerance, ps.settings.cpu_budget_s, ps.batch, args.jobs);
+    json result;
+    try {
+        result = estimate_point(pt, text, args.jobs);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
         return 1;
     }
-    spdlog::info("F_ex = {:.5g}, 95% interval [{:.5g}, {:.5g}], w = {:.3g}, {} runs, {:.0f} CPU s, {:.0f} s wall ({})",
-                 est.F_ex, est.lo, est.hi, est.w, trials.size(), est.cpu_s, wall, est.stop_reason);
+    if (!write_result(args.out_path, result)) {
+        std::fprintf(stderr, "error: cannot write %s\n", args.out_path.c_str());
+        return 1;
+    }
     return 0;
 }
 

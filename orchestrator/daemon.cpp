@@ -13,6 +13,7 @@
 
 #include "orchestrator/estimator.hpp"
 #include "orchestrator/point_json.hpp"
+#include "orchestrator/run_contract.hpp"
 #include "orchestrator/scene_json.hpp"
 
 namespace wetsweep {
@@ -64,46 +65,6 @@ std::string run_key(const std::string& scene_json, bool early_stop, const std::s
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(what)));
     return buf;
-}
-
-RunResult read_run_result(const std::string& dir) {
-    std::ifstream in(dir + "/result.json");
-    if (!in) throw std::runtime_error("no result.json in " + dir);
-    json j;
-    try {
-        j = json::parse(in);
-    } catch (const json::exception& e) {
-        throw std::runtime_error("result.json in " + dir + " is unreadable: " + e.what());
-    }
-    if (!j.contains("verdict")) throw std::runtime_error("result.json in " + dir + " has no verdict");
-    RunResult r;
-    try {
-        const json& v = j.at("verdict");
-        r.outcome = v.at("outcome").get<std::string>();
-        r.verdict = v.at("reason").get<std::string>();
-        r.t_decided = v.at("t_decided").get<double>();
-        r.stop_reason = j.at("stop_reason").get<std::string>();
-        r.t_end = j.at("t_end").get<double>();
-        r.events = j.at("counters").at("physical_events").get<std::uint64_t>();
-        r.cpu_s = j.at("perf").value("cpu_s", 0.0);
-        r.wall_s = j.at("perf").value("wall_s", 0.0);
-        const json& s = j.at("series");
-        r.series_json = json{{"t", s.at("t")}, {"E_x", s.at("E_x")}, {"E_y", s.at("E_y")}, {"E_z", s.at("E_z")}}.dump();
-        json summary = {{"ledger", j.at("ledger")},
-                        {"counters", j.at("counters")},
-                        {"C_f", j.at("profiles").at("C_f")},
-                        {"profile", {{"x", j["profiles"]["x"]}, {"v_y", j["profiles"]["v_y"]}}},
-                        {"floor_force", j.at("floor_force")}};
-        const std::size_t n = s.at("t").size();
-        if (n > 0)
-            summary["last_sample"] = {{"t", s["t"][n - 1]},         {"E_x", s["E_x"][n - 1]},
-                                      {"E_y", s["E_y"][n - 1]},     {"E_z", s["E_z"][n - 1]},
-                                      {"bridges", s["bridges"][n - 1]}};
-        r.summary_json = summary.dump();
-    } catch (const json::exception& e) {
-        throw std::runtime_error("result.json in " + dir + " is incomplete: " + e.what());
-    }
-    return r;
 }
 
 Daemon::Daemon(Store& store, Executor& executor, DaemonOptions opt) : store_(store), exec_(executor), opt_(opt) {

@@ -78,10 +78,6 @@ private:
     std::map<std::int64_t, PointSpec> specs_;  // parsed point_json, by point id
 };
 
-// What a run's result.json says, as the store records it. Throws std::runtime_error for a
-// missing or incomplete file.
-RunResult read_run_result(const std::string& dir);
-
 // The key that identifies a run: a hash of what determines its result.
 std::string run_key(const std::string& scene_json, bool early_stop, const std::string& engine_version);
 

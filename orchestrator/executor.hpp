@@ -1,6 +1,6 @@
 // Where engine runs execute. The daemon hands each run to an executor as a job: a directory
-// holding scene.json, in which the job runs
-//     wetsweep run scene.json --judge --out result.json --checkpoint checkpoint.bin [--resume checkpoint.bin]
+// holding scene.json, in which the job runs the command line of the run contract
+// (orchestrator/run_contract.hpp: job_command_line), judged, checkpointing to checkpoint.bin,
 // as a process of its own (so a crash or a hang never takes the daemon down). The executor
 // reports how each job ended; reading result.json and deciding on retries is the daemon's job.
 // Two implementations: LocalExecutor (child processes of the daemon) and SlurmExecutor
@@ -19,6 +19,7 @@ struct Job {
     bool resume = false;     // checkpoint.bin exists and belongs to this run: go on from it
     double timeout_s = 0;    // wall-clock limit of this attempt (<= 0: none)
     std::string label;       // for names and logs, e.g. "s3-p12-r40" (study, point, run)
+    double t_max = 0;        // > 0: a continuation, resumed to this horizon instead of the scene's t_max
 };
 
 enum class JobEnd {

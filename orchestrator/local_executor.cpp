@@ -11,6 +11,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "orchestrator/run_contract.hpp"
+
 namespace wetsweep {
 
 const char* to_string(JobEnd e) {
@@ -22,16 +24,6 @@ const char* to_string(JobEnd e) {
         case JobEnd::Canceled: return "canceled";
     }
     return "?";
-}
-
-std::vector<std::string> job_command(const std::string& bin, const Job& job, double checkpoint_every_s) {
-    std::vector<std::string> argv = {bin, "run", "scene.json", "--judge", "--out", "result.json", "--checkpoint",
-                                     "checkpoint.bin", "--checkpoint-every", std::to_string(checkpoint_every_s)};
-    if (job.resume) {
-        argv.push_back("--resume");
-        argv.push_back("checkpoint.bin");
-    }
-    return argv;
 }
 
 namespace {
@@ -55,7 +47,8 @@ LocalExecutor::~LocalExecutor() {
 
 void LocalExecutor::start(const Job& job) {
     // Everything the child needs is built before fork: after it, only async-signal-safe calls.
-    const std::vector<std::string> args = job_command(opt_.wetsweep_binary, job, opt_.checkpoint_every_s);
+    const std::vector<std::string> args =
+        job_command_line(opt_.wetsweep_binary, job_run_input(job.resume, job.t_max, opt_.checkpoint_every_s));
     std::vector<char*> argv;
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);

@@ -41,7 +41,4 @@ private:
     std::map<std::int64_t, Child> children_;
 };
 
-// The command line of a job, shared by both executors.
-std::vector<std::string> job_command(const std::string& wetsweep_binary, const Job& job, double checkpoint_every_s);
-
 }  // namespace wetsweep

@@ -1,6 +1,8 @@
 // SlurmExecutor: see slurm_executor.hpp for what it does and promises.
 #include "orchestrator/slurm_executor.hpp"
 
+#include "orchestrator/run_contract.hpp"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -58,7 +60,7 @@ void close_inherited_fds() {
     for (int fd = 3; fd < 4096; ++fd) ::close(fd);
 }
 
-CommandResult run_command(const std::vector<std::string>& argv, double timeout_s) {
+CommandResult run_program(const std::vector<std::string>& argv, double timeout_s) {
     CommandResult r;
     if (argv.empty()) return r;
     std::vector<char*> args;
@@ -300,16 +302,7 @@ double read_cpu_s(const std::string& dir) {
     const double result_t = file_mtime(dir + "/result.json");
     const double script_t = file_mtime(dir + "/job.sh");
     if (result_t < 0 || (script_t >= 0 && result_t + 1e-3 < script_t)) return 0;
-    std::string text;
-    if (!read_text(dir + "/result.json", text)) return 0;
-    try {
-        const auto j = nlohmann::json::parse(text);
-        if (j.contains("perf") && j["perf"].is_object() && j["perf"].contains("cpu_s") &&
-            j["perf"]["cpu_s"].is_number())
-            return j["perf"]["cpu_s"].get<double>();
-    } catch (const std::exception&) {
-    }
-    return 0;
+    return read_result_cpu_s(dir + "/result.json");
 }
 
 std::string format_number(double v) {
@@ -361,7 +354,7 @@ int SlurmExecutor::capacity() const { return opt_.max_jobs; }
 void SlurmExecutor::read_cluster_config() {
     if (config_read_) return;
     config_read_ = true;
-    const CommandResult r = run_command({opt_.scontrol, "show", "config"}, opt_.command_timeout_s);
+    const CommandResult r = run_program({opt_.scontrol, "show", "config"}, opt_.command_timeout_s);
     if (!r.ok()) {
         spdlog::warn("slurm: scontrol show config {}; assuming MaxArraySize 1001", r.describe());
         return;
@@ -397,11 +390,10 @@ void SlurmExecutor::start(const Job& job) {
     // What the attempt runs. Its own time limit is `timeout` (to the second); Slurm's --time is
     // only a backstop. An exit status of 137 after the limit is `timeout`'s KILL: a timeout too.
     std::ostringstream cmd;
-    cmd << sh_quote(opt_.wetsweep) << " run scene.json";
-    for (const auto& f : opt_.run_flags) cmd << ' ' << sh_quote(f);
-    cmd << " --out result.json --checkpoint checkpoint.bin --checkpoint-every "
-        << format_number(opt_.checkpoint_every_s);
-    if (job.resume) cmd << " --resume checkpoint.bin";
+    std::vector<std::string> argv =
+        job_command_line(opt_.wetsweep, job_run_input(job.resume, job.t_max, opt_.checkpoint_every_s));
+    argv.insert(argv.end(), opt_.run_flags.begin(), opt_.run_flags.end());
+    for (std::size_t i = 0; i < argv.size(); ++i) cmd << (i ? " " : "") << sh_quote(argv[i]);
     std::string label = job.label;  // goes into a comment: nothing that could end the line
     for (char& c : label)
         if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
@@ -477,7 +469,7 @@ void SlurmExecutor::submit_plain(Tracked& t) {
     a.push_back("--output=" + d + "/slurm.out");
     for (const auto& x : opt_.sbatch_args) a.push_back(x);
     a.push_back(d + "/job.sh");
-    const CommandResult r = run_command(a, opt_.command_timeout_s);
+    const CommandResult r = run_program(a, opt_.command_timeout_s);
     const std::string id = r.ok() ? parse_job_id(r.out) : "";
     if (id.empty()) {
         t.submit_error = r.ok() ? "no job id in its output '" + trim(r.out) + "'" : r.describe();
@@ -532,7 +524,7 @@ void SlurmExecutor::submit_array(const std::vector<std::int64_t>& ids) {
         a.push_back("--output=/dev/null");
         for (const auto& x : opt_.sbatch_args) a.push_back(x);
         a.push_back(script);
-        const CommandResult r = run_command(a, opt_.command_timeout_s);
+        const CommandResult r = run_program(a, opt_.command_timeout_s);
         array_id = r.ok() ? parse_job_id(r.out) : "";
         if (array_id.empty()) error = r.ok() ? "no job id in its output '" + trim(r.out) + "'" : r.describe();
     }
@@ -570,7 +562,7 @@ void SlurmExecutor::flush() {
 bool SlurmExecutor::query_queue(std::vector<Row>& rows) {
     rows.clear();
     const CommandResult r =
-        run_command({opt_.squeue, "-h", "-r", "-t", "all", "--me", "-o", "%i|%j|%T|%N"}, opt_.command_timeout_s);
+        run_program({opt_.squeue, "-h", "-r", "-t", "all", "--me", "-o", "%i|%j|%T|%N"}, opt_.command_timeout_s);
     if (!r.ok()) {
         spdlog::warn("slurm: squeue {}; no job is judged this round", r.describe());
         return false;
@@ -589,7 +581,7 @@ bool SlurmExecutor::query_queue(std::vector<Row>& rows) {
 
 void SlurmExecutor::send_cancel(Tracked& t) {
     if (t.slurm_id.empty()) return;
-    const CommandResult r = run_command({opt_.scancel, t.slurm_id}, opt_.command_timeout_s);
+    const CommandResult r = run_program({opt_.scancel, t.slurm_id}, opt_.command_timeout_s);
     if (r.ok()) {
         t.cancel_sent = true;
         spdlog::info("slurm: canceled run {} (job {})", t.job.run_id, t.slurm_id);
@@ -778,7 +770,7 @@ void SlurmExecutor::poll_queue(std::vector<Finished>& out) {
                 ids += t.slurm_id;
             }
             if (!ids.empty()) {
-                const CommandResult r = run_command(
+                const CommandResult r = run_program(
                     {opt_.sacct, "-n", "-P", "-X", "-j", ids, "-o", "JobID,State"}, opt_.command_timeout_s);
                 if (r.ok()) {
                     for (const auto& line : lines(r.out)) {

@@ -1,9 +1,9 @@
 // SlurmExecutor: engine runs as Slurm batch jobs on a cluster that shares the filesystem with
 // the daemon (job directories must be visible under the same path on the compute nodes).
 //
-// start(job) writes DIR/job.sh, which (in DIR) runs
-//     WETSWEEP run scene.json <run_flags> --out result.json --checkpoint checkpoint.bin
-//              --checkpoint-every 30 [--resume checkpoint.bin] >stdout.log 2>stderr.log
+// start(job) writes DIR/job.sh, which (in DIR) runs the run contract's command line
+// (orchestrator/run_contract.hpp: job_command_line, then run_flags), every word quoted,
+//     'WETSWEEP' 'run' 'scene.json' '--out' 'result.json' '--judge' '--checkpoint' ... >stdout.log 2>stderr.log
 // under coreutils' `timeout` when the job has a timeout, then writes the command's exit status
 // to DIR/exit_code (through exit_code.tmp and a rename) and the node's name to DIR/host.
 //
@@ -60,7 +60,7 @@ struct SlurmExecutorOptions {
     double poll_interval_s = 2;               // at most one squeue this often
     std::string name_prefix;                  // job-name prefix of this daemon's database: slurm_job_prefix()
     std::vector<std::string> sbatch_args;     // extra sbatch arguments, e.g. {"--mem=2G"}
-    std::vector<std::string> run_flags = {"--judge"};  // after `run scene.json`
+    std::vector<std::string> run_flags;       // extra arguments after the run contract's own (tests)
     double checkpoint_every_s = 30;
     double bundle_window_s = 0.5;             // starts this close go out as one array; <= 0: one job each
     double command_timeout_s = 20;            // limit of each sbatch/squeue/scancel/sacct/scontrol call

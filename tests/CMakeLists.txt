@@ -23,6 +23,7 @@ add_executable(service_tests
   service_store_test.cpp
   service_slurm_executor_test.cpp
   service_point_settings_test.cpp
+  service_run_contract_test.cpp
   server_api_test.cpp)
 target_link_libraries(service_tests PRIVATE wetsweep_app PkgConfig::HTTPLIB GTest::gtest GTest::gtest_main)
 target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -39,6 +40,10 @@ set_tests_properties(cli PROPERTIES TIMEOUT 300)
 # The daemon end to end: kill -9 of the daemon and of a child, recovery, same F_ex.
 add_test(NAME daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+
+# One estimator driver: `threshold` and a one-point study with the same seed make the same runs.
+add_test(NAME threshold_study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threshold_study_test.sh $<TARGET_FILE:wetsweep>)
+set_tests_properties(threshold_study PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
 # libFuzzer over the study-spec parser (clang++-14, ASan + UBSan), for a bounded time.
 add_test(NAME fuzz_spec COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_spec_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz)

@@ -28,7 +28,7 @@ echo '{"L": 10, "h": 4, "F": 1, "tolerance": 0, "method": "magic"}' > badpt.json
 set +e; "$bin" threshold badpt.json --out t.json 2> err.txt; rc=$?; set -e
 check "bad point exit code" test "$rc" = 2
 check "bad point names F" grep -q "'F': not allowed" err.txt
-check "bad point names tolerance" grep -q "'tolerance': must be a finite number > 0" err.txt
+check "bad point names tolerance" grep -q "'tolerance': must be a number in (0, 1], got 0" err.txt
 check "bad point names method" grep -q "'method'" err.txt
 check "bad point writes nothing" test ! -e t.json
 

@@ -164,9 +164,9 @@ TEST_F(SlurmFake, StartWritesTheJobScriptAndSubmitsOnePlainJob) {
     EXPECT_EQ(a.back(), dir(7) + "/job.sh");
     const std::string sh = slurp(dir(7) + "/job.sh");
     EXPECT_NE(sh.find("cd '" + dir(7) + "' || exit 3"), std::string::npos) << sh;
-    EXPECT_NE(sh.find("timeout --kill-after=30 90 '/opt/ws/bin/wetsweep' run scene.json '--judge' --out result.json "
-                      "--checkpoint checkpoint.bin --checkpoint-every 30 --resume checkpoint.bin >stdout.log "
-                      "2>stderr.log"),
+    EXPECT_NE(sh.find("timeout --kill-after=30 90 '/opt/ws/bin/wetsweep' 'run' 'scene.json' '--out' 'result.json' "
+                      "'--judge' '--checkpoint' 'checkpoint.bin' '--checkpoint-every' '30' '--resume' "
+                      "'checkpoint.bin' >stdout.log 2>stderr.log"),
               std::string::npos)
         << sh;
     EXPECT_NE(sh.find("exit_code.tmp && mv -f exit_code.tmp exit_code"), std::string::npos);
@@ -191,14 +191,14 @@ TEST_F(SlurmFake, JobScriptQuotesItsPathsAndRecordsTheExitCode) {
     spit(bin, "#!/bin/bash\necho \"args: $*\"\necho oops >&2\nexit 2\n", true);
     auto o = options();
     o.wetsweep = bin;
-    o.run_flags = {"--judge", "--x=$(touch /tmp/wetsweep-injected)"};
+    o.run_flags = {"--x=$(touch /tmp/wetsweep-injected)"};
     SlurmExecutor ex(o);
     ex.start(Job{1, odd, false, 0, "odd\ntouch /tmp/wetsweep-injected"});
     ASSERT_EQ(std::system(("bash '" + root_ + "/it'\\''s $HOME `id` dir/job.sh'").c_str()), 0);
     EXPECT_EQ(slurp(odd + "/exit_code"), "2\n");
     EXPECT_EQ(slurp(odd + "/stdout.log"),
-              "args: run scene.json --judge --x=$(touch /tmp/wetsweep-injected) --out result.json --checkpoint "
-              "checkpoint.bin --checkpoint-every 30\n");
+              "args: run scene.json --out result.json --judge --checkpoint checkpoint.bin --checkpoint-every 30 "
+              "--x=$(touch /tmp/wetsweep-injected)\n");
     EXPECT_EQ(slurp(odd + "/stderr.log"), "oops\n");
     EXPECT_TRUE(exists(odd + "/host"));
     EXPECT_FALSE(exists("/tmp/wetsweep-injected"));
@@ -581,15 +581,6 @@ TEST(SlurmReal, RunsCancelsTimesOutAndAdopts) {
     o.name_prefix = slurm_job_prefix(root + "/db.sqlite");
     o.poll_interval_s = 0.25;
     o.bundle_window_s = 0.5;
-    // `run --judge` may not be there yet: ask the binary.
-    {
-        const std::string probe = root + "/probe.txt";
-        std::system(("'" + bin + "' run /nonexistent.json --judge --out /dev/null >'" + probe + "' 2>&1").c_str());
-        if (slurp(probe).find("unknown option --judge") != std::string::npos) {
-            std::printf("note: this wetsweep has no `run --judge`; running without it\n");
-            o.run_flags.clear();
-        }
-    }
     auto make = [&](std::int64_t id, const std::string& scene, double timeout_s, bool endless = false) {
         const std::string d = root + "/run-" + std::to_string(id);
         ::mkdir(d.c_str(), 0755);

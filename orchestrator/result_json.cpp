@@ -1,10 +1,10 @@
-#include "app/result_json.hpp"
+#include "orchestrator/result_json.hpp"
 
 #include <cmath>
 
 #include "orchestrator/scene_json.hpp"
 
-namespace wetsweep::app {
+namespace wetsweep {
 
 using nlohmann::json;
 
@@ -73,4 +73,4 @@ json result_json(const Engine& e, const Scene& scene, const std::string& stop_re
     return r;
 }
 
-}  // namespace wetsweep::app
+}  // namespace wetsweep
