@@ -12,7 +12,10 @@
 # Each setting is one `wetsweep threshold` call; finished ones are kept (OUT_DIR/runs/*.json)
 # and skipped when the script is run again, so it can be stopped and resumed. SETTINGS picks
 # settings by name (default: all). F_guess is 12 / L (F_ex L is about 12.5 at L = 10), so the
-# bracket costs the same few runs at every L.
+# bracket costs the same few runs at every L. `threshold` runs each point through the daemon's
+# own rounds (batch 2) and mixes the seed as a study does; the results committed before that
+# change were made with its older driver (a proposal whenever a job freed, the seed unmixed),
+# so a rerun of a setting gives other runs than its stored file.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
 out="${1:-studies/tradeoff/results}"
@@ -54,7 +57,7 @@ for L in $L_LIST; do
     [ -f "$res" ] && continue
     point="$out/runs/L${L}_${name}.point.json"
     guess=$(awk -v L="$L" 'BEGIN { printf "%.4g", 12 / L }')
-    printf '{"L": %s, "h": 5, "E_cb": 0.375, "s_cb": 0.0625, "t_max": %s, "kick_dt": %s, "seed": %s, "tolerance": %s, "budget": 3600, "F_guess": %s, "method": "%s", "early_stop": %s, "cost_aware": %s}\n' \
+    printf '{"L": %s, "h": 5, "E_cb": 0.375, "s_cb": 0.0625, "t_max": %s, "kick_dt": %s, "seed": %s, "tolerance": %s, "cpu_budget_s": 3600, "F_guess": %s, "method": "%s", "early_stop": %s, "cost_aware": %s}\n' \
       "$L" "$T_MAX" "$kick" "$seed" "$tol" "$guess" "$method" "$early" "$cost" > "$point"
     echo "tradeoff: L = $L, $name"
     "$bin" threshold "$point" --out "$res" --jobs "$JOBS" 2> "$out/runs/L${L}_${name}.log"
