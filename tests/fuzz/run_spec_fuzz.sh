@@ -25,7 +25,7 @@ if ! command -v "$cxx" >/dev/null 2>&1; then
 fi
 
 # ---- build (only when a source, a header or this script changed) ------------------------
-units=(orchestrator/spec.cpp engine/scene.cpp orchestrator/estimator.cpp tests/fuzz/spec_fuzz.cpp)
+units=(orchestrator/spec.cpp orchestrator/scene_json.cpp engine/scene.cpp orchestrator/estimator.cpp tests/fuzz/spec_fuzz.cpp)
 flags=(-std=c++17 -O1 -gline-tables-only -fno-omit-frame-pointer -fno-math-errno -ffp-contract=off
        -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -I"$src")
 stamp=$( { echo "$cxx ${flags[*]}"; cat "${BASH_SOURCE[0]}";
