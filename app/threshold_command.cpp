@@ -2,6 +2,7 @@
 // is a one-point study in a scratch store, driven by the daemon's own scheduler (its rounds,
 // its retries) through the local executor, so it makes exactly the runs a study with the same
 // seed makes. A progress line is printed per finished run.
+#include <signal.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -27,6 +28,10 @@ namespace wetsweep::app {
 using nlohmann::json;
 
 namespace {
+// Ctrl-C or a kill: stop driving, so the runs in flight are killed and the scratch store removed.
+volatile sig_atomic_t g_interrupted = 0;
+void on_interrupt(int) { g_interrupted = 1; }
+
 struct ThresholdArgs {
     std::string point_path, out_path;
     int jobs = 1;
@@ -113,7 +118,12 @@ void report_new_runs(Store& store, std::int64_t point_id, std::set<std::int64_t>
 PointRow drive(Store& store, Daemon& daemon, std::int64_t point_id) {
     std::set<std::int64_t> reported;
     daemon.recover();
+    struct sigaction sa {};
+    sa.sa_handler = on_interrupt;
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
     for (;;) {
+        if (g_interrupted) throw std::runtime_error("interrupted: no result written");
         const bool changed = daemon.tick();
         report_new_runs(store, point_id, reported);
         const auto p = store.point(point_id);
