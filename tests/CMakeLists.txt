@@ -20,10 +20,10 @@ target_include_directories(orchestrator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
 # The service's tests: study specs, the store, the daemon's pieces, the API.
 add_executable(service_tests
   service_spec_test.cpp
-  service_store_test.cpp
-  service_slurm_executor_test.cpp
   service_point_settings_test.cpp
   service_run_contract_test.cpp
+  service_store_test.cpp
+  service_slurm_executor_test.cpp
   server_api_test.cpp)
 target_link_libraries(service_tests PRIVATE wetsweep_app PkgConfig::HTTPLIB GTest::gtest GTest::gtest_main)
 target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
