@@ -47,11 +47,11 @@ add_library(wetsweep_service STATIC
   orchestrator/spec.cpp
   orchestrator/point_json.cpp
   orchestrator/measured_cf.cpp
-  orchestrator/result_json.cpp
-  orchestrator/run_contract.cpp
   orchestrator/store.cpp
   orchestrator/local_executor.cpp
   orchestrator/slurm_executor.cpp
+  orchestrator/result_json.cpp
+  orchestrator/run_contract.cpp
   orchestrator/daemon.cpp)
 target_include_directories(wetsweep_service PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(wetsweep_service PUBLIC wetsweep_orchestrator nlohmann_json::nlohmann_json spdlog::spdlog
