@@ -32,7 +32,6 @@ target_include_directories(wetsweep_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(wetsweep_orchestrator STATIC
   orchestrator/outcome.cpp
   orchestrator/estimator.cpp
-  orchestrator/judged_run.cpp
   orchestrator/fits.cpp)
 target_link_libraries(wetsweep_orchestrator PUBLIC wetsweep_engine)
 # Eigen stays inside fits.cpp: no header of the project includes it.
@@ -54,6 +53,8 @@ add_library(wetsweep_service STATIC
   orchestrator/store.cpp
   orchestrator/local_executor.cpp
   orchestrator/slurm_executor.cpp
+  orchestrator/result_json.cpp
+  orchestrator/run_contract.cpp
   orchestrator/daemon.cpp)
 target_include_directories(wetsweep_service PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(wetsweep_service PUBLIC wetsweep_orchestrator nlohmann_json::nlohmann_json spdlog::spdlog
@@ -80,7 +81,6 @@ target_include_directories(wetsweep_server PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/g
 
 # Command-line layer: scene files, result files, subcommands.
 add_library(wetsweep_app STATIC
-  app/result_json.cpp
   app/run_command.cpp
   app/bench_command.cpp
   app/threshold_command.cpp

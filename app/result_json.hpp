@@ -1,16 +1,9 @@
-// The result file of one run: the scene as run, time series, energy ledger, counters,
-// profiles and wall forces. Everything in it is a function of the scene and seed alone
-// (perf, the only timing-dependent part, is added by the caller).
+// Moved to orchestrator/result_json.hpp with the run contract; this name stays for code written
+// against the old place (tests/service_daemon_test.cpp on main). New code includes the new one.
 #pragma once
 
-#include <nlohmann/json.hpp>
-#include <string>
-
-#include "engine/engine.hpp"
-#include "engine/scene.hpp"
+#include "orchestrator/result_json.hpp"
 
 namespace wetsweep::app {
-
-nlohmann::json result_json(const Engine& e, const Scene& scene, const std::string& stop_reason);
-
+using wetsweep::result_json;
 }  // namespace wetsweep::app

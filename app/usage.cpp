@@ -15,11 +15,12 @@ struct CommandText {
 const CommandText kCommands[] = {
     {"run", "one engine run from a scene file to a result file",
      "usage: wetsweep run SCENE.json --out RESULT.json [--checkpoint FILE [--checkpoint-every SECONDS]]\n"
-     "                    [--resume FILE] [--check-every N] [--judge [--no-early-stop]]\n"
+     "                    [--resume FILE [--t-max T]] [--check-every N] [--judge [--no-early-stop]]\n"
      "  --out RESULT.json        where the result goes (written atomically)\n"
      "  --checkpoint FILE        save the engine's state there (every 60 s unless --checkpoint-every) and at the end\n"
      "  --checkpoint-every S     seconds between checkpoints\n"
      "  --resume FILE            go on from a checkpoint of the same scene (t_max may differ)\n"
+     "  --t-max T                run to T instead of the scene's t_max (a continuation ends as a run made to T at once)\n"
      "  --check-every N          debug mode: check every invariant of the engine after each N events\n"
      "  --judge                  as the daemon runs it: stop as soon as the arrest criterion decides\n"
      "  --no-early-stop          with --judge: judge, but run to t_max\n"},
