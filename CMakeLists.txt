@@ -18,6 +18,9 @@ find_package(GTest REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+# Store archives (orchestrator/archive.cpp): xz compression and a SHA-256 checksum.
+pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
+pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
 find_package(Threads REQUIRED)
 
 # The engine: no JSON, no logging, nothing heavy; everything else links it.
@@ -49,12 +52,14 @@ add_library(wetsweep_service STATIC
   orchestrator/point_json.cpp
   orchestrator/measured_cf.cpp
   orchestrator/store.cpp
+  orchestrator/archive.cpp
   orchestrator/local_executor.cpp
   orchestrator/slurm_executor.cpp
   orchestrator/daemon.cpp)
 target_include_directories(wetsweep_service PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(wetsweep_service PUBLIC wetsweep_orchestrator nlohmann_json::nlohmann_json spdlog::spdlog
   PkgConfig::SQLITE3 Threads::Threads)
+target_link_libraries(wetsweep_service PRIVATE PkgConfig::LZMA PkgConfig::LIBCRYPTO)
 target_compile_definitions(wetsweep_service PUBLIC WETSWEEP_VERSION="${PROJECT_VERSION}")
 
 # The HTTP/JSON API (cpp-httplib stays inside server/*.cpp). Debian's cpp-httplib is a compiled

@@ -1,4 +1,4 @@
-// Terminal clients of the store: submit, status, cancel, export. They open the database
+// Terminal clients of the store: submit, status, cancel, export, import. They open the database
 // directly (the daemon picks a new study up at its next pass), so they work whether or not
 // the daemon is running; reads never block it (WAL).
 #include <cmath>
@@ -7,9 +7,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 #include "app/commands.hpp"
 #include "app/study_id.hpp"
+#include "orchestrator/archive.hpp"
 #include "orchestrator/spec.hpp"
 #include "orchestrator/store.hpp"
 #include "server/json_views.hpp"
@@ -24,6 +26,7 @@ struct ClientArgs {
     std::vector<std::string> positional;
     bool json_out = false, csv = false;
     std::string kind = "points";
+    std::string archive;  // export --archive FILE
     SpecLimits limits;
 };
 
@@ -48,6 +51,9 @@ ClientArgs parse_client(int argc, char** argv) {
             if (used != v.size() || n < 1 || n > 1000000)
                 throw std::invalid_argument("--max-points must be an integer in [1, 1000000], got '" + v + "'");
             c.limits.max_points = static_cast<std::size_t>(n);
+        } else if (arg == "--archive") {
+            if (a + 1 >= argc) throw std::invalid_argument("--archive needs a file name");
+            c.archive = argv[++a];
         } else if (arg == "--json") c.json_out = true;
         else if (arg == "--csv") c.csv = true;
         else if (arg == "--runs") c.kind = "runs";
@@ -163,11 +169,58 @@ int cancel_command(int argc, char** argv) {
     });
 }
 
+namespace {
+std::string read_file(const std::string& path, const char* what) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::invalid_argument(std::string("cannot read ") + what + " " + path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+// Written beside the target and renamed over it: an export that fails leaves no half file.
+void write_file_atomically(const std::string& path, const std::string& bytes) {
+    const std::string tmp = path + ".tmp-" + std::to_string(getpid());
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+        out.flush();
+        if (!out) {
+            std::remove(tmp.c_str());
+            throw std::runtime_error("cannot write " + path);
+        }
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw std::runtime_error("cannot write " + path);
+    }
+}
+
+// wetsweep export --archive FILE [ID...]: every study when no id is given.
+int export_archive(const ClientArgs& c) {
+    if (c.csv) throw std::invalid_argument("--archive and --csv are two kinds of export: give one");
+    std::vector<std::int64_t> ids;
+    for (const std::string& p : c.positional) ids.push_back(parse_study_id(p));
+    Store store(c.db, true);
+    ArchiveSummary sum;
+    const std::string bytes = write_archive(store, ids, &sum);
+    write_file_atomically(c.archive, bytes);
+    std::printf("%s\n", json{{"archive", c.archive}, {"bytes", bytes.size()}, {"studies", sum.studies},
+                             {"points", sum.points}, {"runs_done", sum.runs_done}, {"runs_pending", sum.runs_pending}}
+                             .dump()
+                             .c_str());
+    return 0;
+}
+}  // namespace
+
 int export_command(int argc, char** argv) {
     return guarded([&] {
         const ClientArgs c = parse_client(argc, argv);
+        if (!c.archive.empty()) return export_archive(c);
         if (c.positional.size() != 1 || !c.csv)
-            throw std::invalid_argument("usage: wetsweep export ID --csv [--points|--runs] [--db PATH]");
+            throw std::invalid_argument(
+                "usage: wetsweep export ID --csv [--points|--runs] [--db PATH]\n"
+                "       wetsweep export --archive FILE [ID...] [--db PATH]");
         const std::int64_t id = parse_study_id(c.positional[0]);
         Store store(c.db, true);
         if (!store.study(id)) throw std::runtime_error("no study " + c.positional[0]);
@@ -179,6 +232,32 @@ int export_command(int argc, char** argv) {
             std::fputs(api_detail::runs_csv(runs).c_str(), stdout);
         } else {
             std::fputs(api_detail::points_csv(points).c_str(), stdout);
+        }
+        return 0;
+    });
+}
+
+int import_command(int argc, char** argv) {
+    return guarded([&] {
+        const ClientArgs c = parse_client(argc, argv);
+        if (c.positional.size() != 1) throw std::invalid_argument("usage: wetsweep import FILE [--db PATH]");
+        const std::string& file = c.positional[0];
+        const std::string bytes = read_file(file, "archive file");
+        try {
+            // Checked before the store is opened, so a refused file does not even create one.
+            unpack_archive(bytes);
+            Store store(c.db);
+            const ImportCounts n = import_archive(store, bytes);
+            std::printf("%s\n", json{{"archive", file},
+                                     {"studies_added", n.studies_added}, {"studies_matched", n.studies_matched},
+                                     {"points_added", n.points_added}, {"points_matched", n.points_matched},
+                                     {"points_updated", n.points_updated}, {"runs_added", n.runs_added},
+                                     {"runs_completed", n.runs_completed}, {"runs_skipped", n.runs_skipped},
+                                     {"links_added", n.links_added}}
+                                     .dump()
+                                     .c_str());
+        } catch (const ArchiveError& e) {
+            throw std::invalid_argument("archive " + file + " refused: " + e.what() + "; the store is unchanged");
         }
         return 0;
     });

@@ -12,6 +12,7 @@ int submit_command(int argc, char** argv);
 int status_command(int argc, char** argv);
 int cancel_command(int argc, char** argv);
 int export_command(int argc, char** argv);
+int import_command(int argc, char** argv);
 int report_command(int argc, char** argv);
 
 }  // namespace wetsweep::app

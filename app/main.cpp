@@ -23,6 +23,8 @@ void usage() {
         "  wetsweep status [ID] [--db PATH] [--json]\n"
         "  wetsweep cancel ID [--db PATH]\n"
         "  wetsweep export ID --csv [--points|--runs] [--db PATH]\n"
+        "  wetsweep export --archive FILE [ID...] [--db PATH]   (every study when no id)\n"
+        "  wetsweep import FILE [--db PATH]\n"
         "  wetsweep report ID... --out DIR [--db PATH]\n"
         "  wetsweep bench [--events N] [--only reference|hardspheres|memory] [--nl-skin X]\n"
         "  wetsweep --version\n",
@@ -46,6 +48,7 @@ int main(int argc, char** argv) {
     if (cmd == "status") return wetsweep::app::status_command(argc - 1, argv + 1);
     if (cmd == "cancel") return wetsweep::app::cancel_command(argc - 1, argv + 1);
     if (cmd == "export") return wetsweep::app::export_command(argc - 1, argv + 1);
+    if (cmd == "import") return wetsweep::app::import_command(argc - 1, argv + 1);
     if (cmd == "report") return wetsweep::app::report_command(argc - 1, argv + 1);
     if (cmd == "--version") {
         std::puts(WETSWEEP_VERSION);

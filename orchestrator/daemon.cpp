@@ -283,6 +283,9 @@ void Daemon::start(const RunRow& r) {
 
 bool Daemon::tick() {
     bool changed = false;
+    // An archive imported meanwhile (by another connection) may hold studies to go on with or
+    // results that points here wait for: every active point is looked at again.
+    if (imports_.seen_new(store_)) all_dirty_ = true;
     for (const Finished& f : exec_.poll()) {
         finish(f);
         changed = true;

@@ -35,6 +35,7 @@
 #include <set>
 #include <string>
 
+#include "orchestrator/archive.hpp"
 #include "orchestrator/executor.hpp"
 #include "orchestrator/spec.hpp"
 #include "orchestrator/store.hpp"
@@ -76,6 +77,7 @@ private:
     std::set<std::int64_t> dirty_;        // points to look at in the next pass
     bool all_dirty_ = true;
     std::map<std::int64_t, PointSpec> specs_;  // parsed point_json, by point id
+    ImportWatch imports_;                      // an import makes every point worth a look
 };
 
 // What a run's result.json says, as the store records it. Throws std::runtime_error for a

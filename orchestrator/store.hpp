@@ -165,6 +165,10 @@ public:
     void log(const std::string& kind, const std::string& message, std::int64_t study_id = 0,
              std::int64_t point_id = 0, std::int64_t run_id = 0);
 
+    // The connection itself, for orchestrator/archive.cpp only: archives copy whole rows
+    // (every column, NULLs kept), inside transaction().
+    sqlite3* connection() { return db_; }
+
     // Runs a function in one transaction (BEGIN IMMEDIATE ... COMMIT; ROLLBACK on throw).
     template <class F>
     void transaction(F&& f) {

@@ -7,6 +7,7 @@ set -euo pipefail
 packages=(
   g++ cmake ninja-build pkg-config python3 gnuplot-nox
   libeigen3-dev libsqlite3-dev nlohmann-json3-dev libspdlog-dev libgtest-dev libcpp-httplib-dev
+  liblzma-dev libssl-dev
   sqlite3 curl jq
   clang-14 libclang-rt-14-dev
   slurm-wlm munge

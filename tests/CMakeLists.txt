@@ -21,6 +21,7 @@ target_include_directories(orchestrator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
 add_executable(service_tests
   service_spec_test.cpp
   service_store_test.cpp
+  service_archive_test.cpp
   service_slurm_executor_test.cpp
   server_api_test.cpp)
 target_link_libraries(service_tests PRIVATE wetsweep_app PkgConfig::HTTPLIB GTest::gtest GTest::gtest_main)
