@@ -80,7 +80,8 @@ ApiServer::ApiServer(ApiOptions opt, std::function<DaemonGauges()> gauges) {
     if (opt.db_path.empty()) throw std::runtime_error("the API server needs a database path");
     if (opt.threads < 1 || opt.threads > 1024)
         throw std::runtime_error("the API server needs 1 to 1024 threads, got " + std::to_string(opt.threads));
-    if (opt.body_limit == 0) throw std::runtime_error("the API server's body limit must be above 0");
+    if (opt.body_limit == 0 || opt.import_limit == 0)
+        throw std::runtime_error("the API server's body limits must be above 0");
     if (opt.port < 0 || opt.port > 65535)
         throw std::runtime_error("port must be from 0 to 65535, got " + std::to_string(opt.port));
     if (opt.host.empty()) opt.host = "127.0.0.1";
@@ -118,7 +119,9 @@ void ApiServer::start() {
     // An idle kept-alive connection holds a thread: not for long, and not for ever.
     s.set_keep_alive_timeout(2);
     s.set_keep_alive_max_count(1000);
-    s.set_payload_max_length(o.body_limit);
+    // The library's limit is the larger one; each route's own is enforced before its body is
+    // read (below, from Content-Length) and again by the route (a chunked body).
+    s.set_payload_max_length(std::max(o.body_limit, o.import_limit));
     s.set_tcp_nodelay(true);
     // The library's default also sets SO_REUSEPORT, which would let a second server bind the
     // same port and take half of the connections; SO_REUSEADDR alone only allows a restart
@@ -147,13 +150,38 @@ void ApiServer::start() {
     // open would wait seconds for an error. Refused before any of it is read, saying how to send one.
     s.set_pre_routing_handler([ctx](const httplib::Request& req, httplib::Response& res) {
         const bool with_body = req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
-        if (!with_body || req.has_header("Content-Length") ||
+        const bool archive = route_pattern(req.path) == "/api/import";
+        if (archive && !authorized(*ctx, convert(req))) {
+            // Answered before an archive of up to import_limit bytes is read from a stranger.
+            HttpResponse r = dispatch(*ctx, convert(req));  // the 401 of every route
+            ctx->counters.add(req.method, route_pattern(req.path), r.status);
+            apply(r, res);
+            res.set_header("Connection", "close");
+            return httplib::Server::HandlerResponse::Handled;
+        }
+        if (req.has_header("Content-Length")) {
+            const std::size_t limit = archive ? ctx->opt.import_limit : ctx->opt.body_limit;
+            const std::string v = req.get_header_value("Content-Length");
+            const bool digits = !v.empty() && v.size() <= 18 &&
+                                std::all_of(v.begin(), v.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+            if (!digits || std::stoull(v) <= limit) return httplib::Server::HandlerResponse::Unhandled;
+            const HttpResponse r = error_response(413, "payload_too_large",
+                                                  "the body has " + v + " bytes, above the limit of " +
+                                                      std::to_string(limit) + " for " + req.method + " " + req.path);
+            ctx->counters.add(req.method, route_pattern(req.path), r.status);
+            apply(r, res);
+            res.set_header("Connection", "close");
+            return httplib::Server::HandlerResponse::Handled;
+        }
+        if (!with_body ||
             req.get_header_value("Transfer-Encoding").find("chunked") != std::string::npos)
             return httplib::Server::HandlerResponse::Unhandled;
-        const HttpResponse r = error_response(411, "length_required",
-                                              req.method + " needs a body with a Content-Length header (curl: -H "
-                                                           "'Content-Type: application/json' --data-binary @spec.json)",
-                                              "Content-Length");
+        const HttpResponse r = error_response(
+            411, "length_required",
+            req.method + " needs a body with a Content-Length header (curl: -H " +
+                (archive ? "'Content-Type: application/octet-stream' --data-binary @FILE)"
+                         : "'Content-Type: application/json' --data-binary @spec.json)"),
+            "Content-Length");
         ctx->counters.add(req.method, route_pattern(req.path), r.status);
         apply(r, res);
         res.set_header("Connection", "close");

@@ -23,6 +23,7 @@ struct ApiOptions {
     std::string token;               // "": no authentication (only allowed on loopback)
     std::string web_dir;             // static files of the web page; "": none
     std::size_t body_limit = 1 << 20;
+    std::size_t import_limit = 64 << 20;  // POST /api/import's body (an archive) only
     int threads = 8;
     SpecLimits limits;
     double read_timeout_s = 5, write_timeout_s = 5;

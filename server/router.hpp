@@ -103,6 +103,9 @@ private:
 
 // Answers a request (authentication included). Never throws.
 HttpResponse dispatch(Context& ctx, const HttpRequest& req);
+// Whether the request carries the token (or none is needed): for checks made before a large
+// body is read.
+bool authorized(const Context& ctx, const HttpRequest& req);
 // The pattern of the route a path belongs to ("/api/studies/{id}", "/web/{path}", ...), or
 // "unmatched": the label of the request counters.
 std::string route_pattern(const std::string& path);

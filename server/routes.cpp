@@ -8,6 +8,7 @@
 #include <cstring>
 #include <exception>
 
+#include "orchestrator/archive.hpp"
 #include "orchestrator/measured_cf.hpp"
 #include "orchestrator/spec.hpp"
 #include "server/fit_view.hpp"
@@ -256,6 +257,39 @@ HttpResponse post_study(Context& ctx, const HttpRequest& req, const Params&) {
 }
 
 // ---------------------------------------------------------------------------------------
+// Importing an archive (orchestrator/archive.hpp)
+
+HttpResponse post_import(Context& ctx, const HttpRequest& req, const Params&) {
+    if (const std::string* ct = req.header("content-type")) {
+        const std::string t = media_type(*ct);
+        if (!t.empty() && t != "application/octet-stream")
+            fail(415, "unsupported_media_type",
+                 "an archive is sent as application/octet-stream, not '" + t.substr(0, 80) +
+                     "' (curl: -H 'Content-Type: application/octet-stream' --data-binary @FILE)",
+                 "Content-Type");
+    }
+    if (req.body.size() > ctx.opt.import_limit)
+        fail(413, "payload_too_large",
+             "the body has " + std::to_string(req.body.size()) + " bytes, above the limit of " +
+                 std::to_string(ctx.opt.import_limit));
+    if (req.body.empty()) fail(400, "empty_body", "the body is empty: send an archive (wetsweep export --archive)");
+    ImportCounts n;
+    try {
+        with_write(ctx, [&](Store& w) { n = import_archive(w, req.body); });
+    } catch (const ArchiveError& e) {
+        static const char* codes[] = {"not_an_archive", "unsupported_archive", "damaged_archive", "conflict"};
+        const int status = e.kind == ArchiveError::Kind::conflict ? 409 : 422;
+        fail(status, codes[static_cast<int>(e.kind)], std::string(e.what()) + "; nothing was imported");
+    }
+    return json_response(200, json{{"studies", {{"added", n.studies_added}, {"matched", n.studies_matched}}},
+                                   {"points", {{"added", n.points_added}, {"matched", n.points_matched},
+                                               {"updated", n.points_updated}}},
+                                   {"runs", {{"added", n.runs_added}, {"completed", n.runs_completed},
+                                             {"skipped", n.runs_skipped}}},
+                                   {"links_added", n.links_added}});
+}
+
+// ---------------------------------------------------------------------------------------
 // Studies, points, runs
 
 HttpResponse list_studies(Context& ctx, const HttpRequest&, const Params&) {
@@ -475,6 +509,7 @@ const std::vector<Route>& routes() {
         {"/api/points/{pid}/runs", {{"GET", get_point_runs}}},
         {"/api/runs/{rid}", {{"GET", get_run}}},
         {"/api/fit", {{"GET", multi_fit}}},
+        {"/api/import", {{"POST", post_import}}},
         {"/api/events", {{"GET", get_events}}},
         {"/healthz", {{"GET", healthz}}},
         {"/metrics", {{"GET", metrics}}},
@@ -687,6 +722,8 @@ HttpResponse answer(Context& ctx, const HttpRequest& req) {
 }
 
 }  // namespace
+
+bool authorized(const Context& ctx, const HttpRequest& req) { return authenticate(ctx, req) != Auth::refused; }
 
 std::string route_pattern(const std::string& path) {
     Params params;

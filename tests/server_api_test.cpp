@@ -23,6 +23,8 @@
 #include <thread>
 #include <vector>
 
+#include "orchestrator/archive.hpp"
+#include "orchestrator/spec.hpp"
 #include "orchestrator/store.hpp"
 #include "server/api.hpp"
 
@@ -842,6 +844,68 @@ TEST_F(ApiTest, TokenIsCheckedOnEveryRoute) {
     expect_error(b.Get("/api/studies?token=nope"), 401, "unauthorized");
     // The query token is for a browser's first GET only, never a write.
     expect_error(b.Post("/api/studies?token=s3cret-token", kSpec, "application/json"), 401, "unauthorized");
+}
+
+// ---------------------------------------------------------------------------------------
+// POST /api/import
+
+TEST_F(ApiTest, ImportTakesAnArchiveOnceAndRefusesBadOnes) {
+    // An archive of another store holding one study.
+    const std::string src = (dir / "src.db").string();
+    std::string archive;
+    {
+        Store s(src);
+        s.insert_study(wetsweep::parse_spec_text(kSpec).spec, kSpec);
+        archive = wetsweep::write_archive(s, {});
+    }
+    ApiOptions o;
+    o.token = "tok";
+    o.import_limit = archive.size() + 100;
+    start(o);
+    // Without the token: refused, also before a large body would be read.
+    expect_error(cli->Post("/api/import", archive, "application/octet-stream"), 401, "unauthorized");
+    cli->set_bearer_token_auth("tok");
+    auto r = cli->Post("/api/import", archive, "application/octet-stream");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+    json j = json::parse(r->body);
+    EXPECT_EQ(j["studies"]["added"], 1) << j;
+    EXPECT_EQ(j["points"]["added"], 2) << j;
+    EXPECT_EQ(j["runs"]["added"], 0) << j;
+    // The imported study is seen at once, cache or not.
+    auto list = cli->Get("/api/studies");
+    ASSERT_TRUE(list);
+    EXPECT_EQ(json::parse(list->body)["studies"].size(), 1u);
+    // Again: nothing added, the study matched.
+    r = cli->Post("/api/import", archive, "application/octet-stream");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+    j = json::parse(r->body);
+    EXPECT_EQ(j["studies"]["added"], 0) << j;
+    EXPECT_EQ(j["studies"]["matched"], 1) << j;
+    // Refusals, each naming what is wrong; nothing stored.
+    std::string damaged = archive;
+    damaged[damaged.size() / 2] = static_cast<char>(damaged[damaged.size() / 2] ^ 1);
+    json e = expect_error(cli->Post("/api/import", damaged, "application/octet-stream"), 422, "damaged_archive");
+    EXPECT_NE(e["message"].get<std::string>().find("checksum"), std::string::npos) << e;
+    e = expect_error(cli->Post("/api/import", archive.substr(0, 40), "application/octet-stream"), 422,
+                     "damaged_archive");
+    EXPECT_NE(e["message"].get<std::string>().find("truncated"), std::string::npos) << e;
+    std::string newer = archive;
+    newer[12] = 7;
+    e = expect_error(cli->Post("/api/import", newer, "application/octet-stream"), 422, "unsupported_archive");
+    EXPECT_NE(e["message"].get<std::string>().find("format 7"), std::string::npos) << e;
+    expect_error(cli->Post("/api/import", kSpec, "application/octet-stream"), 422, "not_an_archive");
+    e = expect_error(cli->Post("/api/import", archive, "application/x-www-form-urlencoded"), 415,
+                     "unsupported_media_type");
+    EXPECT_NE(e["message"].get<std::string>().find("octet-stream"), std::string::npos) << e;
+    expect_error(cli->Post("/api/import", "", "application/octet-stream"), 400, "empty_body");
+    expect_error(cli->Post("/api/import", archive + std::string(200, 'x'), "application/octet-stream"), 413,
+                 "payload_too_large");
+    expect_error(cli->Get("/api/import"), 405, "method_not_allowed");
+    Store s(db, true);
+    EXPECT_EQ(s.studies().size(), 1u);
+    EXPECT_EQ(s.points(s.studies()[0].id).size(), 2u);
 }
 
 // ---------------------------------------------------------------------------------------
