@@ -68,3 +68,8 @@ set_tests_properties(report PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 # of queued jobs (by id and by name), no resubmission, the local executor's F_ex, cancel.
 add_test(NAME slurm_daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_daemon_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(slurm_daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+
+# Store archives end to end: export a finished smoke study, import it into empty stores (CLI and
+# POST /api/import), the same report, fits and API answers; no run computed again; refusals.
+add_test(NAME archive COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/archive_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+set_tests_properties(archive PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
