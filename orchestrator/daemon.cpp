@@ -274,8 +274,12 @@ void Daemon::start(const RunRow& r) {
     j.timeout_s = opt_.run_timeout_s;
     j.label = "r" + std::to_string(r.id);
     // Recorded as running before it starts: a daemon that dies in between finds a run to
-    // requeue, never a job it does not know about.
-    store_.mark_run_started(r.id, "", "");
+    // requeue, never a job it does not know about. A run an import completed since it was
+    // picked is not started.
+    if (!store_.mark_run_started(r.id, "", "")) {
+        for (std::int64_t p : store_.points_of_run(r.id)) dirty_.insert(p);
+        return;
+    }
     exec_.start(j);
     in_flight_.insert(r.id);
     spdlog::info("run {} F = {:.5g} started{}", r.id, r.F, j.resume ? " (resumed from its checkpoint)" : "");

@@ -653,16 +653,19 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
     return out;
 }
 
-void Store::mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host) {
+bool Store::mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host) {
+    bool started = false;
     transaction([&] {
         sqlite3_stmt* st = prepare(
             "UPDATE runs SET status='running', attempts=attempts+1, job_id=?, host=?, started_at=IFNULL(started_at, ?) "
-            "WHERE id=?");
+            "WHERE id=? AND status='queued'");
         Reset r{st};
         Binder{st}(job_id)(host)(now_s())(run_id);
         sqlite3_step(st);
-        log("run_started", "job " + job_id + " on " + host, 0, 0, run_id);
+        started = sqlite3_changes(db_) > 0;
+        if (started) log("run_started", "job " + job_id + " on " + host, 0, 0, run_id);
     });
+    return started;
 }
 
 void Store::mark_run_done(std::int64_t run_id, const RunResult& x) {

@@ -151,7 +151,8 @@ public:
     // fair share (runs given so far per unit of priority), then point order.
     std::vector<RunRow> runnable_runs(int limit);
     std::vector<RunRow> runs_with_status(const std::string& status);
-    void mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host);
+    // False, and nothing written, when the run is no longer queued (an import completed it).
+    bool mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host);
     void mark_run_done(std::int64_t run_id, const RunResult& r);
     // Back to the queue (to be resumed or restarted); failed_attempt: the attempt ended badly
     // (counted against the retry limit), rather than being cut short by a daemon restart.

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -441,9 +442,11 @@ class InstantExecutor : public Executor {
 public:
     int cap = 2;
     int started = 0;
+    std::function<void()> on_first_start;  // called as the first job starts
     int capacity() const override { return cap; }
     void start(const Job& job) override {
         ++started;
+        if (started == 1 && on_first_start) on_first_start();
         std::ifstream in(job.dir + "/scene.json");
         const json scene = json::parse(in);
         const double F = scene.at("F").get<double>();
@@ -542,6 +545,42 @@ TEST(Archive, TheDaemonNeverRecomputesAnImportedRun) {
     }
     remove_store(a);
     remove_store(b);
+    remove_store(c);
+}
+
+// The race left by a daemon's pass: it has picked two queued runs to start when an import
+// completes them. The first is running already (it goes on); the second is not started.
+TEST(Archive, ARunCompletedByAnImportWhileBeingPickedIsNotStarted) {
+    const std::string a = temp_path("a.db"), c = temp_path("c.db");
+    {
+        Store s(a);
+        s.insert_study(spec_of(kSmall), kSmall);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        run_daemon(s, d);
+        ASSERT_TRUE(all_finished(s));
+    }
+    const std::string bytes = export_all(a);
+    Store s(c);
+    s.insert_study(spec_of(kSmall), kSmall);
+    InstantExecutor ex;
+    ImportCounts n;
+    ex.on_first_start = [&] {
+        Store other(c);
+        n = import_archive(other, bytes);
+    };
+    Daemon d(s, ex);
+    d.recover();
+    d.tick();  // proposes round 1 (two runs)
+    d.tick();  // picks both; the import lands as the first starts
+    EXPECT_EQ(n.runs_completed, 1) << "the second run, still queued, took the archive's result";
+    EXPECT_EQ(n.runs_skipped, 1) << "the first, running, is left to the daemon";
+    EXPECT_EQ(ex.started, 1);
+    run_daemon(s, d);
+    ASSERT_TRUE(all_finished(s));
+    EXPECT_EQ(ex.started, 1) << "only the run that was running when the archive came";
+    remove_store(a);
     remove_store(c);
 }
 
