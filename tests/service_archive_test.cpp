@@ -548,7 +548,61 @@ TEST(Archive, TheDaemonNeverRecomputesAnImportedRun) {
     remove_store(c);
 }
 
-// The race left by a daemon's pass: it has picked two queued runs to start when an import
+// A study exported half-way (some runs done, others queued or running) and imported into an
+// empty store on another "machine" goes on there and ends as the uninterrupted one does.
+TEST(Archive, AStudyExportedHalfWayFinishesElsewhereAsIfUninterrupted) {
+    const std::string whole = temp_path("whole.db"), a = temp_path("a.db"), b = temp_path("b.db");
+    PointRow uninterrupted;
+    int runs_whole = 0;
+    {
+        Store s(whole);
+        s.insert_study(spec_of(kSmall), kSmall);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        run_daemon(s, d);
+        ASSERT_TRUE(all_finished(s));
+        uninterrupted = s.points(1)[0];
+        runs_whole = ex.started;
+    }
+    std::string bytes;
+    int runs_a = 0;
+    {
+        Store s(a);
+        s.insert_study(spec_of(kSmall), kSmall);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        for (int i = 0; i < 4; ++i) d.tick();  // round 2's runs started, not yet collected
+        ASSERT_FALSE(all_finished(s));
+        ASSERT_GT(s.runs_with_status("running").size(), 0u);
+        runs_a = static_cast<int>(s.runs_with_status("done").size());
+        ASSERT_GT(runs_a, 0);
+        ArchiveSummary sum;
+        bytes = write_archive(s, {}, &sum);
+        EXPECT_EQ(sum.runs_done, runs_a);
+        EXPECT_GT(sum.runs_pending, 0) << "the running ones travel as requests";
+    }
+    Store s(b);
+    import_archive(s, bytes);
+    InstantExecutor ex;
+    Daemon d(s, ex);
+    d.recover();
+    run_daemon(s, d);
+    ASSERT_TRUE(all_finished(s));
+    const PointRow p = s.points(1)[0];
+    EXPECT_EQ(p.status, "complete");
+    EXPECT_EQ(p.F_ex, uninterrupted.F_ex);
+    EXPECT_EQ(p.lo, uninterrupted.lo);
+    EXPECT_EQ(p.hi, uninterrupted.hi);
+    EXPECT_EQ(p.runs, uninterrupted.runs);
+    EXPECT_EQ(runs_a + ex.started, runs_whole) << "only the runs not done in a are computed in b";
+    remove_store(whole);
+    remove_store(a);
+    remove_store(b);
+}
+
+// A daemon's pass has picked two queued runs to start when an import
 // completes them. The first is running already (it goes on); the second is not started.
 TEST(Archive, ARunCompletedByAnImportWhileBeingPickedIsNotStarted) {
     const std::string a = temp_path("a.db"), c = temp_path("c.db");
