@@ -23,6 +23,7 @@ const Command kCommands[] = {
     {"status", wetsweep::app::status_command},
     {"cancel", wetsweep::app::cancel_command},
     {"export", wetsweep::app::export_command},
+    {"import", wetsweep::app::import_command},
     {"report", wetsweep::app::report_command},
     {"bench", wetsweep::app::bench_command},
 };

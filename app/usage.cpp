@@ -58,11 +58,18 @@ const CommandText kCommands[] = {
     {"cancel", "cancel a study",
      "usage: wetsweep cancel ID [--db PATH]\n"
      "  --db PATH                the store (default wetsweep.db)\n"},
-    {"export", "a study's points or runs as CSV on stdout",
+    {"export", "a study's points or runs as CSV on stdout, or studies as an archive file",
      "usage: wetsweep export ID --csv [--points|--runs] [--db PATH]\n"
-     "  --csv                    CSV (the only format)\n"
+     "       wetsweep export --archive FILE [ID...] [--db PATH]\n"
+     "  --csv                    CSV on stdout\n"
      "  --points, --runs         one line per point (default), or per run of each point\n"
+     "  --archive FILE           a compressed, checksummed archive of the studies (all when no ID),\n"
+     "                           their points and finished runs with results and series (no checkpoints)\n"
      "  --db PATH                the store (default wetsweep.db)\n"},
+    {"import", "merge an archive made by export --archive into a store",
+     "usage: wetsweep import FILE [--db PATH]\n"
+     "  FILE                     an archive; runs already in the store are matched by run key, never duplicated\n"
+     "  --db PATH                the store (default wetsweep.db; created if absent)\n"},
     {"report", "a self-contained report (Markdown, plots, CSVs) of studies",
      "usage: wetsweep report ID... --out DIR [--db PATH]\n"
      "  ID...                    the studies to report on, together\n"

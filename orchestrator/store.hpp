@@ -156,7 +156,8 @@ public:
     // fair share (runs given so far per unit of priority), then point order.
     std::vector<RunRow> runnable_runs(int limit);
     std::vector<RunRow> runs_with_status(const std::string& status);
-    void mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host);
+    // False, and nothing written, when the run is no longer queued (an import completed it).
+    bool mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host);
     void mark_run_done(std::int64_t run_id, const RunResult& r);
     // Back to the queue (to be resumed or restarted); failed_attempt: the attempt ended badly
     // (counted against the retry limit), rather than being cut short by a daemon restart.
@@ -169,6 +170,10 @@ public:
     std::vector<std::int64_t> points_of_run(std::int64_t run_id);
     void log(const std::string& kind, const std::string& message, std::int64_t study_id = 0,
              std::int64_t point_id = 0, std::int64_t run_id = 0);
+
+    // The connection itself, for orchestrator/archive.cpp only: archives copy whole rows
+    // (every column, NULLs kept), inside transaction().
+    sqlite3* connection() { return db_; }
 
     // Runs a function in one transaction (BEGIN IMMEDIATE ... COMMIT; ROLLBACK on throw).
     template <class F>

@@ -25,6 +25,7 @@ add_executable(service_tests
   service_run_contract_test.cpp
   service_store_test.cpp
   service_csv_test.cpp
+  service_archive_test.cpp
   service_slurm_executor_test.cpp
   service_daemon_test.cpp
   server_api_test.cpp)
@@ -85,3 +86,7 @@ set_tests_properties(slurm_daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 # The web page's model (web/src/model.js) under node's built-in test runner: no browser, no npm.
 add_test(NAME web_unit COMMAND node --test ${CMAKE_CURRENT_SOURCE_DIR}/web/model.test.mjs)
 set_tests_properties(web_unit PROPERTIES TIMEOUT 60)
+# Store archives end to end: export a finished smoke study, import it into empty stores (CLI and
+# POST /api/import), the same report, fits and API answers; no run computed again; refusals.
+add_test(NAME archive COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/archive_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+set_tests_properties(archive PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
