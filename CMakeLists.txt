@@ -82,9 +82,17 @@ add_library(wetsweep_app STATIC
 target_link_libraries(wetsweep_app PUBLIC wetsweep_engine wetsweep_orchestrator wetsweep_service wetsweep_server
   nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_definitions(wetsweep_app PRIVATE WETSWEEP_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web/dist")
+# An installed binary serves the installed page: its place relative to the binary's (bin/ ->
+# share/wetsweep/web), so that it is found under any prefix and in an unpacked .deb.
+include(GNUInstallDirs)
+file(RELATIVE_PATH WETSWEEP_WEB_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/wetsweep/web)
+target_compile_definitions(wetsweep_app PRIVATE WETSWEEP_WEB_DIR_FROM_BIN="${WETSWEEP_WEB_FROM_BIN}")
 
 add_executable(wetsweep app/main.cpp)
 target_link_libraries(wetsweep PRIVATE wetsweep_app)
+
+# cmake --install and the .deb (cpack): packaging/package.cmake.
+include(packaging/package.cmake)
 
 enable_testing()
 add_subdirectory(tests)

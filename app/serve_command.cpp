@@ -54,6 +54,15 @@ int parse_int(const std::string& name, const std::string& v, int lo, int hi) {
     return static_cast<int>(x);
 }
 
+// The page served at /: the installed one beside the binary (BIN/../share/wetsweep/web, where
+// `cmake --install` and the .deb put it) when there is one, else the source tree's web/dist.
+std::string default_web_dir() {
+    const std::string exe = self_executable();
+    const std::string installed = exe.substr(0, exe.rfind('/') + 1) + WETSWEEP_WEB_DIR_FROM_BIN;
+    if (!exe.empty() && access((installed + "/index.html").c_str(), R_OK) == 0) return installed;
+    return WETSWEEP_WEB_DIR;
+}
+
 double parse_seconds(const std::string& name, const std::string& v) {
     std::size_t used = 0;
     double x = -1;
@@ -69,7 +78,7 @@ double parse_seconds(const std::string& name, const std::string& v) {
 }  // namespace
 
 int serve_command(int argc, char** argv) {
-    std::string db = "wetsweep.db", executor = "local", partition, web_dir = WETSWEEP_WEB_DIR;
+    std::string db = "wetsweep.db", executor = "local", partition, web_dir = default_web_dir();
     ApiOptions api;
     int workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     int max_jobs = 100;
@@ -107,6 +116,14 @@ int serve_command(int argc, char** argv) {
         return 2;
     }
     db = absolute(db);
+
+    // SIGTERM (systemctl stop) and SIGINT end the scheduler's loop, also when they come while
+    // the store is opened and recovered: the stop below is then the same clean one.
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    signal(SIGPIPE, SIG_IGN);
 
     // One daemon per store: the lock is released by the kernel however this process ends.
     const std::string lock_path = db + ".lock";
@@ -148,12 +165,8 @@ int serve_command(int argc, char** argv) {
         server.start();
         spdlog::info("wetsweep {} serving {} on http://{}:{} ({} executor, {} workers)", WETSWEEP_VERSION, db, api.host,
                      server.port(), executor, exec->capacity());
+        spdlog::info("web page from {}", web_dir);
 
-        struct sigaction sa {};
-        sa.sa_handler = on_signal;
-        sigaction(SIGINT, &sa, nullptr);
-        sigaction(SIGTERM, &sa, nullptr);
-        signal(SIGPIPE, SIG_IGN);
         while (!g_stop) {
             bool changed = false;
             try {
@@ -168,7 +181,12 @@ int serve_command(int argc, char** argv) {
                          ? "stopping: runs in flight will be resumed from their checkpoints at the next start"
                          : "stopping: the jobs in the cluster's queue go on and are adopted at the next start");
         server.stop();
-        store.log("daemon_stopped", "signal");
+        // The executor goes before the event is written: a local child is killed and reaped
+        // here (its last checkpoint is whole: checkpoints are written to a file and renamed),
+        // and its run stays recorded as running, to be resumed by recover() at the next start.
+        const int in_flight = daemon.stats().busy;
+        exec.reset();
+        store.log("daemon_stopped", "signal; " + std::to_string(in_flight) + " runs in flight");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return 1;

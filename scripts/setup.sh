@@ -8,6 +8,7 @@ packages=(
   g++ cmake ninja-build pkg-config python3 gnuplot-nox
   libeigen3-dev libsqlite3-dev nlohmann-json3-dev libspdlog-dev libgtest-dev libcpp-httplib-dev
   sqlite3 curl jq
+  help2man man-db dpkg-dev file
   clang-14 libclang-rt-14-dev
   slurm-wlm munge
   chromium
