@@ -73,3 +73,8 @@ set_tests_properties(slurm_daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 # The web page's model (web/src/model.js) under node's built-in test runner: no browser, no npm.
 add_test(NAME web_unit COMMAND node --test ${CMAKE_CURRENT_SOURCE_DIR}/web/model.test.mjs)
 set_tests_properties(web_unit PROPERTIES TIMEOUT 60)
+
+# The .deb: cpack, then the installed daemon (unpacked, or dpkg -i in CI) started as its
+# systemd unit would, the smoke study through it, SIGTERM and resume, the man page.
+add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(package PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
