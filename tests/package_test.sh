@@ -3,7 +3,7 @@
 # checked; it is unpacked into a temporary root (dpkg -x; with CI=true as root and no wetsweep
 # installed: dpkg -i, removed again with dpkg --purge at the end); the installed daemon is
 # started without systemd as the unit starts it (its ExecStart, the settings file, a temporary
-# state directory for %S), serves the installed page at / and takes the smoke study over the
+# state directory for %S, as nobody when run as root), serves the installed page at / and takes the smoke study over the
 # API with a token; SIGTERM with a run in flight stops it with exit code 0 and an intact
 # store, and started again it resumes that run from its checkpoint and completes the study.
 # usage: package_test.sh SOURCE_DIR BUILD_DIR
@@ -110,6 +110,14 @@ check "man page tells where the store and the settings are" \
 # ---- the daemon as the unit starts it, without systemd ----
 STATE=$T/state   # systemd's %S (/var/lib); StateDirectory=wetsweep makes %S/wetsweep
 mkdir -p "$STATE/wetsweep"
+# As root, the daemon runs as nobody, as the unit's DynamicUser= would run it: unprivileged,
+# owning its state directory alone.
+AS_USER=()
+if [ "$(id -u)" -eq 0 ] && command -v setpriv >/dev/null 2>&1 && id nobody >/dev/null 2>&1; then
+  chmod 755 "$T"
+  chown -R nobody "$STATE"
+  AS_USER=(setpriv --reuid=nobody --regid="$(id -g nobody)" --clear-groups)
+fi
 DB=$STATE/wetsweep/wetsweep.db
 TOKEN=package-test-token
 # The settings as an operator writes them: the installed file, with token, port and options.
@@ -127,7 +135,7 @@ start_daemon() {  # -> DPID, PORT; the log goes to $T/daemon.log as the journal 
     eval "set -- $cmd"
     bin=$1
     shift
-    cd "$STATE" && exec env -i PATH=/usr/bin:/bin WETSWEEP_TOKEN="$WETSWEEP_TOKEN" "$ROOT$bin" "$@"
+    cd "$STATE" && exec "${AS_USER[@]}" env -i PATH=/usr/bin:/bin WETSWEEP_TOKEN="$WETSWEEP_TOKEN" "$ROOT$bin" "$@"
   ) >>"$T/daemon.log" 2>&1 &
   DPID=$!
   PORT=
@@ -148,7 +156,9 @@ stop_daemon() {  # SIGTERM; -> RC
 }
 
 : >"$T/daemon.log"
+touch "$T/started"
 start_daemon
+[ ${#AS_USER[@]} -gt 0 ] && check "the daemon runs as nobody" [ "$(ps -o user= -p "$DPID" | tr -d ' ')" = nobody ]
 base=http://127.0.0.1:$PORT
 check "installed daemon answers /healthz on port $PORT" api -f "$base/healthz" -o /dev/null
 check "it runs on the state directory's store" [ -f "$DB" ]
@@ -224,6 +234,10 @@ fi
 stop_daemon
 check "final SIGTERM: exit code 0" [ "$RC" = 0 ]
 check "store passes PRAGMA integrity_check at the end" [ "$(q 'PRAGMA integrity_check')" = ok ]
+if [ -n "$ROOT" ]; then
+  written=$(find "$ROOT" -newer "$T/started" 2>/dev/null | head -5)
+  check "nothing written into the installed tree${written:+: $written}" [ -z "$written" ]
+fi
 
 if [ "$INSTALLED_BY_TEST" = 1 ]; then
   dpkg --purge wetsweep >/dev/null 2>&1
