@@ -8,9 +8,9 @@ packages=(
   g++ cmake ninja-build pkg-config python3 gnuplot-nox
   libeigen3-dev libsqlite3-dev nlohmann-json3-dev libspdlog-dev libgtest-dev libcpp-httplib-dev
   sqlite3 curl jq
-  help2man man-db dpkg-dev file
   clang-14 libclang-rt-14-dev
   slurm-wlm munge
+  help2man man-db dpkg-dev file
   chromium
 )
 # The web page is built with Node.js and npm: the machine's own when it has them, else Debian's.
