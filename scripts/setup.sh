@@ -11,6 +11,7 @@ packages=(
   sqlite3 curl jq python3-jsonschema
   clang-14 libclang-rt-14-dev
   slurm-wlm munge
+  help2man man-db dpkg-dev file
   chromium
 )
 # The web page is built with Node.js and npm: the machine's own when it has them, else Debian's.

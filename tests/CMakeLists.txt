@@ -90,3 +90,8 @@ set_tests_properties(web_unit PROPERTIES TIMEOUT 60)
 # POST /api/import), the same report, fits and API answers; no run computed again; refusals.
 add_test(NAME archive COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/archive_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(archive PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+# The .deb: cpack, then the installed daemon (unpacked, or dpkg -i in CI) started as its
+# systemd unit would, the smoke study through it, SIGTERM and resume, the man page.
+add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(package PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
