@@ -38,7 +38,7 @@ const CommandText kCommands[] = {
      "  --workers N              runs at once with the local executor (default: one per core)\n"
      "  --port P, --host H       where the API listens (default 127.0.0.1:8080; port 0: any free port)\n"
      "  --token T                required of every request (also WETSWEEP_TOKEN); needed off loopback\n"
-     "  --web DIR                the built web page (default web/dist of the source tree)\n"
+     "  --web DIR                the built web page (default: the installed share/wetsweep/web beside the binary, else web/dist of the source tree)\n"
      "  --executor local|slurm   where runs go (default local)\n"
      "  --partition P, --max-jobs K, --poll-interval S   the Slurm executor's partition, jobs and poll period\n"
      "  --max-failures N         failed attempts before a run is given up (default 3)\n"

@@ -436,6 +436,22 @@ try:
     expect("GET /web/missing.js", request("GET", "/web/missing.js", "/web/{path}")[0], 404)
     expect("GET /app.js", request("GET", "/app.js", "/{path}")[0], 200)
     expect("GET /missing.html", request("GET", "/missing.html", "/{path}")[0], 404)
+    # An archive of this very store, imported back: everything matched, nothing added.
+    arc = os.path.join(tmp, "w.wsa")
+    subprocess.run([BIN, "export", "--archive", arc, "--db", os.path.join(tmp, "w.db")], check=True,
+                   stdout=subprocess.DEVNULL)
+    with open(arc, "rb") as f:
+        arc_bytes = f.read()
+    O = {"Content-Type": "application/octet-stream"}
+    st, _, body = request("POST", "/api/import", "/api/import", arc_bytes, O)
+    expect("POST /api/import of the store's own archive", st, 200)
+    if st == 200 and json.loads(body)["runs"]["added"] != 0:
+        fail(f"POST /api/import of the store's own archive added runs: {body[:200]!r}")
+    expect("POST /api/import of garbage", request("POST", "/api/import", "/api/import", b"not an archive", O)[0], 422)
+    expect("POST /api/import truncated", request("POST", "/api/import", "/api/import", arc_bytes[:len(arc_bytes) // 2], O)[0], 422)
+    expect("POST /api/import empty", request("POST", "/api/import", "/api/import", b"", O)[0], 400)
+    expect("POST /api/import as JSON", request("POST", "/api/import", "/api/import", arc_bytes, J)[0], 415)
+    expect("POST /api/import without a token", request("POST", "/api/import", "/api/import", arc_bytes, O, token=False)[0], 401)
     expect("GET / without a token", request("GET", "/", "/", token=False)[0], 401)
     expect("PUT /api/studies", request("PUT", "/api/studies", "/api/studies", "{}", J)[0], 405)
     expect("DELETE /api/runs/1", request("DELETE", "/api/runs/1", "/api/runs/{rid}")[0], 405)
