@@ -605,23 +605,10 @@ FitConstant weighted_mean_constant(const std::vector<FitResidual>& res) {
     return c;
 }
 
-FitWork section_work(const std::vector<FitPoint>& points, SectionAxis axis, const FitOptions& opt) {
-    const std::string x_name = axis_name(axis);
-    const std::vector<std::string> names{"intercept", "slope"};
-    const XFn x_of = [axis](const FitPoint& p) { return axis_value(p, axis); };
-    FitWork w = linear_fit(
-        "section:" + x_name, "F_ex L = intercept + slope " + x_name, names, points,
-        [axis](const FitPoint& p, double* r) {
-            r[0] = 1;
-            r[1] = axis_value(p, axis);
-        },
-        x_of, opt);
-    Fit& f = w.fit;
-    SectionInfo& sec = f.section;
-    sec.varied = x_name;
-    const double rel = opt.same_value_rel;
-
-    // The fixed parameters and whether the points really share them.
+// The parameters a section holds fixed (from its first valid point), with a note for each that
+// varies over the points after all.
+void describe_fixed(FitWork& w, const std::vector<FitPoint>& points, SectionAxis axis, double rel) {
+    SectionInfo& sec = w.fit.section;
     std::vector<std::pair<std::string, XFn>> others;
     const XFn L_of = [](const FitPoint& p) { return p.L; };
     if (axis != SectionAxis::L) others.emplace_back("L", L_of);
@@ -642,6 +629,25 @@ FitWork section_work(const std::vector<FitPoint>& points, SectionAxis axis, cons
             if (!single_value(valid, g, rel, &v)) w.notes.push_back("not a section: " + name + " varies too");
         }
     }
+}
+
+FitWork section_work(const std::vector<FitPoint>& points, SectionAxis axis, const FitOptions& opt) {
+    const std::string x_name = axis_name(axis);
+    const std::vector<std::string> names{"intercept", "slope"};
+    const XFn x_of = [axis](const FitPoint& p) { return axis_value(p, axis); };
+    FitWork w = linear_fit(
+        "section:" + x_name, "F_ex L = intercept + slope " + x_name, names, points,
+        [axis](const FitPoint& p, double* r) {
+            r[0] = 1;
+            r[1] = axis_value(p, axis);
+        },
+        x_of, opt);
+    Fit& f = w.fit;
+    SectionInfo& sec = f.section;
+    sec.varied = x_name;
+    const double rel = opt.same_value_rel;
+
+    describe_fixed(w, points, axis, rel);
     if (!w.used.empty()) {
         sec.x_min = sec.x_max = x_of(w.used.front());
         for (const FitPoint& p : w.used) {
@@ -682,6 +688,146 @@ FitWork section_work(const std::vector<FitPoint>& points, SectionAxis axis, cons
     }
     finish(w, names);
     return w;
+}
+
+// ---------------------------------------------------------------- finite size
+
+FitWork finite_size_work(const std::vector<FitPoint>& points, int order, const FitOptions& opt) {
+    std::vector<std::string> names{"c0", "c1"};
+    if (order == 2) names.push_back("c2");
+    const XFn inv_L = [](const FitPoint& p) { return 1 / p.L; };
+    FitWork w = linear_fit(
+        order == 2 ? "finite_size:1/L^2" : "finite_size:1/L",
+        order == 2 ? "F_ex L = c0 + c1 / L + c2 / L^2" : "F_ex L = c0 + c1 / L", names, points,
+        [order](const FitPoint& p, double* r) {
+            r[0] = 1;
+            r[1] = 1 / p.L;
+            if (order == 2) r[2] = 1 / (p.L * p.L);
+        },
+        inv_L, opt);
+    Fit& f = w.fit;
+    f.section.varied = "1/L";
+    describe_fixed(w, points, SectionAxis::L, opt.same_value_rel);
+    if (!w.used.empty()) {
+        f.section.x_min = f.section.x_max = inv_L(w.used.front());
+        for (const FitPoint& q : w.used) {
+            f.section.x_min = std::min(f.section.x_min, inv_L(q));
+            f.section.x_max = std::max(f.section.x_max, inv_L(q));
+        }
+    }
+    if (f.solved && f.rank < order + 1) {
+        std::vector<double> Ls;
+        for (const FitPoint& q : w.used) Ls.push_back(q.L);
+        std::sort(Ls.begin(), Ls.end());
+        int distinct = 0;
+        for (std::size_t i = 0; i < Ls.size(); ++i)
+            if (i == 0 || !same_value(Ls[i], Ls[i - 1], opt.same_value_rel)) ++distinct;
+        w.causes.push_back("L takes " + std::to_string(distinct) + (distinct == 1 ? " value" : " values") +
+                           ", the model needs " + std::to_string(order + 1));
+    }
+    finish(w, names);
+    return w;
+}
+
+// The fitted curve and its 95% band (half-width as for the constants) at x = 1/L.
+std::vector<FiniteSizeBandPoint> finite_size_band(const FitWork& w, double x_max) {
+    std::vector<FiniteSizeBandPoint> band;
+    const Fit& f = w.fit;
+    if (!f.ok || !(x_max > 0)) return band;
+    const Eigen::Index p = w.sol.beta.size();
+    constexpr int kSteps = 40;
+    for (int i = 0; i <= kSteps; ++i) {
+        FiniteSizeBandPoint b;
+        b.inv_L = x_max * i / kSteps;
+        Eigen::VectorXd g(p);
+        for (Eigen::Index j = 0; j < p; ++j) g(j) = std::pow(b.inv_L, static_cast<double>(j));
+        b.y = g.dot(w.sol.beta);
+        if (f.dof > 0) {
+            const double plain = std::sqrt(std::max(0.0, static_cast<double>(g.transpose() * w.sol.cov * g)));
+            const double half = half_width95(plain, w.scatter, w.t95);
+            b.lo95 = b.y - half;
+            b.hi95 = b.y + half;
+        }
+        band.push_back(b);
+    }
+    return band;
+}
+
+FiniteSizeFit finite_size_fit(const std::vector<FitPoint>& points, const FitOptions& opt) {
+    FiniteSizeFit fs;
+    fs.test_level = opt.test_level;
+    const FitWork lin = finite_size_work(points, 1, opt);
+    const FitWork quad = finite_size_work(points, 2, opt);
+    fs.linear = lin.fit;
+    fs.quadratic = quad.fit;
+    std::vector<double> Ls;
+    for (const FitPoint& q : lin.used) Ls.push_back(q.L);
+    std::sort(Ls.begin(), Ls.end());
+    for (std::size_t i = 0; i < Ls.size(); ++i)
+        if (i == 0 || !same_value(Ls[i], Ls[i - 1], opt.same_value_rel)) ++fs.n_L_values;
+    if (!Ls.empty()) {
+        fs.L_min = Ls.front();
+        fs.L_max = Ls.back();
+    }
+
+    const Fit& l = fs.linear;
+    const Fit& q = fs.quadratic;
+    const std::string level = num(opt.test_level, 2);
+    if (!l.ok) {
+        fs.choice = "1/L model: " + (l.message.empty() ? std::string("not fitted") : l.message) +
+                    "; the 1/L^2 model is not tried";
+    } else if (!q.ok) {
+        fs.choice = "1/L model: the 1/L^2 model cannot be fitted (" + q.message + ")";
+    } else if (q.dof < 1) {
+        fs.choice = "1/L model: the 1/L^2 model would pass exactly through the " + std::to_string(q.n_used) +
+                    " points (the F-test needs one point more than its 3 constants)";
+    } else {
+        fs.f_tested = true;
+        // Points on the 1/L curve to rounding (chi2 is in units of the points' sigmas) give
+        // no evidence for c2: 0 / 0 is not a test.
+        const bool on_curve = l.chi2 < 1e-20 * l.n_used;
+        const double delta = on_curve ? 0.0 : std::max(0.0, l.chi2 - q.chi2);
+        if (q.chi2 > 0) {
+            fs.F = delta / (q.chi2 / q.dof);
+            fs.p_F = f_sf(fs.F, 1, q.dof);
+        } else {
+            fs.F = delta > 0 ? kInf : 0;
+            fs.p_F = delta > 0 ? 0 : 1;
+        }
+        const std::string numbers = "F-test of c2 = 0: F = " + num(fs.F, 3) + ", p = " + num(fs.p_F, 2) +
+                                    " (F(1, " + std::to_string(q.dof) + "), level " + level + ")";
+        if (fs.p_F < opt.test_level) {
+            fs.chosen_order = 2;
+            fs.choice = "1/L^2 model: " + numbers + ": the data need the 1/L^2 term";
+        } else {
+            fs.choice = "1/L model: " + numbers + ": the data do not need a 1/L^2 term";
+        }
+    }
+
+    const Fit& c = fs.chosen();
+    const FitConstant& c0 = c.constants[0];
+    const FitConstant& c1 = c.constants[1];
+    if (fs.chosen_order == 2) {
+        fs.depends_on_L_tested = true;
+        fs.depends_on_L = true;
+        fs.verdict = "F_ex L depends on L: the 1/L^2 term is needed (p = " + num(fs.p_F, 2) + ")";
+    } else if (c1.has_error) {
+        fs.depends_on_L_tested = true;
+        fs.depends_on_L = !(c1.lo95 <= 0 && c1.hi95 >= 0);
+        const std::string c1s = "c1 = " + num(c1.value, 4) + " [" + num(c1.lo95, 4) + ", " + num(c1.hi95, 4) + "]";
+        fs.verdict = fs.depends_on_L ? "F_ex L depends on L: " + c1s + " excludes 0"
+                                     : "F_ex L does not depend on L within the errors: " + c1s + " includes 0";
+    } else if (c.ok) {
+        fs.verdict = "untested: " + std::to_string(c.n_used) + " points for the 2 constants of the 1/L model, "
+                     "no degree of freedom";
+    } else {
+        fs.verdict = "untested: " + (c.message.empty() ? std::string("no fit") : c.message);
+    }
+    if (c0.has_error)
+        fs.verdict += "; extrapolated to L = infinity F_ex L = c0 = " + num(c0.value, 4) + " [" + num(c0.lo95, 4) +
+                      ", " + num(c0.hi95, 4) + "]";
+    fs.band = finite_size_band(fs.chosen_order == 2 ? quad : lin, std::isfinite(fs.L_min) ? 1 / fs.L_min : kNaN);
+    return fs;
 }
 
 // ---------------------------------------------------------------- consistency, interpretation
@@ -848,6 +994,9 @@ Fit fit_master(const std::vector<FitPoint>& points, const FitOptions& opt) { ret
 Fit fit_section(const std::vector<FitPoint>& points, SectionAxis varied, const FitOptions& opt) {
     return section_work(points, varied, opt).fit;
 }
+FiniteSizeFit fit_finite_size(const std::vector<FitPoint>& points, const FitOptions& opt) {
+    return finite_size_fit(points, opt);
+}
 
 FitReport fit_all(const std::vector<FitPoint>& points, const FitOptions& opt) {
     FitReport rep;
@@ -913,6 +1062,7 @@ FitReport fit_all(const std::vector<FitPoint>& points, const FitOptions& opt) {
             std::vector<FitPoint> pts;
             for (std::size_t i : members) pts.push_back(valid[i]);
             rep.fits.push_back(section_work(pts, axis, opt).fit);
+            if (axis == SectionAxis::L) rep.finite_size.push_back(finite_size_fit(pts, opt));
         }
     }
 

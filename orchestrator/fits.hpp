@@ -195,6 +195,35 @@ struct CollapsePoint {
     bool has_prediction = false, has_prediction_error = false;
 };
 
+// The finite-size model of one L section (h, E_cb, s_cb fixed, several L), against x = 1/L:
+//   linear     F_ex L = c0 + c1 / L               ("finite_size:1/L")
+//   quadratic  F_ex L = c0 + c1 / L + c2 / L^2    ("finite_size:1/L^2")
+// The quadratic is chosen when the F-test of the nested models, F = (chi2_lin - chi2_quad) /
+// (chi2_quad / dof_quad) against F(1, dof_quad), rejects the linear one at opt.test_level; the
+// test needs the quadratic identified (three L values) and a degree of freedom left (four
+// points). c0 is F_ex L extrapolated to L = infinity, with the error convention of the other fits.
+struct FiniteSizeBandPoint {
+    double inv_L = kFitNaN, y = kFitNaN;    // 1/L and the chosen model's F_ex L there
+    double lo95 = kFitNaN, hi95 = kFitNaN;  // 95% band of the fitted curve (NaN: no error)
+};
+
+struct FiniteSizeFit {
+    Fit linear, quadratic;  // each with section.varied = "1/L" and the fixed h, E_cb, s_cb
+    int chosen_order = 1;   // 1: linear, 2: quadratic
+    bool f_tested = false;
+    double F = kFitNaN, p_F = kFitNaN, test_level = kFitNaN;
+    std::string choice;        // which model and why, in words
+    bool depends_on_L_tested = false;
+    bool depends_on_L = false;  // the 1/L terms of the chosen model are not zero within 95%
+    std::string verdict;       // in plain words, always set
+    double L_min = kFitNaN, L_max = kFitNaN;
+    int n_L_values = 0;
+    std::vector<FiniteSizeBandPoint> band;  // 1/L from 0 to 1/L_min; empty when not fitted
+
+    const Fit& chosen() const { return chosen_order == 2 ? quadratic : linear; }
+    const FitConstant& c0() const { return chosen().constants.front(); }
+};
+
 struct FitReport {
     int points_given = 0;
     int points_used = 0;                // usable by the naive and master fits
@@ -203,6 +232,7 @@ struct FitReport {
     Consistency consistency;
     Interpretation interpretation;
     std::vector<CollapsePoint> collapse;  // the master's points
+    std::vector<FiniteSizeFit> finite_size;  // one per L section, in the order of the section:L fits
 
     const Fit* find(const std::string& model) const;  // first fit of that model, or nullptr
 };
@@ -214,6 +244,7 @@ FitReport fit_all(const std::vector<FitPoint>& points, const FitOptions& opt = {
 Fit fit_naive(const std::vector<FitPoint>& points, const FitOptions& opt = {});
 Fit fit_master(const std::vector<FitPoint>& points, const FitOptions& opt = {});
 Fit fit_section(const std::vector<FitPoint>& points, SectionAxis varied, const FitOptions& opt = {});
+FiniteSizeFit fit_finite_size(const std::vector<FitPoint>& points, const FitOptions& opt = {});
 
 // The distributions behind the intervals and tests, written here (no statistics library).
 double student_t_quantile(double p, int dof);  // inverse CDF, dof >= 1, 0 < p < 1

@@ -80,6 +80,30 @@ json fit_json(const Fit& f) {
     return j;
 }
 
+json finite_size_json(const FiniteSizeFit& fs) {
+    const SectionInfo& s = fs.linear.section;
+    json fixed = json::object();
+    for (const auto& [name, value] : s.fixed) fixed[name] = number(value);
+    json band = json::array();
+    for (const FiniteSizeBandPoint& b : fs.band)
+        band.push_back({{"inv_L", number(b.inv_L)}, {"y", number(b.y)}, {"lo95", number(b.lo95)},
+                        {"hi95", number(b.hi95)}});
+    return {{"fixed", fixed},
+            {"L_min", number(fs.L_min)},
+            {"L_max", number(fs.L_max)},
+            {"n_L_values", fs.n_L_values},
+            {"models", {fit_json(fs.linear), fit_json(fs.quadratic)}},
+            {"chosen", fs.chosen().model},
+            {"chosen_order", fs.chosen_order},
+            {"f_test",
+             {{"tested", fs.f_tested}, {"F", number(fs.F)}, {"p", number(fs.p_F)}, {"level", number(fs.test_level)}}},
+            {"choice", fs.choice},
+            {"c0", constant_json(fs.c0())},
+            {"depends_on_L", {{"tested", fs.depends_on_L_tested}, {"depends", fs.depends_on_L}}},
+            {"verdict", fs.verdict},
+            {"band", band}};
+}
+
 }  // namespace
 
 nlohmann::json fit_report_json(const FitReport& report) {
@@ -124,6 +148,9 @@ nlohmann::json fit_report_json(const FitReport& report) {
                              {"nu", constant_json(in.nu_measured)},
                              {"C_U_dh", constant_json(in.CU_dh_measured)}}}};
 
+    json finite_size = json::array();
+    for (const FiniteSizeFit& fs : report.finite_size) finite_size.push_back(finite_size_json(fs));
+
     return {{"points_given", report.points_given},
             {"points_used", report.points_used},
             {"excluded", report.excluded},
@@ -131,7 +158,8 @@ nlohmann::json fit_report_json(const FitReport& report) {
             {"sections", sections},
             {"consistency", consistency},
             {"collapse", collapse},
-            {"interpretation", interpretation}};
+            {"interpretation", interpretation},
+            {"finite_size", finite_size}};
 }
 
 }  // namespace wetsweep

@@ -16,8 +16,17 @@
 //                 "prediction", "prediction_error"}, ...],  // the master model's
 //   "interpretation": {"available", "message", "C_f": 0.5,
 //                      "nu": CONST, "C_U_dh": CONST,           // from the stated C_f
-//                      "measured": {"n": 12, "C_f": CONST, "nu": CONST, "C_U_dh": CONST}}
+//                      "measured": {"n": 12, "C_f": CONST, "nu": CONST, "C_U_dh": CONST}},
+//   "finite_size": [FS, ...]          // one per section of L, in the order of those sections
 // }
+// FS      = {"fixed": {"h", "E_cb", "s_cb"}, "L_min", "L_max", "n_L_values",
+//            "models": [FIT, FIT],            // "finite_size:1/L" (c0, c1), "finite_size:1/L^2"
+//                                             // (c0, c1, c2); residual x = 1/L, "varied": "1/L"
+//            "chosen": "finite_size:1/L", "chosen_order": 1 or 2,
+//            "f_test": {"tested", "F", "p", "level"},  // c2 = 0 against F(1, dof of the 1/L^2 fit)
+//            "choice": "1/L model: F-test of c2 = 0: ...", "c0": CONST (F_ex L at L = infinity),
+//            "depends_on_L": {"tested", "depends"}, "verdict": "F_ex L depends on L: ...",
+//            "band": [{"inv_L", "y", "lo95", "hi95"}, ...]}  // chosen curve, 1/L from 0 to 1/L_min
 // FIT     = {"model": "master", "formula": "F_ex L = (1 + chi h / s_cb) a~ E_cb + b~ h",
 //            "ok", "solved", "message", "n_used", "used_ids": [...], "excluded": [...],
 //            "rank", "dof", "chi2", "chi2_red", "p_fit", "r2", "error_scale",
