@@ -283,6 +283,94 @@ void write_sections(std::ostringstream& md, const std::vector<SectionPlot>& sect
     }
 }
 
+// Finite size: the 1/L models of each section of L, the same sections at several L side by
+// side, the master fit at the largest L alone and on all points, C_f against L.
+void write_finite_size(std::ostringstream& md, const ReportData& rep, const PlotSet& plots) {
+    const FitReport& fr = rep.fits;
+    const std::vector<SectionAtSizes> pairs = sections_at_sizes(fr);
+    if (fr.finite_size.empty() && pairs.empty() && rep.n_L_values < 2) return;
+    md << "## Finite size\n\n";
+    if (fr.finite_size.empty())
+        md << "No section of L (points with the same h, E_cb, s_cb at several L): no finite-size model.\n\n";
+    else
+        md << "Each section of L is fitted with F_ex L = c0 + c1 / L and with F_ex L = c0 + c1 / L + c2 / L^2; "
+              "the second is chosen when the F-test of c2 = 0 (nested models, F(1, dof of the second)) rejects "
+              "it at the level "
+           << significant(fr.finite_size.front().test_level, 2)
+           << ", which needs three L values and one point more than its three constants. c0 is F_ex L "
+              "extrapolated to L = infinity, with the errors and 95% intervals of the other fits. The theory "
+              "says F_ex L does not depend on L (c1 = c2 = 0).\n\n";
+    for (std::size_t i = 0; i < fr.finite_size.size(); ++i) {
+        const FiniteSizeFit& fs = fr.finite_size[i];
+        md << "### F_ex L against 1/L (" << fixed_text(fs.linear.section, false) << ")\n\n";
+        if (i < plots.finite_size.size() && plots.finite_size[i].drawn)
+            md << md_image("F_ex L against 1/L with the finite-size fit and its 95% band",
+                           plots.finite_size[i].name + ".png")
+               << "The chosen model (red) with its 95% band, the other dashed. Data: plots/"
+               << plots.finite_size[i].name << ".dat and -band.dat.\n\n";
+        md << fs.n_L_values << " values of L from " << significant(fs.L_min, 4) << " to " << significant(fs.L_max, 4)
+           << ".\n\n";
+        md << "#### 1/L model\n\n";
+        write_fit(md, fs.linear);
+        md << "#### 1/L^2 model\n\n";
+        write_fit(md, fs.quadratic);
+        const FitConstant& c0 = fs.c0();
+        md << "**Chosen: " << fs.choice << ".** c0 (L = infinity) = "
+           << (c0.has_error ? value_with_error(c0.value, c0.std_error) + ", 95% interval " + interval(c0.lo95, c0.hi95)
+               : c0.identified ? significant(c0.value, 5) + " (no error)"
+                               : std::string("not identified"))
+           << ".\n\n**Does F_ex L depend on L?** " << fs.verdict << ".\n\n";
+    }
+    if (!pairs.empty()) {
+        md << "### Sections at several sizes\n\nThe same section (the same fixed parameters but L) fitted at each "
+              "L; the theory has F_ex L independent of L, so slope and intercept should agree between sizes.\n\n"
+           << "| section | fixed | L | points | intercept " << kPlusMinus << " error | 95% interval | slope "
+           << kPlusMinus << " error | 95% interval | chi2/dof |\n|---|---|---:|---:|---|---|---|---|---:|\n";
+        for (const SectionAtSizes& g : pairs)
+            for (const Fit* f : g.by_L) {
+                const FitConstant* ic = f->constant("intercept");
+                const FitConstant* sl = f->constant("slope");
+                auto cell = [](const FitConstant* c) {
+                    if (!c || !c->identified) return std::string("not identified | ") + kDash;
+                    if (!c->has_error) return significant(c->value, 5) + " (no error) | " + kDash;
+                    return value_with_error(c->value, c->std_error) + " | " + interval(c->lo95, c->hi95);
+                };
+                md << "| " << section_letter(g.varied) << " " << g.varied << " | " << markdown_cell(g.fixed_but_L)
+                   << " | " << significant(section_L(*f), 4) << " | " << f->n_used << " | " << cell(ic) << " | "
+                   << cell(sl) << " | " << (f->dof > 0 ? significant(f->chi2_red, 3) : std::string(kDash)) << " |\n";
+            }
+        md << "\n";
+    }
+    if (rep.n_L_values >= 2) {
+        md << "### Master fit at the largest L alone and on all points\n\n"
+           << "| points | n | a~ | chi | b~ | chi2/dof | consistency of the naive model |\n"
+              "|---|---:|---|---|---|---:|---|\n";
+        auto row = [&](const std::string& what, const FitReport& r) {
+            const Fit* m = r.find("master");
+            auto k = [&](const char* name) {
+                const FitConstant* c = m ? m->constant(name) : nullptr;
+                if (!c || !c->identified) return std::string("not identified");
+                return c->has_error ? value_with_error(c->value, c->std_error) : significant(c->value, 5);
+            };
+            md << "| " << what << " | " << (m ? m->n_used : 0) << " | " << k("a~") << " | " << k("chi") << " | "
+               << k("b~") << " | " << (m && m->dof > 0 ? significant(m->chi2_red, 3) : std::string(kDash)) << " | "
+               << markdown_cell(r.consistency.verdict) << " |\n";
+        };
+        row("L = " + significant(rep.largest_L, 4) + " alone", rep.fits_largest_L);
+        row("all (" + std::to_string(rep.n_L_values) + " values of L)", fr);
+        md << "\n";
+        const Fit* ml = rep.fits_largest_L.find("master");
+        if (ml && !ml->message.empty()) md << "> At L = " << significant(rep.largest_L, 4) << ": " << ml->message << "\n\n";
+        md << "### Measured C_f against L\n\n";
+        if (plots.C_f_L)
+            md << md_image("measured C_f against L", "C_f-L.png")
+               << "C_f of every fitted point (mean of its flowing runs nearest F_ex) against L; the dashed line is the "
+                  "stated C_f of the interpretation. Data: plots/C_f-L.dat.\n\n";
+        else
+            md << "No fitted point has a measured C_f.\n\n";
+    }
+}
+
 // E_y(t) of the runs and, folded, the runs of every point.
 void write_runs(std::ostringstream& md, const ReportData& rep, const std::vector<EyPage>& ey) {
     md << "## Runs\n\nE_y(t) / N of every finished run (log scale): flowing blue, arrested red, undecided grey. "
@@ -345,6 +433,7 @@ std::string make_markdown(const ReportData& rep, const ReportOutput& out, const 
     write_constants(md, rep);
     write_collapse(md, plots.collapse);
     write_sections(md, plots.sections);
+    write_finite_size(md, rep, plots);
     write_runs(md, rep, plots.ey);
     write_files(md, rep);
     return md.str();

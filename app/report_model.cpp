@@ -87,6 +87,20 @@ ReportData load_report(Store& store, const std::vector<std::int64_t>& ids) {
         pi.same_as = sel.stands_for[i] != pi.row.id ? sel.stands_for[i] : 0;
     }
     rep.fits = fit_all(sel.points, FitOptions{});
+
+    std::vector<double> Ls;
+    for (const FitPoint& p : sel.points)
+        if (finite(p.L) && p.L > 0) Ls.push_back(p.L);
+    std::sort(Ls.begin(), Ls.end());
+    Ls.erase(std::unique(Ls.begin(), Ls.end()), Ls.end());
+    rep.n_L_values = static_cast<int>(Ls.size());
+    if (rep.n_L_values >= 2) {
+        rep.largest_L = Ls.back();
+        std::vector<FitPoint> largest;
+        for (const FitPoint& p : sel.points)
+            if (p.L == rep.largest_L) largest.push_back(p);
+        rep.fits_largest_L = fit_all(largest, FitOptions{});
+    }
     return rep;
 }
 

@@ -41,6 +41,11 @@ struct ReportData {
     std::map<std::int64_t, RunRow> runs;              // every distinct run, by id
     std::map<std::int64_t, std::size_t> point_index;  // point id -> index
     FitReport fits;
+    // The fits on the points at the largest L alone, when the fitted points have several L:
+    // whether the master model holds where finite-size effects are smallest.
+    int n_L_values = 0;
+    double largest_L = std::numeric_limits<double>::quiet_NaN();
+    FitReport fits_largest_L;
 };
 
 // Reads the studies in one read transaction (a consistent snapshot of a store the daemon is

@@ -245,6 +245,125 @@ SectionPlot draw_section(Plots& plots, const ReportData& rep, const Fit& f, cons
     return sp;
 }
 
+// F_ex L against 1/L for one section of L: the points, the chosen finite-size model with its
+// 95% band, the other model dashed; L itself on the top axis.
+FiniteSizePlot draw_finite_size(Plots& plots, const ReportData& rep, const FiniteSizeFit& fs, const std::string& name) {
+    FiniteSizePlot fp;
+    fp.name = name;
+    const Fit& lin = fs.linear;
+    std::ostringstream dat;
+    dat << "# finite size (" << fixed_text(lin.section, false) << "): one line per point used\n"
+        << "# point_id inv_L F_ex_L F_ex_L_lo F_ex_L_hi L\n";
+    double ylo = kNaN, yhi = kNaN;
+    auto widen = [&](double v) {
+        if (!finite(v)) return;
+        ylo = finite(ylo) ? std::min(ylo, v) : v;
+        yhi = finite(yhi) ? std::max(yhi, v) : v;
+    };
+    std::set<double> Ls;
+    for (const FitResidual& r : lin.residuals) {
+        auto it = rep.point_index.find(r.id);
+        if (it == rep.point_index.end()) continue;
+        const PointRow& p = rep.points[it->second].row;
+        dat << r.id << ' ' << gnuplot_number(1 / p.L) << ' ' << gnuplot_number(p.F_ex * p.L) << ' '
+            << gnuplot_number(p.lo * p.L) << ' ' << gnuplot_number(p.hi * p.L) << ' ' << gnuplot_number(p.L) << '\n';
+        widen(p.lo * p.L);
+        widen(p.hi * p.L);
+        Ls.insert(p.L);
+    }
+    if (Ls.empty()) {
+        fp.name.clear();
+        return fp;
+    }
+    plots.data(name + ".dat", dat.str());
+    const bool band = !fs.band.empty();
+    if (band) {
+        std::ostringstream b;
+        b << "# " << fs.chosen().formula << ", 95% band: inv_L F_ex_L lo95 hi95\n";
+        for (const FiniteSizeBandPoint& q : fs.band) {
+            b << gnuplot_number(q.inv_L) << ' ' << gnuplot_number(q.y) << ' ' << gnuplot_number(q.lo95) << ' '
+              << gnuplot_number(q.hi95) << '\n';
+            widen(q.lo95);
+            widen(q.hi95);
+            widen(q.y);
+        }
+        plots.data(name + "-band.dat", b.str());
+    }
+    const double xmax = 1.1 / *Ls.begin();
+    const double yspan = yhi > ylo ? yhi - ylo : std::max(std::abs(yhi), 1.0) * 0.1;
+    std::ostringstream o;
+    o << plots.header(name, "Finite size: F_ex L against 1/L (" + fixed_text(lin.section, false) + ")", 900, 600);
+    o << "set title " << gnuplot_quote("Finite size: F_{ex} L against 1/L   (" + fixed_text(lin.section, true) + ")")
+      << "\nset xlabel '1/L  [1/d]'\nset ylabel 'F_{ex} L  [m g d]'\nset x2label 'L  [d]'\nset xtics nomirror\n"
+      << "set x2tics (";
+    bool first = true;
+    for (double L : Ls) {
+        o << (first ? "" : ", ") << gnuplot_quote(significant(L, 4)) << ' ' << gnuplot_number(1 / L);
+        first = false;
+    }
+    o << ")\nset key top left Left reverse box opaque samplen 2\nset xrange [0:" << gnuplot_number(xmax)
+      << "]\nset x2range [0:" << gnuplot_number(xmax) << "]\nset yrange [" << gnuplot_number(ylo - 0.08 * yspan) << ":"
+      << gnuplot_number(yhi + 0.4 * yspan) << "]   # room at the top for the key\nset samples 200\n";
+    std::vector<std::string> parts;
+    if (band) {
+        const FitConstant& c0 = fs.c0();
+        const bool has_band = finite(fs.band.front().lo95);
+        if (has_band)
+            parts.push_back("'" + name + "-band.dat' using 1:3:4 with filledcurves lc rgb '" +
+                            plots.term().colour("#D62728", 0xB0) + "' title '95% band of the fit'");
+        std::string what = "chosen: " + fs.chosen().formula + ", c_0 = " +
+                           (c0.has_error ? value_with_error(c0.value, c0.std_error) : significant(c0.value, 5));
+        parts.push_back("'" + name + "-band.dat' using 1:2 with lines lw 2 lc rgb '#D62728' title " +
+                        gnuplot_quote(what));
+    }
+    const Fit& other = fs.chosen_order == 2 ? fs.linear : fs.quadratic;
+    if (other.ok) {
+        std::string f = "g(x) = ";
+        const char* powers[3] = {"", " * x", " * x**2"};
+        for (std::size_t j = 0; j < other.constants.size() && j < 3; ++j)
+            f += (j ? " + " : "") + gnuplot_number(other.constants[j].value) + powers[j];
+        o << f << '\n';
+        parts.push_back("g(x) with lines dt 2 lw 1.5 lc rgb '#555555' title " +
+                        gnuplot_quote("not chosen: " + other.formula));
+    }
+    parts.push_back("'" + name + ".dat' using 2:3:4:5 with yerrorbars pt 7 ps 1.4 lw 1.5 lc rgb '#1F77B4' " +
+                    "title 'measured F_{ex} L, 95% interval'");
+    o << "plot ";
+    for (std::size_t i = 0; i < parts.size(); ++i) o << (i ? ", \\\n     " : "") << parts[i];
+    o << '\n';
+    fp.drawn = plots.draw(name, o.str());
+    return fp;
+}
+
+// The measured C_f of every fitted point against L (the stated C_f as a line).
+bool draw_C_f_L(Plots& plots, const ReportData& rep, const std::string& name) {
+    std::ostringstream dat;
+    dat << "# measured C_f against L: point_id L C_f runs_averaged h E_cb s_cb\n";
+    int n = 0;
+    double Lmin = kNaN, Lmax = kNaN;
+    for (const PointInfo& pi : rep.points) {
+        if (!pi.fitted || !finite(pi.C_f)) continue;
+        const PointRow& p = pi.row;
+        dat << p.id << ' ' << gnuplot_number(p.L) << ' ' << gnuplot_number(pi.C_f) << ' ' << pi.n_C_f << ' '
+            << gnuplot_number(p.h) << ' ' << gnuplot_number(p.E_cb) << ' ' << gnuplot_number(p.s_cb) << '\n';
+        Lmin = n ? std::min(Lmin, p.L) : p.L;
+        Lmax = n ? std::max(Lmax, p.L) : p.L;
+        ++n;
+    }
+    if (n == 0) return false;
+    plots.data(name + ".dat", dat.str());
+    const double pad = 0.08 * std::max(Lmax - Lmin, 1.0);
+    std::ostringstream o;
+    o << plots.header(name, "Measured C_f against L", 900, 600);
+    o << "set title 'Measured flow-profile shape C_{f} against L (every fitted point)'\nset xlabel 'L  [d]'\n"
+      << "set ylabel 'C_{f}'\nset key top right Left reverse box opaque samplen 2\nset xrange ["
+      << gnuplot_number(Lmin - pad) << ":" << gnuplot_number(Lmax + pad) << "]\n"
+      << "plot '" << name << ".dat' using 2:3 with points pt 7 ps 1.4 lc rgb '#1F77B4' title 'measured C_{f}', \\\n"
+      << "     " << gnuplot_number(FitOptions{}.C_f) << " with lines dt 2 lw 1.5 lc rgb '#555555' title "
+      << gnuplot_quote("stated C_{f} = " + significant(FitOptions{}.C_f, 3) + " (cosine profile)") << '\n';
+    return plots.draw(name, o.str());
+}
+
 // Measured F_ex L against the master model's prediction (and the naive one's), the diagonal.
 bool draw_collapse(Plots& plots, const ReportData& rep, const std::string& name) {
     const Fit* naive = rep.fits.find("naive");
@@ -439,6 +558,10 @@ PlotSet draw_plots(Store& store, const ReportData& rep, ReportOutput& out, const
         const std::string name = "section-" + f.section.varied + "-" + std::to_string(++per_axis[f.section.varied]);
         set.sections.push_back(draw_section(plots, rep, f, name));
     }
+    for (std::size_t i = 0; i < rep.fits.finite_size.size(); ++i)
+        set.finite_size.push_back(
+            draw_finite_size(plots, rep, rep.fits.finite_size[i], "finite-size-" + std::to_string(i + 1)));
+    if (rep.n_L_values >= 2) set.C_f_L = draw_C_f_L(plots, rep, "C_f-L");
     set.collapse = draw_collapse(plots, rep, "collapse");
     set.ey = draw_ey(plots, store, rep, set.notes);
     return set;

@@ -1,5 +1,5 @@
-// The plots of `wetsweep report`, drawn by gnuplot: one per section, the collapse, E_y(t) of
-// the runs. Each PNG under DIR/plots/ has its script (NAME.gp) and data files beside it.
+// The plots of `wetsweep report`, drawn by gnuplot: one per section, F_ex L against 1/L per
+// section of L, the measured C_f against L, the collapse, E_y(t) of the runs. Each PNG under DIR/plots/ has its script (NAME.gp) and data files beside it.
 #pragma once
 
 #include <string>
@@ -39,8 +39,15 @@ struct EyPage {
     bool drawn = false;
 };
 
+struct FiniteSizePlot {
+    std::string name;  // file stem; empty if not drawn
+    bool drawn = false;
+};
+
 struct PlotSet {
     std::vector<SectionPlot> sections;  // one per section fit, in the fits' order
+    std::vector<FiniteSizePlot> finite_size;  // one per FitReport::finite_size, in its order
+    bool C_f_L = false;                  // measured C_f against L
     bool collapse = false;
     std::vector<EyPage> ey;
     std::vector<std::string> notes;  // what the plots could not show

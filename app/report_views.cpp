@@ -36,6 +36,37 @@ std::string model_name(const Fit& f) {
     return f.model + " model";
 }
 
+double section_L(const Fit& f) {
+    for (const auto& [k, v] : f.section.fixed)
+        if (k == "L") return v;
+    return std::nan("");
+}
+
+std::vector<SectionAtSizes> sections_at_sizes(const FitReport& fr) {
+    std::vector<SectionAtSizes> out;
+    for (const Fit& f : fr.fits) {
+        if (f.section.varied.empty() || f.section.varied == "L" || !finite(section_L(f))) continue;
+        std::string key;
+        for (const auto& [k, v] : f.section.fixed)
+            if (k != "L") key += (key.empty() ? "" : ", ") + k + " = " + significant(v, 6);
+        auto it = std::find_if(out.begin(), out.end(), [&](const SectionAtSizes& g) {
+            return g.varied == f.section.varied && g.fixed_but_L == key;
+        });
+        if (it == out.end()) {
+            out.push_back({f.section.varied, key, {}});
+            it = out.end() - 1;
+        }
+        it->by_L.push_back(&f);
+    }
+    std::vector<SectionAtSizes> kept;
+    for (SectionAtSizes& g : out) {
+        std::stable_sort(g.by_L.begin(), g.by_L.end(),
+                         [](const Fit* a, const Fit* b) { return section_L(*a) < section_L(*b); });
+        if (g.by_L.size() >= 2 && section_L(*g.by_L.front()) != section_L(*g.by_L.back())) kept.push_back(g);
+    }
+    return kept;
+}
+
 namespace {
 
 // Studies that are not finished.

@@ -16,6 +16,16 @@ const char* section_letter(const std::string& varied);  // "(a)" .. "(d)" as in 
 const char* section_theory(const std::string& varied);  // what the theory says of its line
 std::string model_name(const Fit& f);                   // "master model", "section (b) (h varied, ...)"
 
+// One section (h, E_cb or s_cb varied) measured at several L: the same fixed parameters but L.
+struct SectionAtSizes {
+    std::string varied;
+    std::string fixed_but_L;          // "h = 5, s_cb = 0.0625"
+    std::vector<const Fit*> by_L;     // the section's fits, by increasing L
+};
+// Every section of h, E_cb or s_cb that the fits hold at two or more values of L.
+std::vector<SectionAtSizes> sections_at_sizes(const FitReport& fr);
+double section_L(const Fit& f);  // the L a section of h, E_cb or s_cb holds fixed; NaN if none
+
 // The notes: unfinished studies, sections and models that disagree with the theory, points
 // that are unbracketed, off the collapse or wider than asked, failed runs and plot errors.
 std::vector<std::string> make_notes(const ReportData& rep, const std::vector<std::string>& plot_errors);

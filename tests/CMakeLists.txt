@@ -14,7 +14,8 @@ target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(orchestrator_tests
   orchestrator_outcome_test.cpp
   orchestrator_estimator_test.cpp
-  orchestrator_fits_test.cpp)
+  orchestrator_fits_test.cpp
+  orchestrator_finite_size_test.cpp)
 target_link_libraries(orchestrator_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
 target_include_directories(orchestrator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -25,7 +26,8 @@ add_executable(service_tests
   service_csv_test.cpp
   service_slurm_executor_test.cpp
   service_daemon_test.cpp
-  server_api_test.cpp)
+  server_api_test.cpp
+  report_finite_size_test.cpp)
 target_link_libraries(service_tests PRIVATE wetsweep_app PkgConfig::HTTPLIB GTest::gtest GTest::gtest_main)
 target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
