@@ -279,3 +279,48 @@ test('traces: E_y always, E_y_star and c1 only when the series carries them at f
   assert.equal(c.c1, null);
   assert.deepEqual([a.id, b.id, c.id], [1, 2, 3]);
 });
+
+test('finite size: points against 1/L with their intervals, the chosen curve and band, c0', () => {
+  // A section of L at h = 5: points 1 (L = 10) and 2 (L = 20); the study gives point 1's
+  // interval, point 2 is not in the study list so its bar is y -+ 1.96 sigma.
+  const d = {
+    finite_size: [{
+      fixed: { h: 5, E_cb: 0.375, s_cb: 0.0625 },
+      chosen: 'finite_size:1/L',
+      choice: '1/L model: the 1/L^2 model cannot be fitted',
+      verdict: 'F_ex L depends on L',
+      c0: { name: 'c0', value: 12.5, stderr: 0.25, lo95: 12.0, hi95: 13.0, identified: true, has_error: true },
+      depends_on_L: { tested: true, depends: true },
+      models: [
+        { model: 'finite_size:1/L', formula: 'F_ex L = c0 + c1 / L',
+          residuals: [{ id: 2, x: 0.05, y: 12.9, sigma: 0.5 }, { id: 1, x: 0.1, y: 13.3, sigma: 0.5 }] },
+        { model: 'finite_size:1/L^2', formula: 'F_ex L = c0 + c1 / L + c2 / L^2', residuals: [] },
+      ],
+      band: [{ inv_L: 0, y: 12.5, lo95: 12.0, hi95: 13.0 }, { inv_L: 0.1, y: 13.3, lo95: null, hi95: null }],
+    }],
+  };
+  const study = [{ id: 1, L: 10, F_ex: 1.33, lo: 1.3, hi: 1.36 }];
+  const [fs] = fitOf(d, study).finiteSize;
+  assert.equal(fs.chosen, 'finite_size:1/L');
+  assert.equal(fs.formula, 'F_ex L = c0 + c1 / L');
+  assert.equal(fs.title, 'F_ex L against 1/L at h = 5, E_cb = 0.375, s_cb = 0.0625');
+  assert.equal(fs.dependsOnL, true);
+  assert.deepEqual(fs.c0, { value: 12.5, error: 0.25, lo95: 12.0, hi95: 13.0 });
+  // Sorted by 1/L: point 2 first (L = 1 / 0.05 = 20), bar 12.9 -+ 1.96 * 0.5 = [11.92, 13.88];
+  // point 1 from the study: [1.3 * 10, 1.36 * 10] = [13, 13.6].
+  assert.equal(fs.points.length, 2);
+  assert.equal(fs.points[0].id, 2);
+  close(fs.points[0].L, 20);
+  close(fs.points[0].lo, 11.92);
+  close(fs.points[0].hi, 13.88);
+  close(fs.points[1].lo, 13);
+  close(fs.points[1].hi, 13.6);
+  // The band: null bounds stay null (no error there), the curve keeps its value.
+  assert.deepEqual(fs.curve, [{ x: 0, y: 12.5, lo: 12.0, hi: 13.0 }, { x: 0.1, y: 13.3, lo: null, hi: null }]);
+  // c0 = 12.5 +- 0.25: the error 0.25 -> 2 significant digits, 2 decimals.
+  assert.match(fs.caption, /c0 \(L → ∞\) = 12\.50 ± 0\.25 \[12, 13\]/);
+  assert.match(fs.caption, /F_ex L depends on L/);
+  // No finite_size key (an older daemon) or an empty list: nothing to draw.
+  assert.deepEqual(fitOf({ models: [] }).finiteSize, []);
+  assert.deepEqual(fitOf({ finite_size: [] }).finiteSize, []);
+});

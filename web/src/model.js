@@ -116,6 +116,7 @@ const val = (c) => (c && isNum(c.value) ? c.value : null);
 // points_bracketed beside it (server/API.md). Read into what the study view draws:
 //   { sections: [{key, title, caption, xLabel, points: [{x, F_ex, lo, hi}], line: [{x, y}]}],
 //     collapse: [{label, points: [{pred, meas, lo, hi}]}],
+//     finiteSize: [see finiteSizeOf],
 //     constants: [{model, name, value, error, lo95, hi95, note}], verdict, consistent, notes }
 export function fitOf(d, studyPoints = []) {
   if (!d || typeof d !== 'object') return null;
@@ -150,7 +151,8 @@ export function fitOf(d, studyPoints = []) {
   if (interp.message) notes.push(interp.message);
   if (Array.isArray(d.excluded) && d.excluded.length) notes.push(`left out: ${d.excluded.join('; ')}`);
   const collapse = collapseOf(d, sections, studyPoints);
-  return { sections, collapse, constants, verdict, naiveRejected: !!cons.naive_rejected, compared: !!cons.compared, consistent, notes };
+  const finiteSize = finiteSizeOf(d, studyPoints);
+  return { sections, collapse, finiteSize, constants, verdict, naiveRejected: !!cons.naive_rejected, compared: !!cons.compared, consistent, notes };
 }
 
 function constOf(model, c, fit, note = '') {
@@ -265,4 +267,61 @@ function collapseOf(d, sections, studyPoints) {
     groups.get(label).push({ id: c.id, pred: c.prediction, meas, lo, hi });
   }
   return [...groups.entries()].map(([label, points]) => ({ label, points }));
+}
+
+// The finite-size models (the fit report's finite_size, server/fit_json.hpp): per section of
+// L, F_ex L against x = 1/L at the points the fit used (their interval [lo L, hi L] from the
+// study's points, else y -+ 1.96 sigma), the chosen curve with its 95% band, c0 and the verdict:
+//   [{ key, title, caption, chosen, c0: {value, error, lo95, hi95} | null, dependsOnL,
+//      points: [{id, x, L, y, lo, hi}], curve: [{x, y, lo, hi}] }]
+export function finiteSizeOf(d, studyPoints = []) {
+  const list = Array.isArray(d?.finite_size) ? d.finite_size : [];
+  const byId = new Map(studyPoints.map((p) => [String(p.id), p]));
+  return list.map((fs, k) => {
+    const models = Array.isArray(fs.models) ? fs.models : [];
+    const chosen = models.find((m) => m.model === fs.chosen) || models[0] || {};
+    const points = (chosen.residuals || [])
+      .filter((r) => isNum(r.x) && r.x > 0 && isNum(r.y))
+      .map((r) => {
+        const sp = byId.get(String(r.id));
+        const L = 1 / r.x;
+        const fromPoint = sp && isNum(sp.lo) && isNum(sp.hi) && isNum(sp.L);
+        const half = isNum(r.sigma) ? 1.96 * r.sigma : null;
+        return {
+          id: r.id,
+          x: r.x,
+          L,
+          y: r.y,
+          lo: fromPoint ? sp.lo * sp.L : half === null ? null : r.y - half,
+          hi: fromPoint ? sp.hi * sp.L : half === null ? null : r.y + half,
+        };
+      })
+      .sort((a, b) => a.x - b.x);
+    const curve = (Array.isArray(fs.band) ? fs.band : [])
+      .filter((b) => isNum(b.inv_L) && isNum(b.y))
+      .map((b) => ({ x: b.inv_L, y: b.y, lo: isNum(b.lo95) ? b.lo95 : null, hi: isNum(b.hi95) ? b.hi95 : null }));
+    const fixed = fixedPairs(fs.fixed);
+    const fixedText = fixed.map(([n, v]) => `${n} = ${num(v, 4)}`).join(', ');
+    const c = fs.c0 && fs.c0.identified !== false && isNum(fs.c0.value) ? fs.c0 : null;
+    const c0 = c
+      ? { value: c.value, error: c.has_error !== false && isNum(c.stderr) ? c.stderr : null,
+          lo95: isNum(c.lo95) ? c.lo95 : null, hi95: isNum(c.hi95) ? c.hi95 : null }
+      : null;
+    const caption = [];
+    if (chosen.formula) caption.push(`chosen: ${chosen.formula}`);
+    if (c0) caption.push(`c0 (L → ∞) = ${fmtErr(c)}${c0.lo95 !== null && c0.hi95 !== null ? ` [${num(c0.lo95, 4)}, ${num(c0.hi95, 4)}]` : ''}`);
+    if (fs.choice) caption.push(fs.choice);
+    if (fs.verdict) caption.push(fs.verdict);
+    return {
+      key: `finite_size|${fixedText}|${k}`,
+      title: `F_ex L against 1/L${fixedText ? ` at ${fixedText}` : ''}`,
+      caption: caption.join('; '),
+      chosen: fs.chosen || chosen.model || '',
+      formula: chosen.formula || '',
+      c0,
+      dependsOnL: fs.depends_on_L?.tested ? !!fs.depends_on_L.depends : null,
+      points,
+      curve,
+    };
+  });
 }

@@ -271,6 +271,55 @@ export function collapsePlot(container, groups) {
   );
 }
 
+// Finite size of one section of L: F_ex L against 1/L at the points (their interval as bars),
+// the chosen fit and its 95% band (shaded between its bounds).
+//   fs = { points: [{x, y, lo, hi}], curve: [{x, y, lo, hi}], formula }
+export function finiteSizePlot(container, fs) {
+  const pts = fs.points.filter((p) => isNum(p.x));
+  const curve = fs.curve.filter((p) => isNum(p.x) && isNum(p.y));
+  const { xs, at } = align([pts.map((p) => p.x), curve.map((p) => p.x)]);
+  const y = xs.map(() => null), lo = xs.map(() => null), hi = xs.map(() => null);
+  const fit = xs.map(() => null), bandLo = xs.map(() => null), bandHi = xs.map(() => null);
+  for (const p of pts) {
+    const i = at(p.x);
+    y[i] = isNum(p.y) ? p.y : null;
+    lo[i] = isNum(p.lo) ? p.lo : null;
+    hi[i] = isNum(p.hi) ? p.hi : null;
+  }
+  for (const p of curve) {
+    const i = at(p.x);
+    fit[i] = p.y;
+    bandLo[i] = p.lo;
+    bandHi[i] = p.hi;
+  }
+  const hasBand = bandLo.some(isNum);
+  const xr = [0, (xs.length ? Math.max(...xs) : 0.1) * 1.08 || 0.1];
+  const yr = padRange([...y, ...lo, ...hi, ...fit, ...bandLo, ...bandHi], false);
+  const series = [{ label: '1/L' }, scatter('F_ex L', COLOURS.data), line(`fit ${fs.formula || ''}`, COLOURS.fit)];
+  const data = [xs, y, fit];
+  const bands = [];
+  if (hasBand) {
+    const faint = { width: 1, stroke: 'rgba(42,157,92,0.45)' };
+    series.push(line('95 % band (upper)', COLOURS.fit, faint), line('95 % band (lower)', COLOURS.fit, faint));
+    data.push(bandHi, bandLo);
+    bands.push({ series: [3, 4], fill: 'rgba(42,157,92,0.15)' });
+  }
+  return drawPlot(
+    container,
+    `finite:${hasBand}`,
+    () => ({
+      scales: { x: { time: false, range: () => xr }, y: { range: () => yr } },
+      axes: [axis('1/L  [1/d]', { values: linValues }), axis('F_ex L  [m g d]', { values: linValues, size: 60 })],
+      series,
+      bands,
+      legend: { show: true },
+      plugins: [errorBars([{ series: 1, lo, hi, colour: COLOURS.data }])],
+    }),
+    data,
+    300,
+  );
+}
+
 // E_y(t) of one or more runs on a log scale, coloured by outcome; dashed beside it E_y*(t)
 // and dotted c1(t) on a linear axis at the right, for the runs whose series have them.
 //   runs = [{ id, F, outcome, series: {t: [], E_y: [], E_y_star?: [], c1?: []}, t_decided }]

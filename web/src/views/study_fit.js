@@ -2,7 +2,7 @@
 // plot per section (kept across refreshes), and the master collapse. Draws what
 // model.js's fitOf made of the API's answer.
 import { h, fill, num, isNum, withErr } from '../util.js';
-import { phasePlot, collapsePlot, destroyPlot } from '../plots.js';
+import { phasePlot, collapsePlot, finiteSizePlot, destroyPlot } from '../plots.js';
 
 function constantsTable(constants) {
   let lastModel = null;
@@ -49,12 +49,39 @@ function renderSections(box, note, sections) {
   });
 }
 
+// One card per finite-size model (a section of L), reused by key like the sections.
+function renderFiniteSize(card, box, fits) {
+  card.hidden = !fits.length;
+  const keep = new Map([...box.children].map((c) => [c.dataset.key, c]));
+  const cards = fits.map((fs) => {
+    const c = keep.get(fs.key) ||
+      h('div', { class: 'plot-card finite-size', 'data-key': fs.key }, h('h3', null), h('div', { class: 'plot' }), h('div', { class: 'caption' }));
+    keep.delete(fs.key);
+    return c;
+  });
+  for (const c of keep.values()) destroyPlot(c.querySelector('.plot'));
+  fill(box, ...cards);
+  fits.forEach((fs, i) => {
+    cards[i].querySelector('h3').textContent = fs.title;
+    finiteSizePlot(cards[i].querySelector('.plot'), fs);
+    cards[i].querySelector('.caption').textContent = fs.caption || '';
+  });
+}
+
 export function studyFit() {
   const fitBox = h('div', { id: 'fit' }, h('p', { class: 'note' }, 'No fit yet.'));
   const sectionsBox = h('div', { class: 'plots', id: 'sections' });
   const sectionsNote = h('p', { class: 'note' });
   const collapseBox = h('div', { class: 'plot', id: 'collapse-plot' });
   const collapseNote = h('p', { class: 'note' });
+  const finiteBox = h('div', { class: 'plots', id: 'finite-size' });
+  const finiteCard = h(
+    'div',
+    { class: 'card', hidden: true },
+    h('h2', null, 'Finite size'),
+    h('p', { class: 'note' }, 'F_ex L against 1/L for each section of L, with the finite-size model F_ex L = c0 + c1 / L (+ c2 / L² when an F-test at the 5 % level asks for it) and its 95 % band; c0 is F_ex L extrapolated to L → ∞. The theory has F_ex L independent of L.'),
+    finiteBox,
+  );
 
   function render(fit, why) {
     if (!fit) {
@@ -64,6 +91,7 @@ export function studyFit() {
       fill(sectionsBox);
       collapseNote.textContent = 'No master fit yet.';
       collapsePlot(collapseBox, []);
+      renderFiniteSize(finiteCard, finiteBox, []);
       return;
     }
     const verdictClass = fit.consistent === true ? 'good' : fit.consistent === false ? 'bad' : '';
@@ -76,6 +104,7 @@ export function studyFit() {
     const n = fit.collapse.reduce((a, g) => a + g.points.length, 0);
     collapseNote.textContent = n ? '' : 'No master fit yet (it needs more bracketed points than constants).';
     collapsePlot(collapseBox, fit.collapse);
+    renderFiniteSize(finiteCard, finiteBox, fit.finiteSize || []);
   }
 
   return {
@@ -90,6 +119,7 @@ export function studyFit() {
         collapseNote,
         h('div', { class: 'plot-card' }, collapseBox),
       ),
+      finiteCard,
     ],
     render,
   };
