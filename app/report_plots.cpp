@@ -245,6 +245,12 @@ SectionPlot draw_section(Plots& plots, const ReportData& rep, const Fit& f, cons
     return sp;
 }
 
+// "F_ex L = c0 + c1 / L" in gnuplot's enhanced text.
+std::string enhanced_formula(std::string f) {
+    for (std::size_t at = f.find("F_ex"); at != std::string::npos; at = f.find("F_ex", at + 6)) f.replace(at, 4, "F_{ex}");
+    return f;
+}
+
 // F_ex L against 1/L for one section of L: the points, the chosen finite-size model with its
 // 95% band, the other model dashed; L itself on the top axis.
 FiniteSizePlot draw_finite_size(Plots& plots, const ReportData& rep, const FiniteSizeFit& fs, const std::string& name) {
@@ -294,7 +300,7 @@ FiniteSizePlot draw_finite_size(Plots& plots, const ReportData& rep, const Finit
     std::ostringstream o;
     o << plots.header(name, "Finite size: F_ex L against 1/L (" + fixed_text(lin.section, false) + ")", 900, 600);
     o << "set title " << gnuplot_quote("Finite size: F_{ex} L against 1/L   (" + fixed_text(lin.section, true) + ")")
-      << "\nset xlabel '1/L  [1/d]'\nset ylabel 'F_{ex} L  [m g d]'\nset x2label 'L  [d]'\nset xtics nomirror\n"
+      << "\nset xlabel '1/L  [1/d]     (top axis: L  [d])'\nset ylabel 'F_{ex} L  [m g d]'\nset xtics nomirror\n"
       << "set x2tics (";
     bool first = true;
     for (double L : Ls) {
@@ -311,7 +317,7 @@ FiniteSizePlot draw_finite_size(Plots& plots, const ReportData& rep, const Finit
         if (has_band)
             parts.push_back("'" + name + "-band.dat' using 1:3:4 with filledcurves lc rgb '" +
                             plots.term().colour("#D62728", 0xB0) + "' title '95% band of the fit'");
-        std::string what = "chosen: " + fs.chosen().formula + ", c_0 = " +
+        std::string what = "chosen: " + enhanced_formula(fs.chosen().formula) + ", c_0 = " +
                            (c0.has_error ? value_with_error(c0.value, c0.std_error) : significant(c0.value, 5));
         parts.push_back("'" + name + "-band.dat' using 1:2 with lines lw 2 lc rgb '#D62728' title " +
                         gnuplot_quote(what));
@@ -324,7 +330,7 @@ FiniteSizePlot draw_finite_size(Plots& plots, const ReportData& rep, const Finit
             f += (j ? " + " : "") + gnuplot_number(other.constants[j].value) + powers[j];
         o << f << '\n';
         parts.push_back("g(x) with lines dt 2 lw 1.5 lc rgb '#555555' title " +
-                        gnuplot_quote("not chosen: " + other.formula));
+                        gnuplot_quote("not chosen: " + enhanced_formula(other.formula)));
     }
     parts.push_back("'" + name + ".dat' using 2:3:4:5 with yerrorbars pt 7 ps 1.4 lw 1.5 lc rgb '#1F77B4' " +
                     "title 'measured F_{ex} L, 95% interval'");
@@ -340,7 +346,7 @@ bool draw_C_f_L(Plots& plots, const ReportData& rep, const std::string& name) {
     std::ostringstream dat;
     dat << "# measured C_f against L: point_id L C_f runs_averaged h E_cb s_cb\n";
     int n = 0;
-    double Lmin = kNaN, Lmax = kNaN;
+    double Lmin = kNaN, Lmax = kNaN, cmin = FitOptions{}.C_f, cmax = FitOptions{}.C_f;
     for (const PointInfo& pi : rep.points) {
         if (!pi.fitted || !finite(pi.C_f)) continue;
         const PointRow& p = pi.row;
@@ -348,6 +354,8 @@ bool draw_C_f_L(Plots& plots, const ReportData& rep, const std::string& name) {
             << gnuplot_number(p.h) << ' ' << gnuplot_number(p.E_cb) << ' ' << gnuplot_number(p.s_cb) << '\n';
         Lmin = n ? std::min(Lmin, p.L) : p.L;
         Lmax = n ? std::max(Lmax, p.L) : p.L;
+        cmin = std::min(cmin, pi.C_f);
+        cmax = std::max(cmax, pi.C_f);
         ++n;
     }
     if (n == 0) return false;
@@ -357,7 +365,9 @@ bool draw_C_f_L(Plots& plots, const ReportData& rep, const std::string& name) {
     o << plots.header(name, "Measured C_f against L", 900, 600);
     o << "set title 'Measured flow-profile shape C_{f} against L (every fitted point)'\nset xlabel 'L  [d]'\n"
       << "set ylabel 'C_{f}'\nset key top right Left reverse box opaque samplen 2\nset xrange ["
-      << gnuplot_number(Lmin - pad) << ":" << gnuplot_number(Lmax + pad) << "]\n"
+      << gnuplot_number(Lmin - pad) << ":" << gnuplot_number(Lmax + pad) << "]\nset yrange ["
+      << gnuplot_number(cmin - 0.1 * std::max(cmax - cmin, 0.01)) << ":"
+      << gnuplot_number(cmax + 0.3 * std::max(cmax - cmin, 0.01)) << "]   # room at the top for the key\n"
       << "plot '" << name << ".dat' using 2:3 with points pt 7 ps 1.4 lc rgb '#1F77B4' title 'measured C_{f}', \\\n"
       << "     " << gnuplot_number(FitOptions{}.C_f) << " with lines dt 2 lw 1.5 lc rgb '#555555' title "
       << gnuplot_quote("stated C_{f} = " + significant(FitOptions{}.C_f, 3) + " (cosine profile)") << '\n';
