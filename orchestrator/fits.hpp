@@ -22,6 +22,8 @@
 //            section:E_cb  L, h, s_cb fixed (theory: slope (1 + chi h / s_cb) a~, intercept b~ h);
 //            section:s_cb  L, h and R = E_cb / s_cb fixed, E_cb = R s_cb varies with s_cb
 //                          (theory: slope a~ R, intercept (a~ chi R + b~) h).
+//   finite size  every section of L also gets F_ex L = c0 + c1 / L (+ c2 / L^2 when an F-test
+//            asks for it), FitReport::finite_size (FiniteSizeFit below).
 // fit_all() finds the sections by itself: points whose other three parameters agree (to a
 // relative 1e-9) form one, if it has at least two points and two values of the varied one.
 // A point may belong to several sections (the common centre of a study that crosses them).
