@@ -15,7 +15,7 @@ namespace wetsweep {
 
 namespace {
 constexpr char kMagic[8] = {'W', 'E', 'T', 'S', 'W', 'C', 'K', '\0'};
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;  // 2: Sample gained P_y, E_y_star, c1, ceiling_hits
 
 std::uint64_t fnv1a(const std::string& s) {
     std::uint64_t h = 0xcbf29ce484222325ull;
@@ -103,6 +103,7 @@ void Engine::save(std::ostream& out, const std::string& meta) const {
     w.pod(next_sample_);
     w.pod(last_sample_t_);
     w.pod(since_check_);
+    w.pod(ceiling_hits_sampled_);
     w.vec(series_);
     w.vec(profile_log_);
     const std::uint64_t size = w.buf.size(), sum = fnv1a(w.buf);
@@ -174,6 +175,7 @@ Engine Engine::load(std::istream& in, std::string* meta) {
     r.pod(e.next_sample_);
     r.pod(e.last_sample_t_);
     r.pod(e.since_check_);
+    r.pod(e.ceiling_hits_sampled_);
     r.vec(e.series_);
     r.vec(e.profile_log_);
     if (r.at != buf.size()) throw std::runtime_error("checkpoint has trailing data");

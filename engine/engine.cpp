@@ -645,7 +645,7 @@ std::uint64_t Engine::step(std::uint64_t n) {
 // Observables
 
 Sample Engine::measure() const {
-    long double ex = 0, ey = 0, ez = 0, pot = 0;
+    long double ex = 0, ey = 0, ez = 0, pot = 0, py = 0;
     for (std::size_t i = 0; i < p_.size(); ++i) {
         const Particle& q = p_[i];
         const double dt = now_ - q.t;
@@ -655,6 +655,18 @@ Sample Engine::measure() const {
         ey += 0.5 * q.vy * q.vy;
         ez += 0.5 * vz * vz;
         pot += cfg_.g * z;
+        py += q.vy;
+    }
+    // Second pass, about the centre-of-mass velocity: E_y* from the deviations themselves (no
+    // cancellation of E_y - P_y^2/2N when the bed slides fast), and c1 of v_y - P_y/N.
+    const double n = static_cast<double>(p_.size());
+    const double vcm = n > 0 ? static_cast<double>(py) / n : 0.0;
+    long double ey_star = 0, c1 = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+        const Particle& q = p_[i];
+        const double dv = q.vy - vcm;
+        ey_star += 0.5 * dv * dv;
+        c1 += dv * std::cos(kwave_ * (q.x + q.vx * (now_ - q.t)));
     }
     Sample s{};
     s.t = now_;
@@ -668,6 +680,10 @@ Sample Engine::measure() const {
     s.bridges = bridges_;
     s.ruptures = ctr_.ruptures;
     s.collisions = ctr_.collisions;
+    s.P_y = static_cast<double>(py);
+    s.E_y_star = static_cast<double>(ey_star);
+    s.c1 = n > 0 ? static_cast<double>(2.0L * c1 / n) : 0.0;
+    s.ceiling_hits = ctr_.ceiling_hits - ceiling_hits_sampled_;
     return s;
 }
 
@@ -677,6 +693,7 @@ void Engine::take_sample() {
     s.floor_force = span > 0 ? floor_impulse_ / span : 0.0;
     s.ceiling_force = span > 0 ? ceiling_impulse_ / span : 0.0;
     floor_impulse_ = ceiling_impulse_ = 0;
+    ceiling_hits_sampled_ = ctr_.ceiling_hits;
     last_sample_t_ = now_;
     series_.push_back(s);
     record_profiles();

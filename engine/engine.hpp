@@ -63,6 +63,12 @@ struct Sample {
     std::int64_t bridges;
     std::uint64_t ruptures, collisions;
     double floor_force, ceiling_force;  // mean wall force since the previous sample
+    // Along the force, in the bed's centre-of-mass frame (a rigid slide of the whole bed, which
+    // a finite-N density fluctuation drives on the frictionless floor, contributes to neither):
+    double P_y;       // total momentum sum v_y
+    double E_y_star;  // E_y - P_y^2 / (2N): kinetic energy along y relative to the centre of mass
+    double c1;        // (2/N) sum (v_y - P_y/N) cos(2 pi x / Lx): cosine amplitude of v_y(x)
+    std::uint64_t ceiling_hits;  // top-wall hits since the previous sample
 };
 
 struct Ledger {
@@ -185,6 +191,7 @@ private:
     double next_sample_ = 0;
     double last_sample_t_ = 0;
     std::uint64_t since_check_ = 0;
+    std::uint64_t ceiling_hits_sampled_ = 0;  // ctr_.ceiling_hits at the last sample
     std::uint64_t same_instant_ = 0;  // events in a row at one time: the zero-time loop guard
     std::vector<Sample> series_;
     std::vector<double> profile_log_;  // per sample: vy sums [nbx], counts [nbx], phi [nbz]

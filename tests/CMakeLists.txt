@@ -5,6 +5,7 @@ add_executable(engine_tests
   engine_invariants_test.cpp
   engine_forcing_test.cpp
   engine_checkpoint_test.cpp
+  engine_observables_test.cpp
   scene_validation_test.cpp)
 target_link_libraries(engine_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

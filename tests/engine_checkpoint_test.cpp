@@ -75,9 +75,12 @@ int differences(const Engine& a, const Engine& b) {
         for (auto [u, v] : {std::pair{x.t, y.t}, {x.E_x, y.E_x}, {x.E_y, y.E_y}, {x.E_z, y.E_z},
                             {x.kinetic, y.kinetic}, {x.potential, y.potential}, {x.work, y.work},
                             {x.dissipated, y.dissipated}, {x.floor_force, y.floor_force},
-                            {x.ceiling_force, y.ceiling_force}})
+                            {x.ceiling_force, y.ceiling_force}, {x.P_y, y.P_y}, {x.E_y_star, y.E_y_star},
+                            {x.c1, y.c1}})
             same(u, v, "sample", s);
-        if (x.bridges != y.bridges || x.ruptures != y.ruptures || x.collisions != y.collisions) ++d;
+        if (x.bridges != y.bridges || x.ruptures != y.ruptures || x.collisions != y.collisions ||
+            x.ceiling_hits != y.ceiling_hits)
+            ++d;
     }
     const Engine::Profiles pa = a.profiles(0.0), pb = b.profiles(0.0);
     for (std::size_t i = 0; i < pa.vy.size() && i < pb.vy.size(); ++i) same(pa.vy[i], pb.vy[i], "profile vy", i);
