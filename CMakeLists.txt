@@ -31,6 +31,8 @@ target_include_directories(wetsweep_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Measurement on top of the engine: arrest criterion and critical-force estimator.
 add_library(wetsweep_orchestrator STATIC
   orchestrator/outcome.cpp
+  orchestrator/ey_star_criterion.cpp
+  orchestrator/ceiling_watch.cpp
   orchestrator/estimator.cpp
   orchestrator/judged_run.cpp
   orchestrator/fits.cpp)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "orchestrator/ceiling_watch.hpp"
 #include "orchestrator/scene_json.hpp"
 
 namespace wetsweep::app {
@@ -42,6 +43,9 @@ json result_json(const Engine& e, const Scene& scene, const std::string& stop_re
     col("E_x", [](const Sample& s) { return s.E_x; });
     col("E_y", [](const Sample& s) { return s.E_y; });
     col("E_z", [](const Sample& s) { return s.E_z; });
+    col("P_y", [](const Sample& s) { return s.P_y; });
+    col("E_y_star", [](const Sample& s) { return s.E_y_star; });
+    col("c1", [](const Sample& s) { return s.c1; });
     col("kinetic", [](const Sample& s) { return s.kinetic; });
     col("potential", [](const Sample& s) { return s.potential; });
     col("work", [](const Sample& s) { return s.work; });
@@ -51,7 +55,13 @@ json result_json(const Engine& e, const Scene& scene, const std::string& stop_re
     col("collisions", [](const Sample& s) { return s.collisions; });
     col("floor_force", [](const Sample& s) { return s.floor_force; });
     col("ceiling_force", [](const Sample& s) { return s.ceiling_force; });
+    col("ceiling_hits", [](const Sample& s) { return s.ceiling_hits; });
     r["series"] = std::move(series);
+    const CeilingWatch cw = watch_ceiling(ser);
+    r["ceiling"] = {{"t_settled", cw.t_settled >= 0 ? json(cw.t_settled) : json(nullptr)},
+                    {"hits_after_settling", cw.hits},
+                    {"t_first_hit", cw.t_first_hit >= 0 ? json(cw.t_first_hit) : json(nullptr)},
+                    {"hits_hot_start", cw.hits_hot_start}};
 
     const Ledger l = e.ledger();
     r["ledger"] = {{"kinetic", l.kinetic}, {"potential", l.potential}, {"dissipated", l.dissipated},

@@ -171,6 +171,9 @@ int run_command(int argc, char** argv) {
         if (criterion) {
             const Verdict v = stopped_early ? criterion->verdict() : criterion->finish(engine->time());
             result["verdict"] = {{"outcome", to_string(v.outcome)}, {"t_decided", v.t_decided}, {"reason", v.reason}};
+            // The rho rule's second opinion (orchestrator/outcome.hpp), closed where the run ended.
+            const Verdict w = criterion->second_opinion(engine->time());
+            result["verdict_rho"] = {{"outcome", to_string(w.outcome)}, {"t_decided", w.t_decided}, {"reason", w.reason}};
         }
         const std::uint64_t events = engine->counters().physical() - events0;
         result["perf"] = {{"wall_s", wall},

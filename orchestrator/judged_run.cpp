@@ -27,6 +27,7 @@ JudgedRun run_judged(const Scene& scene, const CriterionParams& criterion) {
     JudgedRun r;
     r.t_end = engine.time();
     r.verdict = stop == Engine::Stop::Requested ? judge.verdict() : judge.finish(engine.time());
+    r.second_verdict = judge.second_opinion(engine.time());
     r.stop_reason = stop == Engine::Stop::Requested ? "decided" : "t_max";
     r.events = engine.counters().physical();
     r.cpu_s = thread_cpu_seconds() - cpu0;

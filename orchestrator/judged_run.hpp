@@ -11,6 +11,7 @@ namespace wetsweep {
 
 struct JudgedRun {
     Verdict verdict;
+    Verdict second_verdict;   // the rho rule's (ArrestCriterion::second_opinion)
     double t_end = 0;
     double cpu_s = 0;         // CPU time of the calling thread for this run
     double wall_s = 0;

@@ -1,4 +1,5 @@
-// The arrest criterion.
+// The rho rule (RhoCriterion, the second opinion since the E_y* rule became primary) and the
+// pair of both (ArrestCriterion, at the end).
 //
 // WHAT IT MEASURES. Per block of samples, all scene-relative:
 //   rho     = ruptures / core collisions: the fraction of contacts that end in a rupture,
@@ -74,6 +75,8 @@
 // flows within ~5% above F_ex run to t_max.
 #include "orchestrator/outcome.hpp"
 
+#include "orchestrator/ey_star_criterion.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -129,7 +132,7 @@ double relative_trend(It first, It last) {
 }
 }  // namespace
 
-ArrestCriterion::ArrestCriterion(const Scene& scene, const CriterionParams& params)
+RhoCriterion::RhoCriterion(const Scene& scene, const CriterionParams& params)
     : scene_(scene), params_(params) {
     if (scene_.N <= 0) complete_and_validate(scene_);
     n_ = scene_.N > 0 ? static_cast<double>(scene_.N) : 1.0;
@@ -137,7 +140,7 @@ ArrestCriterion::ArrestCriterion(const Scene& scene, const CriterionParams& para
     verdict_.reason = "no block yet";
 }
 
-bool ArrestCriterion::observe(const Sample& s) {
+bool RhoCriterion::observe(const Sample& s) {
     if (decided_) return params_.early_stop;
     verdict_.t_decided = s.t;
     if (!have_prev_) {
@@ -159,7 +162,7 @@ bool ArrestCriterion::observe(const Sample& s) {
     return decided_ && params_.early_stop;
 }
 
-void ArrestCriterion::close_block(const Sample& s) {
+void RhoCriterion::close_block(const Sample& s) {
     Block b;
     b.t0 = block_start_.t;
     b.t1 = s.t;
@@ -182,7 +185,7 @@ void ArrestCriterion::close_block(const Sample& s) {
     block_samples_ = 0;
 }
 
-bool ArrestCriterion::arrested_window(std::string* why) const {
+bool RhoCriterion::arrested_window(std::string* why) const {
     double coll = 0;
     std::size_t k = 0;
     const std::size_t kmin = static_cast<std::size_t>(std::max(1, params_.arrest_blocks));
@@ -213,7 +216,7 @@ bool ArrestCriterion::arrested_window(std::string* why) const {
     return true;
 }
 
-bool ArrestCriterion::flowing_window(bool early, bool* weak, std::string* why) const {
+bool RhoCriterion::flowing_window(bool early, bool* weak, std::string* why) const {
     if (weak) *weak = false;
     // The hot stretch at the end of the run, and whether it reaches back to the start (the
     // first block, the hot start itself, may be anything).
@@ -276,7 +279,7 @@ bool ArrestCriterion::flowing_window(bool early, bool* weak, std::string* why) c
     return true;
 }
 
-std::string ArrestCriterion::state_summary() const {
+std::string RhoCriterion::state_summary() const {
     if (blocks_.empty()) return "no complete block of " + fmt("%g", params_.block_collisions) + " collisions per particle";
     const Block& b = blocks_.back();
     std::size_t run = 0;
@@ -288,7 +291,7 @@ std::string ArrestCriterion::state_summary() const {
            fmt("%.0f", static_cast<double>(run)) + " such block(s) in a row";
 }
 
-void ArrestCriterion::decide(const Sample& s) {
+void RhoCriterion::decide(const Sample& s) {
     std::string why;
     if (arrested_window(&why)) {
         decided_ = true;
@@ -304,7 +307,7 @@ void ArrestCriterion::decide(const Sample& s) {
     verdict_.reason = (weak ? "steady flow below the margin for an early call; " : "") + state_summary();
 }
 
-Verdict ArrestCriterion::finish(double t_end) {
+Verdict RhoCriterion::finish(double t_end) {
     if (decided_) return verdict_;
     // A partial block at the end counts when it holds at least half a block of collisions.
     if (block_samples_ > 0 &&
@@ -324,5 +327,32 @@ Verdict ArrestCriterion::finish(double t_end) {
     decided_ = true;
     return verdict_;
 }
+
+// ---------------------------------------------------------------------------------------------
+// Both rules on one run.
+
+ArrestCriterion::ArrestCriterion(const Scene& scene, const CriterionParams& params)
+    : primary_(std::make_unique<EyStarCriterion>(scene, params.ey_star, params.early_stop)),
+      second_(std::make_unique<RhoCriterion>(scene, params)),
+      early_stop_(params.early_stop),
+      wait_(params.stop_waits_for_second) {}
+ArrestCriterion::~ArrestCriterion() = default;
+ArrestCriterion::ArrestCriterion(ArrestCriterion&&) noexcept = default;
+ArrestCriterion& ArrestCriterion::operator=(ArrestCriterion&&) noexcept = default;
+
+bool ArrestCriterion::observe(const Sample& s) {
+    const bool p = primary_->observe(s);
+    const bool q = second_->observe(s);
+    return early_stop_ && p && (q || !wait_);
+}
+
+const Verdict& ArrestCriterion::verdict() const { return primary_->verdict(); }
+
+Verdict ArrestCriterion::finish(double t_end) {
+    second_->finish(t_end);
+    return primary_->finish(t_end);
+}
+
+Verdict ArrestCriterion::second_opinion(double t_end) { return second_->finish(t_end); }
 
 }  // namespace wetsweep

@@ -1,12 +1,18 @@
-// The arrest criterion: is a run flowing, arrested, or not yet decided? It watches the
-// samples of one engine run as they come (Engine::run's on_sample callback) and says when
-// the outcome is plain enough to stop the run early. Thresholds are scene-relative (energies
-// per particle in units of E_cb, rates per collision, windows counted in the bed's own
-// collisions and ruptures per particle), never absolute numbers. The full rule and the
-// reasons for every value are documented at the top of outcome.cpp.
+// The arrest criteria: is a run flowing, arrested, or not yet decided? They watch the samples
+// of one engine run as they come (Engine::run's on_sample callback) and say when the outcome
+// is plain enough to stop the run early. Two rules judge every run:
+//   - the primary, EyStarCriterion (orchestrator/ey_star_criterion.*), decides on the
+//     literature's order parameter in the bed's centre-of-mass frame, E_y*, with the cosine
+//     amplitude c1 of v_y(x), the rupture rate and the energy budget;
+//   - the second opinion, RhoCriterion (the rule landed first), decides on the rupture
+//     fraction rho and the transverse temperatures (every value explained in outcome.cpp).
+// ArrestCriterion runs both: its verdict is the primary's, second_opinion() the other's.
+// Thresholds are scene-relative (energies per particle in units of E_cb, rates per
+// collision, windows counted in the bed's own collisions and ruptures per particle).
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -19,7 +25,40 @@ enum class Outcome { Flowing, Arrested, Undecided };
 const char* to_string(Outcome o);            // "flowing", "arrested", "undecided"
 bool outcome_from_string(const std::string& s, Outcome& o);
 
-// Every threshold of the rule; outcome.cpp explains each value. Per block of samples:
+// The primary rule (E_y*); ey_star_criterion.cpp explains each value and orchestrator/README.md
+// the reasoning. Energies per particle in units of E_cb: e_perp = (E_x + E_z) / (2 N E_cb), the
+// rattling energy of one direction; e_y* = E_y* / (N E_cb); e_c1 = c1^2 / (4 E_cb), the energy
+// per particle of a cosine flow profile of amplitude c1.
+struct EyStarParams {
+    double block_collisions = 100;  // block length, core collisions per particle (as the rho rule's)
+    // Rattling block: e_y* <= rattle_ratio * e_perp (equipartition gives 1).
+    double rattle_ratio = 2;
+    // Arrested: the last arrest_collisions per particle (>= arrest_blocks blocks) all rattling,
+    // e_y* not rising by more than trend_tolerance, and the network frozen: the ruptures over
+    // the window have dissipated no more than frozen_budget times the rattling kinetic energy
+    // the bed holds (2 e_perp + e_y* per particle), i.e. nothing had to feed them.
+    double arrest_collisions = 400;
+    int arrest_blocks = 4;
+    double frozen_budget = 1.0;
+    // Flowing block: sign(F) c1 > 0 and e_c1 >= coherent_ratio * e_perp (the flow profile
+    // holds more energy than the rattling of one direction).
+    double coherent_ratio = 1.0;
+    // Flowing window: the last flow_ruptures per particle (>= flow_blocks blocks) all flowing,
+    // e_y* and c1 of its two halves within trend_tolerance, centre-of-mass work balanced by the
+    // dissipation within balance_tolerance.
+    double flow_ruptures = 150;
+    int flow_blocks = 4;
+    double balance_tolerance = 0.1;
+    double trend_tolerance = 0.15;
+    // Before t_max only with a margin from the fold of the flowing branch (2E_x/(N E_cb) >=
+    // theta_safe, the fold temperature measured for the rho rule) in a bed flowing since the
+    // start; at t_max after a flowing stretch of finish_streak_ruptures per particle.
+    double theta_safe = 1.1;
+    double finish_streak_ruptures = 300;
+    bool weak_flow_is_flowing = true;
+};
+
+// Every threshold of the rho rule; outcome.cpp explains each value. Per block of samples:
 //   rho     = ruptures / core collisions, the fraction of contacts that end in a rupture;
 //   theta_a = 2 E_a / (N E_cb) for a = x, z: kinetic energy per particle along a in units of
 //             E_cb (a granular temperature; E_y is not used for the call, see outcome.cpp).
@@ -61,6 +100,11 @@ struct CriterionParams {
     // Relative change allowed: rise of a cold window's temperature (least-squares slope times
     // its span), and difference between the rho of a flowing window's two halves.
     double trend_tolerance = 0.15;
+
+    EyStarParams ey_star;  // the primary rule's (early_stop above applies to both)
+    // An early stop waits until the second opinion has decided too (or t_max), so that every
+    // run carries two real verdicts; false: stop on the primary's call alone.
+    bool stop_waits_for_second = true;
 };
 
 struct Verdict {
@@ -69,9 +113,10 @@ struct Verdict {
     std::string reason;    // one line a physicist can read, e.g. "E_y/(N E_cb) below 1e-3 since t = 40"
 };
 
-class ArrestCriterion {
+// The rule landed first: the rupture fraction rho and the transverse temperatures.
+class RhoCriterion {
 public:
-    ArrestCriterion(const Scene& scene, const CriterionParams& params = {});
+    RhoCriterion(const Scene& scene, const CriterionParams& params = {});
     // Feeds the next sample (in time order). Returns true when the run may stop now: the
     // outcome is decided and early stopping is on.
     bool observe(const Sample& s);
@@ -112,6 +157,29 @@ private:
     double thx_sum_ = 0, thz_sum_ = 0, ey_sum_ = 0;
     int block_samples_ = 0;
     std::vector<Block> blocks_;
+};
+
+class EyStarCriterion;
+
+// Both rules on one run: the primary (E_y*) decides, the rho rule gives a second opinion.
+class ArrestCriterion {
+public:
+    ArrestCriterion(const Scene& scene, const CriterionParams& params = {});
+    ~ArrestCriterion();
+    ArrestCriterion(ArrestCriterion&&) noexcept;
+    ArrestCriterion& operator=(ArrestCriterion&&) noexcept;
+    // Feeds both. True when the run may stop: the primary has decided and early stopping is
+    // on (and the second has decided too, if stop_waits_for_second).
+    bool observe(const Sample& s);
+    const Verdict& verdict() const;  // the primary's
+    Verdict finish(double t_end);    // closes both (idempotent); returns the primary's
+    // The rho rule's verdict, closed at t_end if it has not decided by then (idempotent).
+    Verdict second_opinion(double t_end);
+
+private:
+    std::unique_ptr<EyStarCriterion> primary_;
+    std::unique_ptr<RhoCriterion> second_;
+    bool early_stop_ = true, wait_ = true;
 };
 
 }  // namespace wetsweep

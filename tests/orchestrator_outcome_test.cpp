@@ -30,6 +30,7 @@
 #include "engine/engine.hpp"
 #include "engine/init.hpp"
 #include "engine/scene.hpp"
+#include "orchestrator/ey_star_criterion.hpp"
 #include "orchestrator/outcome.hpp"
 
 namespace wetsweep {
@@ -41,7 +42,9 @@ namespace {
 // (work = dissipated + change of kinetic + potential energy), as the engine does.
 struct Bed {
     std::function<double(double)> theta_x, theta_z;  // 2 E_a / (N E_cb)
-    std::function<double(double)> ey;                // E_y / (N E_cb)
+    std::function<double(double)> ey;                // E_y* / (N E_cb): along y, centre-of-mass frame
+    std::function<double(double)> vcm;               // centre-of-mass velocity along y (empty: 0)
+    std::function<double(double)> c1;                // cosine amplitude of v_y(x) (empty: 0)
     std::function<double(double)> rho;               // ruptures per collision
     std::function<double(double)> coll_rate;         // collisions per particle per unit time
     std::function<double(double)> bridges;           // per particle
@@ -78,7 +81,11 @@ std::vector<Sample> stream(const Bed& b, double t_max, double noise = 0.03) {
         s.t = t;
         s.E_x = 0.5 * b.theta_x(t) * kN * kEcb * nz(noise);
         s.E_z = 0.5 * b.theta_z(t) * kN * kEcb * nz(noise);
-        s.E_y = b.ey(t) * kN * kEcb * nz(noise);
+        const double v = b.vcm ? b.vcm(t) : 0.0;
+        s.E_y_star = b.ey(t) * kN * kEcb * nz(noise);
+        s.P_y = kN * v;
+        s.E_y = s.E_y_star + 0.5 * kN * v * v;  // the slide's energy on top
+        s.c1 = b.c1 ? b.c1(t) * nz(noise) : 0.0;
         s.kinetic = s.E_x + s.E_y + s.E_z;
         s.potential = pot;
         s.collisions = static_cast<std::uint64_t>(coll);
@@ -115,7 +122,7 @@ struct Fed {
 
 // Feeds the stream; with stop_on_true the feeding ends at the first true, as Engine::run does.
 Fed feed(const std::vector<Sample>& ss, const CriterionParams& p, bool stop_on_true = true) {
-    ArrestCriterion c(scene10(), p);
+    RhoCriterion c(scene10(), p);
     Fed f;
     for (const Sample& s : ss) {
         f.t_end = s.t;
@@ -147,7 +154,8 @@ Bed arresting_bed() {  // exponential decay to the arrested residual, with rigid
     auto th = [](double t) { return 0.16 + (1.0 - 0.16) * std::exp(-t / 8.0) + 39.0 * std::exp(-t); };
     b.theta_x = th;
     b.theta_z = th;
-    b.ey = [th](double t) { return 0.5 * th(t) + 7.3e-5 * t * t; };
+    b.ey = [th](double t) { return 0.5 * th(t); };
+    b.vcm = [](double t) { return std::sqrt(2 * 7.3e-5 * kEcb) * t; };  // N v^2/2 = 7.3e-5 t^2 N E_cb
     b.rho = [th](double t) { return std::min(0.6, thermal_rho(th(t))); };
     b.coll_rate = [](double t) { return 20.0 + 5.0 * std::exp(-t); };
     b.bridges = [](double t) { return 3.6 * (1 - std::exp(-t / 3.0)); };
@@ -305,7 +313,7 @@ TEST(OutcomeSynthetic, EarlyStopOffGivesTheSameVerdict) {
 }
 
 TEST(OutcomeSynthetic, FinishIsIdempotentAndObserveAfterADecisionKeepsTheVerdict) {
-    ArrestCriterion c(scene10());
+    RhoCriterion c(scene10());
     const std::vector<Sample> ss = stream(arresting_bed(), 300);
     std::size_t i = 0;
     while (i < ss.size() && !c.observe(ss[i])) ++i;
@@ -317,6 +325,227 @@ TEST(OutcomeSynthetic, FinishIsIdempotentAndObserveAfterADecisionKeepsTheVerdict
     EXPECT_EQ(a.outcome, Outcome::Arrested);
     EXPECT_EQ(a.t_decided, v.t_decided);
     EXPECT_EQ(b.reason, a.reason);
+}
+
+// ------------------------------------------------------------------------------------------
+// The primary rule (E_y*, orchestrator/ey_star_criterion.*) on synthetic beds. Its scales:
+// e_perp = (E_x + E_z) / (2 N E_cb) (= theta / 2 here), rattling when e_y* <= 2 e_perp; a
+// flowing block has c1 > 0 and c1^2 / (4 E_cb) >= e_perp; a window is frozen when its ruptures
+// per particle are at most the rattling energy 2 e_perp + e_y* (in E_cb). Rupture rates from
+// the measurements quoted in the brief of this rule: 3e-4 per particle per unit time in a bed
+// arrested at F = 0 (L = 10), 7e-3 at F = 0.9 with today's forcing.
+
+struct FedPrimary {
+    Verdict v;
+    double t_stop = -1;
+    double t_end = 0;
+};
+
+FedPrimary feed_primary(const std::vector<Sample>& ss, bool early_stop = true) {
+    EyStarCriterion c(scene10(), {}, early_stop);
+    FedPrimary f;
+    for (const Sample& s : ss) {
+        f.t_end = s.t;
+        if (c.observe(s)) {
+            f.t_stop = s.t;
+            break;
+        }
+    }
+    f.v = f.t_stop >= 0 ? c.verdict() : c.finish(f.t_end);
+    return f;
+}
+
+// A flow's cosine amplitude: 80% of its profile energy e_y* - e_perp (the thermal part of
+// E_y*) in the cosine mode, c1^2 / 4 = 0.8 (e_y* - e_perp) E_cb.
+double flow_c1(double ey, double e_perp) { return std::sqrt(4.0 * kEcb * 0.8 * std::max(0.0, ey - e_perp)); }
+
+// A network frozen at rattling temperature theta_f (every direction alike) after the hot start,
+// rupturing at nu per particle per unit time, sliding rigidly with v_cm = a t.
+Bed frozen_bed(double theta_f, double nu, double a) {
+    Bed b;
+    auto th = [=](double t) { return theta_f + (1.0 - theta_f) * std::exp(-t / 8.0) + 39.0 * std::exp(-t); };
+    const double coll = 20;
+    b.theta_x = th;
+    b.theta_z = th;
+    b.ey = [th](double t) { return 0.5 * th(t); };
+    b.vcm = [=](double t) { return a * t; };
+    b.c1 = [](double) { return 0.0; };
+    // the hot start's ruptures (thermal at theta), then nu
+    b.rho = [=](double t) { return std::max(nu / coll, std::min(0.6, thermal_rho(th(t)) * std::exp(-t / 8.0))); };
+    b.coll_rate = [=](double) { return coll; };
+    b.bridges = [](double t) { return 3.6 * (1 - std::exp(-t / 3.0)); };
+    return b;
+}
+
+Bed flowing_bed_c1() {
+    Bed b = flowing_bed();
+    b.c1 = [](double t) { return hot(t, flow_c1(4.4, 2.25 / 2), 0.0); };
+    return b;
+}
+
+TEST(EyStarSynthetic, RigidSlideOfAFrozenNetworkIsArrested) {
+    // Lab-frame E_y grows like t^2 (to 20 N E_cb at t = 300, five times the F = 2 flow's 4.4)
+    // while the network rattles at theta = 0.16 and ruptures at the F = 0 rate.
+    const double a = std::sqrt(2 * 20.0 * kEcb) / 300;
+    const std::vector<Sample> ss = stream(frozen_bed(0.16, 3e-4, a), 300);
+    EXPECT_GT(ss.back().E_y / (kN * kEcb), 15.0);
+    EXPECT_LT(ss.back().E_y_star / (kN * kEcb), 0.1);
+    const FedPrimary f = feed_primary(ss);
+    EXPECT_EQ(f.v.outcome, Outcome::Arrested) << f.v.reason;
+    ASSERT_GE(f.t_stop, 0);
+    // Not before the bed rattles (e_y* <= 2 e_perp needs the hot start gone and theta(t) near
+    // its floor: with e_y* = e_perp from the start, the window's ruptures decide: the hot start's
+    // ~60 per particle must have left the 400-collision (20 time unit) window: t >= ~25).
+    EXPECT_GE(f.v.t_decided, 20.0);
+    EXPECT_LE(f.v.t_decided, 60.0);
+    EXPECT_NE(f.v.reason.find("frozen"), std::string::npos) << f.v.reason;
+}
+
+TEST(EyStarSynthetic, FrozenBoundFollowsTheRattlingEnergy) {
+    // theta = 0.16: rattling energy 2 e_perp + e_y* = 1.5 x 0.16 = 0.24 E_cb per particle; the
+    // window is 400 collisions = 20 time units, so the bound is nu <= 0.24 / 20 = 0.012. A third
+    // of it is arrested; 2.5 times it (a network still rearranging, however cold) is never.
+    const FedPrimary below = feed_primary(stream(frozen_bed(0.16, 0.004, 0), 300));
+    EXPECT_EQ(below.v.outcome, Outcome::Arrested) << below.v.reason;
+    const FedPrimary above = feed_primary(stream(frozen_bed(0.16, 0.03, 0), 300), /*early_stop=*/false);
+    EXPECT_NE(above.v.outcome, Outcome::Arrested) << above.v.reason;
+    EXPECT_EQ(above.v.outcome, Outcome::Undecided) << above.v.reason;
+    EXPECT_EQ(above.v.t_decided, 300.0);
+}
+
+TEST(EyStarSynthetic, CreepingBedIsNeverArrested) {
+    // Cold (theta 0.5, e_y* at equipartition) but creeping: 0.045 ruptures per collision at 19
+    // collisions per unit time, nu = 0.86 per particle per unit time, 70 times the frozen bound
+    // (0.75 / 20 = 0.0375); its weak profile (c1^2 / 4 = e_perp / 2) is not a flow either.
+    Bed b;
+    b.theta_x = [](double t) { return hot(t, 0.5, 40); };
+    b.theta_z = [](double t) { return hot(t, 0.5, 40); };
+    b.ey = [](double t) { return hot(t, 0.25, 20); };
+    b.c1 = [](double t) { return hot(t, std::sqrt(4 * kEcb * 0.125), 0); };
+    b.rho = [](double t) { return hot(t, 0.045, 0.6); };
+    b.coll_rate = [](double t) { return hot(t, 19, 25); };
+    b.bridges = [](double) { return 2.9; };
+    const std::vector<Sample> ss = stream(b, 300);
+    const FedPrimary f = feed_primary(ss, /*early_stop=*/false);
+    EXPECT_EQ(f.v.outcome, Outcome::Undecided) << f.v.reason;
+    // The rho rule agrees here (rho 0.045 between its cold 0.025 and hot 0.05).
+    const Fed g = feed(ss, {});
+    EXPECT_EQ(g.v.outcome, Outcome::Undecided) << g.v.reason;
+}
+
+TEST(EyStarSynthetic, FlowingPlateauIsCalledEarly) {
+    const FedPrimary f = feed_primary(stream(flowing_bed_c1(), 300));
+    EXPECT_EQ(f.v.outcome, Outcome::Flowing) << f.v.reason;
+    ASSERT_GE(f.t_stop, 0);
+    // 150 ruptures per particle at 0.39 x 15 = 5.9 per unit time: a window of >= 26 time units
+    // after the hot start (~4).
+    EXPECT_GE(f.v.t_decided, 26.0);
+    EXPECT_LE(f.v.t_decided, 60.0);
+}
+
+TEST(EyStarSynthetic, FlowWithoutBalancedBudgetOrWithDecliningProfileIsNotFlowing) {
+    // The same flow with its profile energy (in E_y* and c1 alike) decaying with a time of 30:
+    // over the first 150-rupture window (~28 time units from t = 6) E_y* = 1.125 + 3.275
+    // exp(-t/30) falls to 0.76 of itself between the halves, beyond the 15% allowed, and by
+    // t ~ 60 the profile holds less than e_perp: never called, neither early nor at t_max.
+    Bed b = flowing_bed_c1();
+    auto ey = [](double t) { return hot(t, 1.125 + (4.4 - 1.125) * std::exp(-t / 30.0), 20); };
+    b.ey = ey;
+    b.c1 = [ey](double t) { return hot(t, flow_c1(ey(t), 1.125), 0.0); };
+    const FedPrimary f = feed_primary(stream(b, 300), false);
+    EXPECT_NE(f.v.outcome, Outcome::Flowing) << f.v.reason;
+    // A profile reversed against the force is no flow driven by it.
+    Bed r = flowing_bed_c1();
+    r.c1 = [](double t) { return -hot(t, flow_c1(4.4, 1.125), 0.0); };
+    EXPECT_NE(feed_primary(stream(r, 300), false).v.outcome, Outcome::Flowing);
+}
+
+TEST(EyStarSynthetic, WeakSteadyFlowIsFlowingOnlyAtTmax) {
+    Bed b = near_threshold_bed();
+    auto flat = [](double v, double start) { return [=](double t) { return hot(t, v, start); }; };
+    b.theta_x = flat(0.87, 40);
+    b.theta_z = flat(0.82, 40);
+    b.ey = flat(1.7, 20);
+    b.c1 = flat(flow_c1(1.7, 0.845 / 2), 0);
+    b.rho = flat(0.14, 0.6);
+    b.coll_rate = flat(14.6, 25);
+    const FedPrimary f = feed_primary(stream(b, 300));
+    EXPECT_LT(f.t_stop, 0) << "a flow near its fold must not stop the run: " << f.v.reason;
+    EXPECT_EQ(f.v.outcome, Outcome::Flowing) << f.v.reason;
+    EXPECT_EQ(f.v.t_decided, 300.0);
+    EXPECT_NE(f.v.reason.find("weak"), std::string::npos) << f.v.reason;
+}
+
+TEST(EyStarSynthetic, NearThresholdDeclineIsArrestedOnlyOnceFrozen) {
+    // The F = 1.2 flow (t < 190) declines log-linearly to a network rattling at theta 0.19
+    // (e_y* = e_perp = 0.095: equipartition) rupturing at
+    // 3e-4 per collision (22 per unit time: nu = 0.0066) by t = 270. The frozen bound there
+    // is 1.5 x 0.19 / 18 (400 collisions at 22) = 0.016: reached when nu(t) falls below it, at
+    // mix ~ 0.9 (t ~ 262); a whole frozen window must follow. So: arrested in [262, 340].
+    Bed b = near_threshold_bed();
+    auto mix = [](double t) { return t <= 190 ? 0.0 : t >= 270 ? 1.0 : (t - 190) / 80.0; };
+    auto lerp_log = [mix](double t, double a, double z) { return a * std::pow(z / a, mix(t)); };
+    b.rho = [=](double t) { return hot(t, lerp_log(t, 0.14, 3e-4), 0.6); };
+    b.ey = [=](double t) { return hot(t, lerp_log(t, 1.7, 0.095), 20); };  // to equipartition, e_perp = 0.095
+    b.c1 = [=](double t) { return t < 270 ? hot(t, flow_c1(1.7, 0.42) * (1 - mix(t)), 0) : 0.0; };
+    const FedPrimary f = feed_primary(stream(b, 400));
+    EXPECT_EQ(f.v.outcome, Outcome::Arrested) << f.v.reason;
+    EXPECT_GE(f.v.t_decided, 262.0);
+    EXPECT_LE(f.v.t_decided, 340.0);
+}
+
+TEST(EyStarSynthetic, EarlyStopOffGivesTheSameVerdict) {
+    const double a = std::sqrt(2 * 20.0 * kEcb) / 300;
+    for (const auto& bed : {flowing_bed_c1(), frozen_bed(0.16, 3e-4, a)}) {
+        const std::vector<Sample> ss = stream(bed, 400);
+        const FedPrimary on = feed_primary(ss), off = feed_primary(ss, false);
+        EXPECT_LT(off.t_stop, 0);
+        EXPECT_EQ(off.t_end, 400.0);
+        EXPECT_EQ(off.v.outcome, on.v.outcome) << on.v.reason << " | " << off.v.reason;
+        EXPECT_EQ(off.v.t_decided, on.v.t_decided);
+        EXPECT_EQ(off.v.reason, on.v.reason);
+    }
+}
+
+// Both rules on one run (ArrestCriterion): the primary's verdict, the rho rule's second opinion,
+// and an early stop only once both have decided.
+TEST(ArrestCriterionPair, StopsWhenBothHaveDecidedAndKeepsBothVerdicts) {
+    const double a = std::sqrt(2 * 20.0 * kEcb) / 300;
+    const std::vector<Sample> ss = stream(frozen_bed(0.16, 3e-4, a), 300);
+    const FedPrimary alone = feed_primary(ss);
+    const Fed rho = feed(ss, {});
+    ASSERT_EQ(alone.v.outcome, Outcome::Arrested);
+    ASSERT_EQ(rho.v.outcome, Outcome::Arrested);
+    ArrestCriterion c(scene10());
+    double t_stop = -1;
+    for (const Sample& s : ss)
+        if (c.observe(s)) {
+            t_stop = s.t;
+            break;
+        }
+    EXPECT_EQ(t_stop, std::max(alone.t_stop, rho.t_stop));
+    EXPECT_EQ(c.verdict().outcome, Outcome::Arrested);
+    EXPECT_EQ(c.verdict().t_decided, alone.v.t_decided);
+    const Verdict second = c.second_opinion(t_stop);
+    EXPECT_EQ(second.outcome, Outcome::Arrested);
+    EXPECT_EQ(second.t_decided, rho.v.t_decided);
+    EXPECT_EQ(second.reason, rho.v.reason);
+}
+
+TEST(ArrestCriterionPair, TheTwoRulesDisagreeOnACreepingColdBed) {
+    // theta 0.16 and 0.03 ruptures per particle per unit time (1.5e-3 per collision): cold for
+    // the rho rule (rho < 0.025, theta < 0.4) so arrested; 2.5 times the frozen bound for the
+    // primary, so never arrested. The run is never stopped early (the primary never decides).
+    const std::vector<Sample> ss = stream(frozen_bed(0.16, 0.03, 0), 200);
+    ArrestCriterion c(scene10());
+    bool stopped = false;
+    for (const Sample& s : ss) stopped = stopped || c.observe(s);
+    EXPECT_FALSE(stopped);
+    const Verdict v = c.finish(200);
+    EXPECT_EQ(v.outcome, Outcome::Undecided) << v.reason;
+    const Verdict w = c.second_opinion(200);
+    EXPECT_EQ(w.outcome, Outcome::Arrested) << w.reason;
+    EXPECT_LT(w.t_decided, 200.0);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -340,7 +569,7 @@ EngineRun run_engine(double F, double t_max, std::uint64_t seed, bool early_stop
     Engine e(config_for(s), st.pos, st.vel);
     CriterionParams p;
     p.early_stop = early_stop;
-    ArrestCriterion c(s, p);
+    RhoCriterion c(s, p);
     EngineRun r;
     r.stopped = e.run(s.t_max, [&](const Engine& en) { return c.observe(en.series().back()); }) ==
                 Engine::Stop::Requested;
@@ -394,6 +623,28 @@ TEST(OutcomeEngine, NearThresholdIsNotCalledBefore150) {
     }
     if (r.v.outcome == Outcome::Arrested) {
         EXPECT_LT(r.theta_end, 0.3) << r.v.reason;
+    }
+}
+
+TEST(OutcomeEngine, PrimaryRuleFarBelowAndFarAboveThreshold) {
+    // The E_y* rule on the same engine runs: F = 0.8 (~0.55 F_ex) arrests, F = 3 (~2 F_ex) flows,
+    // both called before t_max = 150.
+    for (double F : {0.8, 3.0}) {
+        Scene s;
+        s.L = 8;
+        s.h = 3;
+        s.F = F;
+        s.seed = 1;
+        s.t_max = 150;
+        ASSERT_TRUE(complete_and_validate(s).empty());
+        const InitialState st = initial_state(s);
+        Engine e(config_for(s), st.pos, st.vel);
+        EyStarCriterion c(s);
+        const bool stopped =
+            e.run(s.t_max, [&](const Engine& en) { return c.observe(en.series().back()); }) == Engine::Stop::Requested;
+        const Verdict v = stopped ? c.verdict() : c.finish(e.time());
+        EXPECT_TRUE(stopped) << "F = " << F << ": " << v.reason;
+        EXPECT_EQ(v.outcome, F < 1.45 ? Outcome::Arrested : Outcome::Flowing) << "F = " << F << ": " << v.reason;
     }
 }
 
