@@ -60,7 +60,10 @@ std::uint64_t fnv1a(const std::string& s) {
 }  // namespace
 
 std::string run_key(const std::string& scene_json, bool early_stop, const std::string& engine_version) {
-    const std::string what = engine_version + "\n" + scene_json + "\n" + (early_stop ? "judge" : "judge,no-early-stop");
+    // The judging is part of what a run is: runs judged before the E_y* rule (plain "judge")
+    // are not reused for verdicts they never had.
+    const std::string what =
+        engine_version + "\n" + scene_json + "\n" + (early_stop ? "judge:ey_star+rho" : "judge:ey_star+rho,no-early-stop");
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(what)));
     return buf;
@@ -82,18 +85,28 @@ RunResult read_run_result(const std::string& dir) {
         r.outcome = v.at("outcome").get<std::string>();
         r.verdict = v.at("reason").get<std::string>();
         r.t_decided = v.at("t_decided").get<double>();
+        if (j.contains("verdict_rho")) {  // the second opinion (results written before it have none)
+            const json& w = j.at("verdict_rho");
+            r.outcome_rho = w.at("outcome").get<std::string>();
+            r.verdict_rho = w.at("reason").get<std::string>();
+            r.t_decided_rho = w.at("t_decided").get<double>();
+        }
         r.stop_reason = j.at("stop_reason").get<std::string>();
         r.t_end = j.at("t_end").get<double>();
         r.events = j.at("counters").at("physical_events").get<std::uint64_t>();
         r.cpu_s = j.at("perf").value("cpu_s", 0.0);
         r.wall_s = j.at("perf").value("wall_s", 0.0);
         const json& s = j.at("series");
-        r.series_json = json{{"t", s.at("t")}, {"E_x", s.at("E_x")}, {"E_y", s.at("E_y")}, {"E_z", s.at("E_z")}}.dump();
+        json stored{{"t", s.at("t")}, {"E_x", s.at("E_x")}, {"E_y", s.at("E_y")}, {"E_z", s.at("E_z")}};
+        for (const char* c : {"P_y", "E_y_star", "c1", "ceiling_hits"})
+            if (s.contains(c)) stored[c] = s.at(c);
+        r.series_json = stored.dump();
         json summary = {{"ledger", j.at("ledger")},
                         {"counters", j.at("counters")},
                         {"C_f", j.at("profiles").at("C_f")},
                         {"profile", {{"x", j["profiles"]["x"]}, {"v_y", j["profiles"]["v_y"]}}},
                         {"floor_force", j.at("floor_force")}};
+        if (j.contains("ceiling")) summary["ceiling"] = j.at("ceiling");
         const std::size_t n = s.at("t").size();
         if (n > 0)
             summary["last_sample"] = {{"t", s["t"][n - 1]},         {"E_x", s["E_x"][n - 1]},
@@ -188,12 +201,16 @@ void Daemon::finish(const Finished& f) {
 void Daemon::advance(const PointRow& p) {
     const PointSpec& ps = spec_of(p);
     const std::vector<RunRow> runs = store_.point_runs(p.id);
-    std::vector<Trial> trials;
+    std::vector<Trial> trials, trials_rho;  // the primary's verdicts and the rho rule's
+    int disagreeing = 0;
     bool open = false;
     const RunRow* failed = nullptr;
     for (const RunRow& r : runs) {
-        if (r.status == "done")
+        if (r.status == "done") {
             trials.push_back({r.F, r.seed, outcome_from(r.outcome), r.cpu_s, static_cast<double>(r.events)});
+            trials_rho.push_back({r.F, r.seed, outcome_from(r.outcome_rho), r.cpu_s, static_cast<double>(r.events)});
+            if (!r.outcome_rho.empty() && r.outcome_rho != r.outcome) ++disagreeing;
+        }
         else if (r.status == "failed") failed = failed ? failed : &r;
         else open = true;
     }
@@ -202,6 +219,19 @@ void Daemon::advance(const PointRow& p) {
               [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
     const Estimate est = estimate(ps.settings, trials);
     PointUpdate u;
+    // The second opinion: the same estimator on the rho rule's verdicts (it only reports; the
+    // proposals and the stopping follow the primary).
+    {
+        std::sort(trials_rho.begin(), trials_rho.end(),
+                  [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
+        const Estimate second = estimate(ps.settings, trials_rho);
+        const bool any = std::any_of(trials_rho.begin(), trials_rho.end(),
+                                     [](const Trial& t) { return t.outcome != Outcome::Undecided; });
+        u.F_ex_rho = any ? second.F_ex : kNaN;
+        u.lo_rho = any ? second.lo : kNaN;
+        u.hi_rho = any ? second.hi : kNaN;
+        u.disagreeing = disagreeing;
+    }
     u.round = p.round;
     u.bracketed = est.bracketed;
     u.F_ex = trials.empty() ? kNaN : est.F_ex;

@@ -1,4 +1,4 @@
--- The wetsweep store, schema version 1. Compiled into the binary (orchestrator/store.cpp);
+-- The wetsweep store, schema version 2 (2: the rho rule's second opinion on runs and points). Compiled into the binary (orchestrator/store.cpp);
 -- a database is stamped with PRAGMA application_id = 0x57535750 ('WSWP') and
 -- PRAGMA user_version = the schema version, so a foreign or newer file is refused, never
 -- overwritten. Times are Unix seconds (REAL). States use the workflow vocabulary:
@@ -36,6 +36,10 @@ CREATE TABLE points (
   stop_reason TEXT NOT NULL DEFAULT '',
   message     TEXT NOT NULL DEFAULT '',
   updated_at  REAL NOT NULL,
+  -- The second opinion: F_ex from the same estimator on the runs' rho-rule verdicts, and how
+  -- many of the point's done runs the two rules call differently.
+  F_ex_rho REAL, lo_rho REAL, hi_rho REAL,
+  disagreeing INTEGER NOT NULL DEFAULT 0,
   UNIQUE (study_id, idx)
 );
 
@@ -52,7 +56,10 @@ CREATE TABLE runs (
   status         TEXT NOT NULL,
   outcome        TEXT,                 -- flowing, arrested, undecided (done runs)
   stop_reason    TEXT NOT NULL DEFAULT '',  -- decided, t_max; or why it failed
-  verdict        TEXT NOT NULL DEFAULT '',  -- the criterion's reason in words
+  verdict        TEXT NOT NULL DEFAULT '',  -- the criterion's reason in words (the E_y* rule)
+  outcome_rho    TEXT,                 -- the rho rule's second opinion (done runs)
+  verdict_rho    TEXT NOT NULL DEFAULT '',
+  t_decided_rho  REAL,
   t_decided REAL, t_end REAL,
   events         INTEGER NOT NULL DEFAULT 0,
   cpu_s          REAL NOT NULL DEFAULT 0,   -- all attempts
@@ -63,7 +70,7 @@ CREATE TABLE runs (
   dir            TEXT NOT NULL,        -- run directory: scene.json, checkpoint.bin, result.json, logs
   job_id         TEXT NOT NULL DEFAULT '', -- the executor's handle (pid, Slurm job id)
   summary_json   TEXT,                 -- summary observables (ledger, counters, last sample, C_f)
-  series_json    TEXT,                 -- {"t":[...],"E_x":[...],"E_y":[...],"E_z":[...]}
+  series_json    TEXT,                 -- {"t":[...],"E_x":[...],"E_y":[...],"E_z":[...],"P_y":[...],"E_y_star":[...],"c1":[...],"ceiling_hits":[...]}
   created_at     REAL NOT NULL,
   started_at     REAL,
   finished_at    REAL,

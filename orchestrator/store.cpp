@@ -23,7 +23,18 @@ double now_s() {
 
 // Migrations from version v to v + 1, index v - 1. The schema file is version 1; a later
 // change appends its ALTER statements here and bumps kSchemaVersion and schema.sql together.
-const char* const kMigrations[] = {nullptr};
+// 1 -> 2: the rho rule's second opinion. Runs done before it were judged by the rho rule alone,
+// so their verdict is that rule's: it is copied into the new columns (their E_y* verdict needs a
+// new run, which the changed run key asks for).
+const char* const kMigrations[] = {
+    "ALTER TABLE runs ADD COLUMN outcome_rho TEXT;"
+    "ALTER TABLE runs ADD COLUMN verdict_rho TEXT NOT NULL DEFAULT '';"
+    "ALTER TABLE runs ADD COLUMN t_decided_rho REAL;"
+    "UPDATE runs SET outcome_rho=outcome, verdict_rho=verdict, t_decided_rho=t_decided WHERE status='done';"
+    "ALTER TABLE points ADD COLUMN F_ex_rho REAL;"
+    "ALTER TABLE points ADD COLUMN lo_rho REAL;"
+    "ALTER TABLE points ADD COLUMN hi_rho REAL;"
+    "ALTER TABLE points ADD COLUMN disagreeing INTEGER NOT NULL DEFAULT 0;"};
 
 // Binds by position, from 1. Doubles that are NaN are stored as NULL; +inf (an open bound)
 // too: the column is read back as NaN or +inf by the caller's convention.
@@ -69,7 +80,9 @@ bool is_terminal(const std::string& s) { return s == "complete" || s == "failed"
 const char* kRunCols =
     "r.id, r.run_key, r.engine_version, r.scene_json, r.status, IFNULL(r.outcome,''), r.stop_reason, r.verdict, "
     "r.host, r.dir, r.job_id, r.F, r.seed, r.t_decided, r.t_end, r.cpu_s, r.wall_s, r.events, r.attempts, "
-    "IFNULL(r.summary_json,''), r.created_at, r.started_at, r.finished_at, r.failures";
+    "IFNULL(r.summary_json,''), r.created_at, r.started_at, r.finished_at, r.failures, IFNULL(r.outcome_rho,''), "
+    "r.verdict_rho, r.t_decided_rho";
+constexpr int kRunColCount = 27;  // columns in kRunCols: what a query selects after them starts here
 
 RunRow read_run(sqlite3_stmt* st, int c0 = 0) {
     RunRow r;
@@ -98,12 +111,15 @@ RunRow read_run(sqlite3_stmt* st, int c0 = 0) {
     r.started_at = col_double(st, c++, 0);
     r.finished_at = col_double(st, c++, 0);
     r.failures = static_cast<int>(col_int(st, c++));
+    r.outcome_rho = col_text(st, c++);
+    r.verdict_rho = col_text(st, c++);
+    r.t_decided_rho = col_double(st, c++, 0);
     return r;
 }
 
 const char* kPointCols =
     "id, study_id, idx, L, h, E_cb, s_cb, N, seed, point_json, status, stop_reason, message, round, bracketed, "
-    "F_ex, lo, hi, w, w_rel, runs, undecided, cpu_s, updated_at";
+    "F_ex, lo, hi, w, w_rel, runs, undecided, cpu_s, updated_at, F_ex_rho, lo_rho, hi_rho, disagreeing";
 
 PointRow read_point(sqlite3_stmt* st) {
     PointRow p;
@@ -133,7 +149,12 @@ PointRow read_point(sqlite3_stmt* st) {
     p.undecided = static_cast<int>(col_int(st, c++));
     p.cpu_s = col_double(st, c++, 0);
     p.updated_at = col_double(st, c++, 0);
+    p.F_ex_rho = col_double(st, c++);
+    p.lo_rho = col_double(st, c++);
+    p.hi_rho = col_double(st, c++, std::numeric_limits<double>::infinity());
+    p.disagreeing = static_cast<int>(col_int(st, c++));
     if (std::isnan(p.F_ex)) p.hi = kNaN;  // nothing known at all
+    if (std::isnan(p.F_ex_rho)) p.hi_rho = kNaN;
     return p;
 }
 }  // namespace
@@ -446,7 +467,7 @@ std::vector<RunRow> Store::point_runs(std::int64_t point_id) {
     std::vector<RunRow> out;
     while (sqlite3_step(st) == SQLITE_ROW) {
         out.push_back(read_run(st));
-        out.back().round = static_cast<int>(col_int(st, 24));
+        out.back().round = static_cast<int>(col_int(st, kRunColCount));
     }
     return out;
 }
@@ -459,7 +480,7 @@ std::optional<RunRow> Store::run(std::int64_t id, bool with_series) {
     Binder{st}(id);
     if (sqlite3_step(st) != SQLITE_ROW) return std::nullopt;
     RunRow row = read_run(st);
-    if (with_series) row.series_json = col_text(st, 24);
+    if (with_series) row.series_json = col_text(st, kRunColCount);
     return row;
 }
 
@@ -563,10 +584,10 @@ void Store::update_point(std::int64_t point_id, const PointUpdate& u) {
     transaction([&] {
         sqlite3_stmt* st = prepare(
             "UPDATE points SET status=?, round=?, bracketed=?, F_ex=?, lo=?, hi=?, w=?, w_rel=?, runs=?, undecided=?, "
-            "cpu_s=?, stop_reason=?, message=?, updated_at=? WHERE id=?");
+            "cpu_s=?, stop_reason=?, message=?, updated_at=?, F_ex_rho=?, lo_rho=?, hi_rho=?, disagreeing=? WHERE id=?");
         Reset r{st};
         Binder{st}(u.status)(u.round)(u.bracketed ? 1 : 0)(u.F_ex)(u.lo)(u.hi)(u.w)(u.w_rel)(u.runs)(u.undecided)(
-            u.cpu_s)(u.stop_reason)(u.message)(now_s())(point_id);
+            u.cpu_s)(u.stop_reason)(u.message)(now_s())(u.F_ex_rho)(u.lo_rho)(u.hi_rho)(u.disagreeing)(point_id);
         if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
         if (is_terminal(u.status)) {
             auto p = point(point_id);
@@ -619,7 +640,7 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
     std::vector<Candidate> cand;
     std::map<std::int64_t, int> running;  // study -> runs given to it so far
     while (sqlite3_step(st) == SQLITE_ROW) {
-        Candidate c{read_run(st), col_int(st, 24), static_cast<int>(col_int(st, 25))};
+        Candidate c{read_run(st), col_int(st, kRunColCount), static_cast<int>(col_int(st, kRunColCount + 1))};
         bool dup = false;  // a run wanted by two points appears twice
         for (const auto& o : cand) dup = dup || o.run.id == c.run.id;
         if (!dup) cand.push_back(std::move(c));
@@ -669,10 +690,12 @@ void Store::mark_run_done(std::int64_t run_id, const RunResult& x) {
     transaction([&] {
         sqlite3_stmt* st = prepare(
             "UPDATE runs SET status='done', outcome=?, stop_reason=?, verdict=?, t_decided=?, t_end=?, events=?, "
-            "cpu_s=cpu_s+?, wall_s=?, host=?, summary_json=?, series_json=?, finished_at=? WHERE id=?");
+            "cpu_s=cpu_s+?, wall_s=?, host=?, summary_json=?, series_json=?, finished_at=?, outcome_rho=NULLIF(?,''), "
+            "verdict_rho=?, t_decided_rho=? WHERE id=?");
         Reset r{st};
         Binder{st}(x.outcome)(x.stop_reason)(x.verdict)(x.t_decided)(x.t_end)(static_cast<std::int64_t>(x.events))(
-            x.cpu_s)(x.wall_s)(x.host)(x.summary_json)(x.series_json)(now_s())(run_id);
+            x.cpu_s)(x.wall_s)(x.host)(x.summary_json)(x.series_json)(now_s())(x.outcome_rho)(x.verdict_rho)(
+            x.outcome_rho.empty() ? kNaN : x.t_decided_rho)(run_id);
         if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
         log("run_done", x.outcome + " (" + x.stop_reason + "): " + x.verdict, 0, 0, run_id);
     });

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -55,11 +56,18 @@ struct PointRow {
     double F_ex, lo, hi, w, w_rel;
     int runs = 0, undecided = 0;
     double cpu_s = 0, updated_at = 0;
+    // The second opinion (the rho rule): F_ex from its verdicts (NaN, hi_rho +inf as above) and
+    // the done runs the two rules call differently.
+    double F_ex_rho = std::numeric_limits<double>::quiet_NaN();
+    double lo_rho = std::numeric_limits<double>::quiet_NaN(), hi_rho = std::numeric_limits<double>::quiet_NaN();
+    int disagreeing = 0;
 };
 
 struct RunRow {
     std::int64_t id = 0;
     std::string run_key, engine_version, scene_json, status, outcome, stop_reason, verdict, host, dir, job_id;
+    std::string outcome_rho, verdict_rho;  // the rho rule's second opinion ("" when none)
+    double t_decided_rho = 0;
     double F = 0;
     std::uint64_t seed = 0;
     double t_decided = 0, t_end = 0, cpu_s = 0, wall_s = 0;
@@ -82,6 +90,8 @@ struct RunResult {
     std::string outcome;      // flowing, arrested, undecided
     std::string stop_reason;  // decided, t_max
     std::string verdict;
+    std::string outcome_rho, verdict_rho;  // the rho rule's second opinion ("" when the result has none)
+    double t_decided_rho = 0;
     double t_decided = 0, t_end = 0, cpu_s = 0, wall_s = 0;
     std::uint64_t events = 0;
     std::string host, summary_json, series_json;
@@ -96,6 +106,9 @@ struct PointUpdate {
     int runs = 0, undecided = 0;
     double cpu_s = 0;
     std::string stop_reason, message;
+    double F_ex_rho = std::numeric_limits<double>::quiet_NaN();  // the second opinion's estimate (NaN: unknown)
+    double lo_rho = std::numeric_limits<double>::quiet_NaN(), hi_rho = std::numeric_limits<double>::quiet_NaN();
+    int disagreeing = 0;
 };
 
 // A run the daemon wants for a point.
@@ -114,7 +127,7 @@ public:
     Store(const Store&) = delete;
     Store& operator=(const Store&) = delete;
 
-    static constexpr int kSchemaVersion = 1;
+    static constexpr int kSchemaVersion = 2;
     const std::string& path() const { return path_; }
     // Directory under which run directories are made: PATH.runs/ beside the database.
     std::string runs_dir() const { return path_ + ".runs"; }

@@ -129,6 +129,15 @@ json point_view(const PointRow& p) {
               {"cpu_s", p.cpu_s},
               {"stop_reason", p.stop_reason},
               {"message", p.message}};
+    // The rho rule's second opinion: F_ex from its verdicts with the same estimator, and the
+    // number of done runs the two rules call differently.
+    const bool known_rho = std::isfinite(p.F_ex_rho);
+    j["second_opinion"] = {{"criterion", "rho"},
+                           {"runs_disagreeing", p.disagreeing},
+                           {"F_ex", num_or_null(p.F_ex_rho)},
+                           {"interval", json::array({known_rho ? num_or_null(p.lo_rho) : json(nullptr),
+                                                     known_rho ? num_or_null(p.hi_rho) : json(nullptr)})},
+                           {"F_ex_L", known_rho ? num_or_null(p.F_ex_rho * p.L) : json(nullptr)}};
     put_time(j, "updated_at", p.updated_at);
     const std::string self = "/api/studies/" + std::to_string(p.study_id) + "/points/" + std::to_string(p.id);
     j["links"] = {{"self", self}, {"runs", self + "/runs"}};
@@ -154,6 +163,10 @@ json run_view(const RunRow& r, bool detail, bool with_series) {
               {"outcome", done && !r.outcome.empty() ? json(r.outcome) : json(nullptr)},
               {"stop_reason", r.stop_reason},
               {"verdict", r.verdict},
+              {"outcome_rho", done && !r.outcome_rho.empty() ? json(r.outcome_rho) : json(nullptr)},
+              {"verdict_rho", r.verdict_rho},
+              {"t_decided_rho",
+               done && !r.outcome_rho.empty() && r.outcome_rho != "undecided" ? num_or_null(r.t_decided_rho) : json(nullptr)},
               {"t_decided", done && r.outcome != "undecided" ? num_or_null(r.t_decided) : json(nullptr)},
               {"t_end", done ? num_or_null(r.t_end) : json(nullptr)},
               {"events", r.events},

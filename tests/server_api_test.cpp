@@ -283,7 +283,30 @@ TEST_F(ApiTest, RunsAndSeriesOfAFinishedRun) {
         x.host = "node1";
         x.summary_json = R"({"C_f": 0.5})";
         x.series_json = R"({"t": [0, 0.5, 1], "E_x": [1, 2, 3], "E_y": [4, 5, 6], "E_z": [7, 8, 9]})";
+        x.outcome_rho = "flowing";  // the rho rule's second opinion, here calling it differently
+        x.verdict_rho = "hot";
+        x.t_decided_rho = 30;
         s.mark_run_done(rid, x);
+        wetsweep::PointUpdate u;
+        u.status = "running";
+        u.F_ex = 1.3;
+        u.lo = 1.2;
+        u.hi = 1.4;
+        u.w = u.w_rel = std::nan("");
+        u.F_ex_rho = 1.2;
+        u.lo_rho = 1.1;
+        u.hi_rho = 1.25;
+        u.disagreeing = 1;
+        s.update_point(pid, u);
+    }
+    {
+        const json pt = body_of(cli->Get("/api/studies/" + std::to_string(id) + "/points/" + std::to_string(pid)));
+        const json& so = pt.at("second_opinion");
+        EXPECT_EQ(so["criterion"], "rho");
+        EXPECT_EQ(so["runs_disagreeing"], 1);
+        EXPECT_EQ(so["F_ex"], 1.2);
+        EXPECT_EQ(so["interval"], json::array({1.1, 1.25}));
+        EXPECT_EQ(pt["F_ex"], 1.3);
     }
     const std::string base = "/api/studies/" + std::to_string(id) + "/points/" + std::to_string(pid) + "/runs";
     json runs = body_of(cli->Get(base));
@@ -298,6 +321,9 @@ TEST_F(ApiTest, RunsAndSeriesOfAFinishedRun) {
     EXPECT_EQ(r0["outcome"], "arrested");
     EXPECT_EQ(r0["stop_reason"], "decided");
     EXPECT_EQ(r0["verdict"], "cold");
+    EXPECT_EQ(r0["outcome_rho"], "flowing");
+    EXPECT_EQ(r0["verdict_rho"], "hot");
+    EXPECT_EQ(r0["t_decided_rho"], 30);
     EXPECT_EQ(r0["t_decided"], 41.5);
     EXPECT_EQ(r0["t_end"], 42);
     EXPECT_EQ(r0["events"], 5400000);
@@ -309,6 +335,7 @@ TEST_F(ApiTest, RunsAndSeriesOfAFinishedRun) {
     const json& r1 = runs["runs"][1];  // still queued: what is not known is null
     EXPECT_EQ(r1["status"], "queued");
     EXPECT_TRUE(r1["outcome"].is_null());
+    EXPECT_TRUE(r1["outcome_rho"].is_null());
     EXPECT_TRUE(r1["t_end"].is_null());
     EXPECT_TRUE(r1["started_at"].is_null());
     EXPECT_EQ(body_of(cli->Get("/api/points/" + std::to_string(pid) + "/runs"))["runs"].size(), 2u);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -239,6 +240,96 @@ TEST(Store, FailedTransactionLeavesNothing) {
                  std::runtime_error);
     EXPECT_TRUE(s.studies().empty());
     EXPECT_TRUE(s.events(0, 100).empty());
+    std::remove(db.c_str());
+}
+
+TEST(Store, SecondOpinionRoundTripsOnRunsAndPoints) {
+    const std::string db = temp_path("f.db");
+    Store s(db);
+    const std::int64_t id = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const std::int64_t pid = s.points(id)[0].id;
+    const auto ids = s.add_runs(pid, 1, {request(1.0, 1), request(2.0, 2)}, "test");
+    RunResult r;
+    r.outcome = "undecided";
+    r.stop_reason = "t_max";
+    r.verdict = "creeping";
+    r.outcome_rho = "arrested";
+    r.verdict_rho = "cold";
+    r.t_decided_rho = 31.5;
+    r.t_end = 100;
+    s.mark_run_done(ids[0], r);
+    RunResult old;  // a result without a second opinion
+    old.outcome = "flowing";
+    old.stop_reason = "decided";
+    s.mark_run_done(ids[1], old);
+    const auto a = s.run(ids[0]), b = s.run(ids[1]);
+    EXPECT_EQ(a->outcome_rho, "arrested");
+    EXPECT_EQ(a->verdict_rho, "cold");
+    EXPECT_EQ(a->t_decided_rho, 31.5);
+    EXPECT_EQ(b->outcome_rho, "");
+    PointUpdate u;
+    u.status = "running";
+    u.F_ex = 1.5;
+    u.lo = 1.4;
+    u.hi = 1.6;
+    u.w = u.w_rel = std::nan("");
+    u.F_ex_rho = 1.2;
+    u.lo_rho = 1.1;
+    u.hi_rho = std::numeric_limits<double>::infinity();  // open: stored as NULL, read back +inf
+    u.disagreeing = 1;
+    s.update_point(pid, u);
+    const auto p = s.point(pid);
+    EXPECT_EQ(p->F_ex_rho, 1.2);
+    EXPECT_EQ(p->lo_rho, 1.1);
+    EXPECT_TRUE(std::isinf(p->hi_rho));
+    EXPECT_EQ(p->disagreeing, 1);
+    EXPECT_TRUE(std::isnan(s.points(id)[1].F_ex_rho));
+    std::remove(db.c_str());
+}
+
+TEST(Store, SchemaOneIsMigratedWithTheRhoVerdictsAsTheSecondOpinion) {
+    // A version-1 store: today's file with the version-2 columns dropped and the stamp set back.
+    // Its done runs were judged by the rho rule alone; the migration keeps their verdict and
+    // files it as that rule's.
+    const std::string db = temp_path("g.db");
+    std::int64_t run_id = 0, pid = 0;
+    {
+        Store s(db);
+        const std::int64_t id = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+        pid = s.points(id)[0].id;
+        run_id = s.add_runs(pid, 1, {request(1.0, 1)}, "test")[0];
+        RunResult r;
+        r.outcome = "arrested";
+        r.stop_reason = "decided";
+        r.verdict = "arrested: ruptures per collision 0.001";
+        r.t_decided = 30;
+        s.mark_run_done(run_id, r);
+    }
+    {
+        sqlite3* d = nullptr;
+        ASSERT_EQ(sqlite3_open(db.c_str(), &d), SQLITE_OK);
+        for (const char* sql :
+             {"ALTER TABLE runs DROP COLUMN outcome_rho", "ALTER TABLE runs DROP COLUMN verdict_rho",
+              "ALTER TABLE runs DROP COLUMN t_decided_rho", "ALTER TABLE points DROP COLUMN F_ex_rho",
+              "ALTER TABLE points DROP COLUMN lo_rho", "ALTER TABLE points DROP COLUMN hi_rho",
+              "ALTER TABLE points DROP COLUMN disagreeing", "PRAGMA user_version = 1"})
+            ASSERT_EQ(sqlite3_exec(d, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql << ": " << sqlite3_errmsg(d);
+        sqlite3_close(d);
+    }
+    EXPECT_THROW(Store(db, true), StoreError) << "a reader must not migrate";
+    {
+        Store s(db);
+        const auto r = s.run(run_id);
+        ASSERT_TRUE(r);
+        EXPECT_EQ(r->outcome, "arrested");
+        EXPECT_EQ(r->outcome_rho, "arrested");
+        EXPECT_EQ(r->verdict_rho, "arrested: ruptures per collision 0.001");
+        EXPECT_EQ(r->t_decided_rho, 30);
+        EXPECT_EQ(s.point(pid)->disagreeing, 0);
+        EXPECT_TRUE(std::isnan(s.point(pid)->F_ex_rho));
+    }
+    Store reader(db, true);  // migrated: readers accept it now
+    EXPECT_EQ(reader.run(run_id)->outcome_rho, "arrested");
     std::remove(db.c_str());
 }
 
