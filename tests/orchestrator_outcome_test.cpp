@@ -30,6 +30,7 @@
 #include "engine/engine.hpp"
 #include "engine/init.hpp"
 #include "engine/scene.hpp"
+#include "orchestrator/ceiling_watch.hpp"
 #include "orchestrator/ey_star_criterion.hpp"
 #include "orchestrator/outcome.hpp"
 
@@ -546,6 +547,34 @@ TEST(ArrestCriterionPair, TheTwoRulesDisagreeOnACreepingColdBed) {
     const Verdict w = c.second_opinion(200);
     EXPECT_EQ(w.outcome, Outcome::Arrested) << w.reason;
     EXPECT_LT(w.t_decided, 200.0);
+}
+
+// The end of the hot start and the ceiling hits after it (orchestrator/ceiling_watch.*), on a
+// hand-made series: kinetic energy 100 at t = 0, dissipation reaching it at t = 2.
+TEST(CeilingWatch, CountsHitsAfterTheHotStartEnds) {
+    std::vector<Sample> ss;
+    const double dissipated[] = {0, 40, 80, 100, 120, 130, 140};
+    const std::uint64_t hits[] = {0, 50, 20, 7, 0, 3, 1};
+    for (int i = 0; i < 7; ++i) {
+        Sample s{};
+        s.t = 0.5 * i;
+        s.kinetic = i == 0 ? 100 : 30;
+        s.dissipated = dissipated[i];
+        s.ceiling_hits = hits[i];
+        ss.push_back(s);
+    }
+    const CeilingWatch w = watch_ceiling(ss);
+    EXPECT_EQ(w.t_settled, 1.5);          // dissipated 100 >= the start's kinetic 100
+    EXPECT_EQ(w.hits_hot_start, 77u);     // up to and including the settling sample
+    EXPECT_EQ(w.hits, 4u);
+    EXPECT_EQ(w.t_first_hit, 2.5);
+    ss.resize(4);                         // settles, then no hit
+    const CeilingWatch q = watch_ceiling(ss);
+    EXPECT_EQ(q.hits, 0u);
+    EXPECT_LT(q.t_first_hit, 0);
+    ss.resize(3);                         // never settles
+    EXPECT_LT(watch_ceiling(ss).t_settled, 0);
+    EXPECT_EQ(watch_ceiling(ss).hits, 0u);
 }
 
 // ------------------------------------------------------------------------------------------
