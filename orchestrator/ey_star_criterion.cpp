@@ -4,18 +4,21 @@
 //   e_y*    = E_y* / (N E_cb), E_y* = E_y - P_y^2 / (2N): along the force, in the centre-of-mass
 //             frame, so that a rigid slide of an arrested network (lab-frame E_y ~ t^2 on the
 //             frictionless floor) contributes nothing;
-//   e_c1    = c1^2 / (4 E_cb) of the block-mean c1: the energy per particle of a cosine flow
-//             profile of that amplitude (thermal noise in it is ~ e_perp / N);
+//   c1      = block mean of (2/N) sum (v_y - P_y/N) cos(k x); with thermal velocities alone one
+//             sample of it scatters by 2 sqrt(E_y*) / N, the block mean by that / sqrt(samples)
+//             (velocities decorrelate within a sample interval: 7-15 collisions per particle);
 //   nu      = ruptures per particle per unit time;
 //   W*, D   = centre-of-mass-frame work of the forcing (work - change of P_y^2 / 2N) and E_cb x
 //             ruptures; the ledger makes W* - D the change of the CM-frame kinetic + potential
 //             energy, so they balance in any steady state.
 //
-// RATTLING block: e_y* <= rattle_ratio e_perp, rattle_ratio = 2. In a frozen network the
-//   particles rattle in their bridge wells alike in every direction (equipartition: e_y* =
-//   e_perp); a flow adds its profile energy along y alone (flows at L = 10: E_y / (E_x+E_z)/2
-//   ~ 3.8 at F = 1.2 and at F = 2). 2 sits between equipartition and the flows, a factor
-//   2 from each.
+// RATTLING block: e_y* <= rattle_ratio e_perp, rattle_ratio = 2, and 2 e_perp <= theta_bond =
+//   0.4. In a frozen network the particles rattle in their bridge wells alike in every
+//   direction (equipartition: e_y* = e_perp, measured to 3% at L = 10); a flow adds its profile
+//   energy along y alone (flows at L = 10: E_y / (E_x+E_z)/2 ~ 4). 2 sits between the two, a
+//   factor 2 from each. And the rattling must be colder than the bonds: at temperature theta
+//   E_cb a fraction erfc(sqrt(1/theta)) of the stretches of a bridge breaks it, 2.5% at 0.4
+//   (arrested beds: 2 e_perp = 0.12-0.15); a hotter bed is a gas, whatever its anisotropy.
 // FROZEN window: the ruptures over it dissipate at most frozen_budget = 1 times the rattling
 //   kinetic energy the bed holds (2 e_perp + e_y* per particle): nu <= (2 e_perp + e_y*) E_cb /
 //   (E_cb T_window). A network under a static load does no work; left to itself its rattling
@@ -26,9 +29,9 @@
 //   (>= 4 blocks, ~20 time units: every particle has rattled hundreds of times) are all
 //   rattling, e_y* has not risen over them by more than trend_tolerance = 15% (least-squares
 //   slope times span, over the mean), and the window is frozen.
-// FLOWING block: sign(F) c1 > 0 and e_c1 >= coherent_ratio e_perp, coherent_ratio = 1: the flow
-//   profile holds more energy than the rattling of one direction (a rattling network: e_c1 ~
-//   e_perp / N).
+// FLOWING block: sign(F) c1 >= c1_sigmas = 5 thermal standard deviations of the block mean: a
+//   velocity profile along the force that thermal motion cannot make (arrested beds at L = 10:
+//   |c1| <= 2 single-sample deviations). Whether it is a steady flow is the window's question.
 // FLOWING window: the last flow_ruptures = 150 ruptures per particle (>= 4 blocks; the flow's
 //   own clock of neighbour exchanges, as in the rho rule) all flowing, e_y* and c1 over its
 //   second half within trend_tolerance of its first half (neither declining to arrest nor
@@ -95,15 +98,15 @@ void EyStarCriterion::close_block(const Sample& s) {
     b.theta_x = thx_sum_ / block_samples_;
     b.e_ystar = ey_sum_ / block_samples_;
     b.c1 = c1_sum_ / block_samples_;
-    b.e_c1 = b.c1 * b.c1 / (4.0 * ecb_);
+    b.c1_noise = 2.0 * std::sqrt(std::max(0.0, b.e_ystar) * n_ * ecb_) / n_ / std::sqrt(static_cast<double>(block_samples_));
     b.ruptures = static_cast<double>(s.ruptures - block_start_.ruptures) / n_;
     b.collisions = static_cast<double>(s.collisions - block_start_.collisions) / n_;
     auto slide = [&](const Sample& x) { return x.P_y * x.P_y / (2.0 * n_); };
     b.work = (s.work - block_start_.work - (slide(s) - slide(block_start_))) / (n_ * ecb_);
     b.dissipated = (s.dissipated - block_start_.dissipated) / (n_ * ecb_);
     b.bridges = static_cast<double>(s.bridges) / n_;
-    b.rattling = b.e_ystar <= p_.rattle_ratio * b.e_perp;
-    b.flowing = b.c1 > 0 && b.e_c1 >= p_.coherent_ratio * b.e_perp;
+    b.rattling = b.e_ystar <= p_.rattle_ratio * b.e_perp && 2.0 * b.e_perp <= p_.theta_bond;
+    b.flowing = b.c1 > 0 && b.c1 >= p_.c1_sigmas * b.c1_noise;
     blocks_.push_back(b);
     block_start_ = s;
     perp_sum_ = thx_sum_ = ey_sum_ = c1_sum_ = 0;

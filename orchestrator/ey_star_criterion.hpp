@@ -30,7 +30,7 @@ private:
         double theta_x = 0;    // mean 2 E_x / (N E_cb)
         double e_ystar = 0;    // mean E_y* / (N E_cb)
         double c1 = 0;         // mean c1, signed along the force
-        double e_c1 = 0;       // c1^2 / (4 E_cb) of the mean c1
+        double c1_noise = 0;   // thermal standard deviation of that mean
         double ruptures = 0, collisions = 0;  // per particle
         double work = 0, dissipated = 0;      // centre-of-mass-frame work and E_cb x ruptures, per N E_cb
         double bridges = 0;    // per particle, at its end

@@ -27,12 +27,13 @@ bool outcome_from_string(const std::string& s, Outcome& o);
 
 // The primary rule (E_y*); ey_star_criterion.cpp explains each value and orchestrator/README.md
 // the reasoning. Energies per particle in units of E_cb: e_perp = (E_x + E_z) / (2 N E_cb), the
-// rattling energy of one direction; e_y* = E_y* / (N E_cb); e_c1 = c1^2 / (4 E_cb), the energy
-// per particle of a cosine flow profile of amplitude c1.
+// rattling energy of one direction; e_y* = E_y* / (N E_cb).
 struct EyStarParams {
     double block_collisions = 100;  // block length, core collisions per particle (as the rho rule's)
-    // Rattling block: e_y* <= rattle_ratio * e_perp (equipartition gives 1).
+    // Rattling block: e_y* <= rattle_ratio * e_perp (equipartition gives 1) and the rattling
+    // colder than the bonds, 2 e_perp <= theta_bond (a hot gas is no network).
     double rattle_ratio = 2;
+    double theta_bond = 0.4;
     // Arrested: the last arrest_collisions per particle (>= arrest_blocks blocks) all rattling,
     // e_y* not rising by more than trend_tolerance, and the network frozen: the ruptures over
     // the window have dissipated no more than frozen_budget times the rattling kinetic energy
@@ -40,9 +41,9 @@ struct EyStarParams {
     double arrest_collisions = 400;
     int arrest_blocks = 4;
     double frozen_budget = 1.0;
-    // Flowing block: sign(F) c1 > 0 and e_c1 >= coherent_ratio * e_perp (the flow profile
-    // holds more energy than the rattling of one direction).
-    double coherent_ratio = 1.0;
+    // Flowing block: sign(F) c1 at least c1_sigmas standard deviations of its thermal noise
+    // (2 sqrt(E_y*) / N per sample, over the block's samples) above zero.
+    double c1_sigmas = 5;
     // Flowing window: the last flow_ruptures per particle (>= flow_blocks blocks) all flowing,
     // e_y* and c1 of its two halves within trend_tolerance, centre-of-mass work balanced by the
     // dissipation within balance_tolerance.

@@ -330,8 +330,10 @@ TEST(OutcomeSynthetic, FinishIsIdempotentAndObserveAfterADecisionKeepsTheVerdict
 
 // ------------------------------------------------------------------------------------------
 // The primary rule (E_y*, orchestrator/ey_star_criterion.*) on synthetic beds. Its scales:
-// e_perp = (E_x + E_z) / (2 N E_cb) (= theta / 2 here), rattling when e_y* <= 2 e_perp; a
-// flowing block has c1 > 0 and c1^2 / (4 E_cb) >= e_perp; a window is frozen when its ruptures
+// e_perp = (E_x + E_z) / (2 N E_cb) (= theta / 2 here), rattling when e_y* <= 2 e_perp and
+// 2 e_perp <= 0.4; a flowing block has c1 at least 5 thermal deviations of its block mean
+// (2 sqrt(E_y*) / N / sqrt(samples), ~0.08 / sqrt(10) for the F = 2 flow, 0.02 / sqrt(10) for
+// theta = 0.5); a window is frozen when its ruptures
 // per particle are at most the rattling energy 2 e_perp + e_y* (in E_cb). Rupture rates from
 // the measurements quoted in the brief of this rule: 3e-4 per particle per unit time in a bed
 // arrested at F = 0 (L = 10), 7e-3 at F = 0.9 with today's forcing.
@@ -415,23 +417,44 @@ TEST(EyStarSynthetic, FrozenBoundFollowsTheRattlingEnergy) {
 }
 
 TEST(EyStarSynthetic, CreepingBedIsNeverArrested) {
-    // Cold (theta 0.5, e_y* at equipartition) but creeping: 0.045 ruptures per collision at 19
-    // collisions per unit time, nu = 0.86 per particle per unit time, 70 times the frozen bound
-    // (0.75 / 20 = 0.0375); its weak profile (c1^2 / 4 = e_perp / 2) is not a flow either.
+    // Cold (theta 0.3 < 0.4, e_y* at equipartition) but creeping: 0.045 ruptures per collision
+    // at 19 collisions per unit time, nu = 0.86 per particle per unit time, 100 times the frozen
+    // bound (0.45 / 21 = 0.021). Without a profile (c1 = 0) it is no flow either: undecided.
     Bed b;
-    b.theta_x = [](double t) { return hot(t, 0.5, 40); };
-    b.theta_z = [](double t) { return hot(t, 0.5, 40); };
-    b.ey = [](double t) { return hot(t, 0.25, 20); };
-    b.c1 = [](double t) { return hot(t, std::sqrt(4 * kEcb * 0.125), 0); };
+    b.theta_x = [](double t) { return hot(t, 0.3, 40); };
+    b.theta_z = [](double t) { return hot(t, 0.3, 40); };
+    b.ey = [](double t) { return hot(t, 0.15, 20); };
+    b.c1 = [](double) { return 0.0; };
     b.rho = [](double t) { return hot(t, 0.045, 0.6); };
     b.coll_rate = [](double t) { return hot(t, 19, 25); };
     b.bridges = [](double) { return 2.9; };
     const std::vector<Sample> ss = stream(b, 300);
     const FedPrimary f = feed_primary(ss, /*early_stop=*/false);
     EXPECT_EQ(f.v.outcome, Outcome::Undecided) << f.v.reason;
-    // The rho rule agrees here (rho 0.045 between its cold 0.025 and hot 0.05).
-    const Fed g = feed(ss, {});
-    EXPECT_EQ(g.v.outcome, Outcome::Undecided) << g.v.reason;
+    // With a steady profile along the force (c1 = 0.3, 70 deviations) and the budget balanced it
+    // is a slow steady flow: never arrested, flowing (weak: theta 0.3 < 1.1) only at t_max, and
+    // only once its flowing stretch holds 300 ruptures per particle: at 0.86 per unit time that
+    // needs t_max = 400 (300 is too short: undecided).
+    b.c1 = [](double) { return 0.3; };
+    EXPECT_EQ(feed_primary(stream(b, 300)).v.outcome, Outcome::Undecided);
+    const FedPrimary g = feed_primary(stream(b, 400));
+    EXPECT_LT(g.t_stop, 0) << g.v.reason;
+    EXPECT_EQ(g.v.outcome, Outcome::Flowing) << g.v.reason;
+    EXPECT_NE(g.v.reason.find("weak"), std::string::npos) << g.v.reason;
+}
+
+TEST(EyStarSynthetic, HotGasIsNeverArrested) {
+    // A violently driven bed: every direction at 2E/(N E_cb) = 30 (a gas, e_y* at equipartition),
+    // rupturing thermally at 0.8 per collision. Its rattling would pay for its ruptures, but it
+    // is far hotter than the bonds (theta_bond 0.4): no network, never arrested.
+    Bed b;
+    b.theta_x = [](double t) { return hot(t, 30, 40); };
+    b.theta_z = [](double t) { return hot(t, 30, 40); };
+    b.ey = [](double t) { return hot(t, 15, 20); };
+    b.rho = [](double) { return 0.8; };
+    b.coll_rate = [](double) { return 30.0; };
+    b.bridges = [](double) { return 0.2; };
+    EXPECT_NE(feed_primary(stream(b, 200), false).v.outcome, Outcome::Arrested);
 }
 
 TEST(EyStarSynthetic, FlowingPlateauIsCalledEarly) {
