@@ -61,7 +61,10 @@ std::uint64_t fnv1a(const std::string& s) {
 }  // namespace
 
 std::string run_key(const std::string& scene_json, bool early_stop, const std::string& engine_version) {
-    const std::string what = engine_version + "\n" + scene_json + "\n" + (early_stop ? "judge" : "judge,no-early-stop");
+    // The judging is part of what a run is: runs judged before the E_y* rule (plain "judge")
+    // are not reused for verdicts they never had.
+    const std::string what =
+        engine_version + "\n" + scene_json + "\n" + (early_stop ? "judge:ey_star+rho" : "judge:ey_star+rho,no-early-stop");
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(what)));
     return buf;
@@ -149,12 +152,16 @@ void Daemon::finish(const Finished& f) {
 void Daemon::advance(const PointRow& p) {
     const PointSpec& ps = spec_of(p);
     const std::vector<RunRow> runs = store_.point_runs(p.id);
-    std::vector<Trial> trials;
+    std::vector<Trial> trials, trials_rho;  // the primary's verdicts and the rho rule's
+    int disagreeing = 0;
     bool open = false;
     const RunRow* failed = nullptr;
     for (const RunRow& r : runs) {
-        if (r.status == "done")
+        if (r.status == "done") {
             trials.push_back({r.F, r.seed, outcome_from(r.outcome), r.cpu_s, static_cast<double>(r.events)});
+            trials_rho.push_back({r.F, r.seed, outcome_from(r.outcome_rho), r.cpu_s, static_cast<double>(r.events)});
+            if (!r.outcome_rho.empty() && r.outcome_rho != r.outcome) ++disagreeing;
+        }
         else if (r.status == "failed") failed = failed ? failed : &r;
         else open = true;
     }
@@ -163,6 +170,19 @@ void Daemon::advance(const PointRow& p) {
               [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
     const Estimate est = estimate(ps.settings, trials);
     PointUpdate u;
+    // The second opinion: the same estimator on the rho rule's verdicts (it only reports; the
+    // proposals and the stopping follow the primary).
+    {
+        std::sort(trials_rho.begin(), trials_rho.end(),
+                  [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
+        const Estimate second = estimate(ps.settings, trials_rho);
+        const bool any = std::any_of(trials_rho.begin(), trials_rho.end(),
+                                     [](const Trial& t) { return t.outcome != Outcome::Undecided; });
+        u.F_ex_rho = any ? second.F_ex : kNaN;
+        u.lo_rho = any ? second.lo : kNaN;
+        u.hi_rho = any ? second.hi : kNaN;
+        u.disagreeing = disagreeing;
+    }
     u.round = p.round;
     u.bracketed = est.bracketed;
     u.F_ex = trials.empty() ? kNaN : est.F_ex;

@@ -177,6 +177,9 @@ json result_document(const Engine& engine, const Scene& scene, const RunInput& i
     if (criterion) {
         const Verdict v = end.stopped_early ? criterion->verdict() : criterion->finish(engine.time());
         result["verdict"] = {{"outcome", to_string(v.outcome)}, {"t_decided", v.t_decided}, {"reason", v.reason}};
+        // The rho rule's second opinion (orchestrator/outcome.hpp), closed where the run ended.
+        const Verdict w = criterion->second_opinion(engine.time());
+        result["verdict_rho"] = {{"outcome", to_string(w.outcome)}, {"t_decided", w.t_decided}, {"reason", w.reason}};
     }
     result["perf"] = {{"wall_s", end.wall_s},
                       {"events", end.events},
@@ -205,6 +208,7 @@ std::string summary_of(const json& j) {
                     {"C_f", j.at("profiles").at("C_f")},
                     {"profile", {{"x", j.at("profiles").at("x")}, {"v_y", j.at("profiles").at("v_y")}}},
                     {"floor_force", j.at("floor_force")}};
+    if (j.contains("ceiling")) summary["ceiling"] = j.at("ceiling");
     const std::size_t n = s.at("t").size();
     if (n > 0)
         summary["last_sample"] = {{"t", s["t"][n - 1]},     {"E_x", s["E_x"][n - 1]}, {"E_y", s["E_y"][n - 1]},
@@ -316,13 +320,22 @@ RunResult read_run_result(const std::string& dir) {
         r.outcome = v.at("outcome").get<std::string>();
         r.verdict = v.at("reason").get<std::string>();
         r.t_decided = v.at("t_decided").get<double>();
+        if (j.contains("verdict_rho")) {  // the second opinion (results written before it have none)
+            const json& w = j.at("verdict_rho");
+            r.outcome_rho = w.at("outcome").get<std::string>();
+            r.verdict_rho = w.at("reason").get<std::string>();
+            r.t_decided_rho = w.at("t_decided").get<double>();
+        }
         r.stop_reason = j.at("stop_reason").get<std::string>();
         r.t_end = j.at("t_end").get<double>();
         r.events = j.at("counters").at("physical_events").get<std::uint64_t>();
         r.cpu_s = j.at("perf").value("cpu_s", 0.0);
         r.wall_s = j.at("perf").value("wall_s", 0.0);
         const json& s = j.at("series");
-        r.series_json = json{{"t", s.at("t")}, {"E_x", s.at("E_x")}, {"E_y", s.at("E_y")}, {"E_z", s.at("E_z")}}.dump();
+        json stored{{"t", s.at("t")}, {"E_x", s.at("E_x")}, {"E_y", s.at("E_y")}, {"E_z", s.at("E_z")}};
+        for (const char* c : {"P_y", "E_y_star", "c1", "ceiling_hits"})
+            if (s.contains(c)) stored[c] = s.at(c);
+        r.series_json = stored.dump();
         r.summary_json = summary_of(j);
     } catch (const json::exception& e) {
         throw std::runtime_error("result.json in " + dir + " is incomplete: " + e.what());
