@@ -15,7 +15,7 @@ namespace wetsweep {
 
 namespace {
 constexpr char kMagic[8] = {'W', 'E', 'T', 'S', 'W', 'C', 'K', '\0'};
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;  // 2: kick-drift-kick forcing
 
 std::uint64_t fnv1a(const std::string& s) {
     std::uint64_t h = 0xcbf29ce484222325ull;
@@ -82,8 +82,10 @@ void Engine::save(std::ostream& out, const std::string& meta) const {
     w.pod(now_);
     w.vec(p_);
     w.vec(ev_);
-    w.vec(kick_t_);
-    w.vec(kick_phase_);
+    w.vec(kick_force_);
+    w.pod(covered_until_);
+    w.pod(kick_index_);
+    w.pod(next_kick_t_);
     w.vec(centre_);
     w.vec(queue_.entries());
     w.vec(cell_head_);
@@ -151,8 +153,10 @@ Engine Engine::load(std::istream& in, std::string* meta) {
     r.pod(e.now_);
     r.vec(e.p_);
     r.vec(e.ev_);
-    r.vec(e.kick_t_);
-    r.vec(e.kick_phase_);
+    r.vec(e.kick_force_);
+    r.pod(e.covered_until_);
+    r.pod(e.kick_index_);
+    r.pod(e.next_kick_t_);
     r.vec(e.centre_);
     std::vector<EventQueue::Entry> heap;
     r.vec(heap);
@@ -178,7 +182,7 @@ Engine Engine::load(std::istream& in, std::string* meta) {
     r.vec(e.profile_log_);
     if (r.at != buf.size()) throw std::runtime_error("checkpoint has trailing data");
     const std::size_t n = e.p_.size();
-    if (e.ev_.size() != n || e.nl_.size() != n * e.nl_cap_ || e.cell_of_.size() != n)
+    if (e.ev_.size() != n || e.kick_force_.size() != n || e.nl_.size() != n * e.nl_cap_ || e.cell_of_.size() != n)
         throw std::runtime_error("checkpoint arrays disagree in size");
     // Marks only matter relative to the epoch; a fresh start of both behaves the same.
     e.mark_.assign(n, 0);

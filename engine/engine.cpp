@@ -53,14 +53,11 @@ Engine::Engine(const EngineConfig& cfg, const std::vector<Vec3>& pos, const std:
         q.pad = 0;
     }
     ev_.assign(n, Event{EventKind::None, kNoPartner, 0});
-    kick_phase_.resize(n);
-    kick_t_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        // Staggered impulses: particle i is kicked at phase_i + k kick_dt, so the kicks (and
-        // the re-predictions they cause) are spread evenly in time instead of all at once.
-        kick_phase_[i] = cfg_.kick_dt * (static_cast<double>(i) + 0.5) / static_cast<double>(n);
-        kick_t_[i] = cfg_.F != 0.0 ? kick_phase_[i] : geom::kNever;
-    }
+    // The first kick instant is t = 0 (a half kick); the state is unkicked until then.
+    kick_force_.assign(n, 0.0);
+    covered_until_ = 0;
+    kick_index_ = 0;
+    next_kick_t_ = cfg_.F != 0.0 ? 0.0 : geom::kNever;
     build_cells_and_lists();
     queue_.build(std::vector<double>(n, geom::kNever));
     for (std::uint32_t i = 0; i < n; ++i) predict(i);
@@ -290,17 +287,19 @@ Vec3 Engine::position(std::uint32_t i) const {
 
 Vec3 Engine::velocity(std::uint32_t i) const {
     const Particle& q = p_[i];
-    return {q.vx, q.vy, q.vz - cfg_.g * (now_ - q.t)};
+    return {q.vx, q.vy - vy_offset(i), q.vz - cfg_.g * (now_ - q.t)};
 }
 
 // ---------------------------------------------------------------------------------------------
 // Prediction: the one place where a particle's next event is chosen. i must be at now_.
 
-void Engine::predict(std::uint32_t i) {
+double Engine::predict_time(std::uint32_t i) {
     const Particle& a = p_[i];
     const double g = cfg_.g;
-    double best = kick_t_[i] - now_;
-    EventKind kind = EventKind::Kick;
+    // Nothing beyond the next kick instant needs predicting: the kick predicts every particle
+    // anew. The horizon lets the pair loops reject most neighbours early.
+    double best = next_kick_t_ - now_;
+    EventKind kind = EventKind::None;
     std::uint32_t partner = kNoPartner;
 
     {   // leaving the neighbour-list region around the list centre
@@ -438,7 +437,8 @@ void Engine::predict(std::uint32_t i) {
         if (maybe & 2) try_contact(lanes::lane1(c), lanes::lane1(disc), lanes::lane1(q.rv), j1);
     }
     ev_[i] = Event{kind, partner, partner != kNoPartner ? p_[partner].count : 0};
-    queue_.update(i, now_ + best);
+    // no event before the kick instant: its exact time, so that the kick comes first
+    return kind == EventKind::None ? next_kick_t_ : now_ + best;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -465,7 +465,6 @@ void Engine::process_next() {
         case EventKind::Edge: pair_event(i, e); break;
         case EventKind::Floor: wall_event(i, true); break;
         case EventKind::Ceiling: wall_event(i, false); break;
-        case EventKind::Kick: kick_event(i); break;
         case EventKind::Rebuild:
             advance(i);
             rebuild_list(i);
@@ -493,9 +492,24 @@ void Engine::pair_event(std::uint32_t i, const Event& e) {
     const Vec3 r = separation({a.x, a.y, a.z}, {b.x, b.y, b.z});
     const double rx = r.x, ry = r.y, rz = r.z;
     const double vx = b.vx - a.vx, vy = b.vy - a.vy, vz = b.vz - a.vz;
+    // The rules act on the velocities of the moment, not on the kicked ones: the last impulses
+    // hold the force up to covered_until_, so the true relative v_y is vy - dd (see MODEL.md,
+    // "Forcing"). Particles at the same x (or a uniform field) have dd = 0 exactly.
+    const double dd = vy_offset(j) - vy_offset(i);
+    const double vy_now = vy - dd;
+    // Positions drift with the kicked velocities, so the outcome must also turn the drifting
+    // pair the right way (apart after a contact, inward after a reflection). When the offset
+    // is larger than the normal speed it may not; the rule then acts on the kicked velocities.
+    auto normal_after = [&](const rules::Kick& k) { return rx * (vx + 2 * k.dx) + ry * (vy + 2 * k.dy) + rz * (vz + 2 * k.dz); };
+    const double vn_now = rx * vx + ry * vy_now + rz * vz;
     rules::Kick dv;
+    bool synced = false;
     if (e.kind == EventKind::Contact) {
-        dv = rules::contact(rx, ry, rz, vx, vy, vz);
+        if (dd != 0.0 && vn_now < 0.0) {
+            dv = rules::contact(rx, ry, rz, vx, vy_now, vz);
+            synced = normal_after(dv) > 0.0;
+        }
+        if (!synced) dv = rules::contact(rx, ry, rz, vx, vy, vz);
         ++ctr_.collisions;
         if (cfg_.bridges && !bridged(i, j)) {
             set_bridge(i, j, true);
@@ -503,7 +517,12 @@ void Engine::pair_event(std::uint32_t i, const Event& e) {
             ++ctr_.bridges_formed;
         }
     } else {
-        const rules::EdgeOutcome out = rules::edge(rx, ry, rz, vx, vy, vz, edge2_, cfg_.E_cb);
+        rules::EdgeOutcome out{};
+        if (dd != 0.0 && vn_now > 0.0) {
+            out = rules::edge(rx, ry, rz, vx, vy_now, vz, edge2_, cfg_.E_cb);
+            synced = out.ruptured || normal_after(out.kick) < 0.0;
+        }
+        if (!synced) out = rules::edge(rx, ry, rz, vx, vy, vz, edge2_, cfg_.E_cb);
         dv = out.kick;
         if (out.ruptured) {
             set_bridge(i, j, false);
@@ -519,6 +538,8 @@ void Engine::pair_event(std::uint32_t i, const Event& e) {
     a.vx -= dv.dx;
     a.vy -= dv.dy;
     a.vz -= dv.dz;
+    // The kicked kinetic energy changed by dd dv_y more than the true one: work of the forcing.
+    if (synced) work_ += static_cast<long double>(dd * dv.dy);
     ++a.count;
     ++b.count;
     predict(i);
@@ -546,20 +567,33 @@ void Engine::wall_event(std::uint32_t i, bool floor) {
     predict(i);
 }
 
-void Engine::kick_event(std::uint32_t i) {
-    advance(i);
-    Particle& a = p_[i];
-    // Midpoint rule: the impulse at t_k stands for the force over [t_k - dt/2, t_k + dt/2];
-    // the first one covers [0, phase + dt/2].
-    const double weight = kick_t_[i] < cfg_.kick_dt ? kick_phase_[i] + 0.5 * cfg_.kick_dt : cfg_.kick_dt;
-    const double dvy = cfg_.F * std::cos(kwave_ * a.x) * weight;
-    const double vy_new = a.vy + dvy;
-    work_ += 0.5L * (static_cast<long double>(vy_new) * vy_new - static_cast<long double>(a.vy) * a.vy);
-    a.vy = vy_new;
-    kick_t_[i] += cfg_.kick_dt;
-    ++ctr_.kicks;
-    ++a.count;
-    predict(i);
+double Engine::vy_offset(std::uint32_t i) const { return (covered_until_ - now_) * kick_force_[i]; }
+
+void Engine::kick_all() {
+    const std::size_t n = p_.size();
+    now_ = next_kick_t_;
+    const double w = kick_index_ == 0 ? 0.5 * cfg_.kick_dt : cfg_.kick_dt;
+    long double work = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+        advance(i);
+        Particle& a = p_[i];
+        const double f = cfg_.uniform_field ? cfg_.F : cfg_.F * std::cos(kwave_ * a.x);
+        const double vy_new = a.vy + f * w;
+        work += 0.5L * (static_cast<long double>(vy_new) * vy_new - static_cast<long double>(a.vy) * a.vy);
+        a.vy = vy_new;
+        kick_force_[i] = f;
+        ++a.count;
+    }
+    work_ += work;
+    covered_until_ = now_ + 0.5 * cfg_.kick_dt;
+    ++kick_index_;
+    next_kick_t_ = static_cast<double>(kick_index_) * cfg_.kick_dt;
+    ctr_.kicks += n;
+    ++ctr_.kick_instants;
+    // Every velocity changed: predict all and rebuild the queue in one O(N) pass.
+    keys_.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) keys_[i] = predict_time(i);
+    queue_.build(keys_);
 }
 
 // Rebuild of one particle's neighbour list around its current position; the lists stay
@@ -613,10 +647,14 @@ void Engine::rebuild_list(std::uint32_t i) {
 Engine::Stop Engine::run(double t_stop, const std::function<bool(const Engine&)>& on_sample) {
     for (;;) {
         const double t_next = queue_.empty() ? geom::kNever : queue_.top().t;
-        if (cfg_.sample_dt > 0 && next_sample_ <= t_next && next_sample_ <= t_stop) {
+        if (cfg_.sample_dt > 0 && next_sample_ <= t_next && next_sample_ <= next_kick_t_ && next_sample_ <= t_stop) {
             now_ = next_sample_;
             take_sample();
             if (on_sample && on_sample(*this)) return Stop::Requested;
+            continue;
+        }
+        if (next_kick_t_ <= t_next && next_kick_t_ <= t_stop) {  // before events of the same instant
+            kick_all();
             continue;
         }
         if (t_next > t_stop) {
@@ -630,9 +668,14 @@ Engine::Stop Engine::run(double t_stop, const std::function<bool(const Engine&)>
 std::uint64_t Engine::step(std::uint64_t n) {
     std::uint64_t k = 0;
     while (k < n && !queue_.empty() && queue_.top().t < geom::kNever) {
-        if (cfg_.sample_dt > 0 && next_sample_ <= queue_.top().t) {  // samples as run() takes them
+        // samples and kick instants as run() takes them; kicks are not counted as events
+        if (cfg_.sample_dt > 0 && next_sample_ <= queue_.top().t && next_sample_ <= next_kick_t_) {
             now_ = next_sample_;
             take_sample();
+            continue;
+        }
+        if (next_kick_t_ <= queue_.top().t) {
+            kick_all();
             continue;
         }
         process_next();
@@ -645,14 +688,18 @@ std::uint64_t Engine::step(std::uint64_t n) {
 // Observables
 
 Sample Engine::measure() const {
-    long double ex = 0, ey = 0, ez = 0, pot = 0;
-    for (std::size_t i = 0; i < p_.size(); ++i) {
+    // Velocities of the moment: the kicked v_y less the impulse not yet due (vy_offset); the
+    // work is the booked one plus that difference of energy, so the ledger closes either way.
+    long double ex = 0, ey = 0, ez = 0, pot = 0, ey_kicked = 0;
+    for (std::uint32_t i = 0; i < p_.size(); ++i) {
         const Particle& q = p_[i];
         const double dt = now_ - q.t;
         const double vz = q.vz - cfg_.g * dt;
         const double z = q.z + (q.vz - 0.5 * cfg_.g * dt) * dt;
+        const double vy = q.vy - vy_offset(i);
         ex += 0.5 * q.vx * q.vx;
-        ey += 0.5 * q.vy * q.vy;
+        ey += 0.5 * vy * vy;
+        ey_kicked += 0.5 * q.vy * q.vy;
         ez += 0.5 * vz * vz;
         pot += cfg_.g * z;
     }
@@ -663,7 +710,7 @@ Sample Engine::measure() const {
     s.E_z = static_cast<double>(ez);
     s.kinetic = static_cast<double>(ex + ey + ez);
     s.potential = static_cast<double>(pot);
-    s.work = static_cast<double>(work_);
+    s.work = static_cast<double>(work_ + (ey - ey_kicked));
     s.dissipated = static_cast<double>(ctr_.ruptures) * cfg_.E_cb;
     s.bridges = bridges_;
     s.ruptures = ctr_.ruptures;
@@ -693,7 +740,7 @@ void Engine::record_profiles() {
     for (std::uint32_t i = 0; i < p_.size(); ++i) {
         const Vec3 r = position(i);
         const int bx = std::clamp(static_cast<int>(r.x / cfg_.Lx * nbx_), 0, nbx_ - 1);
-        vy[bx] += p_[i].vy;
+        vy[bx] += p_[i].vy - vy_offset(i);
         cnt[bx] += 1;
         // exact volume of the sphere's slices: pi (u / 4 - u^3 / 3) between slab bounds
         const int lo = std::max(0, static_cast<int>(std::floor((r.z - 0.5) / cfg_.profile_dz)));
@@ -750,7 +797,7 @@ Ledger Engine::ledger() const {
     l.dissipated = s.dissipated;
     l.work = s.work;
     l.initial = energy0_;
-    l.drift = static_cast<double>(static_cast<long double>(s.kinetic) + s.potential + s.dissipated - work_ - energy0_);
+    l.drift = static_cast<double>(static_cast<long double>(s.kinetic) + s.potential + s.dissipated - s.work - energy0_);
     return l;
 }
 

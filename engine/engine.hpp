@@ -29,7 +29,8 @@ struct EngineConfig {
     bool bridges = true;     // capillary bridges; false: plain hard spheres
     double E_cb = 0.375, s_cb = 1.0 / 16.0;
     double F = 0.0;          // shear forcing amplitude
-    double kick_dt = 0.05;   // forcing impulse interval per particle
+    bool uniform_field = false;  // force F along y whatever x (tests, plain body force)
+    double kick_dt = 0.05;   // interval of the forcing's kick instants (all particles at once)
     double nl_skin = 0.4;    // neighbour-list radius minus interaction range
     double sample_dt = 0.5;  // observables sampled every sample_dt (0: never)
     int profile_bins_x = 0;  // v_y(x) bins (0: round(Lx))
@@ -37,7 +38,8 @@ struct EngineConfig {
     std::uint64_t check_every = 0;  // debug mode: check every invariant after this many events
 };
 
-enum class EventKind : std::uint8_t { None, Contact, Edge, Floor, Ceiling, Kick, Rebuild };
+// None: nothing before the next kick instant (which predicts every particle anew).
+enum class EventKind : std::uint8_t { None, Contact, Edge, Floor, Ceiling, Rebuild };
 
 struct Counters {
     std::uint64_t collisions = 0;        // hard-core contacts
@@ -46,6 +48,7 @@ struct Counters {
     std::uint64_t bridges_formed = 0;
     std::uint64_t floor_hits = 0, ceiling_hits = 0;
     std::uint64_t kicks = 0;             // forcing impulses (bookkeeping, not physical events)
+    std::uint64_t kick_instants = 0;     // instants at which every particle took its impulse
     std::uint64_t rebuilds = 0;          // neighbour-list rebuilds (bookkeeping)
     std::uint64_t stale = 0;             // invalidated predictions popped (bookkeeping)
     std::uint64_t list_growths = 0;      // neighbour-list capacity doublings
@@ -131,11 +134,13 @@ private:
 
     void setup_derived();
     void advance(std::uint32_t i);
-    void predict(std::uint32_t i);
+    double predict_time(std::uint32_t i);  // sets ev_[i], returns the event's absolute time
+    void predict(std::uint32_t i) { queue_.update(i, predict_time(i)); }
     void process_next();
+    void kick_all();  // the impulses of one kick instant, then every prediction anew
+    double vy_offset(std::uint32_t i) const;  // internal v_y minus the observed one
     void pair_event(std::uint32_t i, const Event& e);
     void wall_event(std::uint32_t i, bool floor);
-    void kick_event(std::uint32_t i);
     void rebuild_list(std::uint32_t i);
     void build_cells_and_lists();
     void take_sample();
@@ -162,8 +167,13 @@ private:
     double now_ = 0;
     std::vector<Particle> p_;
     std::vector<Event> ev_;
-    std::vector<double> kick_t_;      // absolute time of each particle's next forcing impulse
-    std::vector<double> kick_phase_;  // its first impulse time in [0, kick_dt)
+    // Kick-drift-kick forcing: at t_k = k kick_dt every particle takes the impulse f_i w
+    // (w = kick_dt / 2 at t_0, kick_dt after: two merged half kicks), f_i = its force then.
+    std::vector<double> kick_force_;  // f_i of each particle's last impulse
+    double covered_until_ = 0;        // the impulses so far stand for the force up to here
+    std::uint64_t kick_index_ = 0;    // k of the next kick instant
+    double next_kick_t_ = 0;          // t_k of the next kick instant (kNever without forcing)
+    std::vector<double> keys_;        // scratch: every particle's event time at a kick
     std::vector<Vec3> centre_;        // position at the last list rebuild
     EventQueue queue_;
 

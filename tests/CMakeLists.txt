@@ -4,6 +4,7 @@ add_executable(engine_tests
   engine_reference_test.cpp
   engine_invariants_test.cpp
   engine_forcing_test.cpp
+  engine_forcing_bed_test.cpp
   engine_checkpoint_test.cpp
   scene_validation_test.cpp)
 target_link_libraries(engine_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)

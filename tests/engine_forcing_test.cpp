@@ -1,8 +1,10 @@
-// The shear forcing F cos(2 pi x / L) along +y, applied as impulses every kick_dt (midpoint
-// rule). A free particle moving at constant v_x feels f(t) = F cos(k (x0 + v_x t)), k = 2 pi / L,
-// so exactly v_y(t) = v_y0 + F / (k v_x) [sin k x(t) - sin k x0]. The midpoint rule must converge
-// to it at second order, with the leading error of the composite midpoint rule,
-//   int_0^T f - sum dt f(t_i) = dt^2 / 24 [f'(T) - f'(0)] + O(dt^4),
+// The shear forcing F cos(2 pi x / L) along +y, applied kick-drift-kick: at the instants
+// t_k = k kick_dt every particle takes the impulse F cos(k x_i) kick_dt (half of it at t_0), and
+// observables report the velocity of the moment (the last impulse less its part not yet due).
+// A free particle moving at constant v_x feels f(t) = F cos(k (x0 + v_x t)), k = 2 pi / L, so
+// exactly v_y(t) = v_y0 + F / (k v_x) [sin k x(t) - sin k x0]. At kick instants the scheme is
+// the composite trapezoid rule of f along the flight, with the leading error
+//   sum - int_0^T f = dt^2 / 12 [f'(T) - f'(0)] + O(dt^4),
 // and the energy ledger must book the forcing's work as the particle's kinetic energy change.
 #include <gtest/gtest.h>
 
@@ -42,22 +44,21 @@ struct Measured {
 Measured run_single(double dt) {
     Engine e(forcing_box(dt), {{kX0, 5.0, 5.0}}, {{kVx, kVy0, 0.0}});
     const double k0 = e.ledger().kinetic;
-    // one particle: phase dt / 2, impulses at (i + 1/2) dt each standing for [i dt, (i + 1) dt];
-    // T = 2 ends an interval for every dt used here, half an interval away from any impulse.
+    // kick instants 0, dt, ..., T = 2 (a kick instant for every dt used here)
     e.run(kT);
     const Ledger l = e.ledger();
     return {e.velocity(0).y, l.work, k0, l.kinetic, l.drift, e.counters().kicks};
 }
 
-TEST(Forcing, MidpointKicksConvergeAtSecondOrder) {
+TEST(Forcing, KickDriftKickIsTheTrapezoidRuleAtSecondOrder) {
     const std::vector<double> dts{0.2, 0.1, 0.05, 0.025};
     std::vector<double> err;
     for (double dt : dts) {
         const Measured m = run_single(dt);
-        EXPECT_EQ(m.kicks, static_cast<std::uint64_t>(std::llround(kT / dt))) << "dt = " << dt;
+        EXPECT_EQ(m.kicks, static_cast<std::uint64_t>(std::llround(kT / dt)) + 1) << "dt = " << dt;
         err.push_back(m.vy - vy_exact(kT));
-        // leading error term of the composite midpoint rule (sign included)
-        const double lead = -dt * dt / 24.0 * (fprime(kT) - fprime(0.0));
+        // leading error term of the composite trapezoid rule (sign included)
+        const double lead = dt * dt / 12.0 * (fprime(kT) - fprime(0.0));
         EXPECT_NEAR(err.back(), lead, 0.02 * std::fabs(lead)) << "dt = " << dt;
     }
     for (std::size_t i = 0; i < err.size(); ++i)
@@ -85,11 +86,12 @@ TEST(Forcing, LedgerBooksWorkAsKineticEnergyChange) {
     }
 }
 
-TEST(Forcing, StaggeredPhasesFollowTheKickSchedule) {
-    // three free particles far apart in z (periodic z of 10, separations >= 3), each with its
-    // own phase dt (i + 1/2) / 3; its first impulse covers [0, phase + dt / 2], the others dt.
-    // The velocities must equal that quadrature of F cos(k x(t)) done here, and the quadrature
-    // converges at second order to the exact flow.
+TEST(Forcing, ParticlesShareTheKickInstants) {
+    // three free particles far apart in z (periodic z of 10, separations >= 3). Each receives
+    // F cos(k x(t_j)) w_j at every t_j = j dt (w_0 = dt / 2, then dt), and at a time T between
+    // kick instants reports that sum less the part of the last impulse not yet due,
+    // (t_n + dt / 2 - T) F cos(k x(t_n)). That quadrature is done here; it converges at second
+    // order to the exact flow.
     const double dt = 0.05;
     const std::vector<double> x0{0.3, 4.1, 7.7}, vx{1.3, -0.9, 2.1}, z{1.0, 4.5, 8.0};
     std::vector<Vec3> pos, vel;
@@ -98,22 +100,22 @@ TEST(Forcing, StaggeredPhasesFollowTheKickSchedule) {
         vel.push_back({vx[i], 0.0, 0.0});
     }
     Engine e(forcing_box(dt), pos, vel);
-    for (int i = 0; i < 3; ++i) {
-        const double phase = dt * (i + 0.5) / 3.0;
-        const int n = 37;  // impulses 0..n
-        const double T = phase + (n + 0.5) * dt;
+    for (double T : {1.8326, 1.85, 2.0161}) {
         e.run(T);
-        double sum = 0;
-        for (int j = 0; j <= n; ++j) {
-            const double tj = phase + j * dt;
-            const double w = j == 0 ? phase + 0.5 * dt : dt;
-            sum += w * kF * std::cos(kWave * (x0[i] + vx[i] * tj));
+        const int n = static_cast<int>(std::floor(T / dt + 1e-9));  // last kick instant t_n <= T
+        for (int i = 0; i < 3; ++i) {
+            auto f = [&](int j) { return kF * std::cos(kWave * (x0[i] + vx[i] * j * dt)); };
+            double sum = 0;
+            for (int j = 0; j <= n; ++j) sum += (j == 0 ? 0.5 * dt : dt) * f(j);
+            sum -= (n * dt + 0.5 * dt - T) * f(n);
+            EXPECT_NEAR(e.velocity(i).y, sum, 1e-12) << "particle " << i << " T " << T;
+            const double exact = kF / (kWave * vx[i]) * (std::sin(kWave * (x0[i] + vx[i] * T)) - std::sin(kWave * x0[i]));
+            EXPECT_NEAR(e.velocity(i).y, exact, 0.5 * dt * dt) << "particle " << i;
+            EXPECT_EQ(e.velocity(i).x, vx[i]);
         }
-        EXPECT_NEAR(e.velocity(i).y, sum, 1e-12) << "particle " << i;
-        const double exact = kF / (kWave * vx[i]) * (std::sin(kWave * (x0[i] + vx[i] * T)) - std::sin(kWave * x0[i]));
-        EXPECT_NEAR(e.velocity(i).y, exact, 0.5 * dt * dt) << "particle " << i;
-        EXPECT_EQ(e.velocity(i).x, vx[i]);
     }
+    EXPECT_EQ(e.counters().kick_instants, static_cast<std::uint64_t>(std::floor(2.0161 / dt)) + 1);
+    EXPECT_EQ(e.counters().kicks, 3 * e.counters().kick_instants);
     EXPECT_EQ(e.counters().physical(), 0u);
 }
 
@@ -128,32 +130,42 @@ TEST(Forcing, NoForceNoKicks) {
 }
 
 TEST(Forcing, ImpulsesOfParticlesAtRest) {
-    // particles at rest stay where they are, so each receives F cos(k x_i) times the total
-    // weight of its impulses so far: phase_i + dt/2 for the first, dt for each later one, with
-    // phase_i = dt (i + 1/2) / N. Same-z neighbours are 2 apart, so nothing ever collides.
+    // particles at rest stay where they are, so at any time T each has taken F cos(k x_i) T:
+    // the impulses dt/2 + n dt less the dt/2 - (T - t_n) not yet due. Same-z neighbours are 2
+    // apart, so nothing ever collides.
     const int n = 10;
-    const double dt = 0.05, T = 0.5;
+    const double dt = 0.05;
     std::vector<Vec3> pos, vel;
     for (int i = 0; i < n; ++i) {
         pos.push_back({(i + 0.5) * kL / n, 5.0, 1.0 + 4.0 * (i % 2)});
         vel.push_back({0, 0, 0});
     }
     Engine e(forcing_box(dt), pos, vel);
-    e.run(T);
-    double py = 0, py_expect = 0;
-    for (int i = 0; i < n; ++i) {
-        const double phase = dt * (i + 0.5) / n;
-        // impulses at phase + j dt <= T: j = 0 .. 9 for every phase in (0, dt)
-        const double w = (phase + 0.5 * dt) + 9 * dt;
-        const double expect = w * kF * std::cos(kWave * pos[i].x);
-        EXPECT_NEAR(e.velocity(i).y, expect, 1e-13) << "particle " << i;
-        EXPECT_NEAR(e.position(i).x, pos[i].x, 1e-15);
-        py += e.velocity(i).y;
-        py_expect += expect;
+    for (double T : {0.5, 0.5312}) {
+        e.run(T);
+        double py = 0, py_expect = 0;
+        for (int i = 0; i < n; ++i) {
+            const double expect = T * kF * std::cos(kWave * pos[i].x);
+            EXPECT_NEAR(e.velocity(i).y, expect, 1e-13) << "particle " << i;
+            EXPECT_NEAR(e.position(i).x, pos[i].x, 1e-15);
+            py += e.velocity(i).y;
+            py_expect += expect;
+        }
+        EXPECT_NEAR(py, py_expect, 1e-12);
     }
-    EXPECT_NEAR(py, py_expect, 1e-12);
-    EXPECT_EQ(e.counters().kicks, 10u * n);
+    EXPECT_EQ(e.counters().kicks, 11u * n);  // instants 0, 0.05, ..., 0.5
     EXPECT_EQ(e.counters().physical(), 0u);
+}
+
+TEST(Forcing, UniformFieldGivesEveryParticleTheSameImpulse) {
+    EngineConfig c = forcing_box(0.05);
+    c.uniform_field = true;
+    Engine e(c, {{0.3, 5.0, 1.0}, {5.0, 5.0, 5.0}}, {{kVx, 0.0, 0.0}, {0.0, 0.0, 0.0}});
+    const double T = 1.234;
+    e.run(T);
+    for (std::uint32_t i = 0; i < 2; ++i) EXPECT_NEAR(e.velocity(i).y, kF * T, 1e-13);
+    // y(T) = y0 + F T^2 / 2 up to the leapfrog's position error, at most F dt^2 / 8
+    EXPECT_NEAR(e.position(1).y, 5.0 + 0.5 * kF * T * T, kF * 0.05 * 0.05 / 8 + 1e-13);
 }
 
 }  // namespace
