@@ -37,6 +37,7 @@ EngineConfig config_for(const Scene& s) {
     c.E_cb = s.E_cb;
     c.s_cb = s.s_cb;
     c.F = s.F;
+    c.uniform_field = s.field == "uniform";
     c.kick_dt = s.kick_dt;
     c.nl_skin = s.nl_skin;
     c.sample_dt = s.sample_dt;

@@ -38,6 +38,8 @@ std::vector<FieldError> complete_and_validate(Scene& s) {
     need_positive("T0_over_Ecb", s.T0_over_Ecb);
     need_positive("kick_dt", s.kick_dt);
     need_positive("nl_skin", s.nl_skin);
+    if (s.field != "cosine" && s.field != "uniform")
+        err.push_back({"field", "must be \"cosine\" or \"uniform\", got \"" + s.field + "\""});
     if (!std::isfinite(s.F) || s.F < 0.0) err.push_back({"F", "must be a finite number >= 0, got " + str(s.F)});
     if (s.s_cb > 0.5) err.push_back({"s_cb", "must be <= 0.5 (a bridge longer than a radius is outside the model)"});
     if (std::isfinite(s.t_max) && std::isfinite(s.sample_dt) && s.sample_dt > 0 && s.t_max / s.sample_dt > 1e7)

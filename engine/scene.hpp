@@ -22,12 +22,15 @@ struct Scene {
     double E_cb = 0.375;      // bridge energy
     double s_cb = 1.0 / 16.0; // rupture distance (bridge reaches r = 1 + s_cb)
     double F = 0.0;           // forcing amplitude, F cos(2 pi x / L) along +y; required
+    // "cosine": the shear force above; "uniform": F along +y whatever x (a plain body force,
+    // which only moves the centre of mass: y is periodic)
+    std::string field = "cosine";
     std::uint64_t seed = 1;
     double t_max = 100.0;
     double sample_dt = 0.5;
     double T0_over_Ecb = 40.0;  // initial granular temperature in units of E_cb
-    // Forcing accuracy knob: each particle receives the shear force as an impulse every
-    // kick_dt (staggered across particles, midpoint rule: second order in kick_dt).
+    // Forcing accuracy knob: every kick_dt all particles take the force as an impulse at once
+    // (kick-drift-kick, second order in kick_dt; engine/MODEL.md).
     double kick_dt = 0.05;
     // Engine knob, not physics: neighbour lists hold pairs within 1 + s_cb + nl_skin.
     double nl_skin = 0.4;

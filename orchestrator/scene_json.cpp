@@ -56,6 +56,10 @@ SceneParse parse_scene(const json& j, const std::vector<std::string>& allow) {
         else if (k == "E_cb") number(k, v, s.E_cb);
         else if (k == "s_cb") number(k, v, s.s_cb);
         else if (k == "F") { number(k, v, s.F); has_F = true; }
+        else if (k == "field") {
+            if (v.is_string()) s.field = v.get<std::string>();
+            else err.push_back({k, std::string("must be a string, got ") + type_name(v)});
+        }
         else if (k == "seed") integer(k, v, s.seed, 1.9e19);
         else if (k == "t_max") number(k, v, s.t_max);
         else if (k == "sample_dt") number(k, v, s.sample_dt);
@@ -93,7 +97,7 @@ SceneParse parse_scene_text(const std::string& text, const std::vector<std::stri
 
 json scene_to_json(const Scene& s) {
     return json{{"L", s.L},           {"aspect", s.aspect},   {"h", s.h},         {"N", s.N},
-                {"H", s.H},           {"E_cb", s.E_cb},       {"s_cb", s.s_cb},   {"F", s.F},
+                {"H", s.H},           {"E_cb", s.E_cb},       {"s_cb", s.s_cb},   {"F", s.F},       {"field", s.field},
                 {"seed", s.seed},     {"t_max", s.t_max},     {"sample_dt", s.sample_dt},
                 {"T0_over_Ecb", s.T0_over_Ecb}, {"kick_dt", s.kick_dt}, {"nl_skin", s.nl_skin}};
 }

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "orchestrator/scene_json.hpp"
 #include "engine/engine.hpp"
 #include "engine/init.hpp"
@@ -148,6 +150,23 @@ TEST(SceneValidation, MalformedJson) {
 }
 
 // N = round(0.64 L (A L) h / (pi / 6)) and H = 1.5 h, computed here independently.
+TEST(SceneValidation, ForceField) {
+    expect_refused(R"({"L": 10, "h": 4, "F": 1, "field": "sideways"})", "field");
+    expect_refused(R"({"L": 10, "h": 4, "F": 1, "field": 1})", "field");
+    expect_refused(R"({"L": 10, "h": 4, "F": 1, "field": ""})", "field");
+    SceneParse p = parse_scene_text(R"({"L": 10, "h": 4, "F": 1})");
+    ASSERT_TRUE(p.errors.empty());
+    EXPECT_EQ(p.scene.field, "cosine");
+    EXPECT_FALSE(config_for(p.scene).uniform_field);
+    p = parse_scene_text(R"({"L": 10, "h": 4, "F": 1, "field": "uniform"})");
+    ASSERT_TRUE(p.errors.empty()) << format_errors(p.errors);
+    EXPECT_TRUE(config_for(p.scene).uniform_field);
+    // and it survives the round trip through the scene as run
+    const SceneParse q = parse_scene(scene_to_input_json(p.scene));
+    ASSERT_TRUE(q.errors.empty()) << format_errors(q.errors);
+    EXPECT_EQ(q.scene.field, "uniform");
+}
+
 TEST(SceneValidation, DerivedParticleNumberAndHeight) {
     struct Case {
         double L, aspect, h;
