@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "engine/version.hpp"
 #include "orchestrator/scene_json.hpp"
 
 namespace wetsweep::app {
@@ -27,7 +28,7 @@ json second_half_stats(const std::vector<Sample>& s, double t_from, double Sampl
 
 json result_json(const Engine& e, const Scene& scene, const std::string& stop_reason) {
     json r;
-    r["engine_version"] = WETSWEEP_VERSION;
+    r["engine_version"] = kEngineVersion;
     r["scene"] = scene_to_json(scene);
     r["t_end"] = e.time();
     r["stop_reason"] = stop_reason;

@@ -35,6 +35,7 @@
 #include <set>
 #include <string>
 
+#include "engine/version.hpp"
 #include "orchestrator/executor.hpp"
 #include "orchestrator/spec.hpp"
 #include "orchestrator/store.hpp"
@@ -44,7 +45,7 @@ namespace wetsweep {
 struct DaemonOptions {
     int max_failures = 3;      // bad endings of one run before it is marked failed
     double run_timeout_s = 0;  // wall-clock limit of one attempt (<= 0: none)
-    std::string engine_version = WETSWEEP_VERSION;
+    std::string engine_version = kEngineVersion;  // part of every run key
 };
 
 struct DaemonStats {

@@ -49,6 +49,15 @@ RunRequest request(double F, std::uint64_t seed) {
     return r;
 }
 
+TEST(Store, RunKeyIncludesTheEngineVersion) {
+    // runs of another engine (other trajectories) must never be reused
+    const std::string scene = R"({"L": 10, "h": 4, "F": 1})";
+    EXPECT_NE(run_key(scene, true, "1"), run_key(scene, true, "2"));
+    EXPECT_EQ(run_key(scene, true, "2"), run_key(scene, true, "2"));
+    EXPECT_EQ(DaemonOptions{}.engine_version, std::string(kEngineVersion));
+    EXPECT_NE(std::string(kEngineVersion), "0.1.0");  // the staggered-kick engine's runs
+}
+
 TEST(Store, StudyAndPointsRoundTrip) {
     const std::string db = temp_path("a.db");
     Store s(db);
