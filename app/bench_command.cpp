@@ -1,5 +1,6 @@
-// `wetsweep bench`: the engine's speed on two fixed scenes, printed as one JSON object.
+// `wetsweep bench`: the engine's speed on fixed scenes, printed as one JSON object.
 // Each scene runs in a child process so that its peak RSS is its own.
+#include <time.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -20,6 +21,12 @@ using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+double cpu_now() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 double temperature(const Engine& e) {
     const Vec3 p = e.momentum();
     const double n = static_cast<double>(e.size());
@@ -27,7 +34,7 @@ double temperature(const Engine& e) {
     return (2.0 * s.kinetic - (p.x * p.x + p.y * p.y + p.z * p.z) / n) / (3.0 * n);
 }
 
-json finish(const Engine& e, std::uint64_t events, double wall, double sim_time) {
+json finish(const Engine& e, std::uint64_t events, double wall, double cpu, double sim_time) {
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
     const double n = static_cast<double>(e.size());
@@ -35,6 +42,8 @@ json finish(const Engine& e, std::uint64_t events, double wall, double sim_time)
             {"events", events},
             {"wall_s", wall},
             {"events_per_s", events / wall},
+            {"cpu_s", cpu},
+            {"cpu_s_per_event", cpu / static_cast<double>(events)},
             {"events_per_particle_time", events / (n * sim_time)},
             {"temperature", temperature(e)},
             {"mean_list_length", e.mean_list_length()},
@@ -45,12 +54,13 @@ json finish(const Engine& e, std::uint64_t events, double wall, double sim_time)
 }
 
 // Reference scene of the issue: L = 20, h = 5, E_cb = 3/8, s_cb = 1/16, T0 = 40 E_cb, F = 0,
-// t = 0 to 50 (the setup of the random start is not timed).
-json bench_reference(double nl_skin, double L = 20, double t_max = 50) {
+// t = 0 to 50 (the setup of the random start is not timed). `forced`: the same with F = 0.7
+// (a flowing bed) to t = 100; `large`: L = 60 (about 44,000 particles) to t = 5.
+json bench_reference(double nl_skin, double L = 20, double t_max = 50, double F = 0) {
     Scene s;
     s.L = L;
     s.h = 5;
-    s.F = 0;
+    s.F = F;
     s.t_max = t_max;
     s.sample_dt = 1.0;
     s.nl_skin = nl_skin;
@@ -59,10 +69,18 @@ json bench_reference(double nl_skin, double L = 20, double t_max = 50) {
     const InitialState st = initial_state(s);
     Engine e(config_for(s), st.pos, st.vel);
     const auto t0 = Clock::now();
+    const double c0 = cpu_now();
     e.run(s.t_max);
+    const double cpu = cpu_now() - c0;
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-    json j = finish(e, e.counters().physical(), wall, s.t_max);
+    const double events = static_cast<double>(e.counters().physical());
+    json j = finish(e, e.counters().physical(), wall, cpu, s.t_max);
     j["bridges"] = e.bridges();
+    if (F != 0) {
+        j["F"] = F;
+        j["kick_instants_per_event"] = static_cast<double>(e.counters().kick_instants) / events;
+        j["kicks_per_event"] = static_cast<double>(e.counters().kicks) / events;
+    }
     j["energy_drift"] = e.ledger().drift / e.ledger().initial;
     return j;
 }
@@ -104,9 +122,11 @@ json bench_hardspheres(std::uint64_t events, double nl_skin) {
     sort_spatially(pos, vel, L, L);
     Engine e(c, pos, vel);
     const auto t0 = Clock::now();
+    const double c0 = cpu_now();
     while (e.counters().physical() < events) e.step(100000);
+    const double cpu = cpu_now() - c0;
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-    return finish(e, e.counters().physical(), wall, e.time());
+    return finish(e, e.counters().physical(), wall, cpu, e.time());
 }
 
 // Runs f in a child process and returns what it printed (JSON) parsed.
@@ -164,8 +184,20 @@ int bench_command(int argc, char** argv) {
     json out;
     if (only.empty() || only == "reference") out["reference"] = in_child([&] { return bench_reference(skin > 0 ? skin : Scene{}.nl_skin); });
     if (only.empty() || only == "hardspheres") out["hardspheres"] = in_child([&] { return bench_hardspheres(events, skin > 0 ? skin : 0.5); });
-    // Memory at the literature's reference size (L = 60, about 44,000 particles), short run.
-    if (only == "memory") out["memory"] = in_child([&] { return bench_reference(skin > 0 ? skin : Scene{}.nl_skin, 60, 5); });
+    const double ref_skin = skin > 0 ? skin : Scene{}.nl_skin;
+    if (only.empty() || only == "forced") out["forced"] = in_child([&] { return bench_reference(ref_skin, 20, 100, 0.7); });
+    // The literature's reference size (L = 60, about 44,000 particles), short run: cache
+    // behaviour and memory at scale ("memory" is its former name).
+    if (only.empty() || only == "large" || only == "memory")
+        out["large"] = in_child([&] { return bench_reference(ref_skin, 60, 5); });
+    if (out.contains("forced") && out.contains("reference") && out["reference"].contains("cpu_s_per_event") &&
+        out["forced"].contains("cpu_s_per_event"))
+        out["forced_over_reference_cpu_per_event"] =
+            out["forced"]["cpu_s_per_event"].get<double>() / out["reference"]["cpu_s_per_event"].get<double>();
+    if (out.contains("large") && out.contains("reference") && out["reference"].contains("events_per_s") &&
+        out["large"].contains("events_per_s"))
+        out["large_over_reference_events_per_s"] =
+            out["large"]["events_per_s"].get<double>() / out["reference"]["events_per_s"].get<double>();
     std::puts(out.dump(1).c_str());
     return 0;
 }
