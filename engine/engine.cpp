@@ -24,6 +24,7 @@ constexpr double kPi = 3.14159265358979323846;
 // is below the roundoff of the particle's potential energy (z = 1/2 has an ulp of 1.1e-16),
 // and it only arises for a particle that really sits on the floor, as in a resting column.
 constexpr double kFloorRestSpeed = 1e-8;
+constexpr double kEdgeRestSpeed = 1e-8;  // the same at a bridge edge under forcing (pair_event)
 
 void fail(const std::string& what) { throw std::logic_error("invariant broken: " + what); }
 }  // namespace
@@ -498,8 +499,9 @@ void Engine::pair_event(std::uint32_t i, const Event& e) {
     const double dd = vy_offset(j) - vy_offset(i);
     const double vy_now = vy - dd;
     // Positions drift with the kicked velocities, so the outcome must also turn the drifting
-    // pair the right way (apart after a contact, inward after a reflection). When the offset
-    // is larger than the normal speed it may not; the rule then acts on the kicked velocities.
+    // pair the right way (apart after a contact, inward after a reflection), keeping at least
+    // half the true normal speed. When the offset is comparable to the normal speed it may
+    // not; the rule then acts on the kicked velocities.
     auto normal_after = [&](const rules::Kick& k) { return rx * (vx + 2 * k.dx) + ry * (vy + 2 * k.dy) + rz * (vz + 2 * k.dz); };
     const double vn_now = rx * vx + ry * vy_now + rz * vz;
     rules::Kick dv;
@@ -507,7 +509,7 @@ void Engine::pair_event(std::uint32_t i, const Event& e) {
     if (e.kind == EventKind::Contact) {
         if (dd != 0.0 && vn_now < 0.0) {
             dv = rules::contact(rx, ry, rz, vx, vy_now, vz);
-            synced = normal_after(dv) > 0.0;
+            synced = normal_after(dv) > -0.5 * vn_now;  // the true outcome is -vn_now
         }
         if (!synced) dv = rules::contact(rx, ry, rz, vx, vy, vz);
         ++ctr_.collisions;
@@ -520,10 +522,24 @@ void Engine::pair_event(std::uint32_t i, const Event& e) {
         rules::EdgeOutcome out{};
         if (dd != 0.0 && vn_now > 0.0) {
             out = rules::edge(rx, ry, rz, vx, vy_now, vz, edge2_, cfg_.E_cb);
-            synced = out.ruptured || normal_after(out.kick) < 0.0;
+            const double true_after = vn_now + 2 * (rx * out.kick.dx + ry * out.kick.dy + rz * out.kick.dz);
+            synced = out.ruptured || normal_after(out.kick) < 0.5 * true_after;
         }
         if (!synced) out = rules::edge(rx, ry, rz, vx, vy, vz, edge2_, cfg_.E_cb);
         dv = out.kick;
+        // Edge rest speed, as at the floor: a differential force can hold a bridged pair at
+        // full stretch, where exact dynamics would reflect it infinitely often in finite time
+        // (and roundoff can leave it there with no normal speed at all). A reflected pair
+        // leaves the edge inward at least at kEdgeRestSpeed; the energy this may add, below
+        // 1e-16, is not booked. Without forcing nothing holds a pair there: rule unchanged.
+        if (!out.ruptured && cfg_.F != 0.0) {
+            const double r = std::sqrt(rx * rx + ry * ry + rz * rz);
+            const double un = normal_after(dv) / r;
+            if (un > -kEdgeRestSpeed) {
+                const double half = 0.5 * (-kEdgeRestSpeed - un) / r;
+                dv = {dv.dx + half * rx, dv.dy + half * ry, dv.dz + half * rz};
+            }
+        }
         if (out.ruptured) {
             set_bridge(i, j, false);
             --bridges_;

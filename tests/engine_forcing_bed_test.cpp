@@ -274,3 +274,31 @@ TEST(ForcingBed, LedgerClosesInAForcedBed) {
 
 }  // namespace
 }  // namespace wetsweep
+
+namespace wetsweep {
+namespace {
+
+TEST(ForcingBed, BridgedPairHeldAtFullStretch) {
+    // A bonded pair whose line of centres has a component along y, at two x where the force
+    // differs: the differential force pulls it apart, so it sits at the bridge edge (as a bed
+    // sits on the floor) and is reflected there ever more often. It must keep going, stay
+    // bonded and inside its well, and keep the ledger.
+    EngineConfig c = testing::periodic_box(10.0, true);
+    c.F = 1.5;
+    c.E_cb = 2.0;
+    c.check_every = 1000;
+    // just apart and approaching, along (0.6, -0.8): j at +x and -y of i, where cos(k x) is
+    // falling, so j is pushed along +y less than i and the pair is pulled apart
+    Engine bonded(c, {{2.5, 5.0, 5.0}, {2.5 + 0.6 * 1.0005, 5.0 - 0.8 * 1.0005, 5.0}},
+                  {{0.006, -0.008, 0.0}, {-0.006, 0.008, 0.0}});
+    ASSERT_NO_THROW(bonded.run(20.0));
+    EXPECT_TRUE(bonded.bridged(0, 1));
+    EXPECT_GT(bonded.counters().edge_reflections, 100u);
+    EXPECT_EQ(bonded.counters().ruptures, 0u);
+    EXPECT_NO_THROW(bonded.check_invariants());
+    const Ledger l = bonded.ledger();
+    EXPECT_LT(std::fabs(l.drift), 1e-12 * std::max(1.0, std::fabs(l.work)));
+}
+
+}  // namespace
+}  // namespace wetsweep
