@@ -278,26 +278,22 @@ TEST(ForcingBed, LedgerClosesInAForcedBed) {
 namespace wetsweep {
 namespace {
 
-TEST(ForcingBed, BridgedPairHeldAtFullStretch) {
-    // A bonded pair whose line of centres has a component along y, at two x where the force
-    // differs: the differential force pulls it apart, so it sits at the bridge edge (as a bed
-    // sits on the floor) and is reflected there ever more often. It must keep going, stay
-    // bonded and inside its well, and keep the ledger.
-    EngineConfig c = testing::periodic_box(10.0, true);
-    c.F = 1.5;
-    c.E_cb = 2.0;
-    c.check_every = 1000;
-    // just apart and approaching, along (0.6, -0.8): j at +x and -y of i, where cos(k x) is
-    // falling, so j is pushed along +y less than i and the pair is pulled apart
-    Engine bonded(c, {{2.5, 5.0, 5.0}, {2.5 + 0.6 * 1.0005, 5.0 - 0.8 * 1.0005, 5.0}},
-                  {{0.006, -0.008, 0.0}, {-0.006, 0.008, 0.0}});
-    ASSERT_NO_THROW(bonded.run(20.0));
-    EXPECT_TRUE(bonded.bridged(0, 1));
-    EXPECT_GT(bonded.counters().edge_reflections, 100u);
-    EXPECT_EQ(bonded.counters().ruptures, 0u);
-    EXPECT_NO_THROW(bonded.check_invariants());
-    const Ledger l = bonded.ledger();
-    EXPECT_LT(std::fabs(l.drift), 1e-12 * std::max(1.0, std::fabs(l.work)));
+TEST(ForcingBed, BridgedPairHeldAtFullStretchDoesNotLoop) {
+    // A run of the F_ex measurement at L = 10 (point seed 1, third run) where a differential
+    // force held a bonded pair at the bridge edge with no normal speed left: without the edge
+    // rest speed it looped at one instant (t = 28.17499965) and ended in an engine error.
+    Scene s;
+    s.L = 10;
+    s.h = 5;
+    s.F = 1.6656229639397888;
+    s.seed = 16171810823986729605ull;
+    s.sample_dt = 0.5;
+    ASSERT_TRUE(complete_and_validate(s).empty());
+    const InitialState st = initial_state(s);
+    Engine e(config_for(s), st.pos, st.vel);
+    ASSERT_NO_THROW(e.run(28.2));
+    EXPECT_NO_THROW(e.check_invariants());
+    EXPECT_LT(std::fabs(e.ledger().drift), 1e-12 * e.ledger().initial);
 }
 
 }  // namespace
