@@ -129,6 +129,23 @@ TEST(Determinism, InitialStateIsAFunctionOfTheSeed) {
     testing::expect_sound_state(e, "initial state");
 }
 
+TEST(Checkpoint, RoundTripAtAKickInstantAndASample) {
+    // t = 4.5 is both a sample time and a kick instant (90 kick_dt): the checkpoint is taken
+    // with the sample and the kick of that instant done, and the run resumes bit for bit, also
+    // against a run that never stopped there.
+    const Scene s = scene(10);
+    Engine orig = start(s), straight = start(s);
+    orig.run(4.5);
+    ASSERT_EQ(orig.counters().kick_instants, 91u);  // t = 0, 0.05, ..., 4.5
+    std::stringstream buf;
+    orig.save(buf, "m");
+    Engine loaded = Engine::load(buf, nullptr);
+    EXPECT_EQ(differences(orig, loaded), 0) << "state right after the load";
+    loaded.run(9.0);
+    straight.run(9.0);
+    EXPECT_EQ(differences(straight, loaded), 0) << "state at t = 9";
+}
+
 TEST(Checkpoint, RoundTripContinuesBitIdentically) {
     const Scene s = scene(9);
     Engine orig = start(s);
