@@ -4,6 +4,7 @@ add_executable(engine_tests
   engine_reference_test.cpp
   engine_invariants_test.cpp
   engine_forcing_test.cpp
+  engine_forcing_bed_test.cpp
   engine_checkpoint_test.cpp
   engine_event_queue_test.cpp
   engine_observables_test.cpp
