@@ -18,52 +18,56 @@ find_package(GTest REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
-# Store archives (orchestrator/archive.cpp): xz compression and a SHA-256 checksum.
+# Store archives (orchestrator/store/archive.cpp): xz compression and a SHA-256 checksum.
 pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
 pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
 find_package(Threads REQUIRED)
 
 # The engine: no JSON, no logging, nothing heavy; everything else links it.
 add_library(wetsweep_engine STATIC
-  engine/engine.cpp
   engine/checkpoint.cpp
+  engine/engine.cpp
   engine/init.cpp
   engine/scene.cpp)
 target_include_directories(wetsweep_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-# Measurement on top of the engine: arrest criterion and critical-force estimator.
-add_library(wetsweep_orchestrator STATIC
-  orchestrator/outcome.cpp
-  orchestrator/ey_star_criterion.cpp
-  orchestrator/ceiling_watch.cpp
-  orchestrator/estimator.cpp
-  orchestrator/fits.cpp)
-target_link_libraries(wetsweep_orchestrator PUBLIC wetsweep_engine)
-# Eigen stays inside fits.cpp: no header of the project includes it.
-target_link_libraries(wetsweep_orchestrator PRIVATE Eigen3::Eigen)
+# Measurement on top of the engine (orchestrator/measure): arrest criterion, F_ex estimator,
+# collapse fits and their JSON. Eigen stays inside fits.cpp: no header of the project includes it.
+add_library(wetsweep_measure STATIC
+  orchestrator/measure/ceiling_watch.cpp
+  orchestrator/measure/estimator.cpp
+  orchestrator/measure/ey_star_criterion.cpp
+  orchestrator/measure/fit_json.cpp
+  orchestrator/measure/fits.cpp
+  orchestrator/measure/outcome.cpp)
+target_link_libraries(wetsweep_measure PUBLIC wetsweep_engine nlohmann_json::nlohmann_json PRIVATE Eigen3::Eigen)
 
-# The service around them: study specs, the SQLite store, executors, the daemon's scheduler.
-# The schema is one SQL file, compiled into the store.
-file(READ ${CMAKE_CURRENT_SOURCE_DIR}/orchestrator/schema.sql WETSWEEP_SCHEMA_SQL)
-configure_file(orchestrator/schema.sql.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/schema_sql.hpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS orchestrator/schema.sql)
+# The service around them: study specs (orchestrator/spec), the SQLite store and its archives
+# (orchestrator/store; the schema is one SQL file, compiled in), one run's contract
+# (orchestrator/run), the executors, the daemon's scheduler, and the views of stored rows that
+# both the API and the command line print (orchestrator/views).
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/orchestrator/store/schema.sql WETSWEEP_SCHEMA_SQL)
+configure_file(orchestrator/store/schema.sql.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/schema_sql.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS orchestrator/store/schema.sql)
 add_library(wetsweep_service STATIC
-  orchestrator/scene_json.cpp
-  orchestrator/spec.cpp
-  orchestrator/point_json.cpp
-  orchestrator/measured_cf.cpp
-  orchestrator/fit_points.cpp
-  orchestrator/csv.cpp
-  orchestrator/store_csv.cpp
-  orchestrator/store.cpp
-  orchestrator/archive.cpp
-  orchestrator/local_executor.cpp
-  orchestrator/slurm_executor.cpp
-  orchestrator/result_json.cpp
-  orchestrator/run_contract.cpp
-  orchestrator/daemon.cpp)
+  orchestrator/spec/point_json.cpp
+  orchestrator/spec/scene_json.cpp
+  orchestrator/spec/spec.cpp
+  orchestrator/store/archive.cpp
+  orchestrator/store/store.cpp
+  orchestrator/run/result_json.cpp
+  orchestrator/run/run_contract.cpp
+  orchestrator/executors/local_executor.cpp
+  orchestrator/executors/slurm_executor.cpp
+  orchestrator/daemon/daemon.cpp
+  orchestrator/views/csv.cpp
+  orchestrator/views/fit_points.cpp
+  orchestrator/views/fit_view.cpp
+  orchestrator/views/json_views.cpp
+  orchestrator/views/measured_cf.cpp
+  orchestrator/views/store_csv.cpp)
 target_include_directories(wetsweep_service PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(wetsweep_service PUBLIC wetsweep_orchestrator nlohmann_json::nlohmann_json spdlog::spdlog
+target_link_libraries(wetsweep_service PUBLIC wetsweep_measure nlohmann_json::nlohmann_json spdlog::spdlog
   PkgConfig::SQLITE3 Threads::Threads)
 target_link_libraries(wetsweep_service PRIVATE PkgConfig::LZMA PkgConfig::LIBCRYPTO)
 target_compile_definitions(wetsweep_service PUBLIC WETSWEEP_VERSION="${PROJECT_VERSION}")
@@ -73,12 +77,9 @@ target_compile_definitions(wetsweep_service PUBLIC WETSWEEP_VERSION="${PROJECT_V
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_library(wetsweep_server STATIC
   server/api.cpp
-  server/routes.cpp
-  server/json_views.cpp
   server/metrics.cpp
-  server/static_files.cpp
-  server/fit_view.cpp
-  server/fit_json.cpp)
+  server/routes.cpp
+  server/static_files.cpp)
 target_link_libraries(wetsweep_server PUBLIC wetsweep_service PRIVATE PkgConfig::HTTPLIB)
 # The OpenAPI document of the routes, compiled in (served at GET /api/openapi.json).
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/server/openapi.json WETSWEEP_OPENAPI_JSON)
@@ -88,21 +89,21 @@ target_include_directories(wetsweep_server PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/g
 
 # Command-line layer: scene files, result files, subcommands.
 add_library(wetsweep_app STATIC
-  app/run_command.cpp
   app/bench_command.cpp
-  app/threshold_command.cpp
-  app/serve_command.cpp
   app/client_commands.cpp
-  app/report_command.cpp
-  app/report_model.cpp
-  app/report_views.cpp
-  app/report_format.cpp
-  app/report_files.cpp
-  app/report_csv.cpp
-  app/report_plots.cpp
-  app/report_markdown.cpp
-  app/usage.cpp)
-target_link_libraries(wetsweep_app PUBLIC wetsweep_engine wetsweep_orchestrator wetsweep_service wetsweep_server
+  app/run_command.cpp
+  app/serve_command.cpp
+  app/threshold_command.cpp
+  app/usage.cpp
+  app/report/report_command.cpp
+  app/report/report_csv.cpp
+  app/report/report_files.cpp
+  app/report/report_format.cpp
+  app/report/report_markdown.cpp
+  app/report/report_model.cpp
+  app/report/report_plots.cpp
+  app/report/report_views.cpp)
+target_link_libraries(wetsweep_app PUBLIC wetsweep_server
   nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_definitions(wetsweep_app PRIVATE WETSWEEP_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web/dist")
 # An installed binary serves the installed page: its place relative to the binary's (bin/ ->

@@ -14,10 +14,10 @@
 #include "app/commands.hpp"
 #include "app/study_id.hpp"
 #include "app/usage.hpp"
-#include "orchestrator/archive.hpp"
-#include "orchestrator/spec.hpp"
-#include "orchestrator/store.hpp"
-#include "server/json_views.hpp"
+#include "orchestrator/store/archive.hpp"
+#include "orchestrator/spec/spec.hpp"
+#include "orchestrator/store/store.hpp"
+#include "orchestrator/views/json_views.hpp"
 
 namespace wetsweep::app {
 

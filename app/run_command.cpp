@@ -1,13 +1,13 @@
 // `wetsweep run`: one engine run from a scene file to a result file, with periodic
 // checkpoints and resumption. The arguments and the run itself are the run contract's
-// (orchestrator/run_contract.hpp); this only maps its errors to exit codes.
+// (orchestrator/run/run_contract.hpp); this only maps its errors to exit codes.
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "app/commands.hpp"
 #include "app/usage.hpp"
-#include "orchestrator/run_contract.hpp"
+#include "orchestrator/run/run_contract.hpp"
 
 namespace wetsweep::app {
 

@@ -18,10 +18,10 @@
 #include "app/commands.hpp"
 #include "app/self_executable.hpp"
 #include "app/usage.hpp"
-#include "orchestrator/daemon.hpp"
-#include "orchestrator/local_executor.hpp"
-#include "orchestrator/slurm_executor.hpp"
-#include "orchestrator/store.hpp"
+#include "orchestrator/daemon/daemon.hpp"
+#include "orchestrator/executors/local_executor.hpp"
+#include "orchestrator/executors/slurm_executor.hpp"
+#include "orchestrator/store/store.hpp"
 #include "server/api.hpp"
 
 namespace wetsweep::app {

@@ -19,10 +19,10 @@
 #include "app/commands.hpp"
 #include "app/usage.hpp"
 #include "app/self_executable.hpp"
-#include "orchestrator/daemon.hpp"
-#include "orchestrator/local_executor.hpp"
-#include "orchestrator/scene_json.hpp"
-#include "orchestrator/store.hpp"
+#include "orchestrator/daemon/daemon.hpp"
+#include "orchestrator/executors/local_executor.hpp"
+#include "orchestrator/spec/scene_json.hpp"
+#include "orchestrator/store/store.hpp"
 
 namespace wetsweep::app {
 

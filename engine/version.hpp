@@ -1,5 +1,5 @@
 // The engine's version: it changes whenever the trajectories do, so that runs stored by another
-// engine are never reused (it is part of every run key, orchestrator/daemon.cpp) and every
+// engine are never reused (it is part of every run key, orchestrator/daemon/daemon.cpp) and every
 // result says which engine made it. Independent of the project's version.
 #pragma once
 

@@ -12,7 +12,7 @@
 #include <memory>
 #include <string>
 
-#include "orchestrator/spec.hpp"
+#include "orchestrator/spec/spec.hpp"
 
 namespace wetsweep {
 

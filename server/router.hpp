@@ -14,7 +14,7 @@
 #include <utility>
 #include <vector>
 
-#include "orchestrator/store.hpp"
+#include "orchestrator/store/store.hpp"
 #include "server/api.hpp"
 
 namespace wetsweep::api_detail {

@@ -8,11 +8,11 @@
 #include <cstring>
 #include <exception>
 
-#include "orchestrator/archive.hpp"
-#include "orchestrator/measured_cf.hpp"
-#include "orchestrator/spec.hpp"
-#include "server/fit_view.hpp"
-#include "server/json_views.hpp"
+#include "orchestrator/store/archive.hpp"
+#include "orchestrator/views/measured_cf.hpp"
+#include "orchestrator/spec/spec.hpp"
+#include "orchestrator/views/fit_view.hpp"
+#include "orchestrator/views/json_views.hpp"
 #include "server/router.hpp"
 #include "openapi_json.hpp"
 
@@ -292,7 +292,7 @@ HttpResponse post_study(Context& ctx, const HttpRequest& req, const Params&) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Importing an archive (orchestrator/archive.hpp)
+// Importing an archive (orchestrator/store/archive.hpp)
 
 HttpResponse post_import(Context& ctx, const HttpRequest& req, const Params&) {
     if (const std::string* ct = req.header("content-type")) {
@@ -425,7 +425,7 @@ HttpResponse fit_of(Context& ctx, const std::vector<std::int64_t>& ids) {
     FitSelection selection;
     json fit = collapse_fit(points, C_f, selection, why);
     if (fit.is_null()) fail(404, "no_fit", why);
-    // The report as server/fit_json.hpp writes it, with what it was made from beside it.
+    // The report as orchestrator/measure/fit_json.hpp writes it, with what it was made from beside it.
     fit["studies"] = ids;
     fit["points"] = points.size();
     fit["points_distinct"] = selection.distinct;
@@ -530,7 +530,7 @@ HttpResponse openapi(Context&, const HttpRequest&, const Params&) {
 }
 
 // ---------------------------------------------------------------------------------------
-// The table (each route is in server/openapi.json too; tests/openapi_test.sh compares them)
+// The table (each route is in server/openapi.json too; tests/server/openapi_test.sh compares them)
 
 using Handler = HttpResponse (*)(Context&, const HttpRequest&, const Params&);
 

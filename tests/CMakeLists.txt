@@ -1,61 +1,79 @@
-# The engine test suite: one GoogleTest executable, every TEST registered with CTest.
+# One GoogleTest program per layer, each linking only its own layer (and, through it, the layers
+# below): a test, or a header it includes, that reaches up a layer fails to link.
+# tests/README.md says what each folder holds.
+
+# engine/: the pair rules, the event loop, forcing, checkpoints, the event queue.
 add_executable(engine_tests
-  engine_hard_cases_test.cpp
-  engine_reference_test.cpp
-  engine_invariants_test.cpp
-  engine_forcing_test.cpp
-  engine_forcing_bed_test.cpp
-  engine_checkpoint_test.cpp
-  engine_event_queue_test.cpp
-  engine_observables_test.cpp
-  scene_validation_test.cpp)
-target_link_libraries(engine_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
+  engine/engine_checkpoint_test.cpp
+  engine/engine_event_queue_test.cpp
+  engine/engine_forcing_bed_test.cpp
+  engine/engine_forcing_test.cpp
+  engine/engine_hard_cases_test.cpp
+  engine/engine_invariants_test.cpp
+  engine/engine_observables_test.cpp
+  engine/engine_reference_test.cpp)
+target_link_libraries(engine_tests PRIVATE wetsweep_engine GTest::gtest GTest::gtest_main)
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
-# The orchestrator's tests: arrest criterion and F_ex estimator.
-add_executable(orchestrator_tests
-  orchestrator_outcome_test.cpp
-  orchestrator_estimator_test.cpp
-  orchestrator_fits_test.cpp
-  orchestrator_finite_size_test.cpp)
-target_link_libraries(orchestrator_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
-target_include_directories(orchestrator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# measure/: the arrest criterion, the F_ex estimator, the collapse fits.
+add_executable(measure_tests
+  measure/orchestrator_estimator_test.cpp
+  measure/orchestrator_finite_size_test.cpp
+  measure/orchestrator_fits_test.cpp
+  measure/orchestrator_outcome_test.cpp)
+target_link_libraries(measure_tests PRIVATE wetsweep_measure GTest::gtest GTest::gtest_main)
+target_include_directories(measure_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
-# The service's tests: study specs, the store, the daemon's scheduler (with a fake executor), the API.
+# service/: scene files, specs, point settings, the run contract, the store and its archives,
+# CSV, the Slurm executor, the daemon's scheduler with a fake executor.
 add_executable(service_tests
-  service_spec_test.cpp
-  service_point_settings_test.cpp
-  service_run_contract_test.cpp
-  service_store_test.cpp
-  service_csv_test.cpp
-  service_archive_test.cpp
-  service_slurm_executor_test.cpp
-  service_daemon_test.cpp
-  server_api_test.cpp
-  report_finite_size_test.cpp)
-target_link_libraries(service_tests PRIVATE wetsweep_app PkgConfig::HTTPLIB GTest::gtest GTest::gtest_main)
+  service/scene_validation_test.cpp
+  service/service_archive_test.cpp
+  service/service_csv_test.cpp
+  service/service_daemon_test.cpp
+  service/service_point_settings_test.cpp
+  service/service_run_contract_test.cpp
+  service/service_slurm_executor_test.cpp
+  service/service_spec_test.cpp
+  service/service_store_test.cpp)
+target_link_libraries(service_tests PRIVATE wetsweep_service GTest::gtest GTest::gtest_main)
 target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# server/: the HTTP API on a real server. It links the command-line layer for one test only:
+# the API's fit over several studies must be the report's (app/report), the same rule.
+add_executable(server_tests
+  server/server_api_test.cpp)
+target_link_libraries(server_tests PRIVATE wetsweep_app PkgConfig::HTTPLIB GTest::gtest GTest::gtest_main)
+target_include_directories(server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# app/: the command-line layer: the report's model and views on synthetic stores.
+add_executable(app_tests
+  app/report_finite_size_test.cpp)
+target_link_libraries(app_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
+target_include_directories(app_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 include(GoogleTest)
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
-gtest_discover_tests(orchestrator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(measure_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # End-to-end tests of the wetsweep command line.
-add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:wetsweep>)
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cli_test.sh $<TARGET_FILE:wetsweep>)
 set_tests_properties(cli PROPERTIES TIMEOUT 300)
 
 # The API against its OpenAPI document (server/openapi.json) on a real daemon: every route of
 # server/routes.cpp is in the document, and every real answer, errors included, validates.
-add_test(NAME openapi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/openapi_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+add_test(NAME openapi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/openapi_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(openapi PROPERTIES TIMEOUT 300)
 
 # The daemon end to end: kill -9 of the daemon and of a child, recovery, same F_ex.
-add_test(NAME daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+add_test(NAME daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/daemon_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 
 # One estimator driver: `threshold` and a one-point study with the same seed make the same runs.
-add_test(NAME threshold_study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threshold_study_test.sh $<TARGET_FILE:wetsweep>)
+add_test(NAME threshold_study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/threshold_study_test.sh $<TARGET_FILE:wetsweep>)
 set_tests_properties(threshold_study PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
 # libFuzzer over the study-spec parser (clang++-14, ASan + UBSan), for a bounded time.
@@ -63,28 +81,28 @@ add_test(NAME fuzz_spec COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_spec_f
 set_tests_properties(fuzz_spec PROPERTIES TIMEOUT 300)
 
 # The Slurm executor against a real single-node cluster (needs root, slurm-wlm and munge).
-add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/slurm_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(slurm PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
-# Load benchmark of the HTTP API (tests/api_load_bench.cpp): GET /api/studies/{id} from 4 client
+# Load benchmark of the HTTP API (tests/server/api_load_bench.cpp): GET /api/studies/{id} from 4 client
 # threads for 3 s, asserting no errors only (exit code); speed figures are recorded separately.
-add_executable(api_load_bench api_load_bench.cpp)
+add_executable(api_load_bench server/api_load_bench.cpp)
 target_link_libraries(api_load_bench PRIVATE wetsweep_server PkgConfig::HTTPLIB)
 target_include_directories(api_load_bench PRIVATE ${CMAKE_SOURCE_DIR})
 add_test(NAME api_load_bench COMMAND api_load_bench --seconds 3 --threads 4)
 set_tests_properties(api_load_bench PROPERTIES LABELS bench TIMEOUT 60)
 
 # The web dashboard in headless Chromium against a daemon with a small finished study.
-add_test(NAME web_e2e COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web_e2e_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+add_test(NAME web_e2e COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/web_e2e_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(web_e2e PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
 # `wetsweep report` on a finished smoke study: report.md, PNGs, CSVs; bad input refused.
-add_test(NAME report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+add_test(NAME report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/report_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(report PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
 # The daemon through the Slurm executor on a private single-node cluster: kill -9 and adoption
 # of queued jobs (by id and by name), no resubmission, the local executor's F_ex, cancel.
-add_test(NAME slurm_daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_daemon_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+add_test(NAME slurm_daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/slurm_daemon_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(slurm_daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 
 # The web page's model (web/src/model.js) under node's built-in test runner: no browser, no npm.
@@ -92,10 +110,10 @@ add_test(NAME web_unit COMMAND node --test ${CMAKE_CURRENT_SOURCE_DIR}/web/model
 set_tests_properties(web_unit PROPERTIES TIMEOUT 60)
 # Store archives end to end: export a finished smoke study, import it into empty stores (CLI and
 # POST /api/import), the same report, fits and API answers; no run computed again; refusals.
-add_test(NAME archive COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/archive_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+add_test(NAME archive COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/archive_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(archive PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
 # The .deb: cpack, then the installed daemon (unpacked, or dpkg -i in CI) started as its
 # systemd unit would, the smoke study through it, SIGTERM and resume, the man page.
-add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/package_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(package PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fuzzes the study-spec parser (orchestrator/spec.cpp) with libFuzzer under AddressSanitizer
+# Fuzzes the study-spec parser (orchestrator/spec/spec.cpp) with libFuzzer under AddressSanitizer
 # and UndefinedBehaviorSanitizer for a bounded time. Exits non-zero when the fuzzer finds a
 # crash, a leak, undefined behaviour, a broken invariant (tests/fuzz/spec_fuzz.cpp), a slow
 # input or runaway memory; the input that did it is left in OUT_DIR as crash-*, leak-*, ....
@@ -25,7 +25,7 @@ if ! command -v "$cxx" >/dev/null 2>&1; then
 fi
 
 # ---- build (only when a source, a header or this script changed) ------------------------
-units=(orchestrator/spec.cpp orchestrator/scene_json.cpp engine/scene.cpp orchestrator/estimator.cpp tests/fuzz/spec_fuzz.cpp)
+units=(orchestrator/spec/spec.cpp orchestrator/spec/scene_json.cpp engine/scene.cpp orchestrator/measure/estimator.cpp tests/fuzz/spec_fuzz.cpp)
 flags=(-std=c++17 -O1 -gline-tables-only -fno-omit-frame-pointer -fno-math-errno -ffp-contract=off
        -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -I"$src")
 stamp=$( { echo "$cxx ${flags[*]}"; cat "${BASH_SOURCE[0]}";

@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "orchestrator/spec.hpp"
+#include "orchestrator/spec/spec.hpp"
 
 using namespace wetsweep;
 

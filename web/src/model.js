@@ -111,7 +111,7 @@ function constant(fit, name) {
 }
 const val = (c) => (c && isNum(c.value) ? c.value : null);
 
-// GET /api/studies/{id}/fit answers with the fit report itself (server/fit_json.hpp: models,
+// GET /api/studies/{id}/fit answers with the fit report itself (orchestrator/measure/fit_json.hpp: models,
 // sections, consistency, interpretation, collapse, ...), with studies, points and
 // points_bracketed beside it (server/API.md). Read into what the study view draws:
 //   { sections: [{key, title, caption, xLabel, points: [{x, F_ex, lo, hi}], line: [{x, y}]}],
@@ -269,7 +269,7 @@ function collapseOf(d, sections, studyPoints) {
   return [...groups.entries()].map(([label, points]) => ({ label, points }));
 }
 
-// The finite-size models (the fit report's finite_size, server/fit_json.hpp): per section of
+// The finite-size models (the fit report's finite_size, orchestrator/measure/fit_json.hpp): per section of
 // L, F_ex L against x = 1/L at the points the fit used (their interval [lo L, hi L] from the
 // study's points, else y -+ 1.96 sigma), the chosen curve with its 95% band, c0 and the verdict:
 //   [{ key, title, caption, chosen, c0: {value, error, lo95, hi95} | null, dependsOnL,

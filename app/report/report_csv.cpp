@@ -1,0 +1,66 @@
+#include "app/report/report_csv.hpp"
+
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "app/report/report_format.hpp"
+#include "orchestrator/views/store_csv.hpp"
+
+namespace wetsweep::app::report {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double run_C_f(const RunRow& r) {
+    if (r.summary_json.empty()) return kNaN;
+    try {
+        const nlohmann::json s = nlohmann::json::parse(r.summary_json);
+        if (s.is_object() && s.contains("C_f") && s["C_f"].is_number()) return s["C_f"].get<double>();
+    } catch (const std::exception&) {
+    }
+    return kNaN;
+}
+
+}  // namespace
+
+std::string points_csv(const ReportData& rep) {
+    CsvWriter w(with_columns(point_csv_columns(), {"study_id", "F_ex_L_lo", "F_ex_L_hi", "rel_half_width", "tolerance",
+                                                   "C_f", "C_f_runs", "in_fits", "same_as", "message"}));
+    for (const StudyInfo& s : rep.studies)
+        for (std::size_t i : s.points) {
+            const PointInfo& pi = rep.points[i];
+            const PointRow& p = pi.row;
+            point_csv_fields(w, p);
+            const bool known = finite(p.F_ex);
+            w.integer(s.row.id).number(known ? p.lo * p.L : kNaN).number(known ? p.hi * p.L : kNaN);
+            w.number(rel_half_width(p)).number(pi.tolerance).number(pi.C_f).integer(pi.n_C_f).boolean(pi.fitted);
+            if (pi.same_as)
+                w.integer(pi.same_as);
+            else
+                w.empty();
+            w.text(p.message);
+            w.end_row();
+        }
+    return w.str();
+}
+
+std::string runs_csv(const ReportData& rep) {
+    CsvWriter w(with_columns(
+        run_csv_columns(), {"study_id", "failures", "started_at", "finished_at", "C_f", "engine_version", "verdict"}));
+    for (const StudyInfo& s : rep.studies)
+        for (std::size_t i : s.points) {
+            const PointInfo& pi = rep.points[i];
+            for (const RunRow& r : pi.runs) {
+                run_csv_fields(w, pi.row.id, r);
+                w.integer(s.row.id).integer(r.failures);
+                w.number(r.started_at > 0 ? r.started_at : kNaN).number(r.finished_at > 0 ? r.finished_at : kNaN);
+                w.number(run_C_f(r)).text(r.engine_version).text(r.verdict);
+                w.end_row();
+            }
+        }
+    return w.str();
+}
+
+}  // namespace wetsweep::app::report

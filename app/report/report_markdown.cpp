@@ -1,0 +1,442 @@
+#include "app/report/report_markdown.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "app/report/report_format.hpp"
+#include "app/report/report_views.hpp"
+
+namespace wetsweep::app::report {
+
+namespace {
+
+std::string constant_row(const FitConstant& c) {
+    if (!c.identified) return "| " + markdown_cell(c.name) + " | not identified | " + kDash + " | " + kDash + " |\n";
+    std::string plain = finite(c.std_error_plain) ? significant(c.std_error_plain, 2) : kDash;
+    if (c.has_error)
+        return "| " + markdown_cell(c.name) + " | " + value_with_error(c.value, c.std_error) + " | " +
+               interval(c.lo95, c.hi95) + " | " + plain + " |\n";
+    return "| " + markdown_cell(c.name) + " | " + significant(c.value, 5) + " (no error: no degree of freedom) | " +
+           kDash + " | " + plain + " |\n";
+}
+
+const char* kConstantHeader =
+    "| constant | value "
+    "\xC2\xB1"
+    " error | 95% interval | error from the stated intervals alone |\n"
+    "|---|---|---|---|\n";
+
+std::string fit_stats(const Fit& f) {
+    std::ostringstream o;
+    if (!f.solved) {
+        o << "Not fitted (" << f.n_used << " points used).";
+        return o.str();
+    }
+    o << f.n_used << " points, " << f.dof << (f.dof == 1 ? " degree" : " degrees") << " of freedom; ";
+    if (f.dof > 0)
+        o << "chi2/dof = " << significant(f.chi2_red, 3) << " (p = " << significant(f.p_fit, 2)
+          << " if the stated intervals were exact; "
+          << "errors scaled by max(1, sqrt(chi2/dof)) = " << significant(f.error_scale, 3) << ")";
+    else
+        o << "an exact fit through the points";
+    o << "; R^2 = " << (f.r2_defined ? significant(f.r2, 4) : std::string(kDash) + " (F_ex L has no spread)") << ".";
+    return o.str();
+}
+
+void write_fit(std::ostringstream& md, const Fit& f) {
+    md << "Model: `" << f.formula << "`. " << fit_stats(f) << "\n\n";
+    if (!f.constants.empty()) {
+        md << kConstantHeader;
+        for (const FitConstant& c : f.constants) md << constant_row(c);
+        md << '\n';
+    }
+    if (!f.message.empty()) md << "> " << f.message << "\n\n";
+}
+
+std::string md_point_table_header() {
+    return "| point | L | h | E_cb | s_cb | N | F_ex | 95% interval | F_ex L | 95% interval | half-width / F_ex "
+           "(tolerance) | w | runs | undecided | CPU s | status: stop reason |\n"
+           "|---:|---:|---:|---:|---:|---:|---:|---|---:|---|---|---:|---:|---:|---:|---|\n";
+}
+
+std::string md_point_row(const ReportData& rep, const PointInfo& pi) {
+    const PointRow& p = pi.row;
+    const double rh = rel_half_width(p);
+    std::string tol = finite(rh) ? fixed(100 * rh, 1) + "%" : std::string(kDash);
+    if (finite(pi.tolerance)) tol += " (" + significant(100 * pi.tolerance, 3) + "%)";
+    std::string status = p.status + (p.stop_reason.empty() ? "" : ": " + p.stop_reason);
+    if (pi.same_as) {
+        const auto it = rep.point_index.find(pi.same_as);
+        const bool fitted = it != rep.point_index.end() && rep.points[it->second].fitted;
+        status += (fitted ? "; the fits use point " : "; same runs as point ") + std::to_string(pi.same_as);
+    }
+    if (!p.message.empty() && p.status != "complete") status += " (" + p.message + ")";
+    std::ostringstream o;
+    o << "| " << p.id << " | " << significant(p.L, 6) << " | " << significant(p.h, 6) << " | " << significant(p.E_cb, 6)
+      << " | " << significant(p.s_cb, 6) << " | " << p.N << " | " << value_in(p.F_ex, p.lo, p.hi) << " | "
+      << interval(p.lo, p.hi) << " | " << value_in(p.F_ex * p.L, p.lo * p.L, p.hi * p.L) << " | "
+      << interval(p.lo * p.L, p.hi * p.L) << " | " << tol << " | " << significant(p.w, 3) << " | " << p.runs << " | "
+      << p.undecided << " | " << fixed(p.cpu_s, 1) << " | " << markdown_cell(status) << " |\n";
+    return o.str();
+}
+
+std::string md_image(const std::string& alt, const std::string& file) {
+    return "![" + alt + "](plots/" + file + ")\n\n";
+}
+
+// The title, where the data come from, the units.
+void write_header(std::ostringstream& md, const ReportData& rep, const ReportOutput& out) {
+    std::string names;
+    for (const StudyInfo& s : rep.studies)
+        names += (names.empty() ? "" : ", ") + std::to_string(s.row.id) + " " + s.row.name;
+    md << "# wetsweep report: " << names << "\n\n";
+    md << "- Generated: " << out.generated_at << " by wetsweep " << WETSWEEP_VERSION << "\n";
+    md << "- Database: `" << out.db_abs << "` (read-only, one consistent snapshot)\n";
+    md << "- Command: `" << out.command << "`\n";
+    std::set<std::string> engines;
+    for (const auto& [id, r] : rep.runs)
+        if (!r.engine_version.empty()) engines.insert(r.engine_version);
+    if (!engines.empty()) {
+        std::string e;
+        for (const std::string& v : engines) e += (e.empty() ? "" : ", ") + v;
+        md << "- Engine version of the runs: " << e << "\n";
+    }
+    md << "- Units: lengths in particle diameters d, forces in m g, energies in m g d, time in (d/g)^1/2.\n\n";
+}
+
+// The studies and, folded, their specs.
+void write_studies(std::ostringstream& md, const ReportData& rep) {
+    md << "## Studies\n\n| id | name | status | points complete / total | submitted | finished | message |\n"
+          "|---:|---|---|---|---|---|---|\n";
+    for (const StudyInfo& s : rep.studies) {
+        int done = 0;
+        for (std::size_t i : s.points) done += rep.points[i].row.status == "complete";
+        md << "| " << s.row.id << " | " << markdown_cell(s.row.name) << " | " << s.row.status << " | " << done << " / "
+           << s.points.size() << " | " << utc_time(s.row.created_at) << " | " << utc_time(s.row.finished_at) << " | "
+           << markdown_cell(s.row.message) << " |\n";
+    }
+    md << "\n";
+    for (const StudyInfo& s : rep.studies) {
+        md << "<details><summary>Spec of study " << s.row.id << " (" << markdown_cell(s.row.name)
+           << ") as submitted: spec-" << s.row.id << ".json</summary>\n\n";
+        if (s.row.spec_json.size() <= 20000) {
+            std::string spec = s.row.spec_json;
+            // A fence longer than any run of backticks inside.
+            std::size_t longest = 0, run = 0;
+            for (char ch : spec) {
+                run = ch == '`' ? run + 1 : 0;
+                longest = std::max(longest, run);
+            }
+            const std::string fence(std::max<std::size_t>(3, longest + 1), '`');
+            md << fence << "json\n" << spec << (spec.empty() || spec.back() != '\n' ? "\n" : "") << fence << "\n\n";
+        } else {
+            md << "(" << s.row.spec_json.size() << " bytes: see the file.)\n\n";
+        }
+        md << "</details>\n\n";
+    }
+}
+
+// How many points, runs and CPU seconds, and when.
+void write_summary(std::ostringstream& md, const ReportData& rep) {
+    int distinct = 0, fitted = 0;
+    for (const PointInfo& pi : rep.points) {
+        distinct += pi.same_as == 0;
+        fitted += pi.fitted;
+    }
+    const RunTotals t = run_totals(rep);
+    md << "## Summary\n\n";
+    md << "- Points: " << rep.points.size() << " in the studies";
+    if (distinct < static_cast<int>(rep.points.size()))
+        md << ", " << distinct
+           << " distinct (a point repeated by another study with the same seed shares its runs and enters the fits "
+              "once)";
+    md << "; " << fitted << " complete and given to the fits, " << rep.fits.points_used
+       << " used by the naive and master models.\n";
+    md << "- Runs: " << rep.runs.size() << " distinct runs: " << t.done << " done (" << t.flowing << " flowing, "
+       << t.arrested << " arrested, " << t.undecided << " undecided), " << t.failed << " failed"
+       << (t.other ? ", " + std::to_string(t.other) + " queued, running or canceled" : std::string()) << ".\n";
+    md << "- CPU time: " << duration(t.cpu_s)
+       << " over the distinct runs (a run shared by points or studies counted once";
+    if (t.point_cpu_s > t.cpu_s * (1 + 1e-9) + 1e-9)
+        md << "; the points' own totals add up to " << duration(t.point_cpu_s);
+    md << ").\n";
+    if (t.first_start > 0) {
+        md << "- Wall time: first run started " << utc_time(t.first_start) << ", last run finished "
+           << (t.last_end > 0 ? utc_time(t.last_end) : std::string("(none yet)"));
+        if (t.last_end >= t.first_start) md << " (span " << duration(t.last_end - t.first_start) << ")";
+        md << ".\n\n";
+    } else {
+        md << "- Wall time: no run has started yet.\n\n";
+    }
+}
+
+// What is surprising (report_views.hpp).
+void write_notes(std::ostringstream& md, const ReportData& rep, const ReportOutput& out,
+                 const std::vector<std::string>& plot_notes) {
+    std::vector<std::string> notes = make_notes(rep, out.plot_errors);
+    notes.insert(notes.end(), plot_notes.begin(), plot_notes.end());
+    md << "## Notes\n\n";
+    if (notes.empty()) md << "Nothing unexpected: every section behaves as the theory says at this precision.\n\n";
+    for (const std::string& n : notes) md << "- " << n << "\n";
+    if (!notes.empty()) md << "\n";
+}
+
+// The table of points, per study.
+void write_points(std::ostringstream& md, const ReportData& rep) {
+    md << "## Points\n\nF_ex with its 95% interval (the estimator's credible interval), F_ex L with [lo L, hi L], "
+          "w the width of the step P(flow | F) in units of F, half-width = (hi - lo) / 2 against the requested "
+          "tolerance. All in points.csv.\n\n";
+    for (const StudyInfo& s : rep.studies) {
+        md << "### Study " << s.row.id << ": " << s.row.name << "\n\n" << md_point_table_header();
+        for (std::size_t i : s.points) md << md_point_row(rep, rep.points[i]);
+        md << "\n";
+    }
+}
+
+// The models' constants, their consistency and what they mean.
+void write_constants(std::ostringstream& md, const ReportData& rep) {
+    const FitReport& fr = rep.fits;
+    md << "## Fitted constants\n\nWeighted least squares on y = F_ex L with sigma = (hi - lo) L / (2 x 1.96); "
+          "the error is the covariance error scaled by max(1, sqrt(chi2/dof)), so never below what the stated "
+          "intervals give, and the error from the stated intervals alone is shown beside it; the 95% interval is "
+          "the wider of the stated intervals' (+-1.96 of that error) and the scatter's (Student's t at the fit's "
+          "degrees of freedom) (orchestrator/measure/fits.hpp). "
+       << fr.points_used << " of " << fr.points_given << " points used.\n\n";
+    if (!fr.excluded.empty()) {
+        md << "Excluded:\n\n";
+        for (const std::string& e : fr.excluded) md << "- " << e << "\n";
+        md << "\n";
+    }
+    for (const char* model : {"naive", "master"}) {
+        const Fit* f = fr.find(model);
+        if (!f) continue;
+        md << "### " << (std::string(model) == "naive" ? "Naive" : "Master") << " model\n\n";
+        write_fit(md, *f);
+    }
+    md << "### Consistency of the naive model\n\n" << fr.consistency.verdict << ".\n\n";
+    if (fr.consistency.compared) {
+        const Consistency& c = fr.consistency;
+        md << "| chi2/dof naive | chi2/dof master | F (one extra constant) | p_F | delta chi2 | p (delta chi2) | "
+              "p_fit naive | p_fit master |\n|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+           << "| " << significant(c.chi2_red_naive, 3) << " | " << significant(c.chi2_red_master, 3) << " | "
+           << (c.F == std::numeric_limits<double>::infinity() ? std::string(kInfinity) : significant(c.F, 3)) << " | "
+           << significant(c.p_F, 2) << " | " << significant(c.delta_chi2, 3) << " | " << significant(c.p_delta_chi2, 2)
+           << " | " << significant(c.p_fit_naive, 2) << " | " << significant(c.p_fit_master, 2) << " |\n\n";
+    }
+    const Interpretation& in = fr.interpretation;
+    md << "### Interpretation\n\na = 4 nu / C_f and b = 2 C_U dh / C_f, read off the master model's a~ and b~ "
+          "(engine/MODEL.md).\n\n";
+    if (in.available) {
+        md << kConstantHeader;
+        FitConstant nu = in.nu, cu = in.CU_dh;
+        nu.name = "nu (stated C_f = " + significant(in.C_f, 3) + ")";
+        cu.name = "C_U dh (stated C_f = " + significant(in.C_f, 3) + ")";
+        md << constant_row(nu) << constant_row(cu);
+        if (in.n_C_f_measured > 0) {
+            FitConstant c = in.C_f_measured, n2 = in.nu_measured, c2 = in.CU_dh_measured;
+            c.name = "C_f measured (" + std::to_string(in.n_C_f_measured) + " points)";
+            n2.name = "nu (measured C_f)";
+            c2.name = "C_U dh (measured C_f)";
+            md << constant_row(c) << constant_row(n2) << constant_row(c2);
+        }
+        md << "\n";
+    }
+    if (!in.message.empty()) md << "> " << in.message << "\n\n";
+}
+
+// The collapse plot.
+void write_collapse(std::ostringstream& md, bool collapse_drawn) {
+    md << "## Collapse\n\n";
+    if (collapse_drawn)
+        md << md_image("measured F_ex L against the predictions of the master and naive models", "collapse.png")
+           << "Measured F_ex L (95% interval) against each model's fitted prediction; on the diagonal when the model "
+              "holds. Data: plots/collapse.dat.\n\n";
+    else
+        md << "No collapse plot: neither model predicts any point (see the models' messages above).\n\n";
+}
+
+// Each section: its plot, the theory's expectation, its fit.
+void write_sections(std::ostringstream& md, const std::vector<SectionPlot>& sections) {
+    md << "## Sections\n\n";
+    if (sections.empty())
+        md << "No section: no two complete points differ in exactly one parameter (the others held fixed).\n\n";
+    for (const SectionPlot& sp : sections) {
+        const Fit& f = *sp.fit;
+        const SectionInfo& s = f.section;
+        md << "### Section " << section_letter(s.varied) << ": " << s.varied << " varied (" << fixed_text(s, false)
+           << ")\n\n";
+        if (!sp.name.empty() && sp.drawn) md << md_image("F_ex L against " + s.varied, sp.name + ".png");
+        md << section_theory(s.varied) << ". " << s.varied << " from " << significant(s.x_min, 4) << " to "
+           << significant(s.x_max, 4) << ".\n\n";
+        write_fit(md, f);
+        if (s.varied == "L") {
+            md << "Weighted mean of F_ex L: "
+               << (s.mean.identified
+                       ? value_with_error(s.mean.value, s.mean.has_error ? s.mean.std_error : s.mean.std_error_plain) +
+                             (s.mean.has_error ? ", 95% interval " + interval(s.mean.lo95, s.mean.hi95)
+                                               : std::string(" (error from the stated intervals alone)"))
+                       : std::string(kDash))
+               << ". " << s.slope_verdict << ".\n\n";
+        }
+    }
+}
+
+// Finite size: the 1/L models of each section of L, the same sections at several L side by
+// side, the master fit at the largest L alone and on all points, C_f against L.
+void write_finite_size(std::ostringstream& md, const ReportData& rep, const PlotSet& plots) {
+    const FitReport& fr = rep.fits;
+    const std::vector<SectionAtSizes> pairs = sections_at_sizes(fr);
+    if (fr.finite_size.empty() && pairs.empty() && rep.n_L_values < 2) return;
+    md << "## Finite size\n\n";
+    if (fr.finite_size.empty())
+        md << "No section of L (points with the same h, E_cb, s_cb at several L): no finite-size model.\n\n";
+    else
+        md << "Each section of L is fitted with F_ex L = c0 + c1 / L and with F_ex L = c0 + c1 / L + c2 / L^2; "
+              "the second is chosen when the F-test of c2 = 0 (nested models, F(1, dof of the second)) rejects "
+              "it at the level "
+           << significant(fr.finite_size.front().test_level, 2)
+           << ", which needs three L values and one point more than its three constants. c0 is F_ex L "
+              "extrapolated to L = infinity, with the errors and 95% intervals of the other fits. The theory "
+              "says F_ex L does not depend on L (c1 = c2 = 0).\n\n";
+    for (std::size_t i = 0; i < fr.finite_size.size(); ++i) {
+        const FiniteSizeFit& fs = fr.finite_size[i];
+        md << "### F_ex L against 1/L (" << fixed_text(fs.linear.section, false) << ")\n\n";
+        if (i < plots.finite_size.size() && plots.finite_size[i].drawn)
+            md << md_image("F_ex L against 1/L with the finite-size fit and its 95% band",
+                           plots.finite_size[i].name + ".png")
+               << "The chosen model (red) with its 95% band, the other dashed. Data: plots/"
+               << plots.finite_size[i].name << ".dat and -band.dat.\n\n";
+        md << fs.n_L_values << " values of L from " << significant(fs.L_min, 4) << " to " << significant(fs.L_max, 4)
+           << ".\n\n";
+        md << "#### 1/L model\n\n";
+        write_fit(md, fs.linear);
+        md << "#### 1/L^2 model\n\n";
+        write_fit(md, fs.quadratic);
+        const FitConstant& c0 = fs.c0();
+        md << "**Chosen: " << fs.choice << ".** c0 (L = infinity) = "
+           << (c0.has_error ? value_with_error(c0.value, c0.std_error) + ", 95% interval " + interval(c0.lo95, c0.hi95)
+               : c0.identified ? significant(c0.value, 5) + " (no error)"
+                               : std::string("not identified"))
+           << ".\n\n**Does F_ex L depend on L?** " << fs.verdict << ".\n\n";
+    }
+    if (!pairs.empty()) {
+        md << "### Sections at several sizes\n\nThe same section (the same fixed parameters but L) fitted at each "
+              "L; the theory has F_ex L independent of L, so slope and intercept should agree between sizes.\n\n"
+           << "| section | fixed | L | points | intercept " << kPlusMinus << " error | 95% interval | slope "
+           << kPlusMinus << " error | 95% interval | chi2/dof |\n|---|---|---:|---:|---|---|---|---|---:|\n";
+        for (const SectionAtSizes& g : pairs)
+            for (const Fit* f : g.by_L) {
+                const FitConstant* ic = f->constant("intercept");
+                const FitConstant* sl = f->constant("slope");
+                auto cell = [](const FitConstant* c) {
+                    if (!c || !c->identified) return std::string("not identified | ") + kDash;
+                    if (!c->has_error) return significant(c->value, 5) + " (no error) | " + kDash;
+                    return value_with_error(c->value, c->std_error) + " | " + interval(c->lo95, c->hi95);
+                };
+                md << "| " << section_letter(g.varied) << " " << g.varied << " | " << markdown_cell(g.fixed_but_L)
+                   << " | " << significant(section_L(*f), 4) << " | " << f->n_used << " | " << cell(ic) << " | "
+                   << cell(sl) << " | " << (f->dof > 0 ? significant(f->chi2_red, 3) : std::string(kDash)) << " |\n";
+            }
+        md << "\n";
+    }
+    if (rep.n_L_values >= 2) {
+        md << "### Master fit at the largest L alone and on all points\n\n"
+           << "| points | n | a~ | chi | b~ | chi2/dof | consistency of the naive model |\n"
+              "|---|---:|---|---|---|---:|---|\n";
+        auto row = [&](const std::string& what, const FitReport& r) {
+            const Fit* m = r.find("master");
+            auto k = [&](const char* name) {
+                const FitConstant* c = m ? m->constant(name) : nullptr;
+                if (!c || !c->identified) return std::string("not identified");
+                return c->has_error ? value_with_error(c->value, c->std_error) : significant(c->value, 5);
+            };
+            md << "| " << what << " | " << (m ? m->n_used : 0) << " | " << k("a~") << " | " << k("chi") << " | "
+               << k("b~") << " | " << (m && m->dof > 0 ? significant(m->chi2_red, 3) : std::string(kDash)) << " | "
+               << markdown_cell(r.consistency.verdict) << " |\n";
+        };
+        row("L = " + significant(rep.largest_L, 4) + " alone", rep.fits_largest_L);
+        row("all (" + std::to_string(rep.n_L_values) + " values of L)", fr);
+        md << "\n";
+        const Fit* ml = rep.fits_largest_L.find("master");
+        if (ml && !ml->message.empty()) md << "> At L = " << significant(rep.largest_L, 4) << ": " << ml->message << "\n\n";
+        md << "### Measured C_f against L\n\n";
+        if (plots.C_f_L)
+            md << md_image("measured C_f against L", "C_f-L.png")
+               << "C_f of every fitted point (mean of its flowing runs nearest F_ex) against L; the dashed line is the "
+                  "stated C_f of the interpretation. Data: plots/C_f-L.dat.\n\n";
+        else
+            md << "No fitted point has a measured C_f.\n\n";
+    }
+}
+
+// E_y(t) of the runs and, folded, the runs of every point.
+void write_runs(std::ostringstream& md, const ReportData& rep, const std::vector<EyPage>& ey) {
+    md << "## Runs\n\nE_y(t) / N of every finished run (log scale): flowing blue, arrested red, undecided grey. "
+          "Runs in runs.csv.\n\n";
+    if (ey.empty()) md << "No finished run with an E_y series yet.\n\n";
+    for (const EyPage& p : ey)
+        if (p.drawn) md << md_image("E_y(t)/N of the runs", p.name + ".png");
+    for (const StudyInfo& s : rep.studies) {
+        for (std::size_t i : s.points) {
+            const PointInfo& pi = rep.points[i];
+            int n[3] = {0, 0, 0};
+            for (const RunRow& r : pi.runs)
+                if (r.status == "done") ++n[r.outcome == "flowing" ? 0 : r.outcome == "arrested" ? 1 : 2];
+            md << "<details><summary>Study " << s.row.id << ", " << markdown_cell(point_name(pi.row)) << ": "
+               << pi.runs.size() << " runs (" << n[0] << " flowing, " << n[1] << " arrested, " << n[2]
+               << " undecided)</summary>\n\n";
+            std::vector<const RunRow*> rs;
+            for (const RunRow& r : pi.runs) rs.push_back(&r);
+            std::sort(rs.begin(), rs.end(),
+                      [](const RunRow* a, const RunRow* b) { return a->F != b->F ? a->F < b->F : a->id < b->id; });
+            if (!rs.empty()) {
+                md << "| run | F | outcome | t_end | t_decided | CPU s | round "
+                      "|\n|---:|---:|---|---:|---:|---:|---:|\n";
+                for (const RunRow* r : rs) {
+                    const bool d = r->status == "done";
+                    md << "| " << r->id << " | " << significant(r->F, 5) << " | "
+                       << (d ? r->outcome
+                             : r->status + (r->stop_reason.empty() ? "" : ": " + markdown_cell(r->stop_reason)))
+                       << " | " << (d ? significant(r->t_end, 4) : kDash) << " | "
+                       << (d && r->outcome != "undecided" ? significant(r->t_decided, 4) : kDash) << " | "
+                       << fixed(r->cpu_s, 1) << " | " << r->round << " |\n";
+                }
+                md << "\n";
+            }
+            md << "</details>\n\n";
+        }
+    }
+}
+
+// The files written beside report.md.
+void write_files(std::ostringstream& md, const ReportData& rep) {
+    md << "## Files\n\n- `report.md` this report\n- `points.csv` one row per point (in_fits: given to the fits; "
+          "same_as: the point standing for it)\n- `runs.csv` one row per (point, run)\n- `fits.json` the fit report "
+          "(as GET /api/studies/{id}/fit)\n";
+    for (const StudyInfo& s : rep.studies)
+        md << "- `spec-" << s.row.id << ".json` the spec of study " << s.row.id << "\n";
+    md << "- `plots/` the PNGs with their gnuplot scripts and data: `cd plots && gnuplot NAME.gp` redraws NAME.png\n"
+          "- `report-files.txt` the files written (removed and rewritten by the next report into this directory)\n";
+}
+
+}  // namespace
+
+std::string make_markdown(const ReportData& rep, const ReportOutput& out, const PlotSet& plots) {
+    std::ostringstream md;
+    write_header(md, rep, out);
+    write_studies(md, rep);
+    write_summary(md, rep);
+    write_notes(md, rep, out, plots.notes);
+    write_points(md, rep);
+    write_constants(md, rep);
+    write_collapse(md, plots.collapse);
+    write_sections(md, plots.sections);
+    write_finite_size(md, rep, plots);
+    write_runs(md, rep, plots.ey);
+    write_files(md, rep);
+    return md.str();
+}
+
+}  // namespace wetsweep::app::report

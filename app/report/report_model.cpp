@@ -1,0 +1,107 @@
+#include "app/report/report_model.hpp"
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
+#include "app/report/report_format.hpp"
+#include "orchestrator/views/fit_points.hpp"
+#include "orchestrator/views/measured_cf.hpp"
+
+namespace wetsweep::app::report {
+
+using nlohmann::json;
+
+double rel_half_width(const PointRow& p) {
+    if (!(finite(p.F_ex) && finite(p.lo) && finite(p.hi) && p.F_ex > 0))
+        return std::numeric_limits<double>::quiet_NaN();
+    return (p.hi - p.lo) / 2 / p.F_ex;
+}
+bool bracketed_interval(const PointRow& p) {
+    return p.bracketed && finite(p.F_ex) && finite(p.lo) && finite(p.hi) && p.lo > 0;
+}
+
+std::string point_params(const PointRow& p) {
+    return "L = " + significant(p.L, 6) + ", h = " + significant(p.h, 6) + ", E_cb = " + significant(p.E_cb, 6) +
+           ", s_cb = " + significant(p.s_cb, 6);
+}
+std::string point_name(const PointRow& p) { return "point " + std::to_string(p.id) + " (" + point_params(p) + ")"; }
+
+namespace {
+
+double requested_tolerance(const PointRow& p) {
+    try {
+        const json pj = json::parse(p.point_json);
+        if (pj.contains("estimator") && pj["estimator"].contains("tolerance") &&
+            pj["estimator"]["tolerance"].is_number())
+            return pj["estimator"]["tolerance"].get<double>();
+    } catch (const std::exception&) {
+    }
+    return std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
+
+ReportData load_report(Store& store, const std::vector<std::int64_t>& ids) {
+    ReportData rep;
+    store.transaction([&] {
+        for (const std::int64_t id : ids) {
+            auto s = store.study(id);
+            if (!s) {
+                std::string known;
+                for (const StudyRow& k : store.studies()) known += (known.empty() ? "" : ", ") + std::to_string(k.id);
+                throw ReportInputError("no study " + std::to_string(id) + " in " + store.path() +
+                                       (known.empty() ? " (it holds no studies)" : " (its studies: " + known + ")"));
+            }
+            StudyInfo si;
+            si.row = *s;
+            for (PointRow& p : store.points(id)) {
+                if (rep.point_index.count(p.id)) continue;  // cannot happen: a point has one study
+                PointInfo pi;
+                pi.row = p;
+                pi.study_id = id;
+                pi.runs = store.point_runs(p.id);
+                std::sort(pi.runs.begin(), pi.runs.end(), [](const RunRow& a, const RunRow& b) { return a.id < b.id; });
+                for (const RunRow& r : pi.runs) rep.runs.emplace(r.id, r);
+                pi.tolerance = requested_tolerance(p);
+                const MeasuredCf m = measured_C_f(pi.runs, p.F_ex);
+                pi.C_f = m.C_f;
+                pi.n_C_f = m.runs;
+                rep.point_index[p.id] = rep.points.size();
+                si.points.push_back(rep.points.size());
+                rep.points.push_back(std::move(pi));
+            }
+            rep.studies.push_back(std::move(si));
+        }
+    });
+
+    std::vector<PointRow> rows;
+    std::vector<double> C_f;
+    for (const PointInfo& pi : rep.points) {
+        rows.push_back(pi.row);
+        C_f.push_back(pi.C_f);
+    }
+    const FitSelection sel = select_fit_points(rows, C_f);
+    for (std::size_t i = 0; i < rep.points.size(); ++i) {
+        PointInfo& pi = rep.points[i];
+        pi.fitted = sel.fitted[i];
+        pi.same_as = sel.stands_for[i] != pi.row.id ? sel.stands_for[i] : 0;
+    }
+    rep.fits = fit_all(sel.points, FitOptions{});
+
+    std::vector<double> Ls;
+    for (const FitPoint& p : sel.points)
+        if (finite(p.L) && p.L > 0) Ls.push_back(p.L);
+    std::sort(Ls.begin(), Ls.end());
+    Ls.erase(std::unique(Ls.begin(), Ls.end()), Ls.end());
+    rep.n_L_values = static_cast<int>(Ls.size());
+    if (rep.n_L_values >= 2) {
+        rep.largest_L = Ls.back();
+        std::vector<FitPoint> largest;
+        for (const FitPoint& p : sel.points)
+            if (p.L == rep.largest_L) largest.push_back(p);
+        rep.fits_largest_L = fit_all(largest, FitOptions{});
+    }
+    return rep;
+}
+
+}  // namespace wetsweep::app::report

@@ -1,0 +1,87 @@
+// The job manager: turns the store's studies into engine runs and their results into F_ex
+// estimates. It keeps almost nothing in memory: every decision is read from and written to
+// the store, one transaction per state change, so a daemon killed at any moment continues
+// where it was when started again (recover()).
+//
+// ## How a point advances (deterministically)
+// A point proceeds in rounds. In round r the estimator proposes `batch` amplitudes at once
+// (orchestrator/measure/estimator.hpp: the first the most informative, each further one chosen as if
+// the earlier outcomes were known), one run each; round r + 1 is proposed only when every run
+// of round r has finished, from all finished runs of the point in a canonical order. The runs
+// of a point therefore do not depend on which worker was free when, how many workers there
+// are, or how often the daemon was restarted: the same spec gives the same runs and the same
+// F_ex (the one exception: a CPU budget that binds, since CPU time is measured). Workers stay
+// busy by working on several points, and several studies, at once.
+//
+// ## Runs
+// A run is started as a job of the executor (a child process, or a Slurm batch job) in its own
+// directory with scene.json. A job that ends badly (engine error, killed, timed out) is
+// retried up to max_failures times — resumed from its last checkpoint when killed or timed
+// out, from the start after an engine error (its checkpoint is not trusted then) — and then
+// marked failed with its reason; a point with a failed run is marked failed (its study goes
+// on with its other points). Identical runs (same scene, seed, judging, engine version) are
+// computed once: a point asking for a run another point already has shares it.
+//
+// ## Recovery (on start)
+// Runs recorded as running: those the executor still follows (Slurm) are adopted; for the
+// others, a complete result.json in the run's directory (the child finished while the daemon
+// was down) is recorded as is, and the rest go back to the queue, to be resumed from their
+// checkpoints. A finished run is never run again.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <set>
+#include <string>
+
+#include "orchestrator/store/archive.hpp"
+#include "engine/version.hpp"
+#include "orchestrator/executors/executor.hpp"
+#include "orchestrator/spec/spec.hpp"
+#include "orchestrator/store/store.hpp"
+
+namespace wetsweep {
+
+struct DaemonOptions {
+    int max_failures = 3;      // bad endings of one run before it is marked failed
+    double run_timeout_s = 0;  // wall-clock limit of one attempt (<= 0: none)
+    std::string engine_version = kEngineVersion;  // part of every run key
+};
+
+struct DaemonStats {
+    std::atomic<int> workers{0}, busy{0}, queued{0};
+};
+
+class Daemon {
+public:
+    Daemon(Store& store, Executor& executor, DaemonOptions opt = {});
+    // Call once before the first tick: adopts or requeues what an earlier daemon left running.
+    void recover();
+    // One pass: collect finished jobs, cancel unwanted ones, advance points, start runs.
+    // Returns true when something changed.
+    bool tick();
+    const DaemonStats& stats() const { return stats_; }
+
+private:
+    void finish(const Finished& f);
+    void advance(const PointRow& p);
+    void start(const RunRow& r);
+    const PointSpec& spec_of(const PointRow& p);
+
+    Store& store_;
+    Executor& exec_;
+    DaemonOptions opt_;
+    DaemonStats stats_;
+    std::set<std::int64_t> in_flight_;    // run ids the executor is running for us
+    std::set<std::int64_t> canceling_;    // of those, asked to stop
+    std::set<std::int64_t> dirty_;        // points to look at in the next pass
+    bool all_dirty_ = true;
+    std::map<std::int64_t, PointSpec> specs_;  // parsed point_json, by point id
+    ImportWatch imports_;                      // an import makes every point worth a look
+};
+
+// The key that identifies a run: a hash of what determines its result.
+std::string run_key(const std::string& scene_json, bool early_stop, const std::string& engine_version);
+
+}  // namespace wetsweep

@@ -1,0 +1,54 @@
+#include "orchestrator/spec/point_json.hpp"
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "orchestrator/spec/scene_json.hpp"
+
+namespace wetsweep {
+
+using nlohmann::json;
+
+std::string point_spec_json(const PointSpec& p) {
+    const EstimatorSettings& s = p.settings;
+    json j = {{"scene", scene_to_input_json(p.scene)},
+              {"estimator",
+               {{"method", s.method == EstimatorMethod::Adaptive ? "adaptive" : "bisection"},
+                {"F_guess", s.F_guess},
+                {"tolerance", s.tolerance},
+                {"cpu_budget_s", s.cpu_budget_s},
+                {"max_runs", s.max_runs},
+                {"cost_aware", s.cost_aware}}},
+              {"early_stop", p.criterion.early_stop},
+              {"batch", p.batch}};
+    // The seed is a uint64: kept exact as an unsigned JSON integer.
+    j["scene"]["seed"] = p.scene.seed;
+    return j.dump();
+}
+
+PointSpec point_spec_from_json(const std::string& text) {
+    PointSpec p;
+    try {
+        const json j = json::parse(text);
+        json scene = j.at("scene");
+        scene["F"] = 0.0;
+        SceneParse sp = parse_scene(scene);
+        if (!sp.errors.empty()) throw std::runtime_error("stored point has a bad scene: " + format_errors(sp.errors));
+        p.scene = sp.scene;
+        const json& e = j.at("estimator");
+        p.settings.method = e.at("method") == "bisection" ? EstimatorMethod::Bisection : EstimatorMethod::Adaptive;
+        p.settings.F_guess = e.at("F_guess").get<double>();
+        p.settings.tolerance = e.at("tolerance").get<double>();
+        p.settings.cpu_budget_s = e.at("cpu_budget_s").get<double>();
+        p.settings.max_runs = e.at("max_runs").get<int>();
+        // Rows written before cost_aware was a setting ran with the estimator's default.
+        p.settings.cost_aware = e.value("cost_aware", EstimatorSettings{}.cost_aware);
+        p.criterion.early_stop = j.at("early_stop").get<bool>();
+        p.batch = j.at("batch").get<int>();
+    } catch (const json::exception& ex) {
+        throw std::runtime_error(std::string("stored point is damaged: ") + ex.what());
+    }
+    return p;
+}
+
+}  // namespace wetsweep

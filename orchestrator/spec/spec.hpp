@@ -1,0 +1,101 @@
+// Study specs: the JSON a user submits, validated into the list of grid points the daemon
+// estimates F_ex at. The format is documented in studies/SPEC.md and in
+// studies/study.schema.json; every error names its field (a JSON path such as
+// "grid.h.steps", "points[3].h", or "grid (L=10, h=0.5, E_cb=0.375, s_cb=0.0625).h" for a
+// grid point) and the reason. Uses the JSON library's forward header only.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/scene.hpp"
+#include "orchestrator/measure/estimator.hpp"
+#include "orchestrator/measure/outcome.hpp"
+
+namespace wetsweep {
+
+// One grid point: the scene of its runs without F (scene.F = 0; scene.seed is the point's
+// seed, from which the estimator derives each run's seed), how to estimate F_ex there, and
+// how to judge each run.
+struct PointSpec {
+    Scene scene;                 // complete and valid (N, H filled in), F = 0
+    EstimatorSettings settings;  // tolerance, budget, method, F_guess, max_runs
+    CriterionParams criterion;
+    int batch = 2;               // runs proposed together per round (the estimator's k)
+};
+
+// The settings of a point besides its scene: how F_ex is estimated there, how each run is
+// judged, how many runs a round has. One schema, read by the same code with the same errors,
+// for a study spec's protocol and a `wetsweep threshold` point file (studies/SPEC.md, Protocol).
+struct PointSettings {
+    EstimatorSettings estimator;  // its F_guess is set per point by apply_to
+    CriterionParams criterion;
+    int batch = 2;
+    bool F_guess_given = false, F_guess_L_given = false;
+    double F_guess = 0;           // F_guess: the same first amplitude at every point
+    double F_guess_L = 10;        // else F_guess = F_guess_L / L (1 at L = 10, the estimator's own default)
+    // Fills p.settings, p.criterion and p.batch for the point's L (p.scene must be set).
+    void apply_to(PointSpec& p) const {
+        p.settings = estimator;
+        p.settings.F_guess = F_guess_given ? F_guess : F_guess_L / p.scene.L;
+        p.criterion = criterion;
+        p.batch = batch;
+    }
+};
+
+struct StudySpec {
+    std::string name;
+    std::string description;        // free text, "" when not given
+    int priority = 1;               // share of the workers relative to other studies (>= 1)
+    std::uint64_t seed = 1;         // the study's base seed (protocol.seed)
+    std::vector<PointSpec> points;  // in a canonical order (the grid's, or the list's)
+};
+
+struct SpecLimits {
+    std::size_t max_points = 1000;      // a grid (or list) above this is refused
+    std::size_t max_bytes = 1u << 20;   // parse_spec_text: longer text is refused
+    int max_depth = 64;                 // parse_spec_text: deeper nesting is refused before parsing
+    std::size_t max_errors = 100;       // errors listed; beyond, one last error counts the rest
+};
+
+struct SpecParse {
+    StudySpec spec;
+    std::vector<FieldError> errors;  // empty: spec usable (spec.points is empty otherwise)
+};
+
+SpecParse parse_spec(const nlohmann::json& j, const SpecLimits& limits = {});
+SpecParse parse_spec_text(const std::string& text, const SpecLimits& limits = {});
+
+// The seed of the point (L, h, E_cb, s_cb) in a study of base seed `base`, from the IEEE 754
+// bit patterns b(x) of the values:
+//     z = splitmix64(base); z = splitmix64(z ^ b(L)); z = splitmix64(z ^ b(h));
+//     z = splitmix64(z ^ b(E_cb)); seed = splitmix64(z ^ b(s_cb))
+// The same point and base seed give the same seed in every study (so the store can share its
+// runs); each step is a bijection, so points that differ in one parameter never collide.
+std::uint64_t point_seed(std::uint64_t base, double L, double h, double E_cb, double s_cb);
+
+// "L=10, h=5, E_cb=0.375, s_cb=0.0625" (shortest round-trip decimals).
+std::string point_label(const PointSpec& p);
+
+// The point's parameters for the store and the API:
+// {"L", "h", "E_cb", "s_cb", "aspect", "H", "N", "seed"}.
+nlohmann::json spec_point_json(const PointSpec& p);
+
+// One line per error: "error: spec field 'grid.h.steps': must be ...".
+std::string format_spec_errors(const std::vector<FieldError>& errors);
+
+// The point file of `wetsweep threshold`: one object holding the scene keys of `wetsweep run`
+// except F, and the point settings under the protocol's names (`budget`, the old name of
+// cpu_budget_s, is still read). Its `seed` is a base seed like protocol.seed, mixed with the
+// point's values by point_seed, so a point file and a one-point study with the same seed make
+// the same runs. Errors name the key ("tolerance", "L", ...).
+struct PointFileParse {
+    PointSpec point;                 // point.scene.seed is the mixed seed
+    std::uint64_t base_seed = 1;     // the seed as written
+    std::vector<FieldError> errors;  // empty: point usable
+};
+PointFileParse parse_point_file(const std::string& text);
+
+}  // namespace wetsweep

@@ -1,0 +1,660 @@
+#include "orchestrator/store/archive.hpp"
+
+#include <lzma.h>
+#include <openssl/evp.h>
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <tuple>
+
+#include "orchestrator/store/store.hpp"
+
+namespace wetsweep {
+
+using nlohmann::json;
+using Kind = ArchiveError::Kind;
+
+namespace {
+
+// "\x89" keeps the file from looking like text; "\r\n" and "\x1a\n" catch a transfer that
+// rewrote line ends (as PNG's signature does).
+constexpr char kMagic[] = "\x89WSWPARC\r\n\x1a\n";
+constexpr std::size_t kMagicSize = sizeof kMagic - 1;  // 12
+constexpr std::size_t kDigestSize = 32;                // SHA-256
+constexpr std::uint32_t kXzPreset = 6;                 // xz's default: ~94 MiB to compress, ~9 MiB to read
+
+std::string producer() {
+    return std::string("wetsweep ") + WETSWEEP_VERSION + " (engine " + WETSWEEP_VERSION + ", store schema " +
+           std::to_string(Store::kSchemaVersion) + ")";
+}
+
+void put_le(std::string& out, std::uint64_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+std::uint64_t get_le(const std::string& in, std::size_t at, int bytes) {
+    std::uint64_t v = 0;
+    for (int i = 0; i < bytes; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(in[at + i])) << (8 * i);
+    return v;
+}
+
+std::string sha256(const char* data, std::size_t n) {
+    unsigned char md[EVP_MAX_MD_SIZE];
+    unsigned int len = 0;
+    if (EVP_Digest(data, n, md, &len, EVP_sha256(), nullptr) != 1 || len != kDigestSize)
+        throw std::runtime_error("SHA-256 is unavailable (libcrypto)");
+    return std::string(reinterpret_cast<const char*>(md), len);
+}
+
+std::string hex(const std::string& s) {
+    static const char* d = "0123456789abcdef";
+    std::string out;
+    for (unsigned char c : s) {
+        out.push_back(d[c >> 4]);
+        out.push_back(d[c & 15]);
+    }
+    return out;
+}
+
+std::string bytes_text(std::uint64_t n) { return std::to_string(n) + (n == 1 ? " byte" : " bytes"); }
+
+[[noreturn]] void refuse(Kind k, const std::string& why) { throw ArchiveError(k, why); }
+
+// What a file that is not an archive looks like, for the message.
+std::string file_type(const std::string& b) {
+    auto starts = [&](const char* p, std::size_t n) { return b.size() >= n && std::memcmp(b.data(), p, n) == 0; };
+    if (starts("SQLite format 3", 16)) return ": it is an SQLite database (a wetsweep store? give it as --db)";
+    if (starts("\x1f\x8b", 2)) return ": it is a gzip file";
+    if (starts("\xfd" "7zXZ\0", 6)) return ": it is an xz file";
+    if (starts("PK\x03\x04", 4)) return ": it is a zip file";
+    const std::size_t first = b.find_first_not_of(" \t\r\n");
+    if (first != std::string::npos && (b[first] == '{' || b[first] == '[')) return ": it is JSON text (a study spec?)";
+    return " (it does not start with an archive's header)";
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+// The container
+//
+//   offset   size  what
+//   0        12    magic "\x89WSWPARC\r\n\x1a\n"
+//   12       4     format version, little-endian (1)
+//   16       2     length n of the producer text
+//   18       n     producer: "wetsweep 0.1.0 (engine 0.1.0, store schema 1)"
+//   18+n     8     payload size once decompressed
+//   26+n     8     compressed size c
+//   34+n     c     the payload (JSON, see write_archive), xz-compressed (CRC64 inside)
+//   34+n+c   32    SHA-256 of every byte before it
+// Every later format keeps the first 18 + n bytes, so a newer archive is named as such.
+
+std::string pack_archive(const std::string& payload) {
+    if (payload.size() > kArchiveMaxPayload)
+        throw std::runtime_error("the archive's content (" + bytes_text(payload.size()) + ") is above the limit of " +
+                                 bytes_text(kArchiveMaxPayload));
+    std::string xz(lzma_stream_buffer_bound(payload.size()), '\0');
+    std::size_t xz_size = 0;
+    const lzma_ret rc = lzma_easy_buffer_encode(kXzPreset, LZMA_CHECK_CRC64, nullptr,
+                                                reinterpret_cast<const std::uint8_t*>(payload.data()), payload.size(),
+                                                reinterpret_cast<std::uint8_t*>(&xz[0]), &xz_size, xz.size());
+    if (rc != LZMA_OK) throw std::runtime_error("xz compression failed (liblzma code " + std::to_string(rc) + ")");
+    xz.resize(xz_size);
+    const std::string who = producer();
+    std::string out(kMagic, kMagicSize);
+    put_le(out, kArchiveFormat, 4);
+    put_le(out, who.size(), 2);
+    out += who;
+    put_le(out, payload.size(), 8);
+    put_le(out, xz.size(), 8);
+    out += xz;
+    out += sha256(out.data(), out.size());
+    return out;
+}
+
+std::string unpack_archive(const std::string& b) {
+    const std::uint64_t size = b.size();
+    if (size == 0) refuse(Kind::not_archive, "the file is empty, not a wetsweep archive");
+    const std::size_t prefix = std::min<std::size_t>(b.size(), kMagicSize);
+    if (std::memcmp(b.data(), kMagic, prefix) != 0)
+        refuse(Kind::not_archive, "not a wetsweep archive" + file_type(b));
+    auto truncated = [&](const std::string& where) {
+        refuse(Kind::damaged, "the archive is truncated: it ends after " + bytes_text(size) + ", " + where);
+    };
+    if (size < 18) truncated("inside its header");
+    const std::uint32_t format = static_cast<std::uint32_t>(get_le(b, 12, 4));
+    const std::size_t n = static_cast<std::size_t>(get_le(b, 16, 2));
+    const bool named = size >= 18 + n;
+    const std::string who = named ? b.substr(18, n) : std::string("an unknown wetsweep");
+    if (format > kArchiveFormat)
+        refuse(Kind::unsupported, "the archive has format " + std::to_string(format) + ", written by " + who +
+                                      "; this wetsweep (" WETSWEEP_VERSION ") reads format " +
+                                      std::to_string(kArchiveFormat) + " only: upgrade wetsweep to import it");
+    if (format == 0) refuse(Kind::unsupported, "the archive has format 0, which no wetsweep writes");
+    if (size < 34 + n) truncated("inside its header");
+    const std::uint64_t payload_size = get_le(b, 18 + n, 8);
+    const std::uint64_t xz_size = get_le(b, 26 + n, 8);
+    const std::uint64_t head = 34 + n;
+    if (xz_size > size) truncated("where its header announces " + bytes_text(head + xz_size + kDigestSize));
+    const std::uint64_t expected = head + xz_size + kDigestSize;
+    if (size < expected) truncated("where its header announces " + bytes_text(expected));
+    if (size > expected)
+        refuse(Kind::damaged, "the archive is damaged: " + bytes_text(size - expected) +
+                                  " follow the end its header announces (" + bytes_text(expected) + ")");
+    const std::string digest = sha256(b.data(), static_cast<std::size_t>(head + xz_size));
+    const std::string stored = b.substr(static_cast<std::size_t>(head + xz_size));
+    if (digest != stored)
+        refuse(Kind::damaged, "the archive is damaged: checksum mismatch (SHA-256 of its content is " +
+                                  hex(digest).substr(0, 16) + "..., its trailer says " + hex(stored).substr(0, 16) +
+                                  "...)");
+    if (payload_size > kArchiveMaxPayload)
+        refuse(Kind::unsupported, "the archive's content (" + bytes_text(payload_size) + " once decompressed) is above " +
+                                      "the limit of " + bytes_text(kArchiveMaxPayload));
+    std::string out(static_cast<std::size_t>(payload_size), '\0');
+    std::uint64_t memlimit = 256ull << 20;
+    std::size_t in_pos = 0, out_pos = 0;
+    const lzma_ret rc = lzma_stream_buffer_decode(
+        &memlimit, 0, nullptr, reinterpret_cast<const std::uint8_t*>(b.data() + head), &in_pos,
+        static_cast<std::size_t>(xz_size), reinterpret_cast<std::uint8_t*>(out.empty() ? nullptr : &out[0]), &out_pos,
+        out.size());
+    if (rc != LZMA_OK || out_pos != out.size() || in_pos != xz_size)
+        refuse(Kind::damaged, "the archive is damaged: its compressed content does not decode to the " +
+                                  bytes_text(payload_size) + " its header announces (liblzma code " +
+                                  std::to_string(rc) + ")");
+    return out;
+}
+
+// ---------------------------------------------------------------------------------------
+// Rows as JSON objects, column by column (so columns added by a later schema travel too)
+
+namespace {
+
+struct Stmt {
+    sqlite3* db;
+    sqlite3_stmt* st = nullptr;
+    Stmt(sqlite3* d, const std::string& sql) : db(d) {
+        if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) != SQLITE_OK)
+            throw StoreError(std::string("database: ") + sqlite3_errmsg(db) + " (preparing: " + sql + ")");
+    }
+    ~Stmt() { sqlite3_finalize(st); }
+    Stmt(const Stmt&) = delete;
+    Stmt& operator=(const Stmt&) = delete;
+    bool row() {
+        const int rc = sqlite3_step(st);
+        if (rc == SQLITE_ROW) return true;
+        if (rc == SQLITE_DONE) return false;
+        throw StoreError(std::string("database: ") + sqlite3_errmsg(db));
+    }
+    Stmt& bind(int i, std::int64_t v) {
+        sqlite3_bind_int64(st, i, v);
+        return *this;
+    }
+    Stmt& bind(int i, const std::string& v) {
+        sqlite3_bind_text(st, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+        return *this;
+    }
+    std::int64_t integer(int c) { return sqlite3_column_int64(st, c); }
+    std::string text(int c) {
+        const unsigned char* p = sqlite3_column_text(st, c);
+        return p ? std::string(reinterpret_cast<const char*>(p), static_cast<std::size_t>(sqlite3_column_bytes(st, c)))
+                 : std::string();
+    }
+};
+
+json row_object(Stmt& s, const std::string& table) {
+    json o = json::object();
+    const int n = sqlite3_column_count(s.st);
+    for (int c = 0; c < n; ++c) {
+        const std::string name = sqlite3_column_name(s.st, c);
+        switch (sqlite3_column_type(s.st, c)) {
+        case SQLITE_NULL: o[name] = nullptr; break;
+        case SQLITE_INTEGER: o[name] = s.integer(c); break;
+        case SQLITE_FLOAT: o[name] = sqlite3_column_double(s.st, c); break;
+        case SQLITE_TEXT: o[name] = s.text(c); break;
+        default: throw std::runtime_error("cannot archive column " + table + "." + name + ": it holds binary data");
+        }
+    }
+    return o;
+}
+
+// Binds a JSON scalar of the archive: null, integers, reals (a real that happens to be
+// integral stays a real: 1.0 is written "1.0"), strings.
+void bind_value(sqlite3_stmt* st, int i, const json& v, const std::string& where) {
+    if (v.is_null()) sqlite3_bind_null(st, i);
+    else if (v.is_boolean()) sqlite3_bind_int64(st, i, v.get<bool>() ? 1 : 0);
+    else if (v.is_number_integer() && (v.is_number_unsigned() ? v.get<std::uint64_t>() <= INT64_MAX : true))
+        sqlite3_bind_int64(st, i, v.get<std::int64_t>());
+    else if (v.is_number_float()) sqlite3_bind_double(st, i, v.get<double>());
+    else if (v.is_string()) {
+        const std::string& s = v.get_ref<const std::string&>();
+        sqlite3_bind_text(st, i, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
+    } else refuse(Kind::damaged, "the archive is damaged: " + where + " is not a number, a string or null");
+}
+
+std::set<std::string> table_columns(sqlite3* db, const std::string& table) {
+    Stmt s(db, "PRAGMA table_info(" + table + ")");
+    std::set<std::string> out;
+    while (s.row()) out.insert(s.text(1));
+    return out;
+}
+
+// The columns of a run that depend on the machine it ran on: never archived nor imported.
+bool machine_column(const std::string& c) { return c == "dir" || c == "job_id"; }
+// What a run that had not finished keeps: what is needed to compute it again.
+const std::set<std::string> kRequestColumns = {"id", "run_key", "engine_version", "scene_json", "F", "seed",
+                                               "status", "created_at"};
+
+}  // namespace
+
+// The payload: one JSON object, keys sorted (nlohmann's objects are ordered), rows by id.
+//   {"format": "wetsweep-archive", "format_version": 1, "wetsweep_version": "0.1.0",
+//    "engine_version": "0.1.0", "schema_version": 1,
+//    "studies": [{column: value, ...}], "points": [...], "runs": [...],
+//    "links": [{"point_id", "run_id", "round"}]}
+// Runs that are done carry every column but dir and job_id; any other run is a request
+// (kRequestColumns) with status "queued".
+std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in, ArchiveSummary* summary) {
+    json studies = json::array(), points = json::array(), runs = json::array(), links = json::array();
+    ArchiveSummary sum;
+    store.transaction([&] {
+        sqlite3* db = store.connection();
+        std::vector<std::int64_t> ids = ids_in;
+        if (ids.empty()) {
+            Stmt s(db, "SELECT id FROM studies ORDER BY id");
+            while (s.row()) ids.push_back(s.integer(0));
+        }
+        std::sort(ids.begin(), ids.end());
+        ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+        std::set<std::int64_t> run_ids;
+        std::map<std::int64_t, json> point_rows;
+        std::set<std::tuple<std::int64_t, std::int64_t, std::int64_t>> link_rows;
+        for (std::int64_t id : ids) {
+            Stmt s(db, "SELECT * FROM studies WHERE id=?");
+            s.bind(1, id);
+            if (!s.row()) throw std::runtime_error("no study " + std::to_string(id) + " in " + store.path());
+            studies.push_back(row_object(s, "studies"));
+            Stmt p(db, "SELECT * FROM points WHERE study_id=?");
+            p.bind(1, id);
+            while (p.row()) {
+                json row = row_object(p, "points");
+                const std::int64_t pid = row.at("id").get<std::int64_t>();
+                point_rows[pid] = std::move(row);
+            }
+            Stmt l(db,
+                   "SELECT pr.point_id, pr.run_id, pr.round FROM point_runs pr JOIN points p ON p.id=pr.point_id "
+                   "WHERE p.study_id=?");
+            l.bind(1, id);
+            while (l.row()) {
+                link_rows.emplace(l.integer(0), l.integer(1), l.integer(2));
+                run_ids.insert(l.integer(1));
+            }
+        }
+        for (auto& [pid, row] : point_rows) points.push_back(std::move(row));
+        for (const auto& [pid, rid, round] : link_rows)
+            links.push_back({{"point_id", pid}, {"run_id", rid}, {"round", round}});
+        for (std::int64_t rid : run_ids) {
+            Stmt s(db, "SELECT * FROM runs WHERE id=?");
+            s.bind(1, rid);
+            if (!s.row()) throw std::runtime_error("run " + std::to_string(rid) + " is linked but missing");
+            json row = row_object(s, "runs");
+            const bool done = row.value("status", "") == "done";
+            json out = json::object();
+            for (auto& [k, v] : row.items())
+                if (!machine_column(k) && (done || kRequestColumns.count(k))) out[k] = v;
+            if (!done) out["status"] = "queued";
+            (done ? sum.runs_done : sum.runs_pending) += 1;
+            runs.push_back(std::move(out));
+        }
+    });
+    sum.studies = static_cast<int>(studies.size());
+    sum.points = static_cast<int>(points.size());
+    sum.links = static_cast<int>(links.size());
+    if (summary) *summary = sum;
+    json payload = {{"format", "wetsweep-archive"},
+                    {"format_version", kArchiveFormat},
+                    {"wetsweep_version", WETSWEEP_VERSION},
+                    {"engine_version", WETSWEEP_VERSION},
+                    {"schema_version", Store::kSchemaVersion},
+                    {"studies", std::move(studies)},
+                    {"points", std::move(points)},
+                    {"runs", std::move(runs)},
+                    {"links", std::move(links)}};
+    std::string text;
+    try {
+        text = payload.dump();
+    } catch (const json::exception& e) {
+        throw std::runtime_error(std::string("cannot archive the store: ") + e.what());
+    }
+    return pack_archive(text);
+}
+
+// ---------------------------------------------------------------------------------------
+// Import
+
+namespace {
+
+[[noreturn]] void malformed(const std::string& what) {
+    refuse(Kind::damaged, "the archive's content is malformed: " + what);
+}
+
+const json& need(const json& row, const char* key, const std::string& where) {
+    auto it = row.find(key);
+    if (it == row.end()) malformed(where + " has no '" + key + "'");
+    return *it;
+}
+std::int64_t need_int(const json& row, const char* key, const std::string& where) {
+    const json& v = need(row, key, where);
+    if (!v.is_number_integer()) malformed(where + "'s '" + key + "' is not an integer");
+    return v.get<std::int64_t>();
+}
+const std::string& need_text(const json& row, const char* key, const std::string& where) {
+    const json& v = need(row, key, where);
+    if (!v.is_string()) malformed(where + "'s '" + key + "' is not a string");
+    return v.get_ref<const std::string&>();
+}
+double need_number(const json& row, const char* key, const std::string& where) {
+    const json& v = need(row, key, where);
+    if (!v.is_number()) malformed(where + "'s '" + key + "' is not a number");
+    return v.get<double>();
+}
+
+const json& table(const json& j, const char* key) {
+    auto it = j.find(key);
+    if (it == j.end() || !it->is_array()) malformed(std::string("no '") + key + "' list");
+    for (const json& row : *it)
+        if (!row.is_object()) malformed(std::string("an entry of '") + key + "' is not an object");
+    return *it;
+}
+
+// The whole content is checked before the store is touched: types of the keys the merge
+// uses, unique ids, and every reference resolved inside the archive.
+void check_payload(const json& j) {
+    if (!j.is_object() || j.value("format", "") != "wetsweep-archive") malformed("it is not a wetsweep archive's");
+    if (!j.contains("format_version") || !j["format_version"].is_number_integer() ||
+        j["format_version"].get<std::int64_t>() != kArchiveFormat)
+        malformed("its format version differs from its header's");
+    const json& sv = need(j, "schema_version", "the archive");
+    if (!sv.is_number_integer()) malformed("'schema_version' is not an integer");
+    if (sv.get<std::int64_t>() > Store::kSchemaVersion)
+        refuse(Kind::unsupported, "the archive was written from a store of schema version " +
+                                      std::to_string(sv.get<std::int64_t>()) + " by wetsweep " +
+                                      j.value("wetsweep_version", "?") + ", newer than this wetsweep's schema " +
+                                      std::to_string(Store::kSchemaVersion) + ": upgrade wetsweep to import it");
+    std::set<std::int64_t> studies, points, runs;
+    std::set<std::string> keys;
+    std::set<std::pair<std::int64_t, std::int64_t>> slots;
+    for (const json& s : table(j, "studies")) {
+        const std::int64_t id = need_int(s, "id", "a study");
+        const std::string w = "study " + std::to_string(id);
+        need_text(s, "spec_json", w);
+        need_number(s, "created_at", w);
+        if (!studies.insert(id).second) malformed("study id " + std::to_string(id) + " appears twice");
+    }
+    for (const json& p : table(j, "points")) {
+        const std::int64_t id = need_int(p, "id", "a point");
+        const std::string w = "point " + std::to_string(id);
+        const std::int64_t sid = need_int(p, "study_id", w);
+        const std::int64_t idx = need_int(p, "idx", w);
+        need_int(p, "round", w);
+        need_text(p, "point_json", w);
+        need_text(p, "status", w);
+        if (!studies.count(sid)) malformed(w + " belongs to study " + std::to_string(sid) + ", which is not in it");
+        if (!points.insert(id).second) malformed("point id " + std::to_string(id) + " appears twice");
+        if (!slots.emplace(sid, idx).second)
+            malformed("study " + std::to_string(sid) + " has two points at idx " + std::to_string(idx));
+    }
+    for (const json& r : table(j, "runs")) {
+        const std::int64_t id = need_int(r, "id", "a run");
+        const std::string w = "run " + std::to_string(id);
+        const std::string& status = need_text(r, "status", w);
+        if (status != "done" && status != "queued") malformed(w + " has status '" + status + "'");
+        if (!keys.insert(need_text(r, "run_key", w)).second) malformed(w + "'s run key appears twice");
+        if (!runs.insert(id).second) malformed("run id " + std::to_string(id) + " appears twice");
+    }
+    for (const json& l : table(j, "links")) {
+        const std::int64_t pid = need_int(l, "point_id", "a link"), rid = need_int(l, "run_id", "a link");
+        need_int(l, "round", "a link");
+        if (!points.count(pid) || !runs.count(rid))
+            malformed("a link joins point " + std::to_string(pid) + " and run " + std::to_string(rid) +
+                      ", which are not both in it");
+    }
+}
+
+// Every key of every row must be a column of the store's table (the archive's schema is not
+// newer, so an unknown key means a damaged or hand-made archive).
+void check_columns(const json& rows, const std::set<std::string>& cols, const std::string& name) {
+    for (const json& row : rows)
+        for (auto it = row.begin(); it != row.end(); ++it)
+            if (!cols.count(it.key()) || (name == "runs" && machine_column(it.key())))
+                refuse(Kind::unsupported, "the archive's " + name + " have a column '" + it.key() +
+                                              "' that this store does not know");
+}
+
+bool finished(const std::string& status) { return status == "complete" || status == "failed" || status == "canceled"; }
+
+struct Importer {
+    Store& store;
+    sqlite3* db;
+    ImportCounts n;
+
+    void step(sqlite3_stmt* st, const std::string& what) {
+        const int rc = sqlite3_step(st);
+        if (rc == SQLITE_DONE || rc == SQLITE_ROW) return;
+        const int base = rc & 0xff;
+        const std::string msg = sqlite3_errmsg(db);
+        if (base == SQLITE_CONSTRAINT || base == SQLITE_MISMATCH || base == SQLITE_TOOBIG)
+            refuse(Kind::damaged, "the archive's " + what + " cannot be stored: " + msg);
+        throw StoreError("database " + store.path() + ": " + msg);
+    }
+
+    bool id_free(const char* table, std::int64_t id) {
+        Stmt s(db, std::string("SELECT 1 FROM ") + table + " WHERE id=?");
+        s.bind(1, id);
+        return !s.row();
+    }
+
+    // INSERT of the row's columns but those in skip; the archive's id is kept when it is free.
+    std::int64_t insert(const char* table, const json& row, const std::set<std::string>& skip, const std::string& what) {
+        const bool keep_id = id_free(table, row.at("id").get<std::int64_t>());
+        std::string cols, marks;
+        std::vector<const json*> vals;
+        for (auto it = row.begin(); it != row.end(); ++it) {
+            if (skip.count(it.key()) || (it.key() == "id" && !keep_id)) continue;
+            cols += (cols.empty() ? "" : ", ") + it.key();
+            marks += marks.empty() ? "?" : ", ?";
+            vals.push_back(&it.value());
+        }
+        Stmt s(db, std::string("INSERT INTO ") + table + "(" + cols + ") VALUES(" + marks + ")");
+        for (std::size_t i = 0; i < vals.size(); ++i) bind_value(s.st, static_cast<int>(i + 1), *vals[i], what);
+        step(s.st, what);
+        return sqlite3_last_insert_rowid(db);
+    }
+
+    void update(const char* table, std::int64_t id, const json& row, const std::set<std::string>& skip,
+                const std::string& what) {
+        std::string set;
+        std::vector<const json*> vals;
+        for (auto it = row.begin(); it != row.end(); ++it) {
+            if (skip.count(it.key())) continue;
+            set += (set.empty() ? "" : ", ") + it.key() + "=?";
+            vals.push_back(&it.value());
+        }
+        Stmt s(db, std::string("UPDATE ") + table + " SET " + set + " WHERE id=?");
+        int i = 1;
+        for (const json* v : vals) bind_value(s.st, i++, *v, what);
+        sqlite3_bind_int64(s.st, i, id);
+        step(s.st, what);
+    }
+
+    std::map<std::int64_t, std::int64_t> runs(const json& rows) {
+        std::map<std::int64_t, std::int64_t> ids;
+        for (const json& r : rows) {
+            const std::int64_t aid = r.at("id").get<std::int64_t>();
+            const std::string what = "run " + std::to_string(aid);
+            Stmt f(db, "SELECT id, status FROM runs WHERE run_key=?");
+            f.bind(1, r.at("run_key").get<std::string>());
+            if (f.row()) {
+                const std::int64_t id = f.integer(0);
+                const std::string status = f.text(1);
+                ids[aid] = id;
+                // A result for a run the store still waits for (or saw fail): taken. A run
+                // running now is left to the daemon that runs it.
+                if (r.at("status") == "done" && (status == "queued" || status == "failed")) {
+                    update("runs", id, r, {"id", "run_key", "created_at"}, what);
+                    Stmt j(db, "UPDATE runs SET job_id='' WHERE id=?");
+                    j.bind(1, id);
+                    step(j.st, what);
+                    ++n.runs_completed;
+                } else {
+                    ++n.runs_skipped;
+                }
+                continue;
+            }
+            json row = r;
+            row["dir"] = "";  // NOT NULL; set below from the id
+            const std::int64_t id = insert("runs", row, {}, what);
+            Stmt d(db, "UPDATE runs SET dir=? WHERE id=?");
+            d.bind(1, store.runs_dir() + "/r" + std::to_string(id)).bind(2, id);
+            step(d.st, what);
+            ids[aid] = id;
+            ++n.runs_added;
+        }
+        return ids;
+    }
+
+    // Studies are the same when they are the same submission: the same spec text submitted at
+    // the same (stored) time. A spec submitted again elsewhere is another study, whose runs
+    // are shared all the same (they have the same run keys).
+    std::map<std::int64_t, std::pair<std::int64_t, bool>> studies(const json& rows) {
+        std::map<std::int64_t, std::pair<std::int64_t, bool>> ids;  // archive id -> (store id, added)
+        for (const json& s : rows) {
+            const std::int64_t aid = s.at("id").get<std::int64_t>();
+            Stmt f(db, "SELECT id FROM studies WHERE spec_json=? AND created_at=?");
+            f.bind(1, s.at("spec_json").get<std::string>());
+            sqlite3_bind_double(f.st, 2, s.at("created_at").get<double>());
+            if (f.row()) {
+                ids[aid] = {f.integer(0), false};
+                ++n.studies_matched;
+                continue;
+            }
+            ids[aid] = {insert("studies", s, {}, "study " + std::to_string(aid)), true};
+            ++n.studies_added;
+        }
+        return ids;
+    }
+
+    // Points of an added study are added; those of a matched study are found by their place in
+    // the study (idx) and must have the same settings; they take the archive's estimate when
+    // the archive's point got further (more rounds, or as many and finished).
+    std::map<std::int64_t, std::int64_t> points(const json& rows,
+                                                const std::map<std::int64_t, std::pair<std::int64_t, bool>>& sids,
+                                                std::set<std::int64_t>& touched_studies) {
+        std::map<std::int64_t, std::int64_t> ids;
+        for (const json& p : rows) {
+            const std::int64_t aid = p.at("id").get<std::int64_t>();
+            const std::string what = "point " + std::to_string(aid);
+            const auto [sid, added] = sids.at(p.at("study_id").get<std::int64_t>());
+            if (added) {
+                json row = p;
+                row["study_id"] = sid;
+                ids[aid] = insert("points", row, {}, what);
+                ++n.points_added;
+                continue;
+            }
+            const std::int64_t idx = p.at("idx").get<std::int64_t>();
+            Stmt f(db, "SELECT id, point_json, status, round FROM points WHERE study_id=? AND idx=?");
+            f.bind(1, sid).bind(2, idx);
+            if (!f.row() || f.text(1) != p.at("point_json").get<std::string>())
+                refuse(Kind::conflict, "the archive's study " + std::to_string(p.at("study_id").get<std::int64_t>()) +
+                                           " is study " + std::to_string(sid) +
+                                           " of the store (same spec, same submission time), but its point at idx " +
+                                           std::to_string(idx) + " differs; nothing was imported");
+            const std::int64_t id = f.integer(0);
+            const std::string status = f.text(2);
+            const std::int64_t round = f.integer(3);
+            ids[aid] = id;
+            ++n.points_matched;
+            const std::int64_t a_round = p.at("round").get<std::int64_t>();
+            const bool further =
+                a_round > round || (a_round == round && finished(p.at("status").get<std::string>()) && !finished(status));
+            if (further) {
+                update("points", id, p, {"id", "study_id", "idx", "point_json"}, what);
+                ++n.points_updated;
+                touched_studies.insert(sid);
+            }
+        }
+        return ids;
+    }
+
+    void links(const json& rows, const std::map<std::int64_t, std::int64_t>& pids,
+               const std::map<std::int64_t, std::int64_t>& rids) {
+        Stmt s(db, "INSERT OR IGNORE INTO point_runs(point_id, run_id, round) VALUES(?,?,?)");
+        for (const json& l : rows) {
+            sqlite3_reset(s.st);
+            s.bind(1, pids.at(l.at("point_id").get<std::int64_t>()))
+                .bind(2, rids.at(l.at("run_id").get<std::int64_t>()))
+                .bind(3, l.at("round").get<std::int64_t>());
+            step(s.st, "link");
+            n.links_added += sqlite3_changes(db);
+        }
+    }
+};
+
+}  // namespace
+
+ImportCounts import_archive(Store& store, const std::string& bytes) {
+    const std::string payload = unpack_archive(bytes);
+    json j;
+    try {
+        j = json::parse(payload);
+    } catch (const json::exception& e) {
+        malformed(std::string("it is not JSON (") + e.what() + ")");
+    }
+    try {
+        check_payload(j);
+    } catch (const json::exception& e) {
+        malformed(e.what());
+    }
+    Importer im{store, store.connection(), {}};
+    store.transaction([&] {
+        check_columns(j["studies"], table_columns(im.db, "studies"), "studies");
+        check_columns(j["points"], table_columns(im.db, "points"), "points");
+        check_columns(j["runs"], table_columns(im.db, "runs"), "runs");
+        const auto rids = im.runs(j["runs"]);
+        const auto sids = im.studies(j["studies"]);
+        std::set<std::int64_t> touched;
+        const auto pids = im.points(j["points"], sids, touched);
+        im.links(j["links"], pids, rids);
+        for (std::int64_t sid : touched) store.refresh_study(sid);
+        const ImportCounts& c = im.n;
+        store.log("imported",
+                  "archive of wetsweep " + j.value("wetsweep_version", "?") + ": studies +" +
+                      std::to_string(c.studies_added) + " (" + std::to_string(c.studies_matched) + " known), points +" +
+                      std::to_string(c.points_added) + " (" + std::to_string(c.points_updated) + " updated), runs +" +
+                      std::to_string(c.runs_added) + " (" + std::to_string(c.runs_completed) + " completed, " +
+                      std::to_string(c.runs_skipped) + " known)");
+    });
+    return im.n;
+}
+
+bool ImportWatch::seen_new(Store& store) {
+    sqlite3* db = store.connection();
+    if (last_event_ < 0) {
+        Stmt s(db, "SELECT IFNULL(max(id), 0) FROM events");
+        last_event_ = s.row() ? s.integer(0) : 0;
+        return false;
+    }
+    Stmt s(db, "SELECT id, kind FROM events WHERE id > ? ORDER BY id");
+    s.bind(1, last_event_);
+    bool any = false;
+    while (s.row()) {
+        last_event_ = s.integer(0);
+        any = any || s.text(1) == "imported";
+    }
+    return any;
+}
+
+}  // namespace wetsweep

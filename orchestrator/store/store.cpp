@@ -1,0 +1,805 @@
+#include "orchestrator/store/store.hpp"
+
+#include <sqlite3.h>
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "orchestrator/spec/point_json.hpp"
+#include "schema_sql.hpp"
+
+namespace wetsweep {
+
+namespace {
+constexpr int kApplicationId = 0x57535750;  // 'WSWP'
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double now_s() {
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// Migrations from version v to v + 1, index v - 1. A change of the schema appends its
+// statements here and bumps kSchemaVersion and schema.sql together (a new store is made
+// from schema.sql directly).
+const char* const kMigrations[] = {
+    // 1 -> 2: the Idempotency-Key headers of submissions.
+    "CREATE TABLE idempotency_keys (key TEXT PRIMARY KEY, study_id INTEGER NOT NULL REFERENCES studies(id), "
+    "created_at REAL NOT NULL);",
+    // 2 -> 3: the rho rule's second opinion. Runs done before it were judged by the rho rule
+    // alone, so their verdict is that rule's: it is copied into the new columns (their E_y*
+    // verdict needs a new run, which the changed run key asks for).
+    "ALTER TABLE runs ADD COLUMN outcome_rho TEXT;"
+    "ALTER TABLE runs ADD COLUMN verdict_rho TEXT NOT NULL DEFAULT '';"
+    "ALTER TABLE runs ADD COLUMN t_decided_rho REAL;"
+    "UPDATE runs SET outcome_rho=outcome, verdict_rho=verdict, t_decided_rho=t_decided WHERE status='done';"
+    "ALTER TABLE points ADD COLUMN F_ex_rho REAL;"
+    "ALTER TABLE points ADD COLUMN lo_rho REAL;"
+    "ALTER TABLE points ADD COLUMN hi_rho REAL;"
+    "ALTER TABLE points ADD COLUMN disagreeing INTEGER NOT NULL DEFAULT 0;",
+};
+
+// Binds by position, from 1. Doubles that are NaN are stored as NULL; +inf (an open bound)
+// too: the column is read back as NaN or +inf by the caller's convention.
+struct Binder {
+    sqlite3_stmt* st;
+    int i = 1;
+    Binder& operator()(std::int64_t v) { sqlite3_bind_int64(st, i++, v); return *this; }
+    Binder& operator()(int v) { sqlite3_bind_int64(st, i++, v); return *this; }
+    Binder& operator()(double v) {
+        if (std::isfinite(v)) sqlite3_bind_double(st, i++, v);
+        else sqlite3_bind_null(st, i++);
+        return *this;
+    }
+    Binder& operator()(const std::string& v) {
+        sqlite3_bind_text(st, i++, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+        return *this;
+    }
+    Binder& operator()(const char* v) { return (*this)(std::string(v)); }
+};
+
+std::string col_text(sqlite3_stmt* st, int c) {
+    const unsigned char* p = sqlite3_column_text(st, c);
+    return p ? std::string(reinterpret_cast<const char*>(p), static_cast<std::size_t>(sqlite3_column_bytes(st, c)))
+             : std::string();
+}
+double col_double(sqlite3_stmt* st, int c, double if_null = kNaN) {
+    return sqlite3_column_type(st, c) == SQLITE_NULL ? if_null : sqlite3_column_double(st, c);
+}
+std::int64_t col_int(sqlite3_stmt* st, int c) { return sqlite3_column_int64(st, c); }
+std::uint64_t col_u64(sqlite3_stmt* st, int c) { return std::stoull("0" + col_text(st, c)); }
+
+// Resets the statement on every exit path, so a throw never leaves it half-stepped.
+struct Reset {
+    sqlite3_stmt* st;
+    ~Reset() {
+        sqlite3_reset(st);
+        sqlite3_clear_bindings(st);
+    }
+};
+
+bool is_terminal(const std::string& s) { return s == "complete" || s == "failed" || s == "canceled"; }
+
+const char* kRunCols =
+    "r.id, r.run_key, r.engine_version, r.scene_json, r.status, IFNULL(r.outcome,''), r.stop_reason, r.verdict, "
+    "r.host, r.dir, r.job_id, r.F, r.seed, r.t_decided, r.t_end, r.cpu_s, r.wall_s, r.events, r.attempts, "
+    "IFNULL(r.summary_json,''), r.created_at, r.started_at, r.finished_at, r.failures, IFNULL(r.outcome_rho,''), "
+    "r.verdict_rho, r.t_decided_rho";
+constexpr int kRunColCount = 27;  // columns in kRunCols: what a query selects after them starts here
+
+RunRow read_run(sqlite3_stmt* st, int c0 = 0) {
+    RunRow r;
+    int c = c0;
+    r.id = col_int(st, c++);
+    r.run_key = col_text(st, c++);
+    r.engine_version = col_text(st, c++);
+    r.scene_json = col_text(st, c++);
+    r.status = col_text(st, c++);
+    r.outcome = col_text(st, c++);
+    r.stop_reason = col_text(st, c++);
+    r.verdict = col_text(st, c++);
+    r.host = col_text(st, c++);
+    r.dir = col_text(st, c++);
+    r.job_id = col_text(st, c++);
+    r.F = col_double(st, c++, 0);
+    r.seed = col_u64(st, c++);
+    r.t_decided = col_double(st, c++, 0);
+    r.t_end = col_double(st, c++, 0);
+    r.cpu_s = col_double(st, c++, 0);
+    r.wall_s = col_double(st, c++, 0);
+    r.events = static_cast<std::uint64_t>(col_int(st, c++));
+    r.attempts = static_cast<int>(col_int(st, c++));
+    r.summary_json = col_text(st, c++);
+    r.created_at = col_double(st, c++, 0);
+    r.started_at = col_double(st, c++, 0);
+    r.finished_at = col_double(st, c++, 0);
+    r.failures = static_cast<int>(col_int(st, c++));
+    r.outcome_rho = col_text(st, c++);
+    r.verdict_rho = col_text(st, c++);
+    r.t_decided_rho = col_double(st, c++, 0);
+    return r;
+}
+
+const char* kPointCols =
+    "id, study_id, idx, L, h, E_cb, s_cb, N, seed, point_json, status, stop_reason, message, round, bracketed, "
+    "F_ex, lo, hi, w, w_rel, runs, undecided, cpu_s, updated_at, F_ex_rho, lo_rho, hi_rho, disagreeing";
+
+PointRow read_point(sqlite3_stmt* st) {
+    PointRow p;
+    int c = 0;
+    p.id = col_int(st, c++);
+    p.study_id = col_int(st, c++);
+    p.idx = static_cast<int>(col_int(st, c++));
+    p.L = col_double(st, c++);
+    p.h = col_double(st, c++);
+    p.E_cb = col_double(st, c++);
+    p.s_cb = col_double(st, c++);
+    p.N = col_int(st, c++);
+    p.seed = col_u64(st, c++);
+    p.point_json = col_text(st, c++);
+    p.status = col_text(st, c++);
+    p.stop_reason = col_text(st, c++);
+    p.message = col_text(st, c++);
+    p.round = static_cast<int>(col_int(st, c++));
+    p.bracketed = col_int(st, c++) != 0;
+    p.F_ex = col_double(st, c++);
+    p.lo = col_double(st, c++);
+    // An unknown upper bound of a bracketed or one-sided estimate is open: +inf.
+    p.hi = col_double(st, c++, std::numeric_limits<double>::infinity());
+    p.w = col_double(st, c++);
+    p.w_rel = col_double(st, c++);
+    p.runs = static_cast<int>(col_int(st, c++));
+    p.undecided = static_cast<int>(col_int(st, c++));
+    p.cpu_s = col_double(st, c++, 0);
+    p.updated_at = col_double(st, c++, 0);
+    p.F_ex_rho = col_double(st, c++);
+    p.lo_rho = col_double(st, c++);
+    p.hi_rho = col_double(st, c++, std::numeric_limits<double>::infinity());
+    p.disagreeing = static_cast<int>(col_int(st, c++));
+    if (std::isnan(p.F_ex)) p.hi = kNaN;  // nothing known at all
+    if (std::isnan(p.F_ex_rho)) p.hi_rho = kNaN;
+    return p;
+}
+}  // namespace
+
+Store::Store(const std::string& path, bool read_only) : path_(path), read_only_(read_only) {
+    struct stat sb {};
+    const bool existed = ::stat(path.c_str(), &sb) == 0;
+    if (existed && !S_ISREG(sb.st_mode)) throw StoreError("database " + path + " is not a regular file");
+    if (read_only && !existed) throw StoreError("database " + path + " does not exist");
+    const int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+    if (sqlite3_open_v2(path.c_str(), &db_, flags | SQLITE_OPEN_NOMUTEX, nullptr) != SQLITE_OK) {
+        const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+        sqlite3_close(db_);
+        db_ = nullptr;
+        throw StoreError("cannot open database " + path + ": " + msg);
+    }
+    sqlite3_busy_timeout(db_, 10000);
+    sqlite3_extended_result_codes(db_, 1);
+    try {
+        check_and_migrate();
+    } catch (...) {
+        for (auto& s : stmts_) sqlite3_finalize(s.second);
+        stmts_.clear();
+        sqlite3_close(db_);
+        db_ = nullptr;
+        throw;
+    }
+}
+
+Store::~Store() {
+    for (auto& s : stmts_) sqlite3_finalize(s.second);
+    if (db_) sqlite3_close(db_);
+}
+
+void Store::exec(const char* sql) {
+    char* err = nullptr;
+    if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+        const std::string msg = err ? err : sqlite3_errmsg(db_);
+        sqlite3_free(err);
+        throw StoreError("database " + path_ + ": " + msg);
+    }
+}
+
+sqlite3_stmt* Store::prepare(const char* sql) {
+    for (auto& s : stmts_)
+        if (s.first == sql) return s.second;
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v3(db_, sql, -1, SQLITE_PREPARE_PERSISTENT, &st, nullptr) != SQLITE_OK)
+        throw StoreError("database " + path_ + ": " + sqlite3_errmsg(db_) + " (preparing: " + sql + ")");
+    stmts_.emplace_back(sql, st);
+    return st;
+}
+
+void Store::begin() {
+    if (depth_++ == 0) exec(read_only_ ? "BEGIN" : "BEGIN IMMEDIATE");
+}
+void Store::commit() {
+    if (--depth_ == 0) exec("COMMIT");
+}
+void Store::rollback() {
+    if (--depth_ == 0) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+}
+
+void Store::check_and_migrate() {
+    // The first read of the header: a file that is not SQLite fails here (SQLITE_NOTADB).
+    auto pragma_int = [&](const char* sql) {
+        sqlite3_stmt* st = nullptr;
+        if (sqlite3_prepare_v2(db_, sql, -1, &st, nullptr) != SQLITE_OK) {
+            const std::string msg = sqlite3_errmsg(db_);
+            sqlite3_finalize(st);
+            throw StoreError("database " + path_ + " cannot be used: " + msg);
+        }
+        int v = 0;
+        const int rc = sqlite3_step(st);
+        if (rc == SQLITE_ROW) v = sqlite3_column_int(st, 0);
+        else if (rc != SQLITE_DONE) {
+            const std::string msg = sqlite3_errmsg(db_);
+            sqlite3_finalize(st);
+            throw StoreError("database " + path_ + " cannot be used: " + msg);
+        }
+        sqlite3_finalize(st);
+        return v;
+    };
+    const int app_id = pragma_int("PRAGMA application_id");
+    const int version = pragma_int("PRAGMA user_version");
+    const int tables = pragma_int("SELECT count(*) FROM sqlite_master");
+    if (app_id != kApplicationId && (app_id != 0 || tables != 0))
+        throw StoreError("database " + path_ + " belongs to another application (it is not a wetsweep store); "
+                         "refusing to touch it");
+    if (version > kSchemaVersion)
+        throw StoreError("database " + path_ + " has schema version " + std::to_string(version) +
+                         ", newer than this wetsweep's " + std::to_string(kSchemaVersion) + "; upgrade wetsweep");
+    if (read_only_) {
+        if (tables == 0) throw StoreError("database " + path_ + " is empty (no wetsweep store yet)");
+        if (version < kSchemaVersion)
+            throw StoreError("database " + path_ + " has an old schema; start the daemon once to migrate it");
+        return;
+    }
+    exec("PRAGMA journal_mode = WAL");
+    exec("PRAGMA synchronous = NORMAL");  // WAL: durable at checkpoints, never corrupt on a crash
+    exec("PRAGMA foreign_keys = ON");
+    if (tables == 0) {
+        transaction([&] {
+            exec(kSchemaSql);
+            exec(("PRAGMA application_id = " + std::to_string(kApplicationId)).c_str());
+            exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
+        });
+        return;
+    }
+    if (app_id != kApplicationId)
+        throw StoreError("database " + path_ + " has tables but no wetsweep stamp; refusing to touch it");
+    if (version < kSchemaVersion) {
+        transaction([&] {
+            for (int v = version; v < kSchemaVersion; ++v) {
+                if (v < 1) throw StoreError("database " + path_ + " has no schema version; refusing to touch it");
+                exec(kMigrations[v - 1]);
+            }
+            exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
+        });
+    }
+    // A quick structural check: a damaged file is reported before the daemon works on it.
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db_, "PRAGMA quick_check", -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW) {
+        const std::string r = col_text(st, 0);
+        sqlite3_finalize(st);
+        if (r != "ok") throw StoreError("database " + path_ + " is damaged: " + r);
+    } else {
+        const std::string msg = sqlite3_errmsg(db_);
+        sqlite3_finalize(st);
+        throw StoreError("database " + path_ + " is damaged: " + msg);
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Studies
+
+std::int64_t Store::insert_study(const StudySpec& spec, const std::string& spec_json,
+                                 const std::string& idempotency_key) {
+    std::int64_t id = 0;
+    transaction([&] {
+        const double t = now_s();
+        sqlite3_stmt* st = prepare(
+            "INSERT INTO studies(name, spec_json, priority, status, created_at, updated_at) VALUES(?,?,?,'queued',?,?)");
+        Reset r{st};
+        Binder{st}(spec.name)(spec_json)(spec.priority)(t)(t);
+        if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+        id = sqlite3_last_insert_rowid(db_);
+        sqlite3_stmt* pst = prepare(
+            "INSERT INTO points(study_id, idx, L, h, E_cb, s_cb, N, seed, point_json, status, updated_at) "
+            "VALUES(?,?,?,?,?,?,?,?,?,'queued',?)");
+        Reset rp{pst};
+        for (std::size_t i = 0; i < spec.points.size(); ++i) {
+            const PointSpec& p = spec.points[i];
+            sqlite3_reset(pst);
+            Binder{pst}(id)(static_cast<int>(i))(p.scene.L)(p.scene.h)(p.scene.E_cb)(p.scene.s_cb)(
+                static_cast<std::int64_t>(p.scene.N))(std::to_string(p.scene.seed))(point_spec_json(p))(t);
+            if (sqlite3_step(pst) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+        }
+        if (!idempotency_key.empty()) {
+            sqlite3_stmt* kst = prepare("INSERT INTO idempotency_keys(key, study_id, created_at) VALUES(?,?,?)");
+            Reset rk{kst};
+            Binder{kst}(idempotency_key)(id)(t);
+            if (sqlite3_step(kst) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+        }
+        log("submitted", spec.name + ": " + std::to_string(spec.points.size()) + " points", id);
+    });
+    return id;
+}
+
+std::optional<std::int64_t> Store::study_of_key(const std::string& idempotency_key) {
+    sqlite3_stmt* st = prepare("SELECT study_id FROM idempotency_keys WHERE key=?");
+    Reset r{st};
+    Binder{st}(idempotency_key);
+    if (sqlite3_step(st) != SQLITE_ROW) return std::nullopt;
+    return col_int(st, 0);
+}
+
+bool Store::cancel_study(std::int64_t id, const std::string& why) {
+    bool found = false;
+    transaction([&] {
+        auto s = study(id);
+        if (!s) return;
+        found = true;
+        if (is_terminal(s->status)) return;
+        const double t = now_s();
+        sqlite3_stmt* st =
+            prepare("UPDATE studies SET status='canceled', message=?, updated_at=?, finished_at=? WHERE id=?");
+        Reset r{st};
+        Binder{st}(why)(t)(t)(id);
+        sqlite3_step(st);
+        sqlite3_stmt* pt = prepare(
+            "UPDATE points SET status='canceled', updated_at=? WHERE study_id=? AND status IN ('queued','running')");
+        Reset rp{pt};
+        Binder{pt}(t)(id);
+        sqlite3_step(pt);
+        log("canceled", why, id);
+    });
+    return found;
+}
+
+// ---------------------------------------------------------------------------------------
+// Reads
+
+namespace {
+const char* kStudySelect =
+    "SELECT s.id, s.name, s.spec_json, s.status, s.message, s.priority, s.created_at, s.updated_at, "
+    "IFNULL(s.finished_at,0) FROM studies s ";
+
+StudyRow read_study(sqlite3_stmt* st) {
+    StudyRow s;
+    int c = 0;
+    s.id = col_int(st, c++);
+    s.name = col_text(st, c++);
+    s.spec_json = col_text(st, c++);
+    s.status = col_text(st, c++);
+    s.message = col_text(st, c++);
+    s.priority = static_cast<int>(col_int(st, c++));
+    s.created_at = col_double(st, c++, 0);
+    s.updated_at = col_double(st, c++, 0);
+    s.finished_at = col_double(st, c++, 0);
+    return s;
+}
+}  // namespace
+
+std::vector<StudyRow> Store::studies() {
+    static const std::string sql = std::string(kStudySelect) + "ORDER BY s.id";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    std::vector<StudyRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_study(st));
+    for (StudyRow& s : out) fill_progress(s);
+    return out;
+}
+
+std::optional<StudyRow> Store::study(std::int64_t id) {
+    static const std::string sql = std::string(kStudySelect) + "WHERE s.id=?";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(id);
+    if (sqlite3_step(st) != SQLITE_ROW) return std::nullopt;
+    StudyRow row = read_study(st);
+    fill_progress(row);
+    return row;
+}
+
+std::optional<StudyRow> Store::study_named(const std::string& name) {
+    static const std::string sql = std::string(kStudySelect) + "WHERE s.name=? ORDER BY s.id LIMIT 1";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(name);
+    if (sqlite3_step(st) != SQLITE_ROW) return std::nullopt;
+    StudyRow row = read_study(st);
+    fill_progress(row);
+    return row;
+}
+
+// Two grouped passes, over the study's points and over the distinct runs its points use (a
+// run shared by two of its points counted once); the row data of the runs is not read.
+void Store::fill_progress(StudyRow& s) {
+    Progress& p = s.progress;
+    p = Progress{};
+    {
+        sqlite3_stmt* st = prepare("SELECT status, count(*) FROM points WHERE study_id=? GROUP BY status");
+        Reset r{st};
+        Binder{st}(s.id);
+        while (sqlite3_step(st) == SQLITE_ROW) {
+            const std::string status = col_text(st, 0);
+            const int n = static_cast<int>(col_int(st, 1));
+            p.points_total += n;
+            if (status == "complete" || status == "failed") p.points_done += n;
+            if (status == "failed") p.points_failed += n;
+            if (status == "running") p.points_running += n;
+        }
+    }
+    {
+        sqlite3_stmt* st = prepare(
+            "SELECT r.status, count(*), IFNULL(sum(r.cpu_s),0) FROM (SELECT DISTINCT pr.run_id FROM points p JOIN "
+            "point_runs pr ON pr.point_id=p.id WHERE p.study_id=?) x JOIN runs r ON r.id=x.run_id GROUP BY r.status");
+        Reset r{st};
+        Binder{st}(s.id);
+        while (sqlite3_step(st) == SQLITE_ROW) {
+            const std::string status = col_text(st, 0);
+            const int n = static_cast<int>(col_int(st, 1));
+            const double cpu = col_double(st, 2, 0);
+            if (status == "done") p.runs_done = n;
+            else if (status == "running") p.runs_running = n;
+            else if (status == "queued") p.runs_queued = n;
+            else if (status == "failed") p.runs_failed = n;
+            if (status == "done" || status == "failed") p.cpu_s += cpu;
+        }
+    }
+    // Remaining: the finished points' mean cost times the points to go; before any point has
+    // finished, nothing honest can be said.
+    const int to_go = p.points_total - p.points_done;
+    if (is_terminal(s.status)) p.remaining_s = 0;
+    else if (p.points_done > 0) p.remaining_s = p.cpu_s / p.points_done * to_go;
+}
+
+std::vector<PointRow> Store::points(std::int64_t study_id) {
+    static const std::string sql = std::string("SELECT ") + kPointCols + " FROM points WHERE study_id=? ORDER BY idx";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(study_id);
+    std::vector<PointRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_point(st));
+    return out;
+}
+
+std::optional<PointRow> Store::point(std::int64_t id) {
+    static const std::string sql = std::string("SELECT ") + kPointCols + " FROM points WHERE id=?";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(id);
+    if (sqlite3_step(st) != SQLITE_ROW) return std::nullopt;
+    return read_point(st);
+}
+
+std::vector<PointRow> Store::active_points() {
+    static const std::string sql = std::string("SELECT ") + kPointCols +
+                                   " FROM points WHERE status IN ('queued','running') AND study_id IN "
+                                   "(SELECT id FROM studies WHERE status IN ('queued','running')) ORDER BY study_id, idx";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    std::vector<PointRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_point(st));
+    return out;
+}
+
+std::vector<RunRow> Store::point_runs(std::int64_t point_id) {
+    static const std::string sql = std::string("SELECT ") + kRunCols +
+                                   ", pr.round FROM point_runs pr JOIN runs r ON r.id=pr.run_id WHERE pr.point_id=? "
+                                   "ORDER BY pr.round, r.id";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(point_id);
+    std::vector<RunRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        out.push_back(read_run(st));
+        out.back().round = static_cast<int>(col_int(st, kRunColCount));
+    }
+    return out;
+}
+
+std::optional<RunRow> Store::run(std::int64_t id, bool with_series) {
+    static const std::string sql =
+        std::string("SELECT ") + kRunCols + ", IFNULL(r.series_json,'') FROM runs r WHERE r.id=?";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(id);
+    if (sqlite3_step(st) != SQLITE_ROW) return std::nullopt;
+    RunRow row = read_run(st);
+    if (with_series) row.series_json = col_text(st, kRunColCount);
+    return row;
+}
+
+std::vector<RunRow> Store::runs_with_status(const std::string& status) {
+    static const std::string sql = std::string("SELECT ") + kRunCols + " FROM runs r WHERE r.status=? ORDER BY r.id";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(status);
+    std::vector<RunRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_run(st));
+    return out;
+}
+
+std::vector<EventRow> Store::events(std::int64_t after_id, int limit, std::int64_t run_id) {
+    sqlite3_stmt* st = prepare(
+        "SELECT id, at, kind, message, IFNULL(study_id,0), IFNULL(point_id,0), IFNULL(run_id,0) FROM events "
+        "WHERE id > ? AND (? = 0 OR run_id = ?) ORDER BY id LIMIT ?");
+    Reset r{st};
+    Binder{st}(after_id)(run_id)(run_id)(limit);
+    std::vector<EventRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        EventRow e;
+        e.id = col_int(st, 0);
+        e.at = col_double(st, 1, 0);
+        e.kind = col_text(st, 2);
+        e.message = col_text(st, 3);
+        e.study_id = col_int(st, 4);
+        e.point_id = col_int(st, 5);
+        e.run_id = col_int(st, 6);
+        out.push_back(std::move(e));
+    }
+    return out;
+}
+
+std::vector<std::pair<std::string, int>> Store::run_counts() {
+    sqlite3_stmt* st = prepare("SELECT status, count(*) FROM runs GROUP BY status ORDER BY status");
+    Reset r{st};
+    std::vector<std::pair<std::string, int>> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.emplace_back(col_text(st, 0), static_cast<int>(col_int(st, 1)));
+    return out;
+}
+
+std::uint64_t Store::events_simulated() {
+    sqlite3_stmt* st = prepare("SELECT IFNULL(sum(events),0) FROM runs WHERE status='done'");
+    Reset r{st};
+    return sqlite3_step(st) == SQLITE_ROW ? static_cast<std::uint64_t>(col_int(st, 0)) : 0;
+}
+
+// ---------------------------------------------------------------------------------------
+// The daemon
+
+std::vector<std::int64_t> Store::add_runs(std::int64_t point_id, int round, const std::vector<RunRequest>& runs,
+                                          const std::string& engine_version) {
+    std::vector<std::int64_t> ids;
+    transaction([&] {
+        const double t = now_s();
+        sqlite3_stmt* find = prepare("SELECT id FROM runs WHERE run_key=?");
+        sqlite3_stmt* ins = prepare(
+            "INSERT INTO runs(run_key, engine_version, scene_json, F, seed, status, dir, created_at) "
+            "VALUES(?,?,?,?,?,'queued','',?)");
+        sqlite3_stmt* dir = prepare("UPDATE runs SET dir=? WHERE id=?");
+        sqlite3_stmt* link = prepare("INSERT OR IGNORE INTO point_runs(point_id, run_id, round) VALUES(?,?,?)");
+        for (const RunRequest& q : runs) {
+            std::int64_t id = 0;
+            {
+                Reset r{find};
+                Binder{find}(q.run_key);
+                if (sqlite3_step(find) == SQLITE_ROW) id = col_int(find, 0);
+            }
+            if (id == 0) {
+                Reset r{ins};
+                Binder{ins}(q.run_key)(engine_version)(q.scene_json)(q.F)(std::to_string(q.seed))(t);
+                if (sqlite3_step(ins) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+                id = sqlite3_last_insert_rowid(db_);
+                Reset rd{dir};
+                Binder{dir}(runs_dir() + "/r" + std::to_string(id))(id);
+                sqlite3_step(dir);
+            } else {
+                log("reused", "identical run already known", 0, point_id, id);
+            }
+            Reset rl{link};
+            Binder{link}(point_id)(id)(round);
+            sqlite3_step(link);
+            ids.push_back(id);
+        }
+        sqlite3_stmt* up = prepare("UPDATE points SET round=?, status='running', updated_at=? WHERE id=?");
+        Reset ru{up};
+        Binder{up}(round)(t)(point_id);
+        sqlite3_step(up);
+        sqlite3_stmt* ss = prepare(
+            "UPDATE studies SET status='running', updated_at=? WHERE status='queued' AND id=(SELECT study_id FROM "
+            "points WHERE id=?)");
+        Reset rs{ss};
+        Binder{ss}(t)(point_id);
+        sqlite3_step(ss);
+    });
+    return ids;
+}
+
+void Store::update_point(std::int64_t point_id, const PointUpdate& u) {
+    transaction([&] {
+        sqlite3_stmt* st = prepare(
+            "UPDATE points SET status=?, round=?, bracketed=?, F_ex=?, lo=?, hi=?, w=?, w_rel=?, runs=?, undecided=?, "
+            "cpu_s=?, stop_reason=?, message=?, updated_at=?, F_ex_rho=?, lo_rho=?, hi_rho=?, disagreeing=? WHERE id=?");
+        Reset r{st};
+        Binder{st}(u.status)(u.round)(u.bracketed ? 1 : 0)(u.F_ex)(u.lo)(u.hi)(u.w)(u.w_rel)(u.runs)(u.undecided)(
+            u.cpu_s)(u.stop_reason)(u.message)(now_s())(u.F_ex_rho)(u.lo_rho)(u.hi_rho)(u.disagreeing)(point_id);
+        if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+        if (is_terminal(u.status)) {
+            auto p = point(point_id);
+            log("point_" + u.status, u.stop_reason + (u.message.empty() ? "" : ": " + u.message), p ? p->study_id : 0,
+                point_id);
+        }
+    });
+}
+
+std::string Store::refresh_study(std::int64_t study_id) {
+    std::string status;
+    transaction([&] {
+        auto s = study(study_id);
+        if (!s) return;
+        status = s->status;
+        if (is_terminal(status)) return;
+        const Progress& p = s->progress;
+        if (p.points_done < p.points_total) return;
+        status = p.points_failed == p.points_total ? "failed" : "complete";
+        const double t = now_s();
+        sqlite3_stmt* st = prepare("UPDATE studies SET status=?, message=?, updated_at=?, finished_at=? WHERE id=?");
+        Reset r{st};
+        const std::string msg =
+            p.points_failed ? std::to_string(p.points_failed) + " of " + std::to_string(p.points_total) + " points failed"
+                            : "";
+        Binder{st}(status)(msg)(t)(t)(study_id);
+        sqlite3_step(st);
+        log("study_" + status, msg, study_id);
+    });
+    return status;
+}
+
+std::vector<RunRow> Store::runnable_runs(int limit) {
+    // Fair share over time: the study that has been given the fewest runs (running or
+    // finished) per unit of priority goes first (ties: the older study); within a study,
+    // points in order, runs by id. Counting only the runs running now would starve the
+    // younger studies whenever there are fewer workers than studies (ties go to the older).
+    static const std::string sql = std::string("SELECT ") + kRunCols +
+        ", s.id, s.priority, p.idx FROM runs r "
+        "JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON p.id=pr.point_id JOIN studies s ON s.id=p.study_id "
+        "WHERE r.status='queued' AND p.status IN ('queued','running') AND s.status IN ('queued','running') "
+        "ORDER BY s.id, p.idx, r.id";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    struct Candidate {
+        RunRow run;
+        std::int64_t study;
+        int priority;
+    };
+    std::vector<Candidate> cand;
+    std::map<std::int64_t, int> running;  // study -> runs given to it so far
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        Candidate c{read_run(st), col_int(st, kRunColCount), static_cast<int>(col_int(st, kRunColCount + 1))};
+        bool dup = false;  // a run wanted by two points appears twice
+        for (const auto& o : cand) dup = dup || o.run.id == c.run.id;
+        if (!dup) cand.push_back(std::move(c));
+    }
+    if (cand.empty()) return {};
+    {
+        sqlite3_stmt* rs = prepare(
+            "SELECT p.study_id, count(DISTINCT r.id) FROM runs r JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON "
+            "p.id=pr.point_id WHERE r.status IN ('running','done','failed') GROUP BY p.study_id");
+        Reset rr{rs};
+        while (sqlite3_step(rs) == SQLITE_ROW) running[col_int(rs, 0)] = static_cast<int>(col_int(rs, 1));
+    }
+    std::vector<RunRow> out;
+    std::vector<bool> taken(cand.size(), false);
+    while (static_cast<int>(out.size()) < limit) {
+        int best = -1;
+        double best_share = 0;
+        for (std::size_t i = 0; i < cand.size(); ++i) {
+            if (taken[i]) continue;
+            const double share = (running[cand[i].study] + 1.0) / std::max(1, cand[i].priority);
+            if (best < 0 || share < best_share) {  // first in order wins ties: older study, earlier point
+                best = static_cast<int>(i);
+                best_share = share;
+            }
+        }
+        if (best < 0) break;
+        taken[static_cast<std::size_t>(best)] = true;
+        running[cand[static_cast<std::size_t>(best)].study] += 1;
+        out.push_back(cand[static_cast<std::size_t>(best)].run);
+    }
+    return out;
+}
+
+bool Store::mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host) {
+    bool started = false;
+    transaction([&] {
+        sqlite3_stmt* st = prepare(
+            "UPDATE runs SET status='running', attempts=attempts+1, job_id=?, host=?, started_at=IFNULL(started_at, ?) "
+            "WHERE id=? AND status='queued'");
+        Reset r{st};
+        Binder{st}(job_id)(host)(now_s())(run_id);
+        sqlite3_step(st);
+        started = sqlite3_changes(db_) > 0;
+        if (started) log("run_started", "job " + job_id + " on " + host, 0, 0, run_id);
+    });
+    return started;
+}
+
+void Store::mark_run_done(std::int64_t run_id, const RunResult& x) {
+    transaction([&] {
+        sqlite3_stmt* st = prepare(
+            "UPDATE runs SET status='done', outcome=?, stop_reason=?, verdict=?, t_decided=?, t_end=?, events=?, "
+            "cpu_s=cpu_s+?, wall_s=?, host=?, summary_json=?, series_json=?, finished_at=?, outcome_rho=NULLIF(?,''), "
+            "verdict_rho=?, t_decided_rho=? WHERE id=?");
+        Reset r{st};
+        Binder{st}(x.outcome)(x.stop_reason)(x.verdict)(x.t_decided)(x.t_end)(static_cast<std::int64_t>(x.events))(
+            x.cpu_s)(x.wall_s)(x.host)(x.summary_json)(x.series_json)(now_s())(x.outcome_rho)(x.verdict_rho)(
+            x.outcome_rho.empty() ? kNaN : x.t_decided_rho)(run_id);
+        if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+        log("run_done", x.outcome + " (" + x.stop_reason + "): " + x.verdict, 0, 0, run_id);
+    });
+}
+
+void Store::mark_run_requeued(std::int64_t run_id, double cpu_s, const std::string& why, bool failed_attempt) {
+    transaction([&] {
+        sqlite3_stmt* st =
+            prepare("UPDATE runs SET status='queued', cpu_s=cpu_s+?, failures=failures+?, job_id='' WHERE id=?");
+        Reset r{st};
+        Binder{st}(cpu_s)(failed_attempt ? 1 : 0)(run_id);
+        sqlite3_step(st);
+        log("run_requeued", why, 0, 0, run_id);
+    });
+}
+
+void Store::mark_run_failed(std::int64_t run_id, double cpu_s, const std::string& why) {
+    transaction([&] {
+        sqlite3_stmt* st = prepare(
+            "UPDATE runs SET status='failed', stop_reason=?, cpu_s=cpu_s+?, job_id='', finished_at=? WHERE id=?");
+        Reset r{st};
+        Binder{st}(why)(cpu_s)(now_s())(run_id);
+        sqlite3_step(st);
+        log("run_failed", why, 0, 0, run_id);
+    });
+}
+
+void Store::mark_run_canceled(std::int64_t run_id, const std::string& why) {
+    transaction([&] {
+        // Back to queued, not a terminal state: if another study later wants the same run, it
+        // starts again (from its checkpoint); nothing of it is lost.
+        sqlite3_stmt* st = prepare("UPDATE runs SET status='queued', job_id='' WHERE id=? AND status='running'");
+        Reset r{st};
+        Binder{st}(run_id);
+        sqlite3_step(st);
+        log("run_canceled", why, 0, 0, run_id);
+    });
+}
+
+std::vector<RunRow> Store::orphaned_running_runs() {
+    static const std::string sql = std::string("SELECT ") + kRunCols +
+        " FROM runs r WHERE r.status='running' AND NOT EXISTS (SELECT 1 FROM point_runs pr JOIN points p ON "
+        "p.id=pr.point_id JOIN studies s ON s.id=p.study_id WHERE pr.run_id=r.id AND p.status IN ('queued','running') "
+        "AND s.status IN ('queued','running')) ORDER BY r.id";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    std::vector<RunRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_run(st));
+    return out;
+}
+
+std::vector<std::int64_t> Store::points_of_run(std::int64_t run_id) {
+    sqlite3_stmt* st = prepare(
+        "SELECT p.id FROM point_runs pr JOIN points p ON p.id=pr.point_id JOIN studies s ON s.id=p.study_id "
+        "WHERE pr.run_id=? AND p.status IN ('queued','running') AND s.status IN ('queued','running') ORDER BY p.id");
+    Reset r{st};
+    Binder{st}(run_id);
+    std::vector<std::int64_t> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(col_int(st, 0));
+    return out;
+}
+
+void Store::log(const std::string& kind, const std::string& message, std::int64_t study_id, std::int64_t point_id,
+                std::int64_t run_id) {
+    sqlite3_stmt* st =
+        prepare("INSERT INTO events(at, kind, study_id, point_id, run_id, message) VALUES(?,?,NULLIF(?,0),NULLIF(?,0),"
+                "NULLIF(?,0),?)");
+    Reset r{st};
+    Binder{st}(now_s())(kind)(study_id)(point_id)(run_id)(message);
+    if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(std::string("event log: ") + sqlite3_errmsg(db_));
+}
+
+}  // namespace wetsweep

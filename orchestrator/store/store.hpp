@@ -1,0 +1,220 @@
+// The SQLite store: studies, their points, the runs, and an event log (schema in
+// orchestrator/store/schema.sql). Everything the daemon knows lives here, so a daemon killed at any
+// moment restarts from it: every state change is one transaction, and the file is in WAL mode,
+// so readers (the HTTP API, `wetsweep status`) never wait for the daemon nor block it.
+//
+// One Store is one connection; it is not shared between threads (the API opens its own,
+// read-only ones). Opening refuses, with a message naming the file, a file that is not an
+// SQLite database, an SQLite database of another application, and one written by a newer
+// schema; it never overwrites such a file. An older schema is migrated in one transaction.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "orchestrator/spec/spec.hpp"
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace wetsweep {
+
+class StoreError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+struct Progress {
+    int points_total = 0, points_done = 0, points_failed = 0, points_running = 0;
+    int runs_done = 0, runs_running = 0, runs_queued = 0, runs_failed = 0;
+    double cpu_s = 0;           // CPU seconds of the study's finished runs (shared runs counted once per study)
+    double remaining_s = -1;    // estimated CPU seconds to go; < 0: no estimate yet
+};
+
+struct StudyRow {
+    std::int64_t id = 0;
+    std::string name, spec_json, status, message;
+    int priority = 1;
+    double created_at = 0, updated_at = 0, finished_at = 0;  // 0: not yet
+    Progress progress;
+};
+
+struct PointRow {
+    std::int64_t id = 0, study_id = 0;
+    int idx = 0;
+    double L = 0, h = 0, E_cb = 0, s_cb = 0;
+    std::int64_t N = 0;
+    std::uint64_t seed = 0;
+    std::string point_json, status, stop_reason, message;
+    int round = 0;
+    bool bracketed = false;
+    // NaN when not known yet; hi = +inf for an open bound.
+    double F_ex, lo, hi, w, w_rel;
+    int runs = 0, undecided = 0;
+    double cpu_s = 0, updated_at = 0;
+    // The second opinion (the rho rule): F_ex from its verdicts (NaN, hi_rho +inf as above) and
+    // the done runs the two rules call differently.
+    double F_ex_rho = std::numeric_limits<double>::quiet_NaN();
+    double lo_rho = std::numeric_limits<double>::quiet_NaN(), hi_rho = std::numeric_limits<double>::quiet_NaN();
+    int disagreeing = 0;
+};
+
+struct RunRow {
+    std::int64_t id = 0;
+    std::string run_key, engine_version, scene_json, status, outcome, stop_reason, verdict, host, dir, job_id;
+    std::string outcome_rho, verdict_rho;  // the rho rule's second opinion ("" when none)
+    double t_decided_rho = 0;
+    double F = 0;
+    std::uint64_t seed = 0;
+    double t_decided = 0, t_end = 0, cpu_s = 0, wall_s = 0;
+    std::uint64_t events = 0;
+    int attempts = 0, failures = 0;
+    std::string summary_json, series_json;  // series_json only when asked for
+    double created_at = 0, started_at = 0, finished_at = 0;
+    int round = -1;                         // in the context of a point; -1 otherwise
+};
+
+struct EventRow {
+    std::int64_t id = 0;
+    double at = 0;
+    std::string kind, message;
+    std::int64_t study_id = 0, point_id = 0, run_id = 0;  // 0: none
+};
+
+// A finished run as the daemon records it.
+struct RunResult {
+    std::string outcome;      // flowing, arrested, undecided
+    std::string stop_reason;  // decided, t_max
+    std::string verdict;
+    std::string outcome_rho, verdict_rho;  // the rho rule's second opinion ("" when the result has none)
+    double t_decided_rho = 0;
+    double t_decided = 0, t_end = 0, cpu_s = 0, wall_s = 0;
+    std::uint64_t events = 0;
+    std::string host, summary_json, series_json;
+};
+
+// The estimate of a point as the daemon records it.
+struct PointUpdate {
+    std::string status;  // new status
+    int round = 0;
+    bool bracketed = false;
+    double F_ex, lo, hi, w, w_rel;  // NaN: unknown
+    int runs = 0, undecided = 0;
+    double cpu_s = 0;
+    std::string stop_reason, message;
+    double F_ex_rho = std::numeric_limits<double>::quiet_NaN();  // the second opinion's estimate (NaN: unknown)
+    double lo_rho = std::numeric_limits<double>::quiet_NaN(), hi_rho = std::numeric_limits<double>::quiet_NaN();
+    int disagreeing = 0;
+};
+
+// A run the daemon wants for a point.
+struct RunRequest {
+    std::string run_key, scene_json;
+    double F = 0;
+    std::uint64_t seed = 0;
+};
+
+class Store {
+public:
+    // Opens (creating if absent) the database at path. Throws StoreError with a clear
+    // message for a file that is not ours. read_only: never writes (for readers).
+    explicit Store(const std::string& path, bool read_only = false);
+    ~Store();
+    Store(const Store&) = delete;
+    Store& operator=(const Store&) = delete;
+
+    static constexpr int kSchemaVersion = 3;
+    const std::string& path() const { return path_; }
+    // Directory under which run directories are made: PATH.runs/ beside the database.
+    std::string runs_dir() const { return path_ + ".runs"; }
+
+    // ---- studies (any client) ----
+    // idempotency_key: stored with the study (unique; a key already stored throws StoreError).
+    std::int64_t insert_study(const StudySpec& spec, const std::string& spec_json,
+                              const std::string& idempotency_key = "");
+    // The study submitted under an Idempotency-Key, if any.
+    std::optional<std::int64_t> study_of_key(const std::string& idempotency_key);
+    // Marks a study and its unfinished points canceled; true if it exists. Idempotent.
+    bool cancel_study(std::int64_t id, const std::string& why);
+
+    // ---- reads ----
+    std::vector<StudyRow> studies();
+    std::optional<StudyRow> study(std::int64_t id);
+    std::optional<StudyRow> study_named(const std::string& name);  // the oldest of that name
+    std::vector<PointRow> points(std::int64_t study_id);
+    std::optional<PointRow> point(std::int64_t id);
+    std::vector<RunRow> point_runs(std::int64_t point_id);
+    std::optional<RunRow> run(std::int64_t id, bool with_series = false);
+    std::vector<EventRow> events(std::int64_t after_id, int limit, std::int64_t run_id = 0);
+    // Counts of runs by status, for metrics.
+    std::vector<std::pair<std::string, int>> run_counts();
+    std::uint64_t events_simulated();  // sum of events over done runs
+
+    // ---- the daemon ----
+    // Points of active studies that are not finished.
+    std::vector<PointRow> active_points();
+    // Creates (or finds, when an identical run exists) each requested run, links it to the
+    // point in round `round`, and stores the point's new round; one transaction.
+    std::vector<std::int64_t> add_runs(std::int64_t point_id, int round, const std::vector<RunRequest>& runs,
+                                       const std::string& engine_version);
+    void update_point(std::int64_t point_id, const PointUpdate& u);
+    // Recomputes a study's status from its points (complete when every point has finished,
+    // failed when every point failed); returns the new status.
+    std::string refresh_study(std::int64_t study_id);
+    // Queued runs that some active point still wants, in the order to start them: studies by
+    // fair share (runs given so far per unit of priority), then point order.
+    std::vector<RunRow> runnable_runs(int limit);
+    std::vector<RunRow> runs_with_status(const std::string& status);
+    // False, and nothing written, when the run is no longer queued (an import completed it).
+    bool mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host);
+    void mark_run_done(std::int64_t run_id, const RunResult& r);
+    // Back to the queue (to be resumed or restarted); failed_attempt: the attempt ended badly
+    // (counted against the retry limit), rather than being cut short by a daemon restart.
+    void mark_run_requeued(std::int64_t run_id, double cpu_s, const std::string& why, bool failed_attempt);
+    void mark_run_failed(std::int64_t run_id, double cpu_s, const std::string& why);
+    void mark_run_canceled(std::int64_t run_id, const std::string& why);
+    // Running runs that no active point wants any more (their studies were canceled).
+    std::vector<RunRow> orphaned_running_runs();
+    // Points (active ones) linked to a run.
+    std::vector<std::int64_t> points_of_run(std::int64_t run_id);
+    void log(const std::string& kind, const std::string& message, std::int64_t study_id = 0,
+             std::int64_t point_id = 0, std::int64_t run_id = 0);
+
+    // The connection itself, for orchestrator/store/archive.cpp only: archives copy whole rows
+    // (every column, NULLs kept), inside transaction().
+    sqlite3* connection() { return db_; }
+
+    // Runs a function in one transaction (BEGIN IMMEDIATE ... COMMIT; ROLLBACK on throw).
+    template <class F>
+    void transaction(F&& f) {
+        begin();
+        try {
+            f();
+        } catch (...) {
+            rollback();
+            throw;
+        }
+        commit();
+    }
+
+private:
+    void exec(const char* sql);
+    sqlite3_stmt* prepare(const char* sql);  // cached by the text's address
+    void begin();
+    void commit();
+    void rollback();
+    void check_and_migrate();
+    void fill_progress(StudyRow& s);
+    int depth_ = 0;  // nested transaction() calls join the outermost one
+
+    std::string path_;
+    bool read_only_ = false;
+    sqlite3* db_ = nullptr;
+    std::vector<std::pair<const char*, sqlite3_stmt*>> stmts_;
+};
+
+}  // namespace wetsweep

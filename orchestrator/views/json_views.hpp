@@ -1,0 +1,39 @@
+// Inside the API server: the JSON (and CSV) shapes of the store's rows, as server/API.md
+// documents them. Unknown values are null, never 0 or NaN; seeds are decimal strings.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "orchestrator/store/store.hpp"
+
+namespace wetsweep::api_detail {
+
+using nlohmann::json;
+
+// "2025-03-01T12:00:05Z" (UTC, to the second); "" for t <= 0 or not finite.
+std::string iso_time(double unix_s);
+// A finite number, or null.
+json num_or_null(double v);
+// Parses stored JSON text into a value; null for empty or damaged text.
+json parse_stored(const std::string& text);
+// Serializes for a response (invalid UTF-8 in stored text is replaced, never a throw).
+std::string dump(const json& j);
+
+json study_links(std::int64_t id, bool all);
+json study_summary(const StudyRow& s);
+json study_detail(const StudyRow& s);
+json point_view(const PointRow& p);
+// The point with its settings (point_json) and runs.
+json point_detail(const PointRow& p, const std::vector<RunRow>& runs);
+// A run in a list (with its round when it has one); detail: summary, scene, dir, job_id;
+// with_series: series (null when absent).
+json run_view(const RunRow& r, bool detail, bool with_series);
+json event_view(const EventRow& e);
+
+std::string points_csv(const std::vector<PointRow>& points);
+// One line per (point, run) link: the runs of each point, in order.
+std::string runs_csv(const std::vector<std::pair<std::int64_t, std::vector<RunRow>>>& runs_by_point);
+
+}  // namespace wetsweep::api_detail

@@ -1,0 +1,148 @@
+// The report's finite-size section (app/report/report_markdown.cpp) on a synthetic store: a study at
+// three L values whose estimates are written directly, F_ex L = (master model) + c1 / L with
+// c1 = 20, so every section of L has a known c0 (the master model's value) and slope c1.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "app/report/report_markdown.hpp"
+#include "app/report/report_model.hpp"
+#include "app/report/report_plots.hpp"
+#include "orchestrator/spec/spec.hpp"
+#include "orchestrator/store/store.hpp"
+
+namespace {
+
+using namespace wetsweep;
+namespace report = wetsweep::app::report;
+
+constexpr double kA = 3.1, kChi = 0.02, kB = 1.7, kC1 = 20;
+double c0_of(double h, double E, double s) { return (1 + kChi * h / s) * kA * E + kB * h; }
+
+bool has(const std::string& md, const std::string& s) { return md.find(s) != std::string::npos; }
+
+TEST(ReportFiniteSize, SectionsAtThreeSizes) {
+    const std::string db = "/tmp/wetsweep-report-fs-" + std::to_string(getpid()) + ".db";
+    std::remove(db.c_str());
+    const std::string text =
+        R"({"name": "sizes", "grid": {"L": [10, 15, 20], "h": [3, 5], "E_cb": [0.2, 0.375], "s_cb": 0.0625},
+            "protocol": {"seed": 3}})";
+    std::int64_t id = 0;
+    {
+        Store s(db);
+        SpecParse sp = parse_spec_text(text);
+        ASSERT_TRUE(sp.errors.empty()) << sp.errors[0].field << ": " << sp.errors[0].reason;
+        id = s.insert_study(sp.spec, text);
+        const auto points = s.points(id);
+        ASSERT_EQ(points.size(), 12u);
+        for (const PointRow& p : points) {
+            PointUpdate u;
+            u.status = "complete";
+            u.bracketed = true;
+            u.F_ex = (c0_of(p.h, p.E_cb, p.s_cb) + kC1 / p.L) / p.L;
+            u.lo = u.F_ex * 0.98;  // a 2% interval: sigma(F_ex L) = 0.04 F_ex L / 3.92
+            u.hi = u.F_ex * 1.02;
+            u.w = u.w_rel = std::nan("");
+            u.runs = 10;
+            s.update_point(p.id, u);
+        }
+    }
+    Store s(db, true);
+    const report::ReportData rep = report::load_report(s, {id});
+
+    // The model: four sections of L (h x E_cb), each with c0 and c1 recovered exactly.
+    ASSERT_EQ(rep.fits.finite_size.size(), 4u);
+    for (const FiniteSizeFit& fs : rep.fits.finite_size) {
+        const auto& fixed = fs.linear.section.fixed;
+        ASSERT_EQ(fixed.size(), 3u);
+        const double c0 = c0_of(fixed[0].second, fixed[1].second, fixed[2].second);
+        EXPECT_EQ(fs.chosen_order, 1);
+        EXPECT_NEAR(fs.c0().value, c0, 1e-9 * c0);
+        EXPECT_NEAR(fs.linear.constant("c1")->value, kC1, 1e-7);
+        EXPECT_TRUE(fs.c0().lo95 < c0 && c0 < fs.c0().hi95);
+        EXPECT_TRUE(fs.depends_on_L);
+    }
+    EXPECT_EQ(rep.n_L_values, 3);
+    EXPECT_EQ(rep.largest_L, 20);
+    const Fit* m20 = rep.fits_largest_L.find("master");
+    ASSERT_NE(m20, nullptr);
+    EXPECT_EQ(m20->n_used, 4);
+    // At L = 20 alone F_ex L = c0 + 1 exactly: the master model's a~ and chi are the generating
+    // ones, b~ h absorbs the constant 1 only approximately (1 is not proportional to h), so
+    // the fit is not exact and the consistency check is made.
+    EXPECT_TRUE(rep.fits_largest_L.consistency.compared) << rep.fits_largest_L.consistency.verdict;
+
+    report::ReportOutput out;
+    out.db_abs = db;
+    out.command = "wetsweep report";
+    out.generated_at = "now";
+    report::PlotSet plots;  // nothing drawn: the text must stand without the plots
+    const std::string md = report::make_markdown(rep, out, plots);
+    EXPECT_TRUE(has(md, "## Finite size")) << md;
+    EXPECT_TRUE(has(md, "### F_ex L against 1/L (h = 3, E_cb = 0.2, s_cb = 0.0625)"));
+    EXPECT_TRUE(has(md, "#### 1/L model"));
+    EXPECT_TRUE(has(md, "#### 1/L^2 model"));
+    EXPECT_TRUE(has(md, "Model: `F_ex L = c0 + c1 / L + c2 / L^2`"));
+    // Three L values, three points per section: the 1/L^2 model would be exact, so no F-test.
+    EXPECT_TRUE(has(md, "**Chosen: 1/L model: the 1/L^2 model would pass exactly through the 3 points"));
+    EXPECT_TRUE(has(md, "rejects it at the level 0.05"));
+    EXPECT_TRUE(has(md, "**Does F_ex L depend on L?** F_ex L depends on L: c1 = 20 ["));
+    EXPECT_TRUE(has(md, "3 values of L from 10 to 20."));
+    // Sections of h (E_cb fixed) and of E_cb (h fixed) at each L, side by side.
+    EXPECT_TRUE(has(md, "### Sections at several sizes"));
+    for (const char* L : {"10", "15", "20"}) {
+        EXPECT_TRUE(has(md, std::string("| (b) h | E_cb = 0.2, s_cb = 0.0625 | ") + L + " | 2 | ")) << L;
+        EXPECT_TRUE(has(md, std::string("| (c) E_cb | h = 3, s_cb = 0.0625 | ") + L + " | 2 | ")) << L;
+    }
+    EXPECT_TRUE(has(md, "### Master fit at the largest L alone and on all points"));
+    EXPECT_TRUE(has(md, "| L = 20 alone | 4 | "));
+    EXPECT_TRUE(has(md, "| all (3 values of L) | 12 | "));
+    EXPECT_TRUE(has(md, "No fitted point has a measured C_f."));
+    // The sections' own slope of h at L = 10: F_ex L = c0(h) + 2, slope chi a~ E_cb / s_cb + b~
+    // = 0.02 x 3.1 x 0.2 / 0.0625 + 1.7 = 1.8984 exactly.
+    bool found = false;
+    for (const Fit& f : rep.fits.fits)
+        if (f.section.varied == "h" && f.section.fixed[0].second == 10 && f.section.fixed[1].second == 0.2) {
+            EXPECT_NEAR(f.constant("slope")->value, 1.8984, 1e-9);
+            found = true;
+        }
+    EXPECT_TRUE(found);
+    std::remove(db.c_str());
+}
+
+// One L only: no finite-size section at all.
+TEST(ReportFiniteSize, OneSizeHasNoSection) {
+    const std::string db = "/tmp/wetsweep-report-fs1-" + std::to_string(getpid()) + ".db";
+    std::remove(db.c_str());
+    const std::string text = R"({"name": "one", "grid": {"L": 10, "h": [3, 5]}, "protocol": {"seed": 3}})";
+    std::int64_t id = 0;
+    {
+        Store s(db);
+        SpecParse sp = parse_spec_text(text);
+        ASSERT_TRUE(sp.errors.empty());
+        id = s.insert_study(sp.spec, text);
+        for (const PointRow& p : s.points(id)) {
+            PointUpdate u;
+            u.status = "complete";
+            u.bracketed = true;
+            u.F_ex = 1 + 0.1 * p.h;
+            u.lo = u.F_ex * 0.98;
+            u.hi = u.F_ex * 1.02;
+            u.w = u.w_rel = std::nan("");
+            s.update_point(p.id, u);
+        }
+    }
+    Store s(db, true);
+    const report::ReportData rep = report::load_report(s, {id});
+    EXPECT_TRUE(rep.fits.finite_size.empty());
+    EXPECT_EQ(rep.n_L_values, 1);
+    report::ReportOutput out;
+    const std::string md = report::make_markdown(rep, out, report::PlotSet{});
+    EXPECT_FALSE(has(md, "## Finite size"));
+    std::remove(db.c_str());
+}
+
+}  // namespace

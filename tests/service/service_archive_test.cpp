@@ -1,0 +1,642 @@
+// Store archives (orchestrator/store/archive.hpp): a store exported and imported into an empty one
+// holds the same rows (and exports to the same bytes); import twice is import once; a merge
+// into a store that already holds some of the runs shares them; every refusal (not an archive,
+// newer format or schema, truncated at any length, any byte flipped, malformed content, a
+// conflicting study) leaves the store untouched; the daemon never recomputes an imported run,
+// also when the import happens while it runs.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "orchestrator/store/archive.hpp"
+#include "orchestrator/daemon/daemon.hpp"
+#include "orchestrator/executors/executor.hpp"
+#include "orchestrator/spec/spec.hpp"
+#include "orchestrator/store/store.hpp"
+
+namespace wetsweep {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string temp_path(const std::string& name) {
+    static int n = 0;
+    return (fs::temp_directory_path() /
+            ("wetsweep-archive-test-" + std::to_string(getpid()) + "-" + std::to_string(n++) + "-" + name))
+        .string();
+}
+
+void remove_store(const std::string& db) {
+    for (const char* ext : {"", "-wal", "-shm"}) std::remove((db + ext).c_str());
+    std::error_code ec;
+    fs::remove_all(db + ".runs", ec);
+}
+
+StudySpec spec_of(const std::string& text) {
+    SpecParse sp = parse_spec_text(text);
+    EXPECT_TRUE(sp.errors.empty()) << (sp.errors.empty() ? "" : sp.errors[0].field + ": " + sp.errors[0].reason);
+    return sp.spec;
+}
+
+const char* kTwoPoints = R"({"name": "two", "grid": {"L": 6, "h": [2, 3]}, "protocol": {"seed": 5}})";
+
+RunRequest request(double F, std::uint64_t seed) {
+    RunRequest r;
+    r.F = F;
+    r.seed = seed;
+    r.scene_json = "{\"L\":6,\"h\":2,\"F\":" + std::to_string(F) + ",\"seed\":" + std::to_string(seed) + "}";
+    r.run_key = run_key(r.scene_json, true, "test");
+    return r;
+}
+
+RunResult result(const std::string& outcome, double cpu_s, double t_end) {
+    RunResult x;
+    x.outcome = outcome;
+    x.stop_reason = "decided";
+    x.verdict = outcome + " for a while";
+    x.t_decided = t_end - 1;
+    x.t_end = t_end;
+    x.cpu_s = cpu_s;
+    x.wall_s = cpu_s + 0.25;
+    x.events = 123456789012ull;
+    x.host = "node7";
+    x.summary_json = R"({"C_f":0.61,"ledger":{"drift":1e-12}})";
+    x.series_json = R"({"t":[0,0.5,1],"E_x":[1,2,3],"E_y":[4.25,5,6],"E_z":[7,8,9.125]})";
+    return x;
+}
+
+// A store with one study of two points: point 0 complete with three done runs (one shared by
+// point 1), point 1 still running with one more run queued. NaN and +inf (open bound) included.
+struct Filled {
+    std::int64_t study = 0, p0 = 0, p1 = 0;
+    std::vector<std::int64_t> runs;  // 1.5 (done), 2.5 (done, shared), 3.5 (done), 4.5 (queued)
+};
+
+Filled fill(Store& s) {
+    Filled f;
+    f.study = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const auto pts = s.points(f.study);
+    f.p0 = pts[0].id;
+    f.p1 = pts[1].id;
+    const auto a = s.add_runs(f.p0, 1, {request(1.5, 11), request(2.5, 12)}, "test");
+    const auto b = s.add_runs(f.p0, 2, {request(3.5, 13)}, "test");
+    const auto c = s.add_runs(f.p1, 1, {request(2.5, 12), request(4.5, 14)}, "test");
+    f.runs = {a[0], a[1], b[0], c[1]};
+    s.mark_run_started(a[0], "job-1", "node7");
+    s.mark_run_done(a[0], result("arrested", 2.5, 40));
+    s.mark_run_done(a[1], result("flowing", 3.25, 30));
+    s.mark_run_done(b[0], result("flowing", 1.0 / 3.0, 20));
+    PointUpdate u;
+    u.status = "complete";
+    u.round = 2;
+    u.bracketed = true;
+    u.F_ex = 2.0;
+    u.lo = 1.5;
+    u.hi = 2.5;
+    u.w = 0.1;
+    u.w_rel = 0.05;
+    u.runs = 3;
+    u.cpu_s = 6.5;
+    u.stop_reason = "tolerance";
+    s.update_point(f.p0, u);
+    PointUpdate v;
+    v.status = "running";
+    v.round = 1;
+    v.F_ex = 2.5;
+    v.lo = 2.0;
+    v.hi = std::numeric_limits<double>::infinity();
+    v.w = v.w_rel = std::numeric_limits<double>::quiet_NaN();
+    v.runs = 1;
+    s.update_point(f.p1, v);
+    return f;
+}
+
+// Every row of the tables an archive carries, as text, machine columns (dir, job_id) left out.
+std::string dump_rows(const std::string& db) {
+    sqlite3* h = nullptr;
+    sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
+    std::string out;
+    for (const char* sql :
+         {"SELECT * FROM studies ORDER BY id", "SELECT * FROM points ORDER BY id",
+          "SELECT id, run_key, engine_version, scene_json, F, seed, status, outcome, stop_reason, verdict, t_decided, "
+          "t_end, events, cpu_s, wall_s, attempts, failures, host, summary_json, series_json, created_at, started_at, "
+          "finished_at FROM runs ORDER BY id",
+          "SELECT * FROM point_runs ORDER BY point_id, run_id"}) {
+        sqlite3_stmt* st = nullptr;
+        sqlite3_prepare_v2(h, sql, -1, &st, nullptr);
+        while (sqlite3_step(st) == SQLITE_ROW) {
+            for (int c = 0; c < sqlite3_column_count(st); ++c) {
+                char buf[64];
+                switch (sqlite3_column_type(st, c)) {
+                case SQLITE_NULL: out += "NULL"; break;
+                case SQLITE_FLOAT:
+                    std::snprintf(buf, sizeof buf, "%.17g", sqlite3_column_double(st, c));
+                    out += std::string("R") + buf;
+                    break;
+                case SQLITE_INTEGER: out += "I" + std::to_string(sqlite3_column_int64(st, c)); break;
+                default: out += "T" + std::string(reinterpret_cast<const char*>(sqlite3_column_text(st, c)));
+                }
+                out += "|";
+            }
+            out += "\n";
+        }
+        sqlite3_finalize(st);
+        out += "--\n";
+    }
+    sqlite3_close(h);
+    return out;
+}
+
+std::int64_t count(const std::string& db, const std::string& sql) {
+    sqlite3* h = nullptr;
+    sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr);
+    const std::int64_t n = sqlite3_step(st) == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -1;
+    sqlite3_finalize(st);
+    sqlite3_close(h);
+    return n;
+}
+
+// What a store holds, events included: a refused import must change none of it.
+std::string fingerprint(const std::string& db) {
+    return dump_rows(db) + std::to_string(count(db, "SELECT count(*) FROM events"));
+}
+
+std::string export_all(const std::string& db) {
+    Store s(db, true);
+    return write_archive(s, {});
+}
+
+TEST(Archive, RoundTripIntoAnEmptyStoreKeepsEveryRowAndTheBytes) {
+    const std::string a = temp_path("a.db"), b = temp_path("b.db");
+    Filled f;
+    {
+        Store s(a);
+        f = fill(s);
+    }
+    ArchiveSummary sum;
+    std::string bytes;
+    {
+        Store s(a, true);
+        bytes = write_archive(s, {}, &sum);
+    }
+    EXPECT_EQ(sum.studies, 1);
+    EXPECT_EQ(sum.points, 2);
+    EXPECT_EQ(sum.runs_done, 3);
+    EXPECT_EQ(sum.runs_pending, 1);
+    EXPECT_EQ(sum.links, 5);
+    EXPECT_EQ(export_all(a), bytes) << "the same store content gives the same bytes";
+    ImportCounts n;
+    {
+        Store s(b);
+        n = import_archive(s, bytes);
+    }
+    EXPECT_EQ(n.studies_added, 1);
+    EXPECT_EQ(n.points_added, 2);
+    EXPECT_EQ(n.runs_added, 4);
+    EXPECT_EQ(n.links_added, 5);
+    EXPECT_EQ(n.runs_skipped + n.runs_completed + n.studies_matched + n.points_matched, 0);
+    // Every column of every row, ids included, except the queued run's (a request only).
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(a.c_str(), &h), SQLITE_OK);
+    sqlite3_exec(h,
+                 "UPDATE runs SET attempts=0, failures=0, cpu_s=0, wall_s=0, host='', started_at=NULL WHERE "
+                 "status!='done'",
+                 nullptr, nullptr, nullptr);
+    sqlite3_close(h);
+    EXPECT_EQ(dump_rows(b), dump_rows(a));
+    EXPECT_EQ(export_all(b), bytes) << "an imported store exports to the archive it came from";
+    Store s(b, true);
+    const auto r0 = s.run(f.runs[0], true);
+    ASSERT_TRUE(r0);
+    EXPECT_EQ(r0->series_json, R"({"t":[0,0.5,1],"E_x":[1,2,3],"E_y":[4.25,5,6],"E_z":[7,8,9.125]})");
+    EXPECT_EQ(r0->events, 123456789012ull);
+    EXPECT_EQ(r0->dir, b + ".runs/r" + std::to_string(f.runs[0])) << "run directories are the importing store's";
+    EXPECT_EQ(r0->job_id, "") << "an executor's handle does not travel";
+    EXPECT_DOUBLE_EQ(s.run(f.runs[2])->cpu_s, 1.0 / 3.0);
+    const auto queued = s.run(f.runs[3]);
+    EXPECT_EQ(queued->status, "queued");
+    EXPECT_EQ(queued->outcome, "");
+    const auto p1 = s.point(f.p1);
+    EXPECT_TRUE(std::isinf(p1->hi)) << "an open bound stays open";
+    EXPECT_TRUE(std::isnan(p1->w));
+    EXPECT_EQ(s.study(f.study)->progress.runs_done, 3);
+    remove_store(a);
+    remove_store(b);
+}
+
+TEST(Archive, ImportTwiceIsImportOnce) {
+    const std::string a = temp_path("a.db"), b = temp_path("b.db");
+    {
+        Store s(a);
+        fill(s);
+    }
+    const std::string bytes = export_all(a);
+    {
+        Store s(b);
+        import_archive(s, bytes);
+    }
+    const std::string once = dump_rows(b);
+    ImportCounts n;
+    {
+        Store s(b);
+        n = import_archive(s, bytes);
+    }
+    EXPECT_EQ(dump_rows(b), once);
+    EXPECT_EQ(n.studies_added + n.points_added + n.runs_added + n.runs_completed + n.links_added + n.points_updated, 0);
+    EXPECT_EQ(n.studies_matched, 1);
+    EXPECT_EQ(n.points_matched, 2);
+    EXPECT_EQ(n.runs_skipped, 4);
+    remove_store(a);
+    remove_store(b);
+}
+
+TEST(Archive, MergeSharesTheRunsTheStoreAlreadyHolds) {
+    const std::string a = temp_path("a.db"), c = temp_path("c.db");
+    Filled f;
+    {
+        Store s(a);
+        f = fill(s);
+    }
+    const std::string bytes = export_all(a);
+    // Store c: the same spec submitted there (another submission: another study), which has
+    // run 1.5 done with its own result, wants 2.5 (queued) and has a run of its own.
+    std::int64_t own_15 = 0, own_25 = 0, own_99 = 0, own_study = 0;
+    {
+        Store s(c);
+        own_study = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+        const auto pts = s.points(own_study);
+        const auto ids = s.add_runs(pts[0].id, 1, {request(99, 1), request(1.5, 11), request(2.5, 12)}, "test");
+        own_99 = ids[0];
+        own_15 = ids[1];
+        own_25 = ids[2];
+        s.mark_run_done(own_15, result("arrested", 9.0, 50));
+    }
+    ImportCounts n;
+    {
+        Store s(c);
+        n = import_archive(s, bytes);
+    }
+    EXPECT_EQ(n.studies_added, 1);
+    EXPECT_EQ(n.studies_matched, 0) << "another submission of the same spec is another study";
+    EXPECT_EQ(n.runs_skipped, 1);    // 1.5: done here already, kept as it is
+    EXPECT_EQ(n.runs_completed, 1);  // 2.5: queued here, done in the archive
+    EXPECT_EQ(n.runs_added, 2);      // 3.5 and 4.5
+    EXPECT_EQ(count(c, "SELECT count(*) FROM runs"), 5) << "3 of its own + 2 new, none twice";
+    EXPECT_EQ(count(c, "SELECT count(DISTINCT run_key) FROM runs"), 5);
+    Store s(c, true);
+    EXPECT_EQ(s.run(own_15)->cpu_s, 9.0) << "a run already done keeps its own result";
+    const auto r25 = s.run(own_25, true);
+    EXPECT_EQ(r25->status, "done");
+    EXPECT_EQ(r25->outcome, "flowing");
+    EXPECT_EQ(r25->cpu_s, 3.25);
+    EXPECT_EQ(r25->series_json, R"({"t":[0,0.5,1],"E_x":[1,2,3],"E_y":[4.25,5,6],"E_z":[7,8,9.125]})");
+    EXPECT_EQ(s.run(own_99)->status, "queued");
+    // The imported study's points use the store's rows of the shared runs.
+    const auto studies = s.studies();
+    ASSERT_EQ(studies.size(), 2u);
+    const std::int64_t imported = studies[0].id == own_study ? studies[1].id : studies[0].id;
+    const auto pts = s.points(imported);
+    ASSERT_EQ(pts.size(), 2u);
+    std::vector<std::int64_t> used;
+    for (const RunRow& r : s.point_runs(pts[0].id)) used.push_back(r.id);
+    ASSERT_EQ(used.size(), 3u);
+    EXPECT_EQ(used[0], own_15);
+    EXPECT_EQ(used[1], own_25);
+    EXPECT_EQ(pts[0].status, "complete");
+    EXPECT_DOUBLE_EQ(pts[0].F_ex, 2.0);
+    remove_store(a);
+    remove_store(c);
+}
+
+TEST(Archive, RefusalsNameTheProblemAndLeaveTheStoreUntouched) {
+    const std::string a = temp_path("a.db"), b = temp_path("b.db");
+    {
+        Store s(a);
+        fill(s);
+    }
+    const std::string good = export_all(a);
+    {
+        // b holds the archive already, so an import that got through would still change
+        // nothing visible: a fresh study is added to make any partial write show.
+        Store s(b);
+        s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    }
+    const std::string before = fingerprint(b);
+    auto refused = [&](const std::string& bytes, ArchiveError::Kind kind, const std::string& words,
+                       const std::string& what) {
+        try {
+            Store s(b);
+            import_archive(s, bytes);
+            ADD_FAILURE() << what << ": accepted";
+        } catch (const ArchiveError& e) {
+            EXPECT_EQ(static_cast<int>(e.kind), static_cast<int>(kind)) << what << ": " << e.what();
+            EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << what << ": " << e.what();
+        }
+    };
+    refused("", ArchiveError::Kind::not_archive, "empty", "an empty file");
+    refused("hello, world\n", ArchiveError::Kind::not_archive, "not a wetsweep archive", "a text file");
+    refused(kTwoPoints, ArchiveError::Kind::not_archive, "JSON", "a spec");
+    {
+        std::ifstream in(a, std::ios::binary);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        refused(ss.str(), ArchiveError::Kind::not_archive, "SQLite database", "a store");
+    }
+    // A newer format: the version field (offset 12) raised; named with its producer.
+    std::string newer = good;
+    newer[12] = 2;
+    refused(newer, ArchiveError::Kind::unsupported, "format 2, written by wetsweep " WETSWEEP_VERSION, "format 2");
+    // A store schema newer than this one's, in a well-formed archive.
+    json p = json::parse(unpack_archive(good));
+    p["schema_version"] = Store::kSchemaVersion + 1;
+    refused(pack_archive(p.dump()), ArchiveError::Kind::unsupported, "schema version", "newer schema");
+    // A column this store does not have.
+    p = json::parse(unpack_archive(good));
+    p["runs"][0]["colour"] = "blue";
+    refused(pack_archive(p.dump()), ArchiveError::Kind::unsupported, "'colour'", "unknown column");
+    // Well-formed containers around bad content.
+    refused(pack_archive("not json"), ArchiveError::Kind::damaged, "not JSON", "not JSON");
+    p = json::parse(unpack_archive(good));
+    p["links"].push_back({{"point_id", 1}, {"run_id", 999}, {"round", 1}});
+    refused(pack_archive(p.dump()), ArchiveError::Kind::damaged, "run 999", "a dangling link");
+    p = json::parse(unpack_archive(good));
+    p["runs"][1]["run_key"] = p["runs"][0]["run_key"];
+    refused(pack_archive(p.dump()), ArchiveError::Kind::damaged, "appears twice", "a repeated run key");
+    // Truncated at every length.
+    for (std::size_t n = 1; n < good.size(); ++n)
+        refused(good.substr(0, n), ArchiveError::Kind::damaged, "truncated", "truncated to " + std::to_string(n));
+    // Trailing bytes.
+    refused(good + "x", ArchiveError::Kind::damaged, "follow the end", "one byte appended");
+    // Every byte flipped in turn: refused, whatever the byte held (magic, version, sizes,
+    // compressed content, checksum); from the compressed content on, by the checksum.
+    const std::size_t content = 34 + static_cast<std::size_t>(static_cast<unsigned char>(good[16]));
+    for (std::size_t i = 0; i < good.size(); ++i) {
+        std::string bad = good;
+        bad[i] = static_cast<char>(bad[i] ^ 0x20);
+        try {
+            Store s(b);
+            import_archive(s, bad);
+            ADD_FAILURE() << "byte " << i << " flipped: accepted";
+        } catch (const ArchiveError& e) {
+            if (i >= content) {
+                EXPECT_NE(std::string(e.what()).find("checksum mismatch"), std::string::npos)
+                    << "byte " << i << ": " << e.what();
+            }
+        }
+    }
+    EXPECT_EQ(fingerprint(b), before);
+    remove_store(a);
+    remove_store(b);
+}
+
+TEST(Archive, AConflictingStudyRollsBackTheWholeImport) {
+    const std::string a = temp_path("a.db"), b = temp_path("b.db");
+    Filled f;
+    {
+        Store s(a);
+        f = fill(s);
+    }
+    {
+        Store s(b);
+        import_archive(s, export_all(a));
+    }
+    // a gets a new run (which the next import would add first), b's copy of point 1 is changed.
+    {
+        Store s(a);
+        const auto id = s.add_runs(f.p1, 2, {request(5.5, 15)}, "test");
+        s.mark_run_done(id[0], result("flowing", 1, 10));
+    }
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(b.c_str(), &h), SQLITE_OK);
+    sqlite3_exec(h, "UPDATE points SET point_json='{}' WHERE idx=1", nullptr, nullptr, nullptr);
+    sqlite3_close(h);
+    const std::string before = fingerprint(b);
+    try {
+        Store s(b);
+        import_archive(s, export_all(a));
+        ADD_FAILURE() << "accepted";
+    } catch (const ArchiveError& e) {
+        EXPECT_EQ(e.kind, ArchiveError::Kind::conflict) << e.what();
+        EXPECT_NE(std::string(e.what()).find("idx 1 differs"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(fingerprint(b), before) << "the run added before the conflict was found is rolled back";
+    remove_store(a);
+    remove_store(b);
+}
+
+// An executor that "runs" a job at once: flowing above F = 1.2, arrested below, and counts
+// the jobs it was given. capacity 0 holds every run in the queue.
+class InstantExecutor : public Executor {
+public:
+    int cap = 2;
+    int started = 0;
+    std::function<void()> on_first_start;  // called as the first job starts
+    int capacity() const override { return cap; }
+    void start(const Job& job) override {
+        ++started;
+        if (started == 1 && on_first_start) on_first_start();
+        std::ifstream in(job.dir + "/scene.json");
+        const json scene = json::parse(in);
+        const double F = scene.at("F").get<double>();
+        const std::string outcome = F > 1.2 ? "flowing" : "arrested";
+        json r = {{"verdict", {{"outcome", outcome}, {"reason", "instant"}, {"t_decided", 5.0}}},
+                  {"stop_reason", "decided"},
+                  {"t_end", 5.0},
+                  {"counters", {{"physical_events", 1000}}},
+                  {"perf", {{"cpu_s", 0.5}, {"wall_s", 0.5}}},
+                  {"series", {{"t", {0, 5}}, {"E_x", {1, 1}}, {"E_y", {1, F > 1.2 ? 2 : 0}}, {"E_z", {1, 1}},
+                              {"bridges", {0, 0}}}},
+                  {"ledger", json::object()},
+                  {"profiles", {{"C_f", 0.6}, {"x", json::array()}, {"v_y", json::array()}}},
+                  {"floor_force", json::object()}};
+        std::ofstream(job.dir + "/result.json") << r.dump();
+        done_.push_back({job.run_id, JobEnd::Succeeded, "exit code 0", 0.5, "test-host"});
+    }
+    std::vector<Finished> poll() override { return std::exchange(done_, {}); }
+    void cancel(std::int64_t) override {}
+    std::vector<std::int64_t> adopt(const std::vector<Job>&) override { return {}; }
+
+private:
+    std::vector<Finished> done_;
+};
+
+const char* kSmall = R"({"name": "small", "grid": {"L": 6, "h": 2},
+  "protocol": {"t_max": 60, "tolerance": 0.2, "batch": 2, "seed": 3, "cpu_budget_s": 0, "max_runs": 12}})";
+
+bool all_finished(Store& s) {
+    for (const StudyRow& st : s.studies())
+        if (st.status == "queued" || st.status == "running") return false;
+    return true;
+}
+
+void run_daemon(Store& s, Daemon& d) {
+    for (int i = 0; i < 200 && !all_finished(s); ++i) d.tick();
+}
+
+TEST(Archive, TheDaemonNeverRecomputesAnImportedRun) {
+    const std::string a = temp_path("a.db"), b = temp_path("b.db"), c = temp_path("c.db");
+    // Store a: a small study computed.
+    std::vector<PointRow> original;
+    {
+        Store s(a);
+        s.insert_study(spec_of(kSmall), kSmall);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        run_daemon(s, d);
+        ASSERT_TRUE(all_finished(s));
+        ASSERT_GT(ex.started, 2);
+        original = s.points(1);
+        ASSERT_EQ(original[0].status, "complete");
+    }
+    const std::string bytes = export_all(a);
+    // Store b: imported, then the same spec submitted again: every run it wants is known.
+    {
+        Store s(b);
+        import_archive(s, bytes);
+        const std::int64_t again = s.insert_study(spec_of(kSmall), kSmall);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        run_daemon(s, d);
+        ASSERT_TRUE(all_finished(s));
+        EXPECT_EQ(ex.started, 0) << "no run computed again";
+        const auto p = s.points(again);
+        EXPECT_EQ(p[0].status, "complete");
+        EXPECT_DOUBLE_EQ(p[0].F_ex, original[0].F_ex);
+        EXPECT_EQ(p[0].runs, original[0].runs);
+        EXPECT_EQ(s.points(1)[0].status, "complete") << "the imported study itself is left done";
+    }
+    // Store c: the daemon already runs the study (its first runs queued, no worker free) when
+    // the archive is imported through another connection.
+    {
+        Store s(c);
+        const std::int64_t id = s.insert_study(spec_of(kSmall), kSmall);
+        InstantExecutor ex;
+        ex.cap = 0;
+        Daemon d(s, ex);
+        d.recover();
+        d.tick();
+        d.tick();
+        ASSERT_GT(s.runs_with_status("queued").size(), 0u);
+        ImportCounts n;
+        {
+            Store other(c);
+            n = import_archive(other, bytes);
+        }
+        EXPECT_GT(n.runs_completed, 0) << "the queued runs got the archive's results";
+        ex.cap = 2;
+        run_daemon(s, d);
+        ASSERT_TRUE(all_finished(s));
+        EXPECT_EQ(ex.started, 0) << "no run computed again";
+        EXPECT_DOUBLE_EQ(s.points(id)[0].F_ex, original[0].F_ex);
+    }
+    remove_store(a);
+    remove_store(b);
+    remove_store(c);
+}
+
+// A study exported half-way (some runs done, others queued or running) and imported into an
+// empty store on another "machine" goes on there and ends as the uninterrupted one does.
+TEST(Archive, AStudyExportedHalfWayFinishesElsewhereAsIfUninterrupted) {
+    const std::string whole = temp_path("whole.db"), a = temp_path("a.db"), b = temp_path("b.db");
+    PointRow uninterrupted;
+    int runs_whole = 0;
+    {
+        Store s(whole);
+        s.insert_study(spec_of(kSmall), kSmall);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        run_daemon(s, d);
+        ASSERT_TRUE(all_finished(s));
+        uninterrupted = s.points(1)[0];
+        runs_whole = ex.started;
+    }
+    std::string bytes;
+    int runs_a = 0;
+    {
+        Store s(a);
+        s.insert_study(spec_of(kSmall), kSmall);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        for (int i = 0; i < 4; ++i) d.tick();  // round 2's runs started, not yet collected
+        ASSERT_FALSE(all_finished(s));
+        ASSERT_GT(s.runs_with_status("running").size(), 0u);
+        runs_a = static_cast<int>(s.runs_with_status("done").size());
+        ASSERT_GT(runs_a, 0);
+        ArchiveSummary sum;
+        bytes = write_archive(s, {}, &sum);
+        EXPECT_EQ(sum.runs_done, runs_a);
+        EXPECT_GT(sum.runs_pending, 0) << "the running ones travel as requests";
+    }
+    Store s(b);
+    import_archive(s, bytes);
+    InstantExecutor ex;
+    Daemon d(s, ex);
+    d.recover();
+    run_daemon(s, d);
+    ASSERT_TRUE(all_finished(s));
+    const PointRow p = s.points(1)[0];
+    EXPECT_EQ(p.status, "complete");
+    EXPECT_EQ(p.F_ex, uninterrupted.F_ex);
+    EXPECT_EQ(p.lo, uninterrupted.lo);
+    EXPECT_EQ(p.hi, uninterrupted.hi);
+    EXPECT_EQ(p.runs, uninterrupted.runs);
+    EXPECT_EQ(runs_a + ex.started, runs_whole) << "only the runs not done in a are computed in b";
+    remove_store(whole);
+    remove_store(a);
+    remove_store(b);
+}
+
+// A daemon's pass has picked two queued runs to start when an import
+// completes them. The first is running already (it goes on); the second is not started.
+TEST(Archive, ARunCompletedByAnImportWhileBeingPickedIsNotStarted) {
+    const std::string a = temp_path("a.db"), c = temp_path("c.db");
+    {
+        Store s(a);
+        s.insert_study(spec_of(kSmall), kSmall);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        run_daemon(s, d);
+        ASSERT_TRUE(all_finished(s));
+    }
+    const std::string bytes = export_all(a);
+    Store s(c);
+    s.insert_study(spec_of(kSmall), kSmall);
+    InstantExecutor ex;
+    ImportCounts n;
+    ex.on_first_start = [&] {
+        Store other(c);
+        n = import_archive(other, bytes);
+    };
+    Daemon d(s, ex);
+    d.recover();
+    d.tick();  // proposes round 1 (two runs)
+    d.tick();  // picks both; the import lands as the first starts
+    EXPECT_EQ(n.runs_completed, 1) << "the second run, still queued, took the archive's result";
+    EXPECT_EQ(n.runs_skipped, 1) << "the first, running, is left to the daemon";
+    EXPECT_EQ(ex.started, 1);
+    run_daemon(s, d);
+    ASSERT_TRUE(all_finished(s));
+    EXPECT_EQ(ex.started, 1) << "only the run that was running when the archive came";
+    remove_store(a);
+    remove_store(c);
+}
+
+}  // namespace
+}  // namespace wetsweep

@@ -1,0 +1,559 @@
+// The daemon's scheduler (orchestrator/daemon/daemon.hpp) with a fake executor: rounds whose
+// proposals depend only on the outcomes so far (not on the number of workers, the order in
+// which jobs end, or restarts), retries of runs that end badly up to the limit, recovery of
+// the runs a killed daemon left running, and fair share between studies.
+//
+// The fake executor does what a real child does, minus the engine run: it reads the job's
+// scene.json, decides the outcome from a synthetic step P(flow | F) around a known F_ex, and
+// writes result.json through the same writer as `wetsweep run` (app/result_json.hpp, on an
+// engine that has not run, with the verdict and perf added as run_command adds them), so
+// the daemon reads it back through its own code path.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "orchestrator/run/result_json.hpp"
+#include "engine/init.hpp"
+#include "orchestrator/daemon/daemon.hpp"
+#include "orchestrator/measure/estimator.hpp"
+#include "orchestrator/executors/executor.hpp"
+#include "orchestrator/measure/outcome.hpp"
+#include "orchestrator/spec/point_json.hpp"
+#include "orchestrator/spec/scene_json.hpp"
+#include "orchestrator/spec/spec.hpp"
+#include "orchestrator/store/store.hpp"
+
+namespace wetsweep {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// ---- the synthetic physics ----
+// F_ex of a point: proportional to h (any known function would do), and a step of relative
+// width 4%: P(flow | F) = 1 / (1 + exp(-(F - F_ex) / (0.04 F_ex))).
+double true_F_ex(double h) { return 0.45 * h; }
+double p_flow(double F, double h) {
+    const double Fx = true_F_ex(h);
+    return 1.0 / (1.0 + std::exp(-(F - Fx) / (0.04 * Fx)));
+}
+// The outcome of the run (F, seed): a uniform number from its seed and amplitude alone, so the
+// same run always ends the same way.
+Outcome synthetic_outcome(double F, std::uint64_t seed, double h) {
+    std::uint64_t fb;
+    std::memcpy(&fb, &F, sizeof fb);
+    const double u = static_cast<double>(splitmix64(seed ^ splitmix64(fb)) >> 11) * 0x1.0p-53;
+    return u < p_flow(F, h) ? Outcome::Flowing : Outcome::Arrested;
+}
+// Its cost in events: slower near the step, as real runs are (the cost-aware proposals read it).
+double synthetic_events(double F, double h) {
+    return std::floor(1e5 * (1.0 + 1.0 / (std::fabs(std::log(F / true_F_ex(h))) + 0.05)));
+}
+
+std::string slurp(const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+// What a child of `wetsweep run --judge` leaves in dir when it ends well.
+void write_child_result(const std::string& dir) {
+    const SceneParse sp = parse_scene_text(slurp(dir + "/scene.json"));
+    if (!sp.errors.empty()) throw std::runtime_error("fake child: bad scene.json in " + dir);
+    const Scene& s = sp.scene;
+    const InitialState st = initial_state(s);
+    const Engine e(config_for(s), st.pos, st.vel);
+    const Outcome o = synthetic_outcome(s.F, s.seed, s.h);
+    const double events = synthetic_events(s.F, s.h);
+    const double t_end = o == Outcome::Flowing ? 20.0 : 35.0;
+    json r = result_json(e, s, "decided");
+    r["t_end"] = t_end;
+    r["counters"]["physical_events"] = events;
+    r["verdict"] = {{"outcome", to_string(o)}, {"t_decided", t_end}, {"reason", "synthetic step"}};
+    r["perf"] = {{"wall_s", events / 1e6}, {"events", events}, {"events_per_s", 1e6}, {"cpu_s", events / 1e6}};
+    std::ofstream(dir + "/result.json.tmp") << r.dump(1) << "\n";
+    fs::rename(dir + "/result.json.tmp", dir + "/result.json");
+}
+
+// How one attempt of a job ends. NoResult: exit code 0 but no result.json (a child that lied).
+enum class Attempt { Succeeds, Killed, TimedOut, EngineError, NoResult };
+
+class FakeExecutor : public Executor {
+public:
+    struct Start {
+        std::int64_t run_id;
+        bool resume;
+    };
+    // plan(run_id, attempt): how attempt number `attempt` (1, 2, ...) of a run ends.
+    FakeExecutor(int capacity, std::uint64_t order_seed = 0) : capacity_(capacity), rng_(order_seed), shuffle_(order_seed != 0) {}
+    std::function<Attempt(std::int64_t, int)> plan = [](std::int64_t, int) { return Attempt::Succeeds; };
+    bool hold = false;                 // jobs never end (a daemon about to be killed)
+    std::set<std::int64_t> adoptable;  // jobs an earlier daemon left that this executor still follows
+    std::vector<Start> starts;         // every start(), in order
+
+    int capacity() const override { return capacity_; }
+    void start(const Job& job) override {
+        EXPECT_TRUE(fs::exists(job.dir + "/scene.json")) << "run " << job.run_id;
+        EXPECT_FALSE(fs::exists(job.dir + "/result.json")) << "a stale result.json is left for run " << job.run_id;
+        EXPECT_LT(static_cast<int>(running_.size()), capacity_) << "more jobs than workers";
+        starts.push_back({job.run_id, job.resume});
+        running_.push_back(job);
+    }
+    // Ends one job per call (the first, or a random one when shuffled), or none when holding.
+    std::vector<Finished> poll() override {
+        std::vector<Finished> out;
+        for (auto it = running_.begin(); it != running_.end();)
+            if (canceled_.erase(it->run_id)) {
+                out.push_back({it->run_id, JobEnd::Canceled, "canceled", 0, "fake"});
+                it = running_.erase(it);
+            } else {
+                ++it;
+            }
+        if (hold || running_.empty()) return out;
+        const std::size_t k = shuffle_ ? rng_() % running_.size() : 0;
+        const Job job = running_[k];
+        running_.erase(running_.begin() + static_cast<std::ptrdiff_t>(k));
+        out.push_back(end(job, plan(job.run_id, ++attempts_[job.run_id])));
+        return out;
+    }
+    void cancel(std::int64_t run_id) override { canceled_.insert(run_id); }
+    std::vector<std::int64_t> adopt(const std::vector<Job>& in_flight) override {
+        std::vector<std::int64_t> out;
+        for (const Job& j : in_flight)
+            if (adoptable.count(j.run_id)) {
+                running_.push_back(j);
+                out.push_back(j.run_id);
+            }
+        return out;
+    }
+    std::size_t in_flight() const { return running_.size(); }
+    std::vector<std::int64_t> running_ids() const {
+        std::vector<std::int64_t> v;
+        for (const Job& j : running_) v.push_back(j.run_id);
+        return v;
+    }
+
+private:
+    Finished end(const Job& job, Attempt a) {
+        // A killed or timed-out child leaves its last checkpoint behind; so does one that
+        // failed (whose checkpoint the daemon must then not trust).
+        if (a != Attempt::Succeeds) std::ofstream(job.dir + "/checkpoint.bin") << "checkpoint of run " << job.run_id;
+        switch (a) {
+            case Attempt::Succeeds:
+                write_child_result(job.dir);
+                return {job.run_id, JobEnd::Succeeded, "exit code 0", 0, "fake"};
+            case Attempt::NoResult: return {job.run_id, JobEnd::Succeeded, "exit code 0", 0, "fake"};
+            case Attempt::Killed: return {job.run_id, JobEnd::Killed, "signal 9", 0, "fake"};
+            case Attempt::TimedOut: return {job.run_id, JobEnd::TimedOut, "TIMEOUT", 0, "fake"};
+            case Attempt::EngineError: return {job.run_id, JobEnd::EngineError, "exit code 1", 0, "fake"};
+        }
+        return {};
+    }
+    int capacity_;
+    std::mt19937_64 rng_;
+    bool shuffle_;
+    std::vector<Job> running_;
+    std::set<std::int64_t> canceled_;
+    std::map<std::int64_t, int> attempts_;
+};
+
+// ---- helpers ----
+struct TempDb {
+    std::string path;
+    TempDb() {
+        static int n = 0;
+        path = (fs::temp_directory_path() / ("wetsweep-daemon-test-" + std::to_string(getpid()) + "-" + std::to_string(n++)))
+                   .string();
+        fs::create_directories(path);
+        path += "/db.sqlite";
+    }
+    ~TempDb() { fs::remove_all(fs::path(path).parent_path()); }
+};
+
+// Two points (h = 2 and 3) at L = 6; tolerance 15%, at most 16 runs each, 2 runs per round.
+std::string spec_text(const std::string& name, int seed, double tolerance = 0.15, int priority = 1) {
+    return json{{"name", name},
+                {"priority", priority},
+                {"grid", {{"L", 6}, {"h", {2, 3}}}},
+                {"protocol",
+                 {{"t_max", 100}, {"tolerance", tolerance}, {"batch", 2}, {"seed", seed}, {"cpu_budget_s", 0}, {"max_runs", 16}}}}
+        .dump();
+}
+
+std::int64_t submit(Store& store, const std::string& text) {
+    const SpecParse sp = parse_spec_text(text);
+    EXPECT_TRUE(sp.errors.empty()) << format_spec_errors(sp.errors);
+    return store.insert_study(sp.spec, text);
+}
+
+// Ticks until no point is left to estimate and no job runs; returns the ticks taken.
+int drive(Daemon& d, FakeExecutor& ex, Store& store, int max_ticks = 5000) {
+    for (int t = 0; t < max_ticks; ++t) {
+        d.tick();
+        if (store.active_points().empty() && ex.in_flight() == 0) return t + 1;
+    }
+    ADD_FAILURE() << "the study did not finish in " << max_ticks << " ticks";
+    return max_ticks;
+}
+
+// What a point's runs and estimate came to, comparable across daemons: (round, F, seed,
+// outcome) of every run, in a canonical order, and the stored estimate.
+struct PointRecord {
+    std::vector<std::tuple<int, double, std::uint64_t, std::string>> runs;
+    std::string status, stop_reason;
+    double F_ex = 0, lo = 0, hi = 0;
+    int n_runs = 0;
+    bool operator==(const PointRecord& o) const {
+        return runs == o.runs && status == o.status && stop_reason == o.stop_reason && F_ex == o.F_ex && lo == o.lo &&
+               hi == o.hi && n_runs == o.n_runs;
+    }
+};
+
+std::vector<PointRecord> record(Store& store, std::int64_t study) {
+    std::vector<PointRecord> out;
+    for (const PointRow& p : store.points(study)) {
+        PointRecord r;
+        for (const RunRow& run : store.point_runs(p.id)) r.runs.emplace_back(run.round, run.F, run.seed, run.outcome);
+        std::sort(r.runs.begin(), r.runs.end());
+        r.status = p.status;
+        r.stop_reason = p.stop_reason;
+        r.F_ex = p.F_ex;
+        r.lo = p.lo;
+        r.hi = p.hi;
+        r.n_runs = p.runs;
+        out.push_back(std::move(r));
+    }
+    return out;
+}
+
+std::string describe(const std::vector<PointRecord>& rec) {
+    std::ostringstream o;
+    for (const auto& p : rec) {
+        o << p.status << " F_ex " << p.F_ex << " [" << p.lo << ", " << p.hi << "] runs:";
+        for (const auto& [round, F, seed, outcome] : p.runs) o << " " << round << ":" << F << ":" << outcome;
+        o << "\n";
+    }
+    return o.str();
+}
+
+// A clean run of a spec: one worker, jobs ending in the order they started.
+std::vector<PointRecord> reference(const std::string& text) {
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t id = submit(store, text);
+    FakeExecutor ex(1);
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    return record(store, id);
+}
+
+// ---- rounds ----
+
+TEST(DaemonScheduler, RoundsAreProposedFromTheOutcomesSoFarOnly) {
+    const std::string text = spec_text("rounds", 7);
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t id = submit(store, text);
+    FakeExecutor ex(1);
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    const StudySpec spec = parse_spec_text(text).spec;
+    const auto points = store.points(id);
+    ASSERT_EQ(points.size(), 2u);
+    for (std::size_t k = 0; k < points.size(); ++k) {
+        const PointRow& p = points[k];
+        SCOPED_TRACE("point h = " + std::to_string(p.h));
+        const PointSpec ps = point_spec_from_json(p.point_json);
+        EXPECT_EQ(p.status, "complete") << p.message;
+        // Replay: round r holds exactly what the estimator proposes from the runs of the
+        // rounds before it (sorted by F, then seed), `batch` at once.
+        std::map<int, std::vector<std::pair<double, std::uint64_t>>> by_round;
+        std::map<int, std::vector<Trial>> trials_of_round;
+        for (const RunRow& r : store.point_runs(p.id)) {
+            EXPECT_EQ(r.status, "done");
+            by_round[r.round].push_back({r.F, r.seed});
+            // The outcome the daemon stored is the fake child's.
+            EXPECT_EQ(r.outcome, to_string(synthetic_outcome(r.F, r.seed, p.h))) << "run " << r.id;
+            EXPECT_EQ(r.verdict, "synthetic step");
+            trials_of_round[r.round].push_back({r.F, r.seed, synthetic_outcome(r.F, r.seed, p.h), r.cpu_s, synthetic_events(r.F, p.h)});
+        }
+        ASSERT_GE(by_round.size(), 2u) << "a point needs more than one round";
+        EXPECT_EQ(by_round.begin()->first, 1) << "rounds count from 1";
+        std::vector<Trial> before;
+        for (auto& [round, runs] : by_round) {
+            std::sort(before.begin(), before.end(),
+                      [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
+            std::vector<std::pair<double, std::uint64_t>> want;
+            for (const Proposal& q : propose(ps.settings, ps.scene.seed, before, {}, ps.batch)) want.push_back({q.F, q.seed});
+            std::sort(want.begin(), want.end());
+            std::sort(runs.begin(), runs.end());
+            EXPECT_EQ(runs, want) << "round " << round;
+            EXPECT_EQ(static_cast<int>(runs.size()), ps.batch) << "round " << round;
+            for (const Trial& t : trials_of_round[round]) before.push_back(t);
+        }
+        // The estimate is the estimator's over all the runs, and it found the synthetic step.
+        const Estimate est = estimate(ps.settings, before);
+        EXPECT_EQ(p.F_ex, est.F_ex);
+        EXPECT_EQ(p.runs, static_cast<int>(before.size()));
+        const double truth = true_F_ex(p.h);
+        EXPECT_LE(p.lo, truth);
+        EXPECT_GE(p.hi, truth);
+        EXPECT_NEAR(p.F_ex, truth, 0.15 * truth);
+    }
+    EXPECT_EQ(store.study(id)->status, "complete");
+}
+
+TEST(DaemonScheduler, SameRunsWhateverTheWorkersTheOrderOfEndingsAndRestarts) {
+    const std::string text = spec_text("order", 11);
+    const std::vector<PointRecord> want = reference(text);
+    ASSERT_EQ(want.size(), 2u);
+    // Four workers, jobs ending in a random order.
+    for (std::uint64_t order : {1u, 2u, 3u}) {
+        TempDb db;
+        Store store(db.path);
+        const std::int64_t id = submit(store, text);
+        FakeExecutor ex(4, order);
+        Daemon d(store, ex);
+        d.recover();
+        drive(d, ex, store);
+        const auto got = record(store, id);
+        EXPECT_TRUE(got == want) << "order seed " << order << ":\n" << describe(got) << "want:\n" << describe(want);
+    }
+    // Three workers, and the daemon killed (with its jobs) every few ticks.
+    {
+        TempDb db;
+        Store store(db.path);
+        const std::int64_t id = submit(store, text);
+        int restarts = 0;
+        for (int life = 0; life < 500 && !store.active_points().empty(); ++life) {
+            FakeExecutor ex(3, 100 + life);
+            Daemon d(store, ex);
+            d.recover();
+            for (int t = 0; t < 4; ++t) d.tick();
+            ++restarts;
+        }
+        const auto got = record(store, id);
+        EXPECT_TRUE(got == want) << "after " << restarts << " restarts:\n" << describe(got) << "want:\n" << describe(want);
+        EXPECT_GT(restarts, 3);
+    }
+}
+
+// ---- retries ----
+
+TEST(DaemonScheduler, RunsEndingBadlyAreRetriedUpToTheLimitThenFailTheirPoint) {
+    const std::string text = spec_text("retries", 7);
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t id = submit(store, text);
+    const auto points = store.points(id);
+    FakeExecutor ex(1);
+    // The runs of the first point: the first run started is killed twice (then resumed from its
+    // checkpoint), the second fails in the engine once (then restarted from scratch), the
+    // third exits 0 without a result once. Every run of the second point times out.
+    std::map<std::int64_t, int> order;  // run id -> how many distinct runs of point 0 started before it
+    auto of_point = [&](std::int64_t rid) {
+        for (std::size_t k = 0; k < points.size(); ++k)
+            for (const RunRow& r : store.point_runs(points[k].id))
+                if (r.id == rid) return static_cast<int>(k);
+        return -1;
+    };
+    ex.plan = [&](std::int64_t rid, int attempt) {
+        if (of_point(rid) == 1) return Attempt::TimedOut;
+        const int n = order.emplace(rid, static_cast<int>(order.size())).first->second;
+        if (n == 0 && attempt <= 2) return Attempt::Killed;
+        if (n == 1 && attempt == 1) return Attempt::EngineError;
+        if (n == 2 && attempt == 1) return Attempt::NoResult;
+        return Attempt::Succeeds;
+    };
+    DaemonOptions opt;
+    opt.max_failures = 3;
+    Daemon d(store, ex, opt);
+    d.recover();
+    drive(d, ex, store);
+
+    auto starts_of = [&](std::int64_t rid) {
+        std::vector<bool> resumes;
+        for (const auto& s : ex.starts)
+            if (s.run_id == rid) resumes.push_back(s.resume);
+        return resumes;
+    };
+    std::map<int, std::int64_t> nth;
+    for (const auto& [rid, n] : order) nth[n] = rid;
+    ASSERT_GE(nth.size(), 3u);
+    const auto killed = store.run(nth[0]), broken = store.run(nth[1]), silent = store.run(nth[2]);
+    EXPECT_EQ(killed->status, "done");
+    EXPECT_EQ(killed->attempts, 3);
+    EXPECT_EQ(killed->failures, 2);
+    EXPECT_EQ(starts_of(nth[0]), (std::vector<bool>{false, true, true})) << "a killed run goes on from its checkpoint";
+    EXPECT_EQ(broken->status, "done");
+    EXPECT_EQ(broken->failures, 1);
+    EXPECT_EQ(starts_of(nth[1]), (std::vector<bool>{false, false})) << "after an engine error the checkpoint is not trusted";
+    EXPECT_EQ(silent->status, "done");
+    EXPECT_EQ(silent->failures, 1);
+    EXPECT_EQ(starts_of(nth[2]), (std::vector<bool>{false, false})) << "exit 0 without a result counts as an engine error";
+
+    // The second point: its runs failed after exactly max_failures attempts, and so did it.
+    int failed_runs = 0;
+    for (const RunRow& r : store.point_runs(points[1].id)) {
+        if (r.status != "failed") continue;
+        ++failed_runs;
+        EXPECT_EQ(r.attempts, 3);
+        EXPECT_EQ(starts_of(r.id).size(), 3u) << "run " << r.id << " started again after it failed";
+        EXPECT_NE(r.stop_reason.find("TIMEOUT"), std::string::npos) << r.stop_reason;
+    }
+    EXPECT_GE(failed_runs, 1);
+    const auto p1 = store.point(points[1].id);
+    EXPECT_EQ(p1->status, "failed");
+    EXPECT_EQ(p1->stop_reason, "run_failed");
+    EXPECT_NE(p1->message.find("failed"), std::string::npos) << p1->message;
+
+    // The first point went on as if nothing had happened; the study finished with one failed point.
+    const auto clean = reference(text);
+    EXPECT_TRUE(record(store, id)[0] == clean[0]) << describe(record(store, id)) << "want:\n" << describe(clean);
+    EXPECT_EQ(store.study(id)->status, "complete");
+    EXPECT_EQ(store.study(id)->progress.points_failed, 1);
+}
+
+// ---- recovery ----
+
+// A daemon with three jobs in flight is killed. Of them, run a finished while no daemon was
+// up (its result.json is complete), run b had written a checkpoint, run c nothing.
+struct KilledDaemon {
+    std::int64_t study = 0, a = 0, b = 0, c = 0;
+    std::string dir_a, dir_b;
+};
+KilledDaemon kill_with_three_in_flight(Store& store, const std::string& text) {
+    KilledDaemon k;
+    k.study = submit(store, text);
+    FakeExecutor ex(3);
+    ex.hold = true;
+    Daemon d(store, ex);
+    d.recover();
+    d.tick();
+    const auto ids = ex.running_ids();
+    EXPECT_EQ(store.runs_with_status("running").size(), 3u);
+    if (ids.size() != 3) {
+        ADD_FAILURE() << ids.size() << " jobs in flight, not 3";
+        return k;
+    }
+    k.a = ids[0];
+    k.b = ids[1];
+    k.c = ids[2];
+    k.dir_a = store.run(k.a)->dir;
+    k.dir_b = store.run(k.b)->dir;
+    write_child_result(k.dir_a);
+    std::ofstream(k.dir_b + "/checkpoint.bin") << "checkpoint";
+    return k;  // the daemon and its executor go away here
+}
+
+TEST(DaemonScheduler, RecoveryRecordsFinishedRunsAndRequeuesTheRest) {
+    const std::string text = spec_text("recovery", 7);
+    TempDb db;
+    Store store(db.path);
+    const KilledDaemon k = kill_with_three_in_flight(store, text);
+    ASSERT_NE(k.c, 0);
+    const std::string outcome_a = json::parse(slurp(k.dir_a + "/result.json"))["verdict"]["outcome"];
+
+    FakeExecutor ex(2);  // a local executor: the children died with their daemon
+    Daemon d(store, ex);
+    d.recover();
+    const auto a = store.run(k.a), b = store.run(k.b), c = store.run(k.c);
+    EXPECT_EQ(a->status, "done");
+    EXPECT_EQ(a->outcome, outcome_a);
+    EXPECT_EQ(b->status, "queued");
+    EXPECT_EQ(c->status, "queued");
+    EXPECT_EQ(b->failures, 0) << "a restart is not the run's fault";
+    EXPECT_EQ(c->failures, 0);
+    d.tick();
+    ASSERT_EQ(ex.starts.size(), 2u);
+    std::map<std::int64_t, bool> resumed;
+    for (const auto& s : ex.starts) resumed[s.run_id] = s.resume;
+    EXPECT_EQ(resumed.count(k.a), 0u) << "a finished run is never run again";
+    EXPECT_TRUE(resumed.count(k.b) && resumed[k.b]) << "b goes on from its checkpoint";
+    EXPECT_TRUE(resumed.count(k.c) && !resumed[k.c]) << "c starts afresh";
+    drive(d, ex, store);
+    for (const auto& s : ex.starts) EXPECT_NE(s.run_id, k.a);
+    const auto got = record(store, k.study), want = reference(text);
+    EXPECT_TRUE(got == want) << describe(got) << "want:\n" << describe(want);
+}
+
+TEST(DaemonScheduler, RecoveryAdoptsTheJobsTheExecutorStillRuns) {
+    const std::string text = spec_text("adoption", 7);
+    TempDb db;
+    Store store(db.path);
+    const KilledDaemon k = kill_with_three_in_flight(store, text);
+    ASSERT_NE(k.c, 0);
+
+    FakeExecutor ex(3);  // a cluster's executor: b is still in the queue
+    ex.adoptable = {k.b};
+    Daemon d(store, ex);
+    d.recover();
+    EXPECT_EQ(store.run(k.a)->status, "done");
+    EXPECT_EQ(store.run(k.b)->status, "running") << "an adopted job stays running";
+    EXPECT_EQ(store.run(k.c)->status, "queued");
+    drive(d, ex, store);
+    for (const auto& s : ex.starts) {
+        EXPECT_NE(s.run_id, k.a);
+        EXPECT_NE(s.run_id, k.b) << "an adopted job is not started a second time";
+    }
+    EXPECT_EQ(store.run(k.b)->status, "done");
+    EXPECT_EQ(store.run(k.b)->attempts, 1);
+    const auto got = record(store, k.study), want = reference(text);
+    EXPECT_TRUE(got == want) << describe(got) << "want:\n" << describe(want);
+}
+
+// ---- fair share ----
+
+TEST(DaemonScheduler, WorkersAreSharedBetweenStudiesByPriority) {
+    for (int workers : {1, 2}) {
+        SCOPED_TRACE(std::to_string(workers) + " workers");
+        TempDb db;
+        Store store(db.path);
+        // A tight tolerance keeps both studies busy for all the starts compared below.
+        const std::int64_t low = submit(store, spec_text("low", 1, 0.01, 1));
+        const std::int64_t high = submit(store, spec_text("high", 2, 0.01, 3));
+        FakeExecutor ex(workers);
+        Daemon d(store, ex);
+        d.recover();
+        drive(d, ex, store);
+        std::map<std::int64_t, std::int64_t> study_of;
+        for (std::int64_t s : {low, high})
+            for (const PointRow& p : store.points(s))
+                for (const RunRow& r : store.point_runs(p.id)) study_of[r.id] = s;
+        // The rule, computed here: the next run goes to the study with the fewest runs given so
+        // far per unit of priority, counting the one it would get; ties to the older study.
+        std::map<std::int64_t, int> given, priority{{low, 1}, {high, 3}};
+        std::vector<std::int64_t> want, got;
+        for (int n = 0; n < 20; ++n) {
+            const double s_low = (given[low] + 1.0) / priority[low], s_high = (given[high] + 1.0) / priority[high];
+            const std::int64_t pick = s_high < s_low ? high : low;
+            ++given[pick];
+            want.push_back(pick);
+            got.push_back(study_of.at(ex.starts.at(n).run_id));
+        }
+        EXPECT_EQ(got, want);
+        EXPECT_EQ(std::count(want.begin(), want.end(), high), 15) << "3 of every 4 runs";
+        EXPECT_EQ(store.study(low)->status, "complete") << "the low-priority study is not starved";
+        EXPECT_EQ(store.study(high)->status, "complete");
+    }
+}
+
+}  // namespace
+}  // namespace wetsweep

@@ -1,0 +1,407 @@
+// The SQLite store (orchestrator/store/store.hpp): what is stored comes back, identical runs are
+// shared, cancel is idempotent, fair share follows priority, foreign, newer and damaged files
+// are refused without being touched.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "orchestrator/daemon/daemon.hpp"
+#include "orchestrator/views/measured_cf.hpp"
+#include "orchestrator/spec/point_json.hpp"
+#include "orchestrator/spec/spec.hpp"
+#include "orchestrator/store/store.hpp"
+
+namespace wetsweep {
+namespace {
+
+std::string temp_path(const std::string& name) {
+    static int n = 0;
+    return "/tmp/wetsweep-store-test-" + std::to_string(getpid()) + "-" + std::to_string(n++) + "-" + name;
+}
+
+std::string slurp(const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+StudySpec spec_of(const std::string& text) {
+    SpecParse sp = parse_spec_text(text);
+    EXPECT_TRUE(sp.errors.empty()) << (sp.errors.empty() ? "" : sp.errors[0].field + ": " + sp.errors[0].reason);
+    return sp.spec;
+}
+
+const char* kTwoPoints = R"({"name": "two", "grid": {"L": 6, "h": [2, 3]}, "protocol": {"seed": 5}})";
+
+RunRequest request(double F, std::uint64_t seed) {
+    RunRequest r;
+    r.F = F;
+    r.seed = seed;
+    r.scene_json = "{\"L\":6,\"h\":2,\"F\":" + std::to_string(F) + ",\"seed\":" + std::to_string(seed) + "}";
+    r.run_key = run_key(r.scene_json, true, "test");
+    return r;
+}
+
+TEST(Store, RunKeyIncludesTheEngineVersion) {
+    // runs of another engine (other trajectories) must never be reused
+    const std::string scene = R"({"L": 10, "h": 4, "F": 1})";
+    EXPECT_NE(run_key(scene, true, "1"), run_key(scene, true, "2"));
+    EXPECT_EQ(run_key(scene, true, "2"), run_key(scene, true, "2"));
+    EXPECT_EQ(DaemonOptions{}.engine_version, std::string(kEngineVersion));
+    EXPECT_NE(std::string(kEngineVersion), "0.1.0");  // the staggered-kick engine's runs
+}
+
+TEST(Store, StudyAndPointsRoundTrip) {
+    const std::string db = temp_path("a.db");
+    Store s(db);
+    const StudySpec spec = spec_of(kTwoPoints);
+    const std::int64_t id = s.insert_study(spec, kTwoPoints);
+    auto st = s.study(id);
+    ASSERT_TRUE(st);
+    EXPECT_EQ(st->name, "two");
+    EXPECT_EQ(st->status, "queued");
+    EXPECT_EQ(st->spec_json, kTwoPoints);
+    EXPECT_EQ(st->progress.points_total, 2);
+    EXPECT_LT(st->progress.remaining_s, 0) << "no estimate before a point has finished";
+    const auto pts = s.points(id);
+    ASSERT_EQ(pts.size(), 2u);
+    EXPECT_EQ(pts[0].h, 2);
+    EXPECT_EQ(pts[1].h, 3);
+    EXPECT_TRUE(std::isnan(pts[0].F_ex));
+    // The stored point rebuilds the same PointSpec (seed exact, above 2^53 included).
+    const PointSpec back = point_spec_from_json(pts[1].point_json);
+    EXPECT_EQ(back.scene.seed, spec.points[1].scene.seed);
+    EXPECT_EQ(pts[1].seed, spec.points[1].scene.seed);
+    EXPECT_EQ(back.scene.N, spec.points[1].scene.N);
+    EXPECT_EQ(back.settings.tolerance, spec.points[1].settings.tolerance);
+    EXPECT_EQ(back.batch, spec.points[1].batch);
+    std::remove(db.c_str());
+}
+
+TEST(Store, IdenticalRunsAreSharedAcrossStudies) {
+    const std::string db = temp_path("b.db");
+    Store s(db);
+    const std::int64_t a = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const std::int64_t b = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const auto pa = s.points(a), pb = s.points(b);
+    const auto ra = s.add_runs(pa[0].id, 1, {request(1.5, 11), request(2.5, 12)}, "test");
+    const auto rb = s.add_runs(pb[0].id, 1, {request(2.5, 12), request(3.5, 13)}, "test");
+    ASSERT_EQ(ra.size(), 2u);
+    ASSERT_EQ(rb.size(), 2u);
+    EXPECT_EQ(ra[1], rb[0]) << "the same scene and seed is one run";
+    EXPECT_NE(rb[1], ra[0]);
+    EXPECT_EQ(s.runs_with_status("queued").size(), 3u);
+    EXPECT_EQ(s.points_of_run(ra[1]).size(), 2u);
+    RunResult res;
+    res.outcome = "flowing";
+    res.stop_reason = "decided";
+    res.cpu_s = 2;
+    res.series_json = R"({"t":[0,1],"E_x":[1,2],"E_y":[3,4],"E_z":[5,6]})";
+    s.mark_run_done(ra[1], res);
+    EXPECT_EQ(s.run(ra[1], true)->series_json, res.series_json);
+    EXPECT_EQ(s.run(ra[1], false)->series_json, "");
+    EXPECT_EQ(s.study(a)->progress.runs_done, 1);
+    EXPECT_EQ(s.study(b)->progress.runs_done, 1);
+    EXPECT_DOUBLE_EQ(s.study(b)->progress.cpu_s, 2);
+    std::remove(db.c_str());
+}
+
+TEST(Store, CancelIsIdempotentAndLeavesOtherStudies) {
+    const std::string db = temp_path("c.db");
+    Store s(db);
+    const std::int64_t a = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const std::int64_t b = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    EXPECT_TRUE(s.cancel_study(a, "test"));
+    EXPECT_TRUE(s.cancel_study(a, "again"));
+    EXPECT_FALSE(s.cancel_study(999, "none"));
+    EXPECT_EQ(s.study(a)->status, "canceled");
+    EXPECT_EQ(s.study(a)->message, "test") << "the second cancel changes nothing";
+    for (const auto& p : s.points(a)) EXPECT_EQ(p.status, "canceled");
+    EXPECT_EQ(s.study(b)->status, "queued");
+    EXPECT_EQ(s.active_points().size(), 2u);
+    std::remove(db.c_str());
+}
+
+TEST(Store, FairShareFollowsPriority) {
+    const std::string db = temp_path("d.db");
+    Store s(db);
+    StudySpec low = spec_of(kTwoPoints), high = spec_of(kTwoPoints);
+    high.priority = 3;
+    const std::int64_t a = s.insert_study(low, kTwoPoints);
+    const std::int64_t b = s.insert_study(high, kTwoPoints);
+    std::uint64_t seed = 100;
+    for (std::int64_t st : {a, b})
+        for (const auto& p : s.points(st)) {
+            std::vector<RunRequest> req;
+            for (int i = 0; i < 4; ++i) req.push_back(request(1.0 + st, seed++));
+            s.add_runs(p.id, 1, req, "test");
+        }
+    // 8 queued runs each; of the first 8 picks, the study of priority 3 gets 6, the other 2.
+    const auto order = s.runnable_runs(8);
+    ASSERT_EQ(order.size(), 8u);
+    int of_b = 0;
+    for (const auto& r : order) of_b += s.points_of_run(r.id).size() == 1 && s.point(s.points_of_run(r.id)[0])->study_id == b;
+    EXPECT_EQ(of_b, 6);
+    std::remove(db.c_str());
+}
+
+TEST(Store, FairShareCountsRunsAlreadyGiven) {
+    // With fewer workers than studies, a study that has had its runs waits for one that has
+    // had none, however the ties of the moment fall.
+    const std::string db = temp_path("f.db");
+    Store s(db);
+    const std::int64_t a = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const std::int64_t b = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const auto ra = s.add_runs(s.points(a)[0].id, 1, {request(1.1, 1), request(1.2, 2), request(1.3, 3)}, "test");
+    s.add_runs(s.points(b)[0].id, 1, {request(2.1, 4)}, "test");
+    RunResult done;
+    done.outcome = "arrested";
+    s.mark_run_done(ra[0], done);
+    s.mark_run_done(ra[1], done);
+    const auto next = s.runnable_runs(1);
+    ASSERT_EQ(next.size(), 1u);
+    EXPECT_EQ(s.point(s.points_of_run(next[0].id)[0])->study_id, b);
+    std::remove(db.c_str());
+}
+
+TEST(MeasuredCf, MeanOfTheFlowingRunsNearestFex) {
+    auto run = [](double F, const char* outcome, double C_f) {
+        RunRow r;
+        r.F = F;
+        r.status = "done";
+        r.outcome = outcome;
+        r.summary_json = "{\"C_f\": " + std::to_string(C_f) + "}";
+        return r;
+    };
+    // Near F_ex = 1: flowing at 1.02, 1.05, 1.1, 1.2 (C_f 0.6, 0.62, 0.64, 0.66) and 2.0 (0.9, too
+    // far: the 5th nearest), arrested at 0.99 (0.1: no flow profile).
+    const std::vector<RunRow> runs = {run(2.0, "flowing", 0.9), run(1.05, "flowing", 0.62), run(0.99, "arrested", 0.1),
+                                      run(1.2, "flowing", 0.66), run(1.02, "flowing", 0.6), run(1.1, "flowing", 0.64)};
+    const MeasuredCf m = measured_C_f(runs, 1.0);
+    EXPECT_EQ(m.runs, 4);
+    EXPECT_NEAR(m.C_f, (0.6 + 0.62 + 0.64 + 0.66) / 4, 1e-12);
+    EXPECT_TRUE(std::isnan(measured_C_f({run(0.9, "arrested", 0.5)}, 1.0).C_f));
+}
+
+TEST(Store, RefusesForeignNewerAndDamagedFilesUntouched) {
+    // Not SQLite at all.
+    const std::string junk = temp_path("junk.db");
+    {
+        std::ofstream o(junk, std::ios::binary);
+        for (int i = 0; i < 4096; ++i) o.put(static_cast<char>((i * 7919) & 0xff));
+    }
+    const std::string before = slurp(junk);
+    EXPECT_THROW(Store{junk}, StoreError);
+    EXPECT_EQ(slurp(junk), before);
+    // Another application's SQLite file.
+    const std::string other = temp_path("other.db");
+    {
+        sqlite3* d = nullptr;
+        sqlite3_open(other.c_str(), &d);
+        sqlite3_exec(d, "CREATE TABLE t(x); INSERT INTO t VALUES(1);", nullptr, nullptr, nullptr);
+        sqlite3_close(d);
+    }
+    const std::string other_before = slurp(other);
+    try {
+        Store s(other);
+        ADD_FAILURE() << "a foreign database was opened";
+    } catch (const StoreError& e) {
+        EXPECT_NE(std::string(e.what()).find("another application"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(slurp(other), other_before);
+    // Ours, but from a newer schema.
+    const std::string newer = temp_path("newer.db");
+    { Store s(newer); }
+    {
+        sqlite3* d = nullptr;
+        sqlite3_open(newer.c_str(), &d);
+        sqlite3_exec(d, "PRAGMA user_version = 99", nullptr, nullptr, nullptr);
+        sqlite3_close(d);
+    }
+    try {
+        Store s(newer);
+        ADD_FAILURE() << "a newer schema was opened";
+    } catch (const StoreError& e) {
+        EXPECT_NE(std::string(e.what()).find("newer"), std::string::npos) << e.what();
+    }
+    // Read-only readers never create a file.
+    const std::string absent = temp_path("absent.db");
+    EXPECT_THROW(Store(absent, true), StoreError);
+    EXPECT_NE(access(absent.c_str(), F_OK), 0);
+    for (const auto& p : {junk, other, newer}) std::remove(p.c_str());
+}
+
+// A version-1 store (made before the Idempotency-Key table) is migrated on opening: its
+// studies are kept, the table is there, the version is 2; a reader refuses it until then.
+TEST(Store, Version1StoreIsMigrated) {
+    const std::string db = temp_path("v1.db");
+    std::int64_t id = 0;
+    {
+        Store s(db);
+        id = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    }
+    {
+        sqlite3* d = nullptr;
+        sqlite3_open(db.c_str(), &d);
+        // A version-1 file: no idempotency keys (2) and no second opinion (3).
+        ASSERT_EQ(sqlite3_exec(d,
+                               "DROP TABLE idempotency_keys; ALTER TABLE runs DROP COLUMN outcome_rho;"
+                               "ALTER TABLE runs DROP COLUMN verdict_rho; ALTER TABLE runs DROP COLUMN t_decided_rho;"
+                               "ALTER TABLE points DROP COLUMN F_ex_rho; ALTER TABLE points DROP COLUMN lo_rho;"
+                               "ALTER TABLE points DROP COLUMN hi_rho; ALTER TABLE points DROP COLUMN disagreeing;"
+                               "PRAGMA user_version = 1;",
+                               nullptr, nullptr, nullptr),
+                  SQLITE_OK);
+        sqlite3_close(d);
+    }
+    EXPECT_THROW(Store(db, true), StoreError);
+    {
+        Store s(db);
+        ASSERT_TRUE(s.study(id));
+        EXPECT_EQ(s.study(id)->name, "two");
+        EXPECT_EQ(s.points(id).size(), 2u);
+        const std::int64_t id2 = s.insert_study(spec_of(kTwoPoints), kTwoPoints, "key-1");
+        EXPECT_EQ(s.study_of_key("key-1"), id2);
+    }
+    sqlite3* d = nullptr;
+    sqlite3_open(db.c_str(), &d);
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(d, "PRAGMA user_version", -1, &st, nullptr);
+    ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+    EXPECT_EQ(sqlite3_column_int(st, 0), Store::kSchemaVersion);
+    sqlite3_finalize(st);
+    sqlite3_close(d);
+    std::remove(db.c_str());
+}
+
+// A key names one study; a key stored twice is refused and the second study is not stored.
+TEST(Store, IdempotencyKeysAndStudiesByName) {
+    const std::string db = temp_path("keys.db");
+    Store s(db);
+    EXPECT_FALSE(s.study_of_key("k"));
+    EXPECT_FALSE(s.study_named("two"));
+    const std::int64_t a = s.insert_study(spec_of(kTwoPoints), kTwoPoints, "k");
+    const std::int64_t b = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    EXPECT_EQ(s.study_of_key("k"), a);
+    EXPECT_THROW(s.insert_study(spec_of(kTwoPoints), kTwoPoints, "k"), StoreError);
+    EXPECT_EQ(s.studies().size(), 2u);
+    ASSERT_TRUE(s.study_named("two"));
+    EXPECT_EQ(s.study_named("two")->id, std::min(a, b));  // the oldest of that name
+    EXPECT_EQ(s.study_named("two")->progress.points_total, 2);
+    EXPECT_FALSE(s.study_named("tw"));
+    std::remove(db.c_str());
+}
+
+TEST(Store, FailedTransactionLeavesNothing) {
+    const std::string db = temp_path("e.db");
+    Store s(db);
+    EXPECT_THROW(s.transaction([&] {
+        s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+        throw std::runtime_error("disk full, say");
+    }),
+                 std::runtime_error);
+    EXPECT_TRUE(s.studies().empty());
+    EXPECT_TRUE(s.events(0, 100).empty());
+    std::remove(db.c_str());
+}
+
+TEST(Store, SecondOpinionRoundTripsOnRunsAndPoints) {
+    const std::string db = temp_path("f.db");
+    Store s(db);
+    const std::int64_t id = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const std::int64_t pid = s.points(id)[0].id;
+    const auto ids = s.add_runs(pid, 1, {request(1.0, 1), request(2.0, 2)}, "test");
+    RunResult r;
+    r.outcome = "undecided";
+    r.stop_reason = "t_max";
+    r.verdict = "creeping";
+    r.outcome_rho = "arrested";
+    r.verdict_rho = "cold";
+    r.t_decided_rho = 31.5;
+    r.t_end = 100;
+    s.mark_run_done(ids[0], r);
+    RunResult old;  // a result without a second opinion
+    old.outcome = "flowing";
+    old.stop_reason = "decided";
+    s.mark_run_done(ids[1], old);
+    const auto a = s.run(ids[0]), b = s.run(ids[1]);
+    EXPECT_EQ(a->outcome_rho, "arrested");
+    EXPECT_EQ(a->verdict_rho, "cold");
+    EXPECT_EQ(a->t_decided_rho, 31.5);
+    EXPECT_EQ(b->outcome_rho, "");
+    PointUpdate u;
+    u.status = "running";
+    u.F_ex = 1.5;
+    u.lo = 1.4;
+    u.hi = 1.6;
+    u.w = u.w_rel = std::nan("");
+    u.F_ex_rho = 1.2;
+    u.lo_rho = 1.1;
+    u.hi_rho = std::numeric_limits<double>::infinity();  // open: stored as NULL, read back +inf
+    u.disagreeing = 1;
+    s.update_point(pid, u);
+    const auto p = s.point(pid);
+    EXPECT_EQ(p->F_ex_rho, 1.2);
+    EXPECT_EQ(p->lo_rho, 1.1);
+    EXPECT_TRUE(std::isinf(p->hi_rho));
+    EXPECT_EQ(p->disagreeing, 1);
+    EXPECT_TRUE(std::isnan(s.points(id)[1].F_ex_rho));
+    std::remove(db.c_str());
+}
+
+TEST(Store, SchemaTwoIsMigratedWithTheRhoVerdictsAsTheSecondOpinion) {
+    // A version-2 store: today's file with the version-3 columns dropped and the stamp set back.
+    // Its done runs were judged by the rho rule alone; the migration keeps their verdict and
+    // files it as that rule's.
+    const std::string db = temp_path("g.db");
+    std::int64_t run_id = 0, pid = 0;
+    {
+        Store s(db);
+        const std::int64_t id = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+        pid = s.points(id)[0].id;
+        run_id = s.add_runs(pid, 1, {request(1.0, 1)}, "test")[0];
+        RunResult r;
+        r.outcome = "arrested";
+        r.stop_reason = "decided";
+        r.verdict = "arrested: ruptures per collision 0.001";
+        r.t_decided = 30;
+        s.mark_run_done(run_id, r);
+    }
+    {
+        sqlite3* d = nullptr;
+        ASSERT_EQ(sqlite3_open(db.c_str(), &d), SQLITE_OK);
+        for (const char* sql :
+             {"ALTER TABLE runs DROP COLUMN outcome_rho", "ALTER TABLE runs DROP COLUMN verdict_rho",
+              "ALTER TABLE runs DROP COLUMN t_decided_rho", "ALTER TABLE points DROP COLUMN F_ex_rho",
+              "ALTER TABLE points DROP COLUMN lo_rho", "ALTER TABLE points DROP COLUMN hi_rho",
+              "ALTER TABLE points DROP COLUMN disagreeing", "PRAGMA user_version = 2"})
+            ASSERT_EQ(sqlite3_exec(d, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql << ": " << sqlite3_errmsg(d);
+        sqlite3_close(d);
+    }
+    EXPECT_THROW(Store(db, true), StoreError) << "a reader must not migrate";
+    {
+        Store s(db);
+        const auto r = s.run(run_id);
+        ASSERT_TRUE(r);
+        EXPECT_EQ(r->outcome, "arrested");
+        EXPECT_EQ(r->outcome_rho, "arrested");
+        EXPECT_EQ(r->verdict_rho, "arrested: ruptures per collision 0.001");
+        EXPECT_EQ(r->t_decided_rho, 30);
+        EXPECT_EQ(s.point(pid)->disagreeing, 0);
+        EXPECT_TRUE(std::isnan(s.point(pid)->F_ex_rho));
+    }
+    Store reader(db, true);  // migrated: readers accept it now
+    EXPECT_EQ(reader.run(run_id)->outcome_rho, "arrested");
+    std::remove(db.c_str());
+}
+
+}  // namespace
+}  // namespace wetsweep
