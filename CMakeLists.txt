@@ -65,7 +65,8 @@ add_library(wetsweep_service STATIC
   orchestrator/views/fit_view.cpp
   orchestrator/views/json_views.cpp
   orchestrator/views/measured_cf.cpp
-  orchestrator/views/store_csv.cpp)
+  orchestrator/views/store_csv.cpp
+  orchestrator/util/files.cpp)
 target_include_directories(wetsweep_service PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(wetsweep_service PUBLIC wetsweep_measure nlohmann_json::nlohmann_json spdlog::spdlog
   PkgConfig::SQLITE3 Threads::Threads)

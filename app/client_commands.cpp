@@ -15,6 +15,7 @@
 #include "app/study_id.hpp"
 #include "app/usage.hpp"
 #include "orchestrator/store/archive.hpp"
+#include "orchestrator/util/files.hpp"
 #include "orchestrator/spec/spec.hpp"
 #include "orchestrator/store/store.hpp"
 #include "orchestrator/views/json_views.hpp"
@@ -194,31 +195,6 @@ int cancel_command(int argc, char** argv) {
 }
 
 namespace {
-std::string read_file(const std::string& path, const char* what) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::invalid_argument(std::string("cannot read ") + what + " " + path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
-// Written beside the target and renamed over it: an export that fails leaves no half file.
-void write_file_atomically(const std::string& path, const std::string& bytes) {
-    const std::string tmp = path + ".tmp-" + std::to_string(getpid());
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-        out.flush();
-        if (!out) {
-            std::remove(tmp.c_str());
-            throw std::runtime_error("cannot write " + path);
-        }
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw std::runtime_error("cannot write " + path);
-    }
-}
 
 // wetsweep export --archive FILE [ID...]: every study when no id is given.
 int export_archive(const ClientArgs& c) {
@@ -228,7 +204,8 @@ int export_archive(const ClientArgs& c) {
     Store store(c.db, true);
     ArchiveSummary sum;
     const std::string bytes = write_archive(store, ids, &sum);
-    write_file_atomically(c.archive, bytes);
+    // Written beside the target and renamed over it: an export that fails leaves no half file.
+    if (!write_atomically(c.archive, bytes)) throw std::runtime_error("cannot write " + c.archive);
     std::printf("%s\n", json{{"archive", c.archive}, {"bytes", bytes.size()}, {"studies", sum.studies},
                              {"points", sum.points}, {"runs_done", sum.runs_done}, {"runs_pending", sum.runs_pending}}
                              .dump()
@@ -265,7 +242,8 @@ int import_command(int argc, char** argv) {
         const ClientArgs c = parse_client(argc, argv, {"--db"});
         if (c.positional.size() != 1) throw UsageError(c.positional.empty() ? "no FILE given" : "one FILE at a time");
         const std::string& file = c.positional[0];
-        const std::string bytes = read_file(file, "archive file");
+        std::string bytes;
+        if (!read_file(file, bytes)) throw std::invalid_argument("cannot read archive file " + file);
         try {
             // Checked before the store is opened, so a refused file does not even create one.
             unpack_archive(bytes);

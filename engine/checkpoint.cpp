@@ -10,21 +10,13 @@
 #include <type_traits>
 
 #include "engine/engine.hpp"
+#include "engine/hash.hpp"
 
 namespace wetsweep {
 
 namespace {
 constexpr char kMagic[8] = {'W', 'E', 'T', 'S', 'W', 'C', 'K', '\0'};
 constexpr std::uint32_t kFormatVersion = 3;  // 2: kick-drift-kick forcing; 3: Sample gained P_y, E_y_star, c1, ceiling_hits
-
-std::uint64_t fnv1a(const std::string& s) {
-    std::uint64_t h = 0xcbf29ce484222325ull;
-    for (unsigned char c : s) {
-        h ^= c;
-        h *= 0x100000001b3ull;
-    }
-    return h;
-}
 
 struct Writer {
     std::string buf;

@@ -1,4 +1,5 @@
 #include "engine/init.hpp"
+#include "engine/hash.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -18,12 +19,9 @@ double normal(std::mt19937_64& rng) {
     const double u2 = uniform01(rng);
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
 }
-std::uint64_t mix(std::uint64_t seed, std::uint64_t stream) {  // splitmix64 step
-    std::uint64_t z = seed + 0x9e3779b97f4a7c15ull * (stream + 1);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-}
+// The stream-th splitmix64 output after seed: independent generators for the lattice, the melt
+// and the velocities.
+std::uint64_t mix(std::uint64_t seed, std::uint64_t stream) { return splitmix64(seed + 0x9e3779b97f4a7c15ull * stream); }
 }  // namespace
 
 EngineConfig config_for(const Scene& s) {

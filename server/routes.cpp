@@ -14,6 +14,7 @@
 #include "orchestrator/views/fit_view.hpp"
 #include "orchestrator/views/json_views.hpp"
 #include "server/router.hpp"
+#include "orchestrator/util/text.hpp"
 #include "openapi_json.hpp"
 
 namespace wetsweep::api_detail {
@@ -634,10 +635,6 @@ bool same_token(const std::string& a, const std::string& b) {
     return diff == 0;
 }
 
-std::string trim(const std::string& s) {
-    const std::size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
-    return a == std::string::npos ? "" : s.substr(a, b - a + 1);
-}
 
 bool cookie_token(const HttpRequest& req, const std::string& token) {
     for (auto [it, end] = req.headers.equal_range("cookie"); it != end; ++it) {
@@ -645,7 +642,7 @@ bool cookie_token(const HttpRequest& req, const std::string& token) {
         std::size_t start = 0;
         while (start < c.size()) {
             const std::size_t semi = c.find(';', start);
-            const std::string item = trim(c.substr(start, semi == std::string::npos ? std::string::npos : semi - start));
+            const std::string item = trim(c.substr(start, semi == std::string::npos ? std::string::npos : semi - start), " \t");
             const std::size_t eq = item.find('=');
             if (eq != std::string::npos && item.substr(0, eq) == "wetsweep_token" && same_token(item.substr(eq + 1), token))
                 return true;
@@ -696,7 +693,7 @@ Auth authenticate(const Context& ctx, const HttpRequest& req) {
     const std::string& token = ctx.opt.token;
     if (token.empty()) return Auth::ok;
     if (const std::string* h = req.header("authorization")) {
-        const std::string v = trim(*h);
+        const std::string v = trim(*h, " \t");  // only spaces and tabs around a header value (RFC 9110)
         if (v.size() > 7 && (v.compare(0, 7, "Bearer ") == 0 || v.compare(0, 7, "bearer ") == 0) &&
             same_token(trim(v.substr(7)), token))
             return Auth::ok;

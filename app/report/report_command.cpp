@@ -46,6 +46,7 @@
 #include "app/report/report_plots.hpp"
 #include "app/study_id.hpp"
 #include "app/usage.hpp"
+#include "orchestrator/util/text.hpp"
 #include "orchestrator/store/store.hpp"
 #include "orchestrator/measure/fit_json.hpp"
 
@@ -92,15 +93,6 @@ ReportArgs parse_args(int argc, char** argv) {
     if (a.ids.empty()) throw BadInput("no study id given");
     if (!have_out) throw BadInput("--out DIR is required");
     return a;
-}
-
-std::string shell_quote(const std::string& s) {
-    if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=./:,@%") ==
-                          std::string::npos)
-        return s;
-    std::string o = "'";
-    for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return o + "'";
 }
 
 std::string absolute_path(const std::string& p) {

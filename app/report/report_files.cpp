@@ -11,11 +11,7 @@
 namespace wetsweep::app::report {
 
 void write_file(const std::string& path, const std::string& content) {
-    std::ofstream o(path, std::ios::binary | std::ios::trunc);
-    if (!o) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
-    o << content;
-    o.close();
-    if (!o) throw std::runtime_error("cannot write " + path);
+    if (!write_atomically(path, content)) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
 }
 
 bool is_dir(const std::string& p) {
@@ -29,21 +25,6 @@ bool exists(const std::string& p) {
 long file_size(const std::string& p) {
     struct stat sb {};
     return ::stat(p.c_str(), &sb) == 0 && S_ISREG(sb.st_mode) ? static_cast<long>(sb.st_size) : -1;
-}
-
-void make_dirs(const std::string& path) {
-    std::string cur;
-    std::size_t i = 0;
-    while (i <= path.size()) {
-        const std::size_t j = path.find('/', i);
-        cur = path.substr(0, j == std::string::npos ? path.size() : j);
-        if (!cur.empty() && !is_dir(cur)) {
-            if (::mkdir(cur.c_str(), 0777) != 0 && errno != EEXIST)
-                throw std::runtime_error("cannot create directory " + cur + ": " + std::strerror(errno));
-        }
-        if (j == std::string::npos) break;
-        i = j + 1;
-    }
 }
 
 void remove_previous_report(const std::string& dir) {

@@ -1,15 +1,16 @@
 // The files of `wetsweep report`: writing them, and removing those of a previous report.
 #pragma once
 
+#include "orchestrator/util/files.hpp"  // make_dirs
+
 #include <string>
 
 namespace wetsweep::app::report {
 
-void write_file(const std::string& path, const std::string& content);  // throws on failure
+void write_file(const std::string& path, const std::string& content);  // atomically; throws on failure
 bool is_dir(const std::string& p);
 bool exists(const std::string& p);
 long file_size(const std::string& p);  // -1 unless a regular file
-void make_dirs(const std::string& path);
 // Removes the files a previous report listed in DIR/report-files.txt (relative names without
 // "..", regular files only), so that a report never leaves stale plots behind nor deletes
 // anything it did not write.

@@ -1,4 +1,6 @@
 #include "orchestrator/daemon/daemon.hpp"
+#include "orchestrator/util/files.hpp"
+#include "engine/hash.hpp"
 
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
@@ -28,11 +30,6 @@ bool file_exists(const std::string& p) {
     return ::stat(p.c_str(), &sb) == 0;
 }
 
-void make_dirs(const std::string& path) {
-    for (std::size_t i = 1; i <= path.size(); ++i)
-        if (i == path.size() || path[i] == '/') ::mkdir(path.substr(0, i).c_str(), 0755);
-    if (!file_exists(path)) throw std::runtime_error("cannot create directory " + path);
-}
 
 void write_file(const std::string& path, const std::string& text) {
     const std::string tmp = path + ".tmp";
@@ -50,14 +47,6 @@ Outcome outcome_from(const std::string& s) {
     return Outcome::Undecided;
 }
 
-std::uint64_t fnv1a(const std::string& s) {
-    std::uint64_t h = 1469598103934665603ull;
-    for (unsigned char c : s) {
-        h ^= c;
-        h *= 1099511628211ull;
-    }
-    return h;
-}
 }  // namespace
 
 std::string run_key(const std::string& scene_json, bool early_stop, const std::string& engine_version) {

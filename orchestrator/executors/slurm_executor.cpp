@@ -1,5 +1,8 @@
 // SlurmExecutor: see slurm_executor.hpp for what it does and promises.
 #include "orchestrator/executors/slurm_executor.hpp"
+#include "orchestrator/util/files.hpp"
+#include "orchestrator/util/text.hpp"
+#include "engine/hash.hpp"
 
 #include "orchestrator/run/run_contract.hpp"
 
@@ -182,39 +185,12 @@ std::string sh_quote(const std::string& s) {
     return q + "'";
 }
 
-bool read_text(const std::string& path, std::string& text) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return false;
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-    return true;
-}
-
-bool write_text(const std::string& path, const std::string& text, bool executable = false) {
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) return false;
-        out << text;
-        out.flush();
-        if (!out) return false;
-    }
-    if (executable) ::chmod(tmp.c_str(), 0755);
-    return std::rename(tmp.c_str(), path.c_str()) == 0;
-}
 
 bool exists(const std::string& path) {
     struct stat st;
     return ::stat(path.c_str(), &st) == 0;
 }
 
-std::string trim(std::string s) {
-    const auto b = s.find_first_not_of(" \t\r\n");
-    if (b == std::string::npos) return "";
-    const auto e = s.find_last_not_of(" \t\r\n");
-    return s.substr(b, e - b + 1);
-}
 
 std::vector<std::string> split(const std::string& s, char sep) {
     std::vector<std::string> parts;
@@ -277,7 +253,7 @@ struct JobRecord {
 JobRecord read_record(const std::string& dir) {
     JobRecord rec;
     std::string text;
-    if (!read_text(dir + "/slurm_job", text)) return rec;
+    if (!read_file(dir + "/slurm_job", text)) return rec;
     std::istringstream in(text);
     if (!(in >> rec.name >> rec.task)) return rec;
     in >> rec.id;
@@ -287,7 +263,7 @@ JobRecord read_record(const std::string& dir) {
 void write_record(const std::string& dir, const std::string& name, int task, const std::string& id) {
     std::string text = name + " " + std::to_string(task);
     if (!id.empty()) text += " " + id;
-    if (!write_text(dir + "/slurm_job", text + "\n"))
+    if (!write_atomically(dir + "/slurm_job", text + "\n"))
         spdlog::warn("slurm: cannot write {}/slurm_job", dir);
 }
 
@@ -317,11 +293,7 @@ std::string format_number(double v) {
 // ---- public helpers ----
 
 std::string slurm_job_prefix(const std::string& db_path) {
-    std::uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bits, folded to 32
-    for (unsigned char c : db_path) {
-        h ^= c;
-        h *= 1099511628211ull;
-    }
+    const std::uint64_t h = fnv1a(db_path);  // folded to 32 bits
     const auto folded = static_cast<std::uint32_t>(h ^ (h >> 32));
     char buf[16];
     std::snprintf(buf, sizeof buf, "%08x", folded);
@@ -418,7 +390,7 @@ void SlurmExecutor::start(const Job& job) {
     ::unlink((d + "/exit_code").c_str());
     ::unlink((d + "/exit_code.tmp").c_str());
     ::unlink((d + "/slurm_job").c_str());
-    if (!write_text(d + "/job.sh", sh.str(), true)) {
+    if (!write_atomically(d + "/job.sh", sh.str(), true)) {
         spdlog::error("slurm: cannot write {}/job.sh", d);
         ready_.push_back({job.run_id, JobEnd::Killed, "cannot write job.sh in " + d, 0, ""});
         return;
@@ -514,7 +486,7 @@ void SlurmExecutor::submit_array(const std::vector<std::int64_t>& ids) {
     const std::string script = d0 + "/array.sh";
     std::string error;
     std::string array_id;
-    if (!write_text(script, sh.str(), true)) {
+    if (!write_atomically(script, sh.str(), true)) {
         error = "cannot write " + script;
     } else {
         std::vector<std::string> a = common_sbatch_args(unlimited ? 0 : timeout_s);
@@ -613,10 +585,10 @@ Finished SlurmExecutor::finish(const Tracked& t, const std::string& state, const
     f.host = t.host;
     if (f.host.empty()) {
         std::string h;
-        if (read_text(t.job.dir + "/host", h)) f.host = trim(h);
+        if (read_file(t.job.dir + "/host", h)) f.host = trim(h);
     }
     std::string text;
-    const bool have_code = read_text(t.job.dir + "/exit_code", text);
+    const bool have_code = read_file(t.job.dir + "/exit_code", text);
     int code = -1;
     if (have_code) {
         try {

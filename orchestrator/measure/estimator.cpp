@@ -11,13 +11,6 @@
 
 namespace wetsweep {
 
-std::uint64_t splitmix64(std::uint64_t x) {
-    std::uint64_t z = x + 0x9e3779b97f4a7c15ULL;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();

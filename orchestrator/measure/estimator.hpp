@@ -121,6 +121,8 @@
 // Trials with a non-positive or non-finite F are counted but carry no information.
 #pragma once
 
+#include "engine/hash.hpp"  // splitmix64, the mixing function of the seeds
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -201,7 +203,5 @@ Estimate estimate(const EstimatorSettings& settings, const std::vector<Trial>& t
 std::vector<Proposal> propose(const EstimatorSettings& settings, std::uint64_t point_seed,
                               const std::vector<Trial>& trials, const std::vector<Proposal>& pending, int k);
 
-// The mixing function of the seeds (splitmix64's output function), exposed for tests and tools.
-std::uint64_t splitmix64(std::uint64_t x);
 
 }  // namespace wetsweep

@@ -1,4 +1,5 @@
 #include "orchestrator/run/run_contract.hpp"
+#include "orchestrator/util/files.hpp"
 
 #include <spdlog/spdlog.h>
 #include <sys/resource.h>
@@ -24,28 +25,6 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 // ---- files ----------------------------------------------------------------------------------
-
-bool read_file(const std::string& path, std::string& text) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return false;
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-    return true;
-}
-
-// Through a temporary file and a rename, so a reader (or a kill) never sees half a file.
-bool write_atomically(const std::string& path, const std::string& data) {
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) return false;
-        out.write(data.data(), static_cast<std::streamsize>(data.size()));
-        out.flush();
-        if (!out) return false;
-    }
-    return std::rename(tmp.c_str(), path.c_str()) == 0;
-}
 
 double process_cpu_seconds() {
     rusage ru{};
