@@ -44,6 +44,7 @@
 //   flowing stretch of >= 300 ruptures per particle (a weak one counts if
 //   weak_flow_is_flowing), else UNDECIDED (never counted as arrested). A call is final.
 #include "orchestrator/measure/ey_star_criterion.hpp"
+#include "orchestrator/measure/block_window.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -114,16 +115,11 @@ void EyStarCriterion::close_block(const Sample& s) {
 }
 
 bool EyStarCriterion::arrested_window(std::string* why) const {
-    double coll = 0;
-    std::size_t k = 0;
-    const std::size_t kmin = static_cast<std::size_t>(std::max(2, p_.arrest_blocks));
-    for (auto b = blocks_.rbegin(); b != blocks_.rend(); ++b) {
-        if (!b->rattling) return false;
-        coll += b->collisions;
-        ++k;
-        if (coll >= p_.arrest_collisions && k >= kmin) break;
-    }
-    if (coll < p_.arrest_collisions || k < kmin) return false;
+    const BlockWindow win = trailing_window(
+        blocks_, [](const Block& b) { return b.rattling; }, [](const Block& b) { return b.collisions; },
+        p_.arrest_collisions, static_cast<std::size_t>(std::max(2, p_.arrest_blocks)));
+    if (win.blocks == 0) return false;
+    const std::size_t k = win.blocks;
     const auto first = blocks_.end() - static_cast<std::ptrdiff_t>(k);
     // Time-weighted means, the rupture total and the least-squares trend of e_y* over the window.
     double span = 0, ey = 0, perp = 0, rup = 0, n = 0, st = 0, sy = 0;
@@ -167,23 +163,16 @@ bool EyStarCriterion::arrested_window(std::string* why) const {
 
 bool EyStarCriterion::flowing_window(bool early, bool* weak, std::string* why) const {
     if (weak) *weak = false;
-    double streak = 0;
-    std::size_t ks = 0;
-    for (auto b = blocks_.rbegin(); b != blocks_.rend() && b->flowing; ++b) {
-        streak += b->ruptures;
-        ++ks;
-    }
-    const bool since_start = ks + 1 >= blocks_.size();
-    double rup = 0;
-    std::size_t k = 0;
-    const std::size_t kmin = static_cast<std::size_t>(std::max(2, p_.flow_blocks));
-    for (auto b = blocks_.rbegin(); b != blocks_.rend(); ++b) {
-        if (!b->flowing) return false;
-        rup += b->ruptures;
-        ++k;
-        if (rup >= p_.flow_ruptures && k >= kmin) break;
-    }
-    if (rup < p_.flow_ruptures || k < kmin) return false;
+    auto flowing = [](const Block& b) { return b.flowing; };
+    const Streak st = trailing_streak(blocks_, flowing);
+    const double streak = st.ruptures;
+    const bool since_start = st.since_start;
+    const BlockWindow win = trailing_window(
+        blocks_, flowing, [](const Block& b) { return b.ruptures; }, p_.flow_ruptures,
+        static_cast<std::size_t>(std::max(2, p_.flow_blocks)));
+    if (win.blocks == 0) return false;
+    const double rup = win.amount;
+    const std::size_t k = win.blocks;
     const auto first = blocks_.end() - static_cast<std::ptrdiff_t>(k);
     double thx = 0, w = 0, d = 0, dr = 0, span = 0;
     double ey1 = 0, c11 = 0, t1 = 0, ey2 = 0, c12 = 0, t2 = 0;  // time-weighted, the two halves by ruptures
@@ -246,19 +235,10 @@ std::string EyStarCriterion::state_summary() const {
 }
 
 void EyStarCriterion::decide(const Sample& s) {
-    std::string why;
-    if (arrested_window(&why)) {
+    if (const std::optional<Verdict> v = early_call(*this, s.t, verdict_.reason)) {
         decided_ = true;
-        verdict_ = {Outcome::Arrested, s.t, why};
-        return;
+        verdict_ = *v;
     }
-    bool weak = false;
-    if (flowing_window(true, &weak, &why)) {
-        decided_ = true;
-        verdict_ = {Outcome::Flowing, s.t, why};
-        return;
-    }
-    verdict_.reason = (weak ? "steady flow below the margin for an early call; " : "") + state_summary();
 }
 
 Verdict EyStarCriterion::finish(double t_end) {
@@ -266,16 +246,7 @@ Verdict EyStarCriterion::finish(double t_end) {
     if (block_samples_ > 0 &&
         static_cast<double>(prev_.collisions - block_start_.collisions) / n_ >= 0.5 * p_.block_collisions)
         close_block(prev_);
-    std::string why;
-    bool weak = false;
-    if (arrested_window(&why)) {
-        verdict_ = {Outcome::Arrested, t_end, why + " [at t_max]"};
-    } else if (flowing_window(false, &weak, &why) && (!weak || p_.weak_flow_is_flowing)) {
-        verdict_ = {Outcome::Flowing, t_end, why + " [at t_max]"};
-    } else {
-        verdict_ = {Outcome::Undecided, t_end,
-                    "undecided at t = " + fmt("%g", t_end) + ": " + (weak ? "steady weak flow; " : "") + state_summary()};
-    }
+    verdict_ = final_call(*this, t_end, p_.weak_flow_is_flowing);
     decided_ = true;
     return verdict_;
 }

@@ -4,6 +4,7 @@
 // orchestrator/README.md). Used through ArrestCriterion (outcome.hpp).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,10 @@ private:
         double bridges = 0;    // per particle, at its end
         bool rattling = false, flowing = false;
     };
+    template <class Rule>
+    friend std::optional<Verdict> early_call(const Rule&, double, std::string&);
+    template <class Rule>
+    friend Verdict final_call(const Rule&, double, bool);
     void close_block(const Sample& s);
     void decide(const Sample& s);
     bool arrested_window(std::string* why) const;

@@ -74,6 +74,7 @@
 // (slower settling), far above ~25-50, 1.1..1.3 F_ex ~50-65 at L = 8..10 and ~75-100 at L = 20;
 // flows within ~5% above F_ex run to t_max.
 #include "orchestrator/measure/outcome.hpp"
+#include "orchestrator/measure/block_window.hpp"
 
 #include "orchestrator/measure/ey_star_criterion.hpp"
 
@@ -186,16 +187,11 @@ void RhoCriterion::close_block(const Sample& s) {
 }
 
 bool RhoCriterion::arrested_window(std::string* why) const {
-    double coll = 0;
-    std::size_t k = 0;
-    const std::size_t kmin = static_cast<std::size_t>(std::max(1, params_.arrest_blocks));
-    for (auto b = blocks_.rbegin(); b != blocks_.rend(); ++b) {
-        if (!b->cold) return false;
-        coll += b->collisions;
-        ++k;
-        if (coll >= params_.arrest_collisions && k >= kmin) break;
-    }
-    if (coll < params_.arrest_collisions || k < kmin) return false;
+    const BlockWindow win = trailing_window(
+        blocks_, [](const Block& b) { return b.cold; }, [](const Block& b) { return b.collisions; },
+        params_.arrest_collisions, static_cast<std::size_t>(std::max(1, params_.arrest_blocks)));
+    if (win.blocks == 0) return false;
+    const std::size_t k = win.blocks;
     const auto first = blocks_.end() - static_cast<std::ptrdiff_t>(k);
     const double trend = relative_trend(first, blocks_.end());
     if (trend > params_.trend_tolerance) return false;
@@ -220,23 +216,16 @@ bool RhoCriterion::flowing_window(bool early, bool* weak, std::string* why) cons
     if (weak) *weak = false;
     // The hot stretch at the end of the run, and whether it reaches back to the start (the
     // first block, the hot start itself, may be anything).
-    double streak = 0;
-    std::size_t ks = 0;
-    for (auto b = blocks_.rbegin(); b != blocks_.rend() && b->hot; ++b) {
-        streak += b->ruptures;
-        ++ks;
-    }
-    const bool since_start = ks + 1 >= blocks_.size();
-    double rup = 0;
-    std::size_t k = 0;
-    const std::size_t kmin = static_cast<std::size_t>(std::max(2, params_.flow_blocks));
-    for (auto b = blocks_.rbegin(); b != blocks_.rend(); ++b) {
-        if (!b->hot) return false;
-        rup += b->ruptures;
-        ++k;
-        if (rup >= params_.flow_ruptures && k >= kmin) break;
-    }
-    if (rup < params_.flow_ruptures || k < kmin) return false;
+    auto hot = [](const Block& b) { return b.hot; };
+    const Streak st = trailing_streak(blocks_, hot);
+    const double streak = st.ruptures;
+    const bool since_start = st.since_start;
+    const BlockWindow win = trailing_window(
+        blocks_, hot, [](const Block& b) { return b.ruptures; }, params_.flow_ruptures,
+        static_cast<std::size_t>(std::max(2, params_.flow_blocks)));
+    if (win.blocks == 0) return false;
+    const double rup = win.amount;
+    const std::size_t k = win.blocks;
     const auto first = blocks_.end() - static_cast<std::ptrdiff_t>(k);
     double thx = 0, ey = 0, w = 0, d = 0, dc = 0, dr = 0;
     double r1 = 0, c1 = 0, r2 = 0, c2 = 0;  // ruptures and collisions in the two halves (by ruptures)
@@ -292,19 +281,10 @@ std::string RhoCriterion::state_summary() const {
 }
 
 void RhoCriterion::decide(const Sample& s) {
-    std::string why;
-    if (arrested_window(&why)) {
+    if (const std::optional<Verdict> v = early_call(*this, s.t, verdict_.reason)) {
         decided_ = true;
-        verdict_ = {Outcome::Arrested, s.t, why};
-        return;
+        verdict_ = *v;
     }
-    bool weak = false;
-    if (flowing_window(true, &weak, &why)) {
-        decided_ = true;
-        verdict_ = {Outcome::Flowing, s.t, why};
-        return;
-    }
-    verdict_.reason = (weak ? "steady flow below the margin for an early call; " : "") + state_summary();
 }
 
 Verdict RhoCriterion::finish(double t_end) {
@@ -314,16 +294,7 @@ Verdict RhoCriterion::finish(double t_end) {
         static_cast<double>(prev_.collisions - block_start_.collisions) / n_ >= 0.5 * params_.block_collisions) {
         close_block(prev_);
     }
-    std::string why;
-    bool weak = false;
-    if (arrested_window(&why)) {
-        verdict_ = {Outcome::Arrested, t_end, why + " [at t_max]"};
-    } else if (flowing_window(false, &weak, &why) && (!weak || params_.weak_flow_is_flowing)) {
-        verdict_ = {Outcome::Flowing, t_end, why + " [at t_max]"};
-    } else {
-        verdict_ = {Outcome::Undecided, t_end,
-                    "undecided at t = " + fmt("%g", t_end) + ": " + (weak ? "steady weak flow; " : "") + state_summary()};
-    }
+    verdict_ = final_call(*this, t_end, params_.weak_flow_is_flowing);
     decided_ = true;
     return verdict_;
 }

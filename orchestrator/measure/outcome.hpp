@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -138,6 +139,10 @@ private:
         double bridges = 0;           // per particle, at its end
         bool cold = false, hot = false;
     };
+    template <class Rule>
+    friend std::optional<Verdict> early_call(const Rule&, double, std::string&);
+    template <class Rule>
+    friend Verdict final_call(const Rule&, double, bool);
     void close_block(const Sample& s);
     void decide(const Sample& s);
     bool arrested_window(std::string* why) const;
