@@ -30,7 +30,7 @@ flags=(-std=c++17 -O1 -gline-tables-only -fno-omit-frame-pointer -fno-math-errno
        -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -I"$src")
 stamp=$( { echo "$cxx ${flags[*]}"; cat "${BASH_SOURCE[0]}";
            for u in "${units[@]}"; do cat "$src/$u"; done;
-           cat "$src"/engine/*.hpp "$src"/orchestrator/*.hpp; } | sha256sum | cut -d' ' -f1)
+           cat "$src"/engine/*.hpp "$src"/orchestrator/*/*.hpp; } | sha256sum | cut -d' ' -f1)
 bin="$out/spec_fuzz"
 if [ ! -x "$bin" ] || [ "$(cat "$out/spec_fuzz.stamp" 2>/dev/null)" != "$stamp" ]; then
   echo "run_spec_fuzz: compiling $bin"

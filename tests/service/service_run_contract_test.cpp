@@ -78,7 +78,8 @@ TEST(RunArguments, BadArgumentsAreNamed) {
         }
         return std::string();
     };
-    EXPECT_NE(error_of({"s.json"}).find("usage"), std::string::npos);
+    EXPECT_NE(error_of({"s.json"}).find("--out RESULT.json is required"), std::string::npos);
+    EXPECT_NE(error_of({"--out", "r"}).find("no SCENE.json given"), std::string::npos);
     EXPECT_NE(error_of({"s.json", "--out"}).find("--out needs a value"), std::string::npos);
     EXPECT_NE(error_of({"s.json", "--out", "r", "--colour"}).find("unknown option --colour"), std::string::npos);
     EXPECT_NE(error_of({"s.json", "--out", "r", "--t-max", "0"}).find("--t-max must be > 0"), std::string::npos);

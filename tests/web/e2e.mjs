@@ -185,18 +185,21 @@ try {
   check('polling uses GET only', polled.every((r) => r.method === 'GET'), [...new Set(polled.map((r) => r.method))].join(','));
 
   // ---- E_y* and c1 beside E_y ----
-  // Runs of the engine that samples them carry E_y_star and c1 in their series; the daemon's
-  // own runs may not yet. Every other run's answer gets synthetic columns here (E_y* = E_y / 2,
-  // c1 = 0.05 sqrt(E_y)): the plot must draw both kinds of run together.
+  // Runs of this engine carry E_y_star and c1 in their series; runs stored before it do not.
+  // Every other run's answer has the two columns removed here, as an old run's would be: the
+  // plot must draw both kinds of run together.
   const withNew = new Set();
   await page.route(/\/api\/runs\/\d+\?series=1$/, async (route) => {
     const resp = await route.fetch();
     const body = await resp.json();
     const run = body?.run || body;
-    if (run?.series?.E_y && !run.series.E_y_star && Number(run.id) % 2 === 0) {
-      run.series.E_y_star = run.series.E_y.map((v) => v / 2);
-      run.series.c1 = run.series.E_y.map((v) => 0.05 * Math.sqrt(Math.max(0, v)));
-      withNew.add(String(run.id));
+    if (run?.series?.E_y) {
+      if (Number(run.id) % 2 === 0) {
+        delete run.series.E_y_star;
+        delete run.series.c1;
+      } else if (run.series.E_y_star && run.series.c1) {
+        withNew.add(String(run.id));
+      }
     }
     await route.fulfill({ response: resp, json: body });
   });
@@ -217,12 +220,12 @@ try {
   const stars = labels.filter((l) => /: E_y\*$/.test(l)).length, c1s = labels.filter((l) => /: c1$/.test(l)).length;
   check(
     'E_y* and c1 drawn beside E_y for the runs that have them, the others as before',
-    withNew.size > 0 && runsDrawn === tr.series && stars === withNew.size && c1s === withNew.size && nt.series === runsDrawn + 2 * withNew.size,
+    withNew.size > 0 && runsDrawn > withNew.size && stars === withNew.size && c1s === withNew.size && nt.series === runsDrawn + 2 * withNew.size,
     `${runsDrawn} runs, ${stars} E_y*, ${c1s} c1 series (${withNew.size} runs with the columns)`,
   );
   check('c1 has its own axis with units', nt.axisLabels.includes('c1  [√(g d)]') && nt.yDistr === 3, JSON.stringify(nt.axisLabels));
-  check('the traces with E_y* and c1 have ink in the outcome colours', nt.ink > 200 && nt.hits[0] + nt.hits[1] > tr.hits[0] + tr.hits[1],
-    `flowing px ${nt.hits?.[0]}, arrested px ${nt.hits?.[1]} (without: ${tr.hits?.[0]}, ${tr.hits?.[1]})`);
+  check('the traces with E_y* and c1 have ink in the outcome colours', nt.ink > 200 && nt.hits[0] + nt.hits[1] > 50,
+    `flowing px ${nt.hits?.[0]}, arrested px ${nt.hits?.[1]}`);
   await page.locator('#point-card').screenshot({ path: path.join(ART, 'runs-new-series.png') }).catch(() => {});
   await page.unroute(/\/api\/runs\/\d+\?series=1$/);
 
