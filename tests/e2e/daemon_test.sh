@@ -57,9 +57,11 @@ start_daemon "$B" "$T/b.log"
 # try again with the next child until the daemon has recorded one killed run.
 child_running() { pgrep -P "$DPID" >/dev/null; }
 killed_seen() { [ "$(q "$B" "SELECT count(*) FROM events WHERE kind='run_requeued' AND message LIKE 'killed%'")" -ge 1 ]; }
-for attempt in 1 2 3 4 5 6 7 8; do
+# Runs of the current engine and criterion can be shorter than 0.2 s, so the kill comes 0.05 s
+# after the child appears, and there are as many attempts as the study has runs left.
+for attempt in $(seq 1 20); do
   wait_for 60 child_running || break
-  sleep 0.2
+  sleep 0.05
   CH=$(pgrep -P "$DPID" | head -1)
   [ -n "$CH" ] && kill -9 "$CH" 2>/dev/null
   if wait_for 3 killed_seen; then pass "child $CH killed (attempt $attempt)"; break; fi
