@@ -112,6 +112,10 @@ set_tests_properties(web_unit PROPERTIES TIMEOUT 60)
 # POST /api/import), the same report, fits and API answers; no run computed again; refusals.
 add_test(NAME archive COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/archive_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(archive PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+# The committed results reproduce: each archive of studies/results/archives/manifest.tsv imported
+# into an empty store gives its committed report and the same fit over the API.
+add_test(NAME committed_results COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/committed_results_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+set_tests_properties(committed_results PROPERTIES TIMEOUT 300)
 
 # The .deb: cpack, then the installed daemon (unpacked, or dpkg -i in CI) started as its
 # systemd unit would, the smoke study through it, SIGTERM and resume, the man page.

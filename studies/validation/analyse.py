@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+"""The validation table of the arrest criterion's early calls (issue 15, item 6).
+
+For each run directory made by run.sh: the protocol's call (short.json: t_max = 300, early
+stop, exactly as the daemon judges a run) against the run's fate at t = 2000 (long.json, the
+same trajectory continued). The fate is read from the last 200 time units of the long run's
+series by two plain physical measures, not by the criterion:
+  nu    ruptures per particle per unit time: a frozen network (F = 0 beds measure 3e-4,
+        arrested beds under forcing 3e-4 to 1e-3) against a flow that keeps exchanging
+        neighbours;
+  c1    the cosine amplitude of v_y(x) about the centre of mass: a flow profile or none.
+A run is FLOWING at t = 2000 when nu > 0.01 (ten times the most an arrested bed was measured
+to rupture) and ARRESTED when nu < 0.003; anything between is reported as "creeping" and
+counts as a mismatch for either call (the criterion must not call such a bed arrested).
+
+  studies/validation/analyse.py DIR...   (prints a Markdown table; exit 1 on a wrong call)
+"""
+import glob
+import json
+import math
+import os
+import sys
+
+T_PROTOCOL = 300.0
+WINDOW = 200.0
+
+
+def fate(long):
+    s = long["series"]
+    n = long["scene"]["N"]
+    t = s["t"]
+    t_end = t[-1]
+    i0 = next(i for i, x in enumerate(t) if x >= t_end - WINDOW)
+    nu = (s["ruptures"][-1] - s["ruptures"][i0]) / (n * (t[-1] - t[i0]))
+    c1 = sum(s["c1"][i0:]) / len(s["c1"][i0:])
+    eys = sum(s["E_y_star"][i0:]) / len(s["E_y_star"][i0:]) / (n * long["scene"]["E_cb"])
+    if nu > 0.01:
+        f = "flowing"
+    elif nu < 0.003:
+        f = "arrested"
+    else:
+        f = "creeping"
+    return f, nu, c1, eys, t_end
+
+
+def main(dirs):
+    rows, wrong = [], 0
+    for top in dirs:
+        for d in sorted(glob.glob(os.path.join(top, "L*_F*_s*"))):
+            sp, lp = os.path.join(d, "short.json"), os.path.join(d, "long.json")
+            if not (os.path.exists(sp) and os.path.exists(lp)):
+                continue
+            short, long = json.load(open(sp)), json.load(open(lp))
+            sc = short["scene"]
+            v = short["verdict"]
+            call = v["outcome"]
+            f, nu, c1, eys, t_end = fate(long)
+            ok = call == "undecided" or call == f
+            wrong += not ok
+            ceil = long["ceiling"]["hits_after_settling"]
+            rows.append((sc["L"], sc["F"], sc["seed"], call, v["t_decided"] if call != "undecided" else math.nan,
+                         long["verdict"]["outcome"], f, nu, c1, eys, t_end, ceil, ok))
+    print("| L | F | F L | seed | call at t_max 300 | t_call | long run's call | fate at 2000 | nu (last 200) | c1 | E_y*/(N E_cb) | ceiling hits after settling | right |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for (L, F, seed, call, tc, lcall, f, nu, c1, eys, t_end, ceil, ok) in rows:
+        tcs = "-" if math.isnan(tc) else "%.1f" % tc
+        print("| %g | %.5f | %.3f | %d | %s | %s | %s | %s%s | %.2g | %.3f | %.3f | %d | %s |" % (
+            L, F, F * L, seed, call, tcs, lcall, f, "" if t_end >= 2000 else " (t = %g)" % t_end,
+            nu, c1, eys, ceil, "yes" if ok else "**no**"))
+    print("\n%d runs, %d wrong early calls (an undecided call is never wrong: it is continued)." % (len(rows), wrong))
+    return 1 if wrong else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:] or ["."]))

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# The committed results reproduce: every archive of studies/results/archives/manifest.tsv,
+# imported into an empty store, gives its committed report again (report.md apart from its
+# time, database and command lines; every text file the report wrote, byte for byte; the
+# PNG renderings are left out, they depend on gnuplot's fonts), no run is computed to do it,
+# and the API's fit over the same studies (GET /api/fit?studies=...) is the report's
+# fits.json key for key.
+# usage: committed_results_test.sh WETSWEEP_BINARY SOURCE_DIR
+set -uo pipefail
+BIN=$(readlink -f "$1")
+SRC=$2
+T=$(mktemp -d /tmp/wetsweep-committed-test.XXXXXX)
+DPID=
+cleanup() {
+  [ -n "$DPID" ] && kill -9 "$DPID" 2>/dev/null
+  rm -rf "$T"
+}
+trap cleanup EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+free_port() { python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()'; }
+report_body() { grep -vE '^- (Generated|Database|Command): ' "$1"; }
+fit_is_report() { jq -e --slurpfile r "$2" '. as $a | $r[0] | to_entries | all(.value == $a[.key])' "$1" >/dev/null; }
+
+n=0
+while IFS=$'\t' read -r archive folder ids; do
+  case "$archive" in ''|'#'*) continue ;; esac
+  n=$((n + 1))
+  db=$T/$n.db out=$T/report-$n want=$SRC/studies/results/$folder
+  if ! "$BIN" import "$SRC/studies/results/archives/$archive" --db "$db" >"$T/import-$n.json" 2>"$T/err.txt"; then
+    fail "$archive: import ($(head -2 "$T/err.txt"))"; continue
+  fi
+  # shellcheck disable=SC2086
+  "$BIN" report ${ids//,/ } --out "$out" --db "$db" >/dev/null 2>"$T/err.txt" || { fail "$archive: report ($(head -2 "$T/err.txt"))"; continue; }
+  check "$archive: report.md as committed in $folder" cmp -s <(report_body "$want/report.md") <(report_body "$out/report.md")
+  cmp -s <(report_body "$want/report.md") <(report_body "$out/report.md") || diff <(report_body "$want/report.md") <(report_body "$out/report.md") | head -20
+  bad=
+  while read -r f; do
+    case "$f" in '#'*|*.png|report.md|report-files.txt) continue ;; esac
+    cmp -s "$want/$f" "$out/$f" || bad="$bad $f"
+  done <"$want/report-files.txt"
+  check "$archive: every text file of the report as committed${bad:+ (differ:$bad)}" test -z "$bad"
+  check "$archive: the daemon did not compute anything" test "$(sqlite3 -readonly "$db" "SELECT count(*) FROM runs WHERE status != 'done'")" = 0
+  port=$(free_port)
+  "$BIN" serve --db "$db" --workers 1 --port "$port" --web "$T" >>"$T/daemon.log" 2>&1 &
+  DPID=$!
+  if wait_for 30 curl -sf -o /dev/null "http://127.0.0.1:$port/healthz"; then
+    curl -s "http://127.0.0.1:$port/api/fit?studies=$ids" >"$T/fit-$n.json"
+    check "$archive: GET /api/fit is the report's fits.json key for key" fit_is_report "$T/fit-$n.json" "$want/fits.json"
+  else
+    fail "$archive: the daemon did not answer"
+  fi
+  kill -9 "$DPID" 2>/dev/null; wait "$DPID" 2>/dev/null; DPID=
+done <"$SRC/studies/results/archives/manifest.tsv"
+check "the manifest lists at least one archive" test $n -gt 0
+echo "$fails failure(s)"
+[ $fails = 0 ]
