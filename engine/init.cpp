@@ -87,7 +87,10 @@ void sort_spatially(std::vector<Vec3>& pos, std::vector<Vec3>& vel, double Lx, d
 
 InitialState initial_state(const Scene& s) {
     const std::size_t n = static_cast<std::size_t>(s.N);
-    const double Lx = s.L, Ly = s.aspect * s.L, H = s.H;
+    const double Lx = s.L, Ly = s.aspect * s.L;
+    // The start region: the whole box by default (the same doubles, so the same start as
+    // before start_height existed), else the box below start_height.
+    const double H = s.start_height > 0.0 ? s.start_height : s.H;
     // Sites: points (i, j, k) of a grid with spacings (sx, sy, sz) and i + j + k even (FCC when
     // all three are equal). Nearest sites are at sqrt(sx^2 + sy^2), sqrt(sx^2 + sz^2),
     // sqrt(sy^2 + sz^2) and 2 sz, all kept above one diameter. The layer spacing sz is
@@ -110,7 +113,7 @@ InitialState initial_state(const Scene& s) {
     }
     if (sites.size() < n)
         throw std::invalid_argument("N = " + std::to_string(n) + " does not fit the initial lattice of " +
-                                    std::to_string(sites.size()) + " sites; raise H");
+                                    std::to_string(sites.size()) + " sites; raise H (or start_height)");
     std::mt19937_64 rng(mix(s.seed, 0));
     for (std::size_t i = 0; i < n; ++i) {  // partial Fisher-Yates: the first n sites at random
         const std::size_t j = i + static_cast<std::size_t>(uniform01(rng) * (sites.size() - i));
@@ -123,6 +126,7 @@ InitialState initial_state(const Scene& s) {
     melt.bridges = false;
     melt.F = 0.0;
     melt.sample_dt = 0.0;
+    melt.H = H;  // the melt is confined to the start region
     Engine e(melt, sites, maxwell_velocities(n, 1.0, mix(s.seed, 1)));
     const std::uint64_t target = 20 * static_cast<std::uint64_t>(n);
     while (e.counters().collisions < target && e.time() < 200.0)

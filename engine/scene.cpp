@@ -75,6 +75,21 @@ std::vector<FieldError> complete_and_validate(Scene& s) {
     else if (phi_box > kMaxBoxPacking)
         err.push_back({"H", "leaves a mean packing fraction of " + str(phi_box) +
                                 " > 0.5; the random start needs a higher box"});
+    if (s.start_height != 0.0) {  // the start's own region gets the box's checks
+        if (!finite_positive(s.start_height))
+            err.push_back({"start_height", "must be a finite number > 0 (0: the whole box), got " + str(s.start_height)});
+        else if (s.start_height > s.H)
+            err.push_back({"start_height", "must be <= H = " + str(s.H) + ", got " + str(s.start_height)});
+        else if (s.start_height < 2.0)
+            err.push_back({"start_height", "must be >= 2 (room for a particle to move), got " + str(s.start_height)});
+        else {
+            const double phi_start = s.N * kSphereVolume / (s.L * s.aspect * s.L * s.start_height);
+            if (phi_start > kMaxBoxPacking)
+                err.push_back({"start_height", str(s.start_height) + " cannot hold N = " + std::to_string(s.N) +
+                                                   ": packing fraction " + str(phi_start) +
+                                                   " > 0.5 below it; the random start needs more room"});
+        }
+    }
     return err;
 }
 

@@ -19,6 +19,9 @@ struct Scene {
     double h = 0.0;           // filling height at random close packing; or give N
     std::int64_t N = 0;       // particle number; derived from h when 0
     double H = 0.0;           // box height; 1.5 h when 0
+    // The hot start's particles are placed below this height (a tall box started low, to tell
+    // a low ceiling from the potential energy of a start spread over a tall box); 0: the whole box.
+    double start_height = 0.0;
     double E_cb = 0.375;      // bridge energy
     double s_cb = 1.0 / 16.0; // rupture distance (bridge reaches r = 1 + s_cb)
     double F = 0.0;           // forcing amplitude, F cos(2 pi x / L) along +y; required

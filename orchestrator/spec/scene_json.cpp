@@ -53,6 +53,7 @@ SceneParse parse_scene(const json& j, const std::vector<std::string>& allow) {
         else if (k == "h") number(k, v, s.h);
         else if (k == "N") integer(k, v, s.N, 9.2e18);
         else if (k == "H") number(k, v, s.H);
+        else if (k == "start_height") number(k, v, s.start_height);
         else if (k == "E_cb") number(k, v, s.E_cb);
         else if (k == "s_cb") number(k, v, s.s_cb);
         else if (k == "F") { number(k, v, s.F); has_F = true; }
@@ -96,10 +97,13 @@ SceneParse parse_scene_text(const std::string& text, const std::vector<std::stri
 }
 
 json scene_to_json(const Scene& s) {
-    return json{{"L", s.L},           {"aspect", s.aspect},   {"h", s.h},         {"N", s.N},
+    json j{{"L", s.L},           {"aspect", s.aspect},   {"h", s.h},         {"N", s.N},
                 {"H", s.H},           {"E_cb", s.E_cb},       {"s_cb", s.s_cb},   {"F", s.F},       {"field", s.field},
                 {"seed", s.seed},     {"t_max", s.t_max},     {"sample_dt", s.sample_dt},
                 {"T0_over_Ecb", s.T0_over_Ecb}, {"kick_dt", s.kick_dt}, {"nl_skin", s.nl_skin}};
+    // Only when set: a scene without it keeps its JSON, and so its run key.
+    if (s.start_height != 0.0) j["start_height"] = s.start_height;
+    return j;
 }
 
 std::string format_errors(const std::vector<FieldError>& errors) {

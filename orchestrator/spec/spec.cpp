@@ -332,6 +332,7 @@ struct Geometry {
     double H_over_h = 1.5;
     bool H_absolute = false;
     double H = 0;
+    double start_height = 0;  // the hot start below this height; 0: the whole box
 };
 
 void parse_geometry(const json& g, Geometry& geo, Errors& e) {
@@ -345,7 +346,8 @@ void parse_geometry(const json& g, Geometry& geo, Errors& e) {
         else if (k == "H") {
             has_H = true;
             if (read_number(*it, path, 0, false, 1e6, geo.H, e)) geo.H_absolute = true;
-        } else e.add(path, "unknown key (geometry has aspect, and H_over_h or H)");
+        } else if (k == "start_height") read_number(*it, path, 0, false, 1e6, geo.start_height, e);
+        else e.add(path, "unknown key (geometry has aspect, H_over_h or H, and start_height)");
     }
     if (has_H && has_ratio) e.add("geometry.H", "give either H or H_over_h, not both");
 }
@@ -538,6 +540,8 @@ std::pair<std::string, std::string> spec_field(const std::string& f, const std::
         return {point_path + ".H", geo.H_absolute ? " (H = geometry.H)"
                                                   : " (H = geometry.H_over_h x h = " + num(geo.H_over_h) + " x " +
                                                         num(s.h) + " = " + num(s.H) + ")"};
+    if (f == "start_height")
+        return {point_path + ".start_height", " (start_height = geometry.start_height, H = " + num(s.H) + ")"};
     return {point_path + "." + f, ""};
 }
 
@@ -564,8 +568,10 @@ std::string point_label(const PointSpec& p) {
 
 json spec_point_json(const PointSpec& p) {
     const Scene& s = p.scene;
-    return json{{"L", s.L},           {"h", s.h}, {"E_cb", s.E_cb}, {"s_cb", s.s_cb},
+    json j{{"L", s.L},           {"h", s.h}, {"E_cb", s.E_cb}, {"s_cb", s.s_cb},
                 {"aspect", s.aspect}, {"H", s.H}, {"N", s.N},       {"seed", s.seed}};
+    if (s.start_height != 0.0) j["start_height"] = s.start_height;
+    return j;
 }
 
 std::string format_spec_errors(const std::vector<FieldError>& errors) {
@@ -696,6 +702,7 @@ SpecParse parse_spec(const json& j, const SpecLimits& limits) {
         s.E_cb = c.v[2];
         s.s_cb = c.v[3];
         s.H = geo.H_absolute ? geo.H : geo.H_over_h * s.h;
+        s.start_height = geo.start_height;
         s.seed = point_seed(pr.seed, s.L, s.h, s.E_cb, s.s_cb);
         const auto errs = complete_and_validate(s);
         bool point_bad = false;

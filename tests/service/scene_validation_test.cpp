@@ -55,6 +55,23 @@ TEST(SceneValidation, NegativeValuesNameTheirField) {
     expect_refused(R"({"L": 10, "h": 4, "F": 1, "seed": -1})", "seed");
 }
 
+TEST(SceneValidation, StartHeightIsCheckedAndWrittenOnlyWhenSet) {
+    // L = 10, h = 3: N = 733, packing fraction 0.5 below a height of 3.838
+    expect_refused(R"({"L": 10, "h": 3, "H": 7.5, "F": 1, "start_height": 8})", "start_height");
+    expect_refused(R"({"L": 10, "h": 3, "H": 7.5, "F": 1, "start_height": 3.8})", "start_height");
+    expect_refused(R"({"L": 10, "h": 3, "H": 7.5, "F": 1, "start_height": -2})", "start_height");
+    expect_refused(R"({"L": 10, "h": 3, "H": 7.5, "F": 1, "start_height": "low"})", "start_height");
+    const SceneParse ok = parse_scene_text(R"({"L": 10, "h": 3, "H": 7.5, "F": 1, "start_height": 4.5})");
+    ASSERT_TRUE(ok.errors.empty()) << format_errors(ok.errors);
+    EXPECT_EQ(ok.scene.start_height, 4.5);
+    EXPECT_EQ(scene_to_json(ok.scene).at("start_height"), 4.5);
+    // without it the scene's JSON (and so every run key) is what it was before the key existed
+    const SceneParse plain = parse_scene_text(R"({"L": 10, "h": 3, "H": 7.5, "F": 1})");
+    ASSERT_TRUE(plain.errors.empty());
+    EXPECT_FALSE(scene_to_json(plain.scene).contains("start_height"));
+    EXPECT_EQ(scene_to_json(plain.scene).size(), 15u);
+}
+
 TEST(SceneValidation, NotANumberNamesItsField) {
     // JSON has no NaN or infinity: a string stands in for them, and so does a number that
     // overflows a double

@@ -219,6 +219,24 @@ TEST(Spec, ProtocolAndGeometryAreApplied) {
     }
 }
 
+TEST(Spec, StartHeightReachesEveryPointsScene) {
+    json j = good_points();
+    j["geometry"] = {{"H", 10.5}, {"start_height", 7.5}};
+    const SpecParse p = parse_spec(j);
+    ASSERT_TRUE(p.errors.empty()) << all(p.errors);
+    for (const PointSpec& pt : p.spec.points) {
+        EXPECT_EQ(pt.scene.H, 10.5);
+        EXPECT_EQ(pt.scene.start_height, 7.5);
+    }
+    j.erase("geometry");  // default: the whole box, and no key in the point's scene
+    const SpecParse q = parse_spec(j);
+    ASSERT_TRUE(q.errors.empty()) << all(q.errors);
+    for (const PointSpec& pt : q.spec.points) {
+        EXPECT_EQ(pt.scene.start_height, 0);
+        EXPECT_FALSE(spec_point_json(pt).contains("start_height"));
+    }
+}
+
 TEST(Spec, LinkedAxis) {
     json j = json::parse(R"({"name": "linked", "grid": {"L": 10, "h": 4, "s_cb": [0.05, 0.0625]},
                             "link": {"E_cb": {"ratio": 6, "of": "s_cb"}}})");
@@ -487,6 +505,14 @@ TEST(Spec, EveryErrorNamesItsField) {
          "grid (L=10, h=0.001, E_cb=0.375, s_cb=0.0625).h", "no particle"},
         {[](json& j) { j["geometry"] = {{"H_over_h", 0.5}}; }, "grid (L=10, h=3, E_cb=0.375, s_cb=0.0625).H", "geometry.H_over_h"},
         {[](json& j) { j["geometry"] = {{"H", 5}}; }, "grid (L=10, h=7, E_cb=0.375, s_cb=0.0625).N", "fit"},
+        // the hot start below start_height: above H; too low to hold N (h = 4 at L = 10: N = 978,
+        // 978 pi/6 / (10 x 20 x 4.5) = 0.569 > 0.5; h = 3 gives 0.427 and passes)
+        {[](json& j) { j["geometry"] = {{"H", 10.5}, {"start_height", 12}}; },
+         "grid (L=10, h=3, E_cb=0.375, s_cb=0.0625).start_height", "<= H = 10.5"},
+        {[](json& j) { j["geometry"] = {{"H", 10.5}, {"start_height", 4.5}}; },
+         "grid (L=10, h=4, E_cb=0.375, s_cb=0.0625).start_height", "cannot hold N = 978"},
+        {[](json& j) { j["geometry"] = {{"start_height", -1}}; }, "geometry.start_height", "(0, 1e+06]"},
+        {[](json& j) { j["geometry"] = {{"start_height", "low"}}; }, "geometry.start_height", ""},
         {[](json& j) { j["grid"] = {{"L", 3000}, {"h", 3000}}; }, "grid (L=3000, h=3000, E_cb=0.375, s_cb=0.0625).N", "limit"},
     };
     for (const Case& c : cases) {
