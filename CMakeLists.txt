@@ -60,6 +60,7 @@ add_library(wetsweep_service STATIC
   orchestrator/executors/local_executor.cpp
   orchestrator/executors/slurm_executor.cpp
   orchestrator/daemon/daemon.cpp
+  orchestrator/views/ceiling_view.cpp
   orchestrator/views/csv.cpp
   orchestrator/views/fit_points.cpp
   orchestrator/views/fit_view.cpp

@@ -18,6 +18,7 @@
 #include "orchestrator/util/files.hpp"
 #include "orchestrator/spec/spec.hpp"
 #include "orchestrator/store/store.hpp"
+#include "orchestrator/views/ceiling_view.hpp"
 #include "orchestrator/views/json_views.hpp"
 
 namespace wetsweep::app {
@@ -163,7 +164,10 @@ int status_command(int argc, char** argv) {
         if (c.json_out) {
             json out = api_detail::study_detail(*s);
             json pts = json::array();
-            for (const PointRow& p : points) pts.push_back(api_detail::point_view(p));
+            for (const PointRow& p : points) {
+                pts.push_back(api_detail::point_view(p));
+                pts.back()["ceiling"] = api_detail::point_ceiling_view(p, store.point_runs(p.id));
+            }
             out["points"] = pts;
             std::printf("%s\n", out.dump(1).c_str());
             return 0;
@@ -177,6 +181,10 @@ int status_command(int argc, char** argv) {
             std::printf("%6lld %8g %6g %7g %8g  %-9s %10s %10s %10s %9s %5d\n", static_cast<long long>(p.id), p.L, p.h,
                         p.E_cb, p.s_cb, p.status.c_str(), num(p.F_ex, 5).c_str(), num(p.lo, 5).c_str(),
                         num(p.hi, 5).c_str(), num(p.F_ex * p.L, 5).c_str(), p.runs);
+        for (const PointRow& p : points) {  // the ceiling warnings (orchestrator/views/ceiling_view.hpp)
+            const std::string note = point_ceiling_note(point_ceiling(store.point_runs(p.id), p.F_ex, p.lo, p.hi));
+            if (!note.empty()) std::printf("warning: point %lld: %s\n", static_cast<long long>(p.id), note.c_str());
+        }
         return 0;
     });
 }

@@ -23,6 +23,8 @@
 #include "orchestrator/executors/local_executor.hpp"
 #include "orchestrator/spec/scene_json.hpp"
 #include "orchestrator/store/store.hpp"
+#include "orchestrator/views/ceiling_view.hpp"
+#include "orchestrator/views/json_views.hpp"
 
 namespace wetsweep::app {
 
@@ -135,7 +137,8 @@ json runs_json(const std::vector<RunRow>& runs) {
                        {"seed", r.seed},           {"outcome", r.status == "done" ? r.outcome : r.status},
                        {"stop_reason", r.stop_reason}, {"reason", r.verdict},
                        {"t_decided", r.t_decided}, {"t_end", r.t_end},
-                       {"cpu_s", r.cpu_s},         {"events", r.events}});
+                       {"cpu_s", r.cpu_s},         {"events", r.events},
+                       {"ceiling", api_detail::run_ceiling_view(r)}});
     return out;
 }
 
@@ -163,6 +166,7 @@ json threshold_result(const PointFileParse& pt, const PointRow& p, const std::ve
             {"stop_reason", p.stop_reason},
             {"undecided", p.undecided},
             {"runs", runs_json(runs)},
+            {"ceiling", api_detail::point_ceiling_view(p, runs)},
             {"cpu_s", p.cpu_s},
             {"wall_s", wall}};
 }
@@ -194,7 +198,12 @@ json estimate_point(const PointFileParse& pt, const std::string& point_text, int
     if (p.status != "complete") throw std::runtime_error("the point " + p.status + ": " + p.message);
     spdlog::info("F_ex = {:.5g}, 95% interval [{:.5g}, {:.5g}], w = {:.3g}, {} runs, {:.0f} CPU s, {:.0f} s wall ({})",
                  p.F_ex, p.lo, p.hi, p.w, p.runs, p.cpu_s, wall, p.stop_reason);
-    return threshold_result(pt, p, store.point_runs(point_id), wall);
+    std::vector<RunRow> runs = store.point_runs(point_id);
+    for (RunRow& r : runs)  // with their series: the ceiling hits while judged are counted from it
+        if (const auto full = store.run(r.id, true)) r.series_json = full->series_json;
+    const PointCeiling ceiling = point_ceiling(runs, p.F_ex, p.lo, p.hi);
+    if (const std::string note = point_ceiling_note(ceiling); !note.empty()) spdlog::warn("{}", note);
+    return threshold_result(pt, p, runs, wall);
 }
 }  // namespace
 

@@ -363,7 +363,10 @@ HttpResponse get_points(Context& ctx, const HttpRequest&, const Params& p) {
     return json_response(200, with_read(ctx, [&](Store& s) {
         need_study(s, id);
         json list = json::array();
-        for (const PointRow& pt : s.points(id)) list.push_back(point_view(pt));
+        for (const PointRow& pt : s.points(id)) {
+            list.push_back(point_view(pt));
+            list.back()["ceiling"] = point_ceiling_view(pt, s.point_runs(pt.id));
+        }
         return json{{"study_id", id}, {"points", std::move(list)}};
     }));
 }

@@ -11,7 +11,8 @@ add_executable(engine_tests
   engine/engine_hard_cases_test.cpp
   engine/engine_invariants_test.cpp
   engine/engine_observables_test.cpp
-  engine/engine_reference_test.cpp)
+  engine/engine_reference_test.cpp
+  engine/engine_start_height_test.cpp)
 target_link_libraries(engine_tests PRIVATE wetsweep_engine GTest::gtest GTest::gtest_main)
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -28,6 +29,7 @@ target_include_directories(measure_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # CSV, the Slurm executor, the daemon's scheduler with a fake executor.
 add_executable(service_tests
   service/scene_validation_test.cpp
+  service/service_ceiling_view_test.cpp
   service/service_archive_test.cpp
   service/service_csv_test.cpp
   service/service_daemon_test.cpp

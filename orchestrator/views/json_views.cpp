@@ -3,6 +3,7 @@
 #include <cmath>
 #include <ctime>
 
+#include "orchestrator/views/ceiling_view.hpp"
 #include "orchestrator/views/store_csv.hpp"
 
 namespace wetsweep::api_detail {
@@ -134,6 +135,7 @@ json point_detail(const PointRow& p, const std::vector<RunRow>& runs) {
     json list = json::array();
     for (const RunRow& r : runs) list.push_back(run_view(r, false, false));
     j["runs"] = std::move(list);
+    j["ceiling"] = point_ceiling_view(p, runs);
     return j;
 }
 
@@ -171,8 +173,31 @@ json run_view(const RunRow& r, bool detail, bool with_series) {
         j["dir"] = r.dir;
         j["job_id"] = r.job_id;
     }
+    j["ceiling"] = run_ceiling_view(r);
     if (with_series) j["series"] = parse_stored(r.series_json);
     return j;
+}
+
+json run_ceiling_view(const RunRow& r) {
+    const RunCeiling c = run_ceiling(r);
+    if (!c.known) return nullptr;
+    return {{"t_settled", num_or_null(c.t_settled)},
+            {"hits_after_settling", c.hits_after_settling},
+            {"t_first_hit", num_or_null(c.t_first_hit)},
+            {"t_judged", num_or_null(c.t_judged)},
+            {"touched_while_judged", c.touched_while_judged},
+            {"hits_while_judged", c.hits_while_judged >= 0 ? json(c.hits_while_judged) : json(nullptr)}};
+}
+
+json point_ceiling_view(const PointRow& p, const std::vector<RunRow>& runs) {
+    const PointCeiling c = point_ceiling(runs, p.F_ex, p.lo, p.hi);
+    return {{"runs_known", c.runs_known},
+            {"runs_touched", c.runs_touched},
+            {"runs_near_F_ex", c.runs_near},
+            {"runs_near_F_ex_touched", c.runs_near_touched},
+            {"flag", c.flag},
+            {"measuring_model_F_ex", c.flag == "unknown" ? json(nullptr) : json(c.flag != "near_F_ex")},
+            {"note", point_ceiling_note(c)}};
 }
 
 json event_view(const EventRow& e) {

@@ -31,6 +31,10 @@ json point_detail(const PointRow& p, const std::vector<RunRow>& runs);
 // with_series: series (null when absent).
 json run_view(const RunRow& r, bool detail, bool with_series);
 json event_view(const EventRow& e);
+// Ceiling hits after the hot start (ceiling_view.hpp): a run's record (null when it has none)
+// and a point's count over its runs, with the flag and its note in words.
+json run_ceiling_view(const RunRow& r);
+json point_ceiling_view(const PointRow& p, const std::vector<RunRow>& runs);
 
 std::string points_csv(const std::vector<PointRow>& points);
 // One line per (point, run) link: the runs of each point, in order.

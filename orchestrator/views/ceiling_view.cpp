@@ -1,0 +1,94 @@
+#include "orchestrator/views/ceiling_view.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace wetsweep {
+
+using nlohmann::json;
+
+CeilingCount count_ceiling_hits(const std::vector<double>& t, const std::vector<std::uint64_t>& hits,
+                                double t_settled, double t_judged) {
+    CeilingCount c;
+    if (!std::isfinite(t_settled)) return c;  // still hot: nothing counts
+    const std::size_t n = std::min(t.size(), hits.size());
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!(t[i] > t_settled)) continue;
+        c.hits_after_settling += hits[i];
+        if (hits[i] > 0 && std::isnan(c.t_first_hit)) c.t_first_hit = t[i];
+        if (t[i] <= t_judged) c.hits_while_judged += hits[i];
+    }
+    return c;
+}
+
+namespace {
+double number_or_nan(const json& j, const char* key) {
+    return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
+}  // namespace
+
+RunCeiling run_ceiling(const RunRow& r) {
+    RunCeiling c;
+    if (r.status != "done" || r.summary_json.empty()) return c;
+    const json s = json::parse(r.summary_json, nullptr, false);
+    if (!s.is_object() || !s.contains("ceiling") || !s["ceiling"].is_object()) return c;
+    const json& w = s["ceiling"];
+    c.known = true;
+    c.t_settled = number_or_nan(w, "t_settled");
+    c.t_judged = r.outcome == "undecided" ? r.t_end : r.t_decided;
+    c.hits_after_settling = w.value("hits_after_settling", std::uint64_t{0});
+    c.t_first_hit = number_or_nan(w, "t_first_hit");
+    c.touched_while_judged = std::isfinite(c.t_first_hit) && c.t_first_hit <= c.t_judged;
+    if (r.series_json.empty()) return c;
+    const json ser = json::parse(r.series_json, nullptr, false);
+    if (!ser.is_object() || !ser.contains("t") || !ser.contains("ceiling_hits")) return c;
+    try {
+        const auto t = ser["t"].get<std::vector<double>>();
+        const auto hits = ser["ceiling_hits"].get<std::vector<std::uint64_t>>();
+        c.hits_while_judged = static_cast<long long>(count_ceiling_hits(t, hits, c.t_settled, c.t_judged).hits_while_judged);
+    } catch (const json::exception&) {  // a damaged series: the count stays unknown
+    }
+    return c;
+}
+
+PointCeiling point_ceiling(const std::vector<RunRow>& runs, double F_ex, double lo, double hi) {
+    PointCeiling p;
+    // the pair F_ex comes from: the closest arrested run below it, the closest flowing run above
+    double below = -std::numeric_limits<double>::infinity(), above = std::numeric_limits<double>::infinity();
+    if (std::isfinite(F_ex))
+        for (const RunRow& r : runs) {
+            if (r.status != "done") continue;
+            if (r.outcome == "arrested" && r.F <= F_ex) below = std::max(below, r.F);
+            if (r.outcome == "flowing" && r.F >= F_ex) above = std::min(above, r.F);
+        }
+    for (const RunRow& r : runs) {
+        const RunCeiling c = run_ceiling(r);
+        if (!c.known) continue;
+        ++p.runs_known;
+        if (c.touched_while_judged) ++p.runs_touched;
+        const bool decided = r.outcome == "flowing" || r.outcome == "arrested";
+        const bool in_interval = std::isfinite(F_ex) && std::isfinite(lo) && r.F >= lo && r.F <= hi;  // hi may be +inf
+        const bool near = decided && (in_interval || r.F == below || r.F == above);
+        if (!near) continue;
+        ++p.runs_near;
+        if (c.touched_while_judged) ++p.runs_near_touched;
+    }
+    if (p.runs_known == 0) p.flag = "unknown";
+    else if (p.runs_near_touched > 0) p.flag = "near_F_ex";
+    else if (p.runs_touched > 0) p.flag = "touched";
+    else p.flag = "none";
+    return p;
+}
+
+std::string point_ceiling_note(const PointCeiling& c) {
+    const std::string of = std::to_string(c.runs_touched) + " of " + std::to_string(c.runs_known) + " runs";
+    if (c.flag == "near_F_ex")
+        return "the bed touched the ceiling while being judged in " + of + ", " + std::to_string(c.runs_near_touched) +
+               " of the " + std::to_string(c.runs_near) +
+               " near F_ex: this point is not measuring the model's F_ex (the literature's flows never touch the ceiling)";
+    if (c.flag == "touched")
+        return "the bed touched the ceiling while being judged in " + of + ", none of them near F_ex";
+    return "";
+}
+
+}  // namespace wetsweep

@@ -1,0 +1,53 @@
+// Ceiling hits after the hot start, per run and per point, from stored rows (the run's summary
+// record `ceiling` and, when loaded, its series). The literature's flows never touch the
+// ceiling: a run whose bed does while the criterion judges it is not measuring the model's
+// F_ex, and a point whose runs near F_ex do says so (API, report, page).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "orchestrator/store/store.hpp"
+
+namespace wetsweep {
+
+// The hits of one run after the hot start: t_settled is its end (the first sample at which the
+// ruptures have dissipated the start's kinetic energy, orchestrator/measure/ceiling_watch.hpp),
+// t_judged the end of the criterion's judgement (t_decided; t_end for an undecided run). A
+// sample at t holds the hits of (t - sample_dt, t].
+struct CeilingCount {
+    std::uint64_t hits_after_settling = 0;  // samples with t > t_settled
+    double t_first_hit = std::numeric_limits<double>::quiet_NaN();  // the first such sample with a hit
+    std::uint64_t hits_while_judged = 0;    // samples with t_settled < t <= t_judged
+};
+CeilingCount count_ceiling_hits(const std::vector<double>& t, const std::vector<std::uint64_t>& hits,
+                                double t_settled, double t_judged);
+
+struct RunCeiling {
+    bool known = false;  // a done run whose summary holds the ceiling record (runs since engine 2's E_y* rule)
+    double t_settled = std::numeric_limits<double>::quiet_NaN();  // NaN: the hot start never ended
+    double t_judged = std::numeric_limits<double>::quiet_NaN();
+    std::uint64_t hits_after_settling = 0;
+    double t_first_hit = std::numeric_limits<double>::quiet_NaN();
+    // t_first_hit <= t_judged: exact from the summary alone (both are sample times)
+    bool touched_while_judged = false;
+    long long hits_while_judged = -1;  // from the series; -1 when it is not loaded
+};
+RunCeiling run_ceiling(const RunRow& r);
+
+struct PointCeiling {
+    int runs_known = 0;            // done runs with a ceiling record
+    int runs_touched = 0;          // of them, touched the ceiling while judged
+    int runs_near = 0;             // done, decided runs near F_ex (see point_ceiling)
+    int runs_near_touched = 0;
+    std::string flag = "unknown";  // unknown, none, touched (not near F_ex), near_F_ex
+};
+// Near F_ex: the decided runs with F inside the point's interval [lo, hi], and the closest
+// arrested run below F_ex and the closest flowing run above it (the pair F_ex comes from).
+PointCeiling point_ceiling(const std::vector<RunRow>& runs, double F_ex, double lo, double hi);
+// The flag in words, for the report and the page ("" when nothing is to be said).
+std::string point_ceiling_note(const PointCeiling& c);
+
+}  // namespace wetsweep
