@@ -1,6 +1,7 @@
 #include "orchestrator/views/ceiling_view.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 namespace wetsweep {
@@ -39,6 +40,10 @@ RunCeiling run_ceiling(const RunRow& r) {
     c.hits_after_settling = w.value("hits_after_settling", std::uint64_t{0});
     c.t_first_hit = number_or_nan(w, "t_first_hit");
     c.touched_while_judged = std::isfinite(c.t_first_hit) && c.t_first_hit <= c.t_judged;
+    const json scene = json::parse(r.scene_json, nullptr, false);
+    const double n = scene.is_object() ? number_or_nan(scene, "N") : std::numeric_limits<double>::quiet_NaN();
+    if (n > 0 && std::isfinite(c.t_settled) && r.t_end > c.t_settled)
+        c.hit_rate = static_cast<double>(c.hits_after_settling) / (n * (r.t_end - c.t_settled));
     if (r.series_json.empty()) return c;
     const json ser = json::parse(r.series_json, nullptr, false);
     if (!ser.is_object() || !ser.contains("t") || !ser.contains("ceiling_hits")) return c;
@@ -61,6 +66,8 @@ PointCeiling point_ceiling(const std::vector<RunRow>& runs, double F_ex, double 
             if (r.outcome == "arrested" && r.F <= F_ex) below = std::max(below, r.F);
             if (r.outcome == "flowing" && r.F >= F_ex) above = std::min(above, r.F);
         }
+    double rate_sum = 0;
+    int rated = 0;
     for (const RunRow& r : runs) {
         const RunCeiling c = run_ceiling(r);
         if (!c.known) continue;
@@ -72,7 +79,12 @@ PointCeiling point_ceiling(const std::vector<RunRow>& runs, double F_ex, double 
         if (!near) continue;
         ++p.runs_near;
         if (c.touched_while_judged) ++p.runs_near_touched;
+        if (std::isfinite(c.hit_rate)) {
+            rate_sum += c.hit_rate;
+            ++rated;
+        }
     }
+    if (rated > 0) p.near_hit_rate = rate_sum / rated;
     if (p.runs_known == 0) p.flag = "unknown";
     else if (p.runs_near_touched > 0) p.flag = "near_F_ex";
     else if (p.runs_touched > 0) p.flag = "touched";
@@ -80,12 +92,22 @@ PointCeiling point_ceiling(const std::vector<RunRow>& runs, double F_ex, double 
     return p;
 }
 
+namespace {
+std::string rate_words(double rate) {
+    if (!std::isfinite(rate)) return "hit rate unknown";
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.2g hits per particle per unit time", rate);
+    return buf;
+}
+}  // namespace
+
 std::string point_ceiling_note(const PointCeiling& c) {
     const std::string of = std::to_string(c.runs_touched) + " of " + std::to_string(c.runs_known) + " runs";
     if (c.flag == "near_F_ex")
         return "the bed touched the ceiling while being judged in " + of + ", " + std::to_string(c.runs_near_touched) +
                " of the " + std::to_string(c.runs_near) +
-               " near F_ex: this point is not measuring the model's F_ex (the literature's flows never touch the ceiling)";
+               " near F_ex (" + rate_words(c.near_hit_rate) +
+               "): this point is not measuring the model's F_ex (the literature's flows never touch the ceiling)";
     if (c.flag == "touched")
         return "the bed touched the ceiling while being judged in " + of + ", none of them near F_ex";
     return "";

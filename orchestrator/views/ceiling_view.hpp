@@ -34,6 +34,10 @@ struct RunCeiling {
     // t_first_hit <= t_judged: exact from the summary alone (both are sample times)
     bool touched_while_judged = false;
     long long hits_while_judged = -1;  // from the series; -1 when it is not loaded
+    // hits_after_settling per particle per unit time over (t_settled, t_end]: a few stray
+    // particles of a gas above the bed give ~0.01, a bed pressed against the ceiling ~0.1
+    // (studies/results/box_height/README.md); NaN when unknown
+    double hit_rate = std::numeric_limits<double>::quiet_NaN();
 };
 RunCeiling run_ceiling(const RunRow& r);
 
@@ -42,6 +46,7 @@ struct PointCeiling {
     int runs_touched = 0;          // of them, touched the ceiling while judged
     int runs_near = 0;             // done, decided runs near F_ex (see point_ceiling)
     int runs_near_touched = 0;
+    double near_hit_rate = std::numeric_limits<double>::quiet_NaN();  // mean hit_rate of the runs near F_ex
     std::string flag = "unknown";  // unknown, none, touched (not near F_ex), near_F_ex
 };
 // Near F_ex: the decided runs with F inside the point's interval [lo, hi], and the closest

@@ -186,7 +186,8 @@ json run_ceiling_view(const RunRow& r) {
             {"t_first_hit", num_or_null(c.t_first_hit)},
             {"t_judged", num_or_null(c.t_judged)},
             {"touched_while_judged", c.touched_while_judged},
-            {"hits_while_judged", c.hits_while_judged >= 0 ? json(c.hits_while_judged) : json(nullptr)}};
+            {"hits_while_judged", c.hits_while_judged >= 0 ? json(c.hits_while_judged) : json(nullptr)},
+            {"hit_rate", num_or_null(c.hit_rate)}};
 }
 
 json point_ceiling_view(const PointRow& p, const std::vector<RunRow>& runs) {
@@ -195,6 +196,7 @@ json point_ceiling_view(const PointRow& p, const std::vector<RunRow>& runs) {
             {"runs_touched", c.runs_touched},
             {"runs_near_F_ex", c.runs_near},
             {"runs_near_F_ex_touched", c.runs_near_touched},
+            {"near_F_ex_hit_rate", num_or_null(c.near_hit_rate)},
             {"flag", c.flag},
             {"measuring_model_F_ex", c.flag == "unknown" ? json(nullptr) : json(c.flag != "near_F_ex")},
             {"note", point_ceiling_note(c)}};

@@ -62,6 +62,11 @@ TEST(CeilingView, RunTouchedWhileJudgedWhenItsFirstHitComesByTheDecision) {
     EXPECT_TRUE(a.touched_while_judged);
     EXPECT_EQ(a.hits_while_judged, 6);  // from the series, as above
     EXPECT_EQ(run_ceiling(run(1.0, "arrested", 3.5, 1.5)).hits_while_judged, -1);  // no series loaded
+    EXPECT_TRUE(std::isnan(a.hit_rate));  // no particle number in the row
+    // 10 hits after t_settled = 1 to t_end = 11 among 100 particles: 10 / (100 x 10)
+    RunRow rated = run(1.0, "flowing", 11, 2);
+    rated.scene_json = R"({"L": 6, "N": 100, "F": 1})";
+    EXPECT_DOUBLE_EQ(run_ceiling(rated).hit_rate, 0.01);
     EXPECT_TRUE(run_ceiling(run(1.0, "flowing", 1.5, 1.5)).touched_while_judged);  // the same sample
     EXPECT_FALSE(run_ceiling(run(1.0, "flowing", 1.0, 1.5)).touched_while_judged);
     EXPECT_FALSE(run_ceiling(run(1.0, "flowing", 40, std::nan(""))).touched_while_judged);
