@@ -7,6 +7,7 @@
 
 #include "app/report/report_format.hpp"
 #include "app/report/report_views.hpp"
+#include "orchestrator/views/ceiling_view.hpp"
 
 namespace wetsweep::app::report {
 
@@ -183,6 +184,25 @@ void write_notes(std::ostringstream& md, const ReportData& rep, const ReportOutp
     if (!notes.empty()) md << "\n";
 }
 
+// Under a study's point table: a warning line per point whose runs touched the ceiling while
+// being judged (orchestrator/views/ceiling_view.hpp), and how many points have no record.
+void write_ceiling_warnings(std::ostringstream& md, const ReportData& rep, const StudyInfo& s) {
+    int unknown = 0, flagged = 0;
+    for (std::size_t i : s.points) {
+        const PointInfo& pi = rep.points[i];
+        const PointCeiling c = point_ceiling(pi.runs, pi.row.F_ex, pi.row.lo, pi.row.hi);
+        if (c.flag == "unknown") ++unknown;
+        const std::string note = point_ceiling_note(c);
+        if (note.empty()) continue;
+        md << (flagged++ ? "" : "Ceiling (hits after the hot start while the criterion judged the run):\n\n");
+        md << "- " << (c.flag == "near_F_ex" ? "**warning**: " : "") << point_name(pi.row) << ": " << note << "\n";
+    }
+    if (flagged) md << "\n";
+    if (unknown > 0)
+        md << "Ceiling: " << unknown << " of " << s.points.size()
+           << " points have no run with a ceiling record (runs made before it existed, or none done).\n\n";
+}
+
 // The table of points, per study.
 void write_points(std::ostringstream& md, const ReportData& rep) {
     md << "## Points\n\nF_ex with its 95% interval (the estimator's credible interval), F_ex L with [lo L, hi L], "
@@ -192,6 +212,7 @@ void write_points(std::ostringstream& md, const ReportData& rep) {
         md << "### Study " << s.row.id << ": " << s.row.name << "\n\n" << md_point_table_header();
         for (std::size_t i : s.points) md << md_point_row(rep, rep.points[i]);
         md << "\n";
+        write_ceiling_warnings(md, rep, s);
     }
 }
 

@@ -4,6 +4,7 @@
 // worked out by hand in the comments beside it.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
+import { ceilingMarkOf } from '../../web/src/ceiling.js';
 import { studiesOf, progressOf, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf } from '../../web/src/model.js';
 
 const close = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol * Math.max(1, Math.abs(b)), `${a} != ${b}`);
@@ -323,4 +324,18 @@ test('finite size: points against 1/L with their intervals, the chosen curve and
   // No finite_size key (an older daemon) or an empty list: nothing to draw.
   assert.deepEqual(fitOf({ models: [] }).finiteSize, []);
   assert.deepEqual(fitOf({ finite_size: [] }).finiteSize, []);
+});
+
+test('ceiling marker: strong when runs near F_ex touched, plain when only others did, none otherwise', () => {
+  const near = ceilingMarkOf({ flag: 'near_F_ex', note: 'not measuring the model\'s F_ex' });
+  assert.equal(near.text, '⚠ ceiling');
+  assert.match(near.cls, /strong/);
+  assert.equal(near.title, "not measuring the model's F_ex");
+  const touched = ceilingMarkOf({ flag: 'touched', note: '' });
+  assert.equal(touched.cls, 'ceiling-mark');
+  assert.match(touched.title, /none near F_ex/);
+  assert.equal(ceilingMarkOf({ flag: 'none', note: '' }), null);
+  assert.equal(ceilingMarkOf({ flag: 'unknown' }), null);
+  assert.equal(ceilingMarkOf(undefined), null);  // an older daemon
+  assert.equal(ceilingMarkOf('near_F_ex'), null);
 });

@@ -1,5 +1,11 @@
 // The points of a study as a table; clicking a row chooses that point.
 import { h, fill, num, duration, statusBadge, isNum } from '../util.js';
+import { ceilingMarkOf } from '../ceiling.js';
+
+function ceilingMark(pt) {
+  const m = ceilingMarkOf(pt.ceiling);
+  return m ? h('span', { class: m.cls, title: m.title }, ' ', m.text) : null;
+}
 
 function pointRow(pt, selected, onChoose) {
   const tr = h(
@@ -8,7 +14,7 @@ function pointRow(pt, selected, onChoose) {
     h('td', { class: 'num' }, String(pt.idx ?? '')),
     ['L', 'h', 'E_cb', 's_cb'].map((k) => h('td', { class: 'num' }, num(pt[k], 4))),
     h('td', { class: 'num' }, isNum(pt.N) ? String(pt.N) : '–'),
-    h('td', null, statusBadge(pt.status), pt.bracketed === false && pt.status === 'running' ? h('span', { class: 'note' }, ' bracketing') : null),
+    h('td', null, statusBadge(pt.status), pt.bracketed === false && pt.status === 'running' ? h('span', { class: 'note' }, ' bracketing') : null, ceilingMark(pt)),
     h('td', { class: 'num' }, num(pt.F_ex, 4)),
     h('td', { class: 'num' }, isNum(pt.lo) || isNum(pt.hi) ? `[${num(pt.lo, 3)}, ${isNum(pt.hi) ? num(pt.hi, 3) : '∞'})` : '–'),
     h('td', { class: 'num' }, isNum(pt.w_rel) ? `${num(100 * pt.w_rel, 2)} %` : '–'),
