@@ -86,7 +86,7 @@ PointCeiling point_ceiling(const std::vector<RunRow>& runs, double F_ex, double 
     }
     if (rated > 0) p.near_hit_rate = rate_sum / rated;
     if (p.runs_known == 0) p.flag = "unknown";
-    else if (p.runs_near_touched > 0) p.flag = "near_F_ex";
+    else if (p.runs_near_touched > 0) p.flag = p.near_hit_rate < kBedHitRate ? "stray" : "near_F_ex";  // NaN: near_F_ex
     else if (p.runs_touched > 0) p.flag = "touched";
     else p.flag = "none";
     return p;
@@ -108,6 +108,10 @@ std::string point_ceiling_note(const PointCeiling& c) {
                " of the " + std::to_string(c.runs_near) +
                " near F_ex (" + rate_words(c.near_hit_rate) +
                "): this point is not measuring the model's F_ex (the literature's flows never touch the ceiling)";
+    if (c.flag == "stray")
+        return "stray particles reached the ceiling while being judged in " + of + ", " +
+               std::to_string(c.runs_near_touched) + " of the " + std::to_string(c.runs_near) + " near F_ex (" +
+               rate_words(c.near_hit_rate) + ", below the bed's 0.02)";
     if (c.flag == "touched")
         return "the bed touched the ceiling while being judged in " + of + ", none of them near F_ex";
     return "";

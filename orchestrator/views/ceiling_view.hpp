@@ -47,8 +47,14 @@ struct PointCeiling {
     int runs_near = 0;             // done, decided runs near F_ex (see point_ceiling)
     int runs_near_touched = 0;
     double near_hit_rate = std::numeric_limits<double>::quiet_NaN();  // mean hit_rate of the runs near F_ex
-    std::string flag = "unknown";  // unknown, none, touched (not near F_ex), near_F_ex
+    // unknown; none; touched (none near F_ex); stray (runs near F_ex touched, at a mean hit rate
+    // below kBedHitRate: stray particles above the bed); near_F_ex (at or above it, or rate unknown)
+    std::string flag = "unknown";
 };
+// Hits per particle per unit time that tell a bed against the ceiling from stray particles: at
+// L = 10, h = 3 the runs near F_ex hit at 0.08 - 0.10 in H = 4.5 (F_ex L shifted by +20%) and at
+// 0.005 - 0.007 in H = 7.5 and 10.5 (F_ex L the same in both): studies/results/box_height.
+inline constexpr double kBedHitRate = 0.02;
 // Near F_ex: the decided runs with F inside the point's interval [lo, hi], and the closest
 // arrested run below F_ex and the closest flowing run above it (the pair F_ex comes from).
 PointCeiling point_ceiling(const std::vector<RunRow>& runs, double F_ex, double lo, double hi);

@@ -126,6 +126,35 @@ TEST(CeilingView, PointFlagsRunsNearFExThatTouched) {
     EXPECT_EQ(point_ceiling(runs, 0.95, 0.92, 0.98).flag, "unknown");
 }
 
+// The hit rate near F_ex tells a bed against the ceiling (>= 0.02 hits per particle per unit
+// time) from stray particles: 100 particles, settled at t = 1, decided at t = 51.
+RunRow rated(double F, const std::string& outcome, std::uint64_t hits) {
+    RunRow r = run(F, outcome, 51, 10);
+    r.scene_json = R"({"L": 6, "N": 100})";
+    json s = json::parse(r.summary_json);
+    s["ceiling"]["hits_after_settling"] = hits;
+    r.summary_json = s.dump();
+    return r;
+}
+
+TEST(CeilingView, PointTellsABedAgainstTheCeilingFromStrayParticles) {
+    // 50 and 160 hits over 50 time units among 100 particles: 0.01 and 0.032, mean 0.021: a bed
+    PointCeiling p = point_ceiling({rated(0.9, "arrested", 50), rated(1.0, "flowing", 160)}, 0.95, 0.92, 0.98);
+    EXPECT_DOUBLE_EQ(p.near_hit_rate, 0.021);
+    EXPECT_EQ(p.flag, "near_F_ex");
+    // 20 and 30 hits: 0.004 and 0.006, mean 0.005: stray particles
+    p = point_ceiling({rated(0.9, "arrested", 20), rated(1.0, "flowing", 30)}, 0.95, 0.92, 0.98);
+    EXPECT_DOUBLE_EQ(p.near_hit_rate, 0.005);
+    EXPECT_EQ(p.flag, "stray");
+    EXPECT_EQ(p.runs_near_touched, 2);
+    EXPECT_NE(point_ceiling_note(p).find("stray particles"), std::string::npos);
+    PointRow pt;
+    pt.F_ex = 0.95;
+    pt.lo = 0.92;
+    pt.hi = 0.98;
+    EXPECT_EQ(api_detail::point_ceiling_view(pt, {rated(0.9, "arrested", 20)})["measuring_model_F_ex"], true);
+}
+
 TEST(CeilingView, PointJsonSaysWhetherItMeasuresTheModelsFEx) {
     PointRow pt;
     pt.F_ex = 0.95;

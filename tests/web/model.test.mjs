@@ -334,6 +334,7 @@ test('ceiling marker: strong when runs near F_ex touched, plain when only others
   const touched = ceilingMarkOf({ flag: 'touched', note: '' });
   assert.equal(touched.cls, 'ceiling-mark');
   assert.match(touched.title, /none near F_ex/);
+  assert.equal(ceilingMarkOf({ flag: 'stray', note: '' }).text, 'ceiling (stray)');
   assert.equal(ceilingMarkOf({ flag: 'none', note: '' }), null);
   assert.equal(ceilingMarkOf({ flag: 'unknown' }), null);
   assert.equal(ceilingMarkOf(undefined), null);  // an older daemon
