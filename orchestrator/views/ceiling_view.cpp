@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "engine/scene.hpp"
+
 namespace wetsweep {
 
 using nlohmann::json;
@@ -41,7 +43,12 @@ RunCeiling run_ceiling(const RunRow& r) {
     c.t_first_hit = number_or_nan(w, "t_first_hit");
     c.touched_while_judged = std::isfinite(c.t_first_hit) && c.t_first_hit <= c.t_judged;
     const json scene = json::parse(r.scene_json, nullptr, false);
-    const double n = scene.is_object() ? number_or_nan(scene, "N") : std::numeric_limits<double>::quiet_NaN();
+    // the run's scene file names h, not N (scene_to_input_json): N as the engine derives it
+    double n = scene.is_object() ? number_or_nan(scene, "N") : std::numeric_limits<double>::quiet_NaN();
+    if (!(n > 0) && scene.is_object() && number_or_nan(scene, "L") > 0 && number_or_nan(scene, "h") > 0)
+        n = static_cast<double>(particles_for_height(scene["L"].get<double>(),
+                                                     scene.contains("aspect") ? number_or_nan(scene, "aspect") : 2.0,
+                                                     scene["h"].get<double>()));
     if (n > 0 && std::isfinite(c.t_settled) && r.t_end > c.t_settled)
         c.hit_rate = static_cast<double>(c.hits_after_settling) / (n * (r.t_end - c.t_settled));
     if (r.series_json.empty()) return c;

@@ -67,6 +67,9 @@ TEST(CeilingView, RunTouchedWhileJudgedWhenItsFirstHitComesByTheDecision) {
     RunRow rated = run(1.0, "flowing", 11, 2);
     rated.scene_json = R"({"L": 6, "N": 100, "F": 1})";
     EXPECT_DOUBLE_EQ(run_ceiling(rated).hit_rate, 0.01);
+    // a scene file with h instead of N (as the daemon writes it): L = 10, h = 3 gives N = 733
+    rated.scene_json = R"({"L": 10, "h": 3, "F": 1})";
+    EXPECT_DOUBLE_EQ(run_ceiling(rated).hit_rate, 10.0 / (733 * 10));
     EXPECT_TRUE(run_ceiling(run(1.0, "flowing", 1.5, 1.5)).touched_while_judged);  // the same sample
     EXPECT_FALSE(run_ceiling(run(1.0, "flowing", 1.0, 1.5)).touched_while_judged);
     EXPECT_FALSE(run_ceiling(run(1.0, "flowing", 40, std::nan(""))).touched_while_judged);
