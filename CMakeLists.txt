@@ -39,6 +39,7 @@ add_library(wetsweep_measure STATIC
   orchestrator/measure/ey_star_criterion.cpp
   orchestrator/measure/fit_json.cpp
   orchestrator/measure/fits.cpp
+  orchestrator/measure/horizons.cpp
   orchestrator/measure/outcome.cpp)
 target_link_libraries(wetsweep_measure PUBLIC wetsweep_engine nlohmann_json::nlohmann_json PRIVATE Eigen3::Eigen)
 
@@ -65,6 +66,7 @@ add_library(wetsweep_service STATIC
   orchestrator/views/fit_view.cpp
   orchestrator/views/json_views.cpp
   orchestrator/views/measured_cf.cpp
+  orchestrator/views/run_fates.cpp
   orchestrator/views/store_csv.cpp
   orchestrator/util/files.cpp)
 target_include_directories(wetsweep_service PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

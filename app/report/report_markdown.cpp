@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
 #include "app/report/report_format.hpp"
 #include "app/report/report_views.hpp"
+#include "orchestrator/spec/point_json.hpp"
+#include "orchestrator/views/run_fates.hpp"
 
 namespace wetsweep::app::report {
 
@@ -410,6 +413,93 @@ void write_runs(std::ostringstream& md, const ReportData& rep, const std::vector
     }
 }
 
+// F_ex against observation time, per point: the estimator on the runs' fates at t_max, 2 t_max
+// and 4 t_max (orchestrator/measure/horizons.hpp), the late arrests near F_ex, the survival plot.
+void write_observation_time(std::ostringstream& md, const ReportData& rep, const std::vector<SurvivalPlot>& survival) {
+    md << "## F_ex against observation time\n\n"
+          "At each horizon T the estimator is run on the fates of the point's runs at T: a run decided at "
+          "t_decided <= T counts with its verdict (a call is final; only undecided runs are continued), one "
+          "watched through T without a verdict is undecided, one whose horizon ended before T without a "
+          "verdict is censored (left out, never counted as arrested). The headline F_ex (Points) is the "
+          "estimator's on every run's last verdict. Late arrests: runs within 5% of F_ex not arrested at the "
+          "shorter horizon, watched through the longer one, and called arrested by it. The survival plot: "
+          "fraction of the runs at one amplitude not yet called arrested against t (an undecided run leaves "
+          "the count at its horizon), the amplitudes nearest F_ex.\n\n";
+    std::map<std::int64_t, const SurvivalPlot*> plot_of;
+    for (const SurvivalPlot& sp : survival) plot_of[sp.point_id] = &sp;
+    for (const StudyInfo& s : rep.studies)
+        for (std::size_t i : s.points) {
+            const PointInfo& pi = rep.points[i];
+            if (pi.same_as) continue;
+            PointSpec spec;
+            try {
+                spec = point_spec_from_json(pi.row.point_json);
+            } catch (const std::exception&) {
+                continue;
+            }
+            const std::vector<RunFate> fates = run_fates(pi.runs, spec.scene.t_max);
+            if (fates.empty()) continue;
+            int continued = 0;
+            for (const RunRow& r : pi.runs) continued += !r.continued_from.empty() && r.continued_from != "[]";
+            md << "### " << markdown_cell(point_name(pi.row)) << "\n\nt_max " << significant(spec.scene.t_max, 6)
+               << ", t_max_long " << significant(spec.t_max_long, 6) << "; " << continued << " run"
+               << (continued == 1 ? "" : "s") << " continued.\n\n"
+               << "| T | F_ex | 95% interval | flowing | arrested | undecided | censored |\n"
+                  "|---:|---:|---|---:|---:|---:|---:|\n";
+            const std::vector<double> Ts = report_horizons(spec.scene.t_max);
+            for (const HorizonEstimate& h : fex_by_horizon(spec.settings, fates, Ts)) {
+                const bool any = h.e.flowing + h.e.arrested > 0;
+                md << "| " << significant(h.T, 6) << " | " << (any ? value_in(h.e.F_ex, h.e.lo, h.e.hi) : kDash)
+                   << " | " << (any ? interval(h.e.lo, h.e.hi) : kDash) << " | " << h.e.flowing << " | "
+                   << h.e.arrested << " | " << h.e.undecided << " | " << h.censored << " |\n";
+            }
+            md << "\n";
+            std::string late;
+            for (std::size_t k = 0; k + 1 < Ts.size(); ++k) {
+                const LateArrests a = late_arrests(fates, pi.row.F_ex, 0.05, Ts[k], Ts[k + 1]);
+                if (a.not_arrested == 0) continue;
+                late += (late.empty() ? "" : "; ") + std::to_string(a.arrested) + " of " +
+                        std::to_string(a.not_arrested) + " between t = " + significant(a.T1, 6) + " and " +
+                        significant(a.T2, 6);
+            }
+            md << "Late arrests near F_ex: " << (late.empty() ? std::string("no run near F_ex watched past t_max") : late)
+               << ".\n\n";
+            const auto it = plot_of.find(pi.row.id);
+            if (it != plot_of.end() && it->second->drawn) {
+                md << md_image("runs not yet called arrested against t", it->second->name + ".png");
+                if (it->second->shown < it->second->amplitudes)
+                    md << "(" << it->second->shown << " of " << it->second->amplitudes
+                       << " amplitudes shown, the nearest F_ex.)\n\n";
+            }
+        }
+}
+
+// Item 3 of issue 15: the points where the two criteria call some run differently.
+void write_disagreements(std::ostringstream& md, const ReportData& rep) {
+    md << "## Where the two criteria disagree\n\n";
+    std::ostringstream rows;
+    int n = 0;
+    for (const StudyInfo& s : rep.studies)
+        for (std::size_t i : s.points) {
+            const PointRow& p = rep.points[i].row;
+            if (p.disagreeing <= 0 || rep.points[i].same_as) continue;
+            ++n;
+            int done = 0;
+            for (const RunRow& r : rep.points[i].runs) done += r.status == "done";
+            rows << "| " << markdown_cell(point_name(p)) << " | " << p.disagreeing << " of " << done << " | "
+                 << value_in(p.F_ex, p.lo, p.hi) << " " << interval(p.lo, p.hi) << " | "
+                 << value_in(p.F_ex_rho, p.lo_rho, p.hi_rho) << " " << interval(p.lo_rho, p.hi_rho) << " |\n";
+        }
+    if (n == 0) {
+        md << "Nowhere: at every point the E_y* rule and the rho rule call every done run the same.\n\n";
+        return;
+    }
+    md << "Points where the E_y* rule (the verdicts) and the rho rule (the second opinion) call at least one run "
+          "differently, and the F_ex each gives with the same estimator (95% intervals).\n\n"
+          "| point | runs called differently | F_ex, E_y* rule | F_ex, rho rule |\n|---|---:|---|---|\n"
+       << rows.str() << "\n";
+}
+
 // The files written beside report.md.
 void write_files(std::ostringstream& md, const ReportData& rep) {
     md << "## Files\n\n- `report.md` this report\n- `points.csv` one row per point (in_fits: given to the fits; "
@@ -434,6 +524,8 @@ std::string make_markdown(const ReportData& rep, const ReportOutput& out, const 
     write_collapse(md, plots.collapse);
     write_sections(md, plots.sections);
     write_finite_size(md, rep, plots);
+    write_observation_time(md, rep, plots.survival);
+    write_disagreements(md, rep);
     write_runs(md, rep, plots.ey);
     write_files(md, rep);
     return md.str();

@@ -18,6 +18,8 @@
 #include "app/report/report_files.hpp"
 #include "app/report/report_format.hpp"
 #include "app/report/report_views.hpp"
+#include "orchestrator/spec/point_json.hpp"
+#include "orchestrator/views/run_fates.hpp"
 
 namespace wetsweep::app::report {
 
@@ -557,6 +559,57 @@ std::vector<EyPage> draw_ey(Plots& plots, Store& store, const ReportData& rep, s
     return pages;
 }
 
+// Survival against t per amplitude at one point: the amplitudes nearest F_ex (at most 10), so
+// the lines can be told apart; the F within 2% of F_ex drawn thick.
+SurvivalPlot draw_survival(Plots& plots, const PointInfo& pi, const std::string& name) {
+    SurvivalPlot sp;
+    sp.point_id = pi.row.id;
+    std::vector<SurvivalCurve> curves;
+    try {
+        curves = survival_curves(run_fates(pi.runs, point_spec_from_json(pi.row.point_json).scene.t_max));
+    } catch (const std::exception&) {
+        return sp;  // a damaged point row: no plot
+    }
+    sp.amplitudes = static_cast<int>(curves.size());
+    if (curves.empty()) return sp;
+    const double F_ex = pi.row.F_ex;
+    if (finite(F_ex) && F_ex > 0)
+        std::stable_sort(curves.begin(), curves.end(), [&](const SurvivalCurve& a, const SurvivalCurve& b) {
+            return std::abs(std::log(a.F / F_ex)) < std::abs(std::log(b.F / F_ex));
+        });
+    if (curves.size() > 10) curves.resize(10);
+    std::sort(curves.begin(), curves.end(), [](const SurvivalCurve& a, const SurvivalCurve& b) { return a.F < b.F; });
+    sp.shown = static_cast<int>(curves.size());
+    sp.name = name;
+    std::ostringstream dat;
+    dat << "# fraction of runs not yet called arrested against t, one block per amplitude: t S (F, runs in the "
+           "block's header)\n";
+    double t_hi = 0;
+    for (const SurvivalCurve& c : curves) {
+        dat << "# F = " << gnuplot_number(c.F) << ", " << c.runs << " runs\n";
+        for (std::size_t i = 0; i < c.t.size(); ++i) {
+            dat << gnuplot_number(c.t[i]) << ' ' << gnuplot_number(c.S[i]) << '\n';
+            t_hi = std::max(t_hi, c.t[i]);
+        }
+        dat << "\n\n";
+    }
+    plots.data(name + ".dat", dat.str());
+    std::ostringstream o;
+    o << plots.header(name, "Survival of the runs of point " + std::to_string(pi.row.id), 900, 560);
+    o << "set title " << gnuplot_quote("Point " + std::to_string(pi.row.id) + ": runs not yet called arrested") << '\n'
+      << "set xlabel 't'\nset ylabel 'fraction not yet arrested'\nset yrange [-0.02:1.05]\nset xrange [0:"
+      << gnuplot_number(t_hi > 0 ? t_hi * 1.02 : 1) << "]\nset key outside right top Left reverse samplen 2\nplot ";
+    for (std::size_t i = 0; i < curves.size(); ++i) {
+        const bool near = finite(F_ex) && std::abs(curves[i].F / F_ex - 1) <= 0.02;
+        o << (i ? ", \\\n     " : "") << "'" << name << ".dat' index " << i << " using 1:2 with lines lw "
+          << (near ? 3 : 1.5) << " title "
+          << gnuplot_quote("F = " + significant(curves[i].F, 5) + " (" + std::to_string(curves[i].runs) + ")");
+    }
+    o << '\n';
+    sp.drawn = plots.draw(name, o.str());
+    return sp;
+}
+
 }  // namespace
 
 PlotSet draw_plots(Store& store, const ReportData& rep, ReportOutput& out, const Terminal& term) {
@@ -574,6 +627,12 @@ PlotSet draw_plots(Store& store, const ReportData& rep, ReportOutput& out, const
     if (rep.n_L_values >= 2) set.C_f_L = draw_C_f_L(plots, rep, "C_f-L");
     set.collapse = draw_collapse(plots, rep, "collapse");
     set.ey = draw_ey(plots, store, rep, set.notes);
+    for (const StudyInfo& st : rep.studies)
+        for (std::size_t i : st.points) {
+            const PointInfo& pi = rep.points[i];
+            if (pi.same_as) continue;
+            set.survival.push_back(draw_survival(plots, pi, "survival-" + std::to_string(pi.row.id)));
+        }
     return set;
 }
 

@@ -44,12 +44,22 @@ struct FiniteSizePlot {
     bool drawn = false;
 };
 
+// The survival plot of one point: fraction of runs not yet called arrested against t, one line
+// per amplitude (orchestrator/measure/horizons.hpp, survival_curves).
+struct SurvivalPlot {
+    std::int64_t point_id = 0;
+    std::string name;
+    int amplitudes = 0, shown = 0;  // amplitudes with done runs, and those drawn (nearest F_ex)
+    bool drawn = false;
+};
+
 struct PlotSet {
     std::vector<SectionPlot> sections;  // one per section fit, in the fits' order
     std::vector<FiniteSizePlot> finite_size;  // one per FitReport::finite_size, in its order
     bool C_f_L = false;                  // measured C_f against L
     bool collapse = false;
     std::vector<EyPage> ey;
+    std::vector<SurvivalPlot> survival;
     std::vector<std::string> notes;  // what the plots could not show
 };
 

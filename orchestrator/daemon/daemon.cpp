@@ -14,6 +14,8 @@
 #include <sstream>
 
 #include "orchestrator/measure/estimator.hpp"
+#include "orchestrator/measure/horizons.hpp"
+#include "orchestrator/views/run_fates.hpp"
 #include "orchestrator/spec/point_json.hpp"
 #include "orchestrator/run/run_contract.hpp"
 #include "orchestrator/spec/scene_json.hpp"
@@ -45,6 +47,35 @@ Outcome outcome_from(const std::string& s) {
     if (s == "flowing") return Outcome::Flowing;
     if (s == "arrested") return Outcome::Arrested;
     return Outcome::Undecided;
+}
+
+// The point's done runs undecided at a horizon short of its t_max_long whose checkpoint is
+// at hand (an imported run has none and is never recomputed), in canonical order (F, seed),
+// as the estimator's options: the chance of a verdict at the next horizon (twice the last, at
+// most t_max_long) and the events it costs at the run's own rate. `ids` gets (run, horizon).
+std::vector<ContinuationOption> continuation_options(const PointSpec& ps, const std::vector<RunRow>& runs,
+                                                     std::vector<std::pair<std::int64_t, double>>& ids) {
+    std::vector<ContinuationOption> out;
+    const double t_max = ps.scene.t_max;
+    if (!(ps.t_max_long > t_max)) return out;
+    std::vector<const RunRow*> cand;
+    for (const RunRow& r : runs) {
+        if (r.status != "done" || r.outcome != "undecided" || r.stop_reason != "t_max") continue;
+        const double T1 = r.horizon > 0 ? r.horizon : t_max;
+        if (T1 < ps.t_max_long * (1 - 1e-9) && file_exists(r.dir + "/checkpoint.bin")) cand.push_back(&r);
+    }
+    if (cand.empty()) return out;
+    std::sort(cand.begin(), cand.end(),
+              [](const RunRow* a, const RunRow* b) { return a->F != b->F ? a->F < b->F : a->seed < b->seed; });
+    const double per_doubling = doubling_decide_probability(run_fates(runs, t_max), t_max);
+    for (const RunRow* r : cand) {
+        const double T1 = r->horizon > 0 ? r->horizon : t_max;
+        const double T2 = std::min(2 * T1, ps.t_max_long);
+        const double rate = static_cast<double>(r->events) / (r->t_end > 0 ? r->t_end : T1);
+        out.push_back({r->F, decide_probability(per_doubling, T1, T2), rate * (T2 - T1)});
+        ids.emplace_back(r->id, T2);
+    }
+    return out;
 }
 
 }  // namespace
@@ -205,8 +236,13 @@ void Daemon::advance(const PointRow& p) {
                      est.F_ex, est.lo, est.hi, est.runs, est.stop_reason);
         return;
     }
-    const std::vector<Proposal> props = propose(ps.settings, ps.scene.seed, trials, {}, std::max(1, ps.batch));
-    if (props.empty()) {
+    // A round: new runs and continuations of undecided runs, chosen together by the estimator
+    // from the finished runs in canonical order (so a round does not depend on timing either).
+    std::vector<std::pair<std::int64_t, double>> continuable;  // run id, next horizon
+    const std::vector<ContinuationOption> options = continuation_options(ps, runs, continuable);
+    const RoundPlan plan = plan_round(ps.settings, ps.scene.seed, trials, options, std::max(1, ps.batch));
+    const std::vector<Proposal>& props = plan.new_runs;
+    if (props.empty() && plan.continued.empty()) {
         u.status = "failed";
         u.stop_reason = "estimator";
         u.message = "the estimator proposed no run although the estimate is not done";
@@ -228,8 +264,16 @@ void Daemon::advance(const PointRow& p) {
         r.seed = q.seed;
         req.push_back(std::move(r));
     }
-    store_.update_point(p.id, u);
-    store_.add_runs(p.id, p.round + 1, req, opt_.engine_version);
+    std::vector<std::pair<std::int64_t, double>> continued;
+    for (int i : plan.continued) continued.push_back(continuable[static_cast<std::size_t>(i)]);
+    // One transaction: a daemon killed here finds either the old round or the whole new one.
+    store_.transaction([&] {
+        store_.update_point(p.id, u);
+        if (!continued.empty()) store_.continue_runs(continued);
+        store_.add_runs(p.id, p.round + 1, req, opt_.engine_version);
+    });
+    for (const auto& [id, T] : continued)
+        spdlog::info("point {}: run {} undecided, continued to t = {:.6g}", p.id, id, T);
     dirty_.insert(p.id);  // a reused run may already be done
 }
 
@@ -241,6 +285,8 @@ void Daemon::start(const RunRow& r) {
     j.run_id = r.id;
     j.dir = r.dir;
     j.resume = file_exists(r.dir + "/checkpoint.bin");
+    // A continued run goes on to its new horizon (from its checkpoint: the same trajectory).
+    if (!r.continued_from.empty() && r.horizon > 0) j.t_max = r.horizon;
     j.timeout_s = opt_.run_timeout_s;
     j.label = "r" + std::to_string(r.id);
     // Recorded as running before it starts: a daemon that dies in between finds a run to
@@ -252,7 +298,8 @@ void Daemon::start(const RunRow& r) {
     }
     exec_.start(j);
     in_flight_.insert(r.id);
-    spdlog::info("run {} F = {:.5g} started{}", r.id, r.F, j.resume ? " (resumed from its checkpoint)" : "");
+    spdlog::info("run {} F = {:.5g} started{}{}", r.id, r.F, j.resume ? " (resumed from its checkpoint)" : "",
+                 j.t_max > 0 ? " to t = " + std::to_string(j.t_max) : std::string());
 }
 
 bool Daemon::tick() {

@@ -575,8 +575,13 @@ std::vector<double> bisection_amplitudes(const Analysis& an, const std::vector<P
 }
 
 // Adaptive: greedy maximisation of the expected information about ln F_ex.
+// With options (continuations of undecided runs, plan_round): a slot goes to the option whose
+// gain * p_decide / events beats the best new amplitude's score; chosen[n] is its index, or -1
+// for a new run.
 std::vector<double> adaptive_amplitudes(const Analysis& an, const std::vector<Trial>& trials,
-                                       const std::vector<Proposal>& pending, int k) {
+                                       const std::vector<Proposal>& pending, int k,
+                                       const std::vector<ContinuationOption>& options = {},
+                                       std::vector<int>* chosen = nullptr) {
     const Config& c = an.c;
     const Grid& g = an.g;
     const Link link(c.lapse);
@@ -620,6 +625,7 @@ std::vector<double> adaptive_amplitudes(const Analysis& an, const std::vector<Tr
     }
 
     std::vector<double> out;
+    std::vector<char> option_taken(options.size(), 0);
     // The entropies are taken over bins of a few grid cells (at most 64 bins): the fine grid
     // resolves ln F_ex far below the posterior width, so this changes the scores very little
     // and saves most of the logarithms.
@@ -639,9 +645,9 @@ std::vector<double> adaptive_amplitudes(const Analysis& an, const std::vector<Tr
         double best_score = 0;
         int free = 0;
         for (int t = 0; t < c.nC; ++t) free += nu[t] < limit && !taken[t];
-        for (int t = 0; t < c.nC; ++t) {
-            if (nu[t] >= limit || (free > 0 && taken[t])) continue;
-            flow_prob(g, link, cand[t], p);
+        // The expected information about ln F_ex of a verdict at ln F = x, over the branches.
+        auto gain_at = [&](double x) {
+            flow_prob(g, link, x, p);
             double score = 0;
             for (std::size_t bi = 0; bi < br.size(); ++bi) {
                 const Branch& b = br[bi];
@@ -666,18 +672,66 @@ std::vector<double> adaptive_amplitudes(const Analysis& an, const std::vector<Tr
                 // gain = H(M) - pf H(M | flow) - (1 - pf) H(M | arrest), with H = - sum m log m
                 score += b.w * (sf + sa - corr - HM[bi]);
             }
-            score *= value[t];
+            return score;
+        };
+        for (int t = 0; t < c.nC; ++t) {
+            if (nu[t] >= limit || (free > 0 && taken[t])) continue;
+            const double score = gain_at(cand[t]) * value[t];
             if (best < 0 || score > best_score) {
                 best = t;
                 best_score = score;
             }
         }
-        out.push_back(std::exp(cand[best]));
-        taken[best] = 1;
+        int best_option = -1;
+        double best_option_score = best_score;
+        for (std::size_t o = 0; o < options.size(); ++o) {
+            const ContinuationOption& q = options[o];
+            if (option_taken[o] || !finite_positive(q.F) || !(q.p_decide > 0) || !(q.events > 0)) continue;
+            const double score = gain_at(std::log(q.F)) * q.p_decide / q.events;
+            if (score > best_option_score) {
+                best_option = static_cast<int>(o);
+                best_option_score = score;
+            }
+        }
+        double x;
+        if (best_option >= 0) {
+            option_taken[static_cast<std::size_t>(best_option)] = 1;
+            x = std::log(options[static_cast<std::size_t>(best_option)].F);
+            out.push_back(options[static_cast<std::size_t>(best_option)].F);
+        } else {
+            taken[best] = 1;
+            x = cand[best];
+            out.push_back(std::exp(x));
+        }
+        if (chosen) chosen->push_back(best_option);
         if (n + 1 < k) {
-            flow_prob(g, link, cand[best], p);
+            flow_prob(g, link, x, p);
             split(br, p, c.nB);
         }
+    }
+    return out;
+}
+
+// Seeds: the n-th run of the point gets splitmix64(point_seed ^ splitmix64(n)), skipping
+// seeds already used at this point.
+std::vector<Proposal> with_seeds(std::uint64_t point_seed, const std::vector<Trial>& trials,
+                                 const std::vector<Proposal>& pending, const std::vector<double>& F) {
+    std::vector<std::uint64_t> used;
+    for (const Trial& t : trials) used.push_back(t.seed);
+    for (const Proposal& p : pending) used.push_back(p.seed);
+    std::sort(used.begin(), used.end());
+    std::uint64_t n = static_cast<std::uint64_t>(trials.size() + pending.size());
+    std::vector<Proposal> out;
+    for (double f : F) {
+        std::uint64_t s;
+        for (;; ++n) {
+            s = splitmix64(point_seed ^ splitmix64(n));
+            bool taken = std::binary_search(used.begin(), used.end(), s);
+            for (const Proposal& o : out) taken = taken || o.seed == s;
+            if (!taken) break;
+        }
+        ++n;
+        out.push_back({f, s});
     }
     return out;
 }
@@ -702,26 +756,39 @@ std::vector<Proposal> propose(const EstimatorSettings& settings, std::uint64_t p
     else if (an.c.method == EstimatorMethod::Bisection) F = bisection_amplitudes(an, pending, k);
     else F = adaptive_amplitudes(an, trials, pending, k);
 
-    // Seeds: the n-th run of the point gets splitmix64(point_seed ^ splitmix64(n)), skipping
-    // seeds already used at this point.
-    std::vector<std::uint64_t> used;
-    for (const Trial& t : trials) used.push_back(t.seed);
-    for (const Proposal& p : pending) used.push_back(p.seed);
-    std::sort(used.begin(), used.end());
-    std::uint64_t n = static_cast<std::uint64_t>(trials.size() + pending.size());
-    std::vector<Proposal> out;
-    for (double f : F) {
-        std::uint64_t s;
-        for (;; ++n) {
-            s = splitmix64(point_seed ^ splitmix64(n));
-            bool taken = std::binary_search(used.begin(), used.end(), s);
-            for (const Proposal& o : out) taken = taken || o.seed == s;
-            if (!taken) break;
-        }
-        ++n;
-        out.push_back({f, s});
+    return with_seeds(point_seed, trials, pending, F);
+}
+
+RoundPlan plan_round(const EstimatorSettings& settings, std::uint64_t point_seed, const std::vector<Trial>& trials,
+                     const std::vector<ContinuationOption>& options, int k) {
+    RoundPlan plan;
+    const Analysis an = analyse(settings, trials);
+    if (an.e.done || k <= 0) return plan;
+    if (options.empty()) {
+        plan.new_runs = propose(settings, point_seed, trials, {}, k);
+        return plan;
     }
-    return out;
+    const long long room = static_cast<long long>(an.c.max_runs) - static_cast<long long>(trials.size());
+    std::vector<double> F;
+    std::vector<int> chosen;
+    if (an.e.bracketed && an.c.method == EstimatorMethod::Adaptive && an.c.cost_aware) {
+        F = adaptive_amplitudes(an, trials, {}, k, options, &chosen);
+    } else if (an.e.flowing + an.e.arrested == 0) {
+        // Nothing decided yet: a horizon too short for every run so far. New amplitudes would
+        // end the same way; the runs in hand go on first (in the options' order).
+        for (int i = 0; i < k && i < static_cast<int>(options.size()); ++i) chosen.push_back(i);
+    }
+    std::vector<double> fresh;
+    for (std::size_t n = 0; n < chosen.size(); ++n) {
+        if (chosen[n] >= 0) plan.continued.push_back(chosen[n]);
+        else if (static_cast<long long>(fresh.size()) < room) fresh.push_back(F[n]);
+    }
+    if (chosen.empty()) {  // the bracket, bisection, or information-only scoring: new runs only
+        plan.new_runs = propose(settings, point_seed, trials, {}, k);
+        return plan;
+    }
+    plan.new_runs = with_seeds(point_seed, trials, {}, fresh);
+    return plan;
 }
 
 }  // namespace wetsweep

@@ -203,5 +203,29 @@ Estimate estimate(const EstimatorSettings& settings, const std::vector<Trial>& t
 std::vector<Proposal> propose(const EstimatorSettings& settings, std::uint64_t point_seed,
                               const std::vector<Trial>& trials, const std::vector<Proposal>& pending, int k);
 
+// ## Continuations (plan_round)
+// A run undecided at its horizon T1 can be continued from its checkpoint to T2 > T1 (the same
+// run: it stays one trial). Continuing it costs (T2 - T1) worth of its events and gives a
+// verdict at its amplitude with probability p_decide (orchestrator/measure/horizons.hpp learns
+// it from the point's runs). A round of k slots is filled slot by slot: a slot goes to the
+// continuation with the largest gain(F) * p_decide / events when that beats the best new
+// amplitude's gain(F) (1 - P_u(F)) / c(F) (the cost-aware score above, same units: information
+// per expected event), and the batch's later slots are scored as if its earlier ones were known
+// (as in propose). Only the adaptive, cost-aware method compares the two; without a bracket new
+// runs go first, except while no run at the point is decided at all (then the runs in hand are
+// continued first: a horizon too short for all of them would be so for new ones too).
+struct ContinuationOption {
+    double F = 0;         // the run's amplitude
+    double p_decide = 0;  // chance that the continuation ends decided
+    double events = 0;    // its expected cost: events between the two horizons
+};
+struct RoundPlan {
+    std::vector<int> continued;      // indices into the options, in the order chosen
+    std::vector<Proposal> new_runs;  // with seeds, as propose gives them
+};
+// The trials include the undecided runs the options are of. Empty when the estimate is done.
+RoundPlan plan_round(const EstimatorSettings& settings, std::uint64_t point_seed, const std::vector<Trial>& trials,
+                     const std::vector<ContinuationOption>& options, int k);
+
 
 }  // namespace wetsweep

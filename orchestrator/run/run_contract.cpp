@@ -310,6 +310,8 @@ RunResult read_run_result(const std::string& dir) {
         r.events = j.at("counters").at("physical_events").get<std::uint64_t>();
         r.cpu_s = j.at("perf").value("cpu_s", 0.0);
         r.wall_s = j.at("perf").value("wall_s", 0.0);
+        if (j.contains("run") && j["run"].is_object() && j["run"].contains("t_max") && j["run"]["t_max"].is_number())
+            r.horizon = j["run"]["t_max"].get<double>();  // version 2: the horizon it ran to
         const json& s = j.at("series");
         json stored{{"t", s.at("t")}, {"E_x", s.at("E_x")}, {"E_y", s.at("E_y")}, {"E_z", s.at("E_z")}};
         for (const char* c : {"P_y", "E_y_star", "c1", "ceiling_hits"})

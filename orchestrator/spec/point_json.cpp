@@ -1,5 +1,6 @@
 #include "orchestrator/spec/point_json.hpp"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -20,7 +21,8 @@ std::string point_spec_json(const PointSpec& p) {
                 {"max_runs", s.max_runs},
                 {"cost_aware", s.cost_aware}}},
               {"early_stop", p.criterion.early_stop},
-              {"batch", p.batch}};
+              {"batch", p.batch},
+              {"t_max_long", p.t_max_long}};
     // The seed is a uint64: kept exact as an unsigned JSON integer.
     j["scene"]["seed"] = p.scene.seed;
     return j.dump();
@@ -45,6 +47,9 @@ PointSpec point_spec_from_json(const std::string& text) {
         p.settings.cost_aware = e.value("cost_aware", EstimatorSettings{}.cost_aware);
         p.criterion.early_stop = j.at("early_stop").get<bool>();
         p.batch = j.at("batch").get<int>();
+        // Points stored before continuation existed never continue a run (their runs stay as
+        // they were); new ones store their t_max_long.
+        p.t_max_long = std::max(p.scene.t_max, j.value("t_max_long", p.scene.t_max));
     } catch (const json::exception& ex) {
         throw std::runtime_error(std::string("stored point is damaged: ") + ex.what());
     }

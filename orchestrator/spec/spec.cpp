@@ -289,6 +289,7 @@ bool read_setting(const std::string& k, const json& v, const std::string& path, 
     } else if (k == "batch") {
         if (read_int(v, path, 1, 16, n, e)) s.batch = static_cast<int>(n);
     } else if (k == "early_stop") read_bool(v, path, s.criterion.early_stop, e);
+    else if (k == "t_max_long") read_number(v, path, 0, false, 1e8, s.t_max_long, e);
     else return false;
     return true;
 }
@@ -710,6 +711,10 @@ SpecParse parse_spec(const json& j, const SpecLimits& limits) {
             if (bad_points <= kMaxPointsListed) e.add(field, fe.reason + note);
         }
         pr.settings.apply_to(ps);
+        if (ps.t_max_long < s.t_max) {
+            const std::string why = "must be at least t_max (" + num(s.t_max) + "), got " + num(ps.t_max_long);
+            if (said.emplace("protocol.t_max_long", why).second) e.add("protocol.t_max_long", why);
+        }
         points.push_back(std::move(ps));
     }
     if (bad_points > kMaxPointsListed)
@@ -852,6 +857,11 @@ PointFileParse parse_point_file(const std::string& text) {
     out.base_seed = sp.scene.seed;
     p.scene.seed = point_seed(out.base_seed, p.scene.L, p.scene.h, p.scene.E_cb, p.scene.s_cb);
     settings.apply_to(p);
+    if (p.t_max_long < p.scene.t_max) {
+        out.errors.push_back({"t_max_long", "must be at least t_max (" + num(p.scene.t_max) + "), got " +
+                                                num(p.t_max_long)});
+        out.point = PointSpec{};
+    }
     return out;
 }
 

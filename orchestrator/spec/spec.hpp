@@ -24,6 +24,8 @@ struct PointSpec {
     EstimatorSettings settings;  // tolerance, budget, method, F_guess, max_runs
     CriterionParams criterion;
     int batch = 2;               // runs proposed together per round (the estimator's k)
+    double t_max_long = 0;       // undecided runs may be continued up to this horizon (>= scene.t_max;
+                                 // equal to it: never continued)
 };
 
 // The settings of a point besides its scene: how F_ex is estimated there, how each run is
@@ -36,12 +38,14 @@ struct PointSettings {
     bool F_guess_given = false, F_guess_L_given = false;
     double F_guess = 0;           // F_guess: the same first amplitude at every point
     double F_guess_L = 10;        // else F_guess = F_guess_L / L (1 at L = 10, the estimator's own default)
-    // Fills p.settings, p.criterion and p.batch for the point's L (p.scene must be set).
+    double t_max_long = 0;        // 0: 4 t_max
+    // Fills p.settings, p.criterion, p.batch and p.t_max_long for the point's L (p.scene must be set).
     void apply_to(PointSpec& p) const {
         p.settings = estimator;
         p.settings.F_guess = F_guess_given ? F_guess : F_guess_L / p.scene.L;
         p.criterion = criterion;
         p.batch = batch;
+        p.t_max_long = t_max_long > 0 ? t_max_long : 4 * p.scene.t_max;
     }
 };
 

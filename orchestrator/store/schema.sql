@@ -1,5 +1,5 @@
--- The wetsweep store, schema version 3 (2: idempotency keys; 3: the rho rule's second opinion on
--- runs and points). Compiled into the binary (orchestrator/store/store.cpp);
+-- The wetsweep store, schema version 4 (2: idempotency keys; 3: the rho rule's second opinion on
+-- runs and points; 4: runs continued to longer horizons). Compiled into the binary (orchestrator/store/store.cpp);
 -- a database is stamped with PRAGMA application_id = 0x57535750 ('WSWP') and
 -- PRAGMA user_version = the schema version, so a foreign or newer file is refused, never
 -- overwritten. Times are Unix seconds (REAL). States use the workflow vocabulary:
@@ -75,6 +75,12 @@ CREATE TABLE runs (
   created_at     REAL NOT NULL,
   started_at     REAL,
   finished_at    REAL,
+  -- Continuation (version 4): an undecided run resumed from its checkpoint to a longer horizon
+  -- keeps its row (it is the same trajectory). horizon: the t_max it was (or is being) run to,
+  -- NULL = its scene's t_max; continued_from: the earlier horizons it was continued from, a
+  -- JSON array ('' = never continued).
+  horizon        REAL,
+  continued_from TEXT NOT NULL DEFAULT '',
   UNIQUE (run_key)
 );
 

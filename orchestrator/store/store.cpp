@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -39,6 +40,10 @@ const char* const kMigrations[] = {
     "ALTER TABLE points ADD COLUMN lo_rho REAL;"
     "ALTER TABLE points ADD COLUMN hi_rho REAL;"
     "ALTER TABLE points ADD COLUMN disagreeing INTEGER NOT NULL DEFAULT 0;",
+    // 3 -> 4: runs continued to longer horizons. Runs done before it ran to their scene's t_max
+    // (horizon NULL) and were never continued.
+    "ALTER TABLE runs ADD COLUMN horizon REAL;"
+    "ALTER TABLE runs ADD COLUMN continued_from TEXT NOT NULL DEFAULT '';",
 };
 
 // Binds by position, from 1. Doubles that are NaN are stored as NULL; +inf (an open bound)
@@ -86,8 +91,8 @@ const char* kRunCols =
     "r.id, r.run_key, r.engine_version, r.scene_json, r.status, IFNULL(r.outcome,''), r.stop_reason, r.verdict, "
     "r.host, r.dir, r.job_id, r.F, r.seed, r.t_decided, r.t_end, r.cpu_s, r.wall_s, r.events, r.attempts, "
     "IFNULL(r.summary_json,''), r.created_at, r.started_at, r.finished_at, r.failures, IFNULL(r.outcome_rho,''), "
-    "r.verdict_rho, r.t_decided_rho";
-constexpr int kRunColCount = 27;  // columns in kRunCols: what a query selects after them starts here
+    "r.verdict_rho, r.t_decided_rho, r.horizon, r.continued_from";
+constexpr int kRunColCount = 29;  // columns in kRunCols: what a query selects after them starts here
 
 RunRow read_run(sqlite3_stmt* st, int c0 = 0) {
     RunRow r;
@@ -119,6 +124,8 @@ RunRow read_run(sqlite3_stmt* st, int c0 = 0) {
     r.outcome_rho = col_text(st, c++);
     r.verdict_rho = col_text(st, c++);
     r.t_decided_rho = col_double(st, c++, 0);
+    r.horizon = col_double(st, c++, 0);
+    r.continued_from = col_text(st, c++);
     return r;
 }
 
@@ -725,14 +732,41 @@ void Store::mark_run_done(std::int64_t run_id, const RunResult& x) {
         sqlite3_stmt* st = prepare(
             "UPDATE runs SET status='done', outcome=?, stop_reason=?, verdict=?, t_decided=?, t_end=?, events=?, "
             "cpu_s=cpu_s+?, wall_s=?, host=?, summary_json=?, series_json=?, finished_at=?, outcome_rho=NULLIF(?,''), "
-            "verdict_rho=?, t_decided_rho=? WHERE id=?");
+            "verdict_rho=?, t_decided_rho=?, horizon=IFNULL(?, horizon) WHERE id=?");
         Reset r{st};
         Binder{st}(x.outcome)(x.stop_reason)(x.verdict)(x.t_decided)(x.t_end)(static_cast<std::int64_t>(x.events))(
             x.cpu_s)(x.wall_s)(x.host)(x.summary_json)(x.series_json)(now_s())(x.outcome_rho)(x.verdict_rho)(
-            x.outcome_rho.empty() ? kNaN : x.t_decided_rho)(run_id);
+            x.outcome_rho.empty() ? kNaN : x.t_decided_rho)(x.horizon > 0 ? x.horizon : kNaN)(run_id);
         if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
         log("run_done", x.outcome + " (" + x.stop_reason + "): " + x.verdict, 0, 0, run_id);
     });
+}
+
+int Store::continue_runs(const std::vector<std::pair<std::int64_t, double>>& run_horizons) {
+    int n = 0;
+    transaction([&] {
+        sqlite3_stmt* st = prepare(
+            "UPDATE runs SET status='queued', job_id='', horizon=?, continued_from=? WHERE id=? AND status='done' AND "
+            "outcome='undecided'");
+        for (const auto& [id, T] : run_horizons) {
+            const auto row = run(id);
+            if (!row || row->status != "done" || row->outcome != "undecided") continue;
+            char from[40];
+            std::snprintf(from, sizeof from, "%.17g", row->horizon > 0 ? row->horizon : row->t_end);
+            const std::string list = row->continued_from.empty() || row->continued_from == "[]"
+                                         ? "[" + std::string(from) + "]"
+                                         : row->continued_from.substr(0, row->continued_from.size() - 1) + "," + from + "]";
+            Reset r{st};
+            Binder{st}(T)(list)(id);
+            if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+            if (sqlite3_changes(db_) == 0) continue;
+            ++n;
+            char to[40];
+            std::snprintf(to, sizeof to, "%.17g", T);
+            log("run_continued", std::string("undecided at t = ") + from + ": continued to t = " + to, 0, 0, id);
+        }
+    });
+    return n;
 }
 
 void Store::mark_run_requeued(std::int64_t run_id, double cpu_s, const std::string& why, bool failed_attempt) {

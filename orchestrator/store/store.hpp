@@ -76,6 +76,10 @@ struct RunRow {
     std::string summary_json, series_json;  // series_json only when asked for
     double created_at = 0, started_at = 0, finished_at = 0;
     int round = -1;                         // in the context of a point; -1 otherwise
+    // Continuation: the horizon it was (or is being) run to (0: its scene's t_max) and the
+    // earlier horizons it was continued from, as a JSON array ("" when never continued).
+    double horizon = 0;
+    std::string continued_from;
 };
 
 struct EventRow {
@@ -95,6 +99,7 @@ struct RunResult {
     double t_decided = 0, t_end = 0, cpu_s = 0, wall_s = 0;
     std::uint64_t events = 0;
     std::string host, summary_json, series_json;
+    double horizon = 0;  // the t_max the run went to (result.json's run.t_max; 0: not known)
 };
 
 // The estimate of a point as the daemon records it.
@@ -127,7 +132,7 @@ public:
     Store(const Store&) = delete;
     Store& operator=(const Store&) = delete;
 
-    static constexpr int kSchemaVersion = 3;
+    static constexpr int kSchemaVersion = 4;
     const std::string& path() const { return path_; }
     // Directory under which run directories are made: PATH.runs/ beside the database.
     std::string runs_dir() const { return path_ + ".runs"; }
@@ -169,6 +174,11 @@ public:
     // fair share (runs given so far per unit of priority), then point order.
     std::vector<RunRow> runnable_runs(int limit);
     std::vector<RunRow> runs_with_status(const std::string& status);
+    // Continues done, undecided runs to longer horizons: each goes back to the queue with its
+    // new horizon, its old one appended to continued_from; one transaction (join it with
+    // add_runs in an outer transaction() to make a round in one). A run that is not done and
+    // undecided is left alone; returns the runs continued.
+    int continue_runs(const std::vector<std::pair<std::int64_t, double>>& run_horizons);
     // False, and nothing written, when the run is no longer queued (an import completed it).
     bool mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host);
     void mark_run_done(std::int64_t run_id, const RunResult& r);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <ctime>
 
+#include "orchestrator/spec/point_json.hpp"
+#include "orchestrator/views/run_fates.hpp"
 #include "orchestrator/views/store_csv.hpp"
 
 namespace wetsweep::api_detail {
@@ -131,6 +133,12 @@ json point_view(const PointRow& p) {
 json point_detail(const PointRow& p, const std::vector<RunRow>& runs) {
     json j = point_view(p);
     j["settings"] = parse_stored(p.point_json);
+    // F_ex against observation time (orchestrator/measure/horizons.hpp); null for a damaged row.
+    try {
+        j["observation_time"] = horizons_json(point_spec_from_json(p.point_json), runs, p.F_ex);
+    } catch (const std::exception&) {
+        j["observation_time"] = nullptr;
+    }
     json list = json::array();
     for (const RunRow& r : runs) list.push_back(run_view(r, false, false));
     j["runs"] = std::move(list);
@@ -153,6 +161,8 @@ json run_view(const RunRow& r, bool detail, bool with_series) {
                done && !r.outcome_rho.empty() && r.outcome_rho != "undecided" ? num_or_null(r.t_decided_rho) : json(nullptr)},
               {"t_decided", done && r.outcome != "undecided" ? num_or_null(r.t_decided) : json(nullptr)},
               {"t_end", done ? num_or_null(r.t_end) : json(nullptr)},
+              {"horizon", r.horizon > 0 ? json(r.horizon) : json(nullptr)},
+              {"continued_from", r.continued_from.empty() ? json::array() : parse_stored(r.continued_from)},
               {"events", r.events},
               {"cpu_s", r.cpu_s},
               {"wall_s", r.wall_s},

@@ -443,6 +443,9 @@ public:
     int cap = 2;
     int started = 0;
     std::function<void()> on_first_start;  // called as the first job starts
+    // Slow fates: every run is undecided at a horizon below 100 (keeping its checkpoint, as
+    // real runs do) and decided at t = 90 when watched longer.
+    bool slow = false;
     int capacity() const override { return cap; }
     void start(const Job& job) override {
         ++started;
@@ -450,10 +453,18 @@ public:
         std::ifstream in(job.dir + "/scene.json");
         const json scene = json::parse(in);
         const double F = scene.at("F").get<double>();
-        const std::string outcome = F > 1.2 ? "flowing" : "arrested";
-        json r = {{"verdict", {{"outcome", outcome}, {"reason", "instant"}, {"t_decided", 5.0}}},
-                  {"stop_reason", "decided"},
-                  {"t_end", 5.0},
+        std::string outcome = F > 1.2 ? "flowing" : "arrested";
+        double t_end = 5.0;
+        const double horizon = job.t_max > 0 ? job.t_max : scene.at("t_max").get<double>();
+        if (slow) {
+            std::ofstream(job.dir + "/checkpoint.bin") << "checkpoint";
+            t_end = horizon < 100 ? horizon : 90.0;
+            if (horizon < 100) outcome = "undecided";
+        }
+        json r = {{"verdict", {{"outcome", outcome}, {"reason", "instant"}, {"t_decided", t_end}}},
+                  {"stop_reason", outcome == "undecided" ? "t_max" : "decided"},
+                  {"t_end", t_end},
+                  {"run", {{"t_max", horizon}}},
                   {"counters", {{"physical_events", 1000}}},
                   {"perf", {{"cpu_s", 0.5}, {"wall_s", 0.5}}},
                   {"series", {{"t", {0, 5}}, {"E_x", {1, 1}}, {"E_y", {1, F > 1.2 ? 2 : 0}}, {"E_z", {1, 1}},
@@ -546,6 +557,61 @@ TEST(Archive, TheDaemonNeverRecomputesAnImportedRun) {
     remove_store(a);
     remove_store(b);
     remove_store(c);
+}
+
+TEST(Archive, ContinuedRunsTravelWithTheirHorizonsAndAreNeverRecomputed) {
+    const std::string a = temp_path("a.db"), b = temp_path("b.db");
+    const char* spec = R"({"name": "slow", "grid": {"L": 6, "h": 2},
+      "protocol": {"t_max": 60, "t_max_long": 240, "tolerance": 0.2, "batch": 2, "seed": 3, "cpu_budget_s": 0,
+                   "max_runs": 12}})";
+    std::vector<RunRow> continued;
+    PointRow original;
+    {
+        Store s(a);
+        s.insert_study(spec_of(spec), spec);
+        InstantExecutor ex;
+        ex.slow = true;
+        Daemon d(s, ex);
+        d.recover();
+        run_daemon(s, d);
+        ASSERT_TRUE(all_finished(s));
+        original = s.points(1)[0];
+        for (const RunRow& r : s.point_runs(original.id))
+            if (!r.continued_from.empty()) continued.push_back(r);
+    }
+    // Nothing was decided at t_max = 60, so the first runs were continued (to 120, where the
+    // slow fates are decided at t = 90).
+    ASSERT_FALSE(continued.empty());
+    EXPECT_EQ(continued[0].continued_from, "[60]");
+    EXPECT_EQ(continued[0].horizon, 120);
+    EXPECT_EQ(continued[0].t_decided, 90);
+    EXPECT_NE(continued[0].outcome, "undecided");
+    const std::string bytes = export_all(a);
+    {
+        Store s(b);
+        import_archive(s, bytes);
+        for (const RunRow& r : continued) {
+            const auto got = s.run(r.id);
+            ASSERT_TRUE(got);
+            EXPECT_EQ(got->run_key, r.run_key);
+            EXPECT_EQ(got->horizon, r.horizon);
+            EXPECT_EQ(got->continued_from, r.continued_from);
+            EXPECT_EQ(got->t_decided, r.t_decided);
+            EXPECT_EQ(got->outcome, r.outcome);
+        }
+        // The same spec again: every run it wants is in the archive; its undecided runs (with no
+        // checkpoint here) are neither continued nor computed again.
+        const std::int64_t again = s.insert_study(spec_of(spec), spec);
+        InstantExecutor ex;
+        ex.slow = true;
+        Daemon d(s, ex);
+        d.recover();
+        run_daemon(s, d);
+        EXPECT_EQ(ex.started, 0) << "no imported run computed again";
+        EXPECT_DOUBLE_EQ(s.points(again)[0].F_ex, original.F_ex);
+    }
+    remove_store(a);
+    remove_store(b);
 }
 
 // A study exported half-way (some runs done, others queued or running) and imported into an

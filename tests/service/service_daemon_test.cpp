@@ -71,20 +71,43 @@ std::string slurp(const std::string& p) {
     return ss.str();
 }
 
-// What a child of `wetsweep run --judge` leaves in dir when it ends well.
-void write_child_result(const std::string& dir) {
+// With horizons: when the fate of the run (F, seed) becomes plain. Runs near F_ex take longest
+// (as real ones do): 30 (1 + 0.1 / |ln(F / F_ex)|) times a factor in [0.5, 1.5) from the seed,
+// so at t_max = 100 most runs within about 3% of F_ex end undecided, and some of them are
+// decided by 200 or 400.
+double synthetic_decision_time(double F, std::uint64_t seed, double h) {
+    const double u = static_cast<double>(splitmix64(seed ^ 0x9e3779b97f4a7c15ull) >> 11) * 0x1.0p-53;
+    return 30.0 * (1.0 + 0.1 / std::max(1e-9, std::fabs(std::log(F / true_F_ex(h))))) * (0.5 + u);
+}
+
+// What a child of `wetsweep run --judge` leaves in dir when it ends well. With horizons, the run
+// is watched to its horizon (the job's t_max, else the scene's) and is undecided when its
+// decision time lies beyond it; its events grow with the time run.
+void write_child_result(const std::string& dir, double t_max = 0, bool horizons = false) {
     const SceneParse sp = parse_scene_text(slurp(dir + "/scene.json"));
     if (!sp.errors.empty()) throw std::runtime_error("fake child: bad scene.json in " + dir);
-    const Scene& s = sp.scene;
+    Scene s = sp.scene;
+    if (t_max > 0) s.t_max = t_max;
     const InitialState st = initial_state(s);
     const Engine e(config_for(s), st.pos, st.vel);
-    const Outcome o = synthetic_outcome(s.F, s.seed, s.h);
-    const double events = synthetic_events(s.F, s.h);
-    const double t_end = o == Outcome::Flowing ? 20.0 : 35.0;
-    json r = result_json(e, s, "decided");
+    Outcome o = synthetic_outcome(s.F, s.seed, s.h);
+    double events = synthetic_events(s.F, s.h);
+    double t_end = o == Outcome::Flowing ? 20.0 : 35.0;
+    std::string stop = "decided";
+    if (horizons) {
+        const double t_d = synthetic_decision_time(s.F, s.seed, s.h);
+        t_end = std::min(t_d, s.t_max);
+        if (t_d > s.t_max) {
+            o = Outcome::Undecided;
+            stop = "t_max";
+        }
+        events = std::floor(1e4 * t_end);
+    }
+    json r = result_json(e, s, stop);
     r["t_end"] = t_end;
     r["counters"]["physical_events"] = events;
     r["verdict"] = {{"outcome", to_string(o)}, {"t_decided", t_end}, {"reason", "synthetic step"}};
+    if (horizons) r["run"] = {{"judge", true}, {"early_stop", true}, {"t_max", s.t_max}};
     r["perf"] = {{"wall_s", events / 1e6}, {"events", events}, {"events_per_s", 1e6}, {"cpu_s", events / 1e6}};
     std::ofstream(dir + "/result.json.tmp") << r.dump(1) << "\n";
     fs::rename(dir + "/result.json.tmp", dir + "/result.json");
@@ -98,11 +121,13 @@ public:
     struct Start {
         std::int64_t run_id;
         bool resume;
+        double t_max = 0;
     };
     // plan(run_id, attempt): how attempt number `attempt` (1, 2, ...) of a run ends.
     FakeExecutor(int capacity, std::uint64_t order_seed = 0) : capacity_(capacity), rng_(order_seed), shuffle_(order_seed != 0) {}
     std::function<Attempt(std::int64_t, int)> plan = [](std::int64_t, int) { return Attempt::Succeeds; };
     bool hold = false;                 // jobs never end (a daemon about to be killed)
+    bool horizons = false;             // runs near F_ex end undecided at their horizon (synthetic_decision_time)
     std::set<std::int64_t> adoptable;  // jobs an earlier daemon left that this executor still follows
     std::vector<Start> starts;         // every start(), in order
 
@@ -111,7 +136,7 @@ public:
         EXPECT_TRUE(fs::exists(job.dir + "/scene.json")) << "run " << job.run_id;
         EXPECT_FALSE(fs::exists(job.dir + "/result.json")) << "a stale result.json is left for run " << job.run_id;
         EXPECT_LT(static_cast<int>(running_.size()), capacity_) << "more jobs than workers";
-        starts.push_back({job.run_id, job.resume});
+        starts.push_back({job.run_id, job.resume, job.t_max});
         running_.push_back(job);
     }
     // Ends one job per call (the first, or a random one when shuffled), or none when holding.
@@ -152,10 +177,12 @@ private:
     Finished end(const Job& job, Attempt a) {
         // A killed or timed-out child leaves its last checkpoint behind; so does one that
         // failed (whose checkpoint the daemon must then not trust).
-        if (a != Attempt::Succeeds) std::ofstream(job.dir + "/checkpoint.bin") << "checkpoint of run " << job.run_id;
+        // With horizons, a run that ends well keeps its last checkpoint too, as real ones do.
+        if (a != Attempt::Succeeds || horizons)
+            std::ofstream(job.dir + "/checkpoint.bin") << "checkpoint of run " << job.run_id;
         switch (a) {
             case Attempt::Succeeds:
-                write_child_result(job.dir);
+                write_child_result(job.dir, job.t_max, horizons);
                 return {job.run_id, JobEnd::Succeeded, "exit code 0", 0, "fake"};
             case Attempt::NoResult: return {job.run_id, JobEnd::Succeeded, "exit code 0", 0, "fake"};
             case Attempt::Killed: return {job.run_id, JobEnd::Killed, "signal 9", 0, "fake"};
@@ -553,6 +580,188 @@ TEST(DaemonScheduler, WorkersAreSharedBetweenStudiesByPriority) {
         EXPECT_EQ(store.study(low)->status, "complete") << "the low-priority study is not starved";
         EXPECT_EQ(store.study(high)->status, "complete");
     }
+}
+
+
+// ---- continuations of undecided runs ----
+
+// One point (L = 6, h = 2) whose runs within ~1% of F_ex end undecided at t_max = 100
+// (synthetic_decision_time); t_max_long 400: continued to 200, then 400.
+std::string horizon_spec_text(const std::string& name, double t_max_long = 400) {
+    return json{{"name", name},
+                {"grid", {{"L", 6}, {"h", 2}}},
+                {"protocol",
+                 {{"t_max", 100}, {"t_max_long", t_max_long}, {"tolerance", 0.03}, {"batch", 2}, {"seed", 5},
+                  {"cpu_budget_s", 0}, {"max_runs", 24}}}}
+        .dump();
+}
+
+// (F, seed, outcome, horizon, continued_from, t_decided) of every run of the study, sorted; the
+// point's estimate.
+struct HorizonRecord {
+    std::vector<std::tuple<double, std::uint64_t, std::string, double, std::string, double>> runs;
+    double F_ex = 0, lo = 0, hi = 0;
+    std::string status;
+    bool operator==(const HorizonRecord& o) const {
+        return runs == o.runs && F_ex == o.F_ex && lo == o.lo && hi == o.hi && status == o.status;
+    }
+};
+HorizonRecord horizon_record(Store& store, std::int64_t study) {
+    HorizonRecord h;
+    const PointRow p = store.points(study).at(0);
+    for (const RunRow& r : store.point_runs(p.id))
+        h.runs.emplace_back(r.F, r.seed, r.outcome, r.horizon, r.continued_from, r.t_decided);
+    std::sort(h.runs.begin(), h.runs.end());
+    h.F_ex = p.F_ex;
+    h.lo = p.lo;
+    h.hi = p.hi;
+    h.status = p.status;
+    return h;
+}
+std::string describe(const HorizonRecord& h) {
+    std::ostringstream o;
+    o << h.status << " F_ex " << h.F_ex << " [" << h.lo << ", " << h.hi << "]:";
+    for (const auto& [F, seed, outcome, horizon, from, t_d] : h.runs)
+        o << " " << F << ":" << outcome << "@" << horizon << from;
+    return o.str();
+}
+
+HorizonRecord horizon_reference(const std::string& text) {
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t id = submit(store, text);
+    FakeExecutor ex(1);
+    ex.horizons = true;
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    return horizon_record(store, id);
+}
+
+TEST(DaemonContinuation, UndecidedRunsAreContinuedFromTheirCheckpointsAsTheSameRun) {
+    const std::string text = horizon_spec_text("continue");
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t id = submit(store, text);
+    FakeExecutor ex(1);
+    ex.horizons = true;
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    const PointRow p = store.points(id).at(0);
+    EXPECT_EQ(p.status, "complete") << p.message;
+    int continued = 0, decided_late = 0, still_undecided = 0;
+    std::map<std::int64_t, int> starts_of;
+    for (const auto& st : ex.starts) ++starts_of[st.run_id];
+    for (const RunRow& r : store.point_runs(p.id)) {
+        ASSERT_EQ(r.status, "done");
+        const double t_d = synthetic_decision_time(r.F, r.seed, p.h);
+        if (r.continued_from.empty()) {
+            EXPECT_EQ(r.horizon, 100) << "run " << r.id;
+            EXPECT_EQ(starts_of[r.id], 1) << "run " << r.id;
+            continue;
+        }
+        ++continued;
+        // Continued runs: undecided at each earlier horizon (t_d beyond it), continued by
+        // doubling, each continuation a resumed start of the same run to the new horizon.
+        const json from = json::parse(r.continued_from);
+        ASSERT_TRUE(from.is_array() && !from.empty()) << r.continued_from;
+        double T = 100;
+        for (const json& t : from) {
+            EXPECT_EQ(t.get<double>(), T) << "run " << r.id;
+            EXPECT_GT(t_d, T) << "run " << r.id << " was decided by t = " << T << " and yet continued";
+            T *= 2;
+        }
+        EXPECT_EQ(r.horizon, T) << "run " << r.id;
+        EXPECT_LE(r.horizon, 400) << "never beyond t_max_long";
+        EXPECT_EQ(starts_of[r.id], 1 + static_cast<int>(from.size())) << "run " << r.id;
+        int resumed_to_T = 0;
+        for (const auto& st : ex.starts)
+            if (st.run_id == r.id && st.resume && st.t_max > 0) ++resumed_to_T;
+        EXPECT_EQ(resumed_to_T, static_cast<int>(from.size())) << "continuations resume from the checkpoint";
+        if (t_d <= r.horizon) {
+            ++decided_late;
+            EXPECT_EQ(r.outcome, to_string(synthetic_outcome(r.F, r.seed, p.h))) << "run " << r.id;
+            EXPECT_DOUBLE_EQ(r.t_decided, t_d) << "the time its fate became plain";
+        } else {
+            ++still_undecided;
+            EXPECT_EQ(r.outcome, "undecided");
+        }
+    }
+    EXPECT_GT(continued, 0) << "no undecided run was continued: " << describe(horizon_record(store, id));
+    EXPECT_GT(decided_late, 0) << "no continuation gave a verdict";
+    // The estimate is the estimator's on the final verdicts.
+    std::vector<Trial> trials;
+    for (const RunRow& r : store.point_runs(p.id)) {
+        Outcome o = Outcome::Undecided;
+        outcome_from_string(r.outcome, o);
+        trials.push_back({r.F, r.seed, o, r.cpu_s, static_cast<double>(r.events)});
+    }
+    std::sort(trials.begin(), trials.end(),
+              [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
+    EXPECT_EQ(p.F_ex, estimate(point_spec_from_json(p.point_json).settings, trials).F_ex);
+    std::printf("continued %d runs (%d decided late, %d still undecided at 400); %d runs in all\n", continued,
+                decided_late, still_undecided, static_cast<int>(trials.size()));
+}
+
+TEST(DaemonContinuation, WithoutALongerHorizonNothingIsContinued) {
+    const std::string text = horizon_spec_text("no-continue", 100);
+    const HorizonRecord h = horizon_reference(text);
+    bool undecided = false;
+    for (const auto& [F, seed, outcome, horizon, from, t_d] : h.runs) {
+        EXPECT_EQ(from, "") << F;
+        EXPECT_EQ(horizon, 100);
+        undecided = undecided || outcome == "undecided";
+    }
+    EXPECT_TRUE(undecided) << "the synthetic physics has runs undecided at t_max";
+}
+
+TEST(DaemonContinuation, SameRunsAndHorizonsWhateverTheWorkersOrderAndKills) {
+    const std::string text = horizon_spec_text("order");
+    const HorizonRecord want = horizon_reference(text);
+    for (std::uint64_t order : {1u, 2u}) {
+        TempDb db;
+        Store store(db.path);
+        const std::int64_t id = submit(store, text);
+        FakeExecutor ex(3, order);
+        ex.horizons = true;
+        Daemon d(store, ex);
+        d.recover();
+        drive(d, ex, store);
+        const HorizonRecord got = horizon_record(store, id);
+        EXPECT_TRUE(got == want) << "order " << order << "\n" << describe(got) << "\nwant:\n" << describe(want);
+    }
+    // A daemon killed (kill -9: nothing but the store and the run directories survive) while
+    // a continuation is in flight, every time one is: the continuation is requeued and resumed
+    // to its new horizon, and the point ends as the uninterrupted one did.
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t id = submit(store, text);
+    int kills = 0;
+    std::set<std::int64_t> killed_once;  // each continuation is killed once, then let finish
+    for (int life = 0; life < 50; ++life) {
+        FakeExecutor ex(2);
+        ex.horizons = true;
+        Daemon d(store, ex);
+        d.recover();
+        bool killed = false;
+        for (int t = 0; t < 5000 && !killed; ++t) {
+            d.tick();
+            for (const std::int64_t rid : ex.running_ids()) {
+                const auto r = store.run(rid);
+                if (r && !r->continued_from.empty() && killed_once.insert(rid).second) {
+                    EXPECT_EQ(r->status, "running");
+                    killed = true;  // this daemon and its executor are dropped with the job in flight
+                }
+            }
+            if (store.active_points().empty() && ex.in_flight() == 0) break;
+        }
+        if (!killed) break;
+        ++kills;
+    }
+    EXPECT_GT(kills, 0) << "no continuation was ever in flight";
+    const HorizonRecord got = horizon_record(store, id);
+    EXPECT_TRUE(got == want) << kills << " kills\n" << describe(got) << "\nwant:\n" << describe(want);
 }
 
 }  // namespace

@@ -251,12 +251,13 @@ TEST(Store, Version1StoreIsMigrated) {
     {
         sqlite3* d = nullptr;
         sqlite3_open(db.c_str(), &d);
-        // A version-1 file: no idempotency keys (2) and no second opinion (3).
+        // A version-1 file: no idempotency keys (2), no second opinion (3), no continuations (4).
         ASSERT_EQ(sqlite3_exec(d,
                                "DROP TABLE idempotency_keys; ALTER TABLE runs DROP COLUMN outcome_rho;"
                                "ALTER TABLE runs DROP COLUMN verdict_rho; ALTER TABLE runs DROP COLUMN t_decided_rho;"
                                "ALTER TABLE points DROP COLUMN F_ex_rho; ALTER TABLE points DROP COLUMN lo_rho;"
                                "ALTER TABLE points DROP COLUMN hi_rho; ALTER TABLE points DROP COLUMN disagreeing;"
+                               "ALTER TABLE runs DROP COLUMN horizon; ALTER TABLE runs DROP COLUMN continued_from;"
                                "PRAGMA user_version = 1;",
                                nullptr, nullptr, nullptr),
                   SQLITE_OK);
@@ -382,7 +383,8 @@ TEST(Store, SchemaTwoIsMigratedWithTheRhoVerdictsAsTheSecondOpinion) {
              {"ALTER TABLE runs DROP COLUMN outcome_rho", "ALTER TABLE runs DROP COLUMN verdict_rho",
               "ALTER TABLE runs DROP COLUMN t_decided_rho", "ALTER TABLE points DROP COLUMN F_ex_rho",
               "ALTER TABLE points DROP COLUMN lo_rho", "ALTER TABLE points DROP COLUMN hi_rho",
-              "ALTER TABLE points DROP COLUMN disagreeing", "PRAGMA user_version = 2"})
+              "ALTER TABLE points DROP COLUMN disagreeing", "ALTER TABLE runs DROP COLUMN horizon",
+              "ALTER TABLE runs DROP COLUMN continued_from", "PRAGMA user_version = 2"})
             ASSERT_EQ(sqlite3_exec(d, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql << ": " << sqlite3_errmsg(d);
         sqlite3_close(d);
     }
@@ -400,6 +402,65 @@ TEST(Store, SchemaTwoIsMigratedWithTheRhoVerdictsAsTheSecondOpinion) {
     }
     Store reader(db, true);  // migrated: readers accept it now
     EXPECT_EQ(reader.run(run_id)->outcome_rho, "arrested");
+    std::remove(db.c_str());
+}
+
+
+TEST(Store, SchemaThreeIsMigratedAndUndecidedRunsAreContinuedInPlace) {
+    // A version-3 store: today's file without the continuation columns. Its runs ran to their
+    // scene's t_max (horizon unknown: 0) and were never continued.
+    const std::string db = temp_path("h.db");
+    std::int64_t undecided = 0, arrested = 0;
+    {
+        Store s(db);
+        const std::int64_t id = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+        const std::int64_t pid = s.points(id)[0].id;
+        const auto ids = s.add_runs(pid, 1, {request(1.0, 1), request(1.1, 2)}, "test");
+        undecided = ids[0];
+        arrested = ids[1];
+        RunResult r;
+        r.outcome = "undecided";
+        r.stop_reason = "t_max";
+        r.t_end = 100;
+        s.mark_run_done(undecided, r);
+        r.outcome = "arrested";
+        r.stop_reason = "decided";
+        r.t_decided = r.t_end = 40;
+        s.mark_run_done(arrested, r);
+    }
+    {
+        sqlite3* d = nullptr;
+        ASSERT_EQ(sqlite3_open(db.c_str(), &d), SQLITE_OK);
+        for (const char* sql : {"ALTER TABLE runs DROP COLUMN horizon", "ALTER TABLE runs DROP COLUMN continued_from",
+                                "PRAGMA user_version = 3"})
+            ASSERT_EQ(sqlite3_exec(d, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql << ": " << sqlite3_errmsg(d);
+        sqlite3_close(d);
+    }
+    Store s(db);
+    EXPECT_EQ(s.run(undecided)->horizon, 0) << "unknown: the scene's t_max";
+    EXPECT_EQ(s.run(undecided)->continued_from, "");
+    // Continued: back to the queue with its new horizon, the old one (its t_end, as none was
+    // stored) recorded; the decided run is left alone.
+    EXPECT_EQ(s.continue_runs({{undecided, 200}, {arrested, 200}}), 1);
+    auto u = s.run(undecided);
+    EXPECT_EQ(u->status, "queued");
+    EXPECT_EQ(u->horizon, 200);
+    EXPECT_EQ(u->continued_from, "[100]");
+    EXPECT_EQ(s.run(arrested)->status, "done");
+    EXPECT_EQ(s.run(arrested)->continued_from, "");
+    // Done again at 200, still undecided, continued to 400: the list grows; the id stays.
+    ASSERT_TRUE(s.mark_run_started(undecided, "", ""));
+    RunResult r;
+    r.outcome = "undecided";
+    r.stop_reason = "t_max";
+    r.t_end = 200;
+    r.horizon = 200;
+    s.mark_run_done(undecided, r);
+    EXPECT_EQ(s.continue_runs({{undecided, 400}}), 1);
+    u = s.run(undecided);
+    EXPECT_EQ(u->horizon, 400);
+    EXPECT_EQ(u->continued_from, "[100,200]");
+    EXPECT_EQ(s.continue_runs({{undecided, 800}}), 0) << "a queued run is not continued";
     std::remove(db.c_str());
 }
 

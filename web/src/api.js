@@ -43,6 +43,7 @@ export const api = {
   study: (id) => request('GET', `/studies/${encodeURIComponent(id)}`),
   fit: (id) => request('GET', `/studies/${encodeURIComponent(id)}/fit`),
   points: (id) => request('GET', `/studies/${encodeURIComponent(id)}/points`),
+  point: (id, pid) => request('GET', `/studies/${encodeURIComponent(id)}/points/${encodeURIComponent(pid)}`),
   pointRuns: (id, pid) => request('GET', `/studies/${encodeURIComponent(id)}/points/${encodeURIComponent(pid)}/runs`),
   run: (rid, series = false) => request('GET', `/runs/${encodeURIComponent(rid)}${series ? '?series=1' : ''}`),
   submit: (specText) => request('POST', '/studies', specText),

@@ -56,7 +56,7 @@ export function studyView(root, id, query) {
 
   const chosenPoint = () => state.points.find((p) => String(p.id) === String(state.pointId));
   const renderPoints = () => points.render(state.points, state.pointId);
-  const renderRuns = () => runs.render(chosenPoint(), state.runs, state.chosen);
+  const renderRuns = () => runs.render(chosenPoint(), state.runs, state.chosen, state.observation);
 
   function choosePoint(pid) {
     if (String(pid) === String(state.pointId)) return;
@@ -64,6 +64,7 @@ export function studyView(root, id, query) {
     state.chosen.clear();
     state.defaulted = false;
     state.runs = [];
+    state.observation = null;
     setQuery();
     renderPoints();
     refreshPoint().catch((err) => header.showMessage(err.message));
@@ -82,9 +83,12 @@ export function studyView(root, id, query) {
       renderRuns();
       return;
     }
-    const list = runsOf(await api.pointRuns(id, state.pointId));
+    // The point's detail: its runs and F_ex against observation time.
+    const detail = await api.point(id, state.pointId);
+    const list = runsOf(detail);
     if (state.destroyed) return;
     state.runs = list;
+    state.observation = detail?.observation_time ?? null;
     if (!state.chosen.size && !state.defaulted) {
       for (const rid of defaultTraceRuns(list, chosenPoint()?.F_ex, MAX_TRACES)) state.chosen.add(rid);
       if (state.chosen.size) state.defaulted = true;

@@ -33,11 +33,51 @@ function runRow(r, chosen, onToggle) {
   );
 }
 
+// F_ex against observation time (the point's observation_time): one row per horizon T.
+function horizonRows(obs) {
+  const hs = Array.isArray(obs?.horizons) ? obs.horizons : [];
+  return hs.map((x) =>
+    h(
+      'tr',
+      null,
+      h('td', { class: 'num' }, num(x.T, 5)),
+      h('td', { class: 'num' }, isNum(x.F_ex) ? num(x.F_ex, 4) : '–'),
+      h('td', { class: 'num' }, isNum(x.lo) ? `[${num(x.lo, 4)}, ${isNum(x.hi) ? num(x.hi, 4) : '∞'}]` : '–'),
+      h('td', { class: 'num' }, String(x.flowing)),
+      h('td', { class: 'num' }, String(x.arrested)),
+      h('td', { class: 'num' }, String(x.undecided)),
+      h('td', { class: 'num' }, String(x.censored)),
+    ),
+  );
+}
+
 export function runsPanel(onToggle) {
   const title = h('h2', null, 'Runs');
   const body = h('tbody');
   const traceBox = h('div', { class: 'plot', id: 'trace-plot' });
   const traceNote = h('p', { class: 'note' }, 'Choose a point above to see its runs.');
+  const horizonBody = h('tbody');
+  const horizonNote = h('p', { class: 'note' });
+  const horizonTable = h(
+    'table',
+    { class: 'grid horizons', id: 'horizons' },
+    h(
+      'thead',
+      null,
+      h(
+        'tr',
+        null,
+        h('th', { class: 'num', title: 'observation time' }, 'T'),
+        h('th', { class: 'num' }, 'F_ex(T)'),
+        h('th', { class: 'num' }, '95% interval'),
+        h('th', { class: 'num' }, 'flowing'),
+        h('th', { class: 'num' }, 'arrested'),
+        h('th', { class: 'num' }, 'undecided'),
+        h('th', { class: 'num', title: 'watched less than T without a verdict: left out' }, 'censored'),
+      ),
+    ),
+    horizonBody,
+  );
   const head = h(
     'tr',
     null,
@@ -66,11 +106,21 @@ export function runsPanel(onToggle) {
       { class: 'card', id: 'point-card' },
       title,
       h('table', { class: 'grid runs', id: 'runs' }, h('thead', null, head), body),
+      horizonNote,
+      horizonTable,
       h('div', { class: 'plot-card' }, legend, traceBox),
       traceNote,
     ),
     // The runs of point pt (none chosen: an empty table and plot).
-    render(pt, runs, chosen) {
+    render(pt, runs, chosen, observation) {
+      fill(horizonBody, ...horizonRows(observation));
+      horizonTable.hidden = !observation;
+      horizonNote.textContent = observation
+        ? `F_ex against observation time (t_max ${num(observation.t_max, 5)}, runs continued up to ${num(
+            observation.t_max_long,
+            5,
+          )}: ${observation.continued}); a run without a verdict whose horizon ended before T is censored.`
+        : '';
       if (!pt) {
         title.textContent = 'Runs';
         fill(body);

@@ -1,0 +1,122 @@
+#include "orchestrator/measure/horizons.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace wetsweep {
+
+namespace {
+double decided_at(const RunFate& r) { return r.t_decided > 0 ? r.t_decided : r.t_end; }
+}  // namespace
+
+FateAt fate_at(const RunFate& r, double T) {
+    if (r.outcome != Outcome::Undecided && decided_at(r) <= T)
+        return r.outcome == Outcome::Flowing ? FateAt::Flowing : FateAt::Arrested;
+    // Decided later than T (so watched through T), or undecided and watched through T.
+    if (r.outcome != Outcome::Undecided || r.horizon >= T * (1 - 1e-9)) return FateAt::Undecided;
+    return FateAt::Censored;
+}
+
+std::vector<double> report_horizons(double t_max) { return {t_max, 2 * t_max, 4 * t_max}; }
+
+std::vector<HorizonEstimate> fex_by_horizon(const EstimatorSettings& settings, const std::vector<RunFate>& runs,
+                                            const std::vector<double>& horizons) {
+    std::vector<HorizonEstimate> out;
+    for (double T : horizons) {
+        HorizonEstimate h;
+        h.T = T;
+        std::vector<Trial> trials;
+        for (const RunFate& r : runs) {
+            const FateAt f = fate_at(r, T);
+            if (f == FateAt::Censored) {
+                ++h.censored;
+                continue;
+            }
+            const Outcome o = f == FateAt::Flowing ? Outcome::Flowing
+                              : f == FateAt::Arrested ? Outcome::Arrested
+                                                      : Outcome::Undecided;
+            trials.push_back({r.F, r.seed, o, r.cpu_s, r.events});
+        }
+        h.e = estimate(settings, trials);
+        out.push_back(h);
+    }
+    return out;
+}
+
+LateArrests late_arrests(const std::vector<RunFate>& runs, double F_ex, double near, double T1, double T2) {
+    LateArrests a;
+    a.T1 = T1;
+    a.T2 = T2;
+    if (!(F_ex > 0)) return a;
+    for (const RunFate& r : runs) {
+        if (!(std::abs(r.F / F_ex - 1) <= near)) continue;
+        const FateAt f1 = fate_at(r, T1), f2 = fate_at(r, T2);
+        if (f1 == FateAt::Arrested || f1 == FateAt::Censored || f2 == FateAt::Censored) continue;
+        ++a.not_arrested;
+        if (f2 == FateAt::Arrested) ++a.arrested;
+    }
+    return a;
+}
+
+double doubling_decide_probability(const std::vector<RunFate>& runs, double t_max) {
+    double n = 0, d = 0;
+    if (t_max > 0)
+        for (const RunFate& r : runs)
+            for (double T = t_max; T <= r.horizon * (1 + 1e-9) && T < 1e12; T *= 2) {
+                const bool open_at_half = r.outcome == Outcome::Undecided || decided_at(r) > T / 2;
+                if (!open_at_half) break;
+                n += 1;
+                if (r.outcome != Outcome::Undecided && decided_at(r) <= T) {
+                    d += 1;
+                    break;
+                }
+            }
+    return (d + 1) / (n + 2);
+}
+
+double decide_probability(double per_doubling, double T1, double T2) {
+    if (!(T2 > T1) || !(T1 > 0)) return 0;
+    const double p = std::clamp(per_doubling, 0.0, 1.0);
+    return 1 - std::pow(1 - p, std::log2(T2 / T1));
+}
+
+std::vector<SurvivalCurve> survival_curves(const std::vector<RunFate>& runs) {
+    std::map<double, std::vector<const RunFate*>> by_F;
+    for (const RunFate& r : runs)
+        if (r.F > 0) by_F[r.F].push_back(&r);
+    std::vector<SurvivalCurve> out;
+    for (const auto& [F, rs] : by_F) {
+        SurvivalCurve c;
+        c.F = F;
+        c.runs = static_cast<int>(rs.size());
+        // (time, kind): 0 = an arrest call, 1 = an undecided run's horizon (ties: arrests first).
+        std::vector<std::pair<double, int>> ev;
+        double t_last = 0;
+        for (const RunFate* r : rs) {
+            t_last = std::max(t_last, std::max(r->horizon, r->t_end));
+            if (r->outcome == Outcome::Arrested) ev.push_back({decided_at(*r), 0});
+            else if (r->outcome == Outcome::Undecided) ev.push_back({r->horizon, 1});
+        }
+        std::sort(ev.begin(), ev.end());
+        double S = 1, at_risk = static_cast<double>(rs.size());
+        c.t.push_back(0);
+        c.S.push_back(1);
+        for (const auto& [t, kind] : ev) {
+            if (kind == 0 && at_risk > 0) {
+                c.t.push_back(t);
+                c.S.push_back(S);  // the step: S holds until t, then drops
+                S *= 1 - 1 / at_risk;
+                c.t.push_back(t);
+                c.S.push_back(S);
+            }
+            at_risk -= 1;
+        }
+        c.t.push_back(t_last);
+        c.S.push_back(S);
+        out.push_back(std::move(c));
+    }
+    return out;
+}
+
+}  // namespace wetsweep

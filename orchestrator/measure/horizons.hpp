@@ -1,0 +1,71 @@
+// F_ex against observation time, from the runs' fates and decision times (issue 15, item 5),
+// and what the daemon needs to decide whether an undecided run is worth continuing.
+//
+// A run watched to its horizon (the t_max it last ran to) has at an observation time T:
+//   - its verdict, when it was decided at t_decided <= T (a call is final in the criterion: a
+//     run called flowing at t_d is flowing at every T >= t_d; only undecided runs are ever
+//     continued, so a decided run's verdict is its fate at every later horizon);
+//   - no verdict (undecided at T), when it was watched through T without one;
+//   - nothing (censored), when its horizon ended before T without a verdict. A censored run is
+//     left out, never counted as arrested (nor as undecided: nobody watched it at T).
+// F_ex(T) is the estimator's posterior (orchestrator/measure/estimator.hpp) on the fates at T.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "orchestrator/measure/estimator.hpp"
+
+namespace wetsweep {
+
+struct RunFate {
+    double F = 0;
+    std::uint64_t seed = 0;
+    Outcome outcome = Outcome::Undecided;  // its verdict at its horizon
+    double t_decided = 0;                  // when it was decided (decided runs)
+    double horizon = 0;                    // how long it was watched
+    double events = 0, t_end = 0, cpu_s = 0;
+};
+
+enum class FateAt { Flowing, Arrested, Undecided, Censored };
+FateAt fate_at(const RunFate& r, double T);
+
+// The horizons F_ex(T) is reported at: t_max, 2 t_max, 4 t_max.
+std::vector<double> report_horizons(double t_max);
+
+struct HorizonEstimate {
+    double T = 0;
+    Estimate e;        // on the fates at T (e.undecided: watched through T without a verdict)
+    int censored = 0;  // left out: watched less than T, no verdict
+};
+std::vector<HorizonEstimate> fex_by_horizon(const EstimatorSettings& settings, const std::vector<RunFate>& runs,
+                                            const std::vector<double>& horizons);
+
+// Runs within a relative distance `near` of F_ex not arrested at T1, watched through T2, and of
+// those the ones called arrested by T2 (only undecided runs can be: a flowing call is final).
+struct LateArrests {
+    double T1 = 0, T2 = 0;
+    int not_arrested = 0, arrested = 0;
+};
+LateArrests late_arrests(const std::vector<RunFate>& runs, double F_ex, double near, double T1, double T2);
+
+// The chance that a run undecided at T is decided by 2 T, learned from the point's runs: over
+// the doublings (T/2, T], T = t_max 2^j, the runs undecided at T/2 and watched through T, and
+// of those the ones decided in it, pooled, with one decided and one undecided run of prior
+// weight ((d + 1) / (n + 2)): the decision rate of late calls is scale-free enough in time for
+// a doubling to tell about the next one, and every continuation adds to it.
+double doubling_decide_probability(const std::vector<RunFate>& runs, double t_max);
+// The same for a continuation from T1 to T2 (T2 / T1 doublings).
+double decide_probability(double per_doubling, double T1, double T2);
+
+// Fraction of runs not yet called arrested against t at one amplitude (Kaplan-Meier: an arrest
+// call at t_decided is an event; an undecided run leaves the count at its horizon; a flowing
+// call never does). Points (t, S) of the step function from (0, 1), ending at the last horizon.
+struct SurvivalCurve {
+    double F = 0;
+    int runs = 0;
+    std::vector<double> t, S;
+};
+std::vector<SurvivalCurve> survival_curves(const std::vector<RunFate>& runs);
+
+}  // namespace wetsweep

@@ -1,0 +1,75 @@
+#include "orchestrator/views/run_fates.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace wetsweep {
+
+using nlohmann::json;
+
+namespace {
+// "Near F_ex" for the late arrests: within 5% of it (the band where runs end undecided at
+// L = 20 to 30 is 2.5 to 20% wide).
+constexpr double kNear = 0.05;
+
+json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+}  // namespace
+
+std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max) {
+    std::vector<RunFate> out;
+    for (const RunRow& r : runs) {
+        if (r.status != "done") continue;
+        RunFate f;
+        f.F = r.F;
+        f.seed = r.seed;
+        Outcome o = Outcome::Undecided;
+        outcome_from_string(r.outcome, o);
+        f.outcome = o;
+        f.t_decided = r.t_decided;
+        f.horizon = r.horizon > 0 ? r.horizon : t_max;
+        f.events = static_cast<double>(r.events);
+        f.t_end = r.t_end;
+        f.cpu_s = r.cpu_s;
+        out.push_back(f);
+    }
+    return out;
+}
+
+json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, double F_ex) {
+    const double t_max = spec.scene.t_max;
+    const std::vector<RunFate> fates = run_fates(runs, t_max);
+    const std::vector<double> Ts = report_horizons(t_max);
+    json hs = json::array();
+    for (const HorizonEstimate& h : fex_by_horizon(spec.settings, fates, Ts)) {
+        const bool any = h.e.flowing + h.e.arrested > 0;
+        hs.push_back({{"T", h.T},
+                      {"F_ex", any ? number(h.e.F_ex) : json(nullptr)},
+                      {"lo", any ? number(h.e.lo) : json(nullptr)},
+                      {"hi", any ? number(h.e.hi) : json(nullptr)},
+                      {"bracketed", h.e.bracketed},
+                      {"flowing", h.e.flowing},
+                      {"arrested", h.e.arrested},
+                      {"undecided", h.e.undecided},
+                      {"censored", h.censored}});
+    }
+    json late = json::array();
+    for (std::size_t i = 0; i + 1 < Ts.size(); ++i) {
+        const LateArrests a = late_arrests(fates, F_ex, kNear, Ts[i], Ts[i + 1]);
+        late.push_back({{"from", a.T1},
+                        {"to", a.T2},
+                        {"near", kNear},
+                        {"not_arrested", a.not_arrested},
+                        {"arrested", a.arrested},
+                        {"fraction", a.not_arrested > 0 ? json(static_cast<double>(a.arrested) / a.not_arrested)
+                                                        : json(nullptr)}});
+    }
+    int continued = 0;
+    for (const RunRow& r : runs) continued += !r.continued_from.empty() && r.continued_from != "[]";
+    return {{"t_max", t_max},
+            {"t_max_long", spec.t_max_long},
+            {"continued", continued},
+            {"horizons", std::move(hs)},
+            {"late_arrests", std::move(late)}};
+}
+
+}  // namespace wetsweep

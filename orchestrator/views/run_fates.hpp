@@ -1,0 +1,22 @@
+// The stored runs of a point as the fates F_ex(T) is estimated from
+// (orchestrator/measure/horizons.hpp), and that estimate as the API and the report show it.
+#pragma once
+
+#include <nlohmann/json_fwd.hpp>
+#include <vector>
+
+#include "orchestrator/measure/horizons.hpp"
+#include "orchestrator/store/store.hpp"
+
+namespace wetsweep {
+
+// The done runs (others are left out); a run without a stored horizon ran to t_max.
+std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max);
+
+// {"horizons": [{"T", "F_ex", "lo", "hi", "bracketed", "flowing", "arrested", "undecided",
+//   "censored"}], "late_arrests": [{"from", "to", "near", "not_arrested", "arrested",
+//   "fraction"}], "continued": runs continued, "t_max", "t_max_long"} for a point (settings
+// and t_max from its point_json); F_ex is the headline estimate "near" is measured from.
+nlohmann::json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, double F_ex);
+
+}  // namespace wetsweep
