@@ -20,6 +20,7 @@ add_executable(measure_tests
   measure/orchestrator_estimator_test.cpp
   measure/orchestrator_finite_size_test.cpp
   measure/orchestrator_fits_test.cpp
+  measure/orchestrator_horizons_test.cpp
   measure/orchestrator_outcome_test.cpp)
 target_link_libraries(measure_tests PRIVATE wetsweep_measure GTest::gtest GTest::gtest_main)
 target_include_directories(measure_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

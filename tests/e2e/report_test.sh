@@ -58,7 +58,7 @@ n_rows=$(grep -cE '^\| [0-9]+ \| 6 \| [23] \| 0.375 \| 0.0625 \|' "$MD")
 check "exactly the 2 points in the table ($n_rows)" test "$n_rows" = 2
 for section in "## Studies" "## Summary" "## Notes" "## Points" "## Fitted constants" "### Naive model" \
   "### Master model" "### Consistency of the naive model" "### Interpretation" "## Collapse" "## Sections" \
-  "## Runs" "## Files"; do
+  "## F_ex against observation time" "## Where the two criteria disagree" "## Runs" "## Files"; do
   check "section '$section'" grep -qF "$section" "$MD"
 done
 check "header: version" grep -q "by wetsweep $("$BIN" --version)" "$MD"
@@ -72,6 +72,8 @@ check "exact fit stated" grep -q "exact fit" "$MD"
 check "section h fitted" grep -q "### Section (b): h varied" "$MD"
 check "master model's message" grep -q "too few points: 2 used for 3 constants" "$MD"
 check "no nan or inf in report.md" bash -c "! grep -qiwE 'nan|-?inf(inity)?' '$MD'"
+check "F_ex(T) table per point" test "$(grep -c '^| T | F_ex | 95% interval | flowing | arrested | undecided | censored |' "$MD")" = 2
+check "survival plot per point" test "$(grep -c '](plots/survival-[0-9]*\.png)' "$MD")" = 2
 check "runs per point in details blocks" test "$(grep -c '^<details><summary>Study 1, point' "$MD")" = 2
 
 # Every image the report shows exists and is a PNG; the expected ones are there.
