@@ -72,6 +72,9 @@ set_tests_properties(openapi PROPERTIES TIMEOUT 300)
 # The daemon end to end: kill -9 of the daemon and of a child, recovery, same F_ex.
 add_test(NAME daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/daemon_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+# Continuations of undecided runs on a real daemon and engine, with kill -9 during them.
+add_test(NAME continuation COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/continuation_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+set_tests_properties(continuation PROPERTIES TIMEOUT 900)
 
 # One estimator driver: `threshold` and a one-point study with the same seed make the same runs.
 add_test(NAME threshold_study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/threshold_study_test.sh $<TARGET_FILE:wetsweep>)
