@@ -13,6 +13,16 @@
 // F_ex (the one exception: a CPU budget that binds, since CPU time is measured). Workers stay
 // busy by working on several points, and several studies, at once.
 //
+// ## Continuations
+// A done run undecided at its horizon (t_max at first) whose checkpoint is at hand may be
+// continued, in a later round, to twice that horizon (at most the point's t_max_long): it goes
+// back to the queue as the same run (same id and run key: the same trajectory, resumed from its
+// checkpoint with a longer t_max), and the point waits for it as for a new run. Which runs a
+// round continues and which amplitudes it adds is one estimator call (plan_round) on the
+// finished runs in canonical order, so continuations keep a point independent of timing too.
+// The round (point update, continued runs, new runs) is one transaction. An imported run has
+// no checkpoint here and is never continued (nor computed again).
+//
 // ## Runs
 // A run is started as a job of the executor (a child process, or a Slurm batch job) in its own
 // directory with scene.json. A job that ends badly (engine error, killed, timed out) is
