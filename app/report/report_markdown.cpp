@@ -440,7 +440,7 @@ void write_observation_time(std::ostringstream& md, const ReportData& rep, const
             const std::vector<RunFate> fates = run_fates(pi.runs, spec.scene.t_max);
             if (fates.empty()) continue;
             int continued = 0;
-            for (const RunRow& r : pi.runs) continued += !r.continued_from.empty() && r.continued_from != "[]";
+            for (const RunRow& r : pi.runs) continued += !continued_horizons(r.continued_from).empty();
             md << "### " << markdown_cell(point_name(pi.row)) << "\n\nt_max " << significant(spec.scene.t_max, 6)
                << ", t_max_long " << significant(spec.t_max_long, 6) << "; " << continued << " run"
                << (continued == 1 ? "" : "s") << " continued.\n\n"

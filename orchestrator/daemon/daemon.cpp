@@ -49,31 +49,38 @@ Outcome outcome_from(const std::string& s) {
     return Outcome::Undecided;
 }
 
-// The point's done runs undecided at a horizon short of its t_max_long whose checkpoint is
-// at hand (an imported run has none and is never recomputed), in canonical order (F, seed),
-// as the estimator's options: the chance of a verdict at the next horizon (twice the last, at
-// most t_max_long) and the events it costs at the run's own rate. `ids` gets (run, horizon).
+// The point's done runs undecided at the horizon it watches them to, short of its t_max_long,
+// in canonical order (F, seed), as the estimator's options: the chance of a verdict by the next
+// horizon (twice the last, at most t_max_long) and the events it costs at the run's own rate,
+// both as the point sees its runs (so the same for a run another point has already run further,
+// which then costs nothing here). A run without its checkpoint (an imported one) is computed
+// from its start to the new horizon: the same trajectory. `ids` gets (run, horizon).
 std::vector<ContinuationOption> continuation_options(const PointSpec& ps, const std::vector<RunRow>& runs,
                                                      std::vector<std::pair<std::int64_t, double>>& ids) {
     std::vector<ContinuationOption> out;
     const double t_max = ps.scene.t_max;
     if (!(ps.t_max_long > t_max)) return out;
-    std::vector<const RunRow*> cand;
-    for (const RunRow& r : runs) {
-        if (r.status != "done" || r.outcome != "undecided" || r.stop_reason != "t_max") continue;
-        const double T1 = r.horizon > 0 ? r.horizon : t_max;
-        if (T1 < ps.t_max_long * (1 - 1e-9) && file_exists(r.dir + "/checkpoint.bin")) cand.push_back(&r);
-    }
+    std::vector<const RunRow*> done;
+    for (const RunRow& r : runs)
+        if (r.status == "done") done.push_back(&r);
+    std::vector<RunRow> done_rows;
+    for (const RunRow* r : done) done_rows.push_back(*r);
+    const std::vector<RunFate> fates = run_fates(done_rows, t_max);  // one per done run, in order
+    std::vector<std::size_t> cand;
+    for (std::size_t i = 0; i < fates.size(); ++i)
+        if (fates[i].outcome == Outcome::Undecided && fates[i].horizon < ps.t_max_long * (1 - 1e-9)) cand.push_back(i);
     if (cand.empty()) return out;
-    std::sort(cand.begin(), cand.end(),
-              [](const RunRow* a, const RunRow* b) { return a->F != b->F ? a->F < b->F : a->seed < b->seed; });
-    const double per_doubling = doubling_decide_probability(run_fates(runs, t_max), t_max);
-    for (const RunRow* r : cand) {
-        const double T1 = r->horizon > 0 ? r->horizon : t_max;
+    std::sort(cand.begin(), cand.end(), [&](std::size_t a, std::size_t b) {
+        return fates[a].F != fates[b].F ? fates[a].F < fates[b].F : fates[a].seed < fates[b].seed;
+    });
+    const double per_doubling = doubling_decide_probability(fates, t_max);
+    for (std::size_t i : cand) {
+        const RunFate& f = fates[i];
+        const double T1 = f.horizon;
         const double T2 = std::min(2 * T1, ps.t_max_long);
-        const double rate = static_cast<double>(r->events) / (r->t_end > 0 ? r->t_end : T1);
-        out.push_back({r->F, decide_probability(per_doubling, T1, T2), rate * (T2 - T1)});
-        ids.emplace_back(r->id, T2);
+        const double rate = f.events / (f.t_end > 0 ? f.t_end : T1);
+        out.push_back({f.F, decide_probability(per_doubling, T1, T2), rate * (T2 - T1)});
+        ids.emplace_back(done[i]->id, T2);
     }
     return out;
 }
@@ -178,9 +185,15 @@ void Daemon::advance(const PointRow& p) {
     const RunRow* failed = nullptr;
     for (const RunRow& r : runs) {
         if (r.status == "done") {
-            trials.push_back({r.F, r.seed, outcome_from(r.outcome), r.cpu_s, static_cast<double>(r.events)});
-            trials_rho.push_back({r.F, r.seed, outcome_from(r.outcome_rho), r.cpu_s, static_cast<double>(r.events)});
-            if (!r.outcome_rho.empty() && r.outcome_rho != r.outcome) ++disagreeing;
+            // As this point sees it: at the horizon it watches the run to (a run continued
+            // further for another point is what it was then), so a point's rounds never depend
+            // on what other points asked of a shared run.
+            const RunFate f = run_fates({r}, ps.scene.t_max).at(0);
+            const bool cut = f.horizon < (r.horizon > 0 ? r.horizon : ps.scene.t_max);
+            const std::string rho = cut && !(r.t_decided_rho <= f.horizon) ? "undecided" : r.outcome_rho;
+            trials.push_back({r.F, r.seed, f.outcome, f.cpu_s, f.events});
+            trials_rho.push_back({r.F, r.seed, outcome_from(rho), f.cpu_s, f.events});
+            if (!rho.empty() && rho != to_string(f.outcome)) ++disagreeing;
         }
         else if (r.status == "failed") failed = failed ? failed : &r;
         else open = true;
@@ -269,7 +282,7 @@ void Daemon::advance(const PointRow& p) {
     // One transaction: a daemon killed here finds either the old round or the whole new one.
     store_.transaction([&] {
         store_.update_point(p.id, u);
-        if (!continued.empty()) store_.continue_runs(continued);
+        if (!continued.empty()) store_.watch_runs(p.id, continued);
         store_.add_runs(p.id, p.round + 1, req, opt_.engine_version);
     });
     for (const auto& [id, T] : continued)

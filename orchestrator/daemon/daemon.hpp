@@ -20,8 +20,12 @@
 // checkpoint with a longer t_max), and the point waits for it as for a new run. Which runs a
 // round continues and which amplitudes it adds is one estimator call (plan_round) on the
 // finished runs in canonical order, so continuations keep a point independent of timing too.
-// The round (point update, continued runs, new runs) is one transaction. An imported run has
-// no checkpoint here and is never continued (nor computed again).
+// The round (point update, continued runs, new runs) is one transaction. A point sees each run
+// at the horizon it watches it to (point_runs.horizon): a run continued further for another
+// point is, for this one, what it was then (runs.continued_from keeps that), so a study
+// submitted again, or imported elsewhere, takes the same rounds from the stored runs and
+// computes nothing. A run whose checkpoint is not at hand (an imported one) is computed from
+// its start to the new horizon: the same trajectory.
 //
 // ## Runs
 // A run is started as a job of the executor (a child process, or a Slurm batch job) in its own

@@ -244,8 +244,10 @@ std::set<std::string> table_columns(sqlite3* db, const std::string& table) {
 // The columns of a run that depend on the machine it ran on: never archived nor imported.
 bool machine_column(const std::string& c) { return c == "dir" || c == "job_id"; }
 // What a run that had not finished keeps: what is needed to compute it again.
+// A run queued to be continued keeps its horizon and its record of the earlier ones (it is
+// computed to that horizon, from its start where its checkpoint is not at hand).
 const std::set<std::string> kRequestColumns = {"id", "run_key", "engine_version", "scene_json", "F", "seed",
-                                               "status", "created_at"};
+                                               "status", "created_at", "horizon", "continued_from"};
 
 }  // namespace
 
@@ -271,6 +273,7 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
         std::set<std::int64_t> run_ids;
         std::map<std::int64_t, json> point_rows;
         std::set<std::tuple<std::int64_t, std::int64_t, std::int64_t>> link_rows;
+        std::map<std::pair<std::int64_t, std::int64_t>, double> link_horizons;  // the links' horizons (version 4), when set
         for (std::int64_t id : ids) {
             Stmt s(db, "SELECT * FROM studies WHERE id=?");
             s.bind(1, id);
@@ -284,17 +287,23 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
                 point_rows[pid] = std::move(row);
             }
             Stmt l(db,
-                   "SELECT pr.point_id, pr.run_id, pr.round FROM point_runs pr JOIN points p ON p.id=pr.point_id "
-                   "WHERE p.study_id=?");
+                   "SELECT pr.point_id, pr.run_id, pr.round, pr.horizon FROM point_runs pr JOIN points p ON "
+                   "p.id=pr.point_id WHERE p.study_id=?");
             l.bind(1, id);
             while (l.row()) {
                 link_rows.emplace(l.integer(0), l.integer(1), l.integer(2));
+                if (sqlite3_column_type(l.st, 3) != SQLITE_NULL)
+                    link_horizons[{l.integer(0), l.integer(1)}] = sqlite3_column_double(l.st, 3);
                 run_ids.insert(l.integer(1));
             }
         }
         for (auto& [pid, row] : point_rows) points.push_back(std::move(row));
-        for (const auto& [pid, rid, round] : link_rows)
-            links.push_back({{"point_id", pid}, {"run_id", rid}, {"round", round}});
+        for (const auto& [pid, rid, round] : link_rows) {
+            json link = {{"point_id", pid}, {"run_id", rid}, {"round", round}};
+            const auto h = link_horizons.find({pid, rid});
+            if (h != link_horizons.end()) link["horizon"] = h->second;  // only when set: older archives' bytes stay
+            links.push_back(std::move(link));
+        }
         for (std::int64_t rid : run_ids) {
             Stmt s(db, "SELECT * FROM runs WHERE id=?");
             s.bind(1, rid);
@@ -592,13 +601,23 @@ struct Importer {
     void links(const json& rows, const std::map<std::int64_t, std::int64_t>& pids,
                const std::map<std::int64_t, std::int64_t>& rids) {
         Stmt s(db, "INSERT OR IGNORE INTO point_runs(point_id, run_id, round) VALUES(?,?,?)");
+        // A link's horizon (how long its point watches the run) goes with it; a longer one wins.
+        Stmt h(db, "UPDATE point_runs SET horizon=? WHERE point_id=? AND run_id=? AND (horizon IS NULL OR horizon < ?)");
         for (const json& l : rows) {
             sqlite3_reset(s.st);
-            s.bind(1, pids.at(l.at("point_id").get<std::int64_t>()))
-                .bind(2, rids.at(l.at("run_id").get<std::int64_t>()))
-                .bind(3, l.at("round").get<std::int64_t>());
+            const std::int64_t pid = pids.at(l.at("point_id").get<std::int64_t>());
+            const std::int64_t rid = rids.at(l.at("run_id").get<std::int64_t>());
+            s.bind(1, pid).bind(2, rid).bind(3, l.at("round").get<std::int64_t>());
             step(s.st, "link");
             n.links_added += sqlite3_changes(db);
+            if (l.contains("horizon") && l["horizon"].is_number()) {
+                sqlite3_reset(h.st);
+                const double T = l["horizon"].get<double>();
+                sqlite3_bind_double(h.st, 1, T);
+                h.bind(2, pid).bind(3, rid);
+                sqlite3_bind_double(h.st, 4, T);
+                step(h.st, "link");
+            }
         }
     }
 };

@@ -77,8 +77,9 @@ CREATE TABLE runs (
   finished_at    REAL,
   -- Continuation (version 4): an undecided run resumed from its checkpoint to a longer horizon
   -- keeps its row (it is the same trajectory). horizon: the t_max it was (or is being) run to,
-  -- NULL = its scene's t_max; continued_from: the earlier horizons it was continued from, a
-  -- JSON array ('' = never continued).
+  -- NULL = its scene's t_max; continued_from: what it was at each earlier horizon it was
+  -- continued from (undecided), a JSON array [{"T": 40, "events": ..., "cpu_s": ...}, ...]
+  -- ('' = never continued), so a point watching it only that long sees it as it was then.
   horizon        REAL,
   continued_from TEXT NOT NULL DEFAULT '',
   UNIQUE (run_key)
@@ -89,6 +90,7 @@ CREATE TABLE point_runs (
   point_id INTEGER NOT NULL REFERENCES points(id),
   run_id   INTEGER NOT NULL REFERENCES runs(id),
   round    INTEGER NOT NULL,
+  horizon  REAL,    -- how long this point watches the run (version 4; NULL: its scene's t_max)
   PRIMARY KEY (point_id, run_id)
 );
 

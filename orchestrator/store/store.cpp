@@ -43,7 +43,8 @@ const char* const kMigrations[] = {
     // 3 -> 4: runs continued to longer horizons. Runs done before it ran to their scene's t_max
     // (horizon NULL) and were never continued.
     "ALTER TABLE runs ADD COLUMN horizon REAL;"
-    "ALTER TABLE runs ADD COLUMN continued_from TEXT NOT NULL DEFAULT '';",
+    "ALTER TABLE runs ADD COLUMN continued_from TEXT NOT NULL DEFAULT '';"
+    "ALTER TABLE point_runs ADD COLUMN horizon REAL;",
 };
 
 // Binds by position, from 1. Doubles that are NaN are stored as NULL; +inf (an open bound)
@@ -497,8 +498,8 @@ std::vector<PointRow> Store::active_points() {
 
 std::vector<RunRow> Store::point_runs(std::int64_t point_id) {
     static const std::string sql = std::string("SELECT ") + kRunCols +
-                                   ", pr.round FROM point_runs pr JOIN runs r ON r.id=pr.run_id WHERE pr.point_id=? "
-                                   "ORDER BY pr.round, r.id";
+                                   ", pr.round, pr.horizon FROM point_runs pr JOIN runs r ON r.id=pr.run_id WHERE "
+                                   "pr.point_id=? ORDER BY pr.round, r.id";
     sqlite3_stmt* st = prepare(sql.c_str());
     Reset r{st};
     Binder{st}(point_id);
@@ -506,6 +507,7 @@ std::vector<RunRow> Store::point_runs(std::int64_t point_id) {
     while (sqlite3_step(st) == SQLITE_ROW) {
         out.push_back(read_run(st));
         out.back().round = static_cast<int>(col_int(st, kRunColCount));
+        out.back().watched_to = col_double(st, kRunColCount + 1, 0);
     }
     return out;
 }
@@ -742,28 +744,37 @@ void Store::mark_run_done(std::int64_t run_id, const RunResult& x) {
     });
 }
 
-int Store::continue_runs(const std::vector<std::pair<std::int64_t, double>>& run_horizons) {
+int Store::watch_runs(std::int64_t point_id, const std::vector<std::pair<std::int64_t, double>>& run_horizons) {
     int n = 0;
     transaction([&] {
+        sqlite3_stmt* link = prepare("UPDATE point_runs SET horizon=? WHERE point_id=? AND run_id=?");
         sqlite3_stmt* st = prepare(
             "UPDATE runs SET status='queued', job_id='', horizon=?, continued_from=? WHERE id=? AND status='done' AND "
             "outcome='undecided'");
         for (const auto& [id, T] : run_horizons) {
+            {
+                Reset r{link};
+                Binder{link}(T)(point_id)(id);
+                if (sqlite3_step(link) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+            }
             const auto row = run(id);
-            if (!row || row->status != "done" || row->outcome != "undecided") continue;
-            char from[40];
-            std::snprintf(from, sizeof from, "%.17g", row->horizon > 0 ? row->horizon : row->t_end);
+            const double reached = row ? (row->horizon > 0 ? row->horizon : row->t_end) : 0;
+            // Already run that far (for another point), or on its way: nothing to compute.
+            if (!row || row->status != "done" || row->outcome != "undecided" || reached >= T * (1 - 1e-12)) continue;
+            char snap[160];
+            std::snprintf(snap, sizeof snap, "{\"T\":%.17g,\"events\":%llu,\"cpu_s\":%.17g}", reached,
+                          static_cast<unsigned long long>(row->events), row->cpu_s);
             const std::string list = row->continued_from.empty() || row->continued_from == "[]"
-                                         ? "[" + std::string(from) + "]"
-                                         : row->continued_from.substr(0, row->continued_from.size() - 1) + "," + from + "]";
+                                         ? "[" + std::string(snap) + "]"
+                                         : row->continued_from.substr(0, row->continued_from.size() - 1) + "," + snap + "]";
             Reset r{st};
             Binder{st}(T)(list)(id);
             if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
             if (sqlite3_changes(db_) == 0) continue;
             ++n;
-            char to[40];
-            std::snprintf(to, sizeof to, "%.17g", T);
-            log("run_continued", std::string("undecided at t = ") + from + ": continued to t = " + to, 0, 0, id);
+            char msg[96];
+            std::snprintf(msg, sizeof msg, "undecided at t = %.6g: continued to t = %.6g", reached, T);
+            log("run_continued", msg, 0, point_id, id);
         }
     });
     return n;

@@ -76,10 +76,13 @@ struct RunRow {
     std::string summary_json, series_json;  // series_json only when asked for
     double created_at = 0, started_at = 0, finished_at = 0;
     int round = -1;                         // in the context of a point; -1 otherwise
-    // Continuation: the horizon it was (or is being) run to (0: its scene's t_max) and the
-    // earlier horizons it was continued from, as a JSON array ("" when never continued).
+    // Continuation: the horizon it was (or is being) run to (0: its scene's t_max) and what it
+    // was at the earlier horizons it was continued from, a JSON array of {"T", "events",
+    // "cpu_s"} ("" when never continued); in a point's list, how long that point watches it
+    // (watched_to; 0: its scene's t_max; -1 outside a point).
     double horizon = 0;
     std::string continued_from;
+    double watched_to = -1;
 };
 
 struct EventRow {
@@ -174,11 +177,12 @@ public:
     // fair share (runs given so far per unit of priority), then point order.
     std::vector<RunRow> runnable_runs(int limit);
     std::vector<RunRow> runs_with_status(const std::string& status);
-    // Continues done, undecided runs to longer horizons: each goes back to the queue with its
-    // new horizon, its old one appended to continued_from; one transaction (join it with
-    // add_runs in an outer transaction() to make a round in one). A run that is not done and
-    // undecided is left alone; returns the runs continued.
-    int continue_runs(const std::vector<std::pair<std::int64_t, double>>& run_horizons);
+    // The point watches each run to a longer horizon: the link's horizon is set, and a done run
+    // undecided at a shorter horizon than that goes back to the queue to be continued (same
+    // run), what it was at its old horizon appended to continued_from; a run already run that
+    // far (for another point) is left as it is. One transaction (join it with add_runs in an
+    // outer transaction() to make a round in one); returns the runs queued again.
+    int watch_runs(std::int64_t point_id, const std::vector<std::pair<std::int64_t, double>>& run_horizons);
     // False, and nothing written, when the run is no longer queued (an import completed it).
     bool mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host);
     void mark_run_done(std::int64_t run_id, const RunResult& r);

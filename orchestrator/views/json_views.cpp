@@ -162,7 +162,7 @@ json run_view(const RunRow& r, bool detail, bool with_series) {
               {"t_decided", done && r.outcome != "undecided" ? num_or_null(r.t_decided) : json(nullptr)},
               {"t_end", done ? num_or_null(r.t_end) : json(nullptr)},
               {"horizon", r.horizon > 0 ? json(r.horizon) : json(nullptr)},
-              {"continued_from", r.continued_from.empty() ? json::array() : parse_stored(r.continued_from)},
+              {"continued_from", continued_horizons(r.continued_from)},
               {"events", r.events},
               {"cpu_s", r.cpu_s},
               {"wall_s", r.wall_s},

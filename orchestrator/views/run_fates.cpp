@@ -15,6 +15,18 @@ constexpr double kNear = 0.05;
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 }  // namespace
 
+std::vector<double> continued_horizons(const std::string& continued_from) {
+    std::vector<double> out;
+    if (continued_from.empty()) return out;
+    const json j = json::parse(continued_from, nullptr, false);
+    if (!j.is_array()) return out;
+    for (const json& e : j) {
+        if (e.is_number()) out.push_back(e.get<double>());
+        else if (e.is_object() && e.contains("T") && e["T"].is_number()) out.push_back(e["T"].get<double>());
+    }
+    return out;
+}
+
 std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max) {
     std::vector<RunFate> out;
     for (const RunRow& r : runs) {
@@ -30,6 +42,28 @@ std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max) {
         f.events = static_cast<double>(r.events);
         f.t_end = r.t_end;
         f.cpu_s = r.cpu_s;
+        const double W = r.watched_to > 0 ? r.watched_to : t_max;
+        if (r.watched_to >= 0 && f.horizon > W * (1 + 1e-12)) {
+            // Watched less long than it was run: as it was at W (undecided there, or it would
+            // not have been continued), from its record of that horizon.
+            f.outcome = Outcome::Undecided;
+            f.t_decided = 0;
+            f.horizon = f.t_end = W;
+            const json j = json::parse(r.continued_from.empty() ? "[]" : r.continued_from, nullptr, false);
+            bool found = false;
+            if (j.is_array())
+                for (const json& e : j)
+                    if (e.is_object() && e.value("T", -1.0) == W) {
+                        f.events = e.value("events", f.events);
+                        f.cpu_s = e.value("cpu_s", f.cpu_s);
+                        found = true;
+                    }
+            if (!found && o != Outcome::Undecided && r.t_decided <= W) {  // no record: judged by its decision time
+                f.outcome = o;
+                f.t_decided = r.t_decided;
+                f.t_end = r.t_decided;
+            }
+        }
         out.push_back(f);
     }
     return out;
@@ -64,7 +98,7 @@ json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, doubl
                                                         : json(nullptr)}});
     }
     int continued = 0;
-    for (const RunRow& r : runs) continued += !r.continued_from.empty() && r.continued_from != "[]";
+    for (const RunRow& r : runs) continued += !continued_horizons(r.continued_from).empty();
     return {{"t_max", t_max},
             {"t_max_long", spec.t_max_long},
             {"continued", continued},

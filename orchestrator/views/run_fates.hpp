@@ -10,8 +10,13 @@
 
 namespace wetsweep {
 
-// The done runs (others are left out); a run without a stored horizon ran to t_max.
+// The done runs (others are left out) as a point sees them: a run without a stored horizon ran
+// to t_max; a run of a point's list (watched_to >= 0) run further than that point watches it
+// (for another point) is what it was at the point's horizon (continued_from holds that: it
+// was undecided then). Outside a point (watched_to < 0), as far as it was run.
 std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max);
+// The horizons a run was continued from (continued_from's "T"s; plain numbers are read too).
+std::vector<double> continued_horizons(const std::string& continued_from);
 
 // {"horizons": [{"T", "F_ex", "lo", "hi", "bracketed", "flowing", "arrested", "undecided",
 //   "censored"}], "late_arrests": [{"from", "to", "near", "not_arrested", "arrested",

@@ -30,9 +30,9 @@ start_daemon() {  # db log -> sets DPID
   PIDS+=("$DPID")
 }
 is_complete() { [ "$(q "$1" "SELECT status FROM studies WHERE id=1" 2>/dev/null)" = complete ]; }
-runs_of() {
+runs_of() {  # the CPU seconds recorded at earlier horizons vary with the load: left out
   q "$1" "SELECT quote(r.F), r.seed, r.run_key, r.outcome, quote(r.horizon), r.continued_from, quote(r.t_decided)
-          FROM runs r ORDER BY r.F, r.seed"
+          FROM runs r ORDER BY r.F, r.seed" | sed -E 's/,"cpu_s":[^}]*//g'
 }
 point_of() { q "$1" "SELECT quote(F_ex), quote(lo), quote(hi), runs, undecided, status FROM points"; }
 
@@ -43,7 +43,7 @@ if wait_for 300 is_complete "$A"; then pass "uninterrupted study complete"; else
 kill -9 "$DPID" 2>/dev/null; wait "$DPID" 2>/dev/null
 n_cont=$(q "$A" "SELECT count(*) FROM runs WHERE continued_from != ''")
 [ "$n_cont" -ge 1 ] && pass "$n_cont runs continued" || fail "no run continued"
-bad=$(q "$A" "SELECT count(*) FROM runs WHERE continued_from != '' AND NOT (continued_from LIKE '[40%' AND horizon IN (80, 160))")
+bad=$(q "$A" "SELECT count(*) FROM runs WHERE continued_from != '' AND NOT (continued_from LIKE '[{_T_:40,%' AND horizon IN (80, 160))")
 [ "$bad" = 0 ] && pass "continued from 40, to 80 or 160" || fail "$bad continued runs with other horizons"
 resumed=$(grep -c "resumed from its checkpoint) to t = " "$T/a.log")
 [ "$resumed" -ge "$n_cont" ] && pass "continuations resumed from checkpoints ($resumed)" || fail "continuations not resumed ($resumed)"

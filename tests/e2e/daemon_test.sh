@@ -78,9 +78,12 @@ if wait_for 300 is_complete "$B"; then pass "interrupted study complete"; else f
 ra=$(q "$A" "SELECT idx, quote(F_ex), quote(lo), quote(hi), runs, status FROM points ORDER BY idx")
 rb=$(q "$B" "SELECT idx, quote(F_ex), quote(lo), quote(hi), runs, status FROM points ORDER BY idx")
 if [ -n "$ra" ] && [ "$ra" = "$rb" ]; then pass "same F_ex as the uninterrupted daemon: $(echo $rb)"; else fail "F_ex differ: A=[$ra] B=[$rb]"; fi
-# No finished run was run again: nothing started after a run was done, one 'done' per run.
-again=$(q "$B" "SELECT count(*) FROM events s JOIN events d ON d.run_id=s.run_id AND d.kind='run_done' AND s.kind='run_started' AND s.id > d.id")
-twice=$(q "$B" "SELECT count(*) FROM (SELECT run_id FROM events WHERE kind='run_done' GROUP BY run_id HAVING count(*) > 1)")
+# No finished run was run again: nothing started after a run was done but a continuation to a
+# longer horizon (run_continued in between), one 'done' per run and horizon.
+again=$(q "$B" "SELECT count(*) FROM events s JOIN events d ON d.run_id=s.run_id AND d.kind='run_done' AND s.kind='run_started' AND s.id > d.id
+                WHERE NOT EXISTS (SELECT 1 FROM events c WHERE c.run_id=s.run_id AND c.kind='run_continued' AND c.id > d.id AND c.id < s.id)")
+twice=$(q "$B" "SELECT count(*) FROM (SELECT run_id FROM events WHERE kind='run_done' GROUP BY run_id
+                HAVING count(*) > 1 + (SELECT count(*) FROM events c WHERE c.run_id=events.run_id AND c.kind='run_continued'))")
 [ "$again" = 0 ] && [ "$twice" = 0 ] && pass "no finished run ran twice" || fail "finished runs restarted: $again, recorded twice: $twice"
 retried=$(q "$B" "SELECT count(*) FROM events WHERE kind='run_requeued'")
 [ "$retried" -ge 1 ] && pass "in-flight runs were requeued and resumed ($retried)" || fail "no run was requeued"

@@ -582,7 +582,7 @@ TEST(Archive, ContinuedRunsTravelWithTheirHorizonsAndAreNeverRecomputed) {
     // Nothing was decided at t_max = 60, so the first runs were continued (to 120, where the
     // slow fates are decided at t = 90).
     ASSERT_FALSE(continued.empty());
-    EXPECT_EQ(continued[0].continued_from, "[60]");
+    EXPECT_EQ(continued[0].continued_from.rfind(R"([{"T":60,)", 0), 0u) << continued[0].continued_from;
     EXPECT_EQ(continued[0].horizon, 120);
     EXPECT_EQ(continued[0].t_decided, 90);
     EXPECT_NE(continued[0].outcome, "undecided");
@@ -599,8 +599,8 @@ TEST(Archive, ContinuedRunsTravelWithTheirHorizonsAndAreNeverRecomputed) {
             EXPECT_EQ(got->t_decided, r.t_decided);
             EXPECT_EQ(got->outcome, r.outcome);
         }
-        // The same spec again: every run it wants is in the archive; its undecided runs (with no
-        // checkpoint here) are neither continued nor computed again.
+        // The same spec again: every run it wants is in the archive, the continued ones at the
+        // horizons its rounds ask for (its rounds are the first study's): nothing is computed.
         const std::int64_t again = s.insert_study(spec_of(spec), spec);
         InstantExecutor ex;
         ex.slow = true;

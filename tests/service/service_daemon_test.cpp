@@ -668,7 +668,8 @@ TEST(DaemonContinuation, UndecidedRunsAreContinuedFromTheirCheckpointsAsTheSameR
         ASSERT_TRUE(from.is_array() && !from.empty()) << r.continued_from;
         double T = 100;
         for (const json& t : from) {
-            EXPECT_EQ(t.get<double>(), T) << "run " << r.id;
+            EXPECT_EQ(t.at("T").get<double>(), T) << "run " << r.id;
+            EXPECT_EQ(t.at("events").get<double>(), std::floor(1e4 * T)) << "what it was at T";
             EXPECT_GT(t_d, T) << "run " << r.id << " was decided by t = " << T << " and yet continued";
             T *= 2;
         }
@@ -714,6 +715,32 @@ TEST(DaemonContinuation, WithoutALongerHorizonNothingIsContinued) {
         undecided = undecided || outcome == "undecided";
     }
     EXPECT_TRUE(undecided) << "the synthetic physics has runs undecided at t_max";
+}
+
+TEST(DaemonContinuation, AStudySubmittedAgainSeesContinuedRunsAsItsRoundsAskAndComputesNothing) {
+    const std::string text = horizon_spec_text("again");
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t first = submit(store, text);
+    FakeExecutor ex(2);
+    ex.horizons = true;
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    const std::size_t starts = ex.starts.size();
+    const std::int64_t again = submit(store, text);
+    drive(d, ex, store);
+    EXPECT_EQ(ex.starts.size(), starts) << "no run computed for the identical study";
+    const PointRow a = store.points(first).at(0), b = store.points(again).at(0);
+    EXPECT_EQ(b.status, "complete");
+    EXPECT_EQ(b.F_ex, a.F_ex);
+    EXPECT_EQ(b.lo, a.lo);
+    EXPECT_EQ(b.hi, a.hi);
+    EXPECT_EQ(b.round, a.round);
+    std::vector<std::pair<std::int64_t, double>> la, lb;
+    for (const RunRow& r : store.point_runs(a.id)) la.push_back({r.id, r.watched_to});
+    for (const RunRow& r : store.point_runs(b.id)) lb.push_back({r.id, r.watched_to});
+    EXPECT_EQ(la, lb) << "the same runs, each watched as long";
 }
 
 TEST(DaemonContinuation, SameRunsAndHorizonsWhateverTheWorkersOrderAndKills) {

@@ -258,6 +258,7 @@ TEST(Store, Version1StoreIsMigrated) {
                                "ALTER TABLE points DROP COLUMN F_ex_rho; ALTER TABLE points DROP COLUMN lo_rho;"
                                "ALTER TABLE points DROP COLUMN hi_rho; ALTER TABLE points DROP COLUMN disagreeing;"
                                "ALTER TABLE runs DROP COLUMN horizon; ALTER TABLE runs DROP COLUMN continued_from;"
+                               "ALTER TABLE point_runs DROP COLUMN horizon;"
                                "PRAGMA user_version = 1;",
                                nullptr, nullptr, nullptr),
                   SQLITE_OK);
@@ -384,7 +385,8 @@ TEST(Store, SchemaTwoIsMigratedWithTheRhoVerdictsAsTheSecondOpinion) {
               "ALTER TABLE runs DROP COLUMN t_decided_rho", "ALTER TABLE points DROP COLUMN F_ex_rho",
               "ALTER TABLE points DROP COLUMN lo_rho", "ALTER TABLE points DROP COLUMN hi_rho",
               "ALTER TABLE points DROP COLUMN disagreeing", "ALTER TABLE runs DROP COLUMN horizon",
-              "ALTER TABLE runs DROP COLUMN continued_from", "PRAGMA user_version = 2"})
+              "ALTER TABLE runs DROP COLUMN continued_from", "ALTER TABLE point_runs DROP COLUMN horizon",
+              "PRAGMA user_version = 2"})
             ASSERT_EQ(sqlite3_exec(d, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql << ": " << sqlite3_errmsg(d);
         sqlite3_close(d);
     }
@@ -410,11 +412,11 @@ TEST(Store, SchemaThreeIsMigratedAndUndecidedRunsAreContinuedInPlace) {
     // A version-3 store: today's file without the continuation columns. Its runs ran to their
     // scene's t_max (horizon unknown: 0) and were never continued.
     const std::string db = temp_path("h.db");
-    std::int64_t undecided = 0, arrested = 0;
+    std::int64_t undecided = 0, arrested = 0, pid = 0;
     {
         Store s(db);
         const std::int64_t id = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
-        const std::int64_t pid = s.points(id)[0].id;
+        pid = s.points(id)[0].id;
         const auto ids = s.add_runs(pid, 1, {request(1.0, 1), request(1.1, 2)}, "test");
         undecided = ids[0];
         arrested = ids[1];
@@ -432,22 +434,24 @@ TEST(Store, SchemaThreeIsMigratedAndUndecidedRunsAreContinuedInPlace) {
         sqlite3* d = nullptr;
         ASSERT_EQ(sqlite3_open(db.c_str(), &d), SQLITE_OK);
         for (const char* sql : {"ALTER TABLE runs DROP COLUMN horizon", "ALTER TABLE runs DROP COLUMN continued_from",
-                                "PRAGMA user_version = 3"})
+                                "ALTER TABLE point_runs DROP COLUMN horizon", "PRAGMA user_version = 3"})
             ASSERT_EQ(sqlite3_exec(d, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql << ": " << sqlite3_errmsg(d);
         sqlite3_close(d);
     }
     Store s(db);
     EXPECT_EQ(s.run(undecided)->horizon, 0) << "unknown: the scene's t_max";
     EXPECT_EQ(s.run(undecided)->continued_from, "");
-    // Continued: back to the queue with its new horizon, the old one (its t_end, as none was
-    // stored) recorded; the decided run is left alone.
-    EXPECT_EQ(s.continue_runs({{undecided, 200}, {arrested, 200}}), 1);
+    EXPECT_EQ(s.point_runs(pid).at(0).watched_to, 0) << "links of old stores: the scene's t_max";
+    // Continued: back to the queue with its new horizon, what it was at the old one (its t_end,
+    // as none was stored) recorded; the link watches it to 200; the decided run is left alone.
+    EXPECT_EQ(s.watch_runs(pid, {{undecided, 200}, {arrested, 200}}), 1);
     auto u = s.run(undecided);
     EXPECT_EQ(u->status, "queued");
     EXPECT_EQ(u->horizon, 200);
-    EXPECT_EQ(u->continued_from, "[100]");
+    EXPECT_EQ(u->continued_from, R"([{"T":100,"events":0,"cpu_s":0}])");
     EXPECT_EQ(s.run(arrested)->status, "done");
     EXPECT_EQ(s.run(arrested)->continued_from, "");
+    for (const RunRow& r : s.point_runs(pid)) EXPECT_EQ(r.watched_to, 200) << "run " << r.id;
     // Done again at 200, still undecided, continued to 400: the list grows; the id stays.
     ASSERT_TRUE(s.mark_run_started(undecided, "", ""));
     RunResult r;
@@ -455,12 +459,24 @@ TEST(Store, SchemaThreeIsMigratedAndUndecidedRunsAreContinuedInPlace) {
     r.stop_reason = "t_max";
     r.t_end = 200;
     r.horizon = 200;
+    r.events = 7;
+    r.cpu_s = 0.5;
     s.mark_run_done(undecided, r);
-    EXPECT_EQ(s.continue_runs({{undecided, 400}}), 1);
+    EXPECT_EQ(s.watch_runs(pid, {{undecided, 400}}), 1);
     u = s.run(undecided);
     EXPECT_EQ(u->horizon, 400);
-    EXPECT_EQ(u->continued_from, "[100,200]");
-    EXPECT_EQ(s.continue_runs({{undecided, 800}}), 0) << "a queued run is not continued";
+    EXPECT_EQ(u->continued_from, R"([{"T":100,"events":0,"cpu_s":0},{"T":200,"events":7,"cpu_s":0.5}])");
+    EXPECT_EQ(s.watch_runs(pid, {{undecided, 800}}), 0) << "a queued run is not continued";
+    // Another point watching a run already run to 400 only moves its link.
+    RunResult done400 = r;
+    done400.horizon = 400;
+    ASSERT_TRUE(s.mark_run_started(undecided, "", ""));
+    s.mark_run_done(undecided, done400);
+    const std::int64_t other = s.points(s.insert_study(spec_of(kTwoPoints), kTwoPoints)).at(0).id;
+    s.add_runs(other, 1, {request(1.0, 1)}, "test");
+    EXPECT_EQ(s.watch_runs(other, {{undecided, 400}}), 0);
+    EXPECT_EQ(s.run(undecided)->status, "done");
+    EXPECT_EQ(s.point_runs(other).at(0).watched_to, 400);
     std::remove(db.c_str());
 }
 
