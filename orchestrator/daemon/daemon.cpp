@@ -14,6 +14,8 @@
 #include <sstream>
 
 #include "orchestrator/measure/estimator.hpp"
+#include "orchestrator/measure/horizons.hpp"
+#include "orchestrator/views/run_fates.hpp"
 #include "orchestrator/spec/point_json.hpp"
 #include "orchestrator/run/run_contract.hpp"
 #include "orchestrator/spec/scene_json.hpp"
@@ -45,6 +47,42 @@ Outcome outcome_from(const std::string& s) {
     if (s == "flowing") return Outcome::Flowing;
     if (s == "arrested") return Outcome::Arrested;
     return Outcome::Undecided;
+}
+
+// The point's done runs undecided at the horizon it watches them to, short of its t_max_long,
+// in canonical order (F, seed), as the estimator's options: the chance of a verdict by the next
+// horizon (twice the last, at most t_max_long) and the events it costs at the run's own rate,
+// both as the point sees its runs (so the same for a run another point has already run further,
+// which then costs nothing here). A run without its checkpoint (an imported one) is computed
+// from its start to the new horizon: the same trajectory. `ids` gets (run, horizon).
+std::vector<ContinuationOption> continuation_options(const PointSpec& ps, const std::vector<RunRow>& runs,
+                                                     std::vector<std::pair<std::int64_t, double>>& ids) {
+    std::vector<ContinuationOption> out;
+    const double t_max = ps.scene.t_max;
+    if (!(ps.t_max_long > t_max)) return out;
+    std::vector<const RunRow*> done;
+    for (const RunRow& r : runs)
+        if (r.status == "done") done.push_back(&r);
+    std::vector<RunRow> done_rows;
+    for (const RunRow* r : done) done_rows.push_back(*r);
+    const std::vector<RunFate> fates = run_fates(done_rows, t_max);  // one per done run, in order
+    std::vector<std::size_t> cand;
+    for (std::size_t i = 0; i < fates.size(); ++i)
+        if (fates[i].outcome == Outcome::Undecided && fates[i].horizon < ps.t_max_long * (1 - 1e-9)) cand.push_back(i);
+    if (cand.empty()) return out;
+    std::sort(cand.begin(), cand.end(), [&](std::size_t a, std::size_t b) {
+        return fates[a].F != fates[b].F ? fates[a].F < fates[b].F : fates[a].seed < fates[b].seed;
+    });
+    const double per_doubling = doubling_decide_probability(fates, t_max);
+    for (std::size_t i : cand) {
+        const RunFate& f = fates[i];
+        const double T1 = f.horizon;
+        const double T2 = std::min(2 * T1, ps.t_max_long);
+        const double rate = f.events / (f.t_end > 0 ? f.t_end : T1);
+        out.push_back({f.F, decide_probability(per_doubling, T1, T2), rate * (T2 - T1)});
+        ids.emplace_back(done[i]->id, T2);
+    }
+    return out;
 }
 
 }  // namespace
@@ -147,9 +185,15 @@ void Daemon::advance(const PointRow& p) {
     const RunRow* failed = nullptr;
     for (const RunRow& r : runs) {
         if (r.status == "done") {
-            trials.push_back({r.F, r.seed, outcome_from(r.outcome), r.cpu_s, static_cast<double>(r.events)});
-            trials_rho.push_back({r.F, r.seed, outcome_from(r.outcome_rho), r.cpu_s, static_cast<double>(r.events)});
-            if (!r.outcome_rho.empty() && r.outcome_rho != r.outcome) ++disagreeing;
+            // As this point sees it: at the horizon it watches the run to (a run continued
+            // further for another point is what it was then), so a point's rounds never depend
+            // on what other points asked of a shared run.
+            const RunFate f = run_fates({r}, ps.scene.t_max).at(0);
+            const bool cut = f.horizon < (r.horizon > 0 ? r.horizon : ps.scene.t_max);
+            const std::string rho = cut && !(r.t_decided_rho <= f.horizon) ? "undecided" : r.outcome_rho;
+            trials.push_back({r.F, r.seed, f.outcome, f.cpu_s, f.events});
+            trials_rho.push_back({r.F, r.seed, outcome_from(rho), f.cpu_s, f.events});
+            if (!rho.empty() && rho != to_string(f.outcome)) ++disagreeing;
         }
         else if (r.status == "failed") failed = failed ? failed : &r;
         else open = true;
@@ -205,8 +249,13 @@ void Daemon::advance(const PointRow& p) {
                      est.F_ex, est.lo, est.hi, est.runs, est.stop_reason);
         return;
     }
-    const std::vector<Proposal> props = propose(ps.settings, ps.scene.seed, trials, {}, std::max(1, ps.batch));
-    if (props.empty()) {
+    // A round: new runs and continuations of undecided runs, chosen together by the estimator
+    // from the finished runs in canonical order (so a round does not depend on timing either).
+    std::vector<std::pair<std::int64_t, double>> continuable;  // run id, next horizon
+    const std::vector<ContinuationOption> options = continuation_options(ps, runs, continuable);
+    const RoundPlan plan = plan_round(ps.settings, ps.scene.seed, trials, options, std::max(1, ps.batch));
+    const std::vector<Proposal>& props = plan.new_runs;
+    if (props.empty() && plan.continued.empty()) {
         u.status = "failed";
         u.stop_reason = "estimator";
         u.message = "the estimator proposed no run although the estimate is not done";
@@ -228,8 +277,16 @@ void Daemon::advance(const PointRow& p) {
         r.seed = q.seed;
         req.push_back(std::move(r));
     }
-    store_.update_point(p.id, u);
-    store_.add_runs(p.id, p.round + 1, req, opt_.engine_version);
+    std::vector<std::pair<std::int64_t, double>> continued;
+    for (int i : plan.continued) continued.push_back(continuable[static_cast<std::size_t>(i)]);
+    // One transaction: a daemon killed here finds either the old round or the whole new one.
+    store_.transaction([&] {
+        store_.update_point(p.id, u);
+        if (!continued.empty()) store_.watch_runs(p.id, continued);
+        store_.add_runs(p.id, p.round + 1, req, opt_.engine_version);
+    });
+    for (const auto& [id, T] : continued)
+        spdlog::info("point {}: run {} undecided, continued to t = {:.6g}", p.id, id, T);
     dirty_.insert(p.id);  // a reused run may already be done
 }
 
@@ -241,6 +298,8 @@ void Daemon::start(const RunRow& r) {
     j.run_id = r.id;
     j.dir = r.dir;
     j.resume = file_exists(r.dir + "/checkpoint.bin");
+    // A continued run goes on to its new horizon (from its checkpoint: the same trajectory).
+    if (!r.continued_from.empty() && r.horizon > 0) j.t_max = r.horizon;
     j.timeout_s = opt_.run_timeout_s;
     j.label = "r" + std::to_string(r.id);
     // Recorded as running before it starts: a daemon that dies in between finds a run to
@@ -252,7 +311,8 @@ void Daemon::start(const RunRow& r) {
     }
     exec_.start(j);
     in_flight_.insert(r.id);
-    spdlog::info("run {} F = {:.5g} started{}", r.id, r.F, j.resume ? " (resumed from its checkpoint)" : "");
+    spdlog::info("run {} F = {:.5g} started{}{}", r.id, r.F, j.resume ? " (resumed from its checkpoint)" : "",
+                 j.t_max > 0 ? " to t = " + std::to_string(j.t_max) : std::string());
 }
 
 bool Daemon::tick() {

@@ -76,6 +76,13 @@ struct RunRow {
     std::string summary_json, series_json;  // series_json only when asked for
     double created_at = 0, started_at = 0, finished_at = 0;
     int round = -1;                         // in the context of a point; -1 otherwise
+    // Continuation: the horizon it was (or is being) run to (0: its scene's t_max) and what it
+    // was at the earlier horizons it was continued from, a JSON array of {"T", "events",
+    // "cpu_s"} ("" when never continued); in a point's list, how long that point watches it
+    // (watched_to; 0: its scene's t_max; -1 outside a point).
+    double horizon = 0;
+    std::string continued_from;
+    double watched_to = -1;
 };
 
 struct EventRow {
@@ -95,6 +102,7 @@ struct RunResult {
     double t_decided = 0, t_end = 0, cpu_s = 0, wall_s = 0;
     std::uint64_t events = 0;
     std::string host, summary_json, series_json;
+    double horizon = 0;  // the t_max the run went to (result.json's run.t_max; 0: not known)
 };
 
 // The estimate of a point as the daemon records it.
@@ -127,7 +135,7 @@ public:
     Store(const Store&) = delete;
     Store& operator=(const Store&) = delete;
 
-    static constexpr int kSchemaVersion = 3;
+    static constexpr int kSchemaVersion = 4;
     const std::string& path() const { return path_; }
     // Directory under which run directories are made: PATH.runs/ beside the database.
     std::string runs_dir() const { return path_ + ".runs"; }
@@ -169,6 +177,12 @@ public:
     // fair share (runs given so far per unit of priority), then point order.
     std::vector<RunRow> runnable_runs(int limit);
     std::vector<RunRow> runs_with_status(const std::string& status);
+    // The point watches each run to a longer horizon: the link's horizon is set, and a done run
+    // undecided at a shorter horizon than that goes back to the queue to be continued (same
+    // run), what it was at its old horizon appended to continued_from; a run already run that
+    // far (for another point) is left as it is. One transaction (join it with add_runs in an
+    // outer transaction() to make a round in one); returns the runs queued again.
+    int watch_runs(std::int64_t point_id, const std::vector<std::pair<std::int64_t, double>>& run_horizons);
     // False, and nothing written, when the run is no longer queued (an import completed it).
     bool mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host);
     void mark_run_done(std::int64_t run_id, const RunResult& r);
