@@ -328,11 +328,19 @@ HttpResponse post_import(Context& ctx, const HttpRequest& req, const Params&) {
 // ---------------------------------------------------------------------------------------
 // Studies, points, runs
 
-HttpResponse list_studies(Context& ctx, const HttpRequest&, const Params&) {
-    return json_response(200, with_read(ctx, [](Store& s) {
+// Every study, or with ?limit= a page of them after the id ?after= (oldest first); "next" is
+// the after= of the following page, null on the last one.
+HttpResponse list_studies(Context& ctx, const HttpRequest& req, const Params&) {
+    const long long after = int_param(req, "after", 0, 0, 999999999999999999LL);
+    const int limit = req.param("limit") ? static_cast<int>(int_param(req, "limit", 100, 1, 1000)) : 0;
+    return json_response(200, with_read(ctx, [&](Store& s) {
         json list = json::array();
-        for (const StudyRow& st : s.studies()) list.push_back(study_summary(st));
-        return json{{"studies", std::move(list)}};
+        const std::vector<StudyRow> rows = limit > 0 ? s.studies(after, limit + 1) : s.studies(after, -1);
+        const bool more = limit > 0 && static_cast<int>(rows.size()) > limit;
+        for (std::size_t i = 0; i < rows.size() && (limit == 0 || static_cast<int>(i) < limit); ++i)
+            list.push_back(study_summary(rows[i]));
+        json next = more ? json(rows[static_cast<std::size_t>(limit) - 1].id) : json(nullptr);
+        return json{{"studies", std::move(list)}, {"next", std::move(next)}};
     }));
 }
 

@@ -117,3 +117,10 @@ set_tests_properties(archive PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 # systemd unit would, the smoke study through it, SIGTERM and resume, the man page.
 add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/package_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(package PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
+
+# Benchmark of the scheduler (tests/service/scheduler_bench.cpp): 10,000 queued points, 2 busy
+# workers (fake jobs of 2 s), the scheduler's CPU, the paginated list's latency, a new study's
+# first start. Not a test (no ctest entry): its figures are recorded in the README.
+add_executable(scheduler_bench service/scheduler_bench.cpp)
+target_link_libraries(scheduler_bench PRIVATE wetsweep_server PkgConfig::HTTPLIB)
+target_include_directories(scheduler_bench PRIVATE ${CMAKE_SOURCE_DIR})

@@ -273,10 +273,30 @@ bool Daemon::tick() {
             store_.mark_run_canceled(r.id, "no point wants it any more");
         }
     }
-    std::vector<PointRow> points = store_.active_points();
+    // What a pass looks at is what changed (its cost must not grow with what exists): after a
+    // start or an import every active point; otherwise the points whose runs ended or were
+    // added (dirty_) and those of the studies submitted since the last pass. A point's estimate
+    // only changes when its runs do, so nothing else needs reading.
+    const std::int64_t newest = store_.max_study_id();
+    std::vector<PointRow> points;
+    std::set<std::int64_t> todo;
+    todo.swap(dirty_);  // advance() marks points for the next pass
+    if (all_dirty_) {
+        points = store_.active_points();
+    } else {
+        if (newest > last_study_id_) points = store_.active_points_of_studies(last_study_id_, newest);
+        for (std::int64_t id : todo)
+            if (auto p = store_.active_point(id)) points.push_back(std::move(*p));
+        // The order of an all-points pass (study, point), so the runs get the same ids.
+        std::sort(points.begin(), points.end(), [](const PointRow& a, const PointRow& b) {
+            return a.study_id != b.study_id ? a.study_id < b.study_id : a.idx < b.idx;
+        });
+        points.erase(std::unique(points.begin(), points.end(),
+                                 [](const PointRow& a, const PointRow& b) { return a.id == b.id; }),
+                     points.end());
+    }
+    last_study_id_ = std::max(last_study_id_, newest);
     for (const PointRow& p : points) {
-        if (!all_dirty_ && !dirty_.count(p.id) && p.round > 0) continue;
-        dirty_.erase(p.id);
         try {
             advance(p);
         } catch (const std::exception& e) {  // a damaged row fails its point, not the daemon
@@ -290,10 +310,15 @@ bool Daemon::tick() {
         }
         changed = true;
     }
+    const bool looked_at_all = all_dirty_;
     all_dirty_ = false;
+    // The queue is read again only when something changed, or when the last look filled every
+    // free worker (more may be waiting).
     const int free = exec_.capacity() - static_cast<int>(in_flight_.size());
-    if (free > 0) {
-        for (const RunRow& r : store_.runnable_runs(free)) {
+    if (free > 0 && (changed || runnable_stale_ || looked_at_all)) {
+        const std::vector<RunRow> runnable = store_.runnable_runs(free);
+        runnable_stale_ = static_cast<int>(runnable.size()) == free;
+        for (const RunRow& r : runnable) {
             try {
                 start(r);
             } catch (const std::exception& e) {
@@ -304,6 +329,7 @@ bool Daemon::tick() {
             changed = true;
         }
     }
+    if (!changed && !looked_at_all) return false;
     int queued = 0;
     for (const auto& [status, n] : store_.run_counts())
         if (status == "queued") queued = n;

@@ -77,6 +77,8 @@ private:
     std::set<std::int64_t> canceling_;    // of those, asked to stop
     std::set<std::int64_t> dirty_;        // points to look at in the next pass
     bool all_dirty_ = true;
+    std::int64_t last_study_id_ = 0;      // the newest study seen: those after it are new
+    bool runnable_stale_ = true;          // runs may have become startable since the last look
     std::map<std::int64_t, PointSpec> specs_;  // parsed point_json, by point id
     ImportWatch imports_;                      // an import makes every point worth a look
 };

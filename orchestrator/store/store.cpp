@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <unordered_set>
 
 #include "orchestrator/spec/point_json.hpp"
 #include "schema_sql.hpp"
@@ -394,6 +395,17 @@ std::vector<StudyRow> Store::studies() {
     return out;
 }
 
+std::vector<StudyRow> Store::studies(std::int64_t after_id, int limit) {
+    static const std::string sql = std::string(kStudySelect) + "WHERE s.id > ? ORDER BY s.id LIMIT ?";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(after_id)(limit);
+    std::vector<StudyRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_study(st));
+    for (StudyRow& s : out) fill_progress(s);
+    return out;
+}
+
 std::optional<StudyRow> Store::study(std::int64_t id) {
     static const std::string sql = std::string(kStudySelect) + "WHERE s.id=?";
     sqlite3_stmt* st = prepare(sql.c_str());
@@ -486,6 +498,37 @@ std::vector<PointRow> Store::active_points() {
     std::vector<PointRow> out;
     while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_point(st));
     return out;
+}
+
+std::int64_t Store::max_study_id() {
+    sqlite3_stmt* st = prepare("SELECT IFNULL(max(id), 0) FROM studies");
+    Reset r{st};
+    return sqlite3_step(st) == SQLITE_ROW ? col_int(st, 0) : 0;
+}
+
+std::vector<PointRow> Store::active_points_of_studies(std::int64_t after, std::int64_t upto) {
+    static const std::string sql = std::string("SELECT ") + kPointCols +
+                                   " FROM points WHERE study_id > ? AND study_id <= ? AND status IN ('queued','running') AND EXISTS "
+                                   "(SELECT 1 FROM studies s WHERE s.id=points.study_id AND s.status IN "
+                                   "('queued','running')) ORDER BY study_id, idx";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(after)(upto);
+    std::vector<PointRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_point(st));
+    return out;
+}
+
+std::optional<PointRow> Store::active_point(std::int64_t point_id) {
+    static const std::string sql = std::string("SELECT ") + kPointCols +
+                                   " FROM points WHERE id=? AND status IN ('queued','running') AND EXISTS "
+                                   "(SELECT 1 FROM studies s WHERE s.id=points.study_id AND s.status IN "
+                                   "('queued','running'))";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(point_id);
+    if (sqlite3_step(st) != SQLITE_ROW) return std::nullopt;
+    return read_point(st);
 }
 
 std::vector<RunRow> Store::point_runs(std::int64_t point_id) {
@@ -656,25 +699,29 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
     // finished) per unit of priority goes first (ties: the older study); within a study,
     // points in order, runs by id. Counting only the runs running now would starve the
     // younger studies whenever there are fewer workers than studies (ties go to the older).
-    static const std::string sql = std::string("SELECT ") + kRunCols +
-        ", s.id, s.priority, p.idx FROM runs r "
+    // The candidates are read as ids only, at most `limit` per study (no study can be given
+    // more), and only the chosen runs' rows are read: with 10,000 queued points this is a scan
+    // of integers, not of every queued run's scene.
+    if (limit <= 0) return {};
+    sqlite3_stmt* st = prepare(
+        "SELECT r.id, s.id, s.priority FROM runs r "
         "JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON p.id=pr.point_id JOIN studies s ON s.id=p.study_id "
         "WHERE r.status='queued' AND p.status IN ('queued','running') AND s.status IN ('queued','running') "
-        "ORDER BY s.id, p.idx, r.id";
-    sqlite3_stmt* st = prepare(sql.c_str());
+        "ORDER BY s.id, p.idx, r.id");
     Reset r{st};
     struct Candidate {
-        RunRow run;
-        std::int64_t study;
+        std::int64_t run, study;
         int priority;
     };
     std::vector<Candidate> cand;
+    std::unordered_set<std::int64_t> seen;  // a run wanted by two points appears twice
+    std::map<std::int64_t, int> per_study;
     std::map<std::int64_t, int> running;  // study -> runs given to it so far
     while (sqlite3_step(st) == SQLITE_ROW) {
-        Candidate c{read_run(st), col_int(st, kRunColCount), static_cast<int>(col_int(st, kRunColCount + 1))};
-        bool dup = false;  // a run wanted by two points appears twice
-        for (const auto& o : cand) dup = dup || o.run.id == c.run.id;
-        if (!dup) cand.push_back(std::move(c));
+        const Candidate c{col_int(st, 0), col_int(st, 1), static_cast<int>(col_int(st, 2))};
+        if (!seen.insert(c.run).second) continue;
+        if (per_study[c.study]++ >= limit) continue;
+        cand.push_back(c);
     }
     if (cand.empty()) return {};
     {
@@ -700,7 +747,7 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
         if (best < 0) break;
         taken[static_cast<std::size_t>(best)] = true;
         running[cand[static_cast<std::size_t>(best)].study] += 1;
-        out.push_back(cand[static_cast<std::size_t>(best)].run);
+        if (auto row = run(cand[static_cast<std::size_t>(best)].run)) out.push_back(std::move(*row));
     }
     return out;
 }

@@ -143,6 +143,8 @@ public:
 
     // ---- reads ----
     std::vector<StudyRow> studies();
+    // A page of studies, oldest first: at most limit (> 0) of those with id > after_id.
+    std::vector<StudyRow> studies(std::int64_t after_id, int limit);
     std::optional<StudyRow> study(std::int64_t id);
     std::optional<StudyRow> study_named(const std::string& name);  // the oldest of that name
     std::vector<PointRow> points(std::int64_t study_id);
@@ -157,6 +159,11 @@ public:
     // ---- the daemon ----
     // Points of active studies that are not finished.
     std::vector<PointRow> active_points();
+    // The scheduler's reads of what changed: the newest study's id (0: none), the active points
+    // of the studies with after < id <= upto, and one point if it and its study are active.
+    std::int64_t max_study_id();
+    std::vector<PointRow> active_points_of_studies(std::int64_t after, std::int64_t upto);
+    std::optional<PointRow> active_point(std::int64_t point_id);
     // Creates (or finds, when an identical run exists) each requested run, links it to the
     // point in round `round`, and stores the point's new round; one transaction.
     std::vector<std::int64_t> add_runs(std::int64_t point_id, int round, const std::vector<RunRequest>& runs,

@@ -386,6 +386,20 @@ try:
     expect("DELETE a complete study", request("DELETE", f"/api/studies/{a}", "/api/studies/{id}")[0], 409)
 
     expect("GET studies", request("GET", "/api/studies", "/api/studies")[0], 200)
+    # Paginated: one study per page, walked by the next cursor, gives the whole list in order.
+    whole = [x["id"] for x in json.loads(request("GET", "/api/studies", "/api/studies")[2])["studies"]]
+    paged, after = [], 0
+    for _ in range(len(whole) + 1):
+        st, _, body = request("GET", f"/api/studies?limit=1&after={after}", "/api/studies")
+        expect("GET studies, one page", st, 200)
+        page = json.loads(body)
+        paged += [x["id"] for x in page["studies"]]
+        if page["next"] is None:
+            break
+        after = page["next"]
+    if len(whole) < 2 or paged != whole:
+        fail(f"GET studies page by page gave {paged}, the whole list {whole}")
+    expect("GET studies, limit 0", request("GET", "/api/studies?limit=0", "/api/studies")[0], 400)
     expect("GET study 0", request("GET", "/api/studies/0", "/api/studies/{id}")[0], 400)
     expect("GET unknown study", request("GET", "/api/studies/999999", "/api/studies/{id}")[0], 404)
     st, _, body = request("GET", f"/api/studies/{a}/points", "/api/studies/{id}/points")
