@@ -724,4 +724,26 @@ std::vector<Proposal> propose(const EstimatorSettings& settings, std::uint64_t p
     return out;
 }
 
+double expected_runs_to_go(const EstimatorSettings& settings, const Estimate& est) {
+    if (est.done) return 0;
+    const int decided = est.runs - est.undecided;
+    if (!est.bracketed || decided <= 0 || !(est.F_ex > 0) || !std::isfinite(est.hi) || !(settings.tolerance > 0))
+        return -1;
+    const double r = 0.5 * (est.hi - est.lo) / est.F_ex;
+    if (!(r >= 0)) return -1;
+    double more_decided = 0;
+    if (r > settings.tolerance) {
+        more_decided = settings.method == EstimatorMethod::Bisection
+                           ? std::ceil(std::log2(r / settings.tolerance))
+                           : decided * (std::pow(r / settings.tolerance, 0.75) - 1);
+    } else {
+        more_decided = 1;  // narrow enough, but not done: the next round decides
+    }
+    double more = std::ceil(more_decided * static_cast<double>(est.runs) / decided - 1e-6);  // not 1 more for a rounding error
+    if (settings.max_runs > 0) more = std::min(more, static_cast<double>(std::max(0, settings.max_runs - est.runs)));
+    if (settings.cpu_budget_s > 0 && est.cpu_s > 0 && est.runs > 0)
+        more = std::min(more, std::ceil(std::max(0.0, settings.cpu_budget_s - est.cpu_s) / (est.cpu_s / est.runs)));
+    return std::max(0.0, more);
+}
+
 }  // namespace wetsweep

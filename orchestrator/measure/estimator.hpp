@@ -203,5 +203,18 @@ Estimate estimate(const EstimatorSettings& settings, const std::vector<Trial>& t
 std::vector<Proposal> propose(const EstimatorSettings& settings, std::uint64_t point_seed,
                               const std::vector<Trial>& trials, const std::vector<Proposal>& pending, int k);
 
+// The runs a point is still expected to need before it stops (progress, issue 17), from what
+// the estimate knows: its interval, its tolerance, its limits. The rule (Adaptive): with n
+// decided runs and a relative half-width r, the point stops after n (r / tolerance)^0.75
+// decided runs in all, i.e. the interval narrows as n^(-4/3). That exponent is measured on
+// this estimator (EstimatorProgress test, synthetic points of w_rel 1.5-5%, tolerance 0.02 and
+// 0.1): the 1/sqrt(n) law of a fit with fixed design predicted 3 times the runs taken, since
+// the proposals move onto the step as it is found; with 0.75 the median of predicted / taken
+// is 0.9-1.2 anywhere between the bracket and the stop. Bisection halves its interval with
+// each decided run: log2(r / tolerance) more. Undecided runs are expected at the point's rate
+// so far (each decided run costs runs / decided runs), and max_runs and cpu_budget_s (at the
+// point's CPU per run so far) cap the answer. A done estimate needs 0; -1 while nothing is
+// known (no bracket yet: no interval to extrapolate).
+double expected_runs_to_go(const EstimatorSettings& settings, const Estimate& est);
 
 }  // namespace wetsweep

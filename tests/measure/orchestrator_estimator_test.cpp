@@ -834,3 +834,85 @@ TEST(EstimatorSpeed, CallsStayFastAtTwoHundredRuns) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------- progress (runs to go)
+
+// The expected runs to go, replayed along simulated points: at a moment of each point's run
+// (a given fraction of the way from its bracket to its stop), runs so far +
+// expected_runs_to_go against the runs it really took. The rule is an extrapolation, so only
+// its typical error (the median ratio) is bounded.
+TEST(EstimatorProgress, ExpectedRunsToGoTrackTheRunsTakenOnSimulatedPoints) {
+    struct Case {
+        EstimatorMethod method;
+        double tolerance, at;
+    };
+    for (const Case c : {Case{EstimatorMethod::Adaptive, 0.02, 0.25}, Case{EstimatorMethod::Adaptive, 0.02, 0.75},
+                         Case{EstimatorMethod::Adaptive, 0.1, 0.5}, Case{EstimatorMethod::Bisection, 0.05, 0.5}}) {
+        EstimatorSettings s = settings_for(c.method);
+        s.tolerance = c.tolerance;
+        std::vector<double> ratio;
+        for (int i = 0; i < 40; ++i) {
+            Truth t;
+            t.F_ex = random_F_ex(3000 + i);
+            t.w_rel = c.method == EstimatorMethod::Bisection ? 0 : std::exp(std::log(0.015) + uniform01(3500 + i) * std::log(0.05 / 0.015));
+            const PointRun r = run_point(s, t, 91000 + i);
+            ASSERT_TRUE(r.est.done);
+            int first = -1;  // trials at the first bracketed estimate
+            for (std::size_t n = 1; n <= r.trials.size() && first < 0; ++n)
+                if (estimate(s, {r.trials.begin(), r.trials.begin() + static_cast<long>(n)}).bracketed) first = static_cast<int>(n);
+            ASSERT_GT(first, 0);
+            const int total = static_cast<int>(r.trials.size());
+            const int at = first + static_cast<int>(c.at * (total - first));
+            if (at >= total) continue;  // stopped right at the bracket: nothing to predict
+            const Estimate mid = estimate(s, {r.trials.begin(), r.trials.begin() + at});
+            const double to_go = expected_runs_to_go(s, mid);
+            ASSERT_GE(to_go, 0) << "bracketed, so an estimate is known";
+            ratio.push_back((at + to_go) / total);
+        }
+        std::sort(ratio.begin(), ratio.end());
+        ASSERT_GE(ratio.size(), 15u);
+        const double median = ratio[ratio.size() / 2], q10 = ratio[ratio.size() / 10], q90 = ratio[ratio.size() * 9 / 10];
+        std::printf("[ progress ] %s, tolerance %.2f, %.0f%% of the way: predicted / taken runs, median %.2f, 10%% %.2f, "
+                    "90%% %.2f (%zu points)\n",
+                    c.method == EstimatorMethod::Adaptive ? "adaptive" : "bisection", c.tolerance, 100 * c.at, median, q10,
+                    q90, ratio.size());
+        EXPECT_GT(median, 0.75);
+        EXPECT_LT(median, 1.33);
+    }
+}
+
+TEST(EstimatorProgress, TheRuleAtItsEdges) {
+    EstimatorSettings s = settings_for(EstimatorMethod::Adaptive);
+    s.tolerance = 0.02;
+    s.max_runs = 200;
+    Estimate e;
+    e.runs = 6;
+    e.flowing = 3;
+    e.arrested = 3;
+    EXPECT_EQ(expected_runs_to_go(s, e), -1) << "no bracket: nothing to extrapolate";
+    e.bracketed = true;
+    e.F_ex = 1;
+    e.lo = 0.68;
+    e.hi = 1.32;  // half-width 0.32 = 16 tolerances: 16^0.75 = 8 times the decided runs in all
+    EXPECT_EQ(expected_runs_to_go(s, e), 42);
+    e.runs = 8;
+    e.undecided = 2;  // a quarter undecided: 42 decided runs more cost 56 runs
+    EXPECT_EQ(expected_runs_to_go(s, e), 56);
+    s.max_runs = 20;
+    EXPECT_EQ(expected_runs_to_go(s, e), 12) << "capped by max_runs";
+    s.max_runs = 200;
+    s.cpu_budget_s = 100;
+    e.cpu_s = 80;  // 10 CPU s per run: 2 more runs in the budget
+    EXPECT_EQ(expected_runs_to_go(s, e), 2);
+    e.done = true;
+    EXPECT_EQ(expected_runs_to_go(s, e), 0);
+    EstimatorSettings b = settings_for(EstimatorMethod::Bisection);
+    b.tolerance = 0.01;
+    Estimate eb;
+    eb.bracketed = true;
+    eb.runs = 5;
+    eb.F_ex = 1;
+    eb.lo = 0.9;
+    eb.hi = 1.1;  // half-width 0.1: 10 tolerances, ceil(log2 10) = 4 halvings
+    EXPECT_EQ(expected_runs_to_go(b, eb), 4);
+}
