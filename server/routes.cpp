@@ -337,8 +337,9 @@ HttpResponse list_studies(Context& ctx, const HttpRequest& req, const Params&) {
         json list = json::array();
         const std::vector<StudyRow> rows = limit > 0 ? s.studies(after, limit + 1) : s.studies(after, -1);
         const bool more = limit > 0 && static_cast<int>(rows.size()) > limit;
+        const int workers = ctx.daemon_gauges().workers;
         for (std::size_t i = 0; i < rows.size() && (limit == 0 || static_cast<int>(i) < limit); ++i)
-            list.push_back(study_summary(rows[i]));
+            list.push_back(study_summary(rows[i], workers));
         json next = more ? json(rows[static_cast<std::size_t>(limit) - 1].id) : json(nullptr);
         return json{{"studies", std::move(list)}, {"next", std::move(next)}};
     }));
@@ -346,7 +347,8 @@ HttpResponse list_studies(Context& ctx, const HttpRequest& req, const Params&) {
 
 HttpResponse get_study(Context& ctx, const HttpRequest&, const Params& p) {
     const std::int64_t id = parse_id(p.at("id"), "id", "study");
-    return json_response(200, with_read(ctx, [&](Store& s) { return study_detail(need_study(s, id)); }));
+    const int workers = ctx.daemon_gauges().workers;
+    return json_response(200, with_read(ctx, [&](Store& s) { return study_detail(need_study(s, id), workers); }));
 }
 
 HttpResponse delete_study(Context& ctx, const HttpRequest&, const Params& p) {
@@ -360,7 +362,7 @@ HttpResponse delete_study(Context& ctx, const HttpRequest&, const Params& p) {
                 fail(409, "conflict",
                      "study " + std::to_string(id) + " is already " + st.status + ": there is nothing to cancel");
             if (st.status != "canceled") w.cancel_study(id, "canceled through the API");
-            out = study_detail(need_study(w, id));
+            out = study_detail(need_study(w, id), ctx.daemon_gauges().workers);
         });
     });
     return json_response(202, out);

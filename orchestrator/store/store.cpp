@@ -9,6 +9,7 @@
 #include <map>
 #include <unordered_set>
 
+#include "orchestrator/measure/estimator.hpp"
 #include "orchestrator/spec/point_json.hpp"
 #include "schema_sql.hpp"
 
@@ -433,17 +434,54 @@ std::optional<StudyRow> Store::study_named(const std::string& name) {
 void Store::fill_progress(StudyRow& s) {
     Progress& p = s.progress;
     p = Progress{};
+    // Per point: its status and estimate, for the counts and for the runs still expected.
+    int known = 0, unknown_runs_sum = 0, unknown = 0, runs_sum = 0;
+    double known_total = 0, to_go = 0;
     {
-        sqlite3_stmt* st = prepare("SELECT status, count(*) FROM points WHERE study_id=? GROUP BY status");
+        sqlite3_stmt* st = prepare(
+            "SELECT id, status, bracketed, F_ex, lo, hi, runs, undecided, cpu_s, point_json FROM points WHERE study_id=?");
         Reset r{st};
         Binder{st}(s.id);
         while (sqlite3_step(st) == SQLITE_ROW) {
-            const std::string status = col_text(st, 0);
-            const int n = static_cast<int>(col_int(st, 1));
-            p.points_total += n;
-            if (status == "complete" || status == "failed") p.points_done += n;
-            if (status == "failed") p.points_failed += n;
-            if (status == "running") p.points_running += n;
+            const std::string status = col_text(st, 1);
+            p.points_total += 1;
+            if (status == "complete" || status == "failed") p.points_done += 1;
+            if (status == "failed") p.points_failed += 1;
+            if (status == "running") p.points_running += 1;
+            Estimate e;
+            e.runs = static_cast<int>(col_int(st, 6));
+            runs_sum += e.runs;
+            if (is_terminal(status)) {
+                ++known;
+                known_total += e.runs;
+                continue;
+            }
+            const std::int64_t id = col_int(st, 0);
+            auto it = settings_.find(id);
+            if (it == settings_.end()) {
+                EstimatorSettings es;
+                try {
+                    es = point_spec_from_json(col_text(st, 9)).settings;
+                } catch (const std::exception&) {
+                    es.tolerance = 0;  // a damaged row: no estimate for it
+                }
+                it = settings_.emplace(id, es).first;
+            }
+            e.bracketed = col_int(st, 2) != 0;
+            e.F_ex = col_double(st, 3);
+            e.lo = col_double(st, 4);
+            e.hi = col_double(st, 5, std::numeric_limits<double>::infinity());
+            e.undecided = static_cast<int>(col_int(st, 7));
+            e.cpu_s = col_double(st, 8, 0);
+            const double more = expected_runs_to_go(it->second, e);
+            if (more >= 0) {
+                ++known;
+                known_total += e.runs + more;
+                to_go += more;
+            } else {
+                ++unknown;
+                unknown_runs_sum += e.runs;
+            }
         }
     }
     {
@@ -463,11 +501,22 @@ void Store::fill_progress(StudyRow& s) {
             if (status == "done" || status == "failed") p.cpu_s += cpu;
         }
     }
-    // Remaining: the finished points' mean cost times the points to go; before any point has
-    // finished, nothing honest can be said.
-    const int to_go = p.points_total - p.points_done;
-    if (is_terminal(s.status)) p.remaining_s = 0;
-    else if (p.points_done > 0) p.remaining_s = p.cpu_s / p.points_done * to_go;
+    // To go: the estimator's expectation at every point that has an interval (0 at a finished
+    // one); a point without one yet is expected to take the mean of the points that do. While
+    // no point has an interval and none has finished, nothing honest can be said.
+    if (is_terminal(s.status)) {
+        p.runs_expected = runs_sum;
+        p.runs_to_go = 0;
+        p.remaining_s = 0;
+        return;
+    }
+    if (known == 0) return;
+    const double mean_total = known_total / known;
+    to_go += std::max(0.0, mean_total * unknown - unknown_runs_sum);
+    p.runs_to_go = static_cast<int>(std::ceil(to_go - 1e-6));
+    p.runs_expected = runs_sum + p.runs_to_go;
+    const int finished = p.runs_done + p.runs_failed;
+    if (finished > 0) p.remaining_s = p.cpu_s / finished * p.runs_to_go;
 }
 
 std::vector<PointRow> Store::points(std::int64_t study_id) {

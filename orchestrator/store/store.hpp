@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -32,7 +33,11 @@ struct Progress {
     int points_total = 0, points_done = 0, points_failed = 0, points_running = 0;
     int runs_done = 0, runs_running = 0, runs_queued = 0, runs_failed = 0;
     double cpu_s = 0;           // CPU seconds of the study's finished runs (shared runs counted once per study)
-    double remaining_s = -1;    // estimated CPU seconds to go; < 0: no estimate yet
+    // What is still to come, from the estimator's expectation at each point
+    // (orchestrator/measure/estimator.hpp: expected_runs_to_go); < 0: no estimate yet.
+    int runs_expected = -1;     // runs of the points in all (done + to go)
+    int runs_to_go = -1;
+    double remaining_s = -1;    // estimated CPU seconds to go (runs to go x CPU per finished run)
 };
 
 struct StudyRow {
@@ -217,6 +222,7 @@ private:
     void check_and_migrate();
     void fill_progress(StudyRow& s);
     int depth_ = 0;  // nested transaction() calls join the outermost one
+    std::map<std::int64_t, EstimatorSettings> settings_;  // parsed from point_json, by point id (never change)
 
     std::string path_;
     bool read_only_ = false;

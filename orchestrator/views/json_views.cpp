@@ -1,5 +1,6 @@
 #include "orchestrator/views/json_views.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 
@@ -36,7 +37,11 @@ void put_time(json& j, const char* name, double t) {
     j[std::string(name) + "_unix"] = iso.empty() ? json(nullptr) : json(t);
 }
 
-json progress_json(const Progress& p) {
+// remaining_s: the CPU seconds to go spread over the workers the study can use (no more than
+// its runs to go), as if it had them to itself.
+json progress_json(const Progress& p, int workers) {
+    const int used = std::max(1, std::min(std::max(1, workers), p.runs_to_go));
+    auto known = [](double v) { return v >= 0 ? num_or_null(v) : json(nullptr); };
     return {{"points_total", p.points_total},
             {"points_done", p.points_done},
             {"points_failed", p.points_failed},
@@ -46,7 +51,11 @@ json progress_json(const Progress& p) {
             {"runs_queued", p.runs_queued},
             {"runs_failed", p.runs_failed},
             {"cpu_s", p.cpu_s},
-            {"remaining_s", p.remaining_s >= 0 ? num_or_null(p.remaining_s) : json(nullptr)},
+            {"runs_expected", p.runs_expected >= 0 ? json(p.runs_expected) : json(nullptr)},
+            {"runs_to_go", p.runs_to_go >= 0 ? json(p.runs_to_go) : json(nullptr)},
+            {"remaining_cpu_s", known(p.remaining_s)},
+            {"remaining_s", p.remaining_s >= 0 ? known(p.remaining_s / used) : json(nullptr)},
+            {"workers", used},
             {"fraction", p.points_total > 0 ? json(static_cast<double>(p.points_done) / p.points_total) : json(0.0)}};
 }
 
@@ -60,12 +69,12 @@ json study_links(std::int64_t id, bool all) {
     return {{"self", self}, {"points", self + "/points"}, {"fit", self + "/fit"}, {"export", self + "/export.csv"}};
 }
 
-json study_summary(const StudyRow& s) {
+json study_summary(const StudyRow& s, int workers) {
     json j = {{"id", s.id},
               {"name", s.name},
               {"status", s.status},
               {"priority", s.priority},
-              {"progress", progress_json(s.progress)}};
+              {"progress", progress_json(s.progress, workers)}};
     put_time(j, "created_at", s.created_at);
     put_time(j, "updated_at", s.updated_at);
     put_time(j, "finished_at", s.finished_at);
@@ -73,8 +82,8 @@ json study_summary(const StudyRow& s) {
     return j;
 }
 
-json study_detail(const StudyRow& s) {
-    json j = study_summary(s);
+json study_detail(const StudyRow& s, int workers) {
+    json j = study_summary(s, workers);
     json spec = parse_stored(s.spec_json);
     j["description"] = spec.is_object() && spec.contains("description") && spec["description"].is_string()
                            ? spec["description"]

@@ -22,8 +22,9 @@ json parse_stored(const std::string& text);
 std::string dump(const json& j);
 
 json study_links(std::int64_t id, bool all);
-json study_summary(const StudyRow& s);
-json study_detail(const StudyRow& s);
+// workers: the daemon's, for progress.remaining_s (wall-clock); 0 when not known (counted as 1).
+json study_summary(const StudyRow& s, int workers = 0);
+json study_detail(const StudyRow& s, int workers = 0);
 json point_view(const PointRow& p);
 // The point with its settings (point_json) and runs.
 json point_detail(const PointRow& p, const std::vector<RunRow>& runs);

@@ -86,6 +86,45 @@ TEST(Store, StudyAndPointsRoundTrip) {
     std::remove(db.c_str());
 }
 
+// Progress in runs: the estimator's expectation at each point with an interval, the mean of
+// those for a point without one, nothing at all while no point has an interval.
+TEST(Store, ProgressCountsTheRunsStillExpected) {
+    const std::string db = temp_path("progress.db");
+    Store s(db);
+    const char* text = R"({"name": "p", "grid": {"L": 6, "h": [2, 3]}, "protocol": {"seed": 5, "tolerance": 0.02, "max_runs": 200}})";
+    const std::int64_t id = s.insert_study(spec_of(text), text);
+    const auto pts = s.points(id);
+    ASSERT_EQ(pts.size(), 2u);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    PointUpdate u;
+    u.status = "running";
+    u.round = 2;
+    u.F_ex = 1;
+    u.lo = 0;
+    u.hi = 2;  // all flowing so far: a bound, no bracket
+    u.w = u.w_rel = nan;
+    u.runs = 4;
+    u.cpu_s = 40;
+    s.update_point(pts[0].id, u);
+    s.update_point(pts[1].id, u);
+    auto st = s.study(id);
+    EXPECT_EQ(st->progress.runs_expected, -1) << "no interval anywhere: no estimate";
+    EXPECT_LT(st->progress.remaining_s, 0);
+    // Point 0 bracketed at half-width 0.32 = 16 tolerances with 6 decided runs: 16^0.75 = 8
+    // times the decided runs in all, 42 more. Point 1 has no interval: the mean of the points
+    // that have one (48 runs in all), 44 more.
+    u.bracketed = true;
+    u.lo = 0.68;
+    u.hi = 1.32;
+    u.runs = 6;
+    s.update_point(pts[0].id, u);
+    st = s.study(id);
+    EXPECT_EQ(st->progress.runs_to_go, 42 + 44);
+    EXPECT_EQ(st->progress.runs_expected, 6 + 4 + 42 + 44);
+    EXPECT_LT(st->progress.remaining_s, 0) << "no run has finished: no CPU per run to count with";
+    std::remove(db.c_str());
+}
+
 TEST(Store, IdenticalRunsAreSharedAcrossStudies) {
     const std::string db = temp_path("b.db");
     Store s(db);

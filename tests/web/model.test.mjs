@@ -4,7 +4,7 @@
 // worked out by hand in the comments beside it.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { studiesOf, progressOf, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf } from '../../web/src/model.js';
+import { studiesOf, progressOf, runsText, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf } from '../../web/src/model.js';
 
 const close = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol * Math.max(1, Math.abs(b)), `${a} != ${b}`);
 
@@ -28,6 +28,15 @@ test('progress: missing counts are 0, remaining_s is null without an estimate', 
   assert.equal(p.remaining_s, null);
   assert.equal(progressOf({ progress: { remaining_s: 0 } }).remaining_s, 0, 'zero is an estimate');
   assert.equal(progressOf({}).points_total, 0);
+  assert.equal(p.runs_expected, null);
+  assert.equal(p.runs_to_go, null);
+});
+
+test('runs: finished out of expected, or finished alone without an estimate', () => {
+  assert.equal(runsText(progressOf({ progress: { runs_done: 10, runs_failed: 2, runs_expected: 40 } })), '12 / ~40 runs');
+  assert.equal(runsText(progressOf({ progress: { runs_done: 3 } })), '3 runs');
+  // an expectation below what is already done is shown as the done count
+  assert.equal(runsText(progressOf({ progress: { runs_done: 7, runs_expected: 5 } })), '7 / ~7 runs');
 });
 
 test('time: Unix seconds first, else the ISO string, else null', () => {

@@ -11,13 +11,23 @@ const PROGRESS_KEYS = [
   'runs_done', 'runs_running', 'runs_queued', 'runs_failed', 'cpu_s',
 ];
 
-// The progress of a study; remaining_s is null while there is no estimate.
+// What is still to come; null while there is no estimate.
+const ESTIMATE_KEYS = ['runs_expected', 'runs_to_go', 'remaining_cpu_s', 'remaining_s'];
+
+// The progress of a study; the estimates (ESTIMATE_KEYS) are null while there are none.
 export function progressOf(s) {
   const src = s?.progress && typeof s.progress === 'object' ? s.progress : {};
   const p = {};
   for (const k of PROGRESS_KEYS) p[k] = isNum(src[k]) ? src[k] : 0;
-  p.remaining_s = isNum(src.remaining_s) ? src.remaining_s : null;
+  for (const k of ESTIMATE_KEYS) p[k] = isNum(src[k]) ? src[k] : null;
+  p.workers = isNum(src.workers) ? src.workers : null;
   return p;
+}
+
+// Runs done out of those expected in all ("12 / ~40 runs"), or the done count alone.
+export function runsText(p) {
+  const finished = p.runs_done + p.runs_failed;
+  return p.runs_expected === null ? `${finished} runs` : `${finished} / ~${Math.max(p.runs_expected, finished)} runs`;
 }
 
 // A study's time in Unix seconds ("created", "updated", "finished"), null when not yet.

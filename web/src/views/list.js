@@ -1,7 +1,7 @@
 // The list of studies: status, progress, runs, CPU time, estimated time remaining.
-import { api, workers } from '../api.js';
+import { api } from '../api.js';
 import { h, fill, duration, when, statusBadge, progressBar } from '../util.js';
-import { studiesOf, progressOf, time } from '../model.js';
+import { studiesOf, progressOf, runsText, time } from '../model.js';
 
 export function listView(root) {
   const body = h('tbody');
@@ -20,10 +20,10 @@ export function listView(root) {
           h('th', null, '#'),
           h('th', null, 'name'),
           h('th', null, 'status'),
-          h('th', { class: 'wide' }, 'points done / total'),
+          h('th', { class: 'wide', title: 'points done / total, and runs finished / expected in all' }, 'progress'),
           h('th', { title: 'runs done / running / queued (failed)' }, 'runs done / running / queued'),
           h('th', { class: 'num', title: 'CPU time of the finished runs' }, 'CPU time'),
-          h('th', { class: 'num', title: 'estimated CPU time still to go' }, 'remaining'),
+          h('th', { class: 'num', title: 'estimated time still to go on the workers (and its CPU time)' }, 'remaining'),
           h('th', null, 'submitted'),
         ),
       ),
@@ -31,9 +31,6 @@ export function listView(root) {
     ),
     empty,
   );
-
-  let nworkers = 0;
-  workers().then((n) => (nworkers = n));
 
   return {
     async refresh() {
@@ -50,7 +47,12 @@ export function listView(root) {
             h('td', { class: 'num' }, h('a', { href }, String(s.id))),
             h('td', null, h('a', { href }, s.name || '(unnamed)'), s.message ? h('div', { class: 'note' }, s.message) : null),
             h('td', null, statusBadge(s.status)),
-            h('td', { class: 'wide' }, progressBar(p.points_done, p.points_total, p.points_failed, p.points_running)),
+            h(
+              'td',
+              { class: 'wide' },
+              progressBar(p.points_done, p.points_total, p.points_failed, p.points_running),
+              h('div', { class: 'note runs-progress' }, runsText(p)),
+            ),
             h(
               'td',
               { class: 'runs' },
@@ -58,7 +60,7 @@ export function listView(root) {
               p.runs_failed ? h('span', { class: 'failed-text' }, ` (${p.runs_failed} failed)`) : null,
             ),
             h('td', { class: 'num' }, duration(p.cpu_s)),
-            h('td', { class: 'num' }, remainingText(s, p, nworkers)),
+            h('td', { class: 'num' }, remainingText(s, p)),
             h('td', null, when(time(s, 'created'))),
           );
         }),
@@ -67,10 +69,12 @@ export function listView(root) {
   };
 }
 
-// Estimated CPU time to go, and the wall-clock time it means with the executor's workers.
-export function remainingText(s, p, nworkers = 0) {
+// Estimated time to go on the daemon's workers, its CPU time and the runs it stands for.
+export function remainingText(s, p) {
   if (['complete', 'failed', 'canceled'].includes(s.status)) return '–';
-  if (p.remaining_s === null) return 'no estimate yet';
-  const cpu = `${duration(p.remaining_s)} CPU`;
-  return nworkers > 0 ? `${cpu} (≈ ${duration(p.remaining_s / nworkers)} on ${nworkers} workers)` : cpu;
+  if (p.remaining_s === null || p.remaining_cpu_s === null) {
+    return p.runs_to_go === null ? 'no estimate yet' : `~${p.runs_to_go} runs`;
+  }
+  const on = p.workers > 1 ? ` on ${p.workers} workers` : '';
+  return `≈ ${duration(p.remaining_s)}${on} (${duration(p.remaining_cpu_s)} CPU, ~${p.runs_to_go} runs)`;
 }
