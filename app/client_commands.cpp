@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <signal.h>
 #include <unistd.h>
 
 #include "app/commands.hpp"
@@ -28,7 +29,8 @@ namespace {
 struct ClientArgs {
     std::string db = "wetsweep.db";
     std::vector<std::string> positional;
-    bool json_out = false, csv = false, if_absent = false;
+    bool json_out = false, csv = false, if_absent = false, watch = false;
+    double interval_s = 2;  // status --watch
     std::string kind = "points";
     std::string archive;  // export --archive FILE
     SpecLimits limits;
@@ -61,7 +63,21 @@ ClientArgs parse_client(int argc, char** argv, std::initializer_list<std::string
         } else if (arg == "--archive") {
             if (a + 1 >= argc) throw UsageError("--archive needs a file name");
             c.archive = argv[++a];
-        } else if (arg == "--json") c.json_out = true;
+        } else if (arg == "--interval") {
+            if (a + 1 >= argc) throw UsageError("--interval needs a number of seconds");
+            const std::string v = argv[++a];
+            std::size_t used = 0;
+            double x = 0;
+            try {
+                x = std::stod(v, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used != v.size() || !(x >= 0.1) || x > 86400)
+                throw UsageError("--interval must be a number of seconds in [0.1, 86400], got '" + v + "'");
+            c.interval_s = x;
+        } else if (arg == "--watch") c.watch = true;
+        else if (arg == "--json") c.json_out = true;
         else if (arg == "--csv") c.csv = true;
         else if (arg == "--runs") c.kind = "runs";
         else if (arg == "--points") c.kind = "points";
@@ -134,10 +150,94 @@ int submit_command(int argc, char** argv) {
     });
 }
 
+namespace {
+volatile sig_atomic_t g_watch_stop = 0;
+void on_watch_signal(int) { g_watch_stop = 1; }
+
+std::string duration_text(double s) {
+    char buf[64];
+    if (s < 90) std::snprintf(buf, sizeof buf, "%.0f s", s);
+    else if (s < 5400) std::snprintf(buf, sizeof buf, "%.0f min", s / 60);
+    else if (s < 172800) std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
+    else std::snprintf(buf, sizeof buf, "%.1f d", s / 86400);
+    return buf;
+}
+
+// One line of progress over some studies: points, runs finished of those expected, CPU to go.
+std::string progress_line(const std::vector<StudyRow>& studies, const std::string& what) {
+    int pts = 0, pts_done = 0, runs_done = 0, running = 0, queued = 0, to_go = 0;
+    bool known = true;
+    double cpu = 0, remaining = 0;
+    for (const StudyRow& s : studies) {
+        const Progress& p = s.progress;
+        pts += p.points_total;
+        pts_done += p.points_done;
+        runs_done += p.runs_done + p.runs_failed;
+        running += p.runs_running;
+        queued += p.runs_queued;
+        cpu += p.cpu_s;
+        if (p.runs_to_go < 0 || p.remaining_s < 0) known = false;
+        else to_go += p.runs_to_go, remaining += p.remaining_s;
+    }
+    char buf[512];
+    const std::string runs = known ? std::to_string(runs_done) + "/~" + std::to_string(runs_done + to_go) + " runs"
+                                   : std::to_string(runs_done) + " runs";
+    const std::string rest = known ? "~" + std::to_string(to_go) + " runs, " + duration_text(remaining) + " CPU to go"
+                                   : "no estimate yet";
+    std::snprintf(buf, sizeof buf, "%s: %d/%d points, %s (%d running, %d queued), %s CPU; %s", what.c_str(), pts_done,
+                  pts, runs.c_str(), running, queued, duration_text(cpu).c_str(), rest.c_str());
+    return buf;
+}
+
+bool finished(const std::string& status) { return status == "complete" || status == "failed" || status == "canceled"; }
+
+// status --watch: the line again every interval, in place on a terminal, until the studies are
+// finished or Ctrl-C.
+int watch_status(const ClientArgs& c) {
+    struct sigaction sa {};
+    sa.sa_handler = on_watch_signal;
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    const bool tty = isatty(STDOUT_FILENO) != 0;
+    Store store(c.db, true);
+    const std::int64_t id = c.positional.empty() ? 0 : parse_study_id(c.positional[0]);
+    std::size_t last_len = 0;
+    for (;;) {
+        std::vector<StudyRow> shown;
+        std::string what;
+        if (id > 0) {
+            auto s = store.study(id);
+            if (!s) throw std::runtime_error("no study " + std::to_string(id));
+            what = "study " + std::to_string(id) + " " + s->name + " (" + s->status + ")";
+            shown.push_back(*s);
+        } else {
+            for (StudyRow& s : store.studies())
+                if (!finished(s.status)) shown.push_back(std::move(s));
+            what = std::to_string(shown.size()) + (shown.size() == 1 ? " active study" : " active studies");
+        }
+        const std::string line = progress_line(shown, what);
+        if (tty) {
+            std::printf("\r%s%s", line.c_str(), std::string(last_len > line.size() ? last_len - line.size() : 0, ' ').c_str());
+            last_len = line.size();
+        } else {
+            std::printf("%s\n", line.c_str());
+        }
+        std::fflush(stdout);
+        const bool done = id > 0 ? finished(shown[0].status) : shown.empty();
+        for (double waited = 0; !done && !g_watch_stop && waited < c.interval_s; waited += 0.05) usleep(50000);
+        if (done || g_watch_stop) break;
+    }
+    if (tty) std::printf("\n");
+    return 0;
+}
+}  // namespace
+
 int status_command(int argc, char** argv) {
     return guarded("status", [&] {
-        const ClientArgs c = parse_client(argc, argv, {"--db", "--json"});
+        const ClientArgs c = parse_client(argc, argv, {"--db", "--json", "--watch", "--interval"});
         if (c.positional.size() > 1) throw UsageError("at most one study ID");
+        if (c.watch && c.json_out) throw UsageError("--watch prints lines of text, not --json");
+        if (c.watch) return watch_status(c);
         Store store(c.db, true);
         // --json prints what the API answers (server/API.md): GET /api/studies, and
         // GET /api/studies/{id} with its points.

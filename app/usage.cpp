@@ -51,10 +51,13 @@ const CommandText kCommands[] = {
      "  --max-points N           the largest grid accepted (default 1000)\n"
      "  --if-absent              submit only when no study of the spec's name is stored; else say which one is\n"},
     {"status", "the studies, or one study's points",
-     "usage: wetsweep status [ID] [--db PATH] [--json]\n"
+     "usage: wetsweep status [ID] [--db PATH] [--json | --watch [--interval S]]\n"
      "  ID                       one study and its points (default: the list of studies)\n"
      "  --db PATH                the store (default wetsweep.db)\n"
-     "  --json                   what the API answers (GET /api/studies, GET /api/studies/{id} with points)\n"},
+     "  --json                   what the API answers (GET /api/studies, GET /api/studies/{id} with points)\n"
+     "  --watch                  a live progress line (the study, or every active one): points, runs finished of\n"
+     "                           those expected, CPU time to go; ends when they are finished, or with Ctrl-C\n"
+     "  --interval S             seconds between two lines of --watch (default 2)\n"},
     {"cancel", "cancel a study",
      "usage: wetsweep cancel ID [--db PATH]\n"
      "  --db PATH                the store (default wetsweep.db)\n"},

@@ -64,6 +64,23 @@ sed 's/cli-once/cli-other/' spec.json > other_spec.json
 check "if-absent submits another name" python3 -c "
 import json; d = json.load(open('fourth.txt')); assert d['submitted'] is True and d['id'] == 3, d"
 
+# status --watch: a line per interval (not a terminal: one per line) until Ctrl-C, which ends
+# it with exit 0; a canceled study's watch ends by itself after one line.
+"$bin" status 1 --watch --interval 0.2 --db s.db > watch.txt 2>&1 &
+wpid=$!
+sleep 1
+kill -INT "$wpid"
+set +e; wait "$wpid"; rc=$?; set -e
+check "watch ends on Ctrl-C with exit 0" test "$rc" = 0
+check "watch printed lines meanwhile" test "$(grep -c '^study 1 cli-once (queued): 0/[0-9]* points, 0 runs' watch.txt)" -ge 3
+check "watch says there is no estimate yet" grep -q "no estimate yet" watch.txt
+"$bin" cancel 2 --db s.db > /dev/null
+timeout 10 "$bin" status 2 --watch --db s.db > watch2.txt
+check "watch of a finished study ends by itself" test "$(wc -l < watch2.txt)" = 1
+set +e; "$bin" status --watch --interval 0 --db s.db 2> err.txt; rc=$?; set -e
+check "watch with a bad interval refused" test "$rc" = 2
+check "bad interval named" grep -q "interval must be a number of seconds" err.txt
+
 # bad scene: exit 2, every field named, no result file
 echo '{"L": 3, "h": 5, "F": -1, "colour": 1}' > bad.json
 set +e; "$bin" run bad.json --out r.json 2> err.txt; rc=$?; set -e
