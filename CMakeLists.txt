@@ -60,6 +60,7 @@ add_library(wetsweep_service STATIC
   orchestrator/executors/local_executor.cpp
   orchestrator/executors/slurm_executor.cpp
   orchestrator/daemon/daemon.cpp
+  orchestrator/daemon/retention.cpp
   orchestrator/views/csv.cpp
   orchestrator/views/fit_points.cpp
   orchestrator/views/fit_view.cpp
@@ -92,6 +93,7 @@ target_include_directories(wetsweep_server PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/g
 add_library(wetsweep_app STATIC
   app/bench_command.cpp
   app/client_commands.cpp
+  app/gc_command.cpp
   app/run_command.cpp
   app/serve_command.cpp
   app/threshold_command.cpp

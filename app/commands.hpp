@@ -13,6 +13,7 @@ int status_command(int argc, char** argv);
 int cancel_command(int argc, char** argv);
 int export_command(int argc, char** argv);
 int import_command(int argc, char** argv);
+int gc_command(int argc, char** argv);
 int report_command(int argc, char** argv);
 
 }  // namespace wetsweep::app

@@ -24,6 +24,7 @@ const Command kCommands[] = {
     {"cancel", wetsweep::app::cancel_command},
     {"export", wetsweep::app::export_command},
     {"import", wetsweep::app::import_command},
+    {"gc", wetsweep::app::gc_command},
     {"report", wetsweep::app::report_command},
     {"bench", wetsweep::app::bench_command},
 };

@@ -101,6 +101,11 @@ int serve_command(int argc, char** argv) {
             else if (arg == "--max-failures") dopt.max_failures = parse_int(arg, value(), 1, 100);
             else if (arg == "--run-timeout") dopt.run_timeout_s = parse_seconds(arg, value());
             else if (arg == "--checkpoint-every") ckpt_every = parse_seconds(arg, value());
+            else if (arg == "--keep-checkpoints") {
+                const std::string v = value();
+                if (!parse_keep_checkpoints(v, dopt.keep_checkpoints))
+                    throw std::invalid_argument("--keep-checkpoints must be undecided, all or none, got '" + v + "'");
+            }
             else if (arg == "--max-points") api.limits.max_points = static_cast<std::size_t>(parse_int(arg, value(), 1, 1000000));
             else throw std::invalid_argument((arg.empty() || arg[0] != '-' ? "unexpected argument " : "unknown option ") + arg);
         }

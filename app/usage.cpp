@@ -34,6 +34,7 @@ const CommandText kCommands[] = {
      "usage: wetsweep serve [--db PATH] [--workers N] [--port P] [--host H --token T] [--web DIR]\n"
      "                      [--executor local|slurm] [--partition P] [--max-jobs K] [--poll-interval S]\n"
      "                      [--max-failures N] [--run-timeout S] [--checkpoint-every S] [--max-points N]\n"
+     "                      [--keep-checkpoints undecided|all|none]\n"
      "  --db PATH                the store (default wetsweep.db; created if absent)\n"
      "  --workers N              runs at once with the local executor (default: one per core)\n"
      "  --port P, --host H       where the API listens (default 127.0.0.1:8080; port 0: any free port)\n"
@@ -44,7 +45,9 @@ const CommandText kCommands[] = {
      "  --max-failures N         failed attempts before a run is given up (default 3)\n"
      "  --run-timeout S          seconds a run may take (default 0: no limit)\n"
      "  --checkpoint-every S     seconds between a run's checkpoints (default 30)\n"
-     "  --max-points N           the largest grid a submission may have (default 1000)\n"},
+     "  --max-points N           the largest grid a submission may have (default 1000)\n"
+     "  --keep-checkpoints P     what a finished run keeps of its checkpoint: undecided (default: only undecided\n"
+     "                           runs keep theirs, they may be continued), all, none (see wetsweep gc)\n"},
     {"submit", "store a study spec (the daemon picks it up)",
      "usage: wetsweep submit SPEC.json [--db PATH] [--max-points N] [--if-absent]\n"
      "  --db PATH                the store (default wetsweep.db)\n"
@@ -73,6 +76,13 @@ const CommandText kCommands[] = {
      "usage: wetsweep import FILE [--db PATH]\n"
      "  FILE                     an archive; runs already in the store are matched by run key, never duplicated\n"
      "  --db PATH                the store (default wetsweep.db; created if absent)\n"},
+    {"gc", "reclaim the disk of finished runs: checkpoints no longer needed, temporary leftovers",
+     "usage: wetsweep gc [--db PATH] [--keep-checkpoints undecided|all|none] [--dry-run] [--verbose]\n"
+     "  --db PATH                the store (default wetsweep.db); it is only read: no result or series is deleted\n"
+     "  --keep-checkpoints P     the checkpoints of finished runs to keep: undecided (default: those that may be\n"
+     "                           continued), all, none; *.tmp leftovers of finished runs always go\n"
+     "  --dry-run                say what would be freed, remove nothing\n"
+     "  --verbose                one line per file\n"},
     {"report", "a self-contained report (Markdown, plots, CSVs) of studies",
      "usage: wetsweep report ID... --out DIR [--db PATH]\n"
      "  ID...                    the studies to report on, together\n"

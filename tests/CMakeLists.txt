@@ -32,6 +32,7 @@ add_executable(service_tests
   service/service_csv_test.cpp
   service/service_daemon_test.cpp
   service/service_point_settings_test.cpp
+  service/service_retention_test.cpp
   service/service_run_contract_test.cpp
   service/service_slurm_executor_test.cpp
   service/service_spec_test.cpp

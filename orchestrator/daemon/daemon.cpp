@@ -119,6 +119,7 @@ void Daemon::finish(const Finished& f) {
             store_.mark_run_done(f.run_id, res);
             spdlog::info("run {} F = {:.5g}: {} at t = {:.1f} ({:.1f} CPU s)", f.run_id, row->F, res.outcome, res.t_end,
                          res.cpu_s);
+            retain(f.run_id);
             return;
         } catch (const std::exception& e) {
             why = std::string("engine error: ") + e.what();
@@ -135,7 +136,17 @@ void Daemon::finish(const Finished& f) {
     } else {
         store_.mark_run_failed(f.run_id, f.cpu_s, why);
         spdlog::error("run {}: {}; failed after {} attempts", f.run_id, why, opt_.max_failures);
+        retain(f.run_id);
     }
+}
+
+// The retention policy, applied as a run finishes: its checkpoint goes unless it may be needed.
+void Daemon::retain(std::int64_t run_id) {
+    if (opt_.keep_checkpoints == KeepCheckpoints::All) return;
+    const auto row = store_.run(run_id);
+    if (!row) return;
+    for (const Reclaimed& r : reclaim(opt_.keep_checkpoints, *row))
+        spdlog::debug("run {}: {} removed ({} bytes)", run_id, r.path, r.bytes);
 }
 
 void Daemon::advance(const PointRow& p) {

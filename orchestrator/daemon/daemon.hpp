@@ -35,6 +35,7 @@
 #include <set>
 #include <string>
 
+#include "orchestrator/daemon/retention.hpp"
 #include "orchestrator/store/archive.hpp"
 #include "engine/version.hpp"
 #include "orchestrator/executors/executor.hpp"
@@ -47,6 +48,8 @@ struct DaemonOptions {
     int max_failures = 3;      // bad endings of one run before it is marked failed
     double run_timeout_s = 0;  // wall-clock limit of one attempt (<= 0: none)
     std::string engine_version = kEngineVersion;  // part of every run key
+    // Which checkpoints a run keeps when it finishes (orchestrator/daemon/retention.hpp).
+    KeepCheckpoints keep_checkpoints = KeepCheckpoints::Undecided;
 };
 
 struct DaemonStats {
@@ -65,6 +68,7 @@ public:
 
 private:
     void finish(const Finished& f);
+    void retain(std::int64_t run_id);
     void advance(const PointRow& p);
     void start(const RunRow& r);
     const PointSpec& spec_of(const PointRow& p);

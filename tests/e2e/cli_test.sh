@@ -81,6 +81,13 @@ set +e; "$bin" status --watch --interval 0 --db s.db 2> err.txt; rc=$?; set -e
 check "watch with a bad interval refused" test "$rc" = 2
 check "bad interval named" grep -q "interval must be a number of seconds" err.txt
 
+# gc: a dry run on a store without finished runs frees nothing; a bad policy is refused
+"$bin" gc --db s.db --dry-run > gc.txt
+check "gc dry run says what it would free" grep -q "^would free 0.0 MB: 0 checkpoints" gc.txt
+set +e; "$bin" gc --db s.db --keep-checkpoints some 2> err.txt; rc=$?; set -e
+check "gc with a bad policy refused" test "$rc" = 2
+check "gc names the policies" grep -q "undecided, all or none" err.txt
+
 # bad scene: exit 2, every field named, no result file
 echo '{"L": 3, "h": 5, "F": -1, "colour": 1}' > bad.json
 set +e; "$bin" run bad.json --out r.json 2> err.txt; rc=$?; set -e

@@ -295,7 +295,7 @@ int main(int argc, char** argv) {
         cli.set_read_timeout(60, 0);
         std::vector<double> page_ms, full_ms;
         int pages = 0;
-        for (int walk = 0; walk < 2; ++walk) {
+        for (int walk = 0; walk < 5; ++walk) {
             std::string after;
             for (;;) {
                 const std::string path = "/api/studies?limit=50" + (after.empty() ? "" : "&after=" + after);

@@ -555,5 +555,35 @@ TEST(DaemonScheduler, WorkersAreSharedBetweenStudiesByPriority) {
     }
 }
 
+// Retention as runs finish (--keep-checkpoints): every run is killed once (leaving a
+// checkpoint), then resumed to a decided end. By default (undecided) and with none, a decided
+// run's checkpoint goes as it finishes; with all it stays. The result is stored either way.
+TEST(DaemonScheduler, AFinishedDecidedRunKeepsItsCheckpointOnlyWithKeepAll) {
+    for (const KeepCheckpoints keep : {KeepCheckpoints::Undecided, KeepCheckpoints::None, KeepCheckpoints::All}) {
+        TempDb db;
+        Store store(db.path);
+        submit(store, spec_text("retention", 3));
+        FakeExecutor ex(2);
+        ex.plan = [](std::int64_t, int attempt) { return attempt == 1 ? Attempt::Killed : Attempt::Succeeds; };
+        DaemonOptions opt;
+        opt.keep_checkpoints = keep;
+        Daemon d(store, ex, opt);
+        d.recover();
+        for (int t = 0; t < 12; ++t) d.tick();  // a few runs killed, resumed, finished
+        const std::vector<RunRow> done = store.runs_with_status("done");
+        ASSERT_FALSE(done.empty());
+        for (const RunRow& r : done) {
+            ASSERT_NE(r.outcome, "undecided");  // the synthetic runs always decide
+            EXPECT_TRUE(fs::exists(r.dir + "/result.json")) << "run " << r.id;
+            EXPECT_EQ(fs::exists(r.dir + "/checkpoint.bin"), keep == KeepCheckpoints::All)
+                << "run " << r.id << " with --keep-checkpoints " << to_string(keep);
+            EXPECT_FALSE(store.run(r.id, true)->series_json.empty()) << "the series stays in the store";
+        }
+        // A run killed and queued again keeps its checkpoint whatever the policy: it resumes from it.
+        for (const RunRow& r : store.runs_with_status("queued"))
+            if (r.attempts > 0) EXPECT_TRUE(fs::exists(r.dir + "/checkpoint.bin")) << "run " << r.id;
+    }
+}
+
 }  // namespace
 }  // namespace wetsweep
