@@ -748,55 +748,67 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
     // finished) per unit of priority goes first (ties: the older study); within a study,
     // points in order, runs by id. Counting only the runs running now would starve the
     // younger studies whenever there are fewer workers than studies (ties go to the older).
-    // The candidates are read as ids only, at most `limit` per study (no study can be given
-    // more), and only the chosen runs' rows are read: with 10,000 queued points this is a scan
-    // of integers, not of every queued run's scene.
+    // The queue is not scanned: the studies are put in that order and asked, best first, for
+    // their next queued runs (an indexed read each), so a pick costs about the number of active
+    // studies, not the number of queued runs.
     if (limit <= 0) return {};
-    sqlite3_stmt* st = prepare(
-        "SELECT r.id, s.id, s.priority FROM runs r "
-        "JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON p.id=pr.point_id JOIN studies s ON s.id=p.study_id "
-        "WHERE r.status='queued' AND p.status IN ('queued','running') AND s.status IN ('queued','running') "
-        "ORDER BY s.id, p.idx, r.id");
-    Reset r{st};
-    struct Candidate {
-        std::int64_t run, study;
-        int priority;
+    struct Share {
+        std::int64_t study;
+        int priority, given = 0;
+        bool exhausted = false;
+        std::vector<std::int64_t> next;  // its queued runs, in order, not yet taken
+        std::size_t pos = 0;
     };
-    std::vector<Candidate> cand;
-    std::unordered_set<std::int64_t> seen;  // a run wanted by two points appears twice
-    std::map<std::int64_t, int> per_study;
-    std::map<std::int64_t, int> running;  // study -> runs given to it so far
-    while (sqlite3_step(st) == SQLITE_ROW) {
-        const Candidate c{col_int(st, 0), col_int(st, 1), static_cast<int>(col_int(st, 2))};
-        if (!seen.insert(c.run).second) continue;
-        if (per_study[c.study]++ >= limit) continue;
-        cand.push_back(c);
-    }
-    if (cand.empty()) return {};
+    std::vector<Share> studies;
     {
+        sqlite3_stmt* st = prepare("SELECT id, priority FROM studies WHERE status IN ('queued','running') ORDER BY id");
+        Reset r{st};
+        while (sqlite3_step(st) == SQLITE_ROW) studies.push_back({col_int(st, 0), static_cast<int>(col_int(st, 1))});
+    }
+    if (studies.empty()) return {};
+    {
+        std::map<std::int64_t, int> given;
         sqlite3_stmt* rs = prepare(
             "SELECT p.study_id, count(DISTINCT r.id) FROM runs r JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON "
             "p.id=pr.point_id WHERE r.status IN ('running','done','failed') GROUP BY p.study_id");
         Reset rr{rs};
-        while (sqlite3_step(rs) == SQLITE_ROW) running[col_int(rs, 0)] = static_cast<int>(col_int(rs, 1));
+        while (sqlite3_step(rs) == SQLITE_ROW) given[col_int(rs, 0)] = static_cast<int>(col_int(rs, 1));
+        for (Share& s : studies) s.given = given.count(s.study) ? given[s.study] : 0;
     }
+    sqlite3_stmt* q = prepare(
+        "SELECT r.id FROM points p JOIN point_runs pr ON pr.point_id=p.id JOIN runs r ON r.id=pr.run_id "
+        "WHERE p.study_id=? AND p.status IN ('queued','running') AND r.status='queued' ORDER BY p.idx, r.id LIMIT ?");
+    std::unordered_set<std::int64_t> taken;  // a run wanted by two points (or studies) is given once
     std::vector<RunRow> out;
-    std::vector<bool> taken(cand.size(), false);
     while (static_cast<int>(out.size()) < limit) {
-        int best = -1;
+        Share* best = nullptr;
         double best_share = 0;
-        for (std::size_t i = 0; i < cand.size(); ++i) {
-            if (taken[i]) continue;
-            const double share = (running[cand[i].study] + 1.0) / std::max(1, cand[i].priority);
-            if (best < 0 || share < best_share) {  // first in order wins ties: older study, earlier point
-                best = static_cast<int>(i);
+        for (Share& s : studies) {
+            if (s.exhausted) continue;
+            const double share = (s.given + 1.0) / std::max(1, s.priority);
+            if (!best || share < best_share) {  // first in order wins ties: the older study
+                best = &s;
                 best_share = share;
             }
         }
-        if (best < 0) break;
-        taken[static_cast<std::size_t>(best)] = true;
-        running[cand[static_cast<std::size_t>(best)].study] += 1;
-        if (auto row = run(cand[static_cast<std::size_t>(best)].run)) out.push_back(std::move(*row));
+        if (!best) break;
+        if (best->pos >= best->next.size()) {  // ask the study for (more of) its queued runs
+            Reset r{q};
+            Binder{q}(best->study)(static_cast<int>(best->next.size()) + limit);
+            best->next.clear();
+            best->pos = 0;
+            while (sqlite3_step(q) == SQLITE_ROW) best->next.push_back(col_int(q, 0));
+            while (best->pos < best->next.size() && taken.count(best->next[best->pos])) ++best->pos;
+            if (best->pos >= best->next.size()) {
+                best->exhausted = true;
+                continue;
+            }
+        }
+        const std::int64_t id = best->next[best->pos++];
+        while (best->pos < best->next.size() && taken.count(best->next[best->pos])) ++best->pos;
+        if (!taken.insert(id).second) continue;
+        best->given += 1;
+        if (auto row = run(id)) out.push_back(std::move(*row));
     }
     return out;
 }

@@ -280,6 +280,12 @@ int main(int argc, char** argv) {
         out["steady_s"] = phase_wall[1];
         out["steady_ticks"] = ticks - ticks1;
         out["steady_tick_p50_ms"] = quantile(steady_tick_ms, 0.5);
+        out["load_average"] = nullptr;
+        {
+            std::ifstream la("/proc/loadavg");
+            double l1 = 0;
+            if (la >> l1) out["load_average"] = l1;
+        }
         out["steady_tick_max_ms"] = quantile(steady_tick_ms, 1.0);
         out["scheduler_cpu_percent"] = phase_wall[1] > 0 ? 100.0 * phase_cpu[1] / phase_wall[1] : 0;
         int done = 0, queued = 0;
@@ -314,6 +320,30 @@ int main(int argc, char** argv) {
             auto res = cli.Get("/api/studies");
             full_ms.push_back(1e3 * std::chrono::duration<double>(Clock::now() - a).count());
             if (!res || res->status != 200) throw std::runtime_error("GET /api/studies failed");
+        }
+        // The same pages read straight from the store, in CPU time of this thread (what a page
+        // costs, whatever else the machine runs), and the scheduler's pick of the next run.
+        {
+            Store direct(db, true);
+            std::vector<double> cpu_ms, pick_ms;
+            for (int walk = 0; walk < 2; ++walk) {
+                std::int64_t after = 0;
+                for (;;) {
+                    const double c0 = thread_cpu_s();
+                    const std::vector<StudyRow> page = direct.studies(after, 51);
+                    cpu_ms.push_back(1e3 * (thread_cpu_s() - c0));
+                    if (page.size() < 51) break;
+                    after = page[49].id;
+                }
+            }
+            for (int i = 0; i < 5; ++i) {
+                const double c0 = thread_cpu_s();
+                direct.runnable_runs(1);
+                pick_ms.push_back(1e3 * (thread_cpu_s() - c0));
+            }
+            out["list_page_store_cpu_p50_ms"] = quantile(cpu_ms, 0.5);
+            out["list_page_store_cpu_p99_ms"] = quantile(cpu_ms, 0.99);
+            out["runnable_pick_cpu_ms"] = quantile(pick_ms, 0.5);
         }
         out["list_pages"] = pages;
         out["list_page_p50_ms"] = quantile(page_ms, 0.5);
