@@ -49,6 +49,7 @@
 #include <set>
 #include <string>
 
+#include "orchestrator/daemon/retention.hpp"
 #include "orchestrator/store/archive.hpp"
 #include "engine/version.hpp"
 #include "orchestrator/executors/executor.hpp"
@@ -61,6 +62,8 @@ struct DaemonOptions {
     int max_failures = 3;      // bad endings of one run before it is marked failed
     double run_timeout_s = 0;  // wall-clock limit of one attempt (<= 0: none)
     std::string engine_version = kEngineVersion;  // part of every run key
+    // Which checkpoints a run keeps when it finishes (orchestrator/daemon/retention.hpp).
+    KeepCheckpoints keep_checkpoints = KeepCheckpoints::Undecided;
 };
 
 struct DaemonStats {
@@ -79,6 +82,7 @@ public:
 
 private:
     void finish(const Finished& f);
+    void retain(std::int64_t run_id);
     void advance(const PointRow& p);
     void start(const RunRow& r);
     const PointSpec& spec_of(const PointRow& p);
@@ -91,6 +95,8 @@ private:
     std::set<std::int64_t> canceling_;    // of those, asked to stop
     std::set<std::int64_t> dirty_;        // points to look at in the next pass
     bool all_dirty_ = true;
+    std::int64_t last_study_id_ = 0;      // the newest study seen: those after it are new
+    bool runnable_stale_ = true;          // runs may have become startable since the last look
     std::map<std::int64_t, PointSpec> specs_;  // parsed point_json, by point id
     ImportWatch imports_;                      // an import makes every point worth a look
 };

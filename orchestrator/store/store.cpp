@@ -8,7 +8,9 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <unordered_set>
 
+#include "orchestrator/measure/estimator.hpp"
 #include "orchestrator/spec/point_json.hpp"
 #include "schema_sql.hpp"
 
@@ -402,6 +404,17 @@ std::vector<StudyRow> Store::studies() {
     return out;
 }
 
+std::vector<StudyRow> Store::studies(std::int64_t after_id, int limit) {
+    static const std::string sql = std::string(kStudySelect) + "WHERE s.id > ? ORDER BY s.id LIMIT ?";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(after_id)(limit);
+    std::vector<StudyRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_study(st));
+    for (StudyRow& s : out) fill_progress(s);
+    return out;
+}
+
 std::optional<StudyRow> Store::study(std::int64_t id) {
     static const std::string sql = std::string(kStudySelect) + "WHERE s.id=?";
     sqlite3_stmt* st = prepare(sql.c_str());
@@ -429,17 +442,54 @@ std::optional<StudyRow> Store::study_named(const std::string& name) {
 void Store::fill_progress(StudyRow& s) {
     Progress& p = s.progress;
     p = Progress{};
+    // Per point: its status and estimate, for the counts and for the runs still expected.
+    int known = 0, unknown_runs_sum = 0, unknown = 0, runs_sum = 0;
+    double known_total = 0, to_go = 0;
     {
-        sqlite3_stmt* st = prepare("SELECT status, count(*) FROM points WHERE study_id=? GROUP BY status");
+        sqlite3_stmt* st = prepare(
+            "SELECT id, status, bracketed, F_ex, lo, hi, runs, undecided, cpu_s, point_json FROM points WHERE study_id=?");
         Reset r{st};
         Binder{st}(s.id);
         while (sqlite3_step(st) == SQLITE_ROW) {
-            const std::string status = col_text(st, 0);
-            const int n = static_cast<int>(col_int(st, 1));
-            p.points_total += n;
-            if (status == "complete" || status == "failed") p.points_done += n;
-            if (status == "failed") p.points_failed += n;
-            if (status == "running") p.points_running += n;
+            const std::string status = col_text(st, 1);
+            p.points_total += 1;
+            if (status == "complete" || status == "failed") p.points_done += 1;
+            if (status == "failed") p.points_failed += 1;
+            if (status == "running") p.points_running += 1;
+            Estimate e;
+            e.runs = static_cast<int>(col_int(st, 6));
+            runs_sum += e.runs;
+            if (is_terminal(status)) {
+                ++known;
+                known_total += e.runs;
+                continue;
+            }
+            const std::int64_t id = col_int(st, 0);
+            auto it = settings_.find(id);
+            if (it == settings_.end()) {
+                EstimatorSettings es;
+                try {
+                    es = point_spec_from_json(col_text(st, 9)).settings;
+                } catch (const std::exception&) {
+                    es.tolerance = 0;  // a damaged row: no estimate for it
+                }
+                it = settings_.emplace(id, es).first;
+            }
+            e.bracketed = col_int(st, 2) != 0;
+            e.F_ex = col_double(st, 3);
+            e.lo = col_double(st, 4);
+            e.hi = col_double(st, 5, std::numeric_limits<double>::infinity());
+            e.undecided = static_cast<int>(col_int(st, 7));
+            e.cpu_s = col_double(st, 8, 0);
+            const double more = expected_runs_to_go(it->second, e);
+            if (more >= 0) {
+                ++known;
+                known_total += e.runs + more;
+                to_go += more;
+            } else {
+                ++unknown;
+                unknown_runs_sum += e.runs;
+            }
         }
     }
     {
@@ -459,11 +509,22 @@ void Store::fill_progress(StudyRow& s) {
             if (status == "done" || status == "failed") p.cpu_s += cpu;
         }
     }
-    // Remaining: the finished points' mean cost times the points to go; before any point has
-    // finished, nothing honest can be said.
-    const int to_go = p.points_total - p.points_done;
-    if (is_terminal(s.status)) p.remaining_s = 0;
-    else if (p.points_done > 0) p.remaining_s = p.cpu_s / p.points_done * to_go;
+    // To go: the estimator's expectation at every point that has an interval (0 at a finished
+    // one); a point without one yet is expected to take the mean of the points that do. While
+    // no point has an interval and none has finished, nothing honest can be said.
+    if (is_terminal(s.status)) {
+        p.runs_expected = runs_sum;
+        p.runs_to_go = 0;
+        p.remaining_s = 0;
+        return;
+    }
+    if (known == 0) return;
+    const double mean_total = known_total / known;
+    to_go += std::max(0.0, mean_total * unknown - unknown_runs_sum);
+    p.runs_to_go = static_cast<int>(std::ceil(to_go - 1e-6));
+    p.runs_expected = runs_sum + p.runs_to_go;
+    const int finished = p.runs_done + p.runs_failed;
+    if (finished > 0) p.remaining_s = p.cpu_s / finished * p.runs_to_go;
 }
 
 std::vector<PointRow> Store::points(std::int64_t study_id) {
@@ -494,6 +555,37 @@ std::vector<PointRow> Store::active_points() {
     std::vector<PointRow> out;
     while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_point(st));
     return out;
+}
+
+std::int64_t Store::max_study_id() {
+    sqlite3_stmt* st = prepare("SELECT IFNULL(max(id), 0) FROM studies");
+    Reset r{st};
+    return sqlite3_step(st) == SQLITE_ROW ? col_int(st, 0) : 0;
+}
+
+std::vector<PointRow> Store::active_points_of_studies(std::int64_t after, std::int64_t upto) {
+    static const std::string sql = std::string("SELECT ") + kPointCols +
+                                   " FROM points WHERE study_id > ? AND study_id <= ? AND status IN ('queued','running') AND EXISTS "
+                                   "(SELECT 1 FROM studies s WHERE s.id=points.study_id AND s.status IN "
+                                   "('queued','running')) ORDER BY study_id, idx";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(after)(upto);
+    std::vector<PointRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_point(st));
+    return out;
+}
+
+std::optional<PointRow> Store::active_point(std::int64_t point_id) {
+    static const std::string sql = std::string("SELECT ") + kPointCols +
+                                   " FROM points WHERE id=? AND status IN ('queued','running') AND EXISTS "
+                                   "(SELECT 1 FROM studies s WHERE s.id=points.study_id AND s.status IN "
+                                   "('queued','running'))";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(point_id);
+    if (sqlite3_step(st) != SQLITE_ROW) return std::nullopt;
+    return read_point(st);
 }
 
 std::vector<RunRow> Store::point_runs(std::int64_t point_id) {
@@ -665,51 +757,67 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
     // finished) per unit of priority goes first (ties: the older study); within a study,
     // points in order, runs by id. Counting only the runs running now would starve the
     // younger studies whenever there are fewer workers than studies (ties go to the older).
-    static const std::string sql = std::string("SELECT ") + kRunCols +
-        ", s.id, s.priority, p.idx FROM runs r "
-        "JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON p.id=pr.point_id JOIN studies s ON s.id=p.study_id "
-        "WHERE r.status='queued' AND p.status IN ('queued','running') AND s.status IN ('queued','running') "
-        "ORDER BY s.id, p.idx, r.id";
-    sqlite3_stmt* st = prepare(sql.c_str());
-    Reset r{st};
-    struct Candidate {
-        RunRow run;
+    // The queue is not scanned: the studies are put in that order and asked, best first, for
+    // their next queued runs (an indexed read each), so a pick costs about the number of active
+    // studies, not the number of queued runs.
+    if (limit <= 0) return {};
+    struct Share {
         std::int64_t study;
-        int priority;
+        int priority, given = 0;
+        bool exhausted = false;
+        std::vector<std::int64_t> next;  // its queued runs, in order, not yet taken
+        std::size_t pos = 0;
     };
-    std::vector<Candidate> cand;
-    std::map<std::int64_t, int> running;  // study -> runs given to it so far
-    while (sqlite3_step(st) == SQLITE_ROW) {
-        Candidate c{read_run(st), col_int(st, kRunColCount), static_cast<int>(col_int(st, kRunColCount + 1))};
-        bool dup = false;  // a run wanted by two points appears twice
-        for (const auto& o : cand) dup = dup || o.run.id == c.run.id;
-        if (!dup) cand.push_back(std::move(c));
-    }
-    if (cand.empty()) return {};
+    std::vector<Share> studies;
     {
+        sqlite3_stmt* st = prepare("SELECT id, priority FROM studies WHERE status IN ('queued','running') ORDER BY id");
+        Reset r{st};
+        while (sqlite3_step(st) == SQLITE_ROW) studies.push_back({col_int(st, 0), static_cast<int>(col_int(st, 1))});
+    }
+    if (studies.empty()) return {};
+    {
+        std::map<std::int64_t, int> given;
         sqlite3_stmt* rs = prepare(
             "SELECT p.study_id, count(DISTINCT r.id) FROM runs r JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON "
             "p.id=pr.point_id WHERE r.status IN ('running','done','failed') GROUP BY p.study_id");
         Reset rr{rs};
-        while (sqlite3_step(rs) == SQLITE_ROW) running[col_int(rs, 0)] = static_cast<int>(col_int(rs, 1));
+        while (sqlite3_step(rs) == SQLITE_ROW) given[col_int(rs, 0)] = static_cast<int>(col_int(rs, 1));
+        for (Share& s : studies) s.given = given.count(s.study) ? given[s.study] : 0;
     }
+    sqlite3_stmt* q = prepare(
+        "SELECT r.id FROM points p JOIN point_runs pr ON pr.point_id=p.id JOIN runs r ON r.id=pr.run_id "
+        "WHERE p.study_id=? AND p.status IN ('queued','running') AND r.status='queued' ORDER BY p.idx, r.id LIMIT ?");
+    std::unordered_set<std::int64_t> taken;  // a run wanted by two points (or studies) is given once
     std::vector<RunRow> out;
-    std::vector<bool> taken(cand.size(), false);
     while (static_cast<int>(out.size()) < limit) {
-        int best = -1;
+        Share* best = nullptr;
         double best_share = 0;
-        for (std::size_t i = 0; i < cand.size(); ++i) {
-            if (taken[i]) continue;
-            const double share = (running[cand[i].study] + 1.0) / std::max(1, cand[i].priority);
-            if (best < 0 || share < best_share) {  // first in order wins ties: older study, earlier point
-                best = static_cast<int>(i);
+        for (Share& s : studies) {
+            if (s.exhausted) continue;
+            const double share = (s.given + 1.0) / std::max(1, s.priority);
+            if (!best || share < best_share) {  // first in order wins ties: the older study
+                best = &s;
                 best_share = share;
             }
         }
-        if (best < 0) break;
-        taken[static_cast<std::size_t>(best)] = true;
-        running[cand[static_cast<std::size_t>(best)].study] += 1;
-        out.push_back(cand[static_cast<std::size_t>(best)].run);
+        if (!best) break;
+        if (best->pos >= best->next.size()) {  // ask the study for (more of) its queued runs
+            Reset r{q};
+            Binder{q}(best->study)(static_cast<int>(best->next.size()) + limit);
+            best->next.clear();
+            best->pos = 0;
+            while (sqlite3_step(q) == SQLITE_ROW) best->next.push_back(col_int(q, 0));
+            while (best->pos < best->next.size() && taken.count(best->next[best->pos])) ++best->pos;
+            if (best->pos >= best->next.size()) {
+                best->exhausted = true;
+                continue;
+            }
+        }
+        const std::int64_t id = best->next[best->pos++];
+        while (best->pos < best->next.size() && taken.count(best->next[best->pos])) ++best->pos;
+        if (!taken.insert(id).second) continue;
+        best->given += 1;
+        if (auto row = run(id)) out.push_back(std::move(*row));
     }
     return out;
 }

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -32,7 +33,11 @@ struct Progress {
     int points_total = 0, points_done = 0, points_failed = 0, points_running = 0;
     int runs_done = 0, runs_running = 0, runs_queued = 0, runs_failed = 0;
     double cpu_s = 0;           // CPU seconds of the study's finished runs (shared runs counted once per study)
-    double remaining_s = -1;    // estimated CPU seconds to go; < 0: no estimate yet
+    // What is still to come, from the estimator's expectation at each point
+    // (orchestrator/measure/estimator.hpp: expected_runs_to_go); < 0: no estimate yet.
+    int runs_expected = -1;     // runs of the points in all (done + to go)
+    int runs_to_go = -1;
+    double remaining_s = -1;    // estimated CPU seconds to go (runs to go x CPU per finished run)
 };
 
 struct StudyRow {
@@ -151,6 +156,8 @@ public:
 
     // ---- reads ----
     std::vector<StudyRow> studies();
+    // A page of studies, oldest first: at most limit (> 0) of those with id > after_id.
+    std::vector<StudyRow> studies(std::int64_t after_id, int limit);
     std::optional<StudyRow> study(std::int64_t id);
     std::optional<StudyRow> study_named(const std::string& name);  // the oldest of that name
     std::vector<PointRow> points(std::int64_t study_id);
@@ -165,6 +172,11 @@ public:
     // ---- the daemon ----
     // Points of active studies that are not finished.
     std::vector<PointRow> active_points();
+    // The scheduler's reads of what changed: the newest study's id (0: none), the active points
+    // of the studies with after < id <= upto, and one point if it and its study are active.
+    std::int64_t max_study_id();
+    std::vector<PointRow> active_points_of_studies(std::int64_t after, std::int64_t upto);
+    std::optional<PointRow> active_point(std::int64_t point_id);
     // Creates (or finds, when an identical run exists) each requested run, links it to the
     // point in round `round`, and stores the point's new round; one transaction.
     std::vector<std::int64_t> add_runs(std::int64_t point_id, int round, const std::vector<RunRequest>& runs,
@@ -224,6 +236,7 @@ private:
     void check_and_migrate();
     void fill_progress(StudyRow& s);
     int depth_ = 0;  // nested transaction() calls join the outermost one
+    std::map<std::int64_t, EstimatorSettings> settings_;  // parsed from point_json, by point id (never change)
 
     std::string path_;
     bool read_only_ = false;
