@@ -5,6 +5,8 @@
 #include <map>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 namespace wetsweep {
 
 namespace {
@@ -13,8 +15,14 @@ bool bracketed_interval(const PointRow& p) {
     return p.bracketed && std::isfinite(p.F_ex) && std::isfinite(p.lo) && std::isfinite(p.hi) && p.lo > 0;
 }
 
-// Exact (hexadecimal) parameters and the seed: the same point key gives the same runs.
+// Points share their runs when their runs' scene (F = 0, the point's seed, the box with H and
+// start_height, the protocol's engine settings) and judging are the same: that is the key. Two
+// sections at the same (L, h, E_cb, s_cb) and seed in different boxes are two measurements.
+// A row without a stored point_json (only made by tests) falls back to the parameters and seed.
 std::string point_key(const PointRow& p) {
+    const nlohmann::json j = nlohmann::json::parse(p.point_json, nullptr, false);
+    if (j.is_object() && j.contains("scene"))
+        return j["scene"].dump() + (j.value("early_stop", true) ? " early" : " late");
     char key[160];
     std::snprintf(key, sizeof key, "%a %a %a %a %llu", p.L, p.h, p.E_cb, p.s_cb,
                   static_cast<unsigned long long>(p.seed));

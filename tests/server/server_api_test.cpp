@@ -638,6 +638,40 @@ TEST_F(ApiTest, FitOverAMasterAndItsSectionsIsTheReports) {
     EXPECT_EQ(one["points_given"], 4);
 }
 
+// The same (L, h, E_cb, s_cb) and base seed in two boxes (section (b) at H = 7.5 and 10.5) is
+// two measurements, not one shared point: their runs' scenes differ.
+TEST_F(ApiTest, FitCountsOnePointInTwoBoxesTwice) {
+    start();
+    auto spec = [](const std::string& name, const std::string& H) {
+        return R"({"name": ")" + name + R"(", "grid": {"L": 6, "h": 2}, "geometry": {"H": )" + H +
+               R"(}, "protocol": {"t_max": 60, "tolerance": 0.1, "seed": 7}})";
+    };
+    std::vector<std::int64_t> ids;
+    for (const auto& [name, H] : {std::pair<std::string, std::string>{"low", "4"}, {"tall", "6"}}) {
+        auto r = post_spec(spec(name, H));
+        ASSERT_TRUE(r && r->status == 201) << (r ? r->body : "no answer");
+        ids.push_back(body_of(r).value("id", std::int64_t{0}));
+    }
+    {
+        Store s(db);
+        for (std::int64_t sid : ids)
+            for (const auto& p : s.points(sid)) {
+                wetsweep::PointUpdate u;
+                u.status = "complete";
+                u.bracketed = true;
+                u.F_ex = sid == ids[0] ? 1.5 : 1.2;
+                u.lo = u.F_ex * 0.95;
+                u.hi = u.F_ex * 1.05;
+                u.runs = 12;
+                s.update_point(p.id, u);
+            }
+    }
+    const json api = body_of(cli->Get("/api/fit?studies=" + std::to_string(ids[0]) + "," + std::to_string(ids[1])));
+    EXPECT_EQ(api["points"], 2);
+    EXPECT_EQ(api["points_distinct"], 2);
+    EXPECT_EQ(api["points_given"], 2);
+}
+
 TEST_F(ApiTest, EventsHealthAndMetrics) {
     start();
     const std::int64_t id = submit();
