@@ -14,6 +14,11 @@ add_executable(engine_tests
   engine/engine_reference_test.cpp)
 target_link_libraries(engine_tests PRIVATE wetsweep_engine GTest::gtest GTest::gtest_main)
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The engine's trajectories bit for bit as engine 2 of main (digests of fixed runs; speed changes
+# must keep them): tests/engine/trajectory_identity.sh.
+add_test(NAME engine_trajectory_identity
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/engine/trajectory_identity.sh $<TARGET_FILE:wetsweep>)
+set_tests_properties(engine_trajectory_identity PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 
 # measure/: the arrest criterion, the F_ex estimator, the collapse fits.
 add_executable(measure_tests
