@@ -190,8 +190,9 @@ int bench_command(int argc, char** argv) {
             (arg == "--nl-skin" && !(skin > 0 && skin < 10)))
             return usage_error("bench", arg + (arg == "--events" ? " must be a positive integer" : " must be a number in (0, 10)") +
                                             ", got '" + v + "'");
-        if (arg == "--only" && only != "reference" && only != "hardspheres" && only != "memory")
-            return usage_error("bench", "--only must be reference, hardspheres or memory, got '" + v + "'");
+        if (arg == "--only" && only != "reference" && only != "hardspheres" && only != "forced" && only != "large" &&
+            only != "memory")
+            return usage_error("bench", "--only must be reference, hardspheres, forced or large, got '" + v + "'");
     }
     json out;
     if (only.empty() || only == "reference") out["reference"] = in_child([&] { return bench_reference(skin > 0 ? skin : Scene{}.nl_skin); });

@@ -76,9 +76,10 @@ const CommandText kCommands[] = {
      "  --out DIR                where report.md and its files go\n"
      "  --db PATH                the store (default wetsweep.db)\n"},
     {"bench", "the engine's speed on fixed scenes, as JSON",
-     "usage: wetsweep bench [--events N] [--only reference|hardspheres|memory] [--nl-skin X]\n"
+     "usage: wetsweep bench [--events N] [--only reference|hardspheres|forced|large] [--nl-skin X]\n"
      "  --events N               events of the hard-sphere scene (default 5000000)\n"
-     "  --only NAME              one scene: reference, hardspheres, or memory (L = 60, not run by default)\n"
+     "  --only NAME              one scene: reference, hardspheres, forced (F = 0.7) or large (L = 60;\n"
+     "                           memory is its former name)\n"
      "  --nl-skin X              the neighbour lists' skin (default: each scene's own)\n"},
 };
 
