@@ -302,6 +302,12 @@ double Engine::predict_time(std::uint32_t i) {
     double best = next_kick_t_ - now_;
     EventKind kind = EventKind::None;
     std::uint32_t partner = kNoPartner;
+    {   // large beds: the neighbours' records are rarely in cache; ask for all of them now,
+        // while the region and wall times are computed (reads only: results unchanged)
+        const std::uint32_t* l = &nl_[static_cast<std::size_t>(i) * nl_cap_];
+        const Particle* P = p_.data();
+        for (std::uint32_t k = 0, n = nl_len_[i]; k < n; ++k) __builtin_prefetch(&P[l[k] & kIdMask]);
+    }
 
     {   // leaving the neighbour-list region around the list centre
         const Vec3& c = centre_[i];
