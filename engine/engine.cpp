@@ -479,6 +479,12 @@ void Engine::process_next() {
             break;
         case EventKind::None: throw std::logic_error("event queue holds a particle with no event");
     }
+    {   // the next event's particle, its event and its list: wanted first thing next time
+        const std::uint32_t k = queue_.top().id;
+        __builtin_prefetch(&p_[k]);
+        __builtin_prefetch(&ev_[k]);
+        __builtin_prefetch(&nl_[static_cast<std::size_t>(k) * nl_cap_]);
+    }
     if (cfg_.check_every != 0 && ++since_check_ >= cfg_.check_every) {
         since_check_ = 0;
         check_invariants();
