@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Trajectory identity of the engine: runs fixed scenes and prints, per scene, a digest of what
-# the run produced (result.json without its timing, the final state of every particle read from
-# the end-of-run checkpoint, and for the hard spheres the bench's event counts and temperature).
+# the run produced (result.json's counters, ledger, series and profiles, the final state of every
+# particle read from the end-of-run checkpoint, and for the hard spheres the bench's event counts
+# and temperature).
 # A speed change that keeps engine version 2 must leave every digest unchanged, bit for bit.
 #
 #   trajectory_identity.sh WETSWEEP                # compare with trajectory_identity.expected
@@ -54,8 +55,9 @@ result_digest() {
   python3 - "$1" <<'EOF'
 import hashlib, json, sys
 r = json.load(open(sys.argv[1]))
-r.pop('perf', None)
-print(hashlib.sha256(json.dumps(r, sort_keys=True).encode()).hexdigest()[:32])
+# what the engine produced; the service's own fields (scene echo, summaries) may gain keys
+keep = {k: r[k] for k in ('counters', 'ledger', 'series', 'profiles', 't_end')}
+print(hashlib.sha256(json.dumps(keep, sort_keys=True).encode()).hexdigest()[:32])
 EOF
 }
 
