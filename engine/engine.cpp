@@ -302,6 +302,12 @@ double Engine::predict_time(std::uint32_t i) {
     double best = next_kick_t_ - now_;
     EventKind kind = EventKind::None;
     std::uint32_t partner = kNoPartner;
+    {   // large beds: the neighbours' records are rarely in cache; ask for all of them now,
+        // while the region and wall times are computed (reads only: results unchanged)
+        const std::uint32_t* l = &nl_[static_cast<std::size_t>(i) * nl_cap_];
+        const Particle* P = p_.data();
+        for (std::uint32_t k = 0, n = nl_len_[i]; k < n; ++k) __builtin_prefetch(&P[l[k] & kIdMask]);
+    }
 
     {   // leaving the neighbour-list region around the list centre
         const Vec3& c = centre_[i];
@@ -472,6 +478,12 @@ void Engine::process_next() {
             predict(i);
             break;
         case EventKind::None: throw std::logic_error("event queue holds a particle with no event");
+    }
+    {   // the next event's particle, its event and its list: wanted first thing next time
+        const std::uint32_t k = queue_.top().id;
+        __builtin_prefetch(&p_[k]);
+        __builtin_prefetch(&ev_[k]);
+        __builtin_prefetch(&nl_[static_cast<std::size_t>(k) * nl_cap_]);
     }
     if (cfg_.check_every != 0 && ++since_check_ >= cfg_.check_every) {
         since_check_ = 0;
