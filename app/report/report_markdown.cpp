@@ -442,8 +442,10 @@ void write_observation_time(std::ostringstream& md, const ReportData& rep, const
           "t_decided <= T counts with its verdict (a call is final; only undecided runs are continued), one "
           "watched through T without a verdict is undecided, one whose horizon ended before T without a "
           "verdict is censored (left out, never counted as arrested). The headline F_ex (Points) is the "
-          "estimator's on every run's last verdict. Late arrests: runs within 5% of F_ex not arrested at the "
-          "shorter horizon, watched through the longer one, and called arrested by it. The survival plot: "
+          "estimator's on every run's last verdict. Late arrests: runs within 5% of F_ex undecided at the "
+          "shorter horizon, watched through the longer one, and called arrested by it (a call is final, so "
+          "a run called flowing is not counted; studies/validation checks such calls on long runs). Only "
+          "horizons up to the point's t_max_long are shown. The survival plot: "
           "fraction of the runs at one amplitude not yet called arrested against t (an undecided run leaves "
           "the count at its horizon), the amplitudes nearest F_ex.\n\n";
     std::map<std::int64_t, const SurvivalPlot*> plot_of;
@@ -467,7 +469,7 @@ void write_observation_time(std::ostringstream& md, const ReportData& rep, const
                << (continued == 1 ? "" : "s") << " continued.\n\n"
                << "| T | F_ex | 95% interval | flowing | arrested | undecided | censored |\n"
                   "|---:|---:|---|---:|---:|---:|---:|\n";
-            const std::vector<double> Ts = report_horizons(spec.scene.t_max);
+            const std::vector<double> Ts = report_horizons(spec.scene.t_max, spec.t_max_long);
             for (const HorizonEstimate& h : fex_by_horizon(spec.settings, fates, Ts)) {
                 const bool any = h.e.flowing + h.e.arrested > 0;
                 md << "| " << significant(h.T, 6) << " | " << (any ? value_in(h.e.F_ex, h.e.lo, h.e.hi) : kDash)

@@ -18,7 +18,12 @@ FateAt fate_at(const RunFate& r, double T) {
     return FateAt::Censored;
 }
 
-std::vector<double> report_horizons(double t_max) { return {t_max, 2 * t_max, 4 * t_max}; }
+std::vector<double> report_horizons(double t_max, double t_max_long) {
+    std::vector<double> Ts;
+    for (double T = t_max; T <= t_max_long * (1 + 1e-12) && Ts.size() < 3; T *= 2) Ts.push_back(T);
+    if (Ts.empty() || (Ts.back() < t_max_long * (1 - 1e-12) && Ts.size() < 3)) Ts.push_back(t_max_long);
+    return Ts;
+}
 
 std::vector<HorizonEstimate> fex_by_horizon(const EstimatorSettings& settings, const std::vector<RunFate>& runs,
                                             const std::vector<double>& horizons) {
@@ -52,7 +57,10 @@ LateArrests late_arrests(const std::vector<RunFate>& runs, double F_ex, double n
     for (const RunFate& r : runs) {
         if (!(std::abs(r.F / F_ex - 1) <= near)) continue;
         const FateAt f1 = fate_at(r, T1), f2 = fate_at(r, T2);
-        if (f1 == FateAt::Arrested || f1 == FateAt::Censored || f2 == FateAt::Censored) continue;
+        // A run called flowing by T1 is flowing at T2 by the criterion's contract (a call is
+        // final): counting it would only dilute the fraction. Whether such calls hold is what
+        // the long validation runs check (studies/validation).
+        if (f1 != FateAt::Undecided || f2 == FateAt::Censored) continue;
         ++a.not_arrested;
         if (f2 == FateAt::Arrested) ++a.arrested;
     }

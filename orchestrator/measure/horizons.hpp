@@ -30,8 +30,10 @@ struct RunFate {
 enum class FateAt { Flowing, Arrested, Undecided, Censored };
 FateAt fate_at(const RunFate& r, double T);
 
-// The horizons F_ex(T) is reported at: t_max, 2 t_max, 4 t_max.
-std::vector<double> report_horizons(double t_max);
+// The horizons F_ex(T) is reported at: t_max, 2 t_max, 4 t_max, those up to t_max_long (a point
+// that may not continue its runs has only t_max: beyond it every fate but a call is censored, so
+// further rows would only repeat the calls), and t_max_long itself when it falls between.
+std::vector<double> report_horizons(double t_max, double t_max_long);
 
 struct HorizonEstimate {
     double T = 0;
@@ -41,8 +43,8 @@ struct HorizonEstimate {
 std::vector<HorizonEstimate> fex_by_horizon(const EstimatorSettings& settings, const std::vector<RunFate>& runs,
                                             const std::vector<double>& horizons);
 
-// Runs within a relative distance `near` of F_ex not arrested at T1, watched through T2, and of
-// those the ones called arrested by T2 (only undecided runs can be: a flowing call is final).
+// Runs within a relative distance `near` of F_ex undecided at T1 and watched through T2, and of
+// those the ones called arrested by T2 (a flowing call is final, so only undecided runs count).
 struct LateArrests {
     double T1 = 0, T2 = 0;
     int not_arrested = 0, arrested = 0;

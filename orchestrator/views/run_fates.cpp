@@ -72,7 +72,7 @@ std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max) {
 json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, double F_ex) {
     const double t_max = spec.scene.t_max;
     const std::vector<RunFate> fates = run_fates(runs, t_max);
-    const std::vector<double> Ts = report_horizons(t_max);
+    const std::vector<double> Ts = report_horizons(t_max, spec.t_max_long);
     json hs = json::array();
     for (const HorizonEstimate& h : fex_by_horizon(spec.settings, fates, Ts)) {
         const bool any = h.e.flowing + h.e.arrested > 0;

@@ -51,7 +51,10 @@ TEST(Horizons, FatesAtEachHorizonCensorRunsNotWatchedThatLong) {
     const double T[3] = {100, 200, 400};
     for (std::size_t i = 0; i < runs.size(); ++i)
         for (int k = 0; k < 3; ++k) EXPECT_EQ(fate_at(runs[i], T[k]), want[i][k]) << "run " << i << " at T = " << T[k];
-    EXPECT_EQ(report_horizons(100), (std::vector<double>{100, 200, 400}));
+    EXPECT_EQ(report_horizons(100, 400), (std::vector<double>{100, 200, 400}));
+    EXPECT_EQ(report_horizons(100, 100), (std::vector<double>{100}));  // no continuation: t_max only
+    EXPECT_EQ(report_horizons(100, 300), (std::vector<double>{100, 200, 300}));
+    EXPECT_EQ(report_horizons(100, 1000), (std::vector<double>{100, 200, 400}));
 }
 
 TEST(Horizons, FexAtEachHorizonFromTheFatesThenWithCensoredRunsLeftOut) {
