@@ -204,12 +204,16 @@ wait_for 20 jobs_match
 njobs=$(slurm_jobs)
 [ -n "$PREFIX" ] && [ "$njobs" = "$started" ] && pass "one Slurm job per run_started event ($njobs)" \
   || fail "Slurm ran $njobs jobs named $PREFIX* for $started run_started events"
-# No run started more often than its requeues and cancels call for; no finished run again.
-extra=$(q "$A" "SELECT count(*) FROM runs r WHERE (SELECT count(*) FROM events e WHERE e.run_id=r.id AND e.kind='run_started') > 1 + (SELECT count(*) FROM events e WHERE e.run_id=r.id AND e.kind IN ('run_requeued','run_canceled'))")
+# No run started more often than its requeues, cancels and continuations (an undecided run
+# resumed to a longer horizon) call for; no finished run again except by a continuation.
+extra=$(q "$A" "SELECT count(*) FROM runs r WHERE (SELECT count(*) FROM events e WHERE e.run_id=r.id AND e.kind='run_started') > 1 + (SELECT count(*) FROM events e WHERE e.run_id=r.id AND e.kind IN ('run_requeued','run_canceled','run_continued'))")
 [ "$extra" = 0 ] && pass "no run started more often than necessary ($started starts, $(q "$A" "SELECT count(*) FROM events WHERE kind='run_requeued'") requeued)" \
   || fail "$extra run(s) started more often than necessary"
-again=$(q "$A" "SELECT count(*) FROM events s JOIN events d ON d.run_id=s.run_id AND d.kind='run_done' AND s.kind='run_started' AND s.id > d.id")
-twice=$(q "$A" "SELECT count(*) FROM (SELECT run_id FROM events WHERE kind='run_done' GROUP BY run_id HAVING count(*) > 1)")
+# A start after a run's last run_done before it is a restart unless a run_continued lies between.
+again=$(q "$A" "SELECT count(*) FROM events s JOIN events d ON d.run_id=s.run_id AND d.kind='run_done' AND s.kind='run_started' AND s.id > d.id
+  WHERE NOT EXISTS (SELECT 1 FROM events c WHERE c.run_id=s.run_id AND c.kind='run_continued' AND c.id > d.id AND c.id < s.id)")
+twice=$(q "$A" "SELECT count(*) FROM (SELECT run_id AS rid, count(*) AS n FROM events WHERE kind='run_done' GROUP BY run_id)
+  WHERE n > 1 + (SELECT count(*) FROM events c WHERE c.run_id=rid AND c.kind='run_continued')")
 [ "$again" = 0 ] && [ "$twice" = 0 ] && pass "no finished run ran twice" || fail "finished runs restarted: $again, recorded twice: $twice"
 nohost=$(q "$A" "SELECT count(*) FROM runs WHERE status='done' AND IFNULL(host,'')=''")
 [ "$nohost" = 0 ] && pass "every done run records its node ($(q "$A" "SELECT group_concat(DISTINCT host) FROM runs WHERE status='done'"))" \
