@@ -19,7 +19,6 @@ cleanup() {
 trap cleanup EXIT
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 jqe() { jq -e "$@" >/dev/null; }
-free_port() { python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()'; }
 serve() {  # serve DB [ARGS...]: a daemon in the background, its API on a free port ($PORT)
   local db=$1; shift
   PORT=$(free_port)
@@ -35,8 +34,6 @@ stop() {
   DPID=
 }
 get() { curl -s -H "Authorization: Bearer ${TOKEN:-}" "http://127.0.0.1:$PORT$1"; }
-# What a report says apart from when, by which command line and from which file it was made.
-report_body() { grep -vE '^- (Generated|Database|Command): ' "$1"; }
 
 # ---- a finished smoke study in store A, and the API's answers about it
 A=$T/a.db

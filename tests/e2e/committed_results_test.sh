@@ -17,8 +17,6 @@ cleanup() {
 }
 trap cleanup EXIT
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-free_port() { python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()'; }
-report_body() { grep -vE '^- (Generated|Database|Command): ' "$1"; }
 fit_is_report() { jq -e --slurpfile r "$2" '. as $a | $r[0] | to_entries | all(.value == $a[.key])' "$1" >/dev/null; }
 
 n=0

@@ -14,3 +14,8 @@ wait_for() {  # wait_for TIMEOUT_S COMMAND...: until COMMAND succeeds; 1 after t
     sleep 0.2
   done
 }
+free_port() {  # a TCP port free on loopback now
+  python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()'
+}
+# What a report says apart from when, by which command line and from which file it was made.
+report_body() { grep -vE '^- (Generated|Database|Command): ' "$1"; }
