@@ -2,8 +2,8 @@
 # The committed results reproduce: every archive of studies/results/archives/manifest.tsv,
 # imported into an empty store, gives its committed report again (report.md apart from its
 # time, database and command lines; every text file the report wrote, byte for byte; the
-# PNG renderings are left out, they depend on gnuplot's fonts), no run is computed to do it,
-# and the API's fit over the same studies (GET /api/fit?studies=...) is the report's
+# PNG renderings are left out, they depend on gnuplot's fonts), and, for an archive of finished
+# studies, the API's fit over the same studies (GET /api/fit?studies=...) is the report's
 # fits.json key for key.
 # usage: committed_results_test.sh WETSWEEP_BINARY SOURCE_DIR
 set -uo pipefail
@@ -37,7 +37,14 @@ while IFS=$'\t' read -r archive folder ids; do
     cmp -s "$want/$f" "$out/$f" || bad="$bad $f"
   done <"$want/report-files.txt"
   check "$archive: every text file of the report as committed${bad:+ (differ:$bad)}" test -z "$bad"
-  check "$archive: the daemon did not compute anything" test "$(sqlite3 -readonly "$db" "SELECT count(*) FROM runs WHERE status != 'done'")" = 0
+  pending=$(sqlite3 -readonly "$db" "SELECT count(*) FROM runs WHERE status != 'done'")
+  if [ "$pending" != 0 ]; then
+    # A snapshot of studies still running: a daemon on it would start their queued runs, so the
+    # API's fit is not asked here (server_tests' FitOverAMasterAndItsSectionsIsTheReports checks
+    # the API against the report on the same rows).
+    pass "$archive: a snapshot with $pending runs still queued; no daemon started on it"
+    continue
+  fi
   port=$(free_port)
   "$BIN" serve --db "$db" --workers 1 --port "$port" --web "$T" >>"$T/daemon.log" 2>&1 &
   DPID=$!
