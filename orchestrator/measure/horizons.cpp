@@ -107,21 +107,29 @@ std::vector<SurvivalCurve> survival_curves(const std::vector<RunFate>& runs) {
             else if (r->outcome == Outcome::Undecided) ev.push_back({r->horizon, 1});
         }
         std::sort(ev.begin(), ev.end());
-        double S = 1, at_risk = static_cast<double>(rs.size());
-        c.t.push_back(0);
-        c.S.push_back(1);
+        double S = 1;
+        int at_risk = static_cast<int>(rs.size());
+        auto point = [&](double t) {
+            c.t.push_back(t);
+            c.S.push_back(S);
+            c.at_risk.push_back(at_risk);
+        };
+        point(0);
         for (const auto& [t, kind] : ev) {
             if (kind == 0 && at_risk > 0) {
-                c.t.push_back(t);
-                c.S.push_back(S);  // the step: S holds until t, then drops
-                S *= 1 - 1 / at_risk;
-                c.t.push_back(t);
-                c.S.push_back(S);
+                point(t);  // the step: S holds until t, then drops
+                S *= 1 - 1.0 / at_risk;
+                --at_risk;
+                point(t);
+                continue;
+            }
+            if (kind == 1) {
+                c.censored_t.push_back(t);
+                c.censored_S.push_back(S);
             }
             at_risk -= 1;
         }
-        c.t.push_back(t_last);
-        c.S.push_back(S);
+        point(t_last);
         out.push_back(std::move(c));
     }
     return out;

@@ -63,10 +63,15 @@ double decide_probability(double per_doubling, double T1, double T2);
 // Fraction of runs not yet called arrested against t at one amplitude (Kaplan-Meier: an arrest
 // call at t_decided is an event; an undecided run leaves the count at its horizon; a flowing
 // call never does). Points (t, S) of the step function from (0, 1), ending at the last horizon.
+// at_risk beside them: the runs still watched and not yet called arrested (at a drop, the
+// first of its two points counts the run arrested there, the second no longer does); the
+// censoring marks (censored_t, censored_S): where an undecided run left the count.
 struct SurvivalCurve {
     double F = 0;
     int runs = 0;
     std::vector<double> t, S;
+    std::vector<int> at_risk;
+    std::vector<double> censored_t, censored_S;
 };
 std::vector<SurvivalCurve> survival_curves(const std::vector<RunFate>& runs);
 

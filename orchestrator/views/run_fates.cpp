@@ -13,6 +13,23 @@ namespace {
 constexpr double kNear = 0.05;
 
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// The report's survival curves (horizons.hpp), one per amplitude in increasing F.
+json survival_json(const std::vector<RunFate>& fates) {
+    json out = json::array();
+    for (const SurvivalCurve& c : survival_curves(fates)) {
+        json censored = json::array();
+        for (std::size_t i = 0; i < c.censored_t.size(); ++i)
+            censored.push_back({{"t", c.censored_t[i]}, {"S", c.censored_S[i]}});
+        out.push_back({{"F", c.F},
+                       {"runs", c.runs},
+                       {"t", c.t},
+                       {"S", c.S},
+                       {"at_risk", c.at_risk},
+                       {"censored", std::move(censored)}});
+    }
+    return out;
+}
 }  // namespace
 
 std::vector<double> continued_horizons(const std::string& continued_from) {
@@ -103,7 +120,8 @@ json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, doubl
             {"t_max_long", spec.t_max_long},
             {"continued", continued},
             {"horizons", std::move(hs)},
-            {"late_arrests", std::move(late)}};
+            {"late_arrests", std::move(late)},
+            {"survival", survival_json(fates)}};
 }
 
 }  // namespace wetsweep

@@ -20,7 +20,8 @@ std::vector<double> continued_horizons(const std::string& continued_from);
 
 // {"horizons": [{"T", "F_ex", "lo", "hi", "bracketed", "flowing", "arrested", "undecided",
 //   "censored"}], "late_arrests": [{"from", "to", "near", "not_arrested", "arrested",
-//   "fraction"}], "continued": runs continued, "t_max", "t_max_long"} for a point (settings
+//   "fraction"}], "survival": [{"F", "runs", "t", "S", "at_risk", "censored": [{"t", "S"}]}]
+//   (survival_curves), "continued": runs continued, "t_max", "t_max_long"} for a point (settings
 // and t_max from its point_json); F_ex is the headline estimate "near" is measured from.
 nlohmann::json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, double F_ex);
 

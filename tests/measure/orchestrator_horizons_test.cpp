@@ -131,6 +131,37 @@ TEST(Horizons, SurvivalIsKaplanMeierOverArrestCalls) {
     EXPECT_EQ(c[4].S, (std::vector<double>{1, 1}));
     // F = 1.2: arrested at 150.
     EXPECT_EQ(c[1].S.back(), 0);
+    // The runs at risk beside each point, and the censoring marks where undecided runs left.
+    EXPECT_EQ(c[0].at_risk, (std::vector<int>{3, 3, 2, 2, 1, 0}));
+    EXPECT_EQ(c[0].censored_t, (std::vector<double>{100}));
+    ASSERT_EQ(c[0].censored_S.size(), 1u);
+    EXPECT_DOUBLE_EQ(c[0].censored_S[0], 1.0 / 3.0);
+    EXPECT_EQ(c[1].at_risk, (std::vector<int>{1, 1, 0, 0}));
+    EXPECT_TRUE(c[1].censored_t.empty());
+    EXPECT_EQ(c[2].at_risk, (std::vector<int>{1, 0}));  // F = 1.3: undecided to 200, censored there
+    EXPECT_EQ(c[2].censored_t, (std::vector<double>{200}));
+    EXPECT_EQ(c[2].censored_S, (std::vector<double>{1}));
+    EXPECT_EQ(c[4].at_risk, (std::vector<int>{1, 1})) << "a flowing call never leaves the count";
+    EXPECT_TRUE(c[4].censored_t.empty());
+}
+
+TEST(Horizons, SurvivalCensoringBeforeAnArrestShrinksItsDenominator) {
+    // One amplitude: arrested at 50, undecided to 100, arrested at 150, flowing at 20 (watched
+    // to 200). At 50: 4 at risk, S = 3/4. At 100 the undecided run leaves (S stays 3/4). At
+    // 150: 2 at risk (the arrest and the flowing run), S = 3/4 * 1/2 = 3/8 (a censored run
+    // counted as arrested would give 1/2 at 100; one counted at risk throughout, 1/2 at 150).
+    const std::vector<SurvivalCurve> c =
+        survival_curves({fate(1.0, Outcome::Arrested, 50, 100), fate(1.0, Outcome::Undecided, 0, 100),
+                         fate(1.0, Outcome::Arrested, 150, 200), fate(1.0, Outcome::Flowing, 20, 200)});
+    ASSERT_EQ(c.size(), 1u);
+    EXPECT_EQ(c[0].runs, 4);
+    EXPECT_EQ(c[0].t, (std::vector<double>{0, 50, 50, 150, 150, 200}));
+    ASSERT_EQ(c[0].S.size(), 6u);
+    EXPECT_DOUBLE_EQ(c[0].S[2], 0.75);
+    EXPECT_DOUBLE_EQ(c[0].S[4], 0.375);
+    EXPECT_EQ(c[0].at_risk, (std::vector<int>{4, 4, 3, 2, 1, 1}));
+    EXPECT_EQ(c[0].censored_t, (std::vector<double>{100}));
+    EXPECT_EQ(c[0].censored_S, (std::vector<double>{0.75}));
 }
 
 }  // namespace
