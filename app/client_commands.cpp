@@ -339,7 +339,9 @@ int export_command(int argc, char** argv) {
             for (const PointRow& p : points) runs.emplace_back(p.id, store.point_runs(p.id));
             std::fputs(api_detail::runs_csv(runs).c_str(), stdout);
         } else {
-            std::fputs(api_detail::points_csv(points).c_str(), stdout);
+            std::vector<std::pair<PointRow, std::vector<RunRow>>> with_runs;
+            for (const PointRow& p : points) with_runs.emplace_back(p, store.point_runs(p.id));
+            std::fputs(api_detail::points_csv(with_runs).c_str(), stdout);
         }
         return 0;
     });

@@ -481,7 +481,11 @@ HttpResponse export_csv(Context& ctx, const HttpRequest& req, const Params& p) {
     r.body = with_read(ctx, [&](Store& s) {
         need_study(s, id);
         std::vector<PointRow> pts = s.points(id);
-        if (kind == "points") return points_csv(pts);
+        if (kind == "points") {
+            std::vector<std::pair<PointRow, std::vector<RunRow>>> with_runs;
+            for (PointRow& pt : pts) with_runs.emplace_back(pt, s.point_runs(pt.id));
+            return points_csv(with_runs);
+        }
         std::vector<std::pair<std::int64_t, std::vector<RunRow>>> runs;
         for (const PointRow& pt : pts) runs.emplace_back(pt.id, s.point_runs(pt.id));
         return runs_csv(runs);

@@ -1,5 +1,6 @@
 // The report's points.csv and runs.csv: the columns of the API's export.csv (one dialect,
-// orchestrator/views/csv.hpp) followed by the report's own.
+// orchestrator/views/csv.hpp) up to its horizon columns, followed by the report's own (F_ex
+// against observation time is in report.md).
 #pragma once
 
 #include <string>

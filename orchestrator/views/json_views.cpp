@@ -231,20 +231,22 @@ json event_view(const EventRow& e) {
     return j;
 }
 
-std::string points_csv(const std::vector<PointRow>& points) {
-    CsvWriter w(point_csv_columns());
-    for (const PointRow& p : points) {
+std::string points_csv(const std::vector<std::pair<PointRow, std::vector<RunRow>>>& points) {
+    CsvWriter w(with_columns(point_csv_columns(), point_horizon_csv_columns()));
+    for (const auto& [p, runs] : points) {
         point_csv_fields(w, p);
+        point_horizon_csv_fields(w, p, runs);
         w.end_row();
     }
     return w.str();
 }
 
 std::string runs_csv(const std::vector<std::pair<std::int64_t, std::vector<RunRow>>>& runs_by_point) {
-    CsvWriter w(run_csv_columns());
+    CsvWriter w(with_columns(run_csv_columns(), run_horizon_csv_columns()));
     for (const auto& [pid, runs] : runs_by_point)
         for (const RunRow& r : runs) {
             run_csv_fields(w, pid, r);
+            run_horizon_csv_fields(w, r);
             w.end_row();
         }
     return w.str();

@@ -37,8 +37,10 @@ json event_view(const EventRow& e);
 json run_ceiling_view(const RunRow& r);
 json point_ceiling_view(const PointRow& p, const std::vector<RunRow>& runs);
 
-std::string points_csv(const std::vector<PointRow>& points);
-// One line per (point, run) link: the runs of each point, in order.
+// The points with their runs (for F_ex against observation time, whose columns follow the
+// point's: store_csv.hpp).
+std::string points_csv(const std::vector<std::pair<PointRow, std::vector<RunRow>>>& points);
+// One line per (point, run) link: the runs of each point, in order, their horizon columns last.
 std::string runs_csv(const std::vector<std::pair<std::int64_t, std::vector<RunRow>>>& runs_by_point);
 
 }  // namespace wetsweep::api_detail

@@ -1,8 +1,23 @@
 #include "orchestrator/views/store_csv.hpp"
 
 #include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "orchestrator/spec/point_json.hpp"
+#include "orchestrator/views/run_fates.hpp"
 
 namespace wetsweep {
+
+namespace {
+constexpr int kHorizonColumns = 3;  // report_horizons gives at most three
+
+// The scene's t_max of a run stored before continuations (NaN when the scene does not say).
+double scene_t_max(const std::string& scene_json) {
+    const nlohmann::json j = nlohmann::json::parse(scene_json, nullptr, false);
+    if (j.is_object() && j.contains("t_max") && j["t_max"].is_number()) return j["t_max"].get<double>();
+    return std::nan("");
+}
+}  // namespace
 
 const std::vector<std::string>& point_csv_columns() {
     static const std::vector<std::string> c{
@@ -45,6 +60,60 @@ void run_csv_fields(CsvWriter& w, std::int64_t point_id, const RunRow& r) {
     else
         w.empty();
     w.unsigned_integer(r.events).number(r.cpu_s).number(r.wall_s).integer(r.attempts).text(r.host);
+}
+
+const std::vector<std::string>& run_horizon_csv_columns() {
+    static const std::vector<std::string> c{"horizon", "continued_from", "outcome_rho", "t_decided_rho"};
+    return c;
+}
+
+void run_horizon_csv_fields(CsvWriter& w, const RunRow& r) {
+    w.number(r.horizon > 0 ? r.horizon : scene_t_max(r.scene_json));
+    std::string from;
+    for (double T : continued_horizons(r.continued_from)) from += (from.empty() ? "" : ";") + csv_number(T);
+    w.text(from);
+    const bool done = r.status == "done";
+    if (done && !r.outcome_rho.empty())
+        w.text(r.outcome_rho);
+    else
+        w.empty();
+    if (done && !r.outcome_rho.empty() && r.outcome_rho != "undecided")
+        w.number(r.t_decided_rho);
+    else
+        w.empty();
+}
+
+const std::vector<std::string>& point_horizon_csv_columns() {
+    static const std::vector<std::string> c = [] {
+        std::vector<std::string> names;
+        for (int k = 1; k <= kHorizonColumns; ++k) {
+            const std::string T = "T" + std::to_string(k);
+            for (const std::string& n : {T, "F_ex_" + T, "lo_" + T, "hi_" + T}) names.push_back(n);
+        }
+        return names;
+    }();
+    return c;
+}
+
+void point_horizon_csv_fields(CsvWriter& w, const PointRow& p, const std::vector<RunRow>& runs) {
+    std::vector<HorizonEstimate> hs;
+    try {
+        const PointSpec spec = point_spec_from_json(p.point_json);
+        hs = fex_by_horizon(spec.settings, run_fates(runs, spec.scene.t_max),
+                            report_horizons(spec.scene.t_max, spec.t_max_long));
+    } catch (const std::exception&) {
+        hs.clear();  // a damaged row: no horizons
+    }
+    const double nan = std::nan("");
+    for (int k = 0; k < kHorizonColumns; ++k) {
+        if (k >= static_cast<int>(hs.size())) {
+            w.empty().empty().empty().empty();
+            continue;
+        }
+        const HorizonEstimate& h = hs[k];
+        const bool any = h.e.flowing + h.e.arrested > 0;  // as observation_time: unknown until a run is decided
+        w.number(h.T).number(any ? h.e.F_ex : nan).number(any ? h.e.lo : nan).number(any ? h.e.hi : nan);
+    }
 }
 
 std::vector<std::string> with_columns(const std::vector<std::string>& first, const std::vector<std::string>& more) {

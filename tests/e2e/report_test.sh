@@ -106,12 +106,19 @@ for pid, F, lo, hi in db.execute("SELECT id, F_ex, lo, hi FROM points WHERE stud
     assert abs(float(r["F_ex_L"]) - 6 * F) <= 1e-9, r
     assert r["in_fits"] == "true", r
 EOF
-# One CSV dialect: CRLF line ends, and the report's CSVs start with the API's export columns.
+# One CSV dialect: CRLF line ends, and the report's CSVs start with the API's export columns
+# (those before the export's horizon columns, which the report's CSVs do not carry).
 check "points.csv lines end in CRLF" python3 -c "
 d = open('$R/points.csv', 'rb').read()
 assert d.endswith(b'\r\n') and d.count(b'\n') == d.count(b'\r\n'), d[:200]"
 api_points_head=$("$BIN" export 1 --csv --db "$DB" | head -1 | tr -d '\r\n')
 api_runs_head=$("$BIN" export 1 --csv --runs --db "$DB" | head -1 | tr -d '\r\n')
+check "export's points CSV ends with F_ex at each horizon" \
+  test "${api_points_head##*,stop_reason,}" = "T1,F_ex_T1,lo_T1,hi_T1,T2,F_ex_T2,lo_T2,hi_T2,T3,F_ex_T3,lo_T3,hi_T3"
+check "export's runs CSV ends with the horizon columns" \
+  test "${api_runs_head##*,host,}" = "horizon,continued_from,outcome_rho,t_decided_rho"
+api_points_head=${api_points_head%%,T1,*}
+api_runs_head=${api_runs_head%%,horizon,*}
 check "points.csv starts with export.csv's columns" grep -qF "$api_points_head,study_id," "$R/points.csv"
 check "runs.csv starts with export.csv's columns" grep -qF "$api_runs_head,study_id," "$R/runs.csv"
 check "spec-1.json is the spec as submitted" python3 -c "

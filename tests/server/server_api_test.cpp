@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
@@ -463,6 +464,171 @@ TEST_F(ApiTest, RunsAndSeriesOfAFinishedRun) {
     EXPECT_NE(csv->body.find(",18446744073709551615,done,arrested,decided,41.5,42,5400000,4.5,4.75,1,node1"),
               std::string::npos)
         << csv->body;
+}
+
+// The fields of one CSV line (no quoted fields in the lines this is used on), its CRLF removed.
+std::vector<std::string> csv_fields(const std::string& line) {
+    std::vector<std::string> f;
+    std::string cur;
+    for (char c : line) {
+        if (c == '\r') continue;
+        if (c == ',') {
+            f.push_back(cur);
+            cur.clear();
+        } else {
+            cur += c;
+        }
+    }
+    f.push_back(cur);
+    return f;
+}
+
+// The lines of a CSV body, by their first fields joined ("point_id,round,run_id" or "point_id").
+std::vector<std::vector<std::string>> csv_rows(const std::string& body) {
+    std::vector<std::vector<std::string>> rows;
+    std::size_t start = 0;
+    while (start < body.size()) {
+        const std::size_t end = body.find("\r\n", start);
+        rows.push_back(csv_fields(body.substr(start, end - start)));
+        if (end == std::string::npos) break;
+        start = end + 2;
+    }
+    return rows;
+}
+
+// A point whose runs were continued past t_max (t_max 60, t_max_long 240: horizons 60, 120, 240):
+//   run  F    at 60       continued   fate
+//   A    1.0  arrested at 40   -      arrested at 40 (horizon from its scene: 60)
+//   D    1.0  undecided   to 120      arrested at 100
+//   B    1.2  undecided   to 120      flowing at 90
+//   C    1.2  undecided   -           undecided (censored after 60)
+// Survival by hand (Kaplan-Meier over arrest calls): F = 1.0: 2 at risk, S = 1/2 at 40, 0 at
+// 100, ends at 120; F = 1.2: C leaves at 60 (S = 1), B stays (a flowing call never leaves).
+TEST_F(ApiTest, ContinuedRunsInTheSurvivalCurvesAndTheCsvHorizonColumns) {
+    start();
+    const std::int64_t id = submit();
+    std::int64_t pid = 0, other = 0, A = 0, B = 0, C = 0, D = 0;
+    {
+        Store s(db);
+        pid = s.points(id).at(0).id;
+        other = s.points(id).at(1).id;
+        auto request = [](const char* key, double F, std::uint64_t seed) {
+            wetsweep::RunRequest q;
+            q.run_key = key;
+            q.scene_json = R"({"L": 6, "t_max": 60, "F": )" + std::to_string(F) + "}";
+            q.F = F;
+            q.seed = seed;
+            return q;
+        };
+        const auto ids = s.add_runs(pid, 0, {request("a", 1.0, 1), request("d", 1.0, 4), request("b", 1.2, 2),
+                                             request("c", 1.2, 3)}, "0.1.0");
+        ASSERT_EQ(ids.size(), 4u);
+        A = ids[0], D = ids[1], B = ids[2], C = ids[3];
+        auto finish = [&](std::int64_t rid, const char* outcome, double t_decided, double t_end, double horizon) {
+            ASSERT_TRUE(s.mark_run_started(rid, "", "node1"));
+            wetsweep::RunResult x;
+            x.outcome = outcome;
+            x.stop_reason = t_decided > 0 ? "decided" : "t_max";
+            x.t_decided = t_decided;
+            x.t_end = t_end;
+            x.horizon = horizon;
+            x.events = 1000;
+            x.cpu_s = 1;
+            if (rid == A) {  // the rho rule's second opinion, on one run only
+                x.outcome_rho = "arrested";
+                x.t_decided_rho = 35;
+            }
+            s.mark_run_done(rid, x);
+        };
+        finish(A, "arrested", 40, 40, 0);  // 0: stored before continuations, its scene's t_max
+        finish(D, "undecided", 0, 60, 60);
+        finish(B, "undecided", 0, 60, 60);
+        finish(C, "undecided", 0, 60, 60);
+        ASSERT_EQ(s.watch_runs(pid, {{D, 120}, {B, 120}}), 2);
+        finish(D, "arrested", 100, 100, 120);
+        finish(B, "flowing", 90, 90, 120);
+    }
+    const json pt = body_of(cli->Get("/api/studies/" + std::to_string(id) + "/points/" + std::to_string(pid)));
+    const json& obs = pt.at("observation_time");
+    EXPECT_EQ(obs["continued"], 2);
+    const json& sv = obs.at("survival");
+    ASSERT_EQ(sv.size(), 2u) << sv;
+    EXPECT_EQ(sv[0]["F"], 1.0);
+    EXPECT_EQ(sv[0]["runs"], 2);
+    EXPECT_EQ(sv[0]["t"], json::parse("[0, 40, 40, 100, 100, 120]"));
+    EXPECT_EQ(sv[0]["S"], json::parse("[1, 1, 0.5, 0.5, 0, 0]"));
+    EXPECT_EQ(sv[0]["at_risk"], json::parse("[2, 2, 1, 1, 0, 0]"));
+    EXPECT_EQ(sv[0]["censored"], json::array());
+    EXPECT_EQ(sv[1]["F"], 1.2);
+    EXPECT_EQ(sv[1]["t"], json::parse("[0, 120]"));
+    EXPECT_EQ(sv[1]["S"], json::parse("[1, 1]"));
+    EXPECT_EQ(sv[1]["at_risk"], json::parse("[2, 1]"));
+    EXPECT_EQ(sv[1]["censored"], json::parse(R"([{"t": 60, "S": 1}])"));
+
+    // The runs CSV: the export's columns unchanged, then horizon, continued_from, outcome_rho,
+    // t_decided_rho.
+    auto runs_csv = cli->Get("/api/studies/" + std::to_string(id) + "/export.csv?kind=runs");
+    ASSERT_TRUE(runs_csv);
+    const auto rr = csv_rows(runs_csv->body);
+    ASSERT_EQ(rr.size(), 5u) << runs_csv->body;
+    EXPECT_EQ(rr[0], csv_fields("point_id,round,run_id,F,seed,status,outcome,stop_reason,t_decided,t_end,events,cpu_s,"
+                                "wall_s,attempts,host,horizon,continued_from,outcome_rho,t_decided_rho"));
+    std::map<std::int64_t, std::vector<std::string>> by_run;
+    for (std::size_t i = 1; i < rr.size(); ++i) by_run[std::stoll(rr[i].at(2))] = rr[i];
+    auto tail = [&](std::int64_t rid) {
+        const std::vector<std::string>& f = by_run[rid];
+        return f.size() == 19 ? std::vector<std::string>(f.begin() + 15, f.end()) : f;
+    };
+    EXPECT_EQ(tail(A), (std::vector<std::string>{"60", "", "arrested", "35"}));
+    EXPECT_EQ(tail(D), (std::vector<std::string>{"120", "60", "", ""}));
+    EXPECT_EQ(tail(B), (std::vector<std::string>{"120", "60", "", ""}));
+    EXPECT_EQ(tail(C), (std::vector<std::string>{"60", "", "", ""}));
+    EXPECT_EQ(by_run[D].at(6), "arrested");
+    EXPECT_EQ(by_run[D].at(8), "100");
+
+    // The points CSV: the export's 21 columns, then T, F_ex, lo, hi at each of three horizons,
+    // the same numbers as observation_time.
+    auto pts_csv = cli->Get("/api/studies/" + std::to_string(id) + "/export.csv");
+    ASSERT_TRUE(pts_csv);
+    const auto pr = csv_rows(pts_csv->body);
+    ASSERT_EQ(pr.size(), 3u) << pts_csv->body;
+    ASSERT_EQ(pr[0].size(), 33u) << pts_csv->body;
+    EXPECT_EQ(pr[0][20], "stop_reason");
+    EXPECT_EQ(std::vector<std::string>(pr[0].begin() + 21, pr[0].end()),
+              (std::vector<std::string>{"T1", "F_ex_T1", "lo_T1", "hi_T1", "T2", "F_ex_T2", "lo_T2", "hi_T2", "T3",
+                                        "F_ex_T3", "lo_T3", "hi_T3"}));
+    const std::vector<std::string>* mine = nullptr;
+    const std::vector<std::string>* empty = nullptr;
+    for (std::size_t i = 1; i < pr.size(); ++i) {
+        if (pr[i].at(0) == std::to_string(pid)) mine = &pr[i];
+        if (pr[i].at(0) == std::to_string(other)) empty = &pr[i];
+    }
+    ASSERT_TRUE(mine && empty) << pts_csv->body;
+    ASSERT_EQ(mine->size(), 33u);
+    const json& hs = obs.at("horizons");
+    ASSERT_EQ(hs.size(), 3u) << obs;
+    for (int k = 0; k < 3; ++k) {
+        const std::string* f = &(*mine)[21 + 4 * k];
+        EXPECT_EQ(std::stod(f[0]), hs[k]["T"].get<double>()) << "horizon " << k;
+        EXPECT_EQ(std::stod(f[1]), hs[k]["F_ex"].get<double>()) << "horizon " << k;
+        EXPECT_EQ(std::stod(f[2]), hs[k]["lo"].get<double>()) << "horizon " << k;
+        if (hs[k]["hi"].is_null())
+            EXPECT_EQ(f[3], "inf") << "an open upper bound";
+        else
+            EXPECT_EQ(std::stod(f[3]), hs[k]["hi"].get<double>()) << "horizon " << k;
+    }
+    EXPECT_EQ((*mine)[21], "60");
+    EXPECT_EQ((*mine)[25], "120");
+    EXPECT_EQ((*mine)[29], "240");
+    EXPECT_EQ((*mine)[24], "inf") << "at 60 only an arrest: no flowing run bounds F_ex above";
+    // At 120 and 240 the fates are the same (C is censored at both): the same estimate, between
+    // the arrested 1.0 and the flowing 1.2.
+    EXPECT_EQ((*mine)[26], (*mine)[30]);
+    EXPECT_GT(std::stod((*mine)[26]), 1.0);
+    EXPECT_LT(std::stod((*mine)[26]), 1.2);
+    // A point without runs: its horizons, no estimate at any.
+    EXPECT_EQ(std::vector<std::string>(empty->begin() + 21, empty->end()),
+              (std::vector<std::string>{"60", "", "", "", "120", "", "", "", "240", "", "", ""}));
 }
 
 TEST_F(ApiTest, PointEstimatesOpenBoundsAndCompleteStudies) {
