@@ -7,8 +7,9 @@
 // plot (uPlot canvases of non-zero size whose plot area has ink in the data's colours, the
 // E_y axis on a log scale); it polls with GETs only; a bad spec in the form shows the API's
 // field errors inline, and a spec that is not JSON shows where; a good spec (--good-spec) is
-// accepted and its study canceled with the page's button; no page error. Screenshots go
-// to DIR (list, study, sections, collapse, runs, runs-new-series, submit-error). Prints one line per check and
+// accepted and its study canceled with the page's button; the survival plot of the chosen
+// point; the list a page at a time (#/?page=1, load more); no page error. Screenshots go
+// to DIR (list, study, survival, sections, collapse, runs, runs-new-series, submit-error, list-pages). Prints one line per check and
 // 'N passed, M failed'; exits non-zero on a failure.
 import fs from 'node:fs';
 import os from 'node:os';
@@ -172,7 +173,30 @@ try {
     tr.plot && tr.cssWidth > 100 && tr.values > 0 && tr.yDistr === 3 && tr.ink > 200 && tr.hits[0] + tr.hits[1] > 50,
     `size ${tr.cssWidth}x${tr.cssHeight}, ${tr.series} runs, ${tr.values} values, log=${tr.yDistr === 3}, flowing px ${tr.hits?.[0]}, arrested px ${tr.hits?.[1]}`,
   );
+  // The survival plot beside F_ex against observation time: a step line per amplitude of the
+  // point's observation_time.survival, in a ramp from the arrested red to the flowing blue.
+  const obs = await page.evaluate(async ({ study }) => {
+    const pid = new URLSearchParams(location.hash.split('?')[1] || '').get('point');
+    const r = await fetch(`/api/studies/${study}/points/${pid}`);
+    return (await r.json()).observation_time;
+  }, { study: STUDY });
+  const amplitudes = Array.isArray(obs?.survival) ? obs.survival.length : 0;
+  const sv = await plotInfo(page, '#survival-plot', [COL.arrested, COL.flowing]);
+  check(
+    'survival plot drawn beside the observation-time table, a line per amplitude',
+    amplitudes > 0 && sv.plot && sv.cssWidth > 100 && sv.cssHeight > 100 && sv.series === Math.min(10, amplitudes) && sv.values > 0 && sv.ink > 100,
+    `${amplitudes} amplitudes in the answer, ${sv.series} lines, ${sv.values} values, ink ${sv.ink}, size ${sv.cssWidth}x${sv.cssHeight}`,
+  );
+  const svAxes = sv.axisLabels || [];
+  check('survival plot axes: t with units, the fraction not yet arrested', svAxes[0] === 't  [√(d/g)]' && /not yet arrested/.test(svAxes[1] || ''), JSON.stringify(svAxes));
+  const svRange = await page.evaluate(() => {
+    const u = document.querySelector('#survival-plot')?._plot?.u;
+    const ys = u ? u.data.slice(1).flat().filter((v) => v !== null && v !== undefined) : [];
+    return { min: Math.min(...ys), max: Math.max(...ys), n: ys.length };
+  });
+  check('survival values are fractions starting at 1', svRange.n > 0 && svRange.max === 1 && svRange.min >= 0, JSON.stringify(svRange));
   await page.screenshot({ path: path.join(ART, 'study.png'), fullPage: true });
+  await page.locator('#survival-plot').screenshot({ path: path.join(ART, 'survival.png') }).catch(() => {});
   for (const [sel, name] of [['#sections', 'sections.png'], ['#collapse-plot', 'collapse.png'], ['#point-card', 'runs.png']]) {
     await page.locator(sel).screenshot({ path: path.join(ART, name) }).catch(() => {});
   }
@@ -282,6 +306,33 @@ try {
           `DELETE answered ${resp ? resp.status() : 'nothing'}, study ${newId} is ${api.status}`);
       }
     }
+  }
+
+  // ---- the list a page at a time ----
+  // Pages of one study (#/?page=1): the first page, then the next on demand, with limit= and
+  // after= (the list is never asked for whole).
+  const all = await (await fetch(`${BASE}/api/studies`)).json().catch(() => ({}));
+  const total = Array.isArray(all.studies) ? all.studies.length : 0;
+  if (total >= 2) {
+    const t1 = Date.now();
+    await page.goto(`${BASE}/#/?page=1`);
+    await page.locator('#studies tr.study-row').first().waitFor({ state: 'visible' }).catch(() => {});
+    await page.waitForTimeout(300);
+    const first = await page.locator('#studies tr.study-row').count();
+    const moreShown = await page.locator('#load-more').isVisible();
+    check('the list shows its first page and offers more', first === 1 && moreShown, `${first} rows of ${total}, load more ${moreShown}`);
+    await page.locator('#load-more').click().catch(() => {});
+    await page.waitForFunction((n) => document.querySelectorAll('#studies tr.study-row').length >= n, 2, { timeout: 10000 }).catch(() => {});
+    const second = await page.locator('#studies tr.study-row').count();
+    const ids = await page.locator('#studies tr.study-row').evaluateAll((rows) => rows.map((r) => Number(r.dataset.id)));
+    check('load more appends the next page, oldest first', second === 2 && ids[0] < ids[1], `${second} rows: ${ids.join(',')}`);
+    const listCalls = requests.filter((r) => r.at >= t1 && new URL(r.url).pathname === '/api/studies').map((r) => new URL(r.url).search);
+    check('the list asks for pages (limit= and after=), never for every study',
+      listCalls.length >= 2 && listCalls.every((q) => /limit=1(&|$)/.test(q) && /after=\d+/.test(q)) && listCalls.some((q) => !/after=0(&|$)/.test(q)),
+      [...new Set(listCalls)].join(' '));
+    await page.screenshot({ path: path.join(ART, 'list-pages.png'), fullPage: true });
+  } else {
+    console.log(`SKIP the paged list: ${total} studies (it needs --good-spec's second one)`);
   }
 
   check('no page errors', pageErrors.length === 0, pageErrors.slice(0, 5).join(' | '));

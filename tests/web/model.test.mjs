@@ -5,7 +5,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { ceilingMarkOf } from '../../web/src/ceiling.js';
-import { studiesOf, progressOf, runsText, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf } from '../../web/src/model.js';
+import { studiesOf, progressOf, runsText, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf, survivalOf, survivalAt } from '../../web/src/model.js';
 
 const close = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol * Math.max(1, Math.abs(b)), `${a} != ${b}`);
 
@@ -348,4 +348,40 @@ test('ceiling marker: strong when runs near F_ex touched, plain when only others
   assert.equal(ceilingMarkOf({ flag: 'unknown' }), null);
   assert.equal(ceilingMarkOf(undefined), null);  // an older daemon
   assert.equal(ceilingMarkOf('near_F_ex'), null);
+});
+
+// observation_time.survival of a point (server/API.md): at F = 1.0 two runs, arrested at 40 and
+// 100 (S = 1/2 then 0, the curve ends at the last horizon 120); at F = 1.2 one run undecided
+// to 60 (censored there) and one called flowing (never leaves the count).
+const SURVIVAL = {
+  survival: [
+    { F: 1.0, runs: 2, t: [0, 40, 40, 100, 100, 120], S: [1, 1, 0.5, 0.5, 0, 0], at_risk: [2, 2, 1, 1, 0, 0], censored: [] },
+    { F: 1.2, runs: 2, t: [0, 120], S: [1, 1], at_risk: [2, 1], censored: [{ t: 60, S: 1 }] },
+    { F: 1.4, runs: 1, t: [0, 50], S: [1] }, // t and S of different lengths: left out
+  ],
+};
+
+test('survival: one step line per amplitude, a drop as one point, censoring marks, nearest F_ex first', () => {
+  const c = survivalOf(SURVIVAL, 1.19);
+  assert.equal(c.length, 2);
+  assert.deepEqual(c[0], { F: 1.0, runs: 2, t: [0, 40, 100, 120], S: [1, 0.5, 0, 0], at_risk: [2, 1, 0, 0], censored: [], near: false });
+  // |1.2 / 1.19 - 1| = 0.0084: within 2%, drawn thick.
+  assert.deepEqual(c[1], { F: 1.2, runs: 2, t: [0, 120], S: [1, 1], at_risk: [2, 1], censored: [{ t: 60, S: 1 }], near: true });
+  // At most one amplitude: the nearest F_ex on a log scale (|ln(1/1.05)| = 0.049 < |ln(1.2/1.05)| = 0.134).
+  assert.deepEqual(survivalOf(SURVIVAL, 1.05, 1).map((x) => x.F), [1.0]);
+  assert.deepEqual(survivalOf(SURVIVAL, 1.19, 1).map((x) => x.F), [1.2]);
+  // No estimate: the first max in the answer's order, nothing thick.
+  assert.deepEqual(survivalOf(SURVIVAL, null, 5).map((x) => [x.F, x.near]), [[1.0, false], [1.2, false]]);
+  assert.deepEqual(survivalOf(null, 1), []);
+  assert.deepEqual(survivalOf({ survival: 'x' }, 1), []);
+});
+
+test('survival: the value at t holds from a point to the next, null beyond the end', () => {
+  const [c] = survivalOf(SURVIVAL, 1.0);
+  assert.deepEqual(survivalAt(c, 0), { S: 1, at_risk: 2 });
+  assert.deepEqual(survivalAt(c, 39.9), { S: 1, at_risk: 2 });
+  assert.deepEqual(survivalAt(c, 40), { S: 0.5, at_risk: 1 }); // after the drop at 40
+  assert.deepEqual(survivalAt(c, 99), { S: 0.5, at_risk: 1 });
+  assert.deepEqual(survivalAt(c, 120), { S: 0, at_risk: 0 });
+  assert.equal(survivalAt(c, 121), null);
 });

@@ -39,7 +39,9 @@ async function request(method, path, body) {
 }
 
 export const api = {
-  studies: () => request('GET', '/studies'),
+  // A page of studies: at most limit after the study id `after` (oldest first), and `next`,
+  // the after= of the following page (null on the last).
+  studies: (limit, after = 0) => request('GET', `/studies?limit=${encodeURIComponent(limit)}&after=${encodeURIComponent(after)}`),
   study: (id) => request('GET', `/studies/${encodeURIComponent(id)}`),
   fit: (id) => request('GET', `/studies/${encodeURIComponent(id)}/fit`),
   points: (id) => request('GET', `/studies/${encodeURIComponent(id)}/points`),

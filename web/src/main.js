@@ -25,7 +25,7 @@ function route() {
   const { parts, query } = parseHash();
   if (parts[0] === 'study' && parts[1]) return { name: 'study', make: (el) => studyView(el, parts[1], query) };
   if (parts[0] === 'submit') return { name: 'submit', make: (el) => submitView(el, query) };
-  return { name: 'list', make: (el) => listView(el) };
+  return { name: 'list', make: (el) => listView(el, query) };
 }
 
 function setConn(ok, text) {

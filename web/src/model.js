@@ -93,6 +93,54 @@ export function traceOf(runs) {
     }));
 }
 
+// The survival curves of a point's observation_time (fraction of runs not yet called arrested
+// against t, one per amplitude) as the survival plot draws them: at most max amplitudes, those
+// nearest F_ex (as the report's plot), in increasing F. Each curve's points are the step
+// function's values after each time (the two points of a drop at t become one: S after it),
+// with the runs at risk then; censored: the marks where an undecided run left the count;
+// near: F within 2% of F_ex (drawn thick). A curve without a usable point is left out.
+export function survivalOf(obs, F_ex, max = 10) {
+  const list = Array.isArray(obs?.survival) ? obs.survival : [];
+  const curves = [];
+  for (const c of list) {
+    if (!isNum(c?.F) || !Array.isArray(c.t) || !Array.isArray(c.S) || c.t.length !== c.S.length) continue;
+    const risk = Array.isArray(c.at_risk) && c.at_risk.length === c.t.length ? c.at_risk : null;
+    const t = [], S = [], at_risk = [];
+    c.t.forEach((x, i) => {
+      if (!isNum(x) || !isNum(c.S[i])) return;
+      const n = risk && isNum(risk[i]) ? risk[i] : null;
+      if (t.length && t[t.length - 1] === x) {
+        S[S.length - 1] = c.S[i];
+        at_risk[at_risk.length - 1] = n;
+      } else {
+        t.push(x);
+        S.push(c.S[i]);
+        at_risk.push(n);
+      }
+    });
+    if (!t.length) continue;
+    const censored = (Array.isArray(c.censored) ? c.censored : [])
+      .filter((m) => isNum(m?.t) && isNum(m?.S))
+      .map((m) => ({ t: m.t, S: m.S }));
+    curves.push({ F: c.F, runs: isNum(c.runs) ? c.runs : null, t, S, at_risk, censored });
+  }
+  const F = isNum(F_ex) && F_ex > 0 ? F_ex : null;
+  if (F !== null) curves.sort((a, b) => Math.abs(Math.log(a.F / F)) - Math.abs(Math.log(b.F / F)));
+  return curves
+    .slice(0, max)
+    .sort((a, b) => a.F - b.F)
+    .map((c) => ({ ...c, near: F !== null && Math.abs(c.F / F - 1) <= 0.02 }));
+}
+
+// The value of a survival curve (survivalOf) at time x: S and the runs at risk after the last
+// point at or before x; null beyond the curve's end.
+export function survivalAt(c, x) {
+  if (!c.t.length || x > c.t[c.t.length - 1] || x < c.t[0]) return null;
+  let i = 0;
+  while (i + 1 < c.t.length && c.t[i + 1] <= x) i++;
+  return { S: c.S[i], at_risk: c.at_risk[i] };
+}
+
 export const PARAMS = ['L', 'h', 'E_cb', 's_cb'];
 
 export function pointLabel(p) {

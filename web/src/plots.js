@@ -4,7 +4,7 @@
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import { isNum, num } from './util.js';
-import { traceOf } from './model.js';
+import { traceOf, survivalAt } from './model.js';
 
 export const COLOURS = {
   flowing: '#1f6fb4',
@@ -357,6 +357,104 @@ export function tracePlot(container, runs) {
     data,
     320,
   );
+}
+
+// Colour of the k-th of n amplitudes, from the arrested red (the lowest F) to the flowing blue.
+function rampColour(k, n) {
+  const a = [0xc8, 0x32, 0x2d], b = [0x1f, 0x6f, 0xb4];
+  const f = n > 1 ? k / (n - 1) : 1;
+  return `#${a.map((v, i) => Math.round(v + (b[i] - v) * f).toString(16).padStart(2, '0')).join('')}`;
+}
+
+// The survival plot of a point: fraction of runs not yet called arrested against t, a step line
+// per amplitude (curves from model.js survivalOf), '+' where an undecided run left the count
+// (censored), dashed verticals at the observation times T; the legend gives S and the runs at
+// risk at the cursor.
+export function survivalPlot(container, curves, horizons = []) {
+  const xs = [...new Set(curves.flatMap((c) => c.t))].sort((a, b) => a - b);
+  const series = [{ label: 't' }];
+  const data = [xs];
+  const colours = curves.map((c, k) => rampColour(k, curves.length));
+  const risk = [null];
+  curves.forEach((c, k) => {
+    const at = xs.map((x) => survivalAt(c, x));
+    data.push(at.map((v) => (v ? v.S : null)));
+    risk.push(at.map((v) => (v ? v.at_risk : null)));
+    series.push(
+      line(`F = ${num(c.F, 5)} (${c.runs ?? '?'} run${c.runs === 1 ? '' : 's'})`, colours[k], {
+        width: c.near ? 3 : 1.5,
+        spanGaps: false,
+        paths: uPlot.paths.stepped({ align: 1 }),
+        value: (u, v, si, di) => (v == null ? '–' : `${num(v, 3)}${isNum(risk[si]?.[di]) ? `, ${risk[si][di]} at risk` : ''}`),
+      }),
+    );
+  });
+  if (!curves.length) {
+    series.push(line('no runs', COLOURS.undecided));
+    data.push(xs.map(() => null));
+  }
+  // The axis ends where the runs were watched to: a longer horizon none reached is not drawn.
+  const tEnd = Math.max(1, ...xs);
+  const Ts = horizons.filter((T) => isNum(T) && T <= tEnd * (1 + 1e-9));
+  const xr = [0, tEnd * 1.02];
+  return drawPlot(
+    container,
+    `survival:${curves.map((c) => `${c.F}:${c.near}`).join(',')}`,
+    () => ({
+      scales: { x: { time: false, range: () => xr }, y: { range: () => [-0.02, 1.05] } },
+      axes: [axis('t  [√(d/g)]', { values: linValues }), axis('fraction not yet arrested', { values: linValues, size: 56 })],
+      series,
+      plugins: [censorMarks(curves, colours, Ts)],
+    }),
+    data,
+    300,
+  );
+}
+
+// '+' at each censoring of the survival curves, and a dashed vertical at each horizon T.
+function censorMarks(curves, colours, horizons) {
+  return {
+    hooks: {
+      draw: [
+        (u) => {
+          const ctx = u.ctx;
+          const px = uPlot.pxRatio;
+          const { left, top, width, height } = u.bbox;
+          ctx.save();
+          ctx.beginPath();
+          ctx.rect(left, top, width, height);
+          ctx.clip();
+          ctx.strokeStyle = COLOURS.diagonal;
+          ctx.lineWidth = 1 * px;
+          ctx.setLineDash([4 * px, 4 * px]);
+          for (const T of horizons) {
+            const x = u.valToPos(T, 'x', true);
+            ctx.beginPath();
+            ctx.moveTo(x, top);
+            ctx.lineTo(x, top + height);
+            ctx.stroke();
+          }
+          ctx.setLineDash([]);
+          ctx.lineWidth = 1.5 * px;
+          const arm = 4 * px;
+          curves.forEach((c, k) => {
+            if (!u.series[k + 1]?.show) return;
+            ctx.strokeStyle = colours[k];
+            for (const m of c.censored) {
+              const x = u.valToPos(m.t, 'x', true), y = u.valToPos(m.S, 'y', true);
+              ctx.beginPath();
+              ctx.moveTo(x - arm, y);
+              ctx.lineTo(x + arm, y);
+              ctx.moveTo(x, y - arm);
+              ctx.lineTo(x, y + arm);
+              ctx.stroke();
+            }
+          });
+          ctx.restore();
+        },
+      ],
+    },
+  };
 }
 
 // Small triangles on the time axis where each run was decided.

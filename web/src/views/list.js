@@ -1,11 +1,35 @@
-// The list of studies: status, progress, runs, CPU time, estimated time remaining.
+// The list of studies: status, progress, runs, CPU time, estimated time remaining. Loaded a
+// page at a time (GET /api/studies?limit=&after=, oldest first) so that a store with thousands
+// of studies stays quick: the pages shown are polled, more are loaded on demand.
 import { api } from '../api.js';
 import { h, fill, duration, when, statusBadge, progressBar } from '../util.js';
 import { studiesOf, progressOf, runsText, time } from '../model.js';
 
-export function listView(root) {
+const PAGE = 50;
+
+// query: the view's address query; page=N sets the page size (1 to 1000).
+export function listView(root, query) {
+  const asked = Number(query?.get('page'));
+  const pageSize = Number.isInteger(asked) && asked >= 1 && asked <= 1000 ? asked : PAGE;
+  const cursors = [0]; // the after= of each page shown
+  let next = null; // the after= of the page after the last one shown (null: none)
   const body = h('tbody');
   const empty = h('p', { class: 'empty', hidden: true }, 'No studies yet. ', h('a', { href: '#/submit' }, 'Submit one.'));
+  const moreNote = h('span', { class: 'note' });
+  const moreBtn = h('button', { type: 'button', id: 'load-more', onclick: loadMore }, `Load ${pageSize} more`);
+  const more = h('div', { class: 'load-more', hidden: true }, moreBtn, ' ', moreNote);
+  let view = null;
+
+  async function loadMore() {
+    if (next === null) return;
+    cursors.push(next);
+    moreBtn.disabled = true;
+    try {
+      await view.refresh();
+    } finally {
+      moreBtn.disabled = false;
+    }
+  }
   root.append(
     h('div', { class: 'head' }, h('h1', null, 'Studies'), h('a', { class: 'button', href: '#/submit' }, 'Submit a study')),
     h(
@@ -29,13 +53,20 @@ export function listView(root) {
       ),
       body,
     ),
+    more,
     empty,
   );
 
-  return {
+  view = {
     async refresh() {
-      const studies = studiesOf(await api.studies());
-      studies.sort((a, b) => b.id - a.id);
+      const pages = await Promise.all(cursors.map((after) => api.studies(pageSize, after)));
+      const byId = new Map();
+      for (const page of pages) for (const s of studiesOf(page)) byId.set(s.id, s);
+      const studies = [...byId.values()].sort((a, b) => a.id - b.id);
+      const last = pages[pages.length - 1];
+      next = last && last.next !== null && last.next !== undefined ? last.next : null;
+      more.hidden = next === null;
+      moreNote.textContent = `${studies.length} studies shown, oldest first; more after #${next}.`;
       empty.hidden = studies.length > 0;
       fill(body,
         ...studies.map((s) => {
@@ -67,6 +98,7 @@ export function listView(root) {
       );
     },
   };
+  return view;
 }
 
 // Estimated time to go on the daemon's workers, its CPU time and the runs it stands for.

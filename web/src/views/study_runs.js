@@ -1,8 +1,8 @@
-// The runs of the chosen point as a table with a tick box per run, and the E_y(t) traces of
-// the ticked runs.
+// The runs of the chosen point as a table with a tick box per run, F_ex against observation
+// time with the survival plot beside it, and the E_y(t) traces of the ticked runs.
 import { h, fill, num, duration, statusBadge, isNum } from '../util.js';
-import { pointLabel } from '../model.js';
-import { tracePlot, COLOURS } from '../plots.js';
+import { pointLabel, survivalOf } from '../model.js';
+import { tracePlot, survivalPlot, COLOURS } from '../plots.js';
 
 // chosen: the live set of chosen run ids (read again when a row is clicked).
 function runRow(r, chosen, onToggle) {
@@ -58,6 +58,9 @@ export function runsPanel(onToggle) {
   const traceNote = h('p', { class: 'note' }, 'Choose a point above to see its runs.');
   const horizonBody = h('tbody');
   const horizonNote = h('p', { class: 'note' });
+  const survivalBox = h('div', { class: 'plot', id: 'survival-plot' });
+  const survivalCaption = h('div', { class: 'caption' });
+  const survivalCard = h('div', { class: 'plot-card survival' }, survivalBox, survivalCaption);
   const horizonTable = h(
     'table',
     { class: 'grid horizons', id: 'horizons' },
@@ -107,7 +110,7 @@ export function runsPanel(onToggle) {
       title,
       h('table', { class: 'grid runs', id: 'runs' }, h('thead', null, head), body),
       horizonNote,
-      horizonTable,
+      h('div', { class: 'horizon-row' }, horizonTable, survivalCard),
       h('div', { class: 'plot-card' }, legend, traceBox),
       traceNote,
     ),
@@ -115,6 +118,16 @@ export function runsPanel(onToggle) {
     render(pt, runs, chosen, observation) {
       fill(horizonBody, ...horizonRows(observation));
       horizonTable.hidden = !observation;
+      survivalCard.hidden = !observation;
+      if (observation) {
+        const curves = survivalOf(observation, pt?.F_ex);
+        const all = Array.isArray(observation.survival) ? observation.survival.length : 0;
+        survivalCaption.textContent =
+          `Runs not yet called arrested against t (Kaplan-Meier), a line per amplitude` +
+          `${all > curves.length ? ` (the ${curves.length} of ${all} nearest F_ex)` : ''}, thick within 2% of F_ex; ` +
+          `+ where an undecided run left the count; dashed: the observation times T.`;
+        survivalPlot(survivalBox, curves, (observation.horizons || []).map((x) => x.T));
+      }
       horizonNote.textContent = observation
         ? `F_ex against observation time (t_max ${num(observation.t_max, 5)}, runs continued up to ${num(
             observation.t_max_long,
