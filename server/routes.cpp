@@ -328,14 +328,30 @@ HttpResponse post_import(Context& ctx, const HttpRequest& req, const Params&) {
 // ---------------------------------------------------------------------------------------
 // Studies, points, runs
 
-// Every study, or with ?limit= a page of them after the id ?after= (oldest first); "next" is
-// the after= of the following page, null on the last one.
+// Every study, or with ?limit= a page of them: oldest first after the id ?after=, or newest
+// first (?order=desc) below the id ?before= (which implies order=desc); "next" is the cursor of
+// the following page in the same order (its after= or before=), null on the last one.
 HttpResponse list_studies(Context& ctx, const HttpRequest& req, const Params&) {
-    const long long after = int_param(req, "after", 0, 0, 999999999999999999LL);
+    const std::string* order = req.param("order");
+    if (order && *order != "asc" && *order != "desc")
+        fail(400, "bad_parameter", "'order' must be asc or desc", "order");
+    const bool has_before = req.param("before") != nullptr, has_after = req.param("after") != nullptr;
+    if (has_before && has_after)
+        fail(400, "bad_parameter",
+             "'before' and 'after' cannot be used together: after= pages oldest first, before= newest first", "before");
+    const bool desc = has_before || (order && *order == "desc");
+    if (has_before && order && *order == "asc")
+        fail(400, "bad_parameter", "'before' pages newest first: it cannot be used with order=asc", "order");
+    if (has_after && desc)
+        fail(400, "bad_parameter", "'after' pages oldest first: with order=desc, page with before=", "after");
+    constexpr long long kMaxId = 999999999999999999LL;
+    const long long after = int_param(req, "after", 0, 0, kMaxId);
+    const long long before = int_param(req, "before", kMaxId, 1, kMaxId);
     const int limit = req.param("limit") ? static_cast<int>(int_param(req, "limit", 100, 1, 1000)) : 0;
     return json_response(200, with_read(ctx, [&](Store& s) {
         json list = json::array();
-        const std::vector<StudyRow> rows = limit > 0 ? s.studies(after, limit + 1) : s.studies(after, -1);
+        const int ask = limit > 0 ? limit + 1 : -1;
+        const std::vector<StudyRow> rows = desc ? s.studies_before(before, ask) : s.studies(after, ask);
         const bool more = limit > 0 && static_cast<int>(rows.size()) > limit;
         const int workers = ctx.daemon_gauges().workers;
         for (std::size_t i = 0; i < rows.size() && (limit == 0 || static_cast<int>(i) < limit); ++i)

@@ -415,6 +415,17 @@ std::vector<StudyRow> Store::studies(std::int64_t after_id, int limit) {
     return out;
 }
 
+std::vector<StudyRow> Store::studies_before(std::int64_t before_id, int limit) {
+    static const std::string sql = std::string(kStudySelect) + "WHERE s.id < ? ORDER BY s.id DESC LIMIT ?";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(before_id)(limit);
+    std::vector<StudyRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_study(st));
+    for (StudyRow& s : out) fill_progress(s);
+    return out;
+}
+
 std::optional<StudyRow> Store::study(std::int64_t id) {
     static const std::string sql = std::string(kStudySelect) + "WHERE s.id=?";
     sqlite3_stmt* st = prepare(sql.c_str());

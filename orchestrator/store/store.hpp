@@ -158,6 +158,8 @@ public:
     std::vector<StudyRow> studies();
     // A page of studies, oldest first: at most limit (> 0) of those with id > after_id.
     std::vector<StudyRow> studies(std::int64_t after_id, int limit);
+    // A page of studies, newest first: at most limit (> 0; -1: all) of those with id < before_id.
+    std::vector<StudyRow> studies_before(std::int64_t before_id, int limit);
     std::optional<StudyRow> study(std::int64_t id);
     std::optional<StudyRow> study_named(const std::string& name);  // the oldest of that name
     std::vector<PointRow> points(std::int64_t study_id);

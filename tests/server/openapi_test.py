@@ -399,7 +399,21 @@ try:
         after = page["next"]
     if len(whole) < 2 or paged != whole:
         fail(f"GET studies page by page gave {paged}, the whole list {whole}")
+    # Newest first: the first page with order=desc, the next ones with before=.
+    paged, query = [], "order=desc&limit=1"
+    for _ in range(len(whole) + 1):
+        st, _, body = request("GET", f"/api/studies?{query}", "/api/studies")
+        expect("GET studies, one page newest first", st, 200)
+        page = json.loads(body)
+        paged += [x["id"] for x in page["studies"]]
+        if page["next"] is None:
+            break
+        query = f"limit=1&before={page['next']}"
+    if paged != whole[::-1]:
+        fail(f"GET studies newest first page by page gave {paged}, the whole list {whole}")
     expect("GET studies, limit 0", request("GET", "/api/studies?limit=0", "/api/studies")[0], 400)
+    expect("GET studies, before=abc", request("GET", "/api/studies?before=abc", "/api/studies")[0], 400)
+    expect("GET studies, before with after", request("GET", "/api/studies?before=5&after=1", "/api/studies")[0], 400)
     expect("GET study 0", request("GET", "/api/studies/0", "/api/studies/{id}")[0], 400)
     expect("GET unknown study", request("GET", "/api/studies/999999", "/api/studies/{id}")[0], 404)
     st, _, body = request("GET", f"/api/studies/{a}/points", "/api/studies/{id}/points")

@@ -256,6 +256,125 @@ TEST_F(ApiTest, SubmitListGetPointsCancel) {
     for (const json& p : pts2["points"]) EXPECT_EQ(p["status"], "canceled");
 }
 
+// The ids of a list answer, in the answer's order.
+std::vector<std::int64_t> ids_of(const json& list) {
+    std::vector<std::int64_t> out;
+    for (const json& s : list["studies"]) out.push_back(s["id"].get<std::int64_t>());
+    return out;
+}
+
+// Pages of the study list both ways: after= upwards (oldest first, as before), before= and
+// order=desc downwards (newest first); next is the following page's cursor in the same order.
+TEST_F(ApiTest, StudyListPagesBothWays) {
+    start();
+    std::vector<std::int64_t> id;
+    for (int i = 0; i < 5; ++i) id.push_back(submit());
+    ASSERT_EQ(id.size(), 5u);
+    for (std::size_t i = 1; i < id.size(); ++i) ASSERT_GT(id[i], id[i - 1]);
+    using V = std::vector<std::int64_t>;
+    const auto get = [&](const std::string& q) { return body_of(cli->Get("/api/studies" + q)); };
+
+    // Without the new parameters: every study oldest first, or pages upwards.
+    json all = get("");
+    EXPECT_EQ(ids_of(all), id);
+    EXPECT_TRUE(all["next"].is_null());
+    json p = get("?limit=2");
+    EXPECT_EQ(ids_of(p), (V{id[0], id[1]}));
+    EXPECT_EQ(p["next"], id[1]);
+    p = get("?limit=2&after=" + std::to_string(id[1]));
+    EXPECT_EQ(ids_of(p), (V{id[2], id[3]}));
+    EXPECT_EQ(p["next"], id[3]);
+    p = get("?limit=2&after=" + std::to_string(id[3]));
+    EXPECT_EQ(ids_of(p), (V{id[4]}));
+    EXPECT_TRUE(p["next"].is_null());
+    EXPECT_EQ(get("?order=asc&limit=2"), get("?limit=2"));
+
+    // Newest first: the first page, then before= the previous page's next.
+    json d = get("?order=desc");
+    EXPECT_EQ(ids_of(d), (V{id[4], id[3], id[2], id[1], id[0]}));
+    EXPECT_TRUE(d["next"].is_null());
+    d = get("?order=desc&limit=2");
+    EXPECT_EQ(ids_of(d), (V{id[4], id[3]}));
+    EXPECT_EQ(d["next"], id[3]);
+    d = get("?limit=2&before=" + std::to_string(id[3]));
+    EXPECT_EQ(ids_of(d), (V{id[2], id[1]}));
+    EXPECT_EQ(d["next"], id[1]);
+    EXPECT_EQ(get("?order=desc&limit=2&before=" + std::to_string(id[3])), d);  // before= implies desc
+    d = get("?limit=2&before=" + std::to_string(id[1]));
+    EXPECT_EQ(ids_of(d), (V{id[0]}));
+    EXPECT_TRUE(d["next"].is_null());
+    // A page that holds exactly the rest has no next; one short of it has.
+    EXPECT_TRUE(get("?order=desc&limit=5")["next"].is_null());
+    EXPECT_EQ(get("?order=desc&limit=4")["next"], id[1]);
+    // Without limit, every study below the id; below the oldest, none.
+    EXPECT_EQ(ids_of(get("?before=" + std::to_string(id[2]))), (V{id[1], id[0]}));
+    d = get("?limit=3&before=" + std::to_string(id[0]));
+    EXPECT_TRUE(d["studies"].empty());
+    EXPECT_TRUE(d["next"].is_null());
+    // A cursor need not be a stored id.
+    EXPECT_EQ(ids_of(get("?limit=1&before=999999")), (V{id[4]}));
+}
+
+// Studies submitted while a client walks the pages: downwards, every study that existed at the
+// first page comes exactly once and the new ones stay out (they are newer than the cursor);
+// upwards, the walk sees the new ones too, each once.
+TEST_F(ApiTest, StudyListPagesHaveNoGapsOrDuplicatesWhileStudiesAreSubmitted) {
+    start();
+    std::vector<std::int64_t> before_walk;
+    for (int i = 0; i < 7; ++i) before_walk.push_back(submit());
+
+    std::vector<std::int64_t> seen, added;
+    json page = body_of(cli->Get("/api/studies?order=desc&limit=3"));
+    for (int guard = 0; guard < 20; ++guard) {
+        for (std::int64_t x : ids_of(page)) seen.push_back(x);
+        added.push_back(submit());  // between two pages
+        if (page["next"].is_null()) break;
+        page = body_of(cli->Get("/api/studies?limit=3&before=" + std::to_string(page["next"].get<std::int64_t>())));
+    }
+    std::vector<std::int64_t> want(before_walk.rbegin(), before_walk.rend());
+    EXPECT_EQ(seen, want);
+    // The next first page starts with the newest.
+    EXPECT_EQ(ids_of(body_of(cli->Get("/api/studies?order=desc&limit=1"))), std::vector<std::int64_t>{added.back()});
+
+    seen.clear();
+    page = body_of(cli->Get("/api/studies?limit=4"));
+    std::int64_t last_added = 0;
+    for (int guard = 0; guard < 20; ++guard) {
+        for (std::int64_t x : ids_of(page)) seen.push_back(x);
+        if (page["next"].is_null()) break;
+        last_added = submit();
+        page = body_of(cli->Get("/api/studies?limit=4&after=" + std::to_string(page["next"].get<std::int64_t>())));
+    }
+    Store s(db, true);
+    std::vector<std::int64_t> stored;
+    for (const auto& r : s.studies()) stored.push_back(r.id);
+    EXPECT_EQ(seen, stored);  // strictly ascending, no gap, no duplicate, up to the last submitted
+    EXPECT_EQ(seen.back(), last_added);
+}
+
+TEST_F(ApiTest, StudyListRefusesBadCursors) {
+    start();
+    submit();
+    const std::pair<const char*, const char*> bad[] = {
+        {"?before=abc", "before"},           {"?before=", "before"},
+        {"?before=0", "before"},             {"?before=-3", "before"},
+        {"?before=1e3", "before"},           {"?before=5&after=2", "before"},
+        {"?limit=2&after=1&before=9", "before"}, {"?order=up", "order"},
+        {"?order=DESC", "order"},            {"?order=", "order"},
+        {"?before=5&order=asc", "order"},    {"?after=2&order=desc", "after"},
+        {"?order=desc&limit=0", "limit"},    {"?order=desc&limit=1001", "limit"},
+        {"?limit=2&before=1234567890123456789", "before"},
+    };
+    for (const auto& [q, field] : bad) {
+        SCOPED_TRACE(q);
+        json e = expect_error(cli->Get(std::string("/api/studies") + q), 400, "bad_parameter");
+        if (e.is_object()) {
+            EXPECT_EQ(e.value("field", ""), field);
+        }
+    }
+    EXPECT_EQ(body_of(cli->Get("/api/studies"))["studies"].size(), 1u);  // nothing changed
+}
+
 // Idempotency-Key: a retry with the same key and the same body (spaces and key order aside)
 // answers the first study, 200; another body under that key is 422 and stores nothing.
 TEST_F(ApiTest, IdempotencyKeySameBodySameStudy) {
