@@ -50,7 +50,7 @@ std::string metrics_text(Context& ctx, Store& store) {
     std::uint64_t simulated = 0;
     store.transaction([&] {
         for (const auto& [state, n] : store.run_counts()) runs[state] += n;
-        for (const StudyRow& s : store.studies()) ++studies[s.status];
+        for (const auto& [state, n] : store.study_counts()) studies[state] += n;
         simulated = store.events_simulated();
     });
     const DaemonGauges g = ctx.daemon_gauges();

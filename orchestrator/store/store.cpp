@@ -666,6 +666,14 @@ std::vector<std::pair<std::string, int>> Store::run_counts() {
     return out;
 }
 
+std::vector<std::pair<std::string, int>> Store::study_counts() {
+    sqlite3_stmt* st = prepare("SELECT status, count(*) FROM studies GROUP BY status ORDER BY status");
+    Reset r{st};
+    std::vector<std::pair<std::string, int>> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.emplace_back(col_text(st, 0), static_cast<int>(col_int(st, 1)));
+    return out;
+}
+
 std::uint64_t Store::events_simulated() {
     sqlite3_stmt* st = prepare("SELECT IFNULL(sum(events),0) FROM runs WHERE status='done'");
     Reset r{st};

@@ -169,6 +169,7 @@ public:
     std::vector<EventRow> events(std::int64_t after_id, int limit, std::int64_t run_id = 0);
     // Counts of runs by status, for metrics.
     std::vector<std::pair<std::string, int>> run_counts();
+    std::vector<std::pair<std::string, int>> study_counts();  // studies by status, likewise
     std::uint64_t events_simulated();  // sum of events over done runs
 
     // ---- the daemon ----

@@ -1001,6 +1001,21 @@ TEST_F(ApiTest, EventsHealthAndMetrics) {
     EXPECT_GT(gauge_calls.load(), 0);
 }
 
+// /metrics counts studies by state (a count in the database, not a list of every study).
+TEST_F(ApiTest, MetricsCountStudiesByState) {
+    start();
+    const std::int64_t a = submit();
+    submit();
+    submit();
+    ASSERT_TRUE(cli->Delete("/api/studies/" + std::to_string(a)));
+    auto m = cli->Get("/metrics");
+    ASSERT_TRUE(m);
+    for (const char* needle : {"wetsweep_studies{state=\"queued\"} 2\n", "wetsweep_studies{state=\"canceled\"} 1\n",
+                               "wetsweep_studies{state=\"running\"} 0\n", "wetsweep_studies{state=\"complete\"} 0\n",
+                               "wetsweep_studies{state=\"failed\"} 0\n"})
+        EXPECT_NE(m->body.find(needle), std::string::npos) << needle << "\n" << m->body;
+}
+
 TEST_F(ApiTest, PolledAnswersAreReusedBrieflyAndWritesRefreshThem) {
     ApiOptions o;
     o.cache_s = 0.5;
