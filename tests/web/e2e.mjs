@@ -8,7 +8,7 @@
 // E_y axis on a log scale); it polls with GETs only; a bad spec in the form shows the API's
 // field errors inline, and a spec that is not JSON shows where; a good spec (--good-spec) is
 // accepted and its study canceled with the page's button; the survival plot of the chosen
-// point; the list a page at a time (#/?page=1, load more); no page error. Screenshots go
+// point; the list a page at a time, newest first (#/?page=1, load older); no page error. Screenshots go
 // to DIR (list, study, survival, sections, collapse, runs, runs-new-series, submit-error, list-pages). Prints one line per check and
 // 'N passed, M failed'; exits non-zero on a failure.
 import fs from 'node:fs';
@@ -309,26 +309,30 @@ try {
   }
 
   // ---- the list a page at a time ----
-  // Pages of one study (#/?page=1): the first page, then the next on demand, with limit= and
-  // after= (the list is never asked for whole).
+  // Pages of one study (#/?page=1), newest first: the newest, then the next older on demand,
+  // with limit= and order=desc or before= (the list is never asked for whole, nor oldest first).
   const all = await (await fetch(`${BASE}/api/studies`)).json().catch(() => ({}));
-  const total = Array.isArray(all.studies) ? all.studies.length : 0;
+  const allIds = Array.isArray(all.studies) ? all.studies.map((s) => s.id).sort((a, b) => b - a) : [];
+  const total = allIds.length;
   if (total >= 2) {
     const t1 = Date.now();
     await page.goto(`${BASE}/#/?page=1`);
     await page.locator('#studies tr.study-row').first().waitFor({ state: 'visible' }).catch(() => {});
     await page.waitForTimeout(300);
     const first = await page.locator('#studies tr.study-row').count();
+    const firstId = await page.locator('#studies tr.study-row').first().getAttribute('data-id').catch(() => null);
     const moreShown = await page.locator('#load-more').isVisible();
-    check('the list shows its first page and offers more', first === 1 && moreShown, `${first} rows of ${total}, load more ${moreShown}`);
+    check('the list shows its first page, the newest study, and offers older ones',
+      first === 1 && Number(firstId) === allIds[0] && moreShown, `${first} rows of ${total}, first #${firstId} (newest #${allIds[0]}), load more ${moreShown}`);
     await page.locator('#load-more').click().catch(() => {});
     await page.waitForFunction((n) => document.querySelectorAll('#studies tr.study-row').length >= n, 2, { timeout: 10000 }).catch(() => {});
     const second = await page.locator('#studies tr.study-row').count();
     const ids = await page.locator('#studies tr.study-row').evaluateAll((rows) => rows.map((r) => Number(r.dataset.id)));
-    check('load more appends the next page, oldest first', second === 2 && ids[0] < ids[1], `${second} rows: ${ids.join(',')}`);
+    check('load more appends the next older page, newest first', second === 2 && ids[0] === allIds[0] && ids[1] === allIds[1], `${second} rows: ${ids.join(',')} (the store's newest: ${allIds.slice(0, 2).join(',')})`);
     const listCalls = requests.filter((r) => r.at >= t1 && new URL(r.url).pathname === '/api/studies').map((r) => new URL(r.url).search);
-    check('the list asks for pages (limit= and after=), never for every study',
-      listCalls.length >= 2 && listCalls.every((q) => /limit=1(&|$)/.test(q) && /after=\d+/.test(q)) && listCalls.some((q) => !/after=0(&|$)/.test(q)),
+    check('the list asks for pages newest first (limit= with order=desc or before=), never for every study',
+      listCalls.length >= 2 && listCalls.every((q) => /limit=1(&|$)/.test(q) && (/order=desc(&|$)/.test(q) || /before=\d+/.test(q)) && !/after=/.test(q)) &&
+        listCalls.some((q) => new RegExp(`before=${allIds[0]}(&|$)`).test(q)),
       [...new Set(listCalls)].join(' '));
     await page.screenshot({ path: path.join(ART, 'list-pages.png'), fullPage: true });
   } else {

@@ -5,7 +5,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { ceilingMarkOf } from '../../web/src/ceiling.js';
-import { studiesOf, progressOf, runsText, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf, survivalOf, survivalAt } from '../../web/src/model.js';
+import { studiesOf, studyPages, progressOf, runsText, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf, survivalOf, survivalAt } from '../../web/src/model.js';
 
 const close = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol * Math.max(1, Math.abs(b)), `${a} != ${b}`);
 
@@ -384,4 +384,30 @@ test('survival: the value at t holds from a point to the next, null beyond the e
   assert.deepEqual(survivalAt(c, 99), { S: 0.5, at_risk: 1 });
   assert.deepEqual(survivalAt(c, 120), { S: 0, at_risk: 0 });
   assert.equal(survivalAt(c, 121), null);
+});
+
+// The list's pages newest first (GET /api/studies?order=desc&limit=3, then before=): study 10
+// was submitted between the two polls, so the first page (10, 9, 8) now overlaps the second
+// (before=8, fixed when it was loaded: 7, 6, 5); the merge holds each study once, newest
+// first, and the next cursor is the last page's.
+test('studies pages: merged newest first, each once, the last page\'s next', () => {
+  const st = (id, status = 'queued') => ({ id, status });
+  const first = { studies: [st(10), st(9, 'running'), st(8)], next: 8 };
+  const second = { studies: [st(7), st(6), st(5)], next: 5 };
+  const m = studyPages([first, second]);
+  assert.deepEqual(m.studies.map((s) => s.id), [10, 9, 8, 7, 6, 5]);
+  assert.equal(m.next, 5);
+  assert.equal(m.studies[1].status, 'running');
+  // Overlapping pages (the first page polled after one more submission): 8 appears once.
+  const shifted = { studies: [st(11), st(10), st(9)], next: 9 };
+  const third = { studies: [st(8), st(7), st(6)], next: 6 };
+  assert.deepEqual(studyPages([shifted, third]).studies.map((s) => s.id), [11, 10, 9, 8, 7, 6]);
+  assert.deepEqual(studyPages([first, { studies: [st(8), st(7)], next: null }]).studies.map((s) => s.id), [10, 9, 8, 7]);
+  // The last page: no next; out of order answers are sorted, not trusted.
+  assert.equal(studyPages([{ studies: [st(2), st(3), st(1)], next: null }]).next, null);
+  assert.deepEqual(studyPages([{ studies: [st(2), st(3), st(1)], next: null }]).studies.map((s) => s.id), [3, 2, 1]);
+  // Nothing usable: no studies, no next.
+  assert.deepEqual(studyPages([]), { studies: [], next: null });
+  assert.deepEqual(studyPages([{ error: {} }]), { studies: [], next: null });
+  assert.equal(studyPages([{ studies: [st(4)], next: '3' }]).next, null);
 });

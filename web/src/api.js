@@ -39,9 +39,10 @@ async function request(method, path, body) {
 }
 
 export const api = {
-  // A page of studies: at most limit after the study id `after` (oldest first), and `next`,
-  // the after= of the following page (null on the last).
-  studies: (limit, after = 0) => request('GET', `/studies?limit=${encodeURIComponent(limit)}&after=${encodeURIComponent(after)}`),
+  // A page of studies, newest first: at most limit below the study id `before` (null: the
+  // newest), and `next`, the before= of the following page (null on the last).
+  studies: (limit, before = null) =>
+    request('GET', `/studies?limit=${encodeURIComponent(limit)}&${before === null ? 'order=desc' : `before=${encodeURIComponent(before)}`}`),
   study: (id) => request('GET', `/studies/${encodeURIComponent(id)}`),
   fit: (id) => request('GET', `/studies/${encodeURIComponent(id)}/fit`),
   points: (id) => request('GET', `/studies/${encodeURIComponent(id)}/points`),

@@ -6,6 +6,18 @@ export function studiesOf(d) {
   return Array.isArray(d?.studies) ? d.studies : [];
 }
 
+// The list's pages (GET /api/studies newest first: order=desc, then before= the previous
+// page's next), merged newest first, each study once: a study submitted between two polls
+// pushes the first page's oldest into the second page, so pages may overlap but leave no gap.
+// next: the before= of the page after the last one (null: none).
+export function studyPages(pages) {
+  const byId = new Map();
+  for (const page of pages) for (const s of studiesOf(page)) if (!byId.has(s.id)) byId.set(s.id, s);
+  const last = pages.length ? pages[pages.length - 1] : null;
+  const next = Number.isInteger(last?.next) ? last.next : null;
+  return { studies: [...byId.values()].sort((a, b) => b.id - a.id), next };
+}
+
 const PROGRESS_KEYS = [
   'points_total', 'points_done', 'points_failed', 'points_running',
   'runs_done', 'runs_running', 'runs_queued', 'runs_failed', 'cpu_s',

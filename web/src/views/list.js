@@ -1,9 +1,10 @@
 // The list of studies: status, progress, runs, CPU time, estimated time remaining. Loaded a
-// page at a time (GET /api/studies?limit=&after=, oldest first) so that a store with thousands
-// of studies stays quick: the pages shown are polled, more are loaded on demand.
+// page at a time, newest first (GET /api/studies?limit=&order=desc, then &before=) so that a
+// store with thousands of studies stays quick: the pages shown are polled, older ones are
+// loaded on demand.
 import { api } from '../api.js';
 import { h, fill, duration, when, statusBadge, progressBar } from '../util.js';
-import { studiesOf, progressOf, runsText, time } from '../model.js';
+import { studyPages, progressOf, runsText, time } from '../model.js';
 
 const PAGE = 50;
 
@@ -11,12 +12,12 @@ const PAGE = 50;
 export function listView(root, query) {
   const asked = Number(query?.get('page'));
   const pageSize = Number.isInteger(asked) && asked >= 1 && asked <= 1000 ? asked : PAGE;
-  const cursors = [0]; // the after= of each page shown
-  let next = null; // the after= of the page after the last one shown (null: none)
+  const cursors = [null]; // the before= of each page shown (null: the newest)
+  let next = null; // the before= of the page after the last one shown (null: none)
   const body = h('tbody');
   const empty = h('p', { class: 'empty', hidden: true }, 'No studies yet. ', h('a', { href: '#/submit' }, 'Submit one.'));
   const moreNote = h('span', { class: 'note' });
-  const moreBtn = h('button', { type: 'button', id: 'load-more', onclick: loadMore }, `Load ${pageSize} more`);
+  const moreBtn = h('button', { type: 'button', id: 'load-more', onclick: loadMore }, `Load ${pageSize} older`);
   const more = h('div', { class: 'load-more', hidden: true }, moreBtn, ' ', moreNote);
   let view = null;
 
@@ -59,14 +60,12 @@ export function listView(root, query) {
 
   view = {
     async refresh() {
-      const pages = await Promise.all(cursors.map((after) => api.studies(pageSize, after)));
-      const byId = new Map();
-      for (const page of pages) for (const s of studiesOf(page)) byId.set(s.id, s);
-      const studies = [...byId.values()].sort((a, b) => a.id - b.id);
-      const last = pages[pages.length - 1];
-      next = last && last.next !== null && last.next !== undefined ? last.next : null;
+      const pages = await Promise.all(cursors.map((before) => api.studies(pageSize, before)));
+      const merged = studyPages(pages);
+      const studies = merged.studies;
+      next = merged.next;
       more.hidden = next === null;
-      moreNote.textContent = `${studies.length} studies shown, oldest first; more after #${next}.`;
+      moreNote.textContent = `${studies.length} studies shown, newest first; older ones before #${next}.`;
       empty.hidden = studies.length > 0;
       fill(body,
         ...studies.map((s) => {
