@@ -415,6 +415,17 @@ std::vector<StudyRow> Store::studies(std::int64_t after_id, int limit) {
     return out;
 }
 
+std::vector<StudyRow> Store::studies_before(std::int64_t before_id, int limit) {
+    static const std::string sql = std::string(kStudySelect) + "WHERE s.id < ? ORDER BY s.id DESC LIMIT ?";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    Binder{st}(before_id)(limit);
+    std::vector<StudyRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_study(st));
+    for (StudyRow& s : out) fill_progress(s);
+    return out;
+}
+
 std::optional<StudyRow> Store::study(std::int64_t id) {
     static const std::string sql = std::string(kStudySelect) + "WHERE s.id=?";
     sqlite3_stmt* st = prepare(sql.c_str());
@@ -649,6 +660,14 @@ std::vector<EventRow> Store::events(std::int64_t after_id, int limit, std::int64
 
 std::vector<std::pair<std::string, int>> Store::run_counts() {
     sqlite3_stmt* st = prepare("SELECT status, count(*) FROM runs GROUP BY status ORDER BY status");
+    Reset r{st};
+    std::vector<std::pair<std::string, int>> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.emplace_back(col_text(st, 0), static_cast<int>(col_int(st, 1)));
+    return out;
+}
+
+std::vector<std::pair<std::string, int>> Store::study_counts() {
+    sqlite3_stmt* st = prepare("SELECT status, count(*) FROM studies GROUP BY status ORDER BY status");
     Reset r{st};
     std::vector<std::pair<std::string, int>> out;
     while (sqlite3_step(st) == SQLITE_ROW) out.emplace_back(col_text(st, 0), static_cast<int>(col_int(st, 1)));

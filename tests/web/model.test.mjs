@@ -5,7 +5,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { ceilingMarkOf } from '../../web/src/ceiling.js';
-import { studiesOf, progressOf, runsText, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf } from '../../web/src/model.js';
+import { studiesOf, studyPages, progressOf, runsText, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf, survivalOf, survivalAt } from '../../web/src/model.js';
 
 const close = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol * Math.max(1, Math.abs(b)), `${a} != ${b}`);
 
@@ -348,4 +348,66 @@ test('ceiling marker: strong when runs near F_ex touched, plain when only others
   assert.equal(ceilingMarkOf({ flag: 'unknown' }), null);
   assert.equal(ceilingMarkOf(undefined), null);  // an older daemon
   assert.equal(ceilingMarkOf('near_F_ex'), null);
+});
+
+// observation_time.survival of a point (server/API.md): at F = 1.0 two runs, arrested at 40 and
+// 100 (S = 1/2 then 0, the curve ends at the last horizon 120); at F = 1.2 one run undecided
+// to 60 (censored there) and one called flowing (never leaves the count).
+const SURVIVAL = {
+  survival: [
+    { F: 1.0, runs: 2, t: [0, 40, 40, 100, 100, 120], S: [1, 1, 0.5, 0.5, 0, 0], at_risk: [2, 2, 1, 1, 0, 0], censored: [] },
+    { F: 1.2, runs: 2, t: [0, 120], S: [1, 1], at_risk: [2, 1], censored: [{ t: 60, S: 1 }] },
+    { F: 1.4, runs: 1, t: [0, 50], S: [1] }, // t and S of different lengths: left out
+  ],
+};
+
+test('survival: one step line per amplitude, a drop as one point, censoring marks, nearest F_ex first', () => {
+  const c = survivalOf(SURVIVAL, 1.19);
+  assert.equal(c.length, 2);
+  assert.deepEqual(c[0], { F: 1.0, runs: 2, t: [0, 40, 100, 120], S: [1, 0.5, 0, 0], at_risk: [2, 1, 0, 0], censored: [], near: false });
+  // |1.2 / 1.19 - 1| = 0.0084: within 2%, drawn thick.
+  assert.deepEqual(c[1], { F: 1.2, runs: 2, t: [0, 120], S: [1, 1], at_risk: [2, 1], censored: [{ t: 60, S: 1 }], near: true });
+  // At most one amplitude: the nearest F_ex on a log scale (|ln(1/1.05)| = 0.049 < |ln(1.2/1.05)| = 0.134).
+  assert.deepEqual(survivalOf(SURVIVAL, 1.05, 1).map((x) => x.F), [1.0]);
+  assert.deepEqual(survivalOf(SURVIVAL, 1.19, 1).map((x) => x.F), [1.2]);
+  // No estimate: the first max in the answer's order, nothing thick.
+  assert.deepEqual(survivalOf(SURVIVAL, null, 5).map((x) => [x.F, x.near]), [[1.0, false], [1.2, false]]);
+  assert.deepEqual(survivalOf(null, 1), []);
+  assert.deepEqual(survivalOf({ survival: 'x' }, 1), []);
+});
+
+test('survival: the value at t holds from a point to the next, null beyond the end', () => {
+  const [c] = survivalOf(SURVIVAL, 1.0);
+  assert.deepEqual(survivalAt(c, 0), { S: 1, at_risk: 2 });
+  assert.deepEqual(survivalAt(c, 39.9), { S: 1, at_risk: 2 });
+  assert.deepEqual(survivalAt(c, 40), { S: 0.5, at_risk: 1 }); // after the drop at 40
+  assert.deepEqual(survivalAt(c, 99), { S: 0.5, at_risk: 1 });
+  assert.deepEqual(survivalAt(c, 120), { S: 0, at_risk: 0 });
+  assert.equal(survivalAt(c, 121), null);
+});
+
+// The list's pages newest first (GET /api/studies?order=desc&limit=3, then before=): study 10
+// was submitted between the two polls, so the first page (10, 9, 8) now overlaps the second
+// (before=8, fixed when it was loaded: 7, 6, 5); the merge holds each study once, newest
+// first, and the next cursor is the last page's.
+test('studies pages: merged newest first, each once, the last page\'s next', () => {
+  const st = (id, status = 'queued') => ({ id, status });
+  const first = { studies: [st(10), st(9, 'running'), st(8)], next: 8 };
+  const second = { studies: [st(7), st(6), st(5)], next: 5 };
+  const m = studyPages([first, second]);
+  assert.deepEqual(m.studies.map((s) => s.id), [10, 9, 8, 7, 6, 5]);
+  assert.equal(m.next, 5);
+  assert.equal(m.studies[1].status, 'running');
+  // Overlapping pages (the first page polled after one more submission): 8 appears once.
+  const shifted = { studies: [st(11), st(10), st(9)], next: 9 };
+  const third = { studies: [st(8), st(7), st(6)], next: 6 };
+  assert.deepEqual(studyPages([shifted, third]).studies.map((s) => s.id), [11, 10, 9, 8, 7, 6]);
+  assert.deepEqual(studyPages([first, { studies: [st(8), st(7)], next: null }]).studies.map((s) => s.id), [10, 9, 8, 7]);
+  // The last page: no next; out of order answers are sorted, not trusted.
+  assert.equal(studyPages([{ studies: [st(2), st(3), st(1)], next: null }]).next, null);
+  assert.deepEqual(studyPages([{ studies: [st(2), st(3), st(1)], next: null }]).studies.map((s) => s.id), [3, 2, 1]);
+  // Nothing usable: no studies, no next.
+  assert.deepEqual(studyPages([]), { studies: [], next: null });
+  assert.deepEqual(studyPages([{ error: {} }]), { studies: [], next: null });
+  assert.equal(studyPages([{ studies: [st(4)], next: '3' }]).next, null);
 });

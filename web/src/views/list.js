@@ -1,11 +1,36 @@
-// The list of studies: status, progress, runs, CPU time, estimated time remaining.
+// The list of studies: status, progress, runs, CPU time, estimated time remaining. Loaded a
+// page at a time, newest first (GET /api/studies?limit=&order=desc, then &before=) so that a
+// store with thousands of studies stays quick: the pages shown are polled, older ones are
+// loaded on demand.
 import { api } from '../api.js';
 import { h, fill, duration, when, statusBadge, progressBar } from '../util.js';
-import { studiesOf, progressOf, runsText, time } from '../model.js';
+import { studyPages, progressOf, runsText, time } from '../model.js';
 
-export function listView(root) {
+const PAGE = 50;
+
+// query: the view's address query; page=N sets the page size (1 to 1000).
+export function listView(root, query) {
+  const asked = Number(query?.get('page'));
+  const pageSize = Number.isInteger(asked) && asked >= 1 && asked <= 1000 ? asked : PAGE;
+  const cursors = [null]; // the before= of each page shown (null: the newest)
+  let next = null; // the before= of the page after the last one shown (null: none)
   const body = h('tbody');
   const empty = h('p', { class: 'empty', hidden: true }, 'No studies yet. ', h('a', { href: '#/submit' }, 'Submit one.'));
+  const moreNote = h('span', { class: 'note' });
+  const moreBtn = h('button', { type: 'button', id: 'load-more', onclick: loadMore }, `Load ${pageSize} older`);
+  const more = h('div', { class: 'load-more', hidden: true }, moreBtn, ' ', moreNote);
+  let view = null;
+
+  async function loadMore() {
+    if (next === null) return;
+    cursors.push(next);
+    moreBtn.disabled = true;
+    try {
+      await view.refresh();
+    } finally {
+      moreBtn.disabled = false;
+    }
+  }
   root.append(
     h('div', { class: 'head' }, h('h1', null, 'Studies'), h('a', { class: 'button', href: '#/submit' }, 'Submit a study')),
     h(
@@ -29,13 +54,18 @@ export function listView(root) {
       ),
       body,
     ),
+    more,
     empty,
   );
 
-  return {
+  view = {
     async refresh() {
-      const studies = studiesOf(await api.studies());
-      studies.sort((a, b) => b.id - a.id);
+      const pages = await Promise.all(cursors.map((before) => api.studies(pageSize, before)));
+      const merged = studyPages(pages);
+      const studies = merged.studies;
+      next = merged.next;
+      more.hidden = next === null;
+      moreNote.textContent = `${studies.length} studies shown, newest first; older ones before #${next}.`;
       empty.hidden = studies.length > 0;
       fill(body,
         ...studies.map((s) => {
@@ -67,6 +97,7 @@ export function listView(root) {
       );
     },
   };
+  return view;
 }
 
 // Estimated time to go on the daemon's workers, its CPU time and the runs it stands for.
