@@ -28,8 +28,21 @@ add_library(wetsweep_engine STATIC
   engine/checkpoint.cpp
   engine/engine.cpp
   engine/init.cpp
+  engine/predict_pairs.cpp
   engine/scene.cpp)
 target_include_directories(wetsweep_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The 4-lane AVX2 pair loops, chosen at run time (engine/predict_pairs.hpp): this one file is
+# compiled with -mavx2 (no FMA, no contraction: every lane makes the scalar IEEE operations), so
+# the rest of the engine still runs on any x86-64.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-mavx2 WETSWEEP_CXX_HAS_MAVX2)
+if(WETSWEEP_CXX_HAS_MAVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  add_library(wetsweep_engine_avx2 OBJECT engine/predict_avx2.cpp)
+  target_include_directories(wetsweep_engine_avx2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(wetsweep_engine_avx2 PRIVATE -mavx2 -mno-fma -ffp-contract=off)
+  target_sources(wetsweep_engine PRIVATE $<TARGET_OBJECTS:wetsweep_engine_avx2>)
+  target_compile_definitions(wetsweep_engine PRIVATE WETSWEEP_HAVE_AVX2_UNIT)
+endif()
 
 # Measurement on top of the engine (orchestrator/measure): arrest criterion, F_ex estimator,
 # collapse fits and their JSON. Eigen stays inside fits.cpp: no header of the project includes it.

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "engine/geometry.hpp"
-#include "engine/lanes.hpp"
 #include "engine/pair_rules.hpp"
+#include "engine/predict_pairs.hpp"
 
 namespace wetsweep {
 
@@ -71,6 +71,9 @@ Engine::Engine(const EngineConfig& cfg, const std::vector<Vec3>& pos, const std:
 void Engine::setup_derived() {
     const EngineConfig& c = cfg_;
     if (!(c.Lx > 0 && c.Ly > 0 && c.H > 0)) throw std::invalid_argument("box sides must be > 0");
+    const predict::Simd simd = predict::simd_from_environment();
+    pair_loops_ = predict::pair_loops(simd);
+    simd_ = predict::simd_name(simd);
     hLx_ = 0.5 * c.Lx;
     hLy_ = 0.5 * c.Ly;
     hLz_ = 0.5 * c.H;
@@ -341,108 +344,22 @@ double Engine::predict_time(std::uint32_t i) {
         }
     }
 
-    // Pair kinematics at now_: i is there already, j's local clock is brought forward here.
-    // Two neighbours at a time, one per lane (lanes.hpp: each lane makes exactly the scalar
-    // operations). Everything the loops read is copied to locals first: the compiler cannot
-    // prove that members do not alias the particle array, and would reload them every time.
-    using lanes::D2;
-    using lanes::M2;
-    struct Rel {
-        D2 rr, rv, vv;
-    };
-    const Particle* P = p_.data();
-    const D2 now = lanes::splat(now_), g2 = lanes::splat(g), half_g = lanes::splat(0.5 * g);
-    const D2 Lx = lanes::splat(cfg_.Lx), hLx = lanes::splat(hLx_), nLx = lanes::splat(-cfg_.Lx),
-             nhLx = lanes::splat(hLx_ - cfg_.Lx);
-    const D2 Ly = lanes::splat(cfg_.Ly), hLy = lanes::splat(hLy_), nLy = lanes::splat(-cfg_.Ly),
-             nhLy = lanes::splat(hLy_ - cfg_.Ly);
-    const D2 Lz = lanes::splat(cfg_.H), hLz = lanes::splat(hLz_), nLz = lanes::splat(-cfg_.H),
-             nhLz = lanes::splat(hLz_ - cfg_.H);
-    const bool periodic_z = !cfg_.walls;
-    const D2 ax = lanes::splat(a.x), ay = lanes::splat(a.y), az = lanes::splat(a.z);
-    const D2 avx = lanes::splat(a.vx), avy = lanes::splat(a.vy), avz = lanes::splat(a.vz);
-    // load_pairs reads two neighbouring fields at once: (x, y), (z, t), (vx, vy).
-    static_assert(offsetof(Particle, y) == offsetof(Particle, x) + sizeof(double) &&
-                      offsetof(Particle, t) == offsetof(Particle, z) + sizeof(double) &&
-                      offsetof(Particle, vy) == offsetof(Particle, vx) + sizeof(double),
-                  "predict loads particle fields in pairs");
-    auto relative = [&](std::uint32_t j0, std::uint32_t j1) __attribute__((always_inline)) {
-        const Particle& b0 = P[j0];
-        const Particle& b1 = P[j1];
-        D2 x, y, z, t, vx, vy;
-        lanes::load_pairs(&b0.x, &b1.x, x, y);
-        lanes::load_pairs(&b0.z, &b1.z, z, t);
-        lanes::load_pairs(&b0.vx, &b1.vx, vx, vy);
-        const D2 vz = lanes::load_one(&b0.vz, &b1.vz);
-        const D2 dtj = now - t;
-        const D2 rx = lanes::min_image(x + vx * dtj - ax, Lx, hLx, nhLx, nLx);
-        const D2 ry = lanes::min_image(y + vy * dtj - ay, Ly, hLy, nhLy, nLy);
-        D2 rz = z + (vz - half_g * dtj) * dtj - az;
-        if (periodic_z) rz = lanes::min_image(rz, Lz, hLz, nhLz, nLz);
-        const D2 wx = vx - avx, wy = vy - avy, wz = vz - g2 * dtj - avz;
-        return Rel{rx * rx + ry * ry + rz * rz, rx * wx + ry * wy + rz * wz, wx * wx + wy * wy + wz * wz};
-    };
-    const std::uint32_t* list = &nl_[static_cast<std::size_t>(i) * nl_cap_];
-    const std::uint32_t nb = nl_bonds_[i], n = nl_len_[i];
-    // Bridged partners, kept at the front of the list: hard-core contact or the bridge edge,
-    // without branches (geom::bond_time). The lanes are taken in list order, so ties go as in
-    // a scalar loop; an odd last neighbour fills both lanes (its twin cannot beat it).
-    const D2 edge2 = lanes::splat(edge2_);
-    constexpr std::uint32_t kContactCode = static_cast<std::uint32_t>(EventKind::Contact);
-    constexpr std::uint32_t kEdgeCode = static_cast<std::uint32_t>(EventKind::Edge);
-    std::uint32_t code = static_cast<std::uint32_t>(kind);
-    for (std::uint32_t k = 0; k < nb; k += 2) {
-        const std::uint32_t j0 = list[k] & kIdMask;
-        const std::uint32_t j1 = k + 1 < nb ? list[k + 1] & kIdMask : j0;
-        const Rel q = relative(j0, j1);
-        M2 contact;
-        const D2 t = geom::bond_time(q.rr, q.rv, q.vv, edge2, contact);
-        const int hit = lanes::bits(contact);
-        const double t0 = lanes::lane0(t), t1 = lanes::lane1(t);
-        // selects, not branches: which bond wins is as unpredictable as the rest
-        const std::uint32_t w0 = 0u - static_cast<std::uint32_t>(t0 < best);
-        best = lanes::min_of(t0, best);
-        const std::uint32_t k0 = (hit & 1) ? kContactCode : kEdgeCode;
-        code = (k0 & w0) | (code & ~w0);
-        partner = (j0 & w0) | (partner & ~w0);
-        const std::uint32_t w1 = 0u - static_cast<std::uint32_t>(t1 < best);
-        best = lanes::min_of(t1, best);
-        const std::uint32_t k1 = (hit & 2) ? kContactCode : kEdgeCode;
-        code = (k1 & w1) | (code & ~w1);
-        partner = (j1 & w1) | (partner & ~w1);
-    }
-    kind = static_cast<EventKind>(code);
-    // Unbridged partners: contact only. The usual answer (receding, missing, or not before
-    // best) comes in no order a branch predictor could learn, so both lanes are screened with
-    // masks and the square root is taken only for a lane that survives, which is then decided
-    // with exactly the scalar test against the best so far.
-    auto try_contact = [&](double c, double disc, double rv, std::uint32_t j) __attribute__((always_inline)) {
-        const double x = c + best * rv;
-        const bool later = (x >= 0.0) & (x * x >= best * best * disc);
-        if ((rv < 0.0) & (disc >= 0.0) & !later) {
-            const double t = c <= 0.0 ? 0.0 : c / (-rv + std::sqrt(disc));
-            if (t < best) {
-                best = t;
-                kind = EventKind::Contact;
-                partner = j;
-            }
-        }
-    };
-    const D2 zero = lanes::splat(0.0), one = lanes::splat(1.0);
-    for (std::uint32_t k = nb; k < n; k += 2) {
-        const std::uint32_t j0 = list[k];
-        const std::uint32_t j1 = k + 1 < n ? list[k + 1] : j0;
-        const Rel q = relative(j0, j1);
-        const D2 c = q.rr - one;
-        const D2 disc = q.rv * q.rv - q.vv * c;
-        const D2 h = lanes::splat(best);
-        const D2 x = c + h * q.rv;
-        const M2 later = (zero <= x) & (h * h * disc <= x * x);
-        const int maybe = lanes::bits(and_not((q.rv < zero) & (zero <= disc), later));
-        if (maybe == 0) continue;
-        if (maybe & 1) try_contact(lanes::lane0(c), lanes::lane0(disc), lanes::lane0(q.rv), j0);
-        if (maybe & 2) try_contact(lanes::lane1(c), lanes::lane1(disc), lanes::lane1(q.rv), j1);
-    }
+    // The pairs (predict_pairs.hpp): AVX2, SSE2 or the portable lanes, the same result bit for bit.
+    static_assert(sizeof(Particle) == lanes::kRecordDoubles * sizeof(double) && offsetof(Particle, x) == 0 &&
+                      offsetof(Particle, y) == 8 && offsetof(Particle, z) == 16 && offsetof(Particle, t) == 24 &&
+                      offsetof(Particle, vx) == 32 && offsetof(Particle, vy) == 40 && offsetof(Particle, vz) == 48,
+                  "the pair loops read particle records as x y z t vx vy vz and a counter");
+    static_assert(predict::kContact == static_cast<std::uint32_t>(EventKind::Contact) &&
+                      predict::kEdge == static_cast<std::uint32_t>(EventKind::Edge) && predict::kIdMask == kIdMask,
+                  "pair loop codes");
+    const predict::Frame f{&p_.data()->x, &nl_[static_cast<std::size_t>(i) * nl_cap_], nl_bonds_[i], nl_len_[i],
+                           now_, g, cfg_.Lx, hLx_, cfg_.Ly, hLy_, cfg_.H, hLz_, !cfg_.walls, edge2_,
+                           a.x, a.y, a.z, a.vx, a.vy, a.vz};
+    predict::Choice c{best, static_cast<std::uint32_t>(kind), partner};
+    pair_loops_(f, c);
+    best = c.best;
+    kind = static_cast<EventKind>(c.kind);
+    partner = c.partner;
     ev_[i] = Event{kind, partner, partner != kNoPartner ? p_[partner].count : 0};
     // no event before the kick instant: its exact time, so that the kick comes first
     return kind == EventKind::None ? next_kick_t_ : now_ + best;

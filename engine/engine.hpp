@@ -16,6 +16,11 @@
 
 namespace wetsweep {
 
+namespace predict {  // predict_pairs.hpp
+struct Frame;
+struct Choice;
+}  // namespace predict
+
 struct Vec3 {
     double x = 0, y = 0, z = 0;
 };
@@ -95,6 +100,8 @@ public:
     std::size_t size() const { return p_.size(); }
     const EngineConfig& config() const { return cfg_; }
     const Counters& counters() const { return ctr_; }
+    // The lane set of the neighbour loops (predict_pairs.hpp): "avx2", "sse2" or "portable".
+    const char* simd() const { return simd_; }
     const std::vector<Sample>& series() const { return series_; }
 
     // State at the current time (each particle's local clock brought forward, read-only).
@@ -182,6 +189,8 @@ private:
     std::vector<double> keys_;        // scratch: every particle's event time at a kick
     std::vector<Vec3> centre_;        // position at the last list rebuild
     EventQueue queue_;
+    void (*pair_loops_)(const predict::Frame&, predict::Choice&) = nullptr;  // chosen in setup_derived
+    const char* simd_ = "";
 
     // cells over list centres (doubly linked per cell)
     std::vector<std::int32_t> cell_head_, cell_next_, cell_prev_;

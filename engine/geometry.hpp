@@ -15,8 +15,6 @@
 #include <cmath>
 #include <limits>
 
-#include "engine/lanes.hpp"
-
 namespace wetsweep::geom {
 
 inline constexpr double kNever = std::numeric_limits<double>::infinity();
@@ -74,28 +72,31 @@ inline double exit_time(double rr, double b, double vv, double sigma2, double ho
     return (std::sqrt(disc) - b) / vv;
 }
 
-// The next event of two bridged pairs at once (lanes.hpp): hard-core contact if the pair
-// approaches and meets the core, else the bridge edge, which a bridged pair always has. Each
-// lane's time is bit for bit contact_time(rr, b, vv, 1, kNever) if that is finite, else
-// exit_time(rr, b, vv, edge2); `contact` says which. No branch (whether a bond approaches or
-// recedes is a coin toss for a branch predictor): one square root and one division whichever
-// case applies, chosen by masks.
-inline lanes::D2 bond_time(lanes::D2 rr, lanes::D2 b, lanes::D2 vv, lanes::D2 edge2, lanes::M2& contact) {
-    using namespace lanes;
-    const D2 zero = splat(0.0), one = splat(1.0), never = splat(kNever);
-    const D2 c1 = rr - one;      // contact_time's c: > 0 outside the core
-    const D2 ce = edge2 - rr;    // exit_time's c: > 0 inside the well
-    const D2 bb = b * b;
-    const D2 disc_c = bb - vv * c1;
-    const D2 disc_e = bb + vv * ce;
-    const M2 hit = and_not(b < zero, disc_c < zero);  // approaching and not missing
-    const M2 out = zero < b;                          // moving outward
+// The next event of bridged pairs, one per lane (lanes.hpp; S is a lane set): hard-core
+// contact if the pair approaches and meets the core, else the bridge edge, which a bridged pair
+// always has. Each lane's time is bit for bit contact_time(rr, b, vv, 1, kNever) if that is
+// finite, else exit_time(rr, b, vv, edge2); `contact` says which. No branch (whether a bond
+// approaches or recedes is a coin toss for a branch predictor): one square root and one division
+// whichever case applies, chosen by masks.
+template <class S>
+typename S::D bond_time(typename S::D rr, typename S::D b, typename S::D vv, typename S::D edge2,
+                        typename S::M& contact) {
+    using D = typename S::D;
+    using M = typename S::M;
+    const D zero = S::splat(0.0), one = S::splat(1.0), never = S::splat(kNever);
+    const D c1 = rr - one;      // contact_time's c: > 0 outside the core
+    const D ce = edge2 - rr;    // exit_time's c: > 0 inside the well
+    const D bb = b * b;
+    const D disc_c = bb - vv * c1;
+    const D disc_e = bb + vv * ce;
+    const M hit = and_not(b < zero, disc_c < zero);  // approaching and not missing
+    const M out = zero < b;                          // moving outward
     // exit_time clamps a negative discriminant to 0 (a roundoff case)
-    const D2 s = sqrt(select(hit, disc_c, select(disc_e < zero, zero, disc_e)));
+    const D s = sqrt(select(hit, disc_c, select(disc_e < zero, zero, disc_e)));
     // contact: c1 / (-b + s); edge moving out: ce / (b + s); edge moving in: (s - b) / vv
-    const D2 num = select(hit, c1, select(out, ce, s - b));
-    const D2 den = select(hit, s - b, select(out, b + s, vv));
-    D2 t = num / den;
+    const D num = select(hit, c1, select(out, ce, s - b));
+    const D den = select(hit, s - b, select(out, b + s, vv));
+    D t = num / den;
     t = select(hit & (c1 <= zero), zero, t);               // overlapped by roundoff, approaching
     t = select(and_not(out & (ce <= zero), hit), zero, t);  // outside by roundoff, receding
     t = select(and_not(vv <= zero, hit), never, t);         // at rest relative to each other
