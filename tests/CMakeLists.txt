@@ -12,6 +12,7 @@ add_executable(engine_tests
   engine/engine_invariants_test.cpp
   engine/engine_observables_test.cpp
   engine/engine_reference_test.cpp
+  engine/engine_simd_paths_test.cpp
   engine/engine_start_height_test.cpp)
 target_link_libraries(engine_tests PRIVATE wetsweep_engine GTest::gtest GTest::gtest_main)
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -20,6 +21,12 @@ target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME engine_trajectory_identity
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/engine/trajectory_identity.sh $<TARGET_FILE:wetsweep>)
 set_tests_properties(engine_trajectory_identity PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# The AVX2 unit (engine/predict_avx2.cpp) defines one external symbol: no inline
+# function compiled there with AVX instructions can reach the rest of the engine.
+if(TARGET wetsweep_engine_avx2)
+  add_test(NAME engine_avx2_unit
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/engine/avx2_unit_symbols.sh "$<TARGET_OBJECTS:wetsweep_engine_avx2>")
+endif()
 
 # measure/: the arrest criterion, the F_ex estimator, the collapse fits.
 add_executable(measure_tests
