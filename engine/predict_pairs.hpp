@@ -43,7 +43,7 @@ bool simd_available(Simd s);
 // WETSWEEP_SIMD if set (throws std::invalid_argument naming a bad or unavailable value), else the
 // best the processor has.
 Simd simd_from_environment();
-PairLoops pair_loops(Simd s);
+PairLoops pair_loops(Simd s);  // s must be available
 void pair_loops_avx2(const Frame& f, Choice& c);  // predict_avx2.cpp: call only if available
 
 template <class S>

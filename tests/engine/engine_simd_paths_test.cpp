@@ -108,9 +108,13 @@ Final hard_spheres(std::uint64_t events = 200000) {
     return final_state(e);
 }
 
+// The paths this processor has, narrowest first (asked of the processor, not of the engine).
 std::vector<std::string> paths_here() {
-    std::vector<std::string> paths{"portable", "sse2"};  // every x86-64 has SSE2
+    std::vector<std::string> paths{"portable"};
+#if defined(__x86_64__)
+    paths.push_back("sse2");  // every x86-64 has SSE2
     if (__builtin_cpu_supports("avx2")) paths.push_back("avx2");
+#endif
     return paths;
 }
 
@@ -131,6 +135,7 @@ void expect_same(const Final& a, const Final& b) {
 }
 
 TEST(SimdPaths, ForcedBedBitForBitOnEveryPath) {
+    if (paths_here().size() < 2) GTEST_SKIP() << "one lane set on this processor";
     std::vector<Final> runs;
     for (const std::string& p : paths_here()) {
         SimdEnv env(p.c_str());
@@ -147,6 +152,7 @@ TEST(SimdPaths, ForcedBedBitForBitOnEveryPath) {
 }
 
 TEST(SimdPaths, HardSpheresBitForBitOnEveryPath) {
+    if (paths_here().size() < 2) GTEST_SKIP() << "one lane set on this processor";
     std::vector<Final> runs;
     for (const std::string& p : paths_here()) {
         SimdEnv env(p.c_str());
