@@ -27,6 +27,7 @@ struct Config {
     double radius;
     bool cost_aware;
     double cost_h;
+    WidthPrior prior;  // flat, or a valid mixture (ln_sd > 0, flat_weight in [0, 1])
 };
 
 Config sanitize(const EstimatorSettings& s) {
@@ -54,6 +55,12 @@ Config sanitize(const EstimatorSettings& s) {
     c.radius = (std::isfinite(s.undecided_radius) && s.undecided_radius >= 0) ? s.undecided_radius : 0.005;
     c.cost_aware = s.cost_aware;
     c.cost_h = (std::isfinite(s.cost_bandwidth) && s.cost_bandwidth > 0) ? std::clamp(s.cost_bandwidth, 1e-4, 1.0) : 0.01;
+    c.prior = s.w_prior;
+    if (!c.prior.flat && !(std::isfinite(c.prior.ln_mean) && std::isfinite(c.prior.ln_sd) && c.prior.ln_sd > 0 &&
+                           std::isfinite(c.prior.flat_weight)))
+        c.prior = WidthPrior{};
+    c.prior.ln_sd = std::clamp(c.prior.ln_sd, 1e-3, 1e3);
+    c.prior.flat_weight = std::clamp(c.prior.flat_weight, 0.0, 1.0);
     return c;
 }
 
@@ -158,8 +165,24 @@ struct Grid {
     double mu_b() const { return mu_a + nF * dmu; }
 };
 
+// The log prior mass of each of the nS cells of ln s over [ls_a, ls_b] (WidthPrior); empty
+// when flat (the flat prior adds nothing, so flat posteriors are exactly what they always were).
+std::vector<double> width_log_prior(const WidthPrior& w, double ls_a, double ls_b, int nS) {
+    if (w.flat) return {};
+    auto Phi = [&](double x) { return 0.5 * std::erfc(-(x - w.ln_mean) / (w.ln_sd * std::sqrt(2.0))); };
+    const double Z = Phi(ls_b) - Phi(ls_a);  // the normal's mass on the range (truncation)
+    const double dls = (ls_b - ls_a) / nS;
+    std::vector<double> lp(nS);
+    for (int i = 0; i < nS; ++i) {
+        const double normal = Z > 1e-300 ? (Phi(ls_a + (i + 1) * dls) - Phi(ls_a + i * dls)) / Z : 1.0 / nS;
+        const double m = (1 - w.flat_weight) * normal + w.flat_weight / nS;
+        lp[i] = std::log(std::max(m, 1e-300));
+    }
+    return lp;
+}
+
 Grid compute_grid(const Decided& d, const Link& link, double mu_a, double mu_b, int nF, double ls_a,
-                  double ls_b, int nS) {
+                  double ls_b, int nS, const WidthPrior& prior) {
     Grid g;
     g.mu_a = mu_a;
     g.dmu = (mu_b - mu_a) / nF;
@@ -206,7 +229,11 @@ Grid compute_grid(const Decided& d, const Link& link, double mu_a, double mu_b, 
             L[j] += run;
         }
     }
-    // Flat prior in (ln F_ex, ln s) on equal cells: the posterior is the normalised likelihood.
+    // Flat prior in ln F_ex on equal cells; in ln s flat or the WidthPrior's cell masses.
+    const std::vector<double> lp = width_log_prior(prior, ls_a, ls_b, nS);
+    if (!lp.empty())
+        for (int i = 0; i < nS; ++i)
+            for (int j = 0; j < nF; ++j) g.post[static_cast<std::size_t>(i) * nF + j] += lp[i];
     double mx = -kInf;
     for (double v : g.post) mx = std::max(mx, v);
     if (!std::isfinite(mx)) mx = 0;
@@ -256,7 +283,7 @@ Grid posterior(const Config& c, const Decided& d, const Link& link) {
     const double pad = std::log(1.5);
     const double ca = d.x.front() - pad, cb = d.x.back() + pad;
     const int ncF = 256, ncS = std::min(c.nS, 8);
-    const Grid coarse = compute_grid(d, link, ca, cb, ncF, c.ls_min, c.ls_max, ncS);
+    const Grid coarse = compute_grid(d, link, ca, cb, ncF, c.ls_min, c.ls_max, ncS, c.prior);
     const std::vector<double> mc = marginal_mu(coarse, coarse.post);
     double a = quantile(mc, coarse.mu_a, coarse.dmu, 1e-4) - 3 * coarse.dmu;
     double b = quantile(mc, coarse.mu_a, coarse.dmu, 1 - 1e-4) + 3 * coarse.dmu;
@@ -264,7 +291,7 @@ Grid posterior(const Config& c, const Decided& d, const Link& link) {
     b = std::min(b, cb);
     Grid g;
     for (int attempt = 0;; ++attempt) {
-        g = compute_grid(d, link, a, b, c.nF, c.ls_min, c.ls_max, c.nS);
+        g = compute_grid(d, link, a, b, c.nF, c.ls_min, c.ls_max, c.nS, c.prior);
         if (attempt == 3) break;
         // Mass piling up against an edge the coarse pass put too close: widen that side.
         const std::vector<double> m = marginal_mu(g, g.post);
@@ -789,6 +816,53 @@ RoundPlan plan_round(const EstimatorSettings& settings, std::uint64_t point_seed
     }
     plan.new_runs = with_seeds(point_seed, trials, {}, fresh);
     return plan;
+}
+
+WidthPrior fit_width_prior(const EstimatorSettings& settings, const std::vector<std::vector<Trial>>& points) {
+    EstimatorSettings flat = settings;
+    flat.method = EstimatorMethod::Adaptive;
+    flat.w_prior = WidthPrior{};
+    const Config c = sanitize(flat);
+    // Each bracketed point's marginal posterior of ln s under the flat prior, on the nS cells.
+    std::vector<std::vector<double>> L;
+    for (const std::vector<Trial>& trials : points) {
+        const Analysis an = analyse(flat, trials);
+        if (!an.e.bracketed) continue;
+        L.push_back(marginal_s(an.g));
+    }
+    // The points in a canonical order: the sums do not depend on the order they came in.
+    std::sort(L.begin(), L.end());
+    WidthPrior best;
+    if (L.empty()) return best;
+    const int nS = static_cast<int>(L.front().size());
+    const double range = c.ls_max - c.ls_min;
+    double best_ll = -kInf;
+    // Type-II maximum likelihood of (m, tau): m over the range in steps of range / 120, tau from
+    // the floor up by factors 1.2 (to 20 times the floor: a prior flat in effect).
+    for (int it = 0; it <= 16; ++it) {
+        const double tau = kWidthPriorMinSd * std::pow(1.2, it);
+        for (int im = 0; im <= 120; ++im) {
+            WidthPrior w;
+            w.flat = false;
+            w.ln_mean = c.ls_min + range * im / 120.0;
+            w.ln_sd = tau;
+            w.flat_weight = 0;
+            const std::vector<double> lp = width_log_prior(w, c.ls_min, c.ls_max, nS);
+            double ll = 0;
+            for (const std::vector<double>& m : L) {
+                double e = 0;
+                for (int i = 0; i < nS; ++i) e += m[i] * std::exp(lp[i]);
+                ll += std::log(std::max(e, 1e-300));
+            }
+            if (ll > best_ll + 1e-12) {
+                best_ll = ll;
+                best = w;
+            }
+        }
+    }
+    best.flat_weight = kWidthPriorFlatWeight;
+    best.points = static_cast<int>(L.size());
+    return best;
 }
 
 double expected_runs_to_go(const EstimatorSettings& settings, const Estimate& est) {

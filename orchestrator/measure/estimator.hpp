@@ -133,6 +133,16 @@ namespace wetsweep {
 
 enum class EstimatorMethod { Adaptive, Bisection };
 
+// The prior over ln s (s = w_rel, the relative width of the step). Flat (the default): uniform
+// in ln s over [w_rel_min, w_rel_max]. Otherwise the mixture, on the same range,
+//     (1 - flat_weight) N(ln s; ln_mean, ln_sd) (truncated to the range) + flat_weight uniform,
+// as fit_width_prior learns it from a study's other points (orchestrator/measure/README.md).
+struct WidthPrior {
+    bool flat = true;
+    double ln_mean = 0, ln_sd = 1, flat_weight = 1;
+    int points = 0;  // how many points it was learned from (reported; the estimator ignores it)
+};
+
 struct EstimatorSettings {
     EstimatorMethod method = EstimatorMethod::Adaptive;
     double F_guess = 0;       // first amplitude to try; 0: the estimator's default (1.0)
@@ -150,6 +160,7 @@ struct EstimatorSettings {
     // the 95% interval covered the truth only ~89% of the time at s = 0.05 (0.95 with 0.01).
     double w_rel_min = 0.01;
     double w_rel_max = 0.3;
+    WidthPrior w_prior;  // flat unless a study's points gave one (fit_width_prior)
     // Numerics (Adaptive). With the defaults a call takes a few ms at 100-200 runs.
     int grid_F = 200;           // fine grid: values of ln F_ex (range chosen from the data)
     int grid_w = 20;            // values of ln s over [w_rel_min, w_rel_max]
@@ -202,6 +213,26 @@ Estimate estimate(const EstimatorSettings& settings, const std::vector<Trial>& t
 // chosen as if the outcomes of those before it were known. Empty when the estimate is done.
 std::vector<Proposal> propose(const EstimatorSettings& settings, std::uint64_t point_seed,
                               const std::vector<Trial>& trials, const std::vector<Proposal>& pending, int k);
+
+// ## A prior over the width learned across a study's points (issue 15)
+// The points of a study share their physics, so their steps have similar widths, while each
+// point alone spends runs learning its own. The hierarchical model: ln s_j ~ N(m, tau) over the
+// points j. fit_width_prior takes the trials of the other points, the marginal posterior of ln s
+// of each bracketed one under the flat prior (proportional to its marginal likelihood, F_ex
+// integrated out), and fits (m, tau) by maximum marginal likelihood (type-II, on a grid), with
+// tau >= kWidthPriorMinSd so that a study of sharp points cannot make the prior a spike; the
+// prior is that normal mixed with the flat one (weight kWidthPriorFlatWeight), so that a point
+// whose step really differs (another L or h) is still overruled by its own data. No bracketed
+// point: the flat prior. Deterministic: the same trials give the same prior in any order of
+// the points.
+// The floor and the flat share are set by the hard case, a point 5 times wider than the
+// others (EstimatorWidthPrior tests): 0.5 and 0.1 saved 30% of the runs of sharp points but
+// covered that point only 76% of the time; 1.0 and 0.2 save 10-12% and cover it 88% (flat: 93%).
+constexpr double kWidthPriorMinSd = 1.0;       // in ln s: a factor e = 2.7 either way
+constexpr double kWidthPriorFlatWeight = 0.2;  // the flat prior's share of the mixture
+// A point is a pilot for the others once it is bracketed with this many decided runs.
+constexpr int kWidthPriorPilotRuns = 8;
+WidthPrior fit_width_prior(const EstimatorSettings& settings, const std::vector<std::vector<Trial>>& points);
 
 // ## Continuations (plan_round)
 // A run undecided at its horizon T1 can be continued from its checkpoint to T2 > T1 (the same

@@ -916,3 +916,172 @@ TEST(EstimatorProgress, TheRuleAtItsEdges) {
     eb.hi = 1.1;  // half-width 0.1: 10 tolerances, ceil(log2 10) = 4 halvings
     EXPECT_EQ(expected_runs_to_go(b, eb), 4);
 }
+
+// ---------------------------------------------------------------- a width prior learned across a study
+
+namespace {
+
+// A study with the study prior, as the daemon runs it: every point with the flat prior until it
+// is bracketed with kWidthPriorPilotRuns decided runs (or done); then every point not done gets
+// the prior fitted from the others' trials at that moment and goes on to its stop. flat = true:
+// the same points with the flat prior all along (the same seeds, so the first runs coincide).
+// only >= 0: only that point goes on past its pilot (the others' later runs do not matter to it).
+std::vector<PointRun> run_study(const EstimatorSettings& s, const std::vector<Truth>& truths, std::uint64_t seed0,
+                                bool flat, int only = -1) {
+    std::vector<PointRun> pts(truths.size());
+    auto step = [&](std::size_t j, const EstimatorSettings& sj) {
+        const std::vector<Proposal> props = propose(sj, seed0 + j, pts[j].trials, {}, 1);
+        for (const Proposal& p : props) {
+            const Outcome o = run_outcome(truths[j], p.F, p.seed);
+            pts[j].trials.push_back({p.F, p.seed, o, 1, 1e6});
+        }
+        ++pts[j].rounds;
+        return !props.empty();
+    };
+    if (flat) {
+        for (std::size_t j = 0; j < truths.size(); ++j)
+            if (only < 0 || static_cast<int>(j) == only)
+                while (step(j, s)) {
+                }
+    } else {
+        for (std::size_t j = 0; j < truths.size(); ++j)
+            for (;;) {
+                const Estimate e = estimate(s, pts[j].trials);
+                if (e.done || (e.bracketed && e.flowing + e.arrested >= kWidthPriorPilotRuns)) break;
+                if (!step(j, s)) break;
+            }
+        std::vector<EstimatorSettings> sj(truths.size(), s);
+        for (std::size_t j = 0; j < truths.size(); ++j) {
+            std::vector<std::vector<Trial>> others;
+            for (std::size_t q = 0; q < truths.size(); ++q)
+                if (q != j) others.push_back(pts[q].trials);
+            sj[j].w_prior = fit_width_prior(s, others);
+        }
+        for (std::size_t j = 0; j < truths.size(); ++j)
+            if ((only < 0 || static_cast<int>(j) == only) && !estimate(s, pts[j].trials).done)
+                while (step(j, sj[j])) {
+                }
+        for (std::size_t j = 0; j < truths.size(); ++j) pts[j].est = estimate(sj[j], pts[j].trials);
+        return pts;
+    }
+    for (std::size_t j = 0; j < truths.size(); ++j) pts[j].est = estimate(s, pts[j].trials);
+    return pts;
+}
+
+struct StudyFigures {
+    double runs = 0, covered = 0, n = 0;
+    void add(const PointRun& r, const Truth& t) {
+        runs += r.est.runs;
+        covered += r.est.lo <= t.F_ex && t.F_ex <= r.est.hi;
+        n += 1;
+    }
+    double mean_runs() const { return runs / n; }
+    double coverage() const { return covered / n; }
+};
+
+// Studies of 8 points, F_ex log-uniform in [0.1, 5], the widths given; lapse 0.005 (the model
+// assumes 0.01). Returns (flat, study) figures over the points selected by `count` (all: -1).
+std::pair<StudyFigures, StudyFigures> compare(const std::vector<double>& widths, int studies, std::uint64_t key,
+                                              int count = -1) {
+    const EstimatorSettings s = settings_for(EstimatorMethod::Adaptive);
+    StudyFigures flat, study;
+    for (int m = 0; m < studies; ++m) {
+        std::vector<Truth> truths;
+        for (std::size_t j = 0; j < widths.size(); ++j) {
+            Truth t;
+            t.F_ex = random_F_ex(key + 97 * m + j);
+            t.w_rel = widths[j];
+            t.lapse = 0.005;
+            truths.push_back(t);
+        }
+        const std::uint64_t seed0 = 0x51u * (key + m) + 1;
+        const auto a = run_study(s, truths, seed0, true, count);
+        const auto b = run_study(s, truths, seed0, false, count);
+        for (std::size_t j = 0; j < truths.size(); ++j) {
+            if (count >= 0 && static_cast<int>(j) != count) continue;
+            EXPECT_TRUE(a[j].est.done && b[j].est.done);
+            flat.add(a[j], truths[j]);
+            study.add(b[j], truths[j]);
+        }
+    }
+    return {flat, study};
+}
+
+}  // namespace
+
+TEST(EstimatorWidthPrior, AFlatMixtureIsTheFlatPrior) {
+    // flat_weight 1: the mixture is the uniform prior, whatever its normal; the posterior must be
+    // the flat one (to rounding), through the prior's own code path.
+    EstimatorSettings s = settings_for(EstimatorMethod::Adaptive);
+    const PointRun r = run_point(s, Truth{1.7, 0.03, 0.005}, 4242);
+    EstimatorSettings m = s;
+    m.w_prior = {false, std::log(0.2), 0.3, 1.0};
+    const Estimate a = estimate(s, r.trials), b = estimate(m, r.trials);
+    EXPECT_NEAR(a.F_ex, b.F_ex, 1e-9 * a.F_ex);
+    EXPECT_NEAR(a.lo, b.lo, 1e-9 * a.F_ex);
+    EXPECT_NEAR(a.hi, b.hi, 1e-9 * a.F_ex);
+    EXPECT_NEAR(a.w_rel, b.w_rel, 1e-9);
+    // A narrow prior at the wrong width (no flat share) moves the width's posterior towards it.
+    m.w_prior = {false, std::log(0.2), 0.05, 0.0};
+    EXPECT_GT(estimate(m, r.trials).w_rel, 0.1);
+    m.w_prior = {false, std::log(0.01), 0.05, 0.0};
+    EXPECT_LT(estimate(m, r.trials).w_rel, 0.013);
+}
+
+TEST(EstimatorWidthPrior, TheFitFindsTheCommonWidthAndWidensForMixedOnes) {
+    EstimatorSettings s = settings_for(EstimatorMethod::Adaptive);
+    s.tolerance = 0.05;  // points of 15-60 runs: enough to see their widths
+    for (double w : {0.015, 0.03, 0.06}) {
+        std::vector<std::vector<Trial>> pts;
+        for (int j = 0; j < 12; ++j) pts.push_back(run_point(s, Truth{random_F_ex(300 + j), w, 0.005}, 900 + j).trials);
+        const WidthPrior p = fit_width_prior(s, pts);
+        SCOPED_TRACE(testing::Message() << "true w_rel " << w << ": prior median " << std::exp(p.ln_mean) << " sd "
+                                        << p.ln_sd);
+        EXPECT_FALSE(p.flat);
+        EXPECT_EQ(p.points, 12);
+        // Within a factor 2 of the truth (points of 15-60 runs look a little sharper than they
+        // are: the fit comes out 1.6 times low at 0.03 and 0.06).
+        EXPECT_LT(std::abs(p.ln_mean - std::log(w)), std::log(2.0));
+        EXPECT_GE(p.ln_sd, kWidthPriorMinSd);
+        EXPECT_LT(p.ln_sd, 1.5 * kWidthPriorMinSd);
+        // The order of the points does not matter.
+        std::reverse(pts.begin(), pts.end());
+        const WidthPrior q = fit_width_prior(s, pts);
+        EXPECT_EQ(q.ln_mean, p.ln_mean);
+        EXPECT_EQ(q.ln_sd, p.ln_sd);
+    }
+    // Widths 0.01 and 0.3 (a factor 30, ln 30 = 3.4: an sd of 1.7 in ln s): the fitted spread
+    // must be wider than the floor.
+    std::vector<std::vector<Trial>> pts;
+    for (int j = 0; j < 12; ++j)
+        pts.push_back(run_point(s, Truth{random_F_ex(700 + j), j % 2 ? 0.3 : 0.01, 0.005}, 1900 + j).trials);
+    const WidthPrior mixed = fit_width_prior(s, pts);
+    EXPECT_GT(mixed.ln_sd, 1.3 * kWidthPriorMinSd) << "median " << std::exp(mixed.ln_mean);
+    // Nothing bracketed: the flat prior.
+    EXPECT_TRUE(fit_width_prior(s, {{}, {{1.0, 5, Outcome::Flowing, 1}}}).flat);
+}
+
+TEST(EstimatorWidthPrior, FewerRunsAtTheSameCoverageForACommonWidth) {
+    // 20 studies of 8 points (160 points) per width; the figures are in orchestrator/measure/README.md.
+    for (double w : {0.01, 0.03}) {
+        const auto [flat, study] = compare(std::vector<double>(8, w), 20, w < 0.02 ? 11000 : 21000);
+        std::printf("[ w_prior ] w_rel %.2f: flat %.1f runs, coverage %.3f; study %.1f runs, coverage %.3f (%g points)\n",
+                    w, flat.mean_runs(), flat.coverage(), study.mean_runs(), study.coverage(), study.n);
+        EXPECT_GE(study.coverage(), 0.92) << "w_rel " << w;
+        EXPECT_LT(study.mean_runs(), flat.mean_runs()) << "w_rel " << w;
+    }
+}
+
+TEST(EstimatorWidthPrior, APointFiveTimesWiderThanTheOthersKeepsItsCoverage) {
+    // 7 points at w_rel 0.01 and one at 0.05 (the last), 100 studies: the odd point's coverage.
+    std::vector<double> widths(8, 0.01);
+    widths.back() = 0.05;
+    const auto [flat, study] = compare(widths, 100, 31000, 7);
+    std::printf("[ w_prior ] odd point w_rel 0.05 among 0.01: flat %.1f runs, coverage %.3f; study %.1f runs, coverage %.3f (%g points)\n",
+                flat.mean_runs(), flat.coverage(), study.mean_runs(), study.coverage(), study.n);
+    // The measured cost (orchestrator/measure/README.md): 0.88 against the flat prior's 0.93; a
+    // tighter prior (floor 0.5, flat share 0.1) gave 0.76.
+    EXPECT_GE(flat.coverage(), 0.9);
+    EXPECT_GE(study.coverage(), 0.85);
+    EXPECT_LT(study.mean_runs(), flat.mean_runs());
+}
