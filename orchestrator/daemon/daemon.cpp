@@ -85,6 +85,31 @@ std::vector<ContinuationOption> continuation_options(const PointSpec& ps, const 
     return out;
 }
 
+// The trials of a point as advance() gives them to the estimator: its done runs as it sees them
+// (at the horizon it watches them to), in canonical order. open: a run still to come; failed: a
+// failed run.
+std::vector<Trial> seen_trials(const PointSpec& ps, const std::vector<RunRow>& runs, bool& open, bool& failed) {
+    std::vector<Trial> trials;
+    for (const RunRow& r : runs) {
+        if (r.status == "done") {
+            const RunFate f = run_fates({r}, ps.scene.t_max).at(0);
+            trials.push_back({r.F, r.seed, f.outcome, f.cpu_s, f.events});
+        } else if (r.status == "failed") {
+            failed = true;
+        } else {
+            open = true;
+        }
+    }
+    std::sort(trials.begin(), trials.end(),
+              [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
+    return trials;
+}
+
+// A point that can serve the others as a pilot of the study's width prior.
+bool is_pilot(const Estimate& e) {
+    return e.done || (e.bracketed && e.flowing + e.arrested >= kWidthPriorPilotRuns);
+}
+
 }  // namespace
 
 std::string run_key(const std::string& scene_json, bool early_stop, const std::string& engine_version) {
@@ -105,6 +130,50 @@ const PointSpec& Daemon::spec_of(const PointRow& p) {
     auto it = specs_.find(p.id);
     if (it == specs_.end()) it = specs_.emplace(p.id, point_spec_from_json(p.point_json)).first;
     return it->second;
+}
+
+// Freezes the study's width prior into each of its points that goes on, once every point is a
+// pilot or finished (daemon.hpp); false when not yet (or nothing to freeze).
+bool Daemon::freeze_width_priors(std::int64_t study_id) {
+    const std::vector<PointRow> points = store_.points(study_id);
+    std::vector<std::vector<Trial>> trials(points.size());
+    std::vector<char> goes_on(points.size(), 0);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const PointRow& q = points[i];
+        const PointSpec& qs = spec_of(q);
+        if (!qs.w_prior_study || qs.w_prior_frozen) return false;  // frozen already: all at once
+        bool open = false, failed = false;
+        trials[i] = seen_trials(qs, store_.point_runs(q.id), open, failed);
+        if (q.status == "complete" || q.status == "failed" || q.status == "canceled" || failed) continue;
+        if (open) return false;
+        const Estimate e = estimate(qs.settings, trials[i]);
+        if (!is_pilot(e)) return false;
+        goes_on[i] = !e.done;
+    }
+    std::vector<std::pair<std::int64_t, PointSpec>> frozen;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        if (!goes_on[i]) continue;
+        std::vector<std::vector<Trial>> others;
+        for (std::size_t j = 0; j < points.size(); ++j)
+            if (j != i) others.push_back(trials[j]);
+        PointSpec f = spec_of(points[i]);
+        f.settings.w_prior = fit_width_prior(f.settings, others);
+        f.w_prior_frozen = true;
+        frozen.emplace_back(points[i].id, std::move(f));
+    }
+    if (frozen.empty()) return false;
+    store_.transaction([&] {
+        for (const auto& [id, f] : frozen) store_.set_point_json(id, point_spec_json(f));
+    });
+    for (auto& [id, f] : frozen) {
+        const WidthPrior& w = f.settings.w_prior;
+        spdlog::info("point {} (study {}): width prior from {} points: w_rel {:.4g} (x/ {:.3g}), flat share {:.2g}", id,
+                     study_id, w.points, w.flat ? 0.0 : std::exp(w.ln_mean), w.flat ? 0.0 : std::exp(w.ln_sd),
+                     w.flat ? 1.0 : w.flat_weight);
+        specs_[id] = std::move(f);
+        dirty_.insert(id);
+    }
+    return true;
 }
 
 void Daemon::recover() {
@@ -245,11 +314,21 @@ void Daemon::advance(const PointRow& p) {
                     failed->stop_reason;
         store_.update_point(p.id, u);
         store_.refresh_study(p.study_id);
+        if (ps.w_prior_study && !ps.w_prior_frozen) freeze_width_priors(p.study_id);  // it may have been the last
         return;
     }
     if (open) {
         store_.update_point(p.id, u);
         return;
+    }
+    // A study's width prior: a pilot waits for the others, then goes on with the frozen prior.
+    if (ps.w_prior_study && !ps.w_prior_frozen && is_pilot(est)) {
+        const bool done = est.done;  // (ps may be replaced by the freeze)
+        freeze_width_priors(p.study_id);
+        if (!done) {
+            store_.update_point(p.id, u);
+            return;
+        }
     }
     if (est.done) {
         u.status = "complete";

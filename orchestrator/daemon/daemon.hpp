@@ -36,6 +36,16 @@
 // on with its other points). Identical runs (same scene, seed, judging, engine version) are
 // computed once: a point asking for a run another point already has shares it.
 //
+// ## A width prior learned across the study (protocol.w_prior = "study")
+// Every point of such a study starts with the flat prior. A point that is a pilot (bracketed
+// with kWidthPriorPilotRuns decided runs, estimator.hpp) and not done waits for the others;
+// once every point of the study is a pilot or has finished, the prior of each waiting point is
+// fitted from the others' runs at that moment (fit_width_prior) and frozen into its point_json
+// in one transaction, and the points go on with it. What the points hold at that moment depends
+// only on their own rounds, so the priors, and every later round, do not depend on timing,
+// workers or restarts either; the report and the API read the frozen prior from point_json.
+// A point done while a pilot keeps the flat prior (its estimate is final).
+//
 // ## Recovery (on start)
 // Runs recorded as running: those the executor still follows (Slurm) are adopted; for the
 // others, a complete result.json in the run's directory (the child finished while the daemon
@@ -86,6 +96,7 @@ private:
     void advance(const PointRow& p);
     void start(const RunRow& r);
     const PointSpec& spec_of(const PointRow& p);
+    bool freeze_width_priors(std::int64_t study_id);
 
     Store& store_;
     Executor& exec_;

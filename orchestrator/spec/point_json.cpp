@@ -25,6 +25,19 @@ std::string point_spec_json(const PointSpec& p) {
               {"t_max_long", p.t_max_long}};
     // The seed is a uint64: kept exact as an unsigned JSON integer.
     j["scene"]["seed"] = p.scene.seed;
+    // Written only when not flat, so a flat point's row is what it always was.
+    if (p.w_prior_study) {
+        json& e = j["estimator"];
+        e["w_prior"] = "study";
+        if (p.w_prior_frozen) {
+            const WidthPrior& w = s.w_prior;
+            e["w_prior_frozen"] = w.flat ? json{{"points", w.points}}
+                                         : json{{"points", w.points},
+                                                {"ln_mean", w.ln_mean},
+                                                {"ln_sd", w.ln_sd},
+                                                {"flat_weight", w.flat_weight}};
+        }
+    }
     return j.dump();
 }
 
@@ -45,6 +58,19 @@ PointSpec point_spec_from_json(const std::string& text) {
         p.settings.max_runs = e.at("max_runs").get<int>();
         // Rows written before cost_aware was a setting ran with the estimator's default.
         p.settings.cost_aware = e.value("cost_aware", EstimatorSettings{}.cost_aware);
+        p.w_prior_study = e.value("w_prior", std::string("flat")) == "study";
+        if (p.w_prior_study && e.contains("w_prior_frozen")) {
+            const json& f = e.at("w_prior_frozen");
+            p.w_prior_frozen = true;
+            WidthPrior& w = p.settings.w_prior;
+            w.points = f.at("points").get<int>();
+            w.flat = !f.contains("ln_mean");
+            if (!w.flat) {
+                w.ln_mean = f.at("ln_mean").get<double>();
+                w.ln_sd = f.at("ln_sd").get<double>();
+                w.flat_weight = f.at("flat_weight").get<double>();
+            }
+        }
         p.criterion.early_stop = j.at("early_stop").get<bool>();
         p.batch = j.at("batch").get<int>();
         // Points stored before continuation existed never continue a run (their runs stay as

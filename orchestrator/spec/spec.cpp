@@ -280,6 +280,11 @@ bool read_setting(const std::string& k, const json& v, const std::string& path, 
         else if (v == "bisection") s.estimator.method = EstimatorMethod::Bisection;
         else e.add(path, "must be \"adaptive\" or \"bisection\", got " + describe(v));
     } else if (k == "cost_aware") read_bool(v, path, s.estimator.cost_aware, e);
+    else if (k == "w_prior") {
+        if (v == "flat") s.w_prior_study = false;
+        else if (v == "study") s.w_prior_study = true;
+        else e.add(path, "must be \"flat\" or \"study\", got " + describe(v));
+    }
     else if (k == "F_guess") {
         s.F_guess_given = true;
         read_number(v, path, 0, false, 1e6, s.F_guess, e);
@@ -854,6 +859,8 @@ PointFileParse parse_point_file(const std::string& text) {
         else scene_part[k] = *it;
     }
     check_settings(settings, "", e);
+    if (settings.w_prior_study)
+        e.add("w_prior", "must be \"flat\" in a point file: \"study\" learns the prior from a study's other points");
     scene_part["F"] = 0.0;  // validated as a scene with F = 0; each run sets its own F
     const SceneParse sp = parse_scene(scene_part);
     for (const FieldError& fe : sp.errors) e.add(fe.field, fe.reason);

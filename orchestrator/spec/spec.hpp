@@ -26,6 +26,11 @@ struct PointSpec {
     int batch = 2;               // runs proposed together per round (the estimator's k)
     double t_max_long = 0;       // undecided runs may be continued up to this horizon (>= scene.t_max;
                                  // equal to it: never continued)
+    // protocol.w_prior = "study": the prior over the step's width is learned from the study's
+    // other points (estimator.hpp, fit_width_prior) and frozen into the point once they are all
+    // pilots (the daemon); until then settings.w_prior is flat. Frozen: settings.w_prior is it.
+    bool w_prior_study = false;
+    bool w_prior_frozen = false;
 };
 
 // The settings of a point besides its scene: how F_ex is estimated there, how each run is
@@ -39,6 +44,7 @@ struct PointSettings {
     double F_guess = 0;           // F_guess: the same first amplitude at every point
     double F_guess_L = 10;        // else F_guess = F_guess_L / L (1 at L = 10, the estimator's own default)
     double t_max_long = 0;        // 0: 4 t_max
+    bool w_prior_study = false;   // w_prior: "flat" (false) or "study"
     // Fills p.settings, p.criterion, p.batch and p.t_max_long for the point's L (p.scene must be set).
     void apply_to(PointSpec& p) const {
         p.settings = estimator;
@@ -46,6 +52,7 @@ struct PointSettings {
         p.criterion = criterion;
         p.batch = batch;
         p.t_max_long = t_max_long > 0 ? t_max_long : 4 * p.scene.t_max;
+        p.w_prior_study = w_prior_study;
     }
 };
 

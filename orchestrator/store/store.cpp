@@ -712,6 +712,14 @@ std::vector<std::int64_t> Store::add_runs(std::int64_t point_id, int round, cons
     return ids;
 }
 
+void Store::set_point_json(std::int64_t point_id, const std::string& point_json) {
+    sqlite3_stmt* st = prepare("UPDATE points SET point_json=?, updated_at=? WHERE id=?");
+    Reset r{st};
+    Binder{st}(point_json)(now_s())(point_id);
+    if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+    settings_.erase(point_id);
+}
+
 void Store::update_point(std::int64_t point_id, const PointUpdate& u) {
     transaction([&] {
         sqlite3_stmt* st = prepare(

@@ -182,6 +182,8 @@ public:
     std::vector<std::int64_t> add_runs(std::int64_t point_id, int round, const std::vector<RunRequest>& runs,
                                        const std::string& engine_version);
     void update_point(std::int64_t point_id, const PointUpdate& u);
+    // Replaces a point's stored settings (the daemon freezing a study's width prior into them).
+    void set_point_json(std::int64_t point_id, const std::string& point_json);
     // Recomputes a study's status from its points (complete when every point has finished,
     // failed when every point failed); returns the new status.
     std::string refresh_study(std::int64_t study_id);
@@ -236,7 +238,7 @@ private:
     void check_and_migrate();
     void fill_progress(StudyRow& s);
     int depth_ = 0;  // nested transaction() calls join the outermost one
-    std::map<std::int64_t, EstimatorSettings> settings_;  // parsed from point_json, by point id (never change)
+    std::map<std::int64_t, EstimatorSettings> settings_;  // parsed from point_json, by point id (set_point_json drops one)
 
     std::string path_;
     bool read_only_ = false;

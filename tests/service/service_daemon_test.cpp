@@ -821,5 +821,118 @@ TEST(DaemonScheduler, AFinishedDecidedRunKeepsItsCheckpointOnlyWithKeepAll) {
     }
 }
 
+// ---- a width prior learned across the study (protocol.w_prior = "study") ----
+
+// Four points (h = 2, 2.5, 3, 3.5) at L = 6: tolerance 5%, at most 40 runs each, 2 per round.
+std::string width_prior_spec_text(const std::string& w_prior) {
+    return json{{"name", "wprior"},
+                {"grid", {{"L", 6}, {"h", {2, 2.5, 3, 3.5}}}},
+                {"protocol",
+                 {{"t_max", 100}, {"tolerance", 0.05}, {"batch", 2}, {"seed", 5}, {"cpu_budget_s", 0}, {"max_runs", 40},
+                  {"w_prior", w_prior}}}}
+        .dump();
+}
+
+std::vector<std::string> point_jsons(Store& store, std::int64_t study) {
+    std::vector<std::string> out;
+    for (const PointRow& p : store.points(study)) out.push_back(p.point_json);
+    return out;
+}
+
+TEST(DaemonWidthPrior, FrozenFromTheOtherPointsAndTheSameWhateverTheWorkersOrderAndRestarts) {
+    const std::string text = width_prior_spec_text("study");
+    TempDb ref_db;
+    Store ref(ref_db.path);
+    const std::int64_t ref_id = submit(ref, text);
+    {
+        FakeExecutor ex(1);
+        Daemon d(ref, ex);
+        d.recover();
+        drive(d, ex, ref);
+    }
+    const std::vector<PointRecord> want = record(ref, ref_id);
+    const std::vector<std::string> want_json = point_jsons(ref, ref_id);
+    // Every point that went on past its pilot holds the prior fitted from the others' runs of
+    // the rounds before it went on, and its later rounds follow the estimator with that prior.
+    const auto points = ref.points(ref_id);
+    int frozen = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const PointSpec ps = point_spec_from_json(points[i].point_json);
+        EXPECT_TRUE(ps.w_prior_study);
+        EXPECT_EQ(points[i].status, "complete") << points[i].message;
+        if (!ps.w_prior_frozen) continue;
+        ++frozen;
+        EXPECT_FALSE(ps.settings.w_prior.flat);
+        EXPECT_EQ(ps.settings.w_prior.points, 3);
+        // Replay: the pilot rounds with the flat prior, the rest with the frozen one.
+        std::map<int, std::vector<std::pair<double, std::uint64_t>>> by_round;
+        for (const RunRow& r : ref.point_runs(points[i].id)) by_round[r.round].push_back({r.F, r.seed});
+        PointSpec flat = ps;
+        flat.settings.w_prior = WidthPrior{};
+        std::vector<Trial> before;
+        bool pilot_seen = false;
+        for (auto& [round, runs] : by_round) {
+            std::sort(before.begin(), before.end(),
+                      [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
+            const Estimate e = estimate(flat.settings, before);
+            const bool pilot = e.bracketed && e.flowing + e.arrested >= kWidthPriorPilotRuns;
+            pilot_seen = pilot_seen || pilot;
+            std::vector<std::pair<double, std::uint64_t>> got = runs, wanted;
+            for (const Proposal& q : propose(pilot ? ps.settings : flat.settings, ps.scene.seed, before, {}, ps.batch))
+                wanted.push_back({q.F, q.seed});
+            std::sort(got.begin(), got.end());
+            std::sort(wanted.begin(), wanted.end());
+            EXPECT_EQ(got, wanted) << "point " << i << " round " << round;
+            for (const auto& [F, seed] : runs)
+                before.push_back({F, seed, synthetic_outcome(F, seed, points[i].h), 0, synthetic_events(F, points[i].h)});
+        }
+        EXPECT_TRUE(pilot_seen);
+    }
+    EXPECT_GT(frozen, 0) << "no point went on past its pilot";
+    // The same with the flat prior gives other runs at some point: the prior is used.
+    {
+        TempDb db;
+        Store store(db.path);
+        const std::int64_t id = submit(store, width_prior_spec_text("flat"));
+        FakeExecutor ex(1);
+        Daemon d(store, ex);
+        d.recover();
+        drive(d, ex, store);
+        EXPECT_FALSE(record(store, id) == want);
+        for (const std::string& pj : point_jsons(store, id)) EXPECT_EQ(pj.find("w_prior"), std::string::npos) << pj;
+    }
+    // Four workers with jobs ending in a random order.
+    for (std::uint64_t order : {1u, 2u}) {
+        TempDb db;
+        Store store(db.path);
+        const std::int64_t id = submit(store, text);
+        FakeExecutor ex(4, order);
+        Daemon d(store, ex);
+        d.recover();
+        drive(d, ex, store);
+        const auto got = record(store, id);
+        EXPECT_TRUE(got == want) << "order " << order << ":\n" << describe(got) << "want:\n" << describe(want);
+        EXPECT_EQ(point_jsons(store, id), want_json);
+    }
+    // A daemon killed (with its jobs) every few ticks.
+    {
+        TempDb db;
+        Store store(db.path);
+        const std::int64_t id = submit(store, text);
+        int restarts = 0;
+        for (int life = 0; life < 2000 && !store.active_points().empty(); ++life) {
+            FakeExecutor ex(3, 200 + life);
+            Daemon d(store, ex);
+            d.recover();
+            for (int t = 0; t < 3; ++t) d.tick();
+            ++restarts;
+        }
+        const auto got = record(store, id);
+        EXPECT_TRUE(got == want) << "after " << restarts << " restarts:\n" << describe(got) << "want:\n" << describe(want);
+        EXPECT_EQ(point_jsons(store, id), want_json);
+        EXPECT_GT(restarts, 3);
+    }
+}
+
 }  // namespace
 }  // namespace wetsweep

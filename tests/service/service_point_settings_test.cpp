@@ -3,6 +3,7 @@
 // both; a point file and a one-point study with the same seed describe the same point.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -115,6 +116,47 @@ TEST(PointSettings, StoredPointsWithoutCostAwareReadTheEstimatorDefault) {
     const std::string old_row = R"({"scene": {"L": 10, "h": 4, "seed": 3}, "estimator": {"method": "adaptive",
         "F_guess": 1, "tolerance": 0.02, "cpu_budget_s": 600, "max_runs": 200}, "early_stop": true, "batch": 2})";
     EXPECT_EQ(point_spec_from_json(old_row).settings.cost_aware, EstimatorSettings{}.cost_aware);
+}
+
+TEST(PointSettings, WidthPriorIsFlatOrStudyFlatLeavesTheStoredPointAsItWasAndAFrozenOneRoundTrips) {
+    // A bad value, named; a point file has no study to learn from.
+    const SpecParse bad = as_spec({{"w_prior", "hierarchical"}});
+    ASSERT_NE(find(bad.errors, "protocol.w_prior"), nullptr) << format_spec_errors(bad.errors);
+    EXPECT_NE(find(bad.errors, "protocol.w_prior")->reason.find("\"flat\" or \"study\""), std::string::npos);
+    EXPECT_NE(find(as_spec({{"w_prior", 1}}).errors, "protocol.w_prior"), nullptr);
+    const PointFileParse pf = as_point_file({{"w_prior", "study"}});
+    ASSERT_NE(find(pf.errors, "w_prior"), nullptr) << format_spec_errors(pf.errors);
+    EXPECT_TRUE(as_point_file({{"w_prior", "flat"}}).errors.empty());
+    // "flat" (given or not) stores exactly the row of before the key existed.
+    const SpecParse none = as_spec(json::object()), flat = as_spec({{"w_prior", "flat"}}),
+                    study = as_spec({{"w_prior", "study"}});
+    ASSERT_TRUE(none.errors.empty() && flat.errors.empty() && study.errors.empty());
+    const std::string row = point_spec_json(none.spec.points[0]);
+    EXPECT_EQ(point_spec_json(flat.spec.points[0]), row);
+    EXPECT_EQ(row.find("w_prior"), std::string::npos) << row;
+    PointSpec st = study.spec.points[0];
+    EXPECT_TRUE(st.w_prior_study);
+    EXPECT_FALSE(st.w_prior_frozen);
+    EXPECT_TRUE(st.settings.w_prior.flat);
+    const PointSpec back = point_spec_from_json(point_spec_json(st));
+    EXPECT_TRUE(back.w_prior_study);
+    EXPECT_FALSE(back.w_prior_frozen);
+    // Frozen: the prior comes back bit for bit (a point's estimate is a function of it).
+    st.w_prior_frozen = true;
+    st.settings.w_prior = {false, std::log(0.0137), 1.0 / 3.0, 0.2, 7};
+    const PointSpec fr = point_spec_from_json(point_spec_json(st));
+    EXPECT_TRUE(fr.w_prior_frozen);
+    EXPECT_FALSE(fr.settings.w_prior.flat);
+    EXPECT_EQ(fr.settings.w_prior.ln_mean, std::log(0.0137));
+    EXPECT_EQ(fr.settings.w_prior.ln_sd, 1.0 / 3.0);
+    EXPECT_EQ(fr.settings.w_prior.flat_weight, 0.2);
+    EXPECT_EQ(fr.settings.w_prior.points, 7);
+    EXPECT_EQ(point_spec_json(fr), point_spec_json(st));
+    // Frozen flat (no other point was bracketed).
+    st.settings.w_prior = WidthPrior{};
+    const PointSpec ff = point_spec_from_json(point_spec_json(st));
+    EXPECT_TRUE(ff.w_prior_frozen);
+    EXPECT_TRUE(ff.settings.w_prior.flat);
 }
 
 }  // namespace
