@@ -137,6 +137,12 @@ set_tests_properties(package PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
 # Benchmark of the scheduler (tests/service/scheduler_bench.cpp): 10,000 queued points, 2 busy
 # workers (fake jobs of 2 s), the scheduler's CPU, the paginated list's latency, a new study's
 # first start. Not a test (no ctest entry): its figures are recorded in the README.
+# What the study width prior does to a store's real points (tests/service/width_prior_replay.cpp;
+# figures in orchestrator/measure/README.md). Not a test either.
+add_executable(width_prior_replay service/width_prior_replay.cpp)
+target_link_libraries(width_prior_replay PRIVATE wetsweep_service)
+target_include_directories(width_prior_replay PRIVATE ${CMAKE_SOURCE_DIR})
+
 add_executable(scheduler_bench service/scheduler_bench.cpp)
 target_link_libraries(scheduler_bench PRIVATE wetsweep_server PkgConfig::HTTPLIB)
 target_include_directories(scheduler_bench PRIVATE ${CMAKE_SOURCE_DIR})

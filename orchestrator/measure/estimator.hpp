@@ -21,7 +21,7 @@
 //    P ~ Phi((F - F_ex) / w) with w = s F_ex); lapse (fixed, settings.lapse) is the
 //    probability that a run far from F_ex ends the "wrong" way (a misjudged run, a rare
 //    start), so that one odd run cannot ruin the estimate. Prior: uniform in ln F_ex and in
-//    ln s over [w_rel_min, w_rel_max]. The posterior lives on a grid of grid_F values of
+//    ln s over [w_rel_min, w_rel_max] (or, in ln s, settings.w_prior: see below). The posterior lives on a grid of grid_F values of
 //    ln F_ex times grid_w values of ln s. The F_ex range follows the data in two passes: a
 //    coarse grid over all decided amplitudes (widened by a factor 1.5 each side), then a fine
 //    grid over the part of it that holds all but 2e-4 of the posterior (widened again if mass

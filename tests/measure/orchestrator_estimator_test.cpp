@@ -1072,6 +1072,17 @@ TEST(EstimatorWidthPrior, FewerRunsAtTheSameCoverageForACommonWidth) {
     }
 }
 
+TEST(EstimatorWidthPrior, MixedWidthsAcrossTheStudyKeepTheirCoverage) {
+    // 8 widths from 0.01 to 0.05 (log-spaced) in each of 15 studies (120 points).
+    std::vector<double> widths;
+    for (int j = 0; j < 8; ++j) widths.push_back(0.01 * std::pow(5.0, j / 7.0));
+    const auto [flat, study] = compare(widths, 15, 41000);
+    std::printf("[ w_prior ] mixed w_rel 0.01-0.05: flat %.1f runs, coverage %.3f; study %.1f runs, coverage %.3f (%g points)\n",
+                flat.mean_runs(), flat.coverage(), study.mean_runs(), study.coverage(), study.n);
+    EXPECT_GE(study.coverage(), 0.9);
+    EXPECT_LT(study.mean_runs(), flat.mean_runs());
+}
+
 TEST(EstimatorWidthPrior, APointFiveTimesWiderThanTheOthersKeepsItsCoverage) {
     // 7 points at w_rel 0.01 and one at 0.05 (the last), 100 studies: the odd point's coverage.
     std::vector<double> widths(8, 0.01);
