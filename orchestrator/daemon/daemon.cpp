@@ -409,7 +409,11 @@ bool Daemon::tick() {
     bool changed = false;
     // An archive imported meanwhile (by another connection) may hold studies to go on with or
     // results that points here wait for: every active point is looked at again.
-    if (imports_.seen_new(store_)) all_dirty_ = true;
+    // (It may also have brought a point's frozen width prior: the parsed specs are read again.)
+    if (imports_.seen_new(store_)) {
+        all_dirty_ = true;
+        specs_.clear();
+    }
     for (const Finished& f : exec_.poll()) {
         finish(f);
         changed = true;

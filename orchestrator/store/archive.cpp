@@ -345,6 +345,26 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
 
 namespace {
 
+// Two stored rows of one point agree: the same text, or the same but for the width prior one
+// of them has frozen since (a study with w_prior "study", orchestrator/daemon/daemon.hpp).
+// 1: agree, the archive's holds the frozen prior the store's lacks; 0: agree; -1: differ.
+int compare_point_json(const std::string& store_row, const std::string& archive_row) {
+    if (store_row == archive_row) return 0;
+    try {
+        json a = json::parse(store_row), b = json::parse(archive_row);
+        json& ea = a.at("estimator");
+        json& eb = b.at("estimator");
+        const bool fa = ea.contains("w_prior_frozen"), fb = eb.contains("w_prior_frozen");
+        if (fa == fb) return -1;
+        ea.erase("w_prior_frozen");
+        eb.erase("w_prior_frozen");
+        if (a != b) return -1;
+        return fb ? 1 : 0;
+    } catch (const json::exception&) {
+        return -1;
+    }
+}
+
 [[noreturn]] void malformed(const std::string& what) {
     refuse(Kind::damaged, "the archive's content is malformed: " + what);
 }
@@ -576,7 +596,8 @@ struct Importer {
             const std::int64_t idx = p.at("idx").get<std::int64_t>();
             Stmt f(db, "SELECT id, point_json, status, round FROM points WHERE study_id=? AND idx=?");
             f.bind(1, sid).bind(2, idx);
-            if (!f.row() || f.text(1) != p.at("point_json").get<std::string>())
+            const int settings = f.row() ? compare_point_json(f.text(1), p.at("point_json").get<std::string>()) : -1;
+            if (settings < 0)
                 refuse(Kind::conflict, "the archive's study " + std::to_string(p.at("study_id").get<std::int64_t>()) +
                                            " is study " + std::to_string(sid) +
                                            " of the store (same spec, same submission time), but its point at idx " +
@@ -589,8 +610,15 @@ struct Importer {
             const std::int64_t a_round = p.at("round").get<std::int64_t>();
             const bool further =
                 a_round > round || (a_round == round && finished(p.at("status").get<std::string>()) && !finished(status));
+            if (settings > 0 && !further) {  // the store's point is as far without the prior
+                Stmt u(db, "UPDATE points SET point_json=? WHERE id=?");
+                u.bind(1, p.at("point_json").get<std::string>()).bind(2, id);
+                step(u.st, what);
+            }
             if (further) {
-                update("points", id, p, {"id", "study_id", "idx", "point_json"}, what);
+                update("points", id, p, settings > 0 ? std::set<std::string>{"id", "study_id", "idx"}
+                                                     : std::set<std::string>{"id", "study_id", "idx", "point_json"},
+                       what);
                 ++n.points_updated;
                 touched_studies.insert(sid);
             }

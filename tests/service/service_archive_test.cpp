@@ -668,6 +668,66 @@ TEST(Archive, AStudyExportedHalfWayFinishesElsewhereAsIfUninterrupted) {
     remove_store(b);
 }
 
+// A study with the study width prior (w_prior "study") exported before its prior was frozen,
+// finished elsewhere (where the daemon froze it into the points' stored settings), and
+// imported back: the points are the same but for the frozen prior, so the import is no
+// conflict, and the store takes the frozen settings with the further estimate.
+TEST(Archive, AStudyWhoseWidthPriorWasFrozenElsewhereMergesBack) {
+    const char* spec = R"({"name": "wprior", "grid": {"L": 6, "h": [2, 3]},
+      "protocol": {"t_max": 60, "tolerance": 0.005, "batch": 2, "seed": 3, "cpu_budget_s": 0, "max_runs": 24,
+                   "w_prior": "study"}})";
+    const std::string a = temp_path("a.db"), b = temp_path("b.db");
+    std::string early;
+    {
+        Store s(a);
+        s.insert_study(spec_of(spec), spec);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        for (int i = 0; i < 4; ++i) d.tick();
+        for (const PointRow& p : s.points(1)) ASSERT_EQ(p.point_json.find("w_prior_frozen"), std::string::npos);
+        early = write_archive(s, {});
+    }
+    std::string late;
+    std::vector<std::string> frozen;
+    {
+        Store s(b);
+        import_archive(s, early);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        run_daemon(s, d);
+        ASSERT_TRUE(all_finished(s));
+        for (const PointRow& p : s.points(1)) frozen.push_back(p.point_json);
+        ASSERT_NE(frozen[0].find("w_prior_frozen"), std::string::npos) << frozen[0];
+        late = write_archive(s, {});
+    }
+    {
+        Store s(a);
+        const ImportCounts n = import_archive(s, late);
+        EXPECT_EQ(n.points_matched, 2);
+        const auto points = s.points(1);
+        ASSERT_EQ(points.size(), 2u);
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            EXPECT_EQ(points[i].point_json, frozen[i]);
+            EXPECT_EQ(points[i].status, "complete");
+        }
+    }
+    // A point whose other settings differ is still a conflict.
+    {
+        Store s(b);
+        sqlite3* h = nullptr;
+        ASSERT_EQ(sqlite3_open(a.c_str(), &h), SQLITE_OK);
+        sqlite3_exec(h, "UPDATE points SET point_json=replace(point_json, '\"batch\":2', '\"batch\":3') WHERE idx=1",
+                     nullptr, nullptr, nullptr);
+        sqlite3_close(h);
+        Store sa(a);
+        EXPECT_THROW(import_archive(s, write_archive(sa, {})), ArchiveError);
+    }
+    remove_store(a);
+    remove_store(b);
+}
+
 // A daemon's pass has picked two queued runs to start when an import
 // completes them. The first is running already (it goes on); the second is not started.
 TEST(Archive, ARunCompletedByAnImportWhileBeingPickedIsNotStarted) {
