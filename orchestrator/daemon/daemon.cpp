@@ -351,6 +351,7 @@ void Daemon::advance(const PointRow& p) {
         u.message = "the estimator proposed no run although the estimate is not done";
         store_.update_point(p.id, u);
         store_.refresh_study(p.study_id);
+        if (ps.w_prior_study && !ps.w_prior_frozen) freeze_width_priors(p.study_id);
         return;
     }
     std::vector<RunRequest> req;
@@ -461,6 +462,10 @@ bool Daemon::tick() {
             u.message = e.what();
             store_.update_point(p.id, u);
             store_.refresh_study(p.study_id);
+            try {  // the other points of a study-prior study may be waiting for this one
+                freeze_width_priors(p.study_id);
+            } catch (const std::exception&) {
+            }
         }
         changed = true;
     }
