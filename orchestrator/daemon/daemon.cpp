@@ -140,7 +140,13 @@ bool Daemon::freeze_width_priors(std::int64_t study_id) {
     std::vector<char> goes_on(points.size(), 0);
     for (std::size_t i = 0; i < points.size(); ++i) {
         const PointRow& q = points[i];
-        const PointSpec& qs = spec_of(q);
+        const PointSpec* qp = nullptr;
+        try {
+            qp = &spec_of(q);
+        } catch (const std::exception&) {
+            continue;  // a damaged row: that point fails on its own, it neither blocks nor informs
+        }
+        const PointSpec& qs = *qp;
         if (!qs.w_prior_study || qs.w_prior_frozen) return false;  // frozen already: all at once
         bool open = false, failed = false;
         trials[i] = seen_trials(qs, store_.point_runs(q.id), open, failed);

@@ -302,6 +302,8 @@ bool read_setting(const std::string& k, const json& v, const std::string& path, 
 // The rules between settings, once all are read.
 void check_settings(const PointSettings& s, const std::string& prefix, Errors& e) {
     if (s.F_guess_given && s.F_guess_L_given) e.add(key_path(prefix, "F_guess"), "give either F_guess or F_guess_L, not both");
+    if (s.w_prior_study && s.estimator.method != EstimatorMethod::Adaptive)
+        e.add(key_path(prefix, "w_prior"), "\"study\" needs method \"adaptive\" (bisection has no width to learn)");
 }
 
 // ---- the protocol ---------------------------------------------------------------------------

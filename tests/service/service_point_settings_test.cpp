@@ -127,6 +127,9 @@ TEST(PointSettings, WidthPriorIsFlatOrStudyFlatLeavesTheStoredPointAsItWasAndAFr
     const PointFileParse pf = as_point_file({{"w_prior", "study"}});
     ASSERT_NE(find(pf.errors, "w_prior"), nullptr) << format_spec_errors(pf.errors);
     EXPECT_TRUE(as_point_file({{"w_prior", "flat"}}).errors.empty());
+    const SpecParse bis = as_spec({{"w_prior", "study"}, {"method", "bisection"}});
+    ASSERT_NE(find(bis.errors, "protocol.w_prior"), nullptr) << format_spec_errors(bis.errors);
+    EXPECT_NE(find(bis.errors, "protocol.w_prior")->reason.find("adaptive"), std::string::npos);
     // "flat" (given or not) stores exactly the row of before the key existed.
     const SpecParse none = as_spec(json::object()), flat = as_spec({{"w_prior", "flat"}}),
                     study = as_spec({{"w_prior", "study"}});
