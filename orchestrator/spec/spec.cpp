@@ -280,6 +280,11 @@ bool read_setting(const std::string& k, const json& v, const std::string& path, 
         else if (v == "bisection") s.estimator.method = EstimatorMethod::Bisection;
         else e.add(path, "must be \"adaptive\" or \"bisection\", got " + describe(v));
     } else if (k == "cost_aware") read_bool(v, path, s.estimator.cost_aware, e);
+    else if (k == "w_prior") {
+        if (v == "flat") s.w_prior_study = false;
+        else if (v == "study") s.w_prior_study = true;
+        else e.add(path, "must be \"flat\" or \"study\", got " + describe(v));
+    }
     else if (k == "F_guess") {
         s.F_guess_given = true;
         read_number(v, path, 0, false, 1e6, s.F_guess, e);
@@ -297,6 +302,8 @@ bool read_setting(const std::string& k, const json& v, const std::string& path, 
 // The rules between settings, once all are read.
 void check_settings(const PointSettings& s, const std::string& prefix, Errors& e) {
     if (s.F_guess_given && s.F_guess_L_given) e.add(key_path(prefix, "F_guess"), "give either F_guess or F_guess_L, not both");
+    if (s.w_prior_study && s.estimator.method != EstimatorMethod::Adaptive)
+        e.add(key_path(prefix, "w_prior"), "\"study\" needs method \"adaptive\" (bisection has no width to learn)");
 }
 
 // ---- the protocol ---------------------------------------------------------------------------
@@ -854,6 +861,8 @@ PointFileParse parse_point_file(const std::string& text) {
         else scene_part[k] = *it;
     }
     check_settings(settings, "", e);
+    if (settings.w_prior_study)
+        e.add("w_prior", "must be \"flat\" in a point file: \"study\" learns the prior from a study's other points");
     scene_part["F"] = 0.0;  // validated as a scene with F = 0; each run sets its own F
     const SceneParse sp = parse_scene(scene_part);
     for (const FieldError& fe : sp.errors) e.add(fe.field, fe.reason);
