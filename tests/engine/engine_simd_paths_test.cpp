@@ -17,6 +17,7 @@
 #include "engine/engine.hpp"
 #include "engine/init.hpp"
 #include "engine/scene.hpp"
+#include "test_support.hpp"
 
 namespace wetsweep {
 namespace {
@@ -95,13 +96,7 @@ Final hard_spheres(std::uint64_t events = 200000) {
             for (int i = 0; i < m; ++i) sites.push_back({(i + 0.5) * L / m, (j + 0.5) * L / m, (k + 0.5) * L / m});
     std::mt19937_64 rng(7);
     std::shuffle(sites.begin(), sites.end(), rng);
-    EngineConfig c;
-    c.Lx = c.Ly = c.H = L;
-    c.walls = false;
-    c.g = 0;
-    c.bridges = false;
-    c.F = 0;
-    c.sample_dt = 0;
+    EngineConfig c = testing::periodic_box(L);
     c.nl_skin = 0.5;
     Engine e(c, sites, maxwell_velocities(n, 1.0, 11));
     e.step(events);
