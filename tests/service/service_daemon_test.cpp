@@ -238,6 +238,29 @@ int drive(Daemon& d, FakeExecutor& ex, Store& store, int max_ticks = 5000) {
     return max_ticks;
 }
 
+// A fresh daemon on `workers` workers whose jobs end in the order drawn from `order`, driven
+// until the study is done.
+void run_in_order(Store& store, int workers, std::uint64_t order) {
+    FakeExecutor ex(workers, order);
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+}
+
+// The daemon killed (with its jobs) every `ticks` ticks and started again on 3 workers, until
+// the study is done or `max_lives` daemons have run; returns how many were started.
+int run_with_kills(Store& store, int max_lives, std::uint64_t seed0, int ticks) {
+    int restarts = 0;
+    for (int life = 0; life < max_lives && !store.active_points().empty(); ++life) {
+        FakeExecutor ex(3, seed0 + static_cast<std::uint64_t>(life));
+        Daemon d(store, ex);
+        d.recover();
+        for (int t = 0; t < ticks; ++t) d.tick();
+        ++restarts;
+    }
+    return restarts;
+}
+
 // What a point's runs and estimate came to, comparable across daemons: (round, F, seed,
 // outcome) of every run, in a canonical order, and the stored estimate.
 struct PointRecord {
@@ -356,10 +379,7 @@ TEST(DaemonScheduler, SameRunsWhateverTheWorkersTheOrderOfEndingsAndRestarts) {
         TempDb db;
         Store store(db.path);
         const std::int64_t id = submit(store, text);
-        FakeExecutor ex(4, order);
-        Daemon d(store, ex);
-        d.recover();
-        drive(d, ex, store);
+        run_in_order(store, 4, order);
         const auto got = record(store, id);
         EXPECT_TRUE(got == want) << "order seed " << order << ":\n" << describe(got) << "want:\n" << describe(want);
     }
@@ -368,14 +388,7 @@ TEST(DaemonScheduler, SameRunsWhateverTheWorkersTheOrderOfEndingsAndRestarts) {
         TempDb db;
         Store store(db.path);
         const std::int64_t id = submit(store, text);
-        int restarts = 0;
-        for (int life = 0; life < 500 && !store.active_points().empty(); ++life) {
-            FakeExecutor ex(3, 100 + life);
-            Daemon d(store, ex);
-            d.recover();
-            for (int t = 0; t < 4; ++t) d.tick();
-            ++restarts;
-        }
+        const int restarts = run_with_kills(store, 500, 100, 4);
         const auto got = record(store, id);
         EXPECT_TRUE(got == want) << "after " << restarts << " restarts:\n" << describe(got) << "want:\n" << describe(want);
         EXPECT_GT(restarts, 3);
@@ -816,8 +829,11 @@ TEST(DaemonScheduler, AFinishedDecidedRunKeepsItsCheckpointOnlyWithKeepAll) {
             EXPECT_FALSE(store.run(r.id, true)->series_json.empty()) << "the series stays in the store";
         }
         // A run killed and queued again keeps its checkpoint whatever the policy: it resumes from it.
-        for (const RunRow& r : store.runs_with_status("queued"))
-            if (r.attempts > 0) EXPECT_TRUE(fs::exists(r.dir + "/checkpoint.bin")) << "run " << r.id;
+        for (const RunRow& r : store.runs_with_status("queued")) {
+            if (r.attempts > 0) {
+                EXPECT_TRUE(fs::exists(r.dir + "/checkpoint.bin")) << "run " << r.id;
+            }
+        }
     }
 }
 
@@ -906,10 +922,7 @@ TEST(DaemonWidthPrior, FrozenFromTheOtherPointsAndTheSameWhateverTheWorkersOrder
         TempDb db;
         Store store(db.path);
         const std::int64_t id = submit(store, text);
-        FakeExecutor ex(4, order);
-        Daemon d(store, ex);
-        d.recover();
-        drive(d, ex, store);
+        run_in_order(store, 4, order);
         const auto got = record(store, id);
         EXPECT_TRUE(got == want) << "order " << order << ":\n" << describe(got) << "want:\n" << describe(want);
         EXPECT_EQ(point_jsons(store, id), want_json);
@@ -919,14 +932,7 @@ TEST(DaemonWidthPrior, FrozenFromTheOtherPointsAndTheSameWhateverTheWorkersOrder
         TempDb db;
         Store store(db.path);
         const std::int64_t id = submit(store, text);
-        int restarts = 0;
-        for (int life = 0; life < 2000 && !store.active_points().empty(); ++life) {
-            FakeExecutor ex(3, 200 + life);
-            Daemon d(store, ex);
-            d.recover();
-            for (int t = 0; t < 3; ++t) d.tick();
-            ++restarts;
-        }
+        const int restarts = run_with_kills(store, 2000, 200, 3);
         const auto got = record(store, id);
         EXPECT_TRUE(got == want) << "after " << restarts << " restarts:\n" << describe(got) << "want:\n" << describe(want);
         EXPECT_EQ(point_jsons(store, id), want_json);
