@@ -85,6 +85,30 @@ std::vector<ContinuationOption> continuation_options(const PointSpec& ps, const 
     return out;
 }
 
+// The continuations a point that met its tolerance with too many undecided runs makes in one
+// round: as many as it needs to reach its share (at most its batch), the cheapest chance of a
+// verdict first (p_decide per event: the runs at the shortest horizons), ties nearest F_ex, then
+// in the options' canonical order. Empty when nothing can go further.
+std::vector<int> undecided_to_continue(const PointSpec& ps, const Estimate& est,
+                                       const std::vector<ContinuationOption>& options) {
+    const int allowed = static_cast<int>(std::floor(ps.max_undecided_share * est.runs + 1e-9));
+    const int needed = std::min({est.undecided - allowed, std::max(1, ps.batch), static_cast<int>(options.size())});
+    std::vector<int> order(options.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    auto worth = [&](int i) {
+        const ContinuationOption& o = options[static_cast<std::size_t>(i)];
+        return o.p_decide / std::max(1.0, o.events);
+    };
+    auto distance = [&](int i) { return std::fabs(std::log(options[static_cast<std::size_t>(i)].F / est.F_ex)); };
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        if (worth(a) != worth(b)) return worth(a) > worth(b);
+        return distance(a) < distance(b);
+    });
+    if (needed <= 0) return {};
+    order.resize(static_cast<std::size_t>(needed));
+    return order;
+}
+
 // The trials of a point as advance() gives them to the estimator: its done runs as it sees them
 // (at the horizon it watches them to), in canonical order. open: a run still to come; failed: a
 // failed run.
@@ -337,6 +361,35 @@ void Daemon::advance(const PointRow& p) {
         }
     }
     if (est.done) {
+        // Met its tolerance on too few judged runs: the undecided ones go on first (they are
+        // the runs nearest F_ex, whose verdicts would move it most). A budget or run cap is a
+        // hard stop and is left alone.
+        if (est.stop_reason == "tolerance" && est.undecided > ps.max_undecided_share * est.runs) {
+            std::vector<std::pair<std::int64_t, double>> continuable;
+            const std::vector<ContinuationOption> options = continuation_options(ps, runs, continuable);
+            const std::vector<int> chosen = undecided_to_continue(ps, est, options);
+            if (!chosen.empty()) {
+                std::vector<std::pair<std::int64_t, double>> continued;
+                for (int i : chosen) continued.push_back(continuable[static_cast<std::size_t>(i)]);
+                store_.transaction([&] {
+                    if (p.status == "complete")
+                        store_.reopen_study(p.study_id, "point " + std::to_string(p.id) + " reopened: " +
+                                                            std::to_string(est.undecided) + " of " +
+                                                            std::to_string(est.runs) + " runs undecided");
+                    store_.update_point(p.id, u);
+                    store_.watch_runs(p.id, continued);
+                });
+                for (const auto& [id, T] : continued)
+                    spdlog::info("point {}: {} of {} runs undecided (more than {:.3g}): run {} continued to t = {:.6g}",
+                                 p.id, est.undecided, est.runs, ps.max_undecided_share, id, T);
+                dirty_.insert(p.id);
+                return;
+            }
+            u.message = fmt::format(
+                "{} of {} runs still undecided at the longest horizon (t_max_long {:g}), more than the share {:g} "
+                "the point allows",
+                est.undecided, est.runs, ps.t_max_long, ps.max_undecided_share);
+        }
         u.status = "complete";
         u.stop_reason = est.stop_reason;
         store_.update_point(p.id, u);
@@ -444,6 +497,18 @@ bool Daemon::tick() {
     todo.swap(dirty_);  // advance() marks points for the next pass
     if (all_dirty_) {
         points = store_.active_points();
+        // A finished point the stop rule of today would not have stopped (one stored before
+        // max_undecided_share, with too many undecided runs) is looked at again: it reopens
+        // when one of them can go further.
+        for (PointRow& p : store_.points_finished_with_undecided()) {
+            try {
+                if (p.undecided > spec_of(p).max_undecided_share * p.runs) points.push_back(std::move(p));
+            } catch (const std::exception&) {  // a damaged row stays as it is
+            }
+        }
+        std::sort(points.begin(), points.end(), [](const PointRow& a, const PointRow& b) {
+            return a.study_id != b.study_id ? a.study_id < b.study_id : a.idx < b.idx;
+        });
     } else {
         if (newest > last_study_id_) points = store_.active_points_of_studies(last_study_id_, newest);
         for (std::int64_t id : todo)

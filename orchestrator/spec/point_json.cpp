@@ -22,7 +22,8 @@ std::string point_spec_json(const PointSpec& p) {
                 {"cost_aware", s.cost_aware}}},
               {"early_stop", p.criterion.early_stop},
               {"batch", p.batch},
-              {"t_max_long", p.t_max_long}};
+              {"t_max_long", p.t_max_long},
+              {"max_undecided_share", p.max_undecided_share}};
     // The seed is a uint64: kept exact as an unsigned JSON integer.
     j["scene"]["seed"] = p.scene.seed;
     // Written only when not flat, so a flat point's row is what it always was.
@@ -73,9 +74,13 @@ PointSpec point_spec_from_json(const std::string& text) {
         }
         p.criterion.early_stop = j.at("early_stop").get<bool>();
         p.batch = j.at("batch").get<int>();
-        // Points stored before continuation existed never continue a run (their runs stay as
-        // they were); new ones store their t_max_long.
-        p.t_max_long = std::max(p.scene.t_max, j.value("t_max_long", p.scene.t_max));
+        // Points stored before the key are read with its default, 4 t_max, the protocol of
+        // every point since (until round 7 they never continued a run: a point of section (a)
+        // at L = 30 stopped with 4 of its 20 runs undecided although they could have gone on).
+        p.t_max_long = std::max(p.scene.t_max, j.value("t_max_long", 4 * p.scene.t_max));
+        // Rows written before the key are held to the default share (the rule is the stop
+        // rule of every point now; the daemon reopens a finished one it would not have stopped).
+        p.max_undecided_share = j.value("max_undecided_share", kDefaultMaxUndecidedShare);
     } catch (const json::exception& ex) {
         throw std::runtime_error(std::string("stored point is damaged: ") + ex.what());
     }

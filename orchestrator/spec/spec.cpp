@@ -295,6 +295,7 @@ bool read_setting(const std::string& k, const json& v, const std::string& path, 
         if (read_int(v, path, 1, 16, n, e)) s.batch = static_cast<int>(n);
     } else if (k == "early_stop") read_bool(v, path, s.criterion.early_stop, e);
     else if (k == "t_max_long") read_number(v, path, 0, false, 1e8, s.t_max_long, e);
+    else if (k == "max_undecided_share") read_number(v, path, 0, true, 1, s.max_undecided_share, e);
     else return false;
     return true;
 }

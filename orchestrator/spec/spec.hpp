@@ -16,6 +16,11 @@
 
 namespace wetsweep {
 
+// The default of protocol.max_undecided_share, and the share a stored point written before the
+// key existed is held to: a point's F_ex should rest on runs it judged, and an undecided run
+// near F_ex is the one that says most once it is decided.
+constexpr double kDefaultMaxUndecidedShare = 0.1;
+
 // One grid point: the scene of its runs without F (scene.F = 0; scene.seed is the point's
 // seed, from which the estimator derives each run's seed), how to estimate F_ex there, and
 // how to judge each run.
@@ -26,6 +31,9 @@ struct PointSpec {
     int batch = 2;               // runs proposed together per round (the estimator's k)
     double t_max_long = 0;       // undecided runs may be continued up to this horizon (>= scene.t_max;
                                  // equal to it: never continued)
+    // A point whose interval meets its tolerance while more than this share of its runs are
+    // undecided continues them before it stops (the daemon; issue 15's "at most 10% undecided").
+    double max_undecided_share = kDefaultMaxUndecidedShare;
     // protocol.w_prior = "study": the prior over the step's width is learned from the study's
     // other points (estimator.hpp, fit_width_prior) and frozen into the point once they are all
     // pilots (the daemon); until then settings.w_prior is flat. Frozen: settings.w_prior is it.
@@ -44,6 +52,7 @@ struct PointSettings {
     double F_guess = 0;           // F_guess: the same first amplitude at every point
     double F_guess_L = 10;        // else F_guess = F_guess_L / L (1 at L = 10, the estimator's own default)
     double t_max_long = 0;        // 0: 4 t_max
+    double max_undecided_share = kDefaultMaxUndecidedShare;
     bool w_prior_study = false;   // w_prior: "flat" (false) or "study"
     // Fills p.settings, p.criterion, p.batch and p.t_max_long for the point's L (p.scene must be set).
     void apply_to(PointSpec& p) const {
@@ -52,6 +61,7 @@ struct PointSettings {
         p.criterion = criterion;
         p.batch = batch;
         p.t_max_long = t_max_long > 0 ? t_max_long : 4 * p.scene.t_max;
+        p.max_undecided_share = max_undecided_share;
         p.w_prior_study = w_prior_study;
     }
 };

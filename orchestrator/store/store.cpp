@@ -568,6 +568,18 @@ std::vector<PointRow> Store::active_points() {
     return out;
 }
 
+std::vector<PointRow> Store::points_finished_with_undecided() {
+    static const std::string sql = std::string("SELECT ") + kPointCols +
+                                   " FROM points WHERE status = 'complete' AND stop_reason = 'tolerance' AND undecided > 0 "
+                                   "AND study_id IN (SELECT id FROM studies WHERE status IN ('queued','running','complete')) "
+                                   "ORDER BY study_id, idx";
+    sqlite3_stmt* st = prepare(sql.c_str());
+    Reset r{st};
+    std::vector<PointRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_point(st));
+    return out;
+}
+
 std::int64_t Store::max_study_id() {
     sqlite3_stmt* st = prepare("SELECT IFNULL(max(id), 0) FROM studies");
     Reset r{st};
@@ -777,6 +789,19 @@ std::string Store::refresh_study(std::int64_t study_id) {
         log("study_" + status, msg, study_id);
     });
     return status;
+}
+
+void Store::reopen_study(std::int64_t study_id, const std::string& why) {
+    transaction([&] {
+        auto s = study(study_id);
+        if (!s || s->status != "complete") return;
+        sqlite3_stmt* st =
+            prepare("UPDATE studies SET status='running', message='', updated_at=?, finished_at=NULL WHERE id=?");
+        Reset r{st};
+        Binder{st}(now_s())(study_id);
+        sqlite3_step(st);
+        log("study_reopened", why, study_id);
+    });
 }
 
 std::vector<RunRow> Store::runnable_runs(int limit) {

@@ -175,6 +175,9 @@ public:
     // ---- the daemon ----
     // Points of active studies that are not finished.
     std::vector<PointRow> active_points();
+    // Complete points that stopped on their tolerance with undecided runs, of studies not
+    // canceled (the daemon checks them against the undecided share at a start).
+    std::vector<PointRow> points_finished_with_undecided();
     // The scheduler's reads of what changed: the newest study's id (0: none), the active points
     // of the studies with after < id <= upto, and one point if it and its study are active.
     std::int64_t max_study_id();
@@ -190,6 +193,9 @@ public:
     // Recomputes a study's status from its points (complete when every point has finished,
     // failed when every point failed); returns the new status.
     std::string refresh_study(std::int64_t study_id);
+    // A complete study one of whose points goes on again (the daemon's undecided-share rule):
+    // running, its finish time cleared, `why` in the event log. Any other status: unchanged.
+    void reopen_study(std::int64_t study_id, const std::string& why);
     // Queued runs that some active point still wants, in the order to start them: studies by
     // fair share (runs given so far per unit of priority), then point order.
     std::vector<RunRow> runnable_runs(int limit);

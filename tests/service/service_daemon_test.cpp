@@ -600,12 +600,13 @@ TEST(DaemonScheduler, WorkersAreSharedBetweenStudiesByPriority) {
 
 // One point (L = 6, h = 2) whose runs within ~1% of F_ex end undecided at t_max = 100
 // (synthetic_decision_time); t_max_long 400: continued to 200, then 400.
-std::string horizon_spec_text(const std::string& name, double t_max_long = 400) {
+std::string horizon_spec_text(const std::string& name, double t_max_long = 400, double max_undecided_share = 0.1,
+                              double tolerance = 0.03, int max_runs = 24) {
     return json{{"name", name},
                 {"grid", {{"L", 6}, {"h", 2}}},
                 {"protocol",
-                 {{"t_max", 100}, {"t_max_long", t_max_long}, {"tolerance", 0.03}, {"batch", 2}, {"seed", 5},
-                  {"cpu_budget_s", 0}, {"max_runs", 24}}}}
+                 {{"t_max", 100}, {"t_max_long", t_max_long}, {"tolerance", tolerance}, {"batch", 2}, {"seed", 5},
+                  {"cpu_budget_s", 0}, {"max_runs", max_runs}, {"max_undecided_share", max_undecided_share}}}}
         .dump();
 }
 
@@ -802,6 +803,100 @@ TEST(DaemonContinuation, SameRunsAndHorizonsWhateverTheWorkersOrderAndKills) {
     EXPECT_GT(kills, 0) << "no continuation was ever in flight";
     const HorizonRecord got = horizon_record(store, id);
     EXPECT_TRUE(got == want) << kills << " kills\n" << describe(got) << "\nwant:\n" << describe(want);
+}
+
+// The undecided share (protocol.max_undecided_share): a point whose interval meets its
+// tolerance while more than that share of its runs are undecided continues them first.
+// Met by the synthetic point before any run cap (a point stopped by its cap keeps its runs).
+constexpr double kShareTolerance = 0.06;
+int undecided_of(const HorizonRecord& h) {
+    int n = 0;
+    for (const auto& run : h.runs) n += std::get<2>(run) == "undecided";
+    return n;
+}
+// Every undecided run of the record has gone as far as t_max_long allows.
+bool undecided_at_longest(const HorizonRecord& h, double t_max_long) {
+    for (const auto& run : h.runs)
+        if (std::get<2>(run) == "undecided" && std::get<3>(run) < t_max_long) return false;
+    return true;
+}
+
+TEST(DaemonContinuation, APointDoesNotStopOnItsToleranceWithMoreUndecidedRunsThanItsShare) {
+    // Share 1: the tolerance alone stops the point; this synthetic point then ends with more
+    // than 10% of its runs undecided, some of which could have gone further.
+    const HorizonRecord loose = horizon_reference(horizon_spec_text("share-1", 400, 1.0, kShareTolerance, 200));
+    ASSERT_EQ(loose.status, "complete");
+    ASSERT_GT(undecided_of(loose), 0.1 * static_cast<double>(loose.runs.size())) << describe(loose);
+    ASSERT_FALSE(undecided_at_longest(loose, 400)) << describe(loose);
+    // Share 0.1: it stops only once at most 10% are undecided, or none can go further.
+    const HorizonRecord strict = horizon_reference(horizon_spec_text("share-0.1", 400, 0.1, kShareTolerance, 200));
+    EXPECT_EQ(strict.status, "complete");
+    EXPECT_TRUE(undecided_of(strict) <= 0.1 * static_cast<double>(strict.runs.size()) ||
+                undecided_at_longest(strict, 400))
+        << describe(strict);
+    EXPECT_LT(static_cast<double>(undecided_of(strict)) / static_cast<double>(strict.runs.size()),
+              static_cast<double>(undecided_of(loose)) / static_cast<double>(loose.runs.size()))
+        << describe(strict) << "\nshare 1:\n" << describe(loose);
+    std::printf("share 1: %d of %zu undecided; share 0.1: %d of %zu\n", undecided_of(loose), loose.runs.size(),
+                undecided_of(strict), strict.runs.size());
+}
+
+TEST(DaemonContinuation, AFinishedPointWithTooManyUndecidedRunsIsReopenedAtTheNextStart) {
+    // A study finished under share 1, then its point held to 0.1 (as a row stored before the
+    // key is read): the next daemon start reopens the point and its study, continues the
+    // undecided runs, and ends where a point held to 0.1 from the start may end.
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t id = submit(store, horizon_spec_text("reopen", 400, 1.0, kShareTolerance, 200));
+    {
+        FakeExecutor ex(2);
+        ex.horizons = true;
+        Daemon d(store, ex);
+        d.recover();
+        drive(d, ex, store);
+        const HorizonRecord before = horizon_record(store, id);
+        ASSERT_EQ(store.study(id)->status, "complete");
+        ASSERT_GT(undecided_of(before), 0.1 * static_cast<double>(before.runs.size())) << describe(before);
+        const PointRow p = store.points(id).at(0);
+        PointSpec ps = point_spec_from_json(p.point_json);
+        ps.max_undecided_share = 0.1;
+        store.set_point_json(p.id, point_spec_json(ps));
+        // A pass of a running daemon does not read finished points (its cost must not grow
+        // with what exists): only a start does.
+        d.tick();
+        EXPECT_EQ(store.points(id).at(0).status, "complete");
+    }
+    const HorizonRecord before = horizon_record(store, id);
+    {
+        FakeExecutor ex(2);
+        ex.horizons = true;
+        Daemon d(store, ex);
+        d.recover();
+        d.tick();
+        EXPECT_EQ(store.points(id).at(0).status, "running") << "reopened at the start";
+        EXPECT_EQ(store.study(id)->status, "running");
+        drive(d, ex, store);
+        int resumed = 0;
+        for (const auto& st : ex.starts) resumed += st.resume && st.t_max > 0;
+        EXPECT_GT(resumed, 0) << "the undecided runs are continued from their checkpoints";
+    }
+    const HorizonRecord after = horizon_record(store, id);
+    EXPECT_EQ(after.status, "complete");
+    EXPECT_EQ(store.study(id)->status, "complete");
+    EXPECT_LT(undecided_of(after), undecided_of(before)) << describe(after);
+    EXPECT_TRUE(undecided_of(after) <= 0.1 * static_cast<double>(after.runs.size()) || undecided_at_longest(after, 400))
+        << describe(after);
+    bool logged = false;
+    for (const EventRow& e : store.events(0, 1000))
+        logged = logged || (e.kind == "study_reopened" && e.study_id == id);
+    EXPECT_TRUE(logged) << "the reopening is in the event log";
+    // A third start finds nothing to do.
+    FakeExecutor ex(2);
+    ex.horizons = true;
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    EXPECT_EQ(ex.starts.size(), 0u);
 }
 
 // Retention as runs finish (--keep-checkpoints): every run is killed once (leaving a

@@ -48,6 +48,8 @@ TEST(PointSettings, EveryBadSettingHasTheSameReasonInASpecAndInAPointFile) {
         {{{"F_guess", 1}, {"F_guess_L", 10}}, "F_guess"},
         {{{"batch", 17}}, "batch"},
         {{{"early_stop", 1}}, "early_stop"},
+        {{{"max_undecided_share", -0.1}}, "max_undecided_share"},
+        {{{"max_undecided_share", 1.5}}, "max_undecided_share"},
     };
     for (const auto& [settings, key] : cases) {
         SCOPED_TRACE(settings.dump());
@@ -66,7 +68,8 @@ TEST(PointSettings, EveryBadSettingHasTheSameReasonInASpecAndInAPointFile) {
 TEST(PointSettings, GoodSettingsGiveTheSamePointInASpecAndInAPointFile) {
     const json settings = {{"tolerance", 0.05}, {"cpu_budget_s", 0},   {"max_runs", 12},
                            {"method", "bisection"}, {"cost_aware", false}, {"F_guess_L", 12},
-                           {"batch", 3},        {"early_stop", false}, {"seed", 7}, {"t_max", 50}};
+                           {"batch", 3},        {"early_stop", false}, {"seed", 7}, {"t_max", 50},
+                           {"max_undecided_share", 0.25}};
     const SpecParse s = as_spec(settings);
     const PointFileParse p = as_point_file(settings);
     ASSERT_TRUE(s.errors.empty()) << format_spec_errors(s.errors);
@@ -83,6 +86,8 @@ TEST(PointSettings, GoodSettingsGiveTheSamePointInASpecAndInAPointFile) {
     EXPECT_EQ(b.settings.method, EstimatorMethod::Bisection);
     EXPECT_EQ(b.batch, 3);
     EXPECT_FALSE(b.criterion.early_stop);
+    EXPECT_EQ(b.max_undecided_share, 0.25);
+    EXPECT_EQ(point_spec_from_json(point_spec_json(b)).max_undecided_share, 0.25);
     // cost_aware survives the store's round trip (the daemon used to drop it).
     EXPECT_FALSE(point_spec_from_json(point_spec_json(b)).settings.cost_aware);
 }
@@ -116,6 +121,21 @@ TEST(PointSettings, StoredPointsWithoutCostAwareReadTheEstimatorDefault) {
     const std::string old_row = R"({"scene": {"L": 10, "h": 4, "seed": 3}, "estimator": {"method": "adaptive",
         "F_guess": 1, "tolerance": 0.02, "cpu_budget_s": 600, "max_runs": 200}, "early_stop": true, "batch": 2})";
     EXPECT_EQ(point_spec_from_json(old_row).settings.cost_aware, EstimatorSettings{}.cost_aware);
+}
+
+TEST(PointSettings, StoredPointsWithoutTheHorizonAndShareKeysReadTodaysDefaults) {
+    // Rows of round 5 (before t_max_long and max_undecided_share were stored) follow the
+    // protocol every point has now: continued up to 4 t_max, at most 10% undecided.
+    const std::string old_row = R"({"scene": {"L": 10, "h": 4, "seed": 3, "t_max": 300}, "estimator": {"method":
+        "adaptive", "F_guess": 1, "tolerance": 0.02, "cpu_budget_s": 600, "max_runs": 200}, "early_stop": true,
+        "batch": 2})";
+    const PointSpec p = point_spec_from_json(old_row);
+    EXPECT_EQ(p.t_max_long, 1200);
+    EXPECT_EQ(p.max_undecided_share, 0.1);
+    const SpecParse s = as_spec({{"t_max", 300}});
+    ASSERT_TRUE(s.errors.empty()) << format_spec_errors(s.errors);
+    EXPECT_EQ(s.spec.points.at(0).t_max_long, p.t_max_long) << "what a spec gives without the keys";
+    EXPECT_EQ(s.spec.points.at(0).max_undecided_share, p.max_undecided_share);
 }
 
 TEST(PointSettings, WidthPriorIsFlatOrStudyFlatLeavesTheStoredPointAsItWasAndAFrozenOneRoundTrips) {
