@@ -140,7 +140,14 @@ int make_report(const ReportArgs& args, const std::string& command) {
     write("fits.json", fit_report_json(rep.fits).dump(1) + "\n");
 
     const PlotSet plots = draw_plots(*store, rep, out, term);
-    if (exists(out.out + "/plots/gnuplot.log")) out.written.push_back("plots/gnuplot.log");
+    {
+        const std::string log = out.out + "/plots/gnuplot.log";
+        struct stat st {};
+        if (::stat(log.c_str(), &st) == 0) {
+            if (st.st_size == 0) ::unlink(log.c_str());  // gnuplot said nothing: no empty file in a report
+            else out.written.push_back("plots/gnuplot.log");
+        }
+    }
 
     write("report.md", make_markdown(rep, out, plots));
     std::string manifest = "# Files written by `" + out.command + "` at " + out.generated_at +
