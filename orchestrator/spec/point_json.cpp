@@ -26,6 +26,8 @@ std::string point_spec_json(const PointSpec& p) {
               {"max_undecided_share", p.max_undecided_share}};
     // The seed is a uint64: kept exact as an unsigned JSON integer.
     j["scene"]["seed"] = p.scene.seed;
+    // Written only when not the default, so a default point's row is what it always was.
+    if (s.w_rel_min != EstimatorSettings{}.w_rel_min) j["estimator"]["w_rel_min"] = s.w_rel_min;
     // Written only when not flat, so a flat point's row is what it always was.
     if (p.w_prior_study) {
         json& e = j["estimator"];
@@ -59,6 +61,8 @@ PointSpec point_spec_from_json(const std::string& text) {
         p.settings.max_runs = e.at("max_runs").get<int>();
         // Rows written before cost_aware was a setting ran with the estimator's default.
         p.settings.cost_aware = e.value("cost_aware", EstimatorSettings{}.cost_aware);
+        // Rows without the key ran with the estimator's floor (it is stored only when not that).
+        p.settings.w_rel_min = e.value("w_rel_min", EstimatorSettings{}.w_rel_min);
         p.w_prior_study = e.value("w_prior", std::string("flat")) == "study";
         if (p.w_prior_study && e.contains("w_prior_frozen")) {
             const json& f = e.at("w_prior_frozen");

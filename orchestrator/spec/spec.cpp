@@ -268,6 +268,9 @@ void parse_axis(const json& v, const std::string& path, int a, Axis& ax, Errors&
 
 // ---- the settings of a point: one schema for a spec's protocol and a point file -------------
 
+// w_rel_min's allowed range lies below the prior's ceiling, so no floor can empty the prior.
+static_assert(kWRelMinHigh < EstimatorSettings{}.w_rel_max, "protocol.w_rel_min must stay below w_rel_max");
+
 // Reads the setting `k` (at `path`) if it is one; false for any other key, left to the caller.
 bool read_setting(const std::string& k, const json& v, const std::string& path, PointSettings& s, Errors& e) {
     long long n = 0;
@@ -280,6 +283,7 @@ bool read_setting(const std::string& k, const json& v, const std::string& path, 
         else if (v == "bisection") s.estimator.method = EstimatorMethod::Bisection;
         else e.add(path, "must be \"adaptive\" or \"bisection\", got " + describe(v));
     } else if (k == "cost_aware") read_bool(v, path, s.estimator.cost_aware, e);
+    else if (k == "w_rel_min") read_number(v, path, kWRelMinLow, true, kWRelMinHigh, s.estimator.w_rel_min, e);
     else if (k == "w_prior") {
         if (v == "flat") s.w_prior_study = false;
         else if (v == "study") s.w_prior_study = true;

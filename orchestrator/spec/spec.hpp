@@ -20,6 +20,9 @@ namespace wetsweep {
 // key existed is held to: a point's F_ex should rest on runs it judged, and an undecided run
 // near F_ex is the one that says most once it is decided.
 constexpr double kDefaultMaxUndecidedShare = 0.1;
+// The allowed range of protocol.w_rel_min, the floor of the prior over the step's relative
+// width (estimator.hpp; studies/coverage/README.md measures what a floor does to coverage).
+constexpr double kWRelMinLow = 1e-4, kWRelMinHigh = 0.1;
 
 // One grid point: the scene of its runs without F (scene.F = 0; scene.seed is the point's
 // seed, from which the estimator derives each run's seed), how to estimate F_ex there, and

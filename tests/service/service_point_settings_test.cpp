@@ -50,6 +50,10 @@ TEST(PointSettings, EveryBadSettingHasTheSameReasonInASpecAndInAPointFile) {
         {{{"early_stop", 1}}, "early_stop"},
         {{{"max_undecided_share", -0.1}}, "max_undecided_share"},
         {{{"max_undecided_share", 1.5}}, "max_undecided_share"},
+        {{{"w_rel_min", 0}}, "w_rel_min"},
+        {{{"w_rel_min", 5e-5}}, "w_rel_min"},
+        {{{"w_rel_min", 0.2}}, "w_rel_min"},
+        {{{"w_rel_min", "0.005"}}, "w_rel_min"},
     };
     for (const auto& [settings, key] : cases) {
         SCOPED_TRACE(settings.dump());
@@ -180,6 +184,42 @@ TEST(PointSettings, WidthPriorIsFlatOrStudyFlatLeavesTheStoredPointAsItWasAndAFr
     const PointSpec ff = point_spec_from_json(point_spec_json(st));
     EXPECT_TRUE(ff.w_prior_frozen);
     EXPECT_TRUE(ff.settings.w_prior.flat);
+}
+
+TEST(PointSettings, WidthFloorIsReadChecksItsRangeAndIsStoredOnlyWhenNotTheDefault) {
+    // The reason names the allowed range (which lies below the prior's ceiling of 0.3).
+    const SpecParse high = as_spec({{"w_rel_min", 0.3}});
+    ASSERT_NE(find(high.errors, "protocol.w_rel_min"), nullptr) << format_spec_errors(high.errors);
+    EXPECT_NE(find(high.errors, "protocol.w_rel_min")->reason.find(", 0.1], got 0.3"), std::string::npos)
+        << find(high.errors, "protocol.w_rel_min")->reason;
+    // The ends of the range are allowed.
+    EXPECT_TRUE(as_spec({{"w_rel_min", 1e-4}}).errors.empty());
+    EXPECT_TRUE(as_point_file({{"w_rel_min", 0.1}}).errors.empty());
+    // Given: the point's estimator has it, in a spec and a point file alike, and it survives
+    // the store's round trip.
+    const SpecParse s = as_spec({{"w_rel_min", 0.002}});
+    const PointFileParse p = as_point_file({{"w_rel_min", 0.002}});
+    ASSERT_TRUE(s.errors.empty()) << format_spec_errors(s.errors);
+    ASSERT_TRUE(p.errors.empty()) << format_spec_errors(p.errors);
+    EXPECT_EQ(s.spec.points.at(0).settings.w_rel_min, 0.002);
+    EXPECT_EQ(p.point.settings.w_rel_min, 0.002);
+    EXPECT_EQ(point_spec_json(s.spec.points[0]), point_spec_json(p.point));
+    const std::string row = point_spec_json(p.point);
+    EXPECT_NE(row.find("\"w_rel_min\":0.002"), std::string::npos) << row;
+    const PointSpec back = point_spec_from_json(row);
+    EXPECT_EQ(back.settings.w_rel_min, 0.002);
+    EXPECT_EQ(point_spec_json(back), row);
+    // Not given, or given as the default 0.01: the row of before the key existed, with no such
+    // key, read back with the default.
+    const SpecParse none = as_spec(json::object()), dflt = as_spec({{"w_rel_min", 0.01}});
+    ASSERT_TRUE(none.errors.empty() && dflt.errors.empty());
+    const std::string plain = point_spec_json(none.spec.points[0]);
+    EXPECT_EQ(plain.find("w_rel_min"), std::string::npos) << plain;
+    EXPECT_EQ(point_spec_json(dflt.spec.points[0]), plain);
+    EXPECT_EQ(point_spec_from_json(plain).settings.w_rel_min, 0.01);
+    const std::string old_row = R"({"scene": {"L": 10, "h": 4, "seed": 3}, "estimator": {"method": "adaptive",
+        "F_guess": 1, "tolerance": 0.02, "cpu_budget_s": 600, "max_runs": 200}, "early_stop": true, "batch": 2})";
+    EXPECT_EQ(point_spec_from_json(old_row).settings.w_rel_min, 0.01);
 }
 
 }  // namespace
