@@ -150,6 +150,13 @@ add_executable(width_prior_replay service/width_prior_replay.cpp)
 target_link_libraries(width_prior_replay PRIVATE wetsweep_service)
 target_include_directories(width_prior_replay PRIVATE ${CMAKE_SOURCE_DIR})
 
+# What the floor of the width prior (w_rel_min) does to coverage, runs and half-widths, on
+# synthetic steps and on studies/coverage's real points (tests/measure/width_floor_bench.cpp;
+# figures in studies/coverage/README.md). Not a test either.
+add_executable(width_floor_bench measure/width_floor_bench.cpp)
+target_link_libraries(width_floor_bench PRIVATE wetsweep_measure)
+target_include_directories(width_floor_bench PRIVATE ${CMAKE_SOURCE_DIR})
+
 add_executable(scheduler_bench service/scheduler_bench.cpp)
 target_link_libraries(scheduler_bench PRIVATE wetsweep_server PkgConfig::HTTPLIB)
 target_include_directories(scheduler_bench PRIVATE ${CMAKE_SOURCE_DIR})
