@@ -168,9 +168,12 @@ void with_write(Context& ctx, F&& fn) {
     }
 }
 
-HttpResponse spec_errors(const std::vector<FieldError>& errors) {
+// 422 naming every bad field: code invalid_spec for a spec, invalid_body (what: "the body")
+// for the body of a change such as PATCH /api/studies/{id}.
+HttpResponse spec_errors(const std::vector<FieldError>& errors, const std::string& code = "invalid_spec",
+                         const std::string& what = "the spec") {
     json fields = json::array();
-    std::string msg = "the spec has " + std::to_string(errors.size()) + (errors.size() == 1 ? " error: " : " errors: ");
+    std::string msg = what + " has " + std::to_string(errors.size()) + (errors.size() == 1 ? " error: " : " errors: ");
     for (std::size_t i = 0; i < errors.size(); ++i) {
         fields.push_back({{"field", errors[i].field}, {"reason", errors[i].reason}});
         if (i < 5) msg += (i ? "; '" : "'") + errors[i].field + "': " + errors[i].reason;
@@ -178,7 +181,7 @@ HttpResponse spec_errors(const std::vector<FieldError>& errors) {
     if (errors.size() > 5) msg += "; ...";
     HttpResponse r;
     r.status = 422;
-    r.body = dump(json{{"error", {{"code", "invalid_spec"}, {"message", msg}, {"fields", fields}}}});
+    r.body = dump(json{{"error", {{"code", code}, {"message", msg}, {"fields", fields}}}});
     return r;
 }
 
@@ -384,6 +387,61 @@ HttpResponse delete_study(Context& ctx, const HttpRequest&, const Params& p) {
     return json_response(202, out);
 }
 
+// Changes a study's priority while it runs: the body {"priority": N}, read as the spec reads
+// its priority. The spec stored with the study keeps the priority it was submitted with.
+HttpResponse patch_study(Context& ctx, const HttpRequest& req, const Params& p) {
+    const std::int64_t id = parse_id(p.at("id"), "id", "study");
+    const std::string example = "{\"priority\": 50}";
+    if (const std::string* ct = req.header("content-type")) {
+        const std::string t = media_type(*ct);
+        if (!t.empty() && t != "application/json")
+            fail(415, "unsupported_media_type",
+                 "a change of a study is sent as application/json, not '" + t.substr(0, 80) +
+                     "' (curl: -H 'Content-Type: application/json' --data '" + example + "')",
+                 "Content-Type");
+    }
+    // A change is a few bytes; the cap also bounds the nesting the JSON parser may meet.
+    constexpr std::size_t kMaxBytes = 4096;
+    if (req.body.size() > kMaxBytes)
+        fail(413, "payload_too_large",
+             "the body has " + std::to_string(req.body.size()) + " bytes, above the limit of " +
+                 std::to_string(kMaxBytes) + " for a change of a study");
+    if (req.body.find_first_not_of(" \t\r\n") == std::string::npos)
+        fail(400, "malformed_json", "the body is empty: send a JSON object such as " + example);
+    json j;
+    try {
+        j = json::parse(req.body);
+    } catch (const json::parse_error& e) {
+        fail(400, "malformed_json", json_message(e.what()));
+    }
+    if (!j.is_object())
+        fail(400, "malformed_json",
+             "the body must be a JSON object such as " + example + ", got " + std::string(j.type_name()));
+    std::vector<FieldError> errors;
+    int priority = 0;
+    for (auto it = j.begin(); it != j.end(); ++it)
+        if (it.key() != "priority")
+            errors.push_back({it.key().substr(0, 100), "unknown key (only priority can be changed)"});
+    if (!j.contains("priority")) errors.push_back({"priority", "is required"});
+    else read_priority(j["priority"], priority, errors);
+    if (!errors.empty()) return spec_errors(errors, "invalid_body", "the body");
+
+    json out;
+    with_write(ctx, [&](Store& w) {
+        // One write transaction: the check and the change see the same state.
+        w.transaction([&] {
+            const StudyRow st = need_study(w, id);
+            if (st.status == "complete" || st.status == "failed" || st.status == "canceled")
+                fail(409, "conflict",
+                     "study " + std::to_string(id) + " is " + st.status +
+                         ": it has no run left to schedule, so its priority cannot change");
+            w.set_study_priority(id, priority);
+            out = study_detail(need_study(w, id), ctx.daemon_gauges().workers);
+        });
+    });
+    return json_response(200, out);
+}
+
 HttpResponse get_points(Context& ctx, const HttpRequest&, const Params& p) {
     const std::int64_t id = parse_id(p.at("id"), "id", "study");
     return json_response(200, with_read(ctx, [&](Store& s) {
@@ -576,7 +634,7 @@ struct Route {
 const std::vector<Route>& routes() {
     static const std::vector<Route> table = {
         {"/api/studies", {{"GET", list_studies}, {"POST", post_study}}},
-        {"/api/studies/{id}", {{"GET", get_study}, {"DELETE", delete_study}}},
+        {"/api/studies/{id}", {{"GET", get_study}, {"PATCH", patch_study}, {"DELETE", delete_study}}},
         {"/api/studies/{id}/points", {{"GET", get_points}}},
         {"/api/studies/{id}/points/{pid}", {{"GET", get_point}}},
         {"/api/studies/{id}/points/{pid}/runs", {{"GET", get_point_runs}}},

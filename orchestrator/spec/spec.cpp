@@ -587,6 +587,17 @@ json spec_point_json(const PointSpec& p) {
     return j;
 }
 
+bool read_priority(const json& v, int& out, std::vector<FieldError>& errors) {
+    Errors e(1);
+    long long p = 0;
+    if (read_int(v, "priority", kMinPriority, kMaxPriority, p, e)) {
+        out = static_cast<int>(p);
+        return true;
+    }
+    for (FieldError& f : e.finish()) errors.push_back(std::move(f));
+    return false;
+}
+
 std::string format_spec_errors(const std::vector<FieldError>& errors) {
     std::string out;
     for (const auto& e : errors) out += "error: spec field '" + e.field + "': " + e.reason + "\n";
@@ -624,7 +635,7 @@ SpecParse parse_spec(const json& j, const SpecLimits& limits) {
     }
     if (j.contains("priority")) {
         long long p = 0;
-        if (read_int(j["priority"], "priority", 1, 100, p, e)) spec.priority = static_cast<int>(p);
+        if (read_int(j["priority"], "priority", kMinPriority, kMaxPriority, p, e)) spec.priority = static_cast<int>(p);
     }
     for (auto it = j.begin(); it != j.end(); ++it) {
         const std::string& k = it.key();

@@ -107,6 +107,12 @@ std::string point_label(const PointSpec& p);
 // {"L", "h", "E_cb", "s_cb", "aspect", "H", "N", "seed"}.
 nlohmann::json spec_point_json(const PointSpec& p);
 
+// A study's priority (its share of the workers): the spec's "priority", and the body of
+// PATCH /api/studies/{id}. read_priority checks v as the spec does; false with an error for
+// field "priority" appended to errors otherwise.
+constexpr int kMinPriority = 1, kMaxPriority = 100;
+bool read_priority(const nlohmann::json& v, int& out, std::vector<FieldError>& errors);
+
 // One line per error: "error: spec field 'grid.h.steps': must be ...".
 std::string format_spec_errors(const std::vector<FieldError>& errors);
 

@@ -370,6 +370,22 @@ bool Store::cancel_study(std::int64_t id, const std::string& why) {
     return found;
 }
 
+std::optional<int> Store::set_study_priority(std::int64_t id, int priority) {
+    std::optional<int> old;
+    transaction([&] {
+        auto s = study(id);
+        if (!s) return;
+        old = s->priority;
+        if (s->priority == priority) return;
+        sqlite3_stmt* st = prepare("UPDATE studies SET priority=?, updated_at=? WHERE id=?");
+        Reset r{st};
+        Binder{st}(priority)(now_s())(id);
+        if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(std::string("set priority: ") + sqlite3_errmsg(db_));
+        log("priority", "priority " + std::to_string(s->priority) + " -> " + std::to_string(priority), id);
+    });
+    return old;
+}
+
 // ---------------------------------------------------------------------------------------
 // Reads
 

@@ -153,6 +153,9 @@ public:
     std::optional<std::int64_t> study_of_key(const std::string& idempotency_key);
     // Marks a study and its unfinished points canceled; true if it exists. Idempotent.
     bool cancel_study(std::int64_t id, const std::string& why);
+    // Sets a study's priority (the scheduler reads it at its next pick) and logs a "priority"
+    // event when it changes; one transaction. The old priority, or nullopt if no such study.
+    std::optional<int> set_study_priority(std::int64_t id, int priority);
 
     // ---- reads ----
     std::vector<StudyRow> studies();

@@ -256,6 +256,129 @@ TEST_F(ApiTest, SubmitListGetPointsCancel) {
     for (const json& p : pts2["points"]) EXPECT_EQ(p["status"], "canceled");
 }
 
+// PATCH /api/studies/{id} {"priority": N}: the study's priority in the store and in every
+// view, one "priority" event, the detail view answered; the spec keeps what was submitted.
+TEST_F(ApiTest, PatchChangesThePriorityOfAStudy) {
+    start();
+    const std::int64_t id = submit();
+    const std::string path = "/api/studies/" + std::to_string(id);
+    auto r = cli->Patch(path, R"({"priority": 100})", "application/json");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+    const json got = json::parse(r->body);
+    EXPECT_EQ(got["priority"], 100);
+    EXPECT_EQ(got["id"], id);
+    EXPECT_EQ(got["status"], "queued");
+    EXPECT_FALSE(got["spec"].contains("priority")) << "the spec is stored as submitted";
+    json detail = body_of(cli->Get(path));
+    detail.erase("progress");  // its remaining time may move between the two answers
+    json patched = got;
+    patched.erase("progress");
+    EXPECT_EQ(patched, detail) << "the answer is the study's detail view";
+    EXPECT_EQ(body_of(cli->Get("/api/studies"))["studies"][0]["priority"], 100);
+    {
+        Store s(db, true);
+        EXPECT_EQ(s.study(id)->priority, 100);
+        const auto ev = s.events(0, 100);
+        ASSERT_FALSE(ev.empty());
+        EXPECT_EQ(ev.back().kind, "priority");
+        EXPECT_EQ(ev.back().message, "priority 1 -> 100");
+        EXPECT_EQ(ev.back().study_id, id);
+    }
+    // The same priority again: 200, nothing new in the log; a charset is fine.
+    auto again = cli->Patch(path, R"({"priority": 100})", "application/json; charset=utf-8");
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->status, 200) << again->body;
+    auto down = cli->Patch(path, R"( {"priority": 1} )", "application/json");
+    ASSERT_TRUE(down);
+    EXPECT_EQ(down->status, 200) << down->body;
+    EXPECT_EQ(json::parse(down->body)["priority"], 1);
+    Store s(db, true);
+    std::vector<std::string> log;
+    for (const auto& e : s.events(0, 100))
+        if (e.kind == "priority") log.push_back(e.message);
+    EXPECT_EQ(log, (std::vector<std::string>{"priority 1 -> 100", "priority 100 -> 1"}));
+}
+
+TEST_F(ApiTest, PatchRefusesBadBodiesUnknownAndFinishedStudies) {
+    start();
+    const std::int64_t id = submit();
+    const std::string path = "/api/studies/" + std::to_string(id);
+    auto patch = [&](const std::string& body, const char* type = "application/json") {
+        return cli->Patch(path, body, type);
+    };
+    // Not a change at all: 400 malformed_json.
+    for (const char* body : {"", "  \n", "{", "{\"priority\": }", "[1]", "50", "\"priority\"", "null"})
+        expect_error(patch(body), 400, "malformed_json");
+    // A change that is wrong: 422 naming every bad field, with the spec's own reason.
+    auto fields = [&](const std::string& body) {
+        json e = expect_error(patch(body), 422, "invalid_body");
+        std::map<std::string, std::string> out;
+        if (e.is_object() && e.contains("fields"))
+            for (const json& f : e["fields"]) out[f["field"]] = f["reason"];
+        return out;
+    };
+    for (const char* body : {R"({"priority": 0})", R"({"priority": 101})", R"({"priority": -5})",
+                             R"({"priority": 50.0})", R"({"priority": 5e1})", R"({"priority": "50"})",
+                             R"({"priority": null})", R"({"priority": true})", R"({"priority": 1e30})"}) {
+        const auto f = fields(body);
+        ASSERT_EQ(f.size(), 1u) << body;
+        EXPECT_EQ(f.count("priority"), 1u) << body;
+        EXPECT_EQ(f.begin()->second.rfind("must be an integer in [1, 100], got ", 0), 0u) << body << ": " << f.begin()->second;
+    }
+    // The spec refuses the same values for the same reason (it reads priority the same way).
+    wetsweep::SpecParse sp = wetsweep::parse_spec_text(R"({"name": "x", "priority": 101, "grid": {"L": 6, "h": 2}})");
+    ASSERT_EQ(sp.errors.size(), 1u);
+    EXPECT_EQ(sp.errors[0].field, "priority");
+    EXPECT_EQ(fields(R"({"priority": 101})").at("priority"), sp.errors[0].reason);
+    EXPECT_EQ(fields("{}"), (std::map<std::string, std::string>{{"priority", "is required"}}));
+    const auto both = fields(R"({"priority": 50, "name": "renamed", "status": "queued"})");
+    EXPECT_EQ(both.size(), 2u);
+    EXPECT_EQ(both.count("name"), 1u);
+    EXPECT_EQ(both.count("status"), 1u);
+    EXPECT_EQ(fields(R"({"prio": 50})").size(), 2u) << "the unknown key and the missing priority";
+    // Other media types and oversized bodies.
+    expect_error(patch(R"({"priority": 50})", "text/plain"), 415, "unsupported_media_type");
+    expect_error(patch(R"({"priority": 50})", "application/x-www-form-urlencoded"), 415, "unsupported_media_type");
+    expect_error(patch(R"({"priority": 50})" + std::string(5000, ' ')), 413, "payload_too_large");
+    // Unknown and malformed ids.
+    json nf = expect_error(cli->Patch("/api/studies/999999", R"({"priority": 50})", "application/json"), 404, "not_found");
+    EXPECT_EQ(nf.value("field", ""), "id");
+    expect_error(cli->Patch("/api/studies/abc", R"({"priority": 50})", "application/json"), 400, "bad_parameter");
+    // None of these changed anything.
+    {
+        Store s(db, true);
+        EXPECT_EQ(s.study(id)->priority, 1);
+        for (const auto& e : s.events(0, 100)) EXPECT_NE(e.kind, "priority") << e.message;
+    }
+
+    // A finished study has nothing left to schedule: 409, and it is left as it is.
+    const std::int64_t done = submit(), failed = submit();
+    {
+        Store s(db);
+        wetsweep::PointUpdate u;
+        u.status = "complete";
+        u.F_ex = 1.2;
+        u.lo = 1.1;
+        u.hi = 1.3;
+        for (const auto& p : s.points(done)) s.update_point(p.id, u);
+        ASSERT_EQ(s.refresh_study(done), "complete");
+        u.status = "failed";
+        for (const auto& p : s.points(failed)) s.update_point(p.id, u);
+        ASSERT_EQ(s.refresh_study(failed), "failed");
+    }
+    ASSERT_EQ(cli->Delete(path)->status, 202);
+    for (std::int64_t sid : {id, done, failed}) {
+        json e = expect_error(cli->Patch("/api/studies/" + std::to_string(sid), R"({"priority": 50})", "application/json"),
+                              409, "conflict");
+        Store s(db, true);
+        EXPECT_EQ(s.study(sid)->priority, 1);
+        EXPECT_NE(e["message"].get<std::string>().find(s.study(sid)->status), std::string::npos) << e["message"];
+    }
+    Store s(db, true);
+    for (const auto& e : s.events(0, 100)) EXPECT_NE(e.kind, "priority") << e.message;
+}
+
 // The ids of a list answer, in the answer's order.
 std::vector<std::int64_t> ids_of(const json& list) {
     std::vector<std::int64_t> out;
@@ -1054,7 +1177,7 @@ TEST_F(ApiTest, HeadAndOptions) {
     auto o = cli->Options("/api/studies/1");
     ASSERT_TRUE(o);
     EXPECT_EQ(o->status, 204);
-    EXPECT_EQ(o->get_header_value("Allow"), "GET, HEAD, DELETE, OPTIONS");
+    EXPECT_EQ(o->get_header_value("Allow"), "GET, HEAD, PATCH, DELETE, OPTIONS");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1244,7 +1367,7 @@ TEST_F(ApiTest, UnknownRoutesAndWrongMethods) {
     EXPECT_EQ(r->get_header_value("Allow"), "GET, HEAD, POST, OPTIONS");
     r = cli->Post("/api/studies/1", kSpec, "application/json");
     expect_error(r, 405, "method_not_allowed");
-    EXPECT_EQ(r->get_header_value("Allow"), "GET, HEAD, DELETE, OPTIONS");
+    EXPECT_EQ(r->get_header_value("Allow"), "GET, HEAD, PATCH, DELETE, OPTIONS");
     r = cli->Delete("/healthz");
     expect_error(r, 405, "method_not_allowed");
     EXPECT_EQ(r->get_header_value("Allow"), "GET, HEAD, OPTIONS");
@@ -1334,6 +1457,7 @@ TEST_F(ApiTest, TokenIsCheckedOnEveryRoute) {
     expect_error(cli->Get("/api/studies"), 401, "unauthorized");
     expect_error(post_spec(kSpec), 401, "unauthorized");
     expect_error(cli->Delete("/api/studies/1"), 401, "unauthorized");
+    expect_error(cli->Patch("/api/studies/1", "{\"priority\": 50}", "application/json"), 401, "unauthorized");
     cli->set_bearer_token_auth("s3cret-token-and-more");
     expect_error(cli->Get("/api/studies"), 401, "unauthorized");
     expect_nothing_stored();

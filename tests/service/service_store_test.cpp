@@ -211,6 +211,38 @@ TEST(Store, FairShareCountsRunsAlreadyGiven) {
     std::remove(db.c_str());
 }
 
+TEST(Store, RaisedPriorityIsSeenAtTheNextPick) {
+    // Two studies of priority 1 with a queued run each and none given: a tie, which the older
+    // study wins. Raised to 2 through another connection (the API's), the younger one's share
+    // (0 + 1) / 2 is below the older one's (0 + 1) / 1, so the daemon's connection picks it.
+    const std::string db = temp_path("p.db");
+    Store daemon(db);
+    const std::int64_t a = daemon.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const std::int64_t b = daemon.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    daemon.add_runs(daemon.points(a)[0].id, 1, {request(1.1, 1)}, "test");
+    const std::int64_t rb = daemon.add_runs(daemon.points(b)[0].id, 1, {request(2.1, 2)}, "test")[0];
+    ASSERT_EQ(daemon.runnable_runs(1).size(), 1u);
+    EXPECT_NE(daemon.runnable_runs(1)[0].id, rb) << "equal shares: the older study first";
+    const auto events_before = daemon.events(0, 1000).size();
+    {
+        Store api(db);
+        EXPECT_EQ(api.set_study_priority(b, 2), std::optional<int>(1));
+        EXPECT_EQ(api.set_study_priority(b, 2), std::optional<int>(2)) << "unchanged: no second event";
+        EXPECT_EQ(api.set_study_priority(999, 5), std::nullopt);
+    }
+    EXPECT_EQ(daemon.study(b)->priority, 2);
+    EXPECT_EQ(daemon.study(a)->priority, 1);
+    const auto next = daemon.runnable_runs(1);
+    ASSERT_EQ(next.size(), 1u);
+    EXPECT_EQ(next[0].id, rb);
+    const auto ev = daemon.events(0, 1000);
+    ASSERT_EQ(ev.size(), events_before + 1);
+    EXPECT_EQ(ev.back().kind, "priority");
+    EXPECT_EQ(ev.back().message, "priority 1 -> 2");
+    EXPECT_EQ(ev.back().study_id, b);
+    std::remove(db.c_str());
+}
+
 TEST(MeasuredCf, MeanOfTheFlowingRunsNearestFex) {
     auto run = [](double F, const char* outcome, double C_f) {
         RunRow r;
