@@ -369,6 +369,14 @@ try:
     st, _, body = request("POST", "/api/studies", "/api/studies", tiny("openapi-b", 5), J)
     expect("POST a second study", st, 201)
     b = json.loads(body)["id"]
+    st, _, body = request("PATCH", f"/api/studies/{b}", "/api/studies/{id}", '{"priority": 50}', J)
+    expect("PATCH the second's priority", st, 200)
+    expect("the second's new priority", json.loads(body)["priority"], 50)
+    expect("PATCH a bad priority", request("PATCH", f"/api/studies/{b}", "/api/studies/{id}", '{"priority": 0}', J)[0], 422)
+    expect("PATCH malformed JSON", request("PATCH", f"/api/studies/{b}", "/api/studies/{id}", "{", J)[0], 400)
+    expect("PATCH text/plain", request("PATCH", f"/api/studies/{b}", "/api/studies/{id}", '{"priority": 5}',
+                                       {"Content-Type": "text/plain"})[0], 415)
+    expect("PATCH an unknown study", request("PATCH", "/api/studies/999999", "/api/studies/{id}", '{"priority": 5}', J)[0], 404)
     expect("DELETE the second", request("DELETE", f"/api/studies/{b}", "/api/studies/{id}")[0], 202)
     expect("DELETE an unknown study", request("DELETE", "/api/studies/999999", "/api/studies/{id}")[0], 404)
     expect("DELETE a malformed id", request("DELETE", "/api/studies/abc", "/api/studies/{id}")[0], 400)
@@ -384,6 +392,7 @@ try:
         time.sleep(0.5)
     expect("the tiny study's status", status, "complete")
     expect("DELETE a complete study", request("DELETE", f"/api/studies/{a}", "/api/studies/{id}")[0], 409)
+    expect("PATCH a complete study", request("PATCH", f"/api/studies/{a}", "/api/studies/{id}", '{"priority": 5}', J)[0], 409)
 
     expect("GET studies", request("GET", "/api/studies", "/api/studies")[0], 200)
     # Paginated: one study per page, walked by the next cursor, gives the whole list in order.
