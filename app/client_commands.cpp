@@ -1,4 +1,4 @@
-// Terminal clients of the store: submit, status, cancel, export, import. They open the database
+// Terminal clients of the store: submit, status, cancel, priority, export, import. They open the database
 // directly (the daemon picks a new study up at its next pass), so they work whether or not
 // the daemon is running; reads never block it (WAL).
 #include <algorithm>
@@ -298,6 +298,37 @@ int cancel_command(int argc, char** argv) {
         if (!store.cancel_study(id, "canceled by wetsweep cancel")) throw std::runtime_error("no study " + c.positional[0]);
         const auto s = store.study(id);
         std::printf("%s\n", json{{"id", id}, {"status", s->status}}.dump().c_str());
+        return 0;
+    });
+}
+
+// wetsweep priority ID N: the study's share of the workers from the daemon's next pick, as
+// PATCH /api/studies/{id} changes it; a finished study has nothing left to schedule.
+int priority_command(int argc, char** argv) {
+    return guarded("priority", [&] {
+        const ClientArgs c = parse_client(argc, argv, {"--db"});
+        if (c.positional.size() != 2)
+            throw UsageError(c.positional.size() < 2 ? "give a study ID and its new priority" : "one study ID and one priority");
+        const std::int64_t id = parse_study_id(c.positional[0]);
+        const std::string& text = c.positional[1];
+        const json value = json::parse(text, nullptr, false);
+        std::vector<FieldError> errors;
+        int priority = 0;
+        if (!read_priority(value.is_discarded() ? json(text) : value, priority, errors))
+            throw std::invalid_argument("priority " + errors.at(0).reason);
+        Store store(c.db);
+        std::string status;
+        int was = 0;
+        store.transaction([&] {  // the check and the change see the same state
+            const auto s = store.study(id);
+            if (!s) throw std::runtime_error("no study " + c.positional[0]);
+            if (finished(s->status))
+                throw std::runtime_error("study " + c.positional[0] + " is " + s->status +
+                                         ": it has no run left to schedule, so its priority cannot change");
+            was = *store.set_study_priority(id, priority);
+            status = s->status;
+        });
+        std::printf("%s\n", json{{"id", id}, {"status", status}, {"priority", priority}, {"was", was}}.dump().c_str());
         return 0;
     });
 }

@@ -22,6 +22,7 @@ const Command kCommands[] = {
     {"submit", wetsweep::app::submit_command},
     {"status", wetsweep::app::status_command},
     {"cancel", wetsweep::app::cancel_command},
+    {"priority", wetsweep::app::priority_command},
     {"export", wetsweep::app::export_command},
     {"import", wetsweep::app::import_command},
     {"gc", wetsweep::app::gc_command},

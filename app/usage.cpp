@@ -64,6 +64,11 @@ const CommandText kCommands[] = {
     {"cancel", "cancel a study",
      "usage: wetsweep cancel ID [--db PATH]\n"
      "  --db PATH                the store (default wetsweep.db)\n"},
+    {"priority", "change a queued or running study's priority (its share of the workers)",
+     "usage: wetsweep priority ID N [--db PATH]\n"
+     "  N                        the new priority, an integer from 1 to 100 (as the spec's); the daemon\n"
+     "                           uses it from its next pick (PATCH /api/studies/{id} does the same)\n"
+     "  --db PATH                the store (default wetsweep.db)\n"},
     {"export", "a study's points or runs as CSV on stdout, or studies as an archive file",
      "usage: wetsweep export ID --csv [--points|--runs] [--db PATH]\n"
      "       wetsweep export --archive FILE [ID...] [--db PATH]\n"

@@ -75,6 +75,23 @@ check "watch ends on Ctrl-C with exit 0" test "$rc" = 0
 check "watch printed lines meanwhile" test "$(grep -c '^study 1 cli-once (queued): 0/[0-9]* points, 0 runs' watch.txt)" -ge 3
 check "watch says there is no estimate yet" grep -q "no estimate yet" watch.txt
 "$bin" cancel 2 --db s.db > /dev/null
+
+# priority: a queued study's priority changes, with one event; bad values and finished studies
+# are refused with the reason, and nothing changes.
+"$bin" priority 1 40 --db s.db > prio.txt
+check "priority answers the change" python3 -c "
+import json; d = json.load(open('prio.txt')); assert d == {'id': 1, 'status': 'queued', 'priority': 40, 'was': 1}, d"
+check "priority stored" test "$(sqlite3 s.db 'SELECT priority FROM studies WHERE id = 1')" = 40
+check "priority logged" test "$(sqlite3 s.db "SELECT message FROM events WHERE kind = 'priority' AND study_id = 1")" = "priority 1 -> 40"
+for bad in 0 101 4.5 high; do
+  set +e; "$bin" priority 1 "$bad" --db s.db 2> err.txt; rc=$?; set -e
+  check "priority $bad refused" test "$rc" = 2
+  check "priority $bad: the range named" grep -q "priority must be an integer in \[1, 100\]" err.txt
+done
+set +e; "$bin" priority 2 5 --db s.db 2> err.txt; rc=$?; set -e
+check "priority of a canceled study refused" test "$rc" = 1
+check "priority refusal says canceled" grep -q "study 2 is canceled" err.txt
+check "refused priorities change nothing" test "$(sqlite3 s.db 'SELECT group_concat(priority) FROM studies ORDER BY id')" = "40,1,1"
 timeout 10 "$bin" status 2 --watch --db s.db > watch2.txt
 check "watch of a finished study ends by itself" test "$(wc -l < watch2.txt)" = 1
 set +e; "$bin" status --watch --interval 0 --db s.db 2> err.txt; rc=$?; set -e
