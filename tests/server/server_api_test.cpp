@@ -262,6 +262,9 @@ TEST_F(ApiTest, PatchChangesThePriorityOfAStudy) {
     start();
     const std::int64_t id = submit();
     const std::string path = "/api/studies/" + std::to_string(id);
+    // Read first, so the polled answers are cached (ApiOptions::cache_s): the change refreshes them.
+    EXPECT_EQ(body_of(cli->Get(path))["priority"], 1);
+    EXPECT_EQ(body_of(cli->Get("/api/studies"))["studies"][0]["priority"], 1);
     auto r = cli->Patch(path, R"({"priority": 100})", "application/json");
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 200) << r->body;
