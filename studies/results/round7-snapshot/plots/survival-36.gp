@@ -1,0 +1,24 @@
+# Survival of the runs of point 36
+# Written by wetsweep report; redraw with: gnuplot survival-36.gp
+set terminal pngcairo size 900,560 enhanced font 'Sans,12' linewidth 1.2
+set output 'survival-36.png'
+set encoding utf8
+set datafile missing '?'
+set grid lc rgb '#D0D0D0'
+set border lw 1
+set title "Point 36: runs not yet called arrested"
+set xlabel 't'
+set ylabel 'fraction not yet arrested'
+set yrange [-0.02:1.05]
+set xrange [0:306]
+set key outside right top Left reverse samplen 2
+plot 'survival-36.dat' index 0 using 1:2 with lines lw 3 title "F = 0.64133 (1)", \
+     'survival-36.dat' index 1 using 1:2 with lines lw 3 title "F = 0.64336 (1)", \
+     'survival-36.dat' index 2 using 1:2 with lines lw 3 title "F = 0.64344 (1)", \
+     'survival-36.dat' index 3 using 1:2 with lines lw 3 title "F = 0.64446 (1)", \
+     'survival-36.dat' index 4 using 1:2 with lines lw 3 title "F = 0.64578 (1)", \
+     'survival-36.dat' index 5 using 1:2 with lines lw 3 title "F = 0.64862 (1)", \
+     'survival-36.dat' index 6 using 1:2 with lines lw 3 title "F = 0.64961 (1)", \
+     'survival-36.dat' index 7 using 1:2 with lines lw 3 title "F = 0.64998 (1)", \
+     'survival-36.dat' index 8 using 1:2 with lines lw 3 title "F = 0.65238 (1)", \
+     'survival-36.dat' index 9 using 1:2 with lines lw 3 title "F = 0.65356 (1)"
