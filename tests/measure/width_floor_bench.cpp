@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/measure/synthetic_mix.hpp"
 #include "orchestrator/measure/estimator.hpp"
 #include "orchestrator/measure/outcome.hpp"
 
@@ -37,16 +38,8 @@ using namespace wetsweep;
 
 namespace {
 
-// MurmurHash3's finaliser: the program's own mixing, independent of the estimator's seeds.
-std::uint64_t fmix64(std::uint64_t k) {
-    k ^= k >> 33;
-    k *= 0xff51afd7ed558ccdULL;
-    k ^= k >> 33;
-    k *= 0xc4ceb9fe1a85ec53ULL;
-    k ^= k >> 33;
-    return k;
-}
-double uniform01(std::uint64_t key) { return static_cast<double>(fmix64(key ^ 0x243f6a8885a308d3ULL) >> 11) * 0x1.0p-53; }
+using wetsweep::synthetic_mix::fmix64;
+using wetsweep::synthetic_mix::uniform01;
 
 struct Truth {
     double F_ex = 1, s = 0.01, lapse = 0.005;

@@ -47,6 +47,17 @@ const char* kSpec = R"({
   "protocol": {"t_max": 60, "tolerance": 0.1, "batch": 2, "seed": 7, "cpu_budget_s": 0, "max_runs": 40}
 })";
 
+// Ends every point of a study with `status` (F_ex 1.2 [1.1, 1.3]); the study's new status.
+std::string finish_every_point(Store& s, std::int64_t study, const std::string& status) {
+    wetsweep::PointUpdate u;
+    u.status = status;
+    u.F_ex = 1.2;
+    u.lo = 1.1;
+    u.hi = 1.3;
+    for (const auto& p : s.points(study)) s.update_point(p.id, u);
+    return s.refresh_study(study);
+}
+
 fs::path fresh_dir(const std::string& tag) {
     std::random_device rd;
     const fs::path d = fs::temp_directory_path() / ("wetsweep-api-" + tag + "-" + std::to_string(::getpid()) + "-" +
@@ -359,16 +370,8 @@ TEST_F(ApiTest, PatchRefusesBadBodiesUnknownAndFinishedStudies) {
     const std::int64_t done = submit(), failed = submit();
     {
         Store s(db);
-        wetsweep::PointUpdate u;
-        u.status = "complete";
-        u.F_ex = 1.2;
-        u.lo = 1.1;
-        u.hi = 1.3;
-        for (const auto& p : s.points(done)) s.update_point(p.id, u);
-        ASSERT_EQ(s.refresh_study(done), "complete");
-        u.status = "failed";
-        for (const auto& p : s.points(failed)) s.update_point(p.id, u);
-        ASSERT_EQ(s.refresh_study(failed), "failed");
+        ASSERT_EQ(finish_every_point(s, done, "complete"), "complete");
+        ASSERT_EQ(finish_every_point(s, failed, "failed"), "failed");
     }
     ASSERT_EQ(cli->Delete(path)->status, 202);
     for (std::int64_t sid : {id, done, failed}) {
@@ -922,13 +925,7 @@ TEST_F(ApiTest, PointEstimatesOpenBoundsAndCompleteStudies) {
     // Complete: a cancel has nothing to do and says so; the study is left as it is.
     {
         Store s(db);
-        wetsweep::PointUpdate u;
-        u.status = "complete";
-        u.F_ex = 1.2;
-        u.lo = 1.1;
-        u.hi = 1.3;
-        for (const auto& p : s.points(id)) s.update_point(p.id, u);
-        ASSERT_EQ(s.refresh_study(id), "complete");
+        ASSERT_EQ(finish_every_point(s, id, "complete"), "complete");
     }
     json e = expect_error(cli->Delete("/api/studies/" + std::to_string(id)), 409, "conflict");
     EXPECT_EQ(body_of(cli->Get("/api/studies/" + std::to_string(id)))["status"], "complete");
