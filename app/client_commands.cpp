@@ -190,7 +190,6 @@ std::string progress_line(const std::vector<StudyRow>& studies, const std::strin
     return buf;
 }
 
-bool finished(const std::string& status) { return status == "complete" || status == "failed" || status == "canceled"; }
 
 // status --watch: the line again every interval, in place on a terminal, until the studies are
 // finished or Ctrl-C.
@@ -213,7 +212,7 @@ int watch_status(const ClientArgs& c) {
             shown.push_back(*s);
         } else {
             for (StudyRow& s : store.studies())
-                if (!finished(s.status)) shown.push_back(std::move(s));
+                if (!is_terminal(s.status)) shown.push_back(std::move(s));
             what = std::to_string(shown.size()) + (shown.size() == 1 ? " active study" : " active studies");
         }
         const std::string line = progress_line(shown, what);
@@ -224,7 +223,7 @@ int watch_status(const ClientArgs& c) {
             std::printf("%s\n", line.c_str());
         }
         std::fflush(stdout);
-        const bool done = id > 0 ? finished(shown[0].status) : shown.empty();
+        const bool done = id > 0 ? is_terminal(shown[0].status) : shown.empty();
         for (double waited = 0; !done && !g_watch_stop && waited < c.interval_s; waited += 0.05) usleep(50000);
         if (done || g_watch_stop) break;
     }
@@ -322,7 +321,7 @@ int priority_command(int argc, char** argv) {
         store.transaction([&] {  // the check and the change see the same state
             const auto s = store.study(id);
             if (!s) throw std::runtime_error("no study " + c.positional[0]);
-            if (finished(s->status))
+            if (is_terminal(s->status))
                 throw std::runtime_error("study " + c.positional[0] + " is " + s->status +
                                          ": it has no run left to schedule, so its priority cannot change");
             was = *store.set_study_priority(id, priority);

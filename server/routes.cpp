@@ -231,16 +231,23 @@ std::string idempotency_key(const HttpRequest& req) {
     return *k;
 }
 
+// 415 unless the body is sent as `type` (or without a Content-Type); `what` and the curl
+// arguments that send it right are in the message.
+void require_media_type(const HttpRequest& req, const std::string& type, const std::string& what,
+                        const std::string& curl_data) {
+    const std::string* ct = req.header("content-type");
+    if (!ct) return;
+    const std::string t = media_type(*ct);
+    if (!t.empty() && t != type)
+        fail(415, "unsupported_media_type",
+             what + " is sent as " + type + ", not '" + t.substr(0, 80) + "' (curl: -H 'Content-Type: " + type + "' " +
+                 curl_data + ")",
+             "Content-Type");
+}
+
 HttpResponse post_study(Context& ctx, const HttpRequest& req, const Params&) {
     const std::string key = idempotency_key(req);
-    if (const std::string* ct = req.header("content-type")) {
-        const std::string t = media_type(*ct);
-        if (!t.empty() && t != "application/json")
-            fail(415, "unsupported_media_type",
-                 "a study spec is sent as application/json, not '" + t.substr(0, 80) +
-                     "' (curl: -H 'Content-Type: application/json' --data-binary @spec.json)",
-                 "Content-Type");
-    }
+    require_media_type(req, "application/json", "a study spec", "--data-binary @spec.json");
     const std::size_t limit = std::min(ctx.opt.body_limit, ctx.opt.limits.max_bytes);
     if (req.body.size() > limit)
         fail(413, "payload_too_large",
@@ -299,14 +306,7 @@ HttpResponse post_study(Context& ctx, const HttpRequest& req, const Params&) {
 // Importing an archive (orchestrator/store/archive.hpp)
 
 HttpResponse post_import(Context& ctx, const HttpRequest& req, const Params&) {
-    if (const std::string* ct = req.header("content-type")) {
-        const std::string t = media_type(*ct);
-        if (!t.empty() && t != "application/octet-stream")
-            fail(415, "unsupported_media_type",
-                 "an archive is sent as application/octet-stream, not '" + t.substr(0, 80) +
-                     "' (curl: -H 'Content-Type: application/octet-stream' --data-binary @FILE)",
-                 "Content-Type");
-    }
+    require_media_type(req, "application/octet-stream", "an archive", "--data-binary @FILE");
     if (req.body.size() > ctx.opt.import_limit)
         fail(413, "payload_too_large",
              "the body has " + std::to_string(req.body.size()) + " bytes, above the limit of " +
@@ -392,14 +392,7 @@ HttpResponse delete_study(Context& ctx, const HttpRequest&, const Params& p) {
 HttpResponse patch_study(Context& ctx, const HttpRequest& req, const Params& p) {
     const std::int64_t id = parse_id(p.at("id"), "id", "study");
     const std::string example = "{\"priority\": 50}";
-    if (const std::string* ct = req.header("content-type")) {
-        const std::string t = media_type(*ct);
-        if (!t.empty() && t != "application/json")
-            fail(415, "unsupported_media_type",
-                 "a change of a study is sent as application/json, not '" + t.substr(0, 80) +
-                     "' (curl: -H 'Content-Type: application/json' --data '" + example + "')",
-                 "Content-Type");
-    }
+    require_media_type(req, "application/json", "a change of a study", "--data '" + example + "'");
     // A change is a few bytes; the cap also bounds the nesting the JSON parser may meet.
     constexpr std::size_t kMaxBytes = 4096;
     if (req.body.size() > kMaxBytes)
@@ -431,7 +424,7 @@ HttpResponse patch_study(Context& ctx, const HttpRequest& req, const Params& p) 
         // One write transaction: the check and the change see the same state.
         w.transaction([&] {
             const StudyRow st = need_study(w, id);
-            if (st.status == "complete" || st.status == "failed" || st.status == "canceled")
+            if (is_terminal(st.status))
                 fail(409, "conflict",
                      "study " + std::to_string(id) + " is " + st.status +
                          ": it has no run left to schedule, so its priority cannot change");

@@ -93,6 +93,7 @@ std::vector<int> undecided_to_continue(const PointSpec& ps, const Estimate& est,
                                        const std::vector<ContinuationOption>& options) {
     const int allowed = static_cast<int>(std::floor(ps.max_undecided_share * est.runs + 1e-9));
     const int needed = std::min({est.undecided - allowed, std::max(1, ps.batch), static_cast<int>(options.size())});
+    if (needed <= 0) return {};
     std::vector<int> order(options.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
     auto worth = [&](int i) {
@@ -104,9 +105,14 @@ std::vector<int> undecided_to_continue(const PointSpec& ps, const Estimate& est,
         if (worth(a) != worth(b)) return worth(a) > worth(b);
         return distance(a) < distance(b);
     });
-    if (needed <= 0) return {};
     order.resize(static_cast<std::size_t>(needed));
     return order;
+}
+
+// More of a point's runs undecided than its share allows (the stop rule of advance(), and the
+// daemon's check of finished points at a start).
+bool breaks_undecided_share(const PointSpec& ps, int undecided, int runs) {
+    return undecided > ps.max_undecided_share * runs;
 }
 
 // The trials of a point as advance() gives them to the estimator: its done runs as it sees them
@@ -364,7 +370,7 @@ void Daemon::advance(const PointRow& p) {
         // Met its tolerance on too few judged runs: the undecided ones go on first (they are
         // the runs nearest F_ex, whose verdicts would move it most). A budget or run cap is a
         // hard stop and is left alone.
-        if (est.stop_reason == "tolerance" && est.undecided > ps.max_undecided_share * est.runs) {
+        if (est.stop_reason == "tolerance" && breaks_undecided_share(ps, est.undecided, est.runs)) {
             std::vector<std::pair<std::int64_t, double>> continuable;
             const std::vector<ContinuationOption> options = continuation_options(ps, runs, continuable);
             const std::vector<int> chosen = undecided_to_continue(ps, est, options);
@@ -502,25 +508,22 @@ bool Daemon::tick() {
         // when one of them can go further.
         for (PointRow& p : store_.points_finished_with_undecided()) {
             try {
-                if (p.undecided > spec_of(p).max_undecided_share * p.runs) points.push_back(std::move(p));
+                if (breaks_undecided_share(spec_of(p), p.undecided, p.runs)) points.push_back(std::move(p));
             } catch (const std::exception&) {  // a damaged row stays as it is
             }
         }
-        std::sort(points.begin(), points.end(), [](const PointRow& a, const PointRow& b) {
-            return a.study_id != b.study_id ? a.study_id < b.study_id : a.idx < b.idx;
-        });
     } else {
         if (newest > last_study_id_) points = store_.active_points_of_studies(last_study_id_, newest);
         for (std::int64_t id : todo)
             if (auto p = store_.active_point(id)) points.push_back(std::move(*p));
-        // The order of an all-points pass (study, point), so the runs get the same ids.
-        std::sort(points.begin(), points.end(), [](const PointRow& a, const PointRow& b) {
-            return a.study_id != b.study_id ? a.study_id < b.study_id : a.idx < b.idx;
-        });
-        points.erase(std::unique(points.begin(), points.end(),
-                                 [](const PointRow& a, const PointRow& b) { return a.id == b.id; }),
-                     points.end());
     }
+    // Every pass in (study, point) order, so the runs get the same ids whatever changed.
+    std::sort(points.begin(), points.end(), [](const PointRow& a, const PointRow& b) {
+        return a.study_id != b.study_id ? a.study_id < b.study_id : a.idx < b.idx;
+    });
+    points.erase(std::unique(points.begin(), points.end(),
+                             [](const PointRow& a, const PointRow& b) { return a.id == b.id; }),
+                 points.end());
     last_study_id_ = std::max(last_study_id_, newest);
     for (const PointRow& p : points) {
         try {

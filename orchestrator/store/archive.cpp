@@ -462,8 +462,6 @@ void check_columns(const json& rows, const std::set<std::string>& cols, const st
                                               "' that this store does not know");
 }
 
-bool finished(const std::string& status) { return status == "complete" || status == "failed" || status == "canceled"; }
-
 struct Importer {
     Store& store;
     sqlite3* db;
@@ -609,7 +607,7 @@ struct Importer {
             ++n.points_matched;
             const std::int64_t a_round = p.at("round").get<std::int64_t>();
             const bool further =
-                a_round > round || (a_round == round && finished(p.at("status").get<std::string>()) && !finished(status));
+                a_round > round || (a_round == round && is_terminal(p.at("status").get<std::string>()) && !is_terminal(status));
             if (settings > 0 && !further) {  // the store's point is as far without the prior
                 Stmt u(db, "UPDATE points SET point_json=? WHERE id=?");
                 u.bind(1, p.at("point_json").get<std::string>()).bind(2, id);

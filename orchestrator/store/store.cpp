@@ -88,8 +88,6 @@ struct Reset {
     }
 };
 
-bool is_terminal(const std::string& s) { return s == "complete" || s == "failed" || s == "canceled"; }
-
 const char* kRunCols =
     "r.id, r.run_key, r.engine_version, r.scene_json, r.status, IFNULL(r.outcome,''), r.stop_reason, r.verdict, "
     "r.host, r.dir, r.job_id, r.F, r.seed, r.t_decided, r.t_end, r.cpu_s, r.wall_s, r.events, r.attempts, "
@@ -172,6 +170,14 @@ PointRow read_point(sqlite3_stmt* st) {
     if (std::isnan(p.F_ex_rho)) p.hi_rho = kNaN;
     return p;
 }
+
+// Every row of a prepared (and bound) SELECT of kPointCols.
+std::vector<PointRow> read_points(sqlite3_stmt* st) {
+    std::vector<PointRow> out;
+    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_point(st));
+    return out;
+}
+
 }  // namespace
 
 Store::Store(const std::string& path, bool read_only) : path_(path), read_only_(read_only) {
@@ -554,14 +560,14 @@ void Store::fill_progress(StudyRow& s) {
     if (finished > 0) p.remaining_s = p.cpu_s / finished * p.runs_to_go;
 }
 
+bool is_terminal(const std::string& s) { return s == "complete" || s == "failed" || s == "canceled"; }
+
 std::vector<PointRow> Store::points(std::int64_t study_id) {
     static const std::string sql = std::string("SELECT ") + kPointCols + " FROM points WHERE study_id=? ORDER BY idx";
     sqlite3_stmt* st = prepare(sql.c_str());
     Reset r{st};
     Binder{st}(study_id);
-    std::vector<PointRow> out;
-    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_point(st));
-    return out;
+    return read_points(st);
 }
 
 std::optional<PointRow> Store::point(std::int64_t id) {
@@ -579,9 +585,7 @@ std::vector<PointRow> Store::active_points() {
                                    "(SELECT id FROM studies WHERE status IN ('queued','running')) ORDER BY study_id, idx";
     sqlite3_stmt* st = prepare(sql.c_str());
     Reset r{st};
-    std::vector<PointRow> out;
-    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_point(st));
-    return out;
+    return read_points(st);
 }
 
 std::vector<PointRow> Store::points_finished_with_undecided() {
@@ -591,9 +595,7 @@ std::vector<PointRow> Store::points_finished_with_undecided() {
                                    "ORDER BY study_id, idx";
     sqlite3_stmt* st = prepare(sql.c_str());
     Reset r{st};
-    std::vector<PointRow> out;
-    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_point(st));
-    return out;
+    return read_points(st);
 }
 
 std::int64_t Store::max_study_id() {
@@ -610,9 +612,7 @@ std::vector<PointRow> Store::active_points_of_studies(std::int64_t after, std::i
     sqlite3_stmt* st = prepare(sql.c_str());
     Reset r{st};
     Binder{st}(after)(upto);
-    std::vector<PointRow> out;
-    while (sqlite3_step(st) == SQLITE_ROW) out.push_back(read_point(st));
-    return out;
+    return read_points(st);
 }
 
 std::optional<PointRow> Store::active_point(std::int64_t point_id) {
@@ -815,7 +815,7 @@ void Store::reopen_study(std::int64_t study_id, const std::string& why) {
             prepare("UPDATE studies SET status='running', message='', updated_at=?, finished_at=NULL WHERE id=?");
         Reset r{st};
         Binder{st}(now_s())(study_id);
-        sqlite3_step(st);
+        if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(std::string("reopen study: ") + sqlite3_errmsg(db_));
         log("study_reopened", why, study_id);
     });
 }

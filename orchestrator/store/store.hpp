@@ -48,6 +48,9 @@ struct StudyRow {
     Progress progress;
 };
 
+// A study's or point's status after which nothing more is scheduled for it.
+bool is_terminal(const std::string& status);
+
 struct PointRow {
     std::int64_t id = 0, study_id = 0;
     int idx = 0;
