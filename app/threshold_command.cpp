@@ -25,6 +25,7 @@
 #include "orchestrator/store/store.hpp"
 #include "orchestrator/views/ceiling_view.hpp"
 #include "orchestrator/views/json_views.hpp"
+#include "orchestrator/views/run_fates.hpp"
 
 namespace wetsweep::app {
 
@@ -167,6 +168,7 @@ json threshold_result(const PointFileParse& pt, const PointRow& p, const std::ve
             {"undecided", p.undecided},
             {"runs", runs_json(runs)},
             {"ceiling", api_detail::point_ceiling_view(p, runs)},
+            {"observation_time", horizons_json(ps, runs, p.F_ex)},
             {"cpu_s", p.cpu_s},
             {"wall_s", wall}};
 }

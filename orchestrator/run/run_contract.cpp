@@ -275,8 +275,12 @@ void run_to_result(const RunInput& in) {
     if (!in.checkpoint_path.empty()) save_checkpoint(engine, in.checkpoint_path, identity);
     const json result = result_document(engine, scene, in, end, criterion, resumed_from_t);
     if (!write_atomically(in.out_path, result.dump(1) + "\n")) throw std::runtime_error("cannot write " + in.out_path);
-    spdlog::info("done: t = {}, {} events in {:.2f} s ({:.3g} events/s), energy drift {:.2e}", engine.time(),
-                 end.events, end.wall_s, end.wall_s > 0 ? end.events / end.wall_s : 0.0, engine.ledger().drift);
+    // The drift relative to the initial energy, as the result's ledger and the tests state it: the
+    // absolute figure grows with N and the hot start's energy and reads as lost precision.
+    const Ledger& ledger = engine.ledger();
+    spdlog::info("done: t = {}, {} events in {:.2f} s ({:.3g} events/s), energy drift {:.2e} of the initial energy",
+                 engine.time(), end.events, end.wall_s, end.wall_s > 0 ? end.events / end.wall_s : 0.0,
+                 ledger.initial != 0 ? ledger.drift / ledger.initial : ledger.drift);
 }
 
 // ---- reading result.json --------------------------------------------------------------------

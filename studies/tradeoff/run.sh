@@ -23,6 +23,9 @@ L_LIST="${L_LIST:-10}"
 JOBS="${JOBS:-2}"
 T_MAX="${T_MAX:-400}"
 SETTINGS="${SETTINGS:-}"
+# COST_AWARE=true runs every adaptive setting with the cost-aware proposals, the service's own
+# policy (the settings' last column otherwise; bisection ignores it).
+COST_AWARE="${COST_AWARE:-}"
 mkdir -p "$out/runs"
 bin="${WETSWEEP_BIN:-build/wetsweep}"
 [ -x "$bin" ] || { echo "tradeoff: build first (bash scripts/test.sh or cmake --build build)" >&2; exit 1; }
@@ -52,6 +55,7 @@ settings=(
 for L in $L_LIST; do
   for s in "${settings[@]}"; do
     read -r name method tol kick early seed cost <<<"$s"
+    cost="${COST_AWARE:-$cost}"
     if [ -n "$SETTINGS" ] && [[ " $SETTINGS " != *" $name "* ]]; then continue; fi
     res="$out/runs/L${L}_${name}.json"
     [ -f "$res" ] && continue
@@ -81,6 +85,13 @@ for f in sorted(glob.glob(os.path.join(out, "runs", "L*_*.json"))):
                      F_ex=r["F_ex"], lo=r["interval"][0], hi=r["interval"][1], w=r["w"],
                      runs=len(r["runs"]), undecided=r["undecided"], cpu_s=r["cpu_s"], wall_s=r["wall_s"],
                      stop_reason=r["stop_reason"]))
+    # F_ex at the observation times t_max, 2 t_max, 4 t_max (results made before threshold
+    # wrote them have none: empty columns).
+    by_T = {round(hz["T"] / r["point"]["t_max"]): hz for hz in (r.get("observation_time") or {}).get("horizons", [])}
+    for k in (1, 2, 4):
+        hz = by_T.get(k, {})
+        rows[-1]["F_ex_L_%dT" % k] = hz["F_ex"] * L if hz.get("F_ex") else ""
+        rows[-1]["undecided_%dT" % k] = hz.get("undecided", "")
 # The most accurate setting at each L: "best" where it was run, else the adaptive estimate
 # with the narrowest interval (the CSV's best_setting column says which).
 best, best_name = {}, {}
@@ -93,7 +104,8 @@ for row in sorted(rows, key=lambda r: (r["hi"] - r["lo"]) / r["F_ex"] if r["F_ex
 with open(os.path.join(out, "tradeoff.csv"), "w") as f:
     cols = ["L", "setting", "method", "tolerance", "kick_dt", "early_stop", "seed", "F_ex", "lo", "hi", "w",
             "F_ex_L", "rel_error_vs_best", "rel_half_width", "runs", "undecided", "cpu_s", "wall_s", "stop_reason",
-            "cost_aware", "best_setting"]
+            "cost_aware", "best_setting", "F_ex_L_1T", "undecided_1T", "F_ex_L_2T", "undecided_2T",
+            "F_ex_L_4T", "undecided_4T"]
     f.write(",".join(cols) + "\n")
     for row in rows:
         row["F_ex_L"] = row["F_ex"] * row["L"]

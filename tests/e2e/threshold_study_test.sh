@@ -57,5 +57,19 @@ assert mine == study, "the runs differ"
 assert status == th["status"] == "complete"
 assert F_ex == th["F_ex"], (F_ex, th["F_ex"])
 PY
+
+# F_ex against observation time in the result, at t_max, 2 t_max and 4 t_max (the default
+# t_max_long), every done run counted once at each horizon.
+check "observation_time at 60, 120, 240 counting every run" python3 - "$T/th.json" <<'PY'
+import json, sys
+th = json.load(open(sys.argv[1]))
+hz = th["observation_time"]["horizons"]
+print([(h["T"], h["flowing"], h["arrested"], h["undecided"], h["censored"]) for h in hz])
+assert [h["T"] for h in hz] == [60, 120, 240], [h["T"] for h in hz]
+done = sum(1 for r in th["runs"] if r["outcome"] in ("flowing", "arrested", "undecided"))
+for h in hz:
+    assert h["flowing"] + h["arrested"] + h["undecided"] + h["censored"] == done, h
+assert hz[0]["flowing"] + hz[0]["arrested"] == sum(1 for r in th["runs"] if r["outcome"] in ("flowing", "arrested"))
+PY
 echo "$fails failed"
 [ "$fails" = 0 ]
