@@ -99,8 +99,6 @@ private:
 
 const char* method_name(EstimatorMethod m) { return m == EstimatorMethod::Adaptive ? "adaptive" : "bisection"; }
 
-bool finished(const std::string& status) { return status != "queued" && status != "running"; }
-
 // A progress line for each run of the point that is done and was not reported yet.
 void report_new_runs(Store& store, std::int64_t point_id, std::set<std::int64_t>& reported) {
     const auto p = store.point(point_id);
@@ -126,7 +124,7 @@ PointRow drive(Store& store, Daemon& daemon, std::int64_t point_id) {
         report_new_runs(store, point_id, reported);
         const auto p = store.point(point_id);
         if (!p) throw std::runtime_error("the scratch store lost its point");
-        if (finished(p->status)) return *p;
+        if (is_terminal(p->status)) return *p;
         std::this_thread::sleep_for(std::chrono::milliseconds(changed ? 5 : 50));
     }
 }

@@ -468,7 +468,7 @@ void Daemon::start(const RunRow& r) {
     exec_.start(j);
     in_flight_.insert(r.id);
     spdlog::info("run {} F = {:.5g} started{}{}", r.id, r.F, j.resume ? " (resumed from its checkpoint)" : "",
-                 j.t_max > 0 ? " to t = " + std::to_string(j.t_max) : std::string());
+                 j.t_max > 0 ? fmt::format(" to t = {:g}", j.t_max) : std::string());
 }
 
 bool Daemon::tick() {

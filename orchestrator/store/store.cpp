@@ -840,7 +840,12 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
     {
         sqlite3_stmt* st = prepare("SELECT id, priority FROM studies WHERE status IN ('queued','running') ORDER BY id");
         Reset r{st};
-        while (sqlite3_step(st) == SQLITE_ROW) studies.push_back({col_int(st, 0), static_cast<int>(col_int(st, 1))});
+        while (sqlite3_step(st) == SQLITE_ROW) {
+            Share s;
+            s.study = col_int(st, 0);
+            s.priority = static_cast<int>(col_int(st, 1));
+            studies.push_back(std::move(s));
+        }
     }
     if (studies.empty()) return {};
     {
