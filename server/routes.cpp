@@ -401,16 +401,17 @@ HttpResponse patch_study(Context& ctx, const HttpRequest& req, const Params& p) 
                  std::to_string(kMaxBytes) + " for a change of a study");
     if (req.body.find_first_not_of(" \t\r\n") == std::string::npos)
         fail(400, "malformed_json", "the body is empty: send a JSON object such as " + example);
+    // Read as a spec is: a duplicate key is refused (the JSON library would keep the last).
+    SpecLimits limits;
+    limits.max_bytes = kMaxBytes;
+    limits.max_depth = 8;
     json j;
-    try {
-        j = json::parse(req.body);
-    } catch (const json::parse_error& e) {
-        fail(400, "malformed_json", json_message(e.what()));
-    }
+    std::vector<FieldError> errors = parse_json_text(req.body, limits, j);
+    for (const FieldError& e : errors)
+        if (e.field == "(json)") fail(400, "malformed_json", json_message(e.reason.c_str()));
     if (!j.is_object())
         fail(400, "malformed_json",
              "the body must be a JSON object such as " + example + ", got " + std::string(j.type_name()));
-    std::vector<FieldError> errors;
     int priority = 0;
     for (auto it = j.begin(); it != j.end(); ++it)
         if (it.key() != "priority")

@@ -755,12 +755,12 @@ SpecParse parse_spec(const json& j, const SpecLimits& limits) {
     return out;
 }
 
-SpecParse parse_spec_text(const std::string& text, const SpecLimits& limits) {
-    SpecParse out;
+std::vector<FieldError> parse_json_text(const std::string& text, const SpecLimits& limits, json& parsed_out) {
+    std::vector<FieldError> errors;
     if (text.size() > limits.max_bytes) {
-        out.errors.push_back({"(json)", "the spec has " + std::to_string(text.size()) + " bytes, above the limit of " +
-                                            std::to_string(limits.max_bytes)});
-        return out;
+        errors.push_back({"(json)", "the text has " + std::to_string(text.size()) + " bytes, above the limit of " +
+                                        std::to_string(limits.max_bytes)});
+        return errors;
     }
     // Nesting depth before parsing, so no input can make any parser recurse deeply.
     {
@@ -775,14 +775,14 @@ SpecParse parse_spec_text(const std::string& text, const SpecLimits& limits) {
             } else if (c == '"') in_string = true;
             else if (c == '[' || c == '{') {
                 if (++depth > limits.max_depth) {
-                    out.errors.push_back({"(json)", "nested deeper than " + std::to_string(limits.max_depth) +
-                                                        " levels (at byte " + std::to_string(i) + ")"});
-                    return out;
+                    errors.push_back({"(json)", "nested deeper than " + std::to_string(limits.max_depth) +
+                                                    " levels (at byte " + std::to_string(i) + ")"});
+                    return errors;
                 }
             } else if ((c == ']' || c == '}') && depth > 0) --depth;
         }
     }
-    // Duplicate keys: the JSON library keeps the last silently; a spec with one is refused.
+    // Duplicate keys: the JSON library keeps the last silently; a text with one is refused.
     struct Frame {
         bool object;
         std::string path;
@@ -832,20 +832,30 @@ SpecParse parse_spec_text(const std::string& text, const SpecLimits& limits) {
             if (static_cast<unsigned char>(c) >= 0x80 || static_cast<unsigned char>(c) < 0x20) c = '?';
         return m;
     };
-    json j;
     try {
-        j = json::parse(text, cb, true, false);
+        parsed_out = json::parse(text, cb, true, false);
     } catch (const json::out_of_range& ex) {  // a number beyond the range of a double
-        out.errors.push_back({"(json)", "number out of range: " + ascii(ex.what())});
-        return out;
+        errors.push_back({"(json)", "number out of range: " + ascii(ex.what())});
+        return errors;
     } catch (const json::exception& ex) {
-        out.errors.push_back({"(json)", "malformed JSON: " + ascii(ex.what())});
+        errors.push_back({"(json)", "malformed JSON: " + ascii(ex.what())});
+        return errors;
+    }
+    return dups;
+}
+
+SpecParse parse_spec_text(const std::string& text, const SpecLimits& limits) {
+    SpecParse out;
+    json j;
+    std::vector<FieldError> errors = parse_json_text(text, limits, j);
+    if (!errors.empty() && errors.front().field == "(json)") {
+        out.errors = std::move(errors);
         return out;
     }
     out = parse_spec(j, limits);
-    if (!dups.empty()) {
+    if (!errors.empty()) {  // duplicate keys, listed first, with the spec's other errors
         out.spec.points.clear();
-        out.errors.insert(out.errors.begin(), dups.begin(), dups.end());
+        out.errors.insert(out.errors.begin(), errors.begin(), errors.end());
     }
     return out;
 }

@@ -91,6 +91,12 @@ struct SpecParse {
 
 SpecParse parse_spec(const nlohmann::json& j, const SpecLimits& limits = {});
 SpecParse parse_spec_text(const std::string& text, const SpecLimits& limits = {});
+// Text to JSON as a spec (and any JSON body of the API) is read: the size (max_bytes) and the
+// nesting (max_depth) checked before parsing, duplicate keys refused (the library would keep
+// the last one silently), the library's messages made ASCII. Errors of the JSON itself have the
+// field "(json)" (then `out` is unset); a duplicate key's names its path (then `out` holds the
+// parsed text, its last value kept).
+std::vector<FieldError> parse_json_text(const std::string& text, const SpecLimits& limits, nlohmann::json& out);
 
 // The seed of the point (L, h, E_cb, s_cb) in a study of base seed `base`, from the IEEE 754
 // bit patterns b(x) of the values:

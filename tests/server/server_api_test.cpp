@@ -322,7 +322,9 @@ TEST_F(ApiTest, PatchRefusesBadBodiesUnknownAndFinishedStudies) {
         return cli->Patch(path, body, type);
     };
     // Not a change at all: 400 malformed_json.
-    for (const char* body : {"", "  \n", "{", "{\"priority\": }", "[1]", "50", "\"priority\"", "null"})
+    // (Nested deeper than a change can be: refused before parsing.)
+    for (const char* body : {"", "  \n", "{", "{\"priority\": }", "[1]", "50", "\"priority\"", "null",
+                             "{\"priority\": [[[[[[[[[50]]]]]]]]]}"})
         expect_error(patch(body), 400, "malformed_json");
     // A change that is wrong: 422 naming every bad field, with the spec's own reason.
     auto fields = [&](const std::string& body) {
@@ -351,6 +353,11 @@ TEST_F(ApiTest, PatchRefusesBadBodiesUnknownAndFinishedStudies) {
     EXPECT_EQ(both.count("name"), 1u);
     EXPECT_EQ(both.count("status"), 1u);
     EXPECT_EQ(fields(R"({"prio": 50})").size(), 2u) << "the unknown key and the missing priority";
+    // A key given twice is refused as a spec refuses it (the JSON library would keep the last).
+    const auto twice = fields(R"({"priority": 1, "priority": 9})");
+    ASSERT_EQ(twice.count("priority"), 1u);
+    EXPECT_EQ(twice.at("priority"), "given twice (the keys of a JSON object must differ)");
+    EXPECT_EQ(body_of(cli->Get(path))["priority"], 1) << "every change above was refused";
     // Other media types and oversized bodies.
     expect_error(patch(R"({"priority": 50})", "text/plain"), 415, "unsupported_media_type");
     expect_error(patch(R"({"priority": 50})", "application/x-www-form-urlencoded"), 415, "unsupported_media_type");
