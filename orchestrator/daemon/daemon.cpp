@@ -456,6 +456,12 @@ void Daemon::start(const RunRow& r) {
     j.resume = file_exists(r.dir + "/checkpoint.bin");
     // A continued run goes on to its new horizon (from its checkpoint: the same trajectory).
     if (!r.continued_from.empty() && r.horizon > 0) j.t_max = r.horizon;
+    // The points sharing a run share its early_stop (it is part of the run key): any one says.
+    for (std::int64_t pid : store_.points_of_run(r.id))
+        if (const auto p = store_.point(pid)) {
+            j.early_stop = spec_of(*p).criterion.early_stop;
+            break;
+        }
     j.timeout_s = opt_.run_timeout_s;
     j.label = "r" + std::to_string(r.id);
     // Recorded as running before it starts: a daemon that dies in between finds a run to

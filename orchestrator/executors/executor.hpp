@@ -20,6 +20,7 @@ struct Job {
     double timeout_s = 0;    // wall-clock limit of this attempt (<= 0: none)
     std::string label;       // for names and logs, e.g. "s3-p12-r40" (study, point, run)
     double t_max = 0;        // > 0: a continuation, resumed to this horizon instead of the scene's t_max
+    bool early_stop = true;  // false: judged, but run to t_max even once decided (protocol.early_stop)
 };
 
 enum class JobEnd {

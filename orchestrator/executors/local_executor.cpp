@@ -48,7 +48,7 @@ LocalExecutor::~LocalExecutor() {
 void LocalExecutor::start(const Job& job) {
     // Everything the child needs is built before fork: after it, only async-signal-safe calls.
     const std::vector<std::string> args =
-        job_command_line(opt_.wetsweep_binary, job_run_input(job.resume, job.t_max, opt_.checkpoint_every_s));
+        job_command_line(opt_.wetsweep_binary, job_run_input(job.resume, job.t_max, opt_.checkpoint_every_s, job.early_stop));
     std::vector<char*> argv;
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);

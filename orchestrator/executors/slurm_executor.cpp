@@ -363,7 +363,7 @@ void SlurmExecutor::start(const Job& job) {
     // only a backstop. An exit status of 137 after the limit is `timeout`'s KILL: a timeout too.
     std::ostringstream cmd;
     std::vector<std::string> argv =
-        job_command_line(opt_.wetsweep, job_run_input(job.resume, job.t_max, opt_.checkpoint_every_s));
+        job_command_line(opt_.wetsweep, job_run_input(job.resume, job.t_max, opt_.checkpoint_every_s, job.early_stop));
     argv.insert(argv.end(), opt_.run_flags.begin(), opt_.run_flags.end());
     for (std::size_t i = 0; i < argv.size(); ++i) cmd << (i ? " " : "") << sh_quote(argv[i]);
     std::string label = job.label;  // goes into a comment: nothing that could end the line

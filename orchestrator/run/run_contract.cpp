@@ -242,7 +242,7 @@ RunInput parse_run_arguments(const std::vector<std::string>& args) {
     return in;
 }
 
-RunInput job_run_input(bool resume, double t_max, double checkpoint_every_s) {
+RunInput job_run_input(bool resume, double t_max, double checkpoint_every_s, bool early_stop) {
     RunInput in;
     in.scene_path = "scene.json";
     in.out_path = "result.json";
@@ -251,6 +251,7 @@ RunInput job_run_input(bool resume, double t_max, double checkpoint_every_s) {
     if (resume) in.resume_path = in.checkpoint_path;
     in.t_max = t_max;
     in.judge = true;
+    in.criterion.early_stop = early_stop;
     return in;
 }
 

@@ -42,9 +42,10 @@ public:
 std::vector<std::string> run_arguments(const RunInput& in);
 RunInput parse_run_arguments(const std::vector<std::string>& args);
 
-// A daemon's job (scene.json, result.json and checkpoint.bin in its directory, judged): the
+// A daemon's job (scene.json, result.json and checkpoint.bin in its directory, judged; with
+// early_stop false judged but never stopped before t_max, as its point's protocol says): the
 // input, and the whole command line with the binary first.
-RunInput job_run_input(bool resume, double t_max, double checkpoint_every_s);
+RunInput job_run_input(bool resume, double t_max, double checkpoint_every_s, bool early_stop);
 std::vector<std::string> job_command_line(const std::string& wetsweep_binary, const RunInput& in);
 
 // The run loop: starts the scene (or resumes it from its checkpoint), checkpoints every

@@ -71,5 +71,24 @@ for h in hz:
     assert h["flowing"] + h["arrested"] + h["undecided"] + h["censored"] == done, h
 assert hz[0]["flowing"] + hz[0]["arrested"] == sum(1 for r in th["runs"] if r["outcome"] in ("flowing", "arrested"))
 PY
+# protocol.early_stop = false reaches the runs: judged, but every one runs to t_max (60), its
+# verdict given at the end (the daemon's jobs once dropped the setting and stopped at the call).
+python3 - "$T/point.json" "$T/late.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+p.update({"early_stop": False, "max_runs": 4})
+json.dump(p, open(sys.argv[2], "w"))
+PY
+"$BIN" threshold "$T/late.json" --out "$T/late_th.json" --jobs 2 2>"$T/late.log" || { fail "threshold without early stop"; tail "$T/late.log"; }
+check "without early stop every run ends at t_max" python3 - "$T/late_th.json" <<'PY'
+import json, sys
+th = json.load(open(sys.argv[1]))
+runs = [(r["F"], r["outcome"], r["t_decided"], r["t_end"]) for r in th["runs"]]
+print(runs)
+assert th["early_stop"] is False and len(runs) == 4
+assert all(r["t_end"] == 60 for r in th["runs"]), runs
+assert any(r["outcome"] != "undecided" and r["t_decided"] < 60 for r in th["runs"]), "no run was called before t_max"
+PY
+
 echo "$fails failed"
 [ "$fails" = 0 ]

@@ -122,6 +122,7 @@ public:
         std::int64_t run_id;
         bool resume;
         double t_max = 0;
+        bool early_stop = true;
     };
     // plan(run_id, attempt): how attempt number `attempt` (1, 2, ...) of a run ends.
     FakeExecutor(int capacity, std::uint64_t order_seed = 0) : capacity_(capacity), rng_(order_seed), shuffle_(order_seed != 0) {}
@@ -136,7 +137,7 @@ public:
         EXPECT_TRUE(fs::exists(job.dir + "/scene.json")) << "run " << job.run_id;
         EXPECT_FALSE(fs::exists(job.dir + "/result.json")) << "a stale result.json is left for run " << job.run_id;
         EXPECT_LT(static_cast<int>(running_.size()), capacity_) << "more jobs than workers";
-        starts.push_back({job.run_id, job.resume, job.t_max});
+        starts.push_back({job.run_id, job.resume, job.t_max, job.early_stop});
         running_.push_back(job);
     }
     // Ends one job per call (the first, or a random one when shuffled), or none when holding.
@@ -368,6 +369,37 @@ TEST(DaemonScheduler, RoundsAreProposedFromTheOutcomesSoFarOnly) {
         EXPECT_NEAR(p.F_ex, truth, 0.15 * truth);
     }
     EXPECT_EQ(store.study(id)->status, "complete");
+}
+
+// protocol.early_stop = false reaches the jobs (their command line says --no-early-stop), and
+// such runs are never shared with a study that stops early (the run key holds the choice).
+TEST(DaemonScheduler, AStudyWithoutEarlyStopHandsItToEveryJob) {
+    json late = json::parse(spec_text("late", 7));
+    late["protocol"]["early_stop"] = false;
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t early_id = submit(store, spec_text("early", 7));
+    const std::int64_t late_id = submit(store, late.dump());
+    FakeExecutor ex(2);
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    std::map<std::int64_t, std::int64_t> study_of_run;
+    for (const std::int64_t id : {early_id, late_id})
+        for (const PointRow& p : store.points(id))
+            for (const RunRow& r : store.point_runs(p.id)) {
+                EXPECT_TRUE(study_of_run.emplace(r.id, id).second) << "run " << r.id << " shared by both studies";
+            }
+    ASSERT_FALSE(ex.starts.empty());
+    int late_jobs = 0;
+    for (const auto& st : ex.starts) {
+        ASSERT_EQ(study_of_run.count(st.run_id), 1u) << "run " << st.run_id;
+        const bool is_late = study_of_run[st.run_id] == late_id;
+        late_jobs += is_late;
+        EXPECT_EQ(st.early_stop, !is_late) << "run " << st.run_id;
+    }
+    EXPECT_GT(late_jobs, 0);
+    EXPECT_LT(late_jobs, static_cast<int>(ex.starts.size()));
 }
 
 TEST(DaemonScheduler, SameRunsWhateverTheWorkersTheOrderOfEndingsAndRestarts) {

@@ -58,15 +58,20 @@ TEST(RunArguments, ParseBackToTheInputThatBuiltThem) {
 }
 
 TEST(RunArguments, AJobsCommandLineCarriesResumeAndContinuation) {
-    const auto argv = job_command_line("/bin/ws", job_run_input(true, 400, 30));
+    const auto argv = job_command_line("/bin/ws", job_run_input(true, 400, 30, true));
     const std::vector<std::string> expect = {"/bin/ws",        "run",   "scene.json",         "--out",
                                              "result.json",    "--judge", "--checkpoint",     "checkpoint.bin",
                                              "--checkpoint-every", "30",  "--resume",         "checkpoint.bin",
                                              "--t-max",        "400"};
     EXPECT_EQ(argv, expect);
-    const auto fresh = job_command_line("/bin/ws", job_run_input(false, 0, 30));
+    const auto fresh = job_command_line("/bin/ws", job_run_input(false, 0, 30, true));
     EXPECT_EQ(std::find(fresh.begin(), fresh.end(), "--resume"), fresh.end());
     EXPECT_EQ(std::find(fresh.begin(), fresh.end(), "--t-max"), fresh.end());
+    EXPECT_EQ(std::find(fresh.begin(), fresh.end(), "--no-early-stop"), fresh.end());
+    // A point with early_stop false: its jobs are judged but run to t_max.
+    const auto late = job_command_line("/bin/ws", job_run_input(false, 0, 30, false));
+    EXPECT_NE(std::find(late.begin(), late.end(), "--judge"), late.end());
+    EXPECT_NE(std::find(late.begin(), late.end(), "--no-early-stop"), late.end());
 }
 
 TEST(RunArguments, BadArgumentsAreNamed) {
@@ -141,7 +146,7 @@ TEST_F(RunContract, AContinuationOfAnotherScenesCheckpointIsRefused) {
 
 TEST_F(RunContract, TheResultOfAJudgedRunIsReadBack) {
     spit("scene.json", R"({"L": 6, "h": 2, "F": 1.2, "t_max": 3, "seed": 4})");
-    RunInput in = job_run_input(false, 0, 30);  // a job's input, in the test's directory
+    RunInput in = job_run_input(false, 0, 30, true);  // a job's input, in the test's directory
     for (std::string* p : {&in.scene_path, &in.out_path, &in.checkpoint_path}) *p = path(*p);
     run_to_result(in);
     const json j = slurp_json("result.json");
