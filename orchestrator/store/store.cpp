@@ -1,9 +1,11 @@
 #include "orchestrator/store/store.hpp"
 
 #include <sqlite3.h>
+#include <spdlog/spdlog.h>
 #include <sys/stat.h>
 
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <cmath>
 #include <limits>
@@ -180,7 +182,8 @@ std::vector<PointRow> read_points(sqlite3_stmt* st) {
 
 }  // namespace
 
-Store::Store(const std::string& path, bool read_only) : path_(path), read_only_(read_only) {
+Store::Store(const std::string& path, bool read_only)
+    : path_(path), runs_dir_(std::filesystem::absolute(path).lexically_normal().string() + ".runs"), read_only_(read_only) {
     struct stat sb {};
     const bool existed = ::stat(path.c_str(), &sb) == 0;
     if (existed && !S_ISREG(sb.st_mode)) throw StoreError("database " + path + " is not a regular file");
@@ -295,6 +298,19 @@ void Store::check_and_migrate() {
             }
             exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
         });
+    }
+    // Run directories stored relative (a store opened through a relative path before they were
+    // made absolute): relative to a working directory nobody recorded, and a job that changes
+    // into one cannot open its logs (the local executor's exit code 126). Each is re-pointed to
+    // its place in this store (a queued run gets a fresh directory there; a finished one's old
+    // directory, if it still exists somewhere, only held its logs and checkpoint).
+    {
+        sqlite3_stmt* fix = prepare("UPDATE runs SET dir = ? || '/r' || id WHERE substr(dir, 1, 1) != '/'");
+        Reset r{fix};
+        Binder{fix}(runs_dir_);
+        if (sqlite3_step(fix) != SQLITE_DONE) throw StoreError("database " + path_ + ": " + sqlite3_errmsg(db_));
+        if (const int n = sqlite3_changes(db_); n > 0)
+            spdlog::info("database {}: {} run directories were stored relative; now under {}", path_, n, runs_dir_);
     }
     // A quick structural check: a damaged file is reported before the daemon works on it.
     sqlite3_stmt* st = nullptr;

@@ -145,8 +145,9 @@ public:
 
     static constexpr int kSchemaVersion = 4;
     const std::string& path() const { return path_; }
-    // Directory under which run directories are made: PATH.runs/ beside the database.
-    std::string runs_dir() const { return path_ + ".runs"; }
+    // Directory under which run directories are made: PATH.runs/ beside the database, as an
+    // absolute path (a job changes into its directory, and a daemon may start elsewhere).
+    const std::string& runs_dir() const { return runs_dir_; }
 
     // ---- studies (any client) ----
     // idempotency_key: stored with the study (unique; a key already stored throws StoreError).
@@ -256,6 +257,7 @@ private:
     std::map<std::int64_t, EstimatorSettings> settings_;  // parsed from point_json, by point id (set_point_json drops one)
 
     std::string path_;
+    std::string runs_dir_;
     bool read_only_ = false;
     sqlite3* db_ = nullptr;
     std::vector<std::pair<const char*, sqlite3_stmt*>> stmts_;

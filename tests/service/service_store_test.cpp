@@ -3,10 +3,12 @@
 // are refused without being touched.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -151,6 +153,37 @@ TEST(Store, IdenticalRunsAreSharedAcrossStudies) {
     EXPECT_EQ(s.study(b)->progress.runs_done, 1);
     EXPECT_DOUBLE_EQ(s.study(b)->progress.cpu_s, 2);
     std::remove(db.c_str());
+}
+
+// A store opened through a relative path makes its run directories absolute (a job changes
+// into its directory, and the daemon may be started from elsewhere later), and a store whose
+// rows hold relative directories (written before) has them re-pointed into it when opened.
+TEST(Store, RunDirectoriesAreAbsoluteEvenThroughARelativePath) {
+    const std::string dir = temp_path("reldir");
+    ASSERT_EQ(::mkdir(dir.c_str(), 0755), 0);
+    char cwd[4096];
+    ASSERT_NE(::getcwd(cwd, sizeof cwd), nullptr);
+    ASSERT_EQ(::chdir(dir.c_str()), 0);
+    std::int64_t run = 0;
+    {
+        Store s("rel.db");
+        EXPECT_EQ(s.runs_dir(), dir + "/rel.db.runs");
+        const std::int64_t a = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+        run = s.add_runs(s.points(a)[0].id, 1, {request(1.5, 11)}, "test").at(0);
+        EXPECT_EQ(s.run(run, false)->dir, dir + "/rel.db.runs/r" + std::to_string(run));
+    }
+    // As an older wetsweep stored it.
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open("rel.db", &db), SQLITE_OK);
+    const std::string sql = "UPDATE runs SET dir = 'rel.db.runs/r" + std::to_string(run) + "'";
+    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+    ASSERT_EQ(::chdir(cwd), 0);  // opened again from elsewhere, through an absolute path
+    {
+        Store s(dir + "/rel.db");
+        EXPECT_EQ(s.run(run, false)->dir, dir + "/rel.db.runs/r" + std::to_string(run));
+    }
+    std::filesystem::remove_all(dir);
 }
 
 TEST(Store, CancelIsIdempotentAndLeavesOtherStudies) {
