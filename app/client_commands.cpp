@@ -332,6 +332,29 @@ int priority_command(int argc, char** argv) {
     });
 }
 
+// wetsweep retry ID: what POST /api/studies/{id}/retry does, from the terminal.
+int retry_command(int argc, char** argv) {
+    return guarded("retry", [&] {
+        const ClientArgs c = parse_client(argc, argv, {"--db"});
+        if (c.positional.size() != 1) throw UsageError(c.positional.empty() ? "no study ID given" : "one study ID at a time");
+        const std::int64_t id = parse_study_id(c.positional[0]);
+        Store store(c.db);
+        const RetryCounts r = store.retry_failed(id);
+        if (!r.found) throw std::runtime_error("no study " + c.positional[0]);
+        if (r.was == "canceled")
+            throw std::runtime_error("study " + c.positional[0] +
+                                     " is canceled, which is final: submit its spec again (its finished runs are reused)");
+        std::printf("%s\n", json{{"id", id},
+                                 {"was", r.was},
+                                 {"status", r.status},
+                                 {"runs_requeued", r.runs_requeued},
+                                 {"points_reopened", r.points_reopened}}
+                                .dump()
+                                .c_str());
+        return 0;
+    });
+}
+
 namespace {
 
 // wetsweep export --archive FILE [ID...]: every study when no id is given.

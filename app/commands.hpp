@@ -12,6 +12,7 @@ int submit_command(int argc, char** argv);
 int status_command(int argc, char** argv);
 int cancel_command(int argc, char** argv);
 int priority_command(int argc, char** argv);
+int retry_command(int argc, char** argv);
 int export_command(int argc, char** argv);
 int import_command(int argc, char** argv);
 int gc_command(int argc, char** argv);

@@ -23,6 +23,7 @@ const Command kCommands[] = {
     {"status", wetsweep::app::status_command},
     {"cancel", wetsweep::app::cancel_command},
     {"priority", wetsweep::app::priority_command},
+    {"retry", wetsweep::app::retry_command},
     {"export", wetsweep::app::export_command},
     {"import", wetsweep::app::import_command},
     {"gc", wetsweep::app::gc_command},

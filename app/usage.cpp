@@ -69,6 +69,12 @@ const CommandText kCommands[] = {
      "  N                        the new priority, an integer from 1 to 100 (as the spec's); the daemon\n"
      "                           uses it from its next pick (PATCH /api/studies/{id} does the same)\n"
      "  --db PATH                the store (default wetsweep.db)\n"},
+    {"retry", "give a study's failed runs and points another go (after what made them fail is mended)",
+     "usage: wetsweep retry ID [--db PATH]\n"
+     "  ID                       a queued, running, complete or failed study (a canceled one stays canceled)\n"
+     "                           its failed runs go back to the queue with their failure count reset, its failed\n"
+     "                           points run again; a running daemon picks them up (POST /api/studies/{id}/retry)\n"
+     "  --db PATH                the store (default wetsweep.db)\n"},
     {"export", "a study's points or runs as CSV on stdout, or studies as an archive file",
      "usage: wetsweep export ID --csv [--points|--runs] [--db PATH]\n"
      "       wetsweep export --archive FILE [ID...] [--db PATH]\n"

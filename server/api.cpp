@@ -176,6 +176,15 @@ void ApiServer::start() {
         if (!with_body ||
             req.get_header_value("Transfer-Encoding").find("chunked") != std::string::npos)
             return httplib::Server::HandlerResponse::Unhandled;
+        if (route_pattern(req.path) == "/api/studies/{id}/retry") {
+            // A route that takes no body: `curl -X POST URL` sends no Content-Length, and there
+            // is nothing to wait for. Answered here, before the library would try to read one.
+            HttpResponse r = dispatch(*ctx, convert(req));
+            ctx->counters.add(req.method, route_pattern(req.path), r.status);
+            apply(r, res);
+            res.set_header("Connection", "close");
+            return httplib::Server::HandlerResponse::Handled;
+        }
         const HttpResponse r = error_response(
             411, "length_required",
             req.method + " needs a body with a Content-Length header (curl: -H " +

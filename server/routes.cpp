@@ -387,6 +387,29 @@ HttpResponse delete_study(Context& ctx, const HttpRequest&, const Params& p) {
     return json_response(202, out);
 }
 
+// Failed runs and points of a study go again (Store::retry_failed): for after an infrastructure
+// failure is mended. Nothing to retry is not an error (the counts say 0): a client may retry
+// blindly. A canceled study stays canceled.
+HttpResponse retry_study(Context& ctx, const HttpRequest& req, const Params& p) {
+    const std::int64_t id = parse_id(p.at("id"), "id", "study");
+    if (req.body.find_first_not_of(" \t\r\n") != std::string::npos)
+        fail(400, "unexpected_body", "a retry takes no body: POST /api/studies/" + std::to_string(id) + "/retry alone");
+    json out;
+    with_write(ctx, [&](Store& w) {
+        w.transaction([&] {
+            const RetryCounts r = w.retry_failed(id);
+            if (!r.found) need_study(w, id);  // the 404
+            if (r.was == "canceled")
+                fail(409, "conflict",
+                     "study " + std::to_string(id) +
+                         " is canceled, which is final: submit its spec again (its finished runs are reused)");
+            out = study_detail(need_study(w, id), ctx.daemon_gauges().workers);
+            out["retried"] = {{"was", r.was}, {"runs_requeued", r.runs_requeued}, {"points_reopened", r.points_reopened}};
+        });
+    });
+    return json_response(200, out);
+}
+
 // Changes a study's priority while it runs: the body {"priority": N}, read as the spec reads
 // its priority. The spec stored with the study keeps the priority it was submitted with.
 HttpResponse patch_study(Context& ctx, const HttpRequest& req, const Params& p) {
@@ -632,6 +655,7 @@ const std::vector<Route>& routes() {
         {"/api/studies/{id}/points", {{"GET", get_points}}},
         {"/api/studies/{id}/points/{pid}", {{"GET", get_point}}},
         {"/api/studies/{id}/points/{pid}/runs", {{"GET", get_point_runs}}},
+        {"/api/studies/{id}/retry", {{"POST", retry_study}}},
         {"/api/studies/{id}/fit", {{"GET", study_fit}}},
         {"/api/studies/{id}/export.csv", {{"GET", export_csv}}},
         {"/api/points/{pid}", {{"GET", get_point}}},

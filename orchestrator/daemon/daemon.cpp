@@ -480,9 +480,10 @@ void Daemon::start(const RunRow& r) {
 bool Daemon::tick() {
     bool changed = false;
     // An archive imported meanwhile (by another connection) may hold studies to go on with or
-    // results that points here wait for: every active point is looked at again.
-    // (It may also have brought a point's frozen width prior: the parsed specs are read again.)
-    if (imports_.seen_new(store_)) {
+    // results that points here wait for, and a retry puts failed points back: every active
+    // point is looked at again. (An import may also have brought a point's frozen width prior:
+    // the parsed specs are read again.)
+    if (outside_.seen_new(store_)) {
         all_dirty_ = true;
         specs_.clear();
     }

@@ -60,7 +60,6 @@
 #include <string>
 
 #include "orchestrator/daemon/retention.hpp"
-#include "orchestrator/store/archive.hpp"
 #include "engine/version.hpp"
 #include "orchestrator/executors/executor.hpp"
 #include "orchestrator/spec/spec.hpp"
@@ -109,7 +108,7 @@ private:
     std::int64_t last_study_id_ = 0;      // the newest study seen: those after it are new
     bool runnable_stale_ = true;          // runs may have become startable since the last look
     std::map<std::int64_t, PointSpec> specs_;  // parsed point_json, by point id
-    ImportWatch imports_;                      // an import makes every point worth a look
+    StoreWatch outside_;                       // an import or a retry makes every point worth a look
 };
 
 // The key that identifies a run: a hash of what determines its result.

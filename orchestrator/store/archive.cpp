@@ -685,21 +685,4 @@ ImportCounts import_archive(Store& store, const std::string& bytes) {
     return im.n;
 }
 
-bool ImportWatch::seen_new(Store& store) {
-    sqlite3* db = store.connection();
-    if (last_event_ < 0) {
-        Stmt s(db, "SELECT IFNULL(max(id), 0) FROM events");
-        last_event_ = s.row() ? s.integer(0) : 0;
-        return false;
-    }
-    Stmt s(db, "SELECT id, kind FROM events WHERE id > ? ORDER BY id");
-    s.bind(1, last_event_);
-    bool any = false;
-    while (s.row()) {
-        last_event_ = s.integer(0);
-        any = any || s.text(1) == "imported";
-    }
-    return any;
-}
-
 }  // namespace wetsweep

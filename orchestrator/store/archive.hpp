@@ -59,14 +59,4 @@ struct ImportCounts {
 // store error leaves the store as it was.
 ImportCounts import_archive(Store& store, const std::string& bytes);
 
-// For the daemon: true when an import has been committed since the last call (the first call
-// only starts watching). Reads the event log after the last event seen: a few rows per pass.
-class ImportWatch {
-public:
-    bool seen_new(Store& store);
-
-private:
-    std::int64_t last_event_ = -1;
-};
-
 }  // namespace wetsweep

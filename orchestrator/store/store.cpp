@@ -408,6 +408,68 @@ std::optional<int> Store::set_study_priority(std::int64_t id, int priority) {
     return old;
 }
 
+RetryCounts Store::retry_failed(std::int64_t study_id) {
+    RetryCounts c;
+    transaction([&] {
+        const auto s = study(study_id);
+        if (!s) return;
+        c.found = true;
+        c.was = c.status = s->status;
+        if (s->status == "canceled") return;
+        const double t = now_s();
+        // A run shared with another study's point goes back too: that point sees it queued
+        // (and the other study can be retried on its own to reopen its point).
+        sqlite3_stmt* rq = prepare(
+            "UPDATE runs SET status='queued', failures=0, stop_reason='', job_id='', finished_at=NULL "
+            "WHERE status='failed' AND id IN (SELECT pr.run_id FROM point_runs pr JOIN points p ON p.id = pr.point_id "
+            "WHERE p.study_id=?)");
+        Reset r1{rq};
+        Binder{rq}(study_id);
+        if (sqlite3_step(rq) != SQLITE_DONE) throw StoreError(std::string("retry runs: ") + sqlite3_errmsg(db_));
+        c.runs_requeued = sqlite3_changes(db_);
+        sqlite3_stmt* pq = prepare(
+            "UPDATE points SET status='running', stop_reason='', message='', updated_at=? WHERE study_id=? AND "
+            "status='failed'");
+        Reset r2{pq};
+        Binder{pq}(t)(study_id);
+        if (sqlite3_step(pq) != SQLITE_DONE) throw StoreError(std::string("retry points: ") + sqlite3_errmsg(db_));
+        c.points_reopened = sqlite3_changes(db_);
+        if (c.runs_requeued == 0 && c.points_reopened == 0) return;
+        if (s->status == "complete" || s->status == "failed") {
+            sqlite3_stmt* st = prepare(
+                "UPDATE studies SET status='running', message='', updated_at=?, finished_at=NULL WHERE id=?");
+            Reset r3{st};
+            Binder{st}(t)(study_id);
+            if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(std::string("retry study: ") + sqlite3_errmsg(db_));
+            c.status = "running";
+        }
+        log("retried",
+            std::to_string(c.runs_requeued) + " failed runs queued again, " + std::to_string(c.points_reopened) +
+                " failed points running again (study was " + c.was + ")",
+            study_id);
+    });
+    return c;
+}
+
+bool StoreWatch::seen_new(Store& store) {
+    if (last_event_ < 0) {
+        sqlite3_stmt* st = store.prepare("SELECT IFNULL(max(id), 0) FROM events");
+        Reset r{st};
+        last_event_ = sqlite3_step(st) == SQLITE_ROW ? col_int(st, 0) : 0;
+        return false;
+    }
+    sqlite3_stmt* st = store.prepare("SELECT id, kind FROM events WHERE id > ? ORDER BY id");
+    Reset r{st};
+    Binder{st}(last_event_);
+    bool any = false;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        last_event_ = col_int(st, 0);
+        const std::string kind = col_text(st, 1);
+        any = any || kind == "imported" || kind == "retried";
+    }
+    return any;
+}
+
 // ---------------------------------------------------------------------------------------
 // Reads
 

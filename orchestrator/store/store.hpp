@@ -127,11 +127,32 @@ struct PointUpdate {
     int disagreeing = 0;
 };
 
+// What Store::retry_failed did.
+struct RetryCounts {
+    bool found = false;
+    std::string was, status;  // the study's status before and after
+    int runs_requeued = 0, points_reopened = 0;
+};
+
 // A run the daemon wants for a point.
 struct RunRequest {
     std::string run_key, scene_json;
     double F = 0;
     std::uint64_t seed = 0;
+};
+
+class Store;
+
+// For the daemon: true when another connection has committed a change that makes every active
+// point worth a look: an import (studies and results) or a retry (failed runs queued again).
+// Reads the event log after the last event seen, a few rows a pass; the first call only starts
+// watching.
+class StoreWatch {
+public:
+    bool seen_new(Store& store);
+
+private:
+    std::int64_t last_event_ = -1;
 };
 
 class Store {
@@ -160,6 +181,13 @@ public:
     // Sets a study's priority (the scheduler reads it at its next pick) and logs a "priority"
     // event when it changes; one transaction. The old priority, or nullopt if no such study.
     std::optional<int> set_study_priority(std::int64_t id, int priority);
+    // Gives a study's failures another go, after whatever made them fail (a full disk, a node
+    // lost, a bug since fixed) is mended: every failed run of its points goes back to the queue
+    // with its failure count reset (its attempts, CPU and directory kept; the old error stays in
+    // the event log), every failed point runs again, and a complete or failed study with such a
+    // point is running again. A canceled study is left as it is (status says so). One
+    // transaction; one "retried" event, which a running daemon notices (StoreWatch).
+    RetryCounts retry_failed(std::int64_t study_id);
 
     // ---- reads ----
     std::vector<StudyRow> studies();
@@ -246,6 +274,7 @@ public:
     }
 
 private:
+    friend class StoreWatch;  // reads the event log through the cached statements
     void exec(const char* sql);
     sqlite3_stmt* prepare(const char* sql);  // cached by the text's address
     void begin();

@@ -92,6 +92,23 @@ set +e; "$bin" priority 2 5 --db s.db 2> err.txt; rc=$?; set -e
 check "priority of a canceled study refused" test "$rc" = 1
 check "priority refusal says canceled" grep -q "study 2 is canceled" err.txt
 check "refused priorities change nothing" test "$(sqlite3 s.db 'SELECT group_concat(priority) FROM studies ORDER BY id')" = "40,1,1"
+# retry: a study whose point failed (set up in SQL, as a lost node would leave it) runs again;
+# a canceled study is refused, and an unknown one.
+sqlite3 s.db "UPDATE points SET status = 'failed', stop_reason = 'run_failed', message = 'run 9 failed' WHERE study_id = 3;
+              UPDATE studies SET status = 'failed', finished_at = 1 WHERE id = 3"
+"$bin" retry 3 --db s.db > retry.txt
+check "retry answers what it did" python3 -c "
+import json; d = json.load(open('retry.txt'))
+assert d == {'id': 3, 'was': 'failed', 'status': 'running', 'runs_requeued': 0, 'points_reopened': 1}, d"
+check "retry reopened the point" test "$(sqlite3 s.db "SELECT status || ',' || message FROM points WHERE study_id = 3")" = "running,"
+check "retry logged" test "$(sqlite3 s.db "SELECT count(*) FROM events WHERE kind = 'retried' AND study_id = 3")" = 1
+set +e; "$bin" retry 2 --db s.db 2> err.txt; rc=$?; set -e
+check "retry of a canceled study refused" test "$rc" = 1
+check "retry refusal says canceled" grep -q "study 2 is canceled" err.txt
+set +e; "$bin" retry 99 --db s.db 2> err.txt; rc=$?; set -e
+check "retry of an unknown study refused" test "$rc" = 1
+check "retry names the unknown study" grep -q "no study 99" err.txt
+check "refused retries log nothing" test "$(sqlite3 s.db "SELECT count(*) FROM events WHERE kind = 'retried'")" = 1
 timeout 10 "$bin" status 2 --watch --db s.db > watch2.txt
 check "watch of a finished study ends by itself" test "$(wc -l < watch2.txt)" = 1
 set +e; "$bin" status --watch --interval 0 --db s.db 2> err.txt; rc=$?; set -e

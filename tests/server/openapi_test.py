@@ -393,6 +393,17 @@ try:
     expect("the tiny study's status", status, "complete")
     expect("DELETE a complete study", request("DELETE", f"/api/studies/{a}", "/api/studies/{id}")[0], 409)
     expect("PATCH a complete study", request("PATCH", f"/api/studies/{a}", "/api/studies/{id}", '{"priority": 5}', J)[0], 409)
+    st, _, body = request("POST", f"/api/studies/{a}/retry", "/api/studies/{id}/retry")
+    expect("POST retry of a complete study", st, 200)
+    expect("what the retry did", json.loads(body)["retried"], {"was": "complete", "runs_requeued": 0, "points_reopened": 0})
+    expect("POST retry as curl -X POST sends it (no Content-Length)",
+           raw(f"POST /api/studies/{a}/retry HTTP/1.1\r\nHost: localhost\r\nAuthorization: Bearer {TOKEN}\r\n"
+               "Connection: close\r\n\r\n", "POST", "/api/studies/{id}/retry"), 200)
+    expect("POST retry of a canceled study", request("POST", f"/api/studies/{b}/retry", "/api/studies/{id}/retry")[0], 409)
+    expect("POST retry of an unknown study", request("POST", "/api/studies/999999/retry", "/api/studies/{id}/retry")[0], 404)
+    expect("POST retry with a body", request("POST", f"/api/studies/{a}/retry", "/api/studies/{id}/retry", "{}", J)[0], 400)
+    expect("POST retry without a token",
+           request("POST", f"/api/studies/{a}/retry", "/api/studies/{id}/retry", token=False)[0], 401)
 
     expect("GET studies", request("GET", "/api/studies", "/api/studies")[0], 200)
     # Paginated: one study per page, walked by the next cursor, gives the whole list in order.

@@ -392,6 +392,51 @@ TEST_F(ApiTest, PatchRefusesBadBodiesUnknownAndFinishedStudies) {
     for (const auto& e : s.events(0, 100)) EXPECT_NE(e.kind, "priority") << e.message;
 }
 
+// POST /api/studies/{id}/retry: a failed study runs again (200, the counts under "retried", the
+// study's detail view); nothing to retry is 200 with zeros; a canceled study is 409, an unknown
+// one 404, a body 400; none of the refusals changes anything.
+TEST_F(ApiTest, RetryPutsAFailedStudyBackAndRefusesACanceledOne) {
+    start();
+    const std::int64_t failed = submit(), quiet = submit(), canceled = submit();
+    {
+        Store s(db);
+        ASSERT_EQ(finish_every_point(s, failed, "failed"), "failed");
+    }
+    const std::string path = "/api/studies/" + std::to_string(failed) + "/retry";
+    EXPECT_EQ(body_of(cli->Get("/api/studies/" + std::to_string(failed)))["status"], "failed");  // cached now
+    auto r = cli->Post(path, "", "application/json");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+    const json got = json::parse(r->body);
+    EXPECT_EQ(got["id"], failed);
+    EXPECT_EQ(got["status"], "running");
+    EXPECT_EQ(got["retried"], (json{{"was", "failed"}, {"runs_requeued", 0}, {"points_reopened", 2}}));
+    EXPECT_EQ(body_of(cli->Get("/api/studies/" + std::to_string(failed)))["status"], "running")
+        << "the polled answer is refreshed";
+    for (const json& p : body_of(cli->Get("/api/studies/" + std::to_string(failed) + "/points"))["points"])
+        EXPECT_EQ(p["status"], "running");
+
+    auto nothing = cli->Post("/api/studies/" + std::to_string(quiet) + "/retry", "", "application/json");
+    ASSERT_TRUE(nothing);
+    EXPECT_EQ(nothing->status, 200) << nothing->body;
+    EXPECT_EQ(json::parse(nothing->body)["retried"], (json{{"was", "queued"}, {"runs_requeued", 0}, {"points_reopened", 0}}));
+
+    ASSERT_EQ(cli->Delete("/api/studies/" + std::to_string(canceled))->status, 202);
+    json e = expect_error(cli->Post("/api/studies/" + std::to_string(canceled) + "/retry", "", "application/json"), 409,
+                          "conflict");
+    EXPECT_NE(e["message"].get<std::string>().find("canceled"), std::string::npos) << e["message"];
+    json nf = expect_error(cli->Post("/api/studies/999999/retry", "", "application/json"), 404, "not_found");
+    EXPECT_EQ(nf.value("field", ""), "id");
+    expect_error(cli->Post("/api/studies/abc/retry", "", "application/json"), 400, "bad_parameter");
+    expect_error(cli->Post(path, R"({"runs": "all"})", "application/json"), 400, "unexpected_body");
+    expect_error(cli->Get(path), 405, "method_not_allowed");
+    Store s(db, true);
+    EXPECT_EQ(s.study(canceled)->status, "canceled");
+    int retried = 0;
+    for (const auto& ev : s.events(0, 1000)) retried += ev.kind == "retried";
+    EXPECT_EQ(retried, 1) << "only the real retry is logged";
+}
+
 // The ids of a list answer, in the answer's order.
 std::vector<std::int64_t> ids_of(const json& list) {
     std::vector<std::int64_t> out;

@@ -503,6 +503,59 @@ TEST(DaemonScheduler, RunsEndingBadlyAreRetriedUpToTheLimitThenFailTheirPoint) {
     EXPECT_EQ(store.study(id)->progress.points_failed, 1);
 }
 
+// A study one of whose points failed (its runs timed out three times: a node lost, say) is
+// retried once the cause is mended, through another connection as `wetsweep retry` or the API
+// would: the daemon, still running, notices it and the point goes on from its stored runs to
+// the same runs and F_ex as a daemon that never saw a failure.
+TEST(DaemonScheduler, ARetriedStudyGoesOnAsIfItsFailuresHadNotHappened) {
+    const std::string text = spec_text("retried", 7);
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t id = submit(store, text);
+    const auto points = store.points(id);
+    FakeExecutor ex(1);
+    bool mended = false;
+    auto of_second_point = [&](std::int64_t rid) {
+        for (const RunRow& r : store.point_runs(points[1].id))
+            if (r.id == rid) return true;
+        return false;
+    };
+    ex.plan = [&](std::int64_t rid, int) {
+        return !mended && of_second_point(rid) ? Attempt::TimedOut : Attempt::Succeeds;
+    };
+    DaemonOptions opt;
+    opt.max_failures = 3;
+    Daemon d(store, ex, opt);
+    d.recover();
+    drive(d, ex, store);
+    ASSERT_EQ(store.point(points[1].id)->status, "failed");
+    ASSERT_EQ(store.study(id)->status, "complete");
+    std::int64_t failed_run = 0;
+    for (const RunRow& r : store.point_runs(points[1].id))
+        if (r.status == "failed") failed_run = r.id;
+    ASSERT_NE(failed_run, 0);
+
+    mended = true;
+    {
+        Store other(db.path);  // as the terminal client or the API would
+        const RetryCounts c = other.retry_failed(id);
+        EXPECT_EQ(c.was, "complete");
+        EXPECT_EQ(c.status, "running");
+        EXPECT_EQ(c.points_reopened, 1);
+        EXPECT_GE(c.runs_requeued, 1);
+    }
+    drive(d, ex, store);
+    const auto clean = reference(text);
+    EXPECT_TRUE(record(store, id) == clean) << describe(record(store, id)) << "want:\n" << describe(clean);
+    EXPECT_EQ(store.study(id)->status, "complete");
+    EXPECT_EQ(store.study(id)->progress.points_failed, 0);
+    const auto row = store.run(failed_run);
+    EXPECT_EQ(row->status, "done");
+    EXPECT_EQ(row->attempts, 4) << "three that failed, one after the retry";
+    EXPECT_EQ(row->failures, 0);
+}
+
+// ---- recovery ----
 // ---- recovery ----
 
 // A daemon with three jobs in flight is killed. Of them, run a finished while no daemon was

@@ -202,6 +202,84 @@ TEST(Store, CancelIsIdempotentAndLeavesOtherStudies) {
     std::remove(db.c_str());
 }
 
+// retry_failed: the failed runs of the study's points are queued again with their failure count
+// reset (attempts and CPU kept), its failed points run again, a finished study is running
+// again; a second retry finds nothing; another study's point sharing a run keeps its status;
+// a canceled study is left alone.
+TEST(Store, RetryQueuesFailedRunsAgainAndReopensFailedPoints) {
+    const std::string db = temp_path("retry.db");
+    Store s(db);
+    const std::int64_t a = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const std::int64_t b = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const auto pa = s.points(a), pb = s.points(b);
+    // Point a0 has a done run and a failed one; a1 a failed run that b0 shares.
+    const auto ra = s.add_runs(pa[0].id, 1, {request(1.0, 1), request(1.1, 2)}, "test");
+    const auto shared = s.add_runs(pa[1].id, 1, {request(1.2, 3)}, "test");
+    EXPECT_EQ(s.add_runs(pb[0].id, 1, {request(1.2, 3)}, "test"), shared) << "the identical run is shared";
+    RunResult done;
+    done.outcome = "flowing";
+    done.stop_reason = "decided";
+    ASSERT_TRUE(s.mark_run_started(ra[0], "j", "h"));
+    s.mark_run_done(ra[0], done);
+    for (const std::int64_t r : {ra[1], shared[0]}) {
+        for (int k = 0; k < 3; ++k) {
+            ASSERT_TRUE(s.mark_run_started(r, "j", "h"));
+            if (k < 2) s.mark_run_requeued(r, 1.5, "timeout; retrying", true);
+        }
+        s.mark_run_failed(r, 1.5, "timeout");
+    }
+    PointUpdate u;
+    u.F_ex = u.lo = u.hi = u.w = u.w_rel = std::numeric_limits<double>::quiet_NaN();
+    u.status = "failed";
+    u.stop_reason = "run_failed";
+    u.message = "run failed: timeout";
+    for (const auto& p : {pa[0], pa[1], pb[0]}) s.update_point(p.id, u);
+    EXPECT_EQ(s.refresh_study(a), "failed");
+    const std::int64_t last_event = s.events(0, 100000).back().id;
+
+    const RetryCounts c = s.retry_failed(a);
+    EXPECT_TRUE(c.found);
+    EXPECT_EQ(c.was, "failed");
+    EXPECT_EQ(c.status, "running");
+    EXPECT_EQ(c.runs_requeued, 2);
+    EXPECT_EQ(c.points_reopened, 2);
+    EXPECT_EQ(s.study(a)->status, "running");
+    EXPECT_EQ(s.study(a)->finished_at, 0);
+    for (const auto& p : s.points(a)) {
+        EXPECT_EQ(p.status, "running");
+        EXPECT_EQ(p.stop_reason, "");
+        EXPECT_EQ(p.message, "");
+    }
+    for (const std::int64_t r : {ra[1], shared[0]}) {
+        const auto row = s.run(r);
+        EXPECT_EQ(row->status, "queued");
+        EXPECT_EQ(row->failures, 0) << "a retried run gets the full number of attempts again";
+        EXPECT_EQ(row->attempts, 3) << "its history is kept";
+        EXPECT_DOUBLE_EQ(row->cpu_s, 4.5) << "so is the CPU it has cost";
+        EXPECT_EQ(row->stop_reason, "");
+    }
+    EXPECT_EQ(s.run(ra[0])->status, "done") << "a done run is left as it is";
+    EXPECT_EQ(s.point(pb[0].id)->status, "failed") << "the other study's point is that study's to retry";
+    const auto events = s.events(last_event, 100);
+    ASSERT_EQ(events.size(), 1u);
+    EXPECT_EQ(events[0].kind, "retried");
+    EXPECT_EQ(events[0].study_id, a);
+
+    const RetryCounts again = s.retry_failed(a);
+    EXPECT_EQ(again.runs_requeued + again.points_reopened, 0);
+    EXPECT_EQ(again.status, "running");
+    EXPECT_EQ(s.events(last_event, 100).size(), 1u) << "nothing to retry logs nothing";
+
+    EXPECT_FALSE(s.retry_failed(999).found);
+    s.cancel_study(b, "test");
+    const RetryCounts canceled = s.retry_failed(b);
+    EXPECT_EQ(canceled.was, "canceled");
+    EXPECT_EQ(canceled.runs_requeued + canceled.points_reopened, 0);
+    EXPECT_EQ(s.study(b)->status, "canceled");
+    EXPECT_EQ(s.point(pb[0].id)->status, "failed");
+    std::remove(db.c_str());
+}
+
 TEST(Store, FairShareFollowsPriority) {
     const std::string db = temp_path("d.db");
     Store s(db);
