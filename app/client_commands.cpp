@@ -316,18 +316,12 @@ int priority_command(int argc, char** argv) {
         if (!read_priority(value.is_discarded() ? json(text) : value, priority, errors))
             throw std::invalid_argument("priority " + errors.at(0).reason);
         Store store(c.db);
-        std::string status;
-        int was = 0;
-        store.transaction([&] {  // the check and the change see the same state
-            const auto s = store.study(id);
-            if (!s) throw std::runtime_error("no study " + c.positional[0]);
-            if (is_terminal(s->status))
-                throw std::runtime_error("study " + c.positional[0] + " is " + s->status +
-                                         ": it has no run left to schedule, so its priority cannot change");
-            was = *store.set_study_priority(id, priority);
-            status = s->status;
-        });
-        std::printf("%s\n", json{{"id", id}, {"status", status}, {"priority", priority}, {"was", was}}.dump().c_str());
+        const PriorityChange r = store.set_study_priority(id, priority);
+        if (!r.found) throw std::runtime_error("no study " + c.positional[0]);
+        if (r.refused)
+            throw std::runtime_error("study " + c.positional[0] + " is " + r.status +
+                                     ": it has no run left to schedule, so its priority cannot change");
+        std::printf("%s\n", json{{"id", id}, {"status", r.status}, {"priority", priority}, {"was", r.was}}.dump().c_str());
         return 0;
     });
 }

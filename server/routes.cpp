@@ -445,14 +445,13 @@ HttpResponse patch_study(Context& ctx, const HttpRequest& req, const Params& p) 
 
     json out;
     with_write(ctx, [&](Store& w) {
-        // One write transaction: the check and the change see the same state.
-        w.transaction([&] {
-            const StudyRow st = need_study(w, id);
-            if (is_terminal(st.status))
+        w.transaction([&] {  // the answer shows the state the change left
+            const PriorityChange r = w.set_study_priority(id, priority);
+            if (!r.found) need_study(w, id);  // the 404
+            if (r.refused)
                 fail(409, "conflict",
-                     "study " + std::to_string(id) + " is " + st.status +
+                     "study " + std::to_string(id) + " is " + r.status +
                          ": it has no run left to schedule, so its priority cannot change");
-            w.set_study_priority(id, priority);
             out = study_detail(need_study(w, id), ctx.daemon_gauges().workers);
         });
     });

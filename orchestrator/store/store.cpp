@@ -392,20 +392,23 @@ bool Store::cancel_study(std::int64_t id, const std::string& why) {
     return found;
 }
 
-std::optional<int> Store::set_study_priority(std::int64_t id, int priority) {
-    std::optional<int> old;
-    transaction([&] {
+PriorityChange Store::set_study_priority(std::int64_t id, int priority) {
+    PriorityChange c;
+    transaction([&] {  // the check and the change see the same state
         auto s = study(id);
         if (!s) return;
-        old = s->priority;
-        if (s->priority == priority) return;
+        c.found = true;
+        c.status = s->status;
+        c.was = s->priority;
+        c.refused = is_terminal(s->status);
+        if (c.refused || s->priority == priority) return;
         sqlite3_stmt* st = prepare("UPDATE studies SET priority=?, updated_at=? WHERE id=?");
         Reset r{st};
         Binder{st}(priority)(now_s())(id);
         if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(std::string("set priority: ") + sqlite3_errmsg(db_));
         log("priority", "priority " + std::to_string(s->priority) + " -> " + std::to_string(priority), id);
     });
-    return old;
+    return c;
 }
 
 RetryCounts Store::retry_failed(std::int64_t study_id) {

@@ -127,6 +127,14 @@ struct PointUpdate {
     int disagreeing = 0;
 };
 
+// What Store::set_study_priority did.
+struct PriorityChange {
+    bool found = false;
+    bool refused = false;  // the study is finished
+    std::string status;    // the study's status
+    int was = 0;           // its priority before
+};
+
 // What Store::retry_failed did.
 struct RetryCounts {
     bool found = false;
@@ -178,9 +186,10 @@ public:
     std::optional<std::int64_t> study_of_key(const std::string& idempotency_key);
     // Marks a study and its unfinished points canceled; true if it exists. Idempotent.
     bool cancel_study(std::int64_t id, const std::string& why);
-    // Sets a study's priority (the scheduler reads it at its next pick) and logs a "priority"
-    // event when it changes; one transaction. The old priority, or nullopt if no such study.
-    std::optional<int> set_study_priority(std::int64_t id, int priority);
+    // Sets a queued or running study's priority (the scheduler reads it at its next pick) and
+    // logs a "priority" event when it changes; one transaction. A finished study (complete,
+    // failed, canceled) has nothing left to schedule: refused, unchanged.
+    PriorityChange set_study_priority(std::int64_t id, int priority);
     // Gives a study's failures another go, after whatever made them fail (a full disk, a node
     // lost, a bug since fixed) is mended: every failed run of its points goes back to the queue
     // with its failure count reset (its attempts, CPU and directory kept; the old error stays in

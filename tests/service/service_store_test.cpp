@@ -337,9 +337,12 @@ TEST(Store, RaisedPriorityIsSeenAtTheNextPick) {
     const auto events_before = daemon.events(0, 1000).size();
     {
         Store api(db);
-        EXPECT_EQ(api.set_study_priority(b, 2), std::optional<int>(1));
-        EXPECT_EQ(api.set_study_priority(b, 2), std::optional<int>(2)) << "unchanged: no second event";
-        EXPECT_EQ(api.set_study_priority(999, 5), std::nullopt);
+        const PriorityChange c = api.set_study_priority(b, 2);
+        EXPECT_TRUE(c.found && !c.refused);
+        EXPECT_EQ(c.was, 1);
+        EXPECT_EQ(c.status, "running") << "its runs were added";
+        EXPECT_EQ(api.set_study_priority(b, 2).was, 2) << "unchanged: no second event";
+        EXPECT_FALSE(api.set_study_priority(999, 5).found);
     }
     EXPECT_EQ(daemon.study(b)->priority, 2);
     EXPECT_EQ(daemon.study(a)->priority, 1);
@@ -351,6 +354,13 @@ TEST(Store, RaisedPriorityIsSeenAtTheNextPick) {
     EXPECT_EQ(ev.back().kind, "priority");
     EXPECT_EQ(ev.back().message, "priority 1 -> 2");
     EXPECT_EQ(ev.back().study_id, b);
+    // A finished study has nothing left to schedule: the store itself refuses the change.
+    daemon.cancel_study(a, "test");
+    const PriorityChange refused = daemon.set_study_priority(a, 9);
+    EXPECT_TRUE(refused.found && refused.refused);
+    EXPECT_EQ(refused.status, "canceled");
+    EXPECT_EQ(daemon.study(a)->priority, 1);
+    EXPECT_EQ(daemon.events(0, 1000).back().kind, "canceled") << "a refused change logs nothing";
     std::remove(db.c_str());
 }
 
