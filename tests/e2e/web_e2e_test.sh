@@ -7,7 +7,7 @@
 # collapse has a prediction at every point), waits until it is complete, then runs tests/web/e2e.mjs
 # in headless Chromium (Debian's /usr/bin/chromium via playwright-core). Screenshots go to
 # BUILD_DIR/web-artifacts/ (list, study, sections, collapse, runs, submit-error .png); the
-# daemon's log too.
+# daemon's log too. A second study, failed in SQL, is retried with the page's button.
 set -euo pipefail
 
 SRC=$(cd "${1:?usage: web_e2e_test.sh SOURCE_DIR BUILD_DIR}" && pwd)
@@ -21,7 +21,7 @@ STUDY_TIMEOUT=${WEB_E2E_STUDY_TIMEOUT:-240}  # the study takes about 90 s on 2 i
 say() { echo "web_e2e: $*"; }
 fail() { echo "web_e2e: FAIL: $*" >&2; exit 1; }
 
-for tool in node npm curl jq python3; do
+for tool in node npm curl jq python3 sqlite3; do
   command -v "$tool" >/dev/null 2>&1 || fail "$tool is not installed (bash scripts/setup.sh installs it)"
 done
 [ -x "$CHROMIUM" ] || fail "no Chromium at $CHROMIUM (bash scripts/setup.sh installs Debian's chromium)"
@@ -107,10 +107,25 @@ jq '.priority = 0 | .name = "bad spec of the web e2e test"' "$SPEC" >"$TMP/bad.j
 # And one it accepts, whose runs are new (another seed), for the page to cancel.
 jq '.name = "web e2e to be canceled" | .protocol.seed = ((.protocol.seed // 1) + 1000)' "$SPEC" >"$TMP/good.json"
 
+# A failed study for the page's retry button: one of the study's points again (its runs are
+# shared, so it completes at once), then failed in SQL as a lost node would leave it.
+jq '.name = "web e2e retried" | .grid.h = 2 | .grid.E_cb = 0.375' "$SPEC" >"$TMP/retried.json"
+code=$(curl -s -o "$TMP/retried_submit.json" -w '%{http_code}' -X POST "$B/api/studies" \
+  -H 'Content-Type: application/json' --data-binary @"$TMP/retried.json")
+[ "$code" = 201 ] || { cat "$TMP/retried_submit.json" >&2; fail "POST /api/studies (the study to retry) answered $code"; }
+RID=$(jq -r '.id' "$TMP/retried_submit.json")
+for _ in $(seq 1 120); do
+  [ "$(curl -sf "$B/api/studies/$RID" | jq -r '.status')" = complete ] && break
+  sleep 0.5
+done
+[ "$(curl -sf "$B/api/studies/$RID" | jq -r '.status')" = complete ] || fail "study $RID (shared runs) did not complete"
+sqlite3 "$TMP/db.sqlite" "UPDATE points SET status = 'failed', stop_reason = 'run_failed', message = 'failed by the test'
+  WHERE study_id = $RID; UPDATE studies SET status = 'failed', message = '1 of 1 points failed' WHERE id = $RID"
+
 # ---- the browser ----
 set +e
 node "$SRC/tests/web/e2e.mjs" --base "$B" --study "$ID" --artifacts "$ART" \
-  --bad-spec "$TMP/bad.json" --good-spec "$TMP/good.json" --web-src "$WEB" --chromium "$CHROMIUM"
+  --bad-spec "$TMP/bad.json" --good-spec "$TMP/good.json" --retry-study "$RID" --web-src "$WEB" --chromium "$CHROMIUM"
 rc=$?
 set -e
 [ "$rc" = 0 ] || fail "the browser test failed (screenshots and the daemon log in $ART)"

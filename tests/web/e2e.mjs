@@ -7,7 +7,8 @@
 // plot (uPlot canvases of non-zero size whose plot area has ink in the data's colours, the
 // E_y axis on a log scale); it polls with GETs only; a bad spec in the form shows the API's
 // field errors inline, and a spec that is not JSON shows where; a good spec (--good-spec) is
-// accepted and its study canceled with the page's button; the survival plot of the chosen
+// accepted and its study canceled with the page's button; a failed study (--retry-study) is
+// retried with the page's button and completes; the survival plot of the chosen
 // point; the list a page at a time, newest first (#/?page=1, load older); no page error. Screenshots go
 // to DIR (list, study, survival, sections, collapse, runs, runs-new-series, submit-error, list-pages). Prints one line per check and
 // 'N passed, M failed'; exits non-zero on a failure.
@@ -28,6 +29,7 @@ const STUDY = opt('--study', '7');
 const ART = path.resolve(opt('--artifacts', 'build/web-artifacts'));
 const BAD_SPEC = opt('--bad-spec', '');
 const GOOD_SPEC = opt('--good-spec', '');
+const RETRY_STUDY = opt('--retry-study', '');
 const WEB = path.resolve(opt('--web-src', path.join(here, '../../web')));
 const CHROMIUM = opt('--chromium', process.env.CHROMIUM || '/usr/bin/chromium');
 
@@ -305,6 +307,29 @@ try {
         check('cancel sends DELETE and the study is canceled', resp && resp.status() === 202 && api.status === 'canceled',
           `DELETE answered ${resp ? resp.status() : 'nothing'}, study ${newId} is ${api.status}`);
       }
+    }
+  }
+
+  // A failed study offers a retry button; it sends POST .../retry, and the study runs again
+  // (here it completes at once: its runs are all done, only its point had been failed).
+  if (RETRY_STUDY) {
+    await page.goto(`${BASE}/#/study/${RETRY_STUDY}`);
+    await page.locator('#retry').waitFor({ state: 'visible', timeout: 10000 }).catch(() => {});
+    const canRetry = await page.locator('#retry').isVisible();
+    check('a failed study offers a retry button and no cancel button', canRetry && !(await page.locator('#cancel').isVisible()));
+    if (canRetry) {
+      const post = page.waitForResponse((r) => r.request().method() === 'POST' && /\/retry$/.test(r.url()), { timeout: 10000 }).catch(() => null);
+      await page.locator('#retry').click();
+      const resp = await post;
+      const body = resp ? await resp.json().catch(() => ({})) : {};
+      check('retry sends POST /api/studies/{id}/retry and says what it did',
+        resp && resp.status() === 200 && body?.retried?.points_reopened === 1,
+        `POST answered ${resp ? resp.status() : 'nothing'}: ${JSON.stringify(body?.retried ?? null)}`);
+      await page.waitForFunction(() => /complete/.test(document.querySelector('h1')?.innerText || ''), null, { timeout: 20000 }).catch(() => {});
+      const api = await (await fetch(`${BASE}/api/studies/${RETRY_STUDY}`)).json().catch(() => ({}));
+      const hidden = !(await page.locator('#retry').isVisible());
+      check('the retried study completes and the button goes', api.status === 'complete' && hidden,
+        `study ${RETRY_STUDY} is ${api.status}, button ${hidden ? 'hidden' : 'shown'}`);
     }
   }
 

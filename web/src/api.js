@@ -51,6 +51,7 @@ export const api = {
   run: (rid, series = false) => request('GET', `/runs/${encodeURIComponent(rid)}${series ? '?series=1' : ''}`),
   submit: (specText) => request('POST', '/studies', specText),
   cancel: (id) => request('DELETE', `/studies/${encodeURIComponent(id)}`),
+  retry: (id) => request('POST', `/studies/${encodeURIComponent(id)}/retry`),
 };
 
 // Workers of the daemon's executor, from /metrics (for a wall-clock estimate); 0: unknown.

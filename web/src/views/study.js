@@ -27,7 +27,7 @@ export function studyView(root, id, query) {
   };
   workers().then((n) => (state.workers = n));
 
-  const header = studyHeader(id, onCancel);
+  const header = studyHeader(id, onCancel, onRetry);
   const fit = studyFit();
   const points = pointsTable(choosePoint);
   const runs = runsPanel(toggleRun);
@@ -43,6 +43,20 @@ export function studyView(root, id, query) {
       header.showMessage(`Cancel failed: ${err.message}`);
     } finally {
       header.cancelBtn.disabled = false;
+    }
+  }
+
+  async function onRetry() {
+    header.retryBtn.disabled = true;
+    try {
+      const r = await api.retry(id);
+      const n = r?.retried || {};
+      await refresh();
+      header.showMessage(`Retried: ${n.runs_requeued ?? 0} failed run(s) queued again, ${n.points_reopened ?? 0} failed point(s) running again.`);
+    } catch (err) {
+      header.showMessage(`Retry failed: ${err.message}`);
+    } finally {
+      header.retryBtn.disabled = false;
     }
   }
 

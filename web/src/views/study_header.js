@@ -1,12 +1,14 @@
-// The head of a study's page: its name and status, the cancel button, its message, and the
-// progress figures.
+// The head of a study's page: its name and status, the cancel button, the retry button (a
+// study with failed points or runs that is not canceled), its message, and the progress figures.
 import { h, fill, duration, when, statusBadge, progressBar, FINAL_STUDY } from '../util.js';
 import { progressOf, time } from '../model.js';
 import { remainingText } from './list.js';
 
-export function studyHeader(id, onCancel) {
+export function studyHeader(id, onCancel, onRetry) {
   const title = h('h1', null, `Study #${id}`);
   const cancelBtn = h('button', { class: 'button danger', id: 'cancel', hidden: true, onclick: onCancel }, 'Cancel study');
+  const retryBtn = h('button', { class: 'button', id: 'retry', hidden: true, onclick: onRetry,
+    title: 'Failed runs go back to the queue and failed points run again (POST /api/studies/{id}/retry)' }, 'Retry failed');
   const message = h('div', { class: 'error-box', hidden: true });
   const stats = h('div', { class: 'stats' });
 
@@ -19,6 +21,7 @@ export function studyHeader(id, onCancel) {
     const p = progressOf(s);
     fill(title, `Study #${s.id ?? id}: ${s.name || '(unnamed)'} `, statusBadge(s.status));
     cancelBtn.hidden = FINAL_STUDY.has(s.status);
+    retryBtn.hidden = s.status === 'canceled' || !(p.points_failed > 0 || p.runs_failed > 0);
     showMessage(s.message && s.status !== 'complete' ? s.message : '');
     const stat = (k, v, t) => h('div', { class: 'stat', title: t || '' }, h('div', { class: 'k' }, k), h('div', { class: 'v' }, v));
     fill(stats,
@@ -34,8 +37,9 @@ export function studyHeader(id, onCancel) {
   }
 
   return {
-    elements: [h('div', { class: 'head' }, title, cancelBtn), message, h('div', { class: 'card' }, stats)],
+    elements: [h('div', { class: 'head' }, title, retryBtn, cancelBtn), message, h('div', { class: 'card' }, stats)],
     cancelBtn,
+    retryBtn,
     showMessage,
     render,
     notFound() {
