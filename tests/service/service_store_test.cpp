@@ -161,8 +161,11 @@ TEST(Store, IdenticalRunsAreSharedAcrossStudies) {
 TEST(Store, RunDirectoriesAreAbsoluteEvenThroughARelativePath) {
     const std::string dir = temp_path("reldir");
     ASSERT_EQ(::mkdir(dir.c_str(), 0755), 0);
-    char cwd[4096];
-    ASSERT_NE(::getcwd(cwd, sizeof cwd), nullptr);
+    // Back to the test's directory on every way out (a failed ASSERT returns from here).
+    struct BackTo {
+        std::filesystem::path where = std::filesystem::current_path();
+        ~BackTo() { std::filesystem::current_path(where); }
+    } back_to;
     ASSERT_EQ(::chdir(dir.c_str()), 0);
     std::int64_t run = 0;
     {
@@ -178,7 +181,7 @@ TEST(Store, RunDirectoriesAreAbsoluteEvenThroughARelativePath) {
     const std::string sql = "UPDATE runs SET dir = 'rel.db.runs/r" + std::to_string(run) + "'";
     ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
     sqlite3_close(db);
-    ASSERT_EQ(::chdir(cwd), 0);  // opened again from elsewhere, through an absolute path
+    std::filesystem::current_path(back_to.where);  // opened again from elsewhere, through an absolute path
     {
         Store s(dir + "/rel.db");
         EXPECT_EQ(s.run(run, false)->dir, dir + "/rel.db.runs/r" + std::to_string(run));
