@@ -385,6 +385,13 @@ void write_finite_size(std::ostringstream& md, const ReportData& rep, const Plot
         md << "\n";
         const Fit* ml = rep.fits_largest_L.find("master");
         if (ml && !ml->message.empty()) md << "> At L = " << significant(rep.largest_L, 4) << ": " << ml->message << "\n\n";
+        if (!rep.larger_L_too_few.empty()) {
+            md << "> Larger sizes have too few points for the master model (at least 4):";
+            for (std::size_t i = 0; i < rep.larger_L_too_few.size(); ++i)
+                md << (i ? "," : "") << " L = " << significant(rep.larger_L_too_few[i].first, 4) << " ("
+                   << rep.larger_L_too_few[i].second << (rep.larger_L_too_few[i].second == 1 ? " point)" : " points)");
+            md << ".\n\n";
+        }
         md << "### Measured C_f against L\n\n";
         if (plots.C_f_L)
             md << md_image("measured C_f against L", "C_f-L.png")

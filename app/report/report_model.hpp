@@ -42,9 +42,12 @@ struct ReportData {
     std::map<std::int64_t, std::size_t> point_index;  // point id -> index
     FitReport fits;
     // The fits on the points at the largest L alone, when the fitted points have several L:
-    // whether the master model holds where finite-size effects are smallest.
+    // whether the master model holds where finite-size effects are smallest. The largest L
+    // with at least 4 points (the master model's 3 constants and a degree of freedom); the
+    // larger ones passed over, with their numbers of points.
     int n_L_values = 0;
     double largest_L = std::numeric_limits<double>::quiet_NaN();
+    std::vector<std::pair<double, int>> larger_L_too_few;
     FitReport fits_largest_L;
 };
 

@@ -629,6 +629,16 @@ void describe_fixed(FitWork& w, const std::vector<FitPoint>& points, SectionAxis
             if (!single_value(valid, g, rel, &v)) w.notes.push_back("not a section: " + name + " varies too");
         }
     }
+    // The box: one H, or along h one H / h; not named when no point's H is known.
+    const bool any_H = std::any_of(valid.begin(), valid.end(), [](const FitPoint& p) { return std::isfinite(p.H); });
+    if (any_H) {
+        const XFn H_of = [](const FitPoint& p) { return p.H; };
+        const XFn H_per_h = [](const FitPoint& p) { return p.H / p.h; };
+        double v;
+        if (single_value(valid, H_of, rel, &v)) sec.fixed.emplace_back("H", v);
+        else if (axis == SectionAxis::h && single_value(valid, H_per_h, rel, &v)) sec.fixed.emplace_back("H/h", v);
+        else w.notes.push_back("not a section: the box's height H varies too");
+    }
 }
 
 FitWork section_work(const std::vector<FitPoint>& points, SectionAxis axis, const FitOptions& opt) {
@@ -1038,8 +1048,12 @@ FitReport fit_all(const std::vector<FitPoint>& points, const FitOptions& opt) {
     const std::vector<int> iE = value_ids(E_of);
     const std::vector<int> is = value_ids(s_of);
     const std::vector<int> iR = value_ids([](const FitPoint& p) { return p.E_cb / p.s_cb; });
+    // The box (NaN H: all one value, sorted last), and along h also the box that grows with h.
+    const std::vector<int> iH = value_ids([](const FitPoint& p) { return std::isfinite(p.H) ? p.H : kInf; });
+    const std::vector<int> iHh = value_ids([](const FitPoint& p) { return std::isfinite(p.H) ? p.H / p.h : kInf; });
+    enum Box { fixed_H = 0, H_per_h = 1 };
     for (SectionAxis axis : {SectionAxis::L, SectionAxis::h, SectionAxis::E_cb, SectionAxis::s_cb}) {
-        std::map<std::array<int, 3>, std::vector<std::size_t>> groups;
+        std::map<std::array<int, 5>, std::vector<std::size_t>> groups;
         for (std::size_t i = 0; i < valid.size(); ++i) {
             std::array<int, 3> key{};
             switch (axis) {
@@ -1048,7 +1062,10 @@ FitReport fit_all(const std::vector<FitPoint>& points, const FitOptions& opt) {
                 case SectionAxis::E_cb: key = {iL[i], ih[i], is[i]}; break;
                 case SectionAxis::s_cb: key = {iL[i], ih[i], iR[i]}; break;
             }
-            groups[key].push_back(i);
+            groups[{key[0], key[1], key[2], fixed_H, iH[i]}].push_back(i);
+            // Along h a point is also in the section of its box's H / h (at h = 5 the fixed
+            // box H = 7.5 and the growing one H = 1.5 h are one box, shared by both).
+            if (axis == SectionAxis::h && std::isfinite(valid[i].H)) groups[{key[0], key[1], key[2], H_per_h, iHh[i]}].push_back(i);
         }
         const std::vector<int>& ix = axis == SectionAxis::L ? iL
                                      : axis == SectionAxis::h ? ih

@@ -25,7 +25,11 @@
 //   finite size  every section of L also gets F_ex L = c0 + c1 / L (+ c2 / L^2 when an F-test
 //            asks for it), FitReport::finite_size (FiniteSizeFit below).
 // fit_all() finds the sections by itself: points whose other three parameters agree (to a
-// relative 1e-9) form one, if it has at least two points and two values of the varied one.
+// relative 1e-9) and that sit in the same box form one, if it has at least two points and two
+// values of the varied one. The same box: the same H, or, along h only, the same H / h (the
+// box that grows with the bed, H = 1.5 h by default, against the literature's fixed box, whose
+// low ceiling the bed can touch at small h: MODEL.md (b)); the box is named among the fixed
+// parameters ("H" or "H/h"). Points whose H is not known count as one box.
 // A point may belong to several sections (the common centre of a study that crosses them).
 // Sections are found among every point with valid parameters, so a section that loses points
 // to unusable intervals is still reported, with what it lost.
@@ -92,6 +96,7 @@ inline constexpr double kFitNaN = std::numeric_limits<double>::quiet_NaN();
 struct FitPoint {
     std::int64_t id = 0;
     double L = kFitNaN, h = kFitNaN, E_cb = kFitNaN, s_cb = kFitNaN;
+    double H = kFitNaN;  // the box's height (its ceiling); NaN: not known (then one box for all)
     double F_ex = kFitNaN, lo = kFitNaN, hi = kFitNaN;  // critical amplitude and its 95% interval
     double C_f = kFitNaN;  // measured flow-profile shape at the point; NaN: not measured
 };
@@ -129,7 +134,8 @@ enum class SectionAxis { L, h, E_cb, s_cb };
 struct SectionInfo {
     std::string varied;  // "L", "h", "E_cb", "s_cb"; empty for naive and master
     // The parameters held fixed, as in the first point: {"h", 5}, ...; an s_cb section holds
-    // {"L", ..}, {"h", ..}, {"E_cb/s_cb", ..}.
+    // {"L", ..}, {"h", ..}, {"E_cb/s_cb", ..}. Then the box when known: {"H", 7.5}, or for a
+    // section of h whose box grows with the bed {"H/h", 1.5}.
     std::vector<std::pair<std::string, double>> fixed;
     double x_min = kFitNaN, x_max = kFitNaN;  // range of the varied parameter over the points used
     // Sections of L only (theory: F_ex L independent of L).

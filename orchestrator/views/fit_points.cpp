@@ -29,6 +29,16 @@ std::string point_key(const PointRow& p) {
     return key;
 }
 
+// The box's height from the point's stored scene (NaN for a row without one).
+double box_height(const PointRow& p) {
+    const nlohmann::json j = nlohmann::json::parse(p.point_json, nullptr, false);
+    if (j.is_object() && j.contains("scene") && j["scene"].is_object()) {
+        const nlohmann::json& s = j["scene"];
+        if (s.contains("H") && s["H"].is_number()) return s["H"].get<double>();
+    }
+    return std::nan("");
+}
+
 // x is better evidence than y.
 bool better(const PointRow& x, const PointRow& y) {
     const int cx = x.status == "complete", cy = y.status == "complete";
@@ -67,6 +77,7 @@ FitSelection select_fit_points(const std::vector<PointRow>& rows, const std::vec
         f.h = p.h;
         f.E_cb = p.E_cb;
         f.s_cb = p.s_cb;
+        f.H = box_height(p);
         f.F_ex = p.F_ex;
         f.lo = p.lo;
         f.hi = p.hi;

@@ -57,8 +57,11 @@ TEST(ReportFiniteSize, SectionsAtThreeSizes) {
     ASSERT_EQ(rep.fits.finite_size.size(), 4u);
     for (const FiniteSizeFit& fs : rep.fits.finite_size) {
         const auto& fixed = fs.linear.section.fixed;
-        ASSERT_EQ(fixed.size(), 3u);
+        ASSERT_EQ(fixed.size(), 4u);
         const double c0 = c0_of(fixed[0].second, fixed[1].second, fixed[2].second);
+        // The box, from the points' stored scenes: the default H = 1.5 h.
+        EXPECT_EQ(fixed[3].first, "H");
+        EXPECT_DOUBLE_EQ(fixed[3].second, 1.5 * fixed[0].second);
         EXPECT_EQ(fs.chosen_order, 1);
         EXPECT_NEAR(fs.c0().value, c0, 1e-9 * c0);
         EXPECT_NEAR(fs.linear.constant("c1")->value, kC1, 1e-7);
@@ -82,7 +85,7 @@ TEST(ReportFiniteSize, SectionsAtThreeSizes) {
     report::PlotSet plots;  // nothing drawn: the text must stand without the plots
     const std::string md = report::make_markdown(rep, out, plots);
     EXPECT_TRUE(has(md, "## Finite size")) << md;
-    EXPECT_TRUE(has(md, "### F_ex L against 1/L (h = 3, E_cb = 0.2, s_cb = 0.0625)"));
+    EXPECT_TRUE(has(md, "### F_ex L against 1/L (h = 3, E_cb = 0.2, s_cb = 0.0625, H = 4.5)"));
     EXPECT_TRUE(has(md, "#### 1/L model"));
     EXPECT_TRUE(has(md, "#### 1/L^2 model"));
     EXPECT_TRUE(has(md, "Model: `F_ex L = c0 + c1 / L + c2 / L^2`"));
@@ -91,11 +94,11 @@ TEST(ReportFiniteSize, SectionsAtThreeSizes) {
     EXPECT_TRUE(has(md, "rejects it at the level 0.05"));
     EXPECT_TRUE(has(md, "**Does F_ex L depend on L?** F_ex L depends on L: c1 = 20 ["));
     EXPECT_TRUE(has(md, "3 values of L from 10 to 20."));
-    // Sections of h (E_cb fixed) and of E_cb (h fixed) at each L, side by side.
+    // Sections of h (E_cb fixed; the box grows with h) and of E_cb (h fixed) at each L, side by side.
     EXPECT_TRUE(has(md, "### Sections at several sizes"));
     for (const char* L : {"10", "15", "20"}) {
-        EXPECT_TRUE(has(md, std::string("| (b) h | E_cb = 0.2, s_cb = 0.0625 | ") + L + " | 2 | ")) << L;
-        EXPECT_TRUE(has(md, std::string("| (c) E_cb | h = 3, s_cb = 0.0625 | ") + L + " | 2 | ")) << L;
+        EXPECT_TRUE(has(md, std::string("| (b) h | E_cb = 0.2, s_cb = 0.0625, H/h = 1.5 | ") + L + " | 2 | ")) << L;
+        EXPECT_TRUE(has(md, std::string("| (c) E_cb | h = 3, s_cb = 0.0625, H = 4.5 | ") + L + " | 2 | ")) << L;
     }
     EXPECT_TRUE(has(md, "### Master fit at the largest L alone and on all points"));
     EXPECT_TRUE(has(md, "| L = 20 alone | 4 | "));
@@ -110,6 +113,52 @@ TEST(ReportFiniteSize, SectionsAtThreeSizes) {
             found = true;
         }
     EXPECT_TRUE(found);
+    std::remove(db.c_str());
+}
+
+// The master fit "at the largest L alone" is made at the largest L with points enough for it
+// (4): a section's far end, one point at L = 30, is named and passed over.
+TEST(ReportFiniteSize, LargestLWithPointsEnoughForTheMasterFit) {
+    const std::string db = "/tmp/wetsweep-report-fs2-" + std::to_string(getpid()) + ".db";
+    std::remove(db.c_str());
+    const std::string text =
+        R"({"name": "far end", "grid": {"L": [10, 20, 30], "h": [3, 5], "E_cb": [0.2, 0.375], "s_cb": 0.0625},
+            "protocol": {"seed": 3}})";
+    std::int64_t id = 0;
+    {
+        Store s(db);
+        SpecParse sp = parse_spec_text(text);
+        ASSERT_TRUE(sp.errors.empty());
+        id = s.insert_study(sp.spec, text);
+        bool one_at_30 = false;
+        for (const PointRow& p : s.points(id)) {
+            if (p.L == 30 && one_at_30) continue;  // the others at L = 30 are not finished
+            one_at_30 = one_at_30 || p.L == 30;
+            PointUpdate u;
+            u.status = "complete";
+            u.bracketed = true;
+            u.F_ex = (c0_of(p.h, p.E_cb, p.s_cb) + kC1 / p.L) / p.L;
+            u.lo = u.F_ex * 0.98;
+            u.hi = u.F_ex * 1.02;
+            u.w = u.w_rel = std::nan("");
+            u.runs = 10;
+            s.update_point(p.id, u);
+        }
+    }
+    Store s(db, true);
+    const report::ReportData rep = report::load_report(s, {id});
+    EXPECT_EQ(rep.n_L_values, 3);
+    EXPECT_EQ(rep.largest_L, 20);
+    EXPECT_EQ(rep.larger_L_too_few, (std::vector<std::pair<double, int>>{{30, 1}}));
+    const Fit* m = rep.fits_largest_L.find("master");
+    ASSERT_NE(m, nullptr);
+    EXPECT_EQ(m->n_used, 4);
+    report::ReportOutput out;
+    out.generated_at = "now";
+    report::PlotSet plots;
+    const std::string md = report::make_markdown(rep, out, plots);
+    EXPECT_TRUE(has(md, "| L = 20 alone | 4 | ")) << md;
+    EXPECT_TRUE(has(md, "> Larger sizes have too few points for the master model (at least 4): L = 30 (1 point)."));
     std::remove(db.c_str());
 }
 

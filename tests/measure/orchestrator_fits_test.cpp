@@ -8,9 +8,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <set>
+#include <sstream>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -736,6 +738,62 @@ TEST(FitSections, DetectedOnCrossedDesign) {
     ASSERT_TRUE(m->ok) << m->message;
     expect_rel(get(*m, "chi").value, kChi, 1e-10, "chi");
     expect_flagged(rep);
+}
+
+// Section (b) in three boxes at L = 20: the box that grows with the bed (H = 1.5 h, h = 3 to 7)
+// and two fixed ones (H = 7.5 for h = 3 to 5, H = 10.5 for h = 3 to 7), with a made-up box
+// effect, F_ex L lower by k (H - 1.5 h) in a box taller than 1.5 h. Each box is its own
+// section, named among the fixed parameters; a point with H = 1.5 h in a fixed box (h = 5 in
+// 7.5, h = 7 in 10.5) is in the growing box's section too, and the growing box's points there
+// in the fixed box's. Pooled, the slope would be neither box's.
+TEST(FitSections, SectionsOfHArePerBox) {
+    const double L = 20, E = 0.375, s = 1.0 / 16, k = 0.5;
+    std::vector<FitPoint> pts;
+    std::int64_t id = 1;
+    auto add = [&](double h, double H) {
+        const double y = master_y(h, E, s) - k * (H - 1.5 * h);
+        FitPoint p = make_point(id++, {L, h, E, s}, y, 0.02 * y);
+        p.H = H;
+        pts.push_back(p);
+    };
+    for (double h : {3, 4, 5, 6, 7}) add(h, 1.5 * h);  // ids 1-5
+    for (double h : {3, 4, 5}) add(h, 7.5);            // ids 6-8
+    for (double h : {3, 4, 5, 6, 7}) add(h, 10.5);     // ids 9-13
+    const FitReport rep = fit_all(pts);
+    std::map<std::string, std::vector<std::int64_t>> members;  // the box, as named -> ids
+    std::map<std::string, double> slopes;
+    for (const Fit& f : rep.fits) {
+        if (f.model != "section:h") {
+            EXPECT_TRUE(f.model == "naive" || f.model == "master") << f.model << ": every point is at one L, h = 5 in three boxes";
+            continue;
+        }
+        ASSERT_EQ(f.section.fixed.size(), 4u);
+        EXPECT_EQ(f.section.fixed[0], (std::pair<std::string, double>{"L", L}));
+        const auto& [box, value] = f.section.fixed[3];
+        std::ostringstream name_text;
+        name_text << box << " = " << value;
+        const std::string name = name_text.str();
+        std::vector<std::int64_t> ids = f.used_ids;
+        std::sort(ids.begin(), ids.end());
+        members[name] = ids;
+        slopes[name] = get(f, "slope").value;
+        EXPECT_TRUE(f.ok) << name << ": " << f.message;
+        EXPECT_LT(f.chi2_red, 1e-12) << name << ": the points of one box lie on a line";
+    }
+    // (The growing box's h = 5 and h = 7 are H = 7.5 and H = 10.5: in those sections too.)
+    const std::map<std::string, std::vector<std::int64_t>> want{
+        {"H = 7.5", {3, 6, 7, 8}}, {"H = 10.5", {5, 9, 10, 11, 12, 13}}, {"H/h = 1.5", {1, 2, 3, 4, 5, 8, 13}}};
+    EXPECT_EQ(members, want);
+    const double slope = kChi * kA * E / s + kB;
+    expect_rel(slopes["H/h = 1.5"], slope, 1e-10, "the growing box's slope");
+    expect_rel(slopes["H = 7.5"], slope + 1.5 * k, 1e-10, "a fixed box's slope");
+    expect_rel(slopes["H = 10.5"], slope + 1.5 * k, 1e-10, "the other fixed box's slope");
+
+    // The single fit over points of two boxes says so.
+    std::vector<FitPoint> mixed(pts.begin(), pts.begin() + 5);
+    mixed.push_back(pts[8]);  // h = 3 in H = 10.5
+    const Fit f = fit_section(mixed, SectionAxis::h);
+    EXPECT_TRUE(contains(f.message, "not a section: the box's height H varies too")) << f.message;
 }
 
 TEST(FitSections, SlopeOfLTested) {

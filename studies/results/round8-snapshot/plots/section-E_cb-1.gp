@@ -1,4 +1,4 @@
-# Section E_cb (L = 10, h = 5, s_cb = 0.0625)
+# Section E_cb (L = 10, h = 5, s_cb = 0.0625, H = 7.5)
 # Written by wetsweep report; redraw with: gnuplot section-E_cb-1.gp
 set terminal pngcairo size 900,600 enhanced font 'Sans,12' linewidth 1.2
 set output 'section-E_cb-1.png'
@@ -6,7 +6,7 @@ set encoding utf8
 set datafile missing '?'
 set grid lc rgb '#D0D0D0'
 set border lw 1
-set title "Section (c): F_{ex} L against E_{cb}   (L = 10, h = 5, s_{cb} = 0.0625)"
+set title "Section (c): F_{ex} L against E_{cb}   (L = 10, h = 5, s_{cb} = 0.0625, H = 7.5)"
 set xlabel "E_{cb}  [m g d]"
 set ylabel "F_{ex} L  [m g d]"
 set key top left Left reverse box opaque samplen 2

@@ -1,4 +1,4 @@
-# Section L (h = 3, E_cb = 0.375, s_cb = 0.0625)
+# Section L (h = 3, E_cb = 0.375, s_cb = 0.0625, H = 4.5)
 # Written by wetsweep report; redraw with: gnuplot section-L-1.gp
 set terminal pngcairo size 900,600 enhanced font 'Sans,12' linewidth 1.2
 set output 'section-L-1.png'
@@ -6,17 +6,17 @@ set encoding utf8
 set datafile missing '?'
 set grid lc rgb '#D0D0D0'
 set border lw 1
-set title "Section (a): F_{ex} L against L   (h = 3, E_{cb} = 0.375, s_{cb} = 0.0625)"
+set title "Section (a): F_{ex} L against L   (h = 3, E_{cb} = 0.375, s_{cb} = 0.0625, H = 4.5)"
 set xlabel "L  [d]"
 set ylabel "F_{ex} L  [m g d]"
 set key top left Left reverse box opaque samplen 2
 set xrange [9.2:20.8]
-set yrange [10.44507078:12.19099112]   # room at the top for the key
+set yrange [10.91124591:12.03991585]   # room at the top for the key
 set samples 200
-intercept = 11.80558341
-slope = -0.03965661108
+intercept = 11.5464871
+slope = -0.01374697976
 f(x) = intercept + slope * x
-mean = 11.10663785
+mean = 11.34069756
 plot 'section-L-1.dat' using 2:3:4:5 with yerrorbars pt 7 ps 1.4 lw 1.5 lc rgb '#1F77B4' title 'measured F_{ex} L, 95% interval', \
-     f(x) with lines lw 2 lc rgb '#D62728' title "fit: F_{ex} L = 11.81 - 0.03966 L", \
-     mean with lines dt 2 lw 1.5 lc rgb '#555555' title "weighted mean 11.11"
+     f(x) with lines lw 2 lc rgb '#D62728' title "fit: F_{ex} L = 11.55 - 0.01375 L  (exact: no degree of freedom)", \
+     mean with lines dt 2 lw 1.5 lc rgb '#555555' title "weighted mean 11.34"

@@ -1,4 +1,4 @@
-# Section s_cb (L = 20, h = 5, E_cb/s_cb = 6)
+# Section s_cb (L = 20, h = 5, E_cb/s_cb = 6, H = 7.5)
 # Written by wetsweep report; redraw with: gnuplot section-s_cb-2.gp
 set terminal pngcairo size 900,600 enhanced font 'Sans,12' linewidth 1.2
 set output 'section-s_cb-2.png'
@@ -6,7 +6,7 @@ set encoding utf8
 set datafile missing '?'
 set grid lc rgb '#D0D0D0'
 set border lw 1
-set title "Section (d): F_{ex} L against s_{cb}   (L = 20, h = 5, E_{cb}/s_{cb} = 6)"
+set title "Section (d): F_{ex} L against s_{cb}   (L = 20, h = 5, E_{cb}/s_{cb} = 6, H = 7.5)"
 set xlabel "s_{cb}  [d]   (E_{cb} = R s_{cb})"
 set ylabel "F_{ex} L  [m g d]"
 set key top left Left reverse box opaque samplen 2

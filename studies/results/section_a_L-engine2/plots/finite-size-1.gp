@@ -1,4 +1,4 @@
-# Finite size: F_ex L against 1/L (h = 5, E_cb = 0.375, s_cb = 0.0625)
+# Finite size: F_ex L against 1/L (h = 5, E_cb = 0.375, s_cb = 0.0625, H = 7.5)
 # Written by wetsweep report; redraw with: gnuplot finite-size-1.gp
 set terminal pngcairo size 900,600 enhanced font 'Sans,12' linewidth 1.2
 set output 'finite-size-1.png'
@@ -6,7 +6,7 @@ set encoding utf8
 set datafile missing '?'
 set grid lc rgb '#D0D0D0'
 set border lw 1
-set title "Finite size: F_{ex} L against 1/L   (h = 5, E_{cb} = 0.375, s_{cb} = 0.0625)"
+set title "Finite size: F_{ex} L against 1/L   (h = 5, E_{cb} = 0.375, s_{cb} = 0.0625, H = 7.5)"
 set xlabel '1/L  [1/d]     (top axis: L  [d])'
 set ylabel 'F_{ex} L  [m g d]'
 set xtics nomirror

@@ -1,4 +1,4 @@
-# Section L (h = 5, E_cb = 0.375, s_cb = 0.0625)
+# Section L (h = 5, E_cb = 0.375, s_cb = 0.0625, H = 7.5)
 # Written by wetsweep report; redraw with: gnuplot section-L-1.gp
 set terminal pngcairo size 900,600 enhanced font 'Sans,12' linewidth 1.2
 set output 'section-L-1.png'
@@ -6,7 +6,7 @@ set encoding utf8
 set datafile missing '?'
 set grid lc rgb '#D0D0D0'
 set border lw 1
-set title "Section (a): F_{ex} L against L   (h = 5, E_{cb} = 0.375, s_{cb} = 0.0625)"
+set title "Section (a): F_{ex} L against L   (h = 5, E_{cb} = 0.375, s_{cb} = 0.0625, H = 7.5)"
 set xlabel "L  [d]"
 set ylabel "F_{ex} L  [m g d]"
 set key top left Left reverse box opaque samplen 2
