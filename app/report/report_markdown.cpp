@@ -386,7 +386,7 @@ void write_finite_size(std::ostringstream& md, const ReportData& rep, const Plot
         const Fit* ml = rep.fits_largest_L.find("master");
         if (ml && !ml->message.empty()) md << "> At L = " << significant(rep.largest_L, 4) << ": " << ml->message << "\n\n";
         if (!rep.larger_L_too_few.empty()) {
-            md << "> Larger sizes have too few points for the master model (at least 4):";
+            md << "> Larger sizes' points cannot fix the master model alone (3 constants and a degree of freedom):";
             for (std::size_t i = 0; i < rep.larger_L_too_few.size(); ++i)
                 md << (i ? "," : "") << " L = " << significant(rep.larger_L_too_few[i].first, 4) << " ("
                    << rep.larger_L_too_few[i].second << (rep.larger_L_too_few[i].second == 1 ? " point)" : " points)");

@@ -1,7 +1,6 @@
 #include "app/report/report_model.hpp"
 
 #include <algorithm>
-#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "app/report/report_format.hpp"
@@ -96,29 +95,26 @@ ReportData load_report(Store& store, const std::vector<std::int64_t>& ids) {
     Ls.erase(std::unique(Ls.begin(), Ls.end()), Ls.end());
     rep.n_L_values = static_cast<int>(Ls.size());
     if (rep.n_L_values >= 2) {
-        // The largest L with points enough for the master model (three constants and a degree
-        // of freedom); larger sizes with fewer points (a section's far end) are named instead.
-        constexpr std::size_t kMasterMin = 4;
-        std::vector<FitPoint> largest;
-        for (auto L = Ls.rbegin(); L != Ls.rend(); ++L) {
+        // The largest L whose points fix the master model alone (every constant identified and
+        // a degree of freedom left); larger sizes that cannot (a section's far end) are named.
+        auto points_at = [&](double L) {
             std::vector<FitPoint> at;
             for (const FitPoint& p : sel.points)
-                if (p.L == *L) at.push_back(p);
-            if (at.size() >= kMasterMin || std::next(L) == Ls.rend()) {
+                if (p.L == L) at.push_back(p);
+            return at;
+        };
+        rep.largest_L = Ls.back();
+        for (auto L = Ls.rbegin(); L != Ls.rend(); ++L) {
+            const std::vector<FitPoint> at = points_at(*L);
+            const Fit m = fit_master(at, FitOptions{});
+            if (m.ok && m.dof >= 1) {
                 rep.largest_L = *L;
-                largest = std::move(at);
                 break;
             }
             rep.larger_L_too_few.emplace_back(*L, static_cast<int>(at.size()));
         }
-        if (largest.size() < kMasterMin) {  // no size has enough: the largest, as it is
-            rep.larger_L_too_few.clear();
-            rep.largest_L = Ls.back();
-            largest.clear();
-            for (const FitPoint& p : sel.points)
-                if (p.L == rep.largest_L) largest.push_back(p);
-        }
-        rep.fits_largest_L = fit_all(largest, FitOptions{});
+        if (rep.larger_L_too_few.size() == Ls.size()) rep.larger_L_too_few.clear();  // none can: the largest, as it is
+        rep.fits_largest_L = fit_all(points_at(rep.largest_L), FitOptions{});
     }
     return rep;
 }

@@ -43,7 +43,7 @@ struct ReportData {
     FitReport fits;
     // The fits on the points at the largest L alone, when the fitted points have several L:
     // whether the master model holds where finite-size effects are smallest. The largest L
-    // with at least 4 points (the master model's 3 constants and a degree of freedom); the
+    // whose points fix the master model alone (its 3 constants and a degree of freedom); the
     // larger ones passed over, with their numbers of points.
     int n_L_values = 0;
     double largest_L = std::numeric_limits<double>::quiet_NaN();

@@ -631,7 +631,10 @@ void describe_fixed(FitWork& w, const std::vector<FitPoint>& points, SectionAxis
     }
     // The box: one H, or along h one H / h; not named when no point's H is known.
     const bool any_H = std::any_of(valid.begin(), valid.end(), [](const FitPoint& p) { return std::isfinite(p.H); });
-    if (any_H) {
+    const bool all_H = std::all_of(valid.begin(), valid.end(), [](const FitPoint& p) { return std::isfinite(p.H); });
+    if (any_H && !all_H) {
+        w.notes.push_back("not a section: the box's height H is known for some points only");
+    } else if (any_H) {
         const XFn H_of = [](const FitPoint& p) { return p.H; };
         const XFn H_per_h = [](const FitPoint& p) { return p.H / p.h; };
         double v;

@@ -28,7 +28,7 @@
 // relative 1e-9) and that sit in the same box form one, if it has at least two points and two
 // values of the varied one. The same box: the same H, or, along h only, the same H / h (the
 // box that grows with the bed, H = 1.5 h by default, against the literature's fixed box, whose
-// low ceiling the bed can touch at small h: MODEL.md (b)); the box is named among the fixed
+// low ceiling the bed can touch at small h); the box is named among the fixed
 // parameters ("H" or "H/h"). Points whose H is not known count as one box.
 // A point may belong to several sections (the common centre of a study that crosses them).
 // Sections are found among every point with valid parameters, so a section that loses points

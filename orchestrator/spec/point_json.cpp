@@ -1,6 +1,7 @@
 #include "orchestrator/spec/point_json.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -89,6 +90,15 @@ PointSpec point_spec_from_json(const std::string& text) {
         throw std::runtime_error(std::string("stored point is damaged: ") + ex.what());
     }
     return p;
+}
+
+double stored_box_height(const std::string& text) {
+    const json j = json::parse(text, nullptr, false);
+    if (j.is_object() && j.contains("scene") && j["scene"].is_object()) {
+        const json& s = j["scene"];
+        if (s.contains("H") && s["H"].is_number()) return s["H"].get<double>();
+    }
+    return std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace wetsweep

@@ -420,12 +420,13 @@ RetryCounts Store::retry_failed(std::int64_t study_id) {
         c.was = c.status = s->status;
         if (s->status == "canceled") return;
         const double t = now_s();
-        // A run shared with another study's point goes back too: that point sees it queued
-        // (and the other study can be retried on its own to reopen its point).
+        // The runs of the points that go on (failed ones, and active ones that may have a failed
+        // run they have not seen yet). A complete point's run that failed later, continued for
+        // another study, is that study's to retry: nothing here would ever start it.
         sqlite3_stmt* rq = prepare(
             "UPDATE runs SET status='queued', failures=0, stop_reason='', job_id='', finished_at=NULL "
             "WHERE status='failed' AND id IN (SELECT pr.run_id FROM point_runs pr JOIN points p ON p.id = pr.point_id "
-            "WHERE p.study_id=?)");
+            "WHERE p.study_id=? AND p.status IN ('failed','queued','running'))");
         Reset r1{rq};
         Binder{rq}(study_id);
         if (sqlite3_step(rq) != SQLITE_DONE) throw StoreError(std::string("retry runs: ") + sqlite3_errmsg(db_));
@@ -438,7 +439,7 @@ RetryCounts Store::retry_failed(std::int64_t study_id) {
         if (sqlite3_step(pq) != SQLITE_DONE) throw StoreError(std::string("retry points: ") + sqlite3_errmsg(db_));
         c.points_reopened = sqlite3_changes(db_);
         if (c.runs_requeued == 0 && c.points_reopened == 0) return;
-        if (s->status == "complete" || s->status == "failed") {
+        if (c.points_reopened > 0 && (s->status == "complete" || s->status == "failed")) {
             sqlite3_stmt* st = prepare(
                 "UPDATE studies SET status='running', message='', updated_at=?, finished_at=NULL WHERE id=?");
             Reset r3{st};

@@ -191,7 +191,7 @@ public:
     // failed, canceled) has nothing left to schedule: refused, unchanged.
     PriorityChange set_study_priority(std::int64_t id, int priority);
     // Gives a study's failures another go, after whatever made them fail (a full disk, a node
-    // lost, a bug since fixed) is mended: every failed run of its points goes back to the queue
+    // lost, a bug since fixed) is mended: every failed run of its failed (or active) points goes back to the queue
     // with its failure count reset (its attempts, CPU and directory kept; the old error stays in
     // the event log), every failed point runs again, and a complete or failed study with such a
     // point is running again. A canceled study is left as it is (status says so). One

@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "orchestrator/spec/point_json.hpp"
+
 namespace wetsweep {
 
 namespace {
@@ -27,16 +29,6 @@ std::string point_key(const PointRow& p) {
     std::snprintf(key, sizeof key, "%a %a %a %a %llu", p.L, p.h, p.E_cb, p.s_cb,
                   static_cast<unsigned long long>(p.seed));
     return key;
-}
-
-// The box's height from the point's stored scene (NaN for a row without one).
-double box_height(const PointRow& p) {
-    const nlohmann::json j = nlohmann::json::parse(p.point_json, nullptr, false);
-    if (j.is_object() && j.contains("scene") && j["scene"].is_object()) {
-        const nlohmann::json& s = j["scene"];
-        if (s.contains("H") && s["H"].is_number()) return s["H"].get<double>();
-    }
-    return std::nan("");
 }
 
 // x is better evidence than y.
@@ -77,7 +69,7 @@ FitSelection select_fit_points(const std::vector<PointRow>& rows, const std::vec
         f.h = p.h;
         f.E_cb = p.E_cb;
         f.s_cb = p.s_cb;
-        f.H = box_height(p);
+        f.H = stored_box_height(p.point_json);
         f.F_ex = p.F_ex;
         f.lo = p.lo;
         f.hi = p.hi;

@@ -109,6 +109,7 @@ json point_view(const PointRow& p) {
               {"E_cb", p.E_cb},
               {"s_cb", p.s_cb},
               {"N", p.N},
+              {"H", num_or_null(stored_box_height(p.point_json))},
               {"seed", std::to_string(p.seed)},
               {"status", p.status},
               {"round", p.round},

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """How steady the flows of a point are: E_y*(t) of each run that did not arrest, after the
 hot start, as a fraction of N E_cb (min, mean, max, coefficient of variation) and the period
-of its strongest oscillation (the first autocorrelation maximum after the first zero).
+of its strongest oscillation (the lag of the highest autocorrelation after its first zero).
 
 Reads a store (a live one, or a fresh one into which the committed archives were imported);
 standard library only.
@@ -20,8 +20,8 @@ import sys
 
 
 def period(values, dt):
-    """The lag of the autocorrelation's first maximum after its first zero crossing, and the
-    correlation there (None when it never crosses zero)."""
+    """The lag of the highest autocorrelation after its first zero crossing, and the correlation
+    there (None when it never crosses zero)."""
     n = len(values)
     m = sum(values) / n
     v = [x - m for x in values]
@@ -49,6 +49,8 @@ def main():
     if row is None:
         sys.exit(f"error: no point {a.point} in {a.db}")
     L, h, E_cb, N, F_ex = row
+    if F_ex is None or not F_ex > 0 or not E_cb or not E_cb > 0:
+        sys.exit(f"error: point {a.point} has no F_ex yet, or E_cb = 0 (nothing to scale by)")
     print(f"# point {a.point}: L = {L:g}, h = {h:g}, E_cb = {E_cb:g}, N = {N}, F_ex = {F_ex:.5g}; after t = {a.after:g}")
     print("run\tF/F_ex\toutcome\tt_end\tmin\tmean\tmax\tcv\tperiod\tcorrelation")
     q = ("SELECT r.id, r.F, r.outcome, r.t_end, r.series_json FROM runs r JOIN point_runs pr ON pr.run_id = r.id "
@@ -63,7 +65,7 @@ def main():
         t = [p[0] for p in pairs]
         e = [p[1] / (N * E_cb) for p in pairs]
         mean = sum(e) / len(e)
-        cv = math.sqrt(sum((x - mean) ** 2 for x in e) / len(e)) / mean
+        cv = math.sqrt(sum((x - mean) ** 2 for x in e) / len(e)) / mean if mean > 0 else float("nan")
         per, corr = period(e, t[1] - t[0])
         print(f"{rid}\t{F / F_ex:.3f}\t{outcome}\t{t_end:g}\t{min(e):.3g}\t{mean:.3g}\t{max(e):.3g}\t{cv:.2f}\t"
               f"{'' if per is None else f'{per:g}'}\t{'' if corr is None else f'{corr:.2f}'}")

@@ -116,8 +116,9 @@ TEST(ReportFiniteSize, SectionsAtThreeSizes) {
     std::remove(db.c_str());
 }
 
-// The master fit "at the largest L alone" is made at the largest L with points enough for it
-// (4): a section's far end, one point at L = 30, is named and passed over.
+// The master fit "at the largest L alone" is made at the largest L whose points fix it (three
+// constants and a degree of freedom): a section's far end, one point at L = 30, is named and
+// passed over.
 TEST(ReportFiniteSize, LargestLWithPointsEnoughForTheMasterFit) {
     const std::string db = "/tmp/wetsweep-report-fs2-" + std::to_string(getpid()) + ".db";
     std::remove(db.c_str());
@@ -158,7 +159,7 @@ TEST(ReportFiniteSize, LargestLWithPointsEnoughForTheMasterFit) {
     report::PlotSet plots;
     const std::string md = report::make_markdown(rep, out, plots);
     EXPECT_TRUE(has(md, "| L = 20 alone | 4 | ")) << md;
-    EXPECT_TRUE(has(md, "> Larger sizes have too few points for the master model (at least 4): L = 30 (1 point)."));
+    EXPECT_TRUE(has(md, "> Larger sizes' points cannot fix the master model alone (3 constants and a degree of freedom): L = 30 (1 point)."));
     std::remove(db.c_str());
 }
 

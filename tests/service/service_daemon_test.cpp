@@ -556,7 +556,6 @@ TEST(DaemonScheduler, ARetriedStudyGoesOnAsIfItsFailuresHadNotHappened) {
 }
 
 // ---- recovery ----
-// ---- recovery ----
 
 // A daemon with three jobs in flight is killed. Of them, run a finished while no daemon was
 // up (its result.json is complete), run b had written a checkpoint, run c nothing.

@@ -280,6 +280,30 @@ TEST(Store, RetryQueuesFailedRunsAgainAndReopensFailedPoints) {
     EXPECT_EQ(canceled.runs_requeued + canceled.points_reopened, 0);
     EXPECT_EQ(s.study(b)->status, "canceled");
     EXPECT_EQ(s.point(pb[0].id)->status, "failed");
+
+    // A complete study whose finished run failed later (continued for another study): nothing
+    // of it would ever start that run, so it is left alone and the study stays complete.
+    const std::int64_t sc = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const auto pc = s.points(sc);
+    const std::int64_t rc = s.add_runs(pc[0].id, 1, {request(1.3, 4)}, "test").at(0);
+    ASSERT_TRUE(s.mark_run_started(rc, "j", "h"));
+    s.mark_run_done(rc, done);
+    u.status = "complete";
+    u.stop_reason = "tolerance";
+    u.message = "";
+    for (const auto& p : pc) s.update_point(p.id, u);
+    ASSERT_EQ(s.refresh_study(sc), "complete");
+    sqlite3* raw = nullptr;
+    ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(raw, ("UPDATE runs SET status = 'failed' WHERE id = " + std::to_string(rc)).c_str(), nullptr,
+                           nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(raw);
+    const RetryCounts none = s.retry_failed(sc);
+    EXPECT_EQ(none.runs_requeued + none.points_reopened, 0);
+    EXPECT_EQ(none.status, "complete");
+    EXPECT_EQ(s.study(sc)->status, "complete");
+    EXPECT_EQ(s.run(rc)->status, "failed");
     std::remove(db.c_str());
 }
 

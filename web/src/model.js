@@ -260,8 +260,8 @@ function sectionOf(sec, k, studyPoints) {
   const matches = (p) =>
     fixed.every(([name, v]) => {
       if (name === 'E_cb/s_cb') return isNum(p.E_cb) && isNum(p.s_cb) && p.s_cb > 0 && same(p.E_cb / p.s_cb, v);
-      // The box (H, or H/h along h): the points list does not carry H, so an unbracketed point
-      // is shown with the section of its parameters whatever its box.
+      // The box (H, or H/h along h), from the point's H (a daemon older than the box in
+      // sections sends none: then the parameters alone decide).
       if ((name === 'H' || name === 'H/h') && !isNum(p.H)) return true;
       if (name === 'H/h') return isNum(p.h) && p.h > 0 && same(p.H / p.h, v);
       return same(p[name], v);

@@ -54,7 +54,7 @@ export function studyView(root, id, query) {
       await refresh();
       header.showMessage(`Retried: ${n.runs_requeued ?? 0} failed run(s) queued again, ${n.points_reopened ?? 0} failed point(s) running again.`);
     } catch (err) {
-      header.showMessage(`Retry failed: ${err.message}`);
+      header.showMessage(`The retry was refused: ${err.message}`);
     } finally {
       header.retryBtn.disabled = false;
     }

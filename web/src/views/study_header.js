@@ -1,5 +1,5 @@
 // The head of a study's page: its name and status, the cancel button, the retry button (a
-// study with failed points or runs that is not canceled), its message, and the progress figures.
+// study with failed points that is not canceled), its message, and the progress figures.
 import { h, fill, duration, when, statusBadge, progressBar, FINAL_STUDY } from '../util.js';
 import { progressOf, time } from '../model.js';
 import { remainingText } from './list.js';
@@ -21,7 +21,9 @@ export function studyHeader(id, onCancel, onRetry) {
     const p = progressOf(s);
     fill(title, `Study #${s.id ?? id}: ${s.name || '(unnamed)'} `, statusBadge(s.status));
     cancelBtn.hidden = FINAL_STUDY.has(s.status);
-    retryBtn.hidden = s.status === 'canceled' || !(p.points_failed > 0 || p.runs_failed > 0);
+    // Failed points only: a failed run of a complete point (continued for another study) is
+    // that study's to retry.
+    retryBtn.hidden = s.status === 'canceled' || !(p.points_failed > 0);
     showMessage(s.message && s.status !== 'complete' ? s.message : '');
     const stat = (k, v, t) => h('div', { class: 'stat', title: t || '' }, h('div', { class: 'k' }, k), h('div', { class: 'v' }, v));
     fill(stats,
