@@ -150,51 +150,39 @@ void ApiServer::start() {
     // open would wait seconds for an error. Refused before any of it is read, saying how to send one.
     s.set_pre_routing_handler([ctx](const httplib::Request& req, httplib::Response& res) {
         const bool with_body = req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
-        const bool archive = route_pattern(req.path) == "/api/import";
-        if (archive && !authorized(*ctx, convert(req))) {
-            // Answered before an archive of up to import_limit bytes is read from a stranger.
-            HttpResponse r = dispatch(*ctx, convert(req));  // the 401 of every route
-            ctx->counters.add(req.method, route_pattern(req.path), r.status);
+        const std::string pattern = route_pattern(req.path);
+        const bool archive = pattern == "/api/import";
+        // An answer made here, before any body is read; the connection closes (a body may follow).
+        auto answer_now = [&](const HttpResponse& r) {
+            ctx->counters.add(req.method, pattern, r.status);
             apply(r, res);
             res.set_header("Connection", "close");
             return httplib::Server::HandlerResponse::Handled;
-        }
+        };
+        // Answered before an archive of up to import_limit bytes is read from a stranger.
+        if (archive && !authorized(*ctx, convert(req))) return answer_now(dispatch(*ctx, convert(req)));  // the 401
         if (req.has_header("Content-Length")) {
             const std::size_t limit = archive ? ctx->opt.import_limit : ctx->opt.body_limit;
             const std::string v = req.get_header_value("Content-Length");
             const bool digits = !v.empty() && v.size() <= 18 &&
                                 std::all_of(v.begin(), v.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
             if (!digits || std::stoull(v) <= limit) return httplib::Server::HandlerResponse::Unhandled;
-            const HttpResponse r = error_response(413, "payload_too_large",
-                                                  "the body has " + v + " bytes, above the limit of " +
-                                                      std::to_string(limit) + " for " + req.method + " " + req.path);
-            ctx->counters.add(req.method, route_pattern(req.path), r.status);
-            apply(r, res);
-            res.set_header("Connection", "close");
-            return httplib::Server::HandlerResponse::Handled;
+            return answer_now(error_response(413, "payload_too_large",
+                                             "the body has " + v + " bytes, above the limit of " +
+                                                 std::to_string(limit) + " for " + req.method + " " + req.path));
         }
         if (!with_body ||
             req.get_header_value("Transfer-Encoding").find("chunked") != std::string::npos)
             return httplib::Server::HandlerResponse::Unhandled;
-        if (route_pattern(req.path) == "/api/studies/{id}/retry") {
-            // A route that takes no body: `curl -X POST URL` sends no Content-Length, and there
-            // is nothing to wait for. Answered here, before the library would try to read one.
-            HttpResponse r = dispatch(*ctx, convert(req));
-            ctx->counters.add(req.method, route_pattern(req.path), r.status);
-            apply(r, res);
-            res.set_header("Connection", "close");
-            return httplib::Server::HandlerResponse::Handled;
-        }
-        const HttpResponse r = error_response(
+        // A route that takes no body (`curl -X POST URL` sends no Content-Length): nothing to
+        // wait for, answered here before the library would try to read one.
+        if (route_takes_no_body(req.path)) return answer_now(dispatch(*ctx, convert(req)));
+        return answer_now(error_response(
             411, "length_required",
             req.method + " needs a body with a Content-Length header (curl: -H " +
                 (archive ? "'Content-Type: application/octet-stream' --data-binary @FILE)"
                          : "'Content-Type: application/json' --data-binary @spec.json)"),
-            "Content-Length");
-        ctx->counters.add(req.method, route_pattern(req.path), r.status);
-        apply(r, res);
-        res.set_header("Connection", "close");
-        return httplib::Server::HandlerResponse::Handled;
+            "Content-Length"));
     });
     // Errors the library answers by itself (a body above the limit, a request it cannot
     // parse): the same JSON error body as every other error. Ours already have a body.

@@ -109,6 +109,9 @@ bool authorized(const Context& ctx, const HttpRequest& req);
 // The pattern of the route a path belongs to ("/api/studies/{id}", "/web/{path}", ...), or
 // "unmatched": the label of the request counters.
 std::string route_pattern(const std::string& path);
+// Whether the path's route takes no body (POST /api/studies/{id}/retry): a request without a
+// Content-Length is answered rather than refused with 411.
+bool route_takes_no_body(const std::string& path);
 
 // The Prometheus text exposition (server/metrics.cpp).
 std::string metrics_text(Context& ctx, Store& store);

@@ -645,6 +645,7 @@ using Handler = HttpResponse (*)(Context&, const HttpRequest&, const Params&);
 struct Route {
     const char* pattern;
     std::vector<std::pair<const char*, Handler>> methods;
+    bool takes_no_body = false;  // its POST is a bare action
 };
 
 const std::vector<Route>& routes() {
@@ -654,7 +655,7 @@ const std::vector<Route>& routes() {
         {"/api/studies/{id}/points", {{"GET", get_points}}},
         {"/api/studies/{id}/points/{pid}", {{"GET", get_point}}},
         {"/api/studies/{id}/points/{pid}/runs", {{"GET", get_point_runs}}},
-        {"/api/studies/{id}/retry", {{"POST", retry_study}}},
+        {"/api/studies/{id}/retry", {{"POST", retry_study}}, true},
         {"/api/studies/{id}/fit", {{"GET", study_fit}}},
         {"/api/studies/{id}/export.csv", {{"GET", export_csv}}},
         {"/api/points/{pid}", {{"GET", get_point}}},
@@ -880,6 +881,12 @@ std::string route_pattern(const std::string& path) {
     const std::string rel = static_relative(path);
     if (rel.empty()) return "unmatched";
     return normalized(path) == "/" ? "/" : "/web/{path}";
+}
+
+bool route_takes_no_body(const std::string& path) {
+    Params params;
+    const Route* r = match(path, params);
+    return r && r->takes_no_body;
 }
 
 HttpResponse dispatch(Context& ctx, const HttpRequest& req) {

@@ -24,6 +24,20 @@ double c0_of(double h, double E, double s) { return (1 + kChi * h / s) * kA * E 
 
 bool has(const std::string& md, const std::string& s) { return md.find(s) != std::string::npos; }
 
+// The point complete, its F_ex L = c0 + kC1 / L exactly, with a 2% interval:
+// sigma(F_ex L) = 0.04 F_ex L / 3.92.
+void finish_on_the_model(Store& s, const PointRow& p) {
+    PointUpdate u;
+    u.status = "complete";
+    u.bracketed = true;
+    u.F_ex = (c0_of(p.h, p.E_cb, p.s_cb) + kC1 / p.L) / p.L;
+    u.lo = u.F_ex * 0.98;
+    u.hi = u.F_ex * 1.02;
+    u.w = u.w_rel = std::nan("");
+    u.runs = 10;
+    s.update_point(p.id, u);
+}
+
 TEST(ReportFiniteSize, SectionsAtThreeSizes) {
     const std::string db = "/tmp/wetsweep-report-fs-" + std::to_string(getpid()) + ".db";
     std::remove(db.c_str());
@@ -38,17 +52,7 @@ TEST(ReportFiniteSize, SectionsAtThreeSizes) {
         id = s.insert_study(sp.spec, text);
         const auto points = s.points(id);
         ASSERT_EQ(points.size(), 12u);
-        for (const PointRow& p : points) {
-            PointUpdate u;
-            u.status = "complete";
-            u.bracketed = true;
-            u.F_ex = (c0_of(p.h, p.E_cb, p.s_cb) + kC1 / p.L) / p.L;
-            u.lo = u.F_ex * 0.98;  // a 2% interval: sigma(F_ex L) = 0.04 F_ex L / 3.92
-            u.hi = u.F_ex * 1.02;
-            u.w = u.w_rel = std::nan("");
-            u.runs = 10;
-            s.update_point(p.id, u);
-        }
+        for (const PointRow& p : points) finish_on_the_model(s, p);
     }
     Store s(db, true);
     const report::ReportData rep = report::load_report(s, {id});
@@ -135,15 +139,7 @@ TEST(ReportFiniteSize, LargestLWithPointsEnoughForTheMasterFit) {
         for (const PointRow& p : s.points(id)) {
             if (p.L == 30 && one_at_30) continue;  // the others at L = 30 are not finished
             one_at_30 = one_at_30 || p.L == 30;
-            PointUpdate u;
-            u.status = "complete";
-            u.bracketed = true;
-            u.F_ex = (c0_of(p.h, p.E_cb, p.s_cb) + kC1 / p.L) / p.L;
-            u.lo = u.F_ex * 0.98;
-            u.hi = u.F_ex * 1.02;
-            u.w = u.w_rel = std::nan("");
-            u.runs = 10;
-            s.update_point(p.id, u);
+            finish_on_the_model(s, p);
         }
     }
     Store s(db, true);

@@ -100,7 +100,7 @@ with open(ROUTES_PATH) as f:
 table = re.search(r"static const std::vector<Route> table = \{(.*?)\n\s*\};", routes_src, re.S)
 routes = {}
 if table:
-    for pattern, methods in re.findall(r'\{"(/[^"]*)",\s*\{((?:\s*\{"[A-Z]+",\s*\w+\},?)+)\s*\}\}', table.group(1)):
+    for pattern, methods in re.findall(r'\{"(/[^"]*)",\s*\{((?:\s*\{"[A-Z]+",\s*\w+\},?)+)\s*\}(?:,\s*\w+)?\}', table.group(1)):
         routes[pattern] = set(re.findall(r'"([A-Z]+)"', methods))
 if not routes:
     fail("found no route in server/routes.cpp's table (has its format changed? update tests/openapi_test.py)")
