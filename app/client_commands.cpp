@@ -33,7 +33,8 @@ struct ClientArgs {
     bool json_out = false, csv = false, if_absent = false, watch = false;
     double interval_s = 2;  // status --watch
     std::string kind = "points";
-    std::string archive;  // export --archive FILE
+    std::string archive;             // export --archive FILE
+    std::vector<std::string> after;  // export --archive FILE --after BASE (repeatable)
     SpecLimits limits;
 };
 
@@ -64,6 +65,9 @@ ClientArgs parse_client(int argc, char** argv, std::initializer_list<std::string
         } else if (arg == "--archive") {
             if (a + 1 >= argc) throw UsageError("--archive needs a file name");
             c.archive = argv[++a];
+        } else if (arg == "--after") {
+            if (a + 1 >= argc) throw UsageError("--after needs the file name of an archive");
+            c.after.push_back(argv[++a]);
         } else if (arg == "--interval") {
             if (a + 1 >= argc) throw UsageError("--interval needs a number of seconds");
             const std::string v = argv[++a];
@@ -351,18 +355,34 @@ int retry_command(int argc, char** argv) {
 
 namespace {
 
-// wetsweep export --archive FILE [ID...]: every study when no id is given.
+// wetsweep export --archive FILE [--after BASE]... [ID...]: every study when no id is given; a
+// continuation of the BASE archives when any is given.
 int export_archive(const ClientArgs& c) {
     if (c.csv) throw UsageError("--archive and --csv are two kinds of export: give one");
     std::vector<std::int64_t> ids;
     for (const std::string& p : c.positional) ids.push_back(parse_study_id(p));
+    std::vector<ArchiveBase> bases;
+    for (const std::string& f : c.after) {
+        ArchiveBase b;
+        // The name as given, without its folders: the base is named in messages wherever the
+        // continuation is imported, where its folder means nothing.
+        b.name = f.substr(f.find_last_of('/') + 1);
+        if (!read_file(f, b.bytes)) throw std::invalid_argument("cannot read base archive " + f);
+        bases.push_back(std::move(b));
+    }
     Store store(c.db, true);
     ArchiveSummary sum;
-    const std::string bytes = write_archive(store, ids, &sum);
+    std::string bytes;
+    try {
+        bytes = write_archive(store, ids, &sum, bases);
+    } catch (const ArchiveError& e) {
+        throw std::invalid_argument(std::string(e.what()) + "; nothing was written");
+    }
     // Written beside the target and renamed over it: an export that fails leaves no half file.
     if (!write_atomically(c.archive, bytes)) throw std::runtime_error("cannot write " + c.archive);
     std::printf("%s\n", json{{"archive", c.archive}, {"bytes", bytes.size()}, {"studies", sum.studies},
-                             {"points", sum.points}, {"runs_done", sum.runs_done}, {"runs_pending", sum.runs_pending}}
+                             {"points", sum.points}, {"runs_done", sum.runs_done}, {"runs_pending", sum.runs_pending},
+                             {"runs_in_base", sum.runs_in_base}}
                              .dump()
                              .c_str());
     return 0;
@@ -371,8 +391,9 @@ int export_archive(const ClientArgs& c) {
 
 int export_command(int argc, char** argv) {
     return guarded("export", [&] {
-        const ClientArgs c = parse_client(argc, argv, {"--db", "--csv", "--points", "--runs", "--archive"});
+        const ClientArgs c = parse_client(argc, argv, {"--db", "--csv", "--points", "--runs", "--archive", "--after"});
         if (!c.archive.empty()) return export_archive(c);
+        if (!c.after.empty()) throw UsageError("--after BASE makes a continuation archive: give --archive FILE too");
         if (c.positional.size() != 1)
             throw UsageError(c.positional.empty() ? "no study ID given" : "one study ID at a time");
         if (!c.csv) throw UsageError("--csv or --archive FILE is required");
@@ -411,6 +432,7 @@ int import_command(int argc, char** argv) {
                                      {"points_added", n.points_added}, {"points_matched", n.points_matched},
                                      {"points_updated", n.points_updated}, {"runs_added", n.runs_added},
                                      {"runs_completed", n.runs_completed}, {"runs_skipped", n.runs_skipped},
+                                     {"runs_from_base", n.runs_from_base},
                                      {"links_added", n.links_added}}
                                      .dump()
                                      .c_str());

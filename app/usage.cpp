@@ -77,11 +77,13 @@ const CommandText kCommands[] = {
      "  --db PATH                the store (default wetsweep.db)\n"},
     {"export", "a study's points or runs as CSV on stdout, or studies as an archive file",
      "usage: wetsweep export ID --csv [--points|--runs] [--db PATH]\n"
-     "       wetsweep export --archive FILE [ID...] [--db PATH]\n"
+     "       wetsweep export --archive FILE [--after BASE]... [ID...] [--db PATH]\n"
      "  --csv                    CSV on stdout\n"
      "  --points, --runs         one line per point (default), or per run of each point\n"
      "  --archive FILE           a compressed, checksummed archive of the studies (all when no ID),\n"
      "                           their points and finished runs with results and series (no checkpoints)\n"
+     "  --after BASE             a continuation of the archive BASE (repeatable): the finished runs BASE\n"
+     "                           holds as they are travel as their keys only; import BASE before FILE\n"
      "  --db PATH                the store (default wetsweep.db)\n"},
     {"import", "merge an archive made by export --archive into a store",
      "usage: wetsweep import FILE [--db PATH]\n"

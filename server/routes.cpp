@@ -316,15 +316,17 @@ HttpResponse post_import(Context& ctx, const HttpRequest& req, const Params&) {
     try {
         with_write(ctx, [&](Store& w) { n = import_archive(w, req.body); });
     } catch (const ArchiveError& e) {
-        static const char* codes[] = {"not_an_archive", "unsupported_archive", "damaged_archive", "conflict"};
-        const int status = e.kind == ArchiveError::Kind::conflict ? 409 : 422;
+        static const char* codes[] = {"not_an_archive", "unsupported_archive", "damaged_archive", "conflict",
+                                      "needs_base_archive"};
+        const bool store_state = e.kind == ArchiveError::Kind::conflict || e.kind == ArchiveError::Kind::needs_base;
+        const int status = store_state ? 409 : 422;
         fail(status, codes[static_cast<int>(e.kind)], std::string(e.what()) + "; nothing was imported");
     }
     return json_response(200, json{{"studies", {{"added", n.studies_added}, {"matched", n.studies_matched}}},
                                    {"points", {{"added", n.points_added}, {"matched", n.points_matched},
                                                {"updated", n.points_updated}}},
                                    {"runs", {{"added", n.runs_added}, {"completed", n.runs_completed},
-                                             {"skipped", n.runs_skipped}}},
+                                             {"skipped", n.runs_skipped}, {"from_base", n.runs_from_base}}},
                                    {"links_added", n.links_added}});
 }
 

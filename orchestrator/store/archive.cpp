@@ -92,7 +92,7 @@ std::string file_type(const std::string& b) {
 //   34+n+c   32    SHA-256 of every byte before it
 // Every later format keeps the first 18 + n bytes, so a newer archive is named as such.
 
-std::string pack_archive(const std::string& payload) {
+std::string pack_archive(const std::string& payload, std::uint32_t format) {
     if (payload.size() > kArchiveMaxPayload)
         throw std::runtime_error("the archive's content (" + bytes_text(payload.size()) + ") is above the limit of " +
                                  bytes_text(kArchiveMaxPayload));
@@ -105,7 +105,7 @@ std::string pack_archive(const std::string& payload) {
     xz.resize(xz_size);
     const std::string who = producer();
     std::string out(kMagic, kMagicSize);
-    put_le(out, kArchiveFormat, 4);
+    put_le(out, format, 4);
     put_le(out, who.size(), 2);
     out += who;
     put_le(out, payload.size(), 8);
@@ -115,7 +115,7 @@ std::string pack_archive(const std::string& payload) {
     return out;
 }
 
-std::string unpack_archive(const std::string& b) {
+std::string unpack_archive(const std::string& b, std::uint32_t* format_out) {
     const std::uint64_t size = b.size();
     if (size == 0) refuse(Kind::not_archive, "the file is empty, not a wetsweep archive");
     const std::size_t prefix = std::min<std::size_t>(b.size(), kMagicSize);
@@ -131,8 +131,8 @@ std::string unpack_archive(const std::string& b) {
     const std::string who = named ? b.substr(18, n) : std::string("an unknown wetsweep");
     if (format > kArchiveFormat)
         refuse(Kind::unsupported, "the archive has format " + std::to_string(format) + ", written by " + who +
-                                      "; this wetsweep (" WETSWEEP_VERSION ") reads format " +
-                                      std::to_string(kArchiveFormat) + " only: upgrade wetsweep to import it");
+                                      "; this wetsweep (" WETSWEEP_VERSION ") reads formats 1 to " +
+                                      std::to_string(kArchiveFormat) + ": upgrade wetsweep to import it");
     if (format == 0) refuse(Kind::unsupported, "the archive has format 0, which no wetsweep writes");
     if (size < 34 + n) truncated("inside its header");
     const std::uint64_t payload_size = get_le(b, 18 + n, 8);
@@ -164,6 +164,7 @@ std::string unpack_archive(const std::string& b) {
         refuse(Kind::damaged, "the archive is damaged: its compressed content does not decode to the " +
                                   bytes_text(payload_size) + " its header announces (liblzma code " +
                                   std::to_string(rc) + ")");
+    if (format_out) *format_out = format;
     return out;
 }
 
@@ -249,6 +250,47 @@ bool machine_column(const std::string& c) { return c == "dir" || c == "job_id"; 
 const std::set<std::string> kRequestColumns = {"id", "run_key", "engine_version", "scene_json", "F", "seed",
                                                "status", "created_at", "horizon", "continued_from"};
 
+// The checked payload of an archive (import's checks, the header's format returned too).
+json read_payload(const std::string& bytes, std::uint32_t* format);
+
+// The finished runs the bases of a continuation hold, by run key: their archived row (a full
+// base) or, for a base that is itself a continuation, when its own base finished them.
+struct BaseIndex {
+    std::map<std::string, json> rows;
+    std::map<std::string, double> finished_at;
+    json listing = json::array();  // {"file", "sha256"} of each base, as given
+
+    explicit BaseIndex(const std::vector<ArchiveBase>& bases) {
+        for (const ArchiveBase& b : bases) {
+            json j;
+            try {
+                j = read_payload(b.bytes, nullptr);
+            } catch (const ArchiveError& e) {
+                throw ArchiveError(e.kind, "the base archive " + b.name + ": " + e.what());
+            }
+            for (json& r : j["runs"])
+                if (r["status"] == "done") {
+                    std::string key = r["run_key"].get<std::string>();
+                    rows[std::move(key)] = std::move(r);
+                }
+            if (j.contains("base_runs"))
+                for (const json& r : j["base_runs"])
+                    finished_at[r["run_key"].get<std::string>()] = r["finished_at"].get<double>();
+            listing.push_back({{"file", b.name}, {"sha256", hex(sha256(b.bytes.data(), b.bytes.size()))}});
+        }
+    }
+    // The base holds this finished run as the store does: the same row, or, through a base's
+    // base, the same completion (a run continued since was completed again, later).
+    bool holds(const json& row) const {
+        const std::string& key = row.at("run_key").get_ref<const std::string&>();
+        const auto r = rows.find(key);
+        if (r != rows.end()) return r->second == row;
+        const auto f = finished_at.find(key);
+        return f != finished_at.end() && row.at("finished_at").is_number() &&
+               row.at("finished_at").get<double>() == f->second;
+    }
+};
+
 }  // namespace
 
 // The payload: one JSON object, keys sorted (nlohmann's objects are ordered), rows by id.
@@ -257,9 +299,15 @@ const std::set<std::string> kRequestColumns = {"id", "run_key", "engine_version"
 //    "studies": [{column: value, ...}], "points": [...], "runs": [...],
 //    "links": [{"point_id", "run_id", "round"}]}
 // Runs that are done carry every column but dir and job_id; any other run is a request
-// (kRequestColumns) with status "queued".
-std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in, ArchiveSummary* summary) {
+// (kRequestColumns) with status "queued". A continuation (format 2) adds
+//   "base": [{"file", "sha256"}], "base_runs": [{"id", "run_key", "finished_at"}]
+// and leaves out of "runs" the finished runs its bases hold as they are, which links still
+// name by id through "base_runs".
+std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in, ArchiveSummary* summary,
+                          const std::vector<ArchiveBase>& bases) {
+    const BaseIndex base(bases);
     json studies = json::array(), points = json::array(), runs = json::array(), links = json::array();
+    json base_runs = json::array();
     ArchiveSummary sum;
     store.transaction([&] {
         sqlite3* db = store.connection();
@@ -314,6 +362,11 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
             for (auto& [k, v] : row.items())
                 if (!machine_column(k) && (done || kRequestColumns.count(k))) out[k] = v;
             if (!done) out["status"] = "queued";
+            if (done && !bases.empty() && base.holds(out)) {
+                base_runs.push_back({{"id", out["id"]}, {"run_key", out["run_key"]}, {"finished_at", out["finished_at"]}});
+                ++sum.runs_in_base;
+                continue;
+            }
             (done ? sum.runs_done : sum.runs_pending) += 1;
             runs.push_back(std::move(out));
         }
@@ -322,8 +375,9 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
     sum.points = static_cast<int>(points.size());
     sum.links = static_cast<int>(links.size());
     if (summary) *summary = sum;
+    const std::uint32_t format = bases.empty() ? kArchiveFormatFull : kArchiveFormat;
     json payload = {{"format", "wetsweep-archive"},
-                    {"format_version", kArchiveFormat},
+                    {"format_version", format},
                     {"wetsweep_version", WETSWEEP_VERSION},
                     {"engine_version", WETSWEEP_VERSION},
                     {"schema_version", Store::kSchemaVersion},
@@ -331,13 +385,17 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
                     {"points", std::move(points)},
                     {"runs", std::move(runs)},
                     {"links", std::move(links)}};
+    if (!bases.empty()) {
+        payload["base"] = base.listing;
+        payload["base_runs"] = std::move(base_runs);
+    }
     std::string text;
     try {
         text = payload.dump();
     } catch (const json::exception& e) {
         throw std::runtime_error(std::string("cannot archive the store: ") + e.what());
     }
-    return pack_archive(text);
+    return pack_archive(text, format);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -400,11 +458,14 @@ const json& table(const json& j, const char* key) {
 
 // The whole content is checked before the store is touched: types of the keys the merge
 // uses, unique ids, and every reference resolved inside the archive.
-void check_payload(const json& j) {
+void check_payload(const json& j, std::uint32_t format) {
     if (!j.is_object() || j.value("format", "") != "wetsweep-archive") malformed("it is not a wetsweep archive's");
     if (!j.contains("format_version") || !j["format_version"].is_number_integer() ||
-        j["format_version"].get<std::int64_t>() != kArchiveFormat)
+        j["format_version"].get<std::int64_t>() != format)
         malformed("its format version differs from its header's");
+    const bool continuation = format >= 2;
+    if (!continuation && (j.contains("base") || j.contains("base_runs")))
+        malformed("a format-1 archive names a base");
     const json& sv = need(j, "schema_version", "the archive");
     if (!sv.is_number_integer()) malformed("'schema_version' is not an integer");
     if (sv.get<std::int64_t>() > Store::kSchemaVersion)
@@ -442,6 +503,20 @@ void check_payload(const json& j) {
         if (status != "done" && status != "queued") malformed(w + " has status '" + status + "'");
         if (!keys.insert(need_text(r, "run_key", w)).second) malformed(w + "'s run key appears twice");
         if (!runs.insert(id).second) malformed("run id " + std::to_string(id) + " appears twice");
+    }
+    if (continuation) {
+        for (const json& b : table(j, "base")) {
+            need_text(b, "file", "a base");
+            need_text(b, "sha256", "a base");
+        }
+        if (j["base"].empty()) malformed("a continuation names no base");
+        for (const json& r : table(j, "base_runs")) {
+            const std::int64_t id = need_int(r, "id", "a base run");
+            const std::string w = "base run " + std::to_string(id);
+            need_number(r, "finished_at", w);
+            if (!keys.insert(need_text(r, "run_key", w)).second) malformed(w + "'s run key appears twice");
+            if (!runs.insert(id).second) malformed("run id " + std::to_string(id) + " appears twice");
+        }
     }
     for (const json& l : table(j, "links")) {
         const std::int64_t pid = need_int(l, "point_id", "a link"), rid = need_int(l, "run_id", "a link");
@@ -516,20 +591,60 @@ struct Importer {
         step(s.st, what);
     }
 
+    // The archive's finished run got further than the store's undecided one: continued to a
+    // longer horizon elsewhere (f: status, outcome, reached horizon of the store's row).
+    static bool further(Stmt& f, const json& r) {
+        if (f.text(2) != "undecided" || sqlite3_column_type(f.st, 3) == SQLITE_NULL) return false;
+        const json& h = r.contains("horizon") && r["horizon"].is_number() ? r["horizon"] : r.value("t_end", json());
+        return h.is_number() && h.get<double>() > sqlite3_column_double(f.st, 3);
+    }
+
+    // The runs a continuation takes from its base must be here, finished (at least as late:
+    // a run continued since was finished again); their store ids, for the links.
+    std::map<std::int64_t, std::int64_t> base_runs(const json& j) {
+        std::map<std::int64_t, std::int64_t> ids;
+        if (!j.contains("base_runs")) return ids;
+        int missing = 0;
+        std::string example;
+        Stmt f(db, "SELECT id FROM runs WHERE run_key=? AND status='done' AND finished_at >= ?");
+        for (const json& r : j["base_runs"]) {
+            sqlite3_reset(f.st);
+            f.bind(1, r.at("run_key").get<std::string>());
+            sqlite3_bind_double(f.st, 2, r.at("finished_at").get<double>());
+            if (f.row()) {
+                ids[r.at("id").get<std::int64_t>()] = f.integer(0);
+                ++n.runs_from_base;
+            } else if (missing++ == 0) example = r.at("run_key").get<std::string>();
+        }
+        if (missing > 0) {
+            std::string names;
+            for (const json& b : j["base"])
+                names += (names.empty() ? "" : ", then ") + b.at("file").get<std::string>() + " (SHA-256 " +
+                         b.at("sha256").get<std::string>().substr(0, 12) + "...)";
+            refuse(Kind::needs_base, "the archive continues " + names + ": " + std::to_string(missing) + " of the " +
+                                         std::to_string(j["base_runs"].size()) +
+                                         " finished runs it takes from there are not in this store (run key " +
+                                         example + ", ...): import that first");
+        }
+        return ids;
+    }
+
     std::map<std::int64_t, std::int64_t> runs(const json& rows) {
         std::map<std::int64_t, std::int64_t> ids;
         for (const json& r : rows) {
             const std::int64_t aid = r.at("id").get<std::int64_t>();
             const std::string what = "run " + std::to_string(aid);
-            Stmt f(db, "SELECT id, status FROM runs WHERE run_key=?");
+            Stmt f(db, "SELECT id, status, outcome, IFNULL(horizon, t_end) FROM runs WHERE run_key=?");
             f.bind(1, r.at("run_key").get<std::string>());
             if (f.row()) {
                 const std::int64_t id = f.integer(0);
                 const std::string status = f.text(1);
                 ids[aid] = id;
-                // A result for a run the store still waits for (or saw fail): taken. A run
-                // running now is left to the daemon that runs it.
-                if (r.at("status") == "done" && (status == "queued" || status == "failed")) {
+                // A result for a run the store still waits for (or saw fail), or an undecided
+                // run continued further than the store's: taken. A run running now is left to
+                // the daemon that runs it.
+                if (r.at("status") == "done" &&
+                    (status == "queued" || status == "failed" || (status == "done" && further(f, r)))) {
                     update("runs", id, r, {"id", "run_key", "created_at"}, what);
                     Stmt j(db, "UPDATE runs SET job_id='' WHERE id=?");
                     j.bind(1, id);
@@ -650,8 +765,10 @@ struct Importer {
 
 }  // namespace
 
-ImportCounts import_archive(Store& store, const std::string& bytes) {
-    const std::string payload = unpack_archive(bytes);
+namespace {
+json read_payload(const std::string& bytes, std::uint32_t* format_out) {
+    std::uint32_t format = 0;
+    const std::string payload = unpack_archive(bytes, &format);
     json j;
     try {
         j = json::parse(payload);
@@ -659,16 +776,24 @@ ImportCounts import_archive(Store& store, const std::string& bytes) {
         malformed(std::string("it is not JSON (") + e.what() + ")");
     }
     try {
-        check_payload(j);
+        check_payload(j, format);
     } catch (const json::exception& e) {
         malformed(e.what());
     }
+    if (format_out) *format_out = format;
+    return j;
+}
+}  // namespace
+
+ImportCounts import_archive(Store& store, const std::string& bytes) {
+    json j = read_payload(bytes, nullptr);
     Importer im{store, store.connection(), {}};
     store.transaction([&] {
         check_columns(j["studies"], table_columns(im.db, "studies"), "studies");
         check_columns(j["points"], table_columns(im.db, "points"), "points");
         check_columns(j["runs"], table_columns(im.db, "runs"), "runs");
-        const auto rids = im.runs(j["runs"]);
+        auto rids = im.base_runs(j);
+        rids.merge(im.runs(j["runs"]));
         const auto sids = im.studies(j["studies"]);
         std::set<std::int64_t> touched;
         const auto pids = im.points(j["points"], sids, touched);
@@ -680,7 +805,9 @@ ImportCounts import_archive(Store& store, const std::string& bytes) {
                       std::to_string(c.studies_added) + " (" + std::to_string(c.studies_matched) + " known), points +" +
                       std::to_string(c.points_added) + " (" + std::to_string(c.points_updated) + " updated), runs +" +
                       std::to_string(c.runs_added) + " (" + std::to_string(c.runs_completed) + " completed, " +
-                      std::to_string(c.runs_skipped) + " known)");
+                      std::to_string(c.runs_skipped) + " known" +
+                      (c.runs_from_base ? ", " + std::to_string(c.runs_from_base) + " from its base" : std::string()) +
+                      ")");
     });
     return im.n;
 }

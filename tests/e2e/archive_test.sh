@@ -5,7 +5,9 @@
 # fits.json (apart from its own time, command line and database path), `status --json` the
 # same study and points, and GET /api/studies/1/fit and /points the same answers. The smoke
 # spec submitted again to the imported store completes without a single run started. A
-# truncated archive is refused by both, naming the problem, and changes nothing.
+# truncated archive is refused by both, naming the problem, and changes nothing. A continuation
+# (export --after) of an unchanged store holds no run; imported where its base is not, it is
+# refused by both, naming the base; on its base it adds nothing.
 # usage: archive_test.sh WETSWEEP_BINARY SOURCE_DIR
 set -uo pipefail
 BIN=$(readlink -f "$1")
@@ -55,6 +57,21 @@ check "archive starts with its magic" test "$(head -c 12 "$AR" | od -An -tx1 | t
 "$BIN" export --archive "$T/again.wsa" 1 --db "$A" >/dev/null
 check "the same store exports to the same bytes" cmp -s "$AR" "$T/again.wsa"
 echo "archive of the smoke study: $(stat -c %s "$AR") bytes"
+CONT=$T/cont.wsa
+"$BIN" export --archive "$CONT" --after "$AR" --db "$A" >"$T/export-cont.json" 2>"$T/err.txt"
+check "export --after exits 0 ($(head -2 "$T/err.txt"))" test $? = 0
+check "a continuation of an unchanged store holds no run: all are in its base" \
+  jqe --argjson n "$(jq .runs_done "$T/export.json")" '.runs_done == 0 and .runs_in_base == $n' "$T/export-cont.json"
+echo "its continuation: $(stat -c %s "$CONT") bytes"
+"$BIN" export --archive "$T/x.wsa" --after "$T/missing.wsa" --db "$A" 2>"$T/err.txt"
+check "a missing base is named (rc $?)" grep -q "missing.wsa" "$T/err.txt"
+"$BIN" export --archive "$T/x.wsa" --after "$A" --db "$A" 2>"$T/err.txt"
+check "a store given as a base is named" grep -q "the base archive a.db: not a wetsweep archive" "$T/err.txt"
+check "no file written for a refused export" test ! -e "$T/x.wsa"
+"$BIN" import "$CONT" --db "$T/nobase.db" 2>"$T/err.txt"
+rc=$?
+check "a continuation without its base is refused (rc $rc)" test $rc = 2
+check "the refusal names the base to import first" grep -q "continues smoke.wsa.*import that first" "$T/err.txt"
 
 # ---- import into an empty store with the CLI: the same report, the same study
 B=$T/b.db
@@ -76,14 +93,29 @@ for f in "$T"/rep-a/*.json "$T"/rep-a/*.csv; do
   check "same $name" cmp -s "$f" "$T/rep-b/$name"
 done
 check "same status --json" cmp -s <("$BIN" status 1 --json --db "$A") <("$BIN" status 1 --json --db "$B")
+rows() { sqlite3 -readonly "$1" "SELECT * FROM studies; SELECT * FROM points; SELECT * FROM runs; SELECT * FROM point_runs" | sha256sum; }
+before=$(rows "$B")
+"$BIN" import "$CONT" --db "$B" >"$T/import-cont.json" 2>"$T/err.txt"
+check "the continuation on its base: every run found, none added" \
+  jqe --argjson n "$(jq .runs_done "$T/export.json")" '.runs_from_base == $n and .runs_added == 0 and .points_updated == 0' "$T/import-cont.json"
+check "and the rows are as they were" test "$(rows "$B")" = "$before"
 
 # ---- import through the API into a daemon's empty store: the same fit and points
 C=$T/c.db
 export TOKEN=archive-test-token
 serve "$C" --token "$TOKEN" || fail "daemon on C did not answer"
+code=$(curl -s -o "$T/post-nobase.json" -w '%{http_code}' -X POST -H "Authorization: Bearer $TOKEN" \
+  -H 'Content-Type: application/octet-stream' --data-binary @"$CONT" "http://127.0.0.1:$PORT/api/import")
+check "POST /api/import of a continuation before its base: 409 needs_base_archive ($code)" \
+  jqe '.error.code == "needs_base_archive" and (.error.message | test("smoke.wsa"))' "$T/post-nobase.json"
+check "... with status 409" test "$code" = 409
 code=$(curl -s -o "$T/post.json" -w '%{http_code}' -X POST -H "Authorization: Bearer $TOKEN" \
   -H 'Content-Type: application/octet-stream' --data-binary @"$AR" "http://127.0.0.1:$PORT/api/import")
 check "POST /api/import 200 ($code: $(head -c 300 "$T/post.json"))" test "$code" = 200
+code=$(curl -s -o "$T/post-cont.json" -w '%{http_code}' -X POST -H "Authorization: Bearer $TOKEN" \
+  -H 'Content-Type: application/octet-stream' --data-binary @"$CONT" "http://127.0.0.1:$PORT/api/import")
+check "POST /api/import of the continuation on its base: 200, runs from the base ($code)" \
+  jqe --argjson n "$(jq .runs_done "$T/export.json")" '.runs.from_base == $n and .runs.added == 0' "$T/post-cont.json"
 check "POST /api/import counts" jqe '.studies.added == 1 and .points.added == 2 and .runs.added > 0' "$T/post.json"
 code=$(curl -s -o /dev/null -w '%{http_code}' -X POST -H 'Content-Type: application/octet-stream' \
   --data-binary @"$AR" "http://127.0.0.1:$PORT/api/import")

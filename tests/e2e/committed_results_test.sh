@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The committed results reproduce: every archive of studies/results/archives/manifest.tsv,
-# imported into an empty store, gives its committed report again (report.md apart from its
+# The committed results reproduce: every archive of studies/results/archives/manifest.tsv
+# (or chain "base.wsa+continuation.wsa+...", imported in that order) imported into an empty
+# store gives its committed report again (report.md apart from its
 # time, database and command lines; every text file the report wrote, byte for byte; the
 # PNG renderings are left out, they depend on gnuplot's fonts), and, for an archive of finished
 # studies, the API's fit over the same studies (GET /api/fit?studies=...) is the report's
@@ -24,9 +25,14 @@ while IFS=$'\t' read -r archive folder ids; do
   case "$archive" in ''|'#'*) continue ;; esac
   n=$((n + 1))
   db=$T/$n.db out=$T/report-$n want=$SRC/studies/results/$folder
-  if ! "$BIN" import "$SRC/studies/results/archives/$archive" --db "$db" >"$T/import-$n.json" 2>"$T/err.txt"; then
-    fail "$archive: import ($(head -2 "$T/err.txt"))"; continue
-  fi
+  imported=yes
+  IFS=+ read -ra chain <<<"$archive"
+  for part in "${chain[@]}"; do
+    if ! "$BIN" import "$SRC/studies/results/archives/$part" --db "$db" >"$T/import-$n.json" 2>"$T/err.txt"; then
+      fail "$archive: import of $part ($(head -2 "$T/err.txt"))"; imported=; break
+    fi
+  done
+  [ -n "$imported" ] || continue
   # shellcheck disable=SC2086
   "$BIN" report ${ids//,/ } --out "$out" --db "$db" >/dev/null 2>"$T/err.txt" || { fail "$archive: report ($(head -2 "$T/err.txt"))"; continue; }
   check "$archive: report.md as committed in $folder" cmp -s <(report_body "$want/report.md") <(report_body "$out/report.md")

@@ -3,7 +3,8 @@
 // into a store that already holds some of the runs shares them; every refusal (not an archive,
 // newer format or schema, truncated at any length, any byte flipped, malformed content, a
 // conflicting study) leaves the store untouched; the daemon never recomputes an imported run,
-// also when the import happens while it runs.
+// also when the import happens while it runs; a continuation holds only what its base lacks and,
+// imported on its base, gives the store the whole archive would.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <unistd.h>
@@ -14,6 +15,7 @@
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -176,6 +178,36 @@ std::string fingerprint(const std::string& db) {
 std::string export_all(const std::string& db) {
     Store s(db, true);
     return write_archive(s, {});
+}
+
+std::string export_after(const std::string& db, const std::vector<ArchiveBase>& bases, ArchiveSummary* sum) {
+    Store s(db, true);
+    return write_archive(s, {}, sum, bases);
+}
+
+ImportCounts import_into(const std::string& db, const std::string& bytes) {
+    Store s(db);
+    return import_archive(s, bytes);
+}
+
+// The rows of points, runs and links (dump_rows without the studies: a merged study's row has
+// the importing store's times, by the merge rule).
+std::string dump_results(const std::string& db) {
+    const std::string all = dump_rows(db);
+    return all.substr(all.find("--\n") + 3);
+}
+
+// sha256sum's answer for the bytes, an independent computation of the digest an archive names.
+std::string sha256sum(const std::string& bytes) {
+    const std::string f = temp_path("digest.bin");
+    std::ofstream(f, std::ios::binary) << bytes;
+    std::string out(64, '\0');
+    FILE* p = popen(("sha256sum " + f).c_str(), "r");
+    const std::size_t n = p ? std::fread(&out[0], 1, 64, p) : 0;
+    if (p) pclose(p);
+    std::remove(f.c_str());
+    out.resize(n);
+    return out;
 }
 
 TEST(Archive, RoundTripIntoAnEmptyStoreKeepsEveryRowAndTheBytes) {
@@ -356,8 +388,9 @@ TEST(Archive, RefusalsNameTheProblemAndLeaveTheStoreUntouched) {
     }
     // A newer format: the version field (offset 12) raised; named with its producer.
     std::string newer = good;
-    newer[12] = 2;
-    refused(newer, ArchiveError::Kind::unsupported, "format 2, written by wetsweep " WETSWEEP_VERSION, "format 2");
+    newer[12] = static_cast<char>(kArchiveFormat + 1);
+    const std::string fmt = "format " + std::to_string(kArchiveFormat + 1);
+    refused(newer, ArchiveError::Kind::unsupported, fmt + ", written by wetsweep " WETSWEEP_VERSION, fmt);
     // A store schema newer than this one's, in a well-formed archive.
     json p = json::parse(unpack_archive(good));
     p["schema_version"] = Store::kSchemaVersion + 1;
@@ -762,6 +795,158 @@ TEST(Archive, ARunCompletedByAnImportWhileBeingPickedIsNotStarted) {
     EXPECT_EQ(ex.started, 1) << "only the run that was running when the archive came";
     remove_store(a);
     remove_store(c);
+}
+
+}  // namespace
+}  // namespace wetsweep
+
+namespace wetsweep {
+namespace {
+
+std::set<std::string> keys_of(const json& rows) {
+    std::set<std::string> out;
+    for (const json& r : rows) out.insert(r.at("run_key").get<std::string>());
+    return out;
+}
+
+TEST(Archive, AContinuationHoldsWhatItsBaseLacksAndOnItsBaseGivesWhatTheWholeArchiveWould) {
+    const std::string a = temp_path("a.db"), base_only = temp_path("b.db"), merged = temp_path("m.db"),
+                      whole = temp_path("w.db"), empty = temp_path("e.db");
+    Filled f;
+    std::int64_t slow = 0;
+    {
+        Store s(a);
+        f = fill(s);
+        // An undecided run at t = 50, which point 1 continues to t = 100 after the base is made.
+        slow = s.add_runs(f.p1, 1, {request(6.5, 16)}, "test")[0];
+        RunResult r = result("undecided", 1, 50);
+        r.stop_reason = "t_max";
+        r.horizon = 50;
+        s.mark_run_done(slow, r);
+    }
+    const std::string base = export_all(a);
+    {
+        Store s(a);
+        s.mark_run_done(f.runs[3], result("arrested", 2, 60));       // queued in the base
+        const auto added = s.add_runs(f.p1, 2, {request(5.5, 15)}, "test");  // new since
+        s.mark_run_done(added[0], result("flowing", 1, 10));
+        ASSERT_EQ(s.watch_runs(f.p1, {{slow, 100}}), 1);
+        RunResult r = result("undecided", 2, 100);
+        r.stop_reason = "t_max";
+        r.horizon = 100;
+        s.mark_run_done(slow, r);
+        PointUpdate v;
+        v.status = "complete";
+        v.round = 2;
+        v.F_ex = 3.0;
+        v.lo = 2.5;
+        v.hi = 3.5;
+        v.w = v.w_rel = 0.1;
+        v.runs = 4;
+        s.update_point(f.p1, v);
+    }
+    ArchiveSummary sum;
+    const std::string cont = export_after(a, {{"round1.wsa", base}}, &sum);
+    EXPECT_EQ(sum.runs_in_base, 3) << "1.5, 2.5 and 3.5 are in the base as they are";
+    EXPECT_EQ(sum.runs_done, 3) << "4.5 finished since, 5.5 is new, 6.5 was continued";
+    EXPECT_EQ(sum.runs_pending, 0);
+    EXPECT_EQ(static_cast<unsigned char>(cont[12]), 2) << "a continuation is format 2";
+    EXPECT_EQ(static_cast<unsigned char>(base[12]), 1) << "a whole archive stays format 1, which every wetsweep reads";
+    EXPECT_EQ(export_after(a, {{"round1.wsa", base}}, nullptr), cont) << "deterministic";
+    const json jb = json::parse(unpack_archive(base)), jc = json::parse(unpack_archive(cont));
+    EXPECT_EQ(keys_of(jc["runs"]), (std::set<std::string>{request(4.5, 14).run_key, request(5.5, 15).run_key,
+                                                          request(6.5, 16).run_key}));
+    EXPECT_EQ(keys_of(jc["base_runs"]), (std::set<std::string>{request(1.5, 11).run_key, request(2.5, 12).run_key,
+                                                               request(3.5, 13).run_key}));
+    EXPECT_EQ(jc["base"], json::parse(R"([{"file": "round1.wsa", "sha256": ")" + sha256sum(base) + R"("}])"));
+    EXPECT_EQ(jc["links"], json::parse(unpack_archive(export_all(a)))["links"]) << "links name base runs by id";
+
+    // Without its base: refused, naming the base, and nothing written.
+    {
+        Store s(empty);
+    }
+    const std::string untouched = fingerprint(empty);
+    try {
+        import_into(empty, cont);
+        ADD_FAILURE() << "accepted without its base";
+    } catch (const ArchiveError& e) {
+        EXPECT_EQ(e.kind, ArchiveError::Kind::needs_base) << e.what();
+        const std::string m = e.what();
+        EXPECT_NE(m.find("round1.wsa"), std::string::npos) << m;
+        EXPECT_NE(m.find("3 of the 3"), std::string::npos) << m;
+        EXPECT_NE(m.find("import that first"), std::string::npos) << m;
+    }
+    EXPECT_EQ(fingerprint(empty), untouched);
+
+    // On its base: what the whole archive of the same store gives.
+    import_into(base_only, base);
+    import_into(merged, base);
+    const ImportCounts n = import_into(merged, cont);
+    EXPECT_EQ(n.runs_from_base, 3);
+    EXPECT_EQ(n.runs_added, 1) << "5.5";
+    EXPECT_EQ(n.runs_completed, 2) << "4.5 was queued there, 6.5 undecided at t = 50: both take the newer result";
+    EXPECT_EQ(n.points_updated, 1);
+    import_into(whole, export_all(a));
+    EXPECT_EQ(dump_results(merged), dump_results(whole));
+    EXPECT_EQ(count(merged, "SELECT count(*) FROM runs WHERE horizon=100 AND t_end=100 AND continued_from LIKE '[{%'"),
+              1)
+        << "the continued run arrives with its horizon and its record of the earlier one";
+
+    // A continuation of the continuation, naming only it: its base's base is reached through it.
+    {
+        Store s(a);
+        const auto added = s.add_runs(f.p1, 3, {request(7.5, 17)}, "test");
+        s.mark_run_done(added[0], result("flowing", 1, 10));
+    }
+    ArchiveSummary sum2;
+    const std::string cont2 = export_after(a, {{"round2.wsa", cont}}, &sum2);
+    EXPECT_EQ(sum2.runs_in_base, 6);
+    EXPECT_EQ(sum2.runs_done, 1);
+    try {
+        import_into(base_only, cont2);
+        ADD_FAILURE() << "accepted with only the first base";
+    } catch (const ArchiveError& e) {
+        EXPECT_EQ(e.kind, ArchiveError::Kind::needs_base) << e.what();
+        EXPECT_NE(std::string(e.what()).find("3 of the 6"), std::string::npos)
+            << "4.5 queued, 5.5 absent, 6.5 finished earlier there: " << e.what();
+    }
+    import_into(merged, cont2);
+    remove_store(whole);
+    import_into(whole, export_all(a));
+    EXPECT_EQ(dump_results(merged), dump_results(whole));
+
+    // A base that is not an archive is named; nothing is written.
+    try {
+        export_after(a, {{"notes.txt", "hello"}}, nullptr);
+        ADD_FAILURE() << "a text file taken as a base";
+    } catch (const ArchiveError& e) {
+        EXPECT_NE(std::string(e.what()).find("the base archive notes.txt: not a wetsweep archive"), std::string::npos)
+            << e.what();
+    }
+    // Malformed continuations.
+    auto damaged = [&](json p, std::uint32_t format, const std::string& words) {
+        try {
+            import_into(merged, pack_archive(p.dump(), format));
+            ADD_FAILURE() << words << ": accepted";
+        } catch (const ArchiveError& e) {
+            EXPECT_EQ(e.kind, ArchiveError::Kind::damaged) << e.what();
+            EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+        }
+    };
+    json p = jc;
+    p["base_runs"][0]["id"] = p["runs"][0]["id"];
+    damaged(p, 2, "appears twice");
+    p = jc;
+    p["base_runs"].erase(0);
+    damaged(p, 2, "which are not both in it");
+    p = jc;
+    p["base"] = json::array();
+    damaged(p, 2, "names no base");
+    p = jc;
+    p["format_version"] = 1;
+    damaged(p, 1, "a format-1 archive names a base");
+    damaged(jc, 1, "format version differs");
+    for (const std::string& db : {a, base_only, merged, whole, empty}) remove_store(db);
 }
 
 }  // namespace
