@@ -348,7 +348,10 @@ void Daemon::advance(const PointRow& p) {
         u.stop_reason = "run_failed";
         u.message = "run " + std::to_string(failed->id) + " (F = " + std::to_string(failed->F) + ") failed: " +
                     failed->stop_reason;
-        store_.update_point(p.id, u);
+        if (!store_.fail_point(p.id, failed->id, u)) {  // retried since it was read: look again
+            dirty_.insert(p.id);
+            return;
+        }
         store_.refresh_study(p.study_id);
         if (ps.w_prior_study && !ps.w_prior_frozen) freeze_width_priors(p.study_id);  // it may have been the last
         return;

@@ -866,6 +866,18 @@ void Store::update_point(std::int64_t point_id, const PointUpdate& u) {
     });
 }
 
+bool Store::fail_point(std::int64_t point_id, std::int64_t run_id, const PointUpdate& u) {
+    bool wrote = false;
+    // BEGIN IMMEDIATE: a retry commits wholly before this reads the run or after it writes.
+    transaction([&] {
+        const auto r = run(run_id);
+        if (!r || r->status != "failed") return;
+        update_point(point_id, u);
+        wrote = true;
+    });
+    return wrote;
+}
+
 std::string Store::refresh_study(std::int64_t study_id) {
     std::string status;
     transaction([&] {

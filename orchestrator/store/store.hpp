@@ -232,6 +232,10 @@ public:
     std::vector<std::int64_t> add_runs(std::int64_t point_id, int round, const std::vector<RunRequest>& runs,
                                        const std::string& engine_version);
     void update_point(std::int64_t point_id, const PointUpdate& u);
+    // The point fails (u.status "failed") because run run_id failed, unless that run is no
+    // longer failed when this commits: a retry may have queued it again since the daemon read
+    // it, and the point must then go on. Returns whether the point was written.
+    bool fail_point(std::int64_t point_id, std::int64_t run_id, const PointUpdate& u);
     // Replaces a point's stored settings (the daemon freezing a study's width prior into them).
     void set_point_json(std::int64_t point_id, const std::string& point_json);
     // Recomputes a study's status from its points (complete when every point has finished,

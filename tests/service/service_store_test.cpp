@@ -307,6 +307,40 @@ TEST(Store, RetryQueuesFailedRunsAgainAndReopensFailedPoints) {
     std::remove(db.c_str());
 }
 
+// The race between a retry and the daemon: the daemon has read a failed run and is about to
+// fail its point when a retry queues the run again. The point must not be failed then (it
+// would stay failed with its run queued); it is once the run fails again.
+TEST(Store, APointIsNotFailedForARunARetryQueuedAgain) {
+    const std::string db = temp_path("fail-point.db");
+    Store s(db);
+    const std::int64_t a = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const auto pa = s.points(a);
+    const std::int64_t r = s.add_runs(pa[0].id, 1, {request(1.1, 2)}, "test").at(0);
+    auto fail_run = [&] {
+        for (int k = 0; k < 3; ++k) {
+            ASSERT_TRUE(s.mark_run_started(r, "j", "h"));
+            if (k < 2) s.mark_run_requeued(r, 1.5, "timeout; retrying", true);
+        }
+        s.mark_run_failed(r, 1.5, "timeout");
+    };
+    fail_run();
+    PointUpdate u;
+    u.F_ex = u.lo = u.hi = u.w = u.w_rel = std::numeric_limits<double>::quiet_NaN();
+    u.status = "failed";
+    u.stop_reason = "run_failed";
+    u.message = "run failed: timeout";
+    // The daemon read the run failed; the retry commits before the daemon writes.
+    EXPECT_EQ(s.retry_failed(a).runs_requeued, 1);
+    EXPECT_FALSE(s.fail_point(pa[0].id, r, u));
+    EXPECT_EQ(s.point(pa[0].id)->status, "running") << "the point goes on with its queued run";
+    EXPECT_EQ(s.run(r)->status, "queued");
+    fail_run();
+    EXPECT_TRUE(s.fail_point(pa[0].id, r, u));
+    EXPECT_EQ(s.point(pa[0].id)->status, "failed");
+    EXPECT_EQ(s.point(pa[0].id)->message, "run failed: timeout");
+    std::remove(db.c_str());
+}
+
 TEST(Store, FairShareFollowsPriority) {
     const std::string db = temp_path("d.db");
     Store s(db);
