@@ -325,6 +325,10 @@ try {
       check('retry sends POST /api/studies/{id}/retry and says what it did',
         resp && resp.status() === 200 && body?.retried?.points_reopened === 1,
         `POST answered ${resp ? resp.status() : 'nothing'}: ${JSON.stringify(body?.retried ?? null)}`);
+      // The page polls every 3 s; what the retry did must still be shown after a poll.
+      await page.waitForTimeout(4000);
+      const said = await page.locator('.error-box').innerText().catch(() => '');
+      check('the page says what the retry did, and still does after its next poll', /Retried: \d+ failed run/.test(said), `it shows '${said}'`);
       await page.waitForFunction(() => /complete/.test(document.querySelector('h1')?.innerText || ''), null, { timeout: 20000 }).catch(() => {});
       const api = await (await fetch(`${BASE}/api/studies/${RETRY_STUDY}`)).json().catch(() => ({}));
       const hidden = !(await page.locator('#retry').isVisible());

@@ -12,9 +12,21 @@ export function studyHeader(id, onCancel, onRetry) {
   const message = h('div', { class: 'error-box', hidden: true });
   const stats = h('div', { class: 'stats' });
 
-  function showMessage(text) {
+  // What the user's last action came to (a retry's counts, a refused cancel) stays up for a
+  // while; the study's own message would otherwise replace it at the next poll (3 s).
+  const NOTICE_MS = 20000;
+  let notice = '';
+  let noticeUntil = 0;
+  let studyMessage = '';
+  function paint() {
+    const text = notice && Date.now() < noticeUntil ? notice : studyMessage;
     message.hidden = !text;
     message.textContent = text || '';
+  }
+  function showMessage(text) {
+    notice = text || '';
+    noticeUntil = Date.now() + NOTICE_MS;
+    paint();
   }
 
   function render(s, workers) {
@@ -24,7 +36,8 @@ export function studyHeader(id, onCancel, onRetry) {
     // Failed points only: a failed run of a complete point (continued for another study) is
     // that study's to retry.
     retryBtn.hidden = s.status === 'canceled' || !(p.points_failed > 0);
-    showMessage(s.message && s.status !== 'complete' ? s.message : '');
+    studyMessage = s.message && s.status !== 'complete' ? s.message : '';
+    paint();
     const stat = (k, v, t) => h('div', { class: 'stat', title: t || '' }, h('div', { class: 'k' }, k), h('div', { class: 'v' }, v));
     fill(stats,
       h('div', { class: 'stat', style: { gridColumn: 'span 2' } }, h('div', { class: 'k' }, 'points done / total'),
