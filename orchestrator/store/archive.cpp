@@ -362,7 +362,7 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
             for (auto& [k, v] : row.items())
                 if (!machine_column(k) && (done || kRequestColumns.count(k))) out[k] = v;
             if (!done) out["status"] = "queued";
-            if (done && !bases.empty() && base.holds(out)) {
+            if (done && !bases.empty() && out["finished_at"].is_number() && base.holds(out)) {
                 base_runs.push_back({{"id", out["id"]}, {"run_key", out["run_key"]}, {"finished_at", out["finished_at"]}});
                 ++sum.runs_in_base;
                 continue;
