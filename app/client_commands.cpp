@@ -429,10 +429,11 @@ int import_command(int argc, char** argv) {
             const ImportCounts n = import_archive(store, bytes);
             std::printf("%s\n", json{{"archive", file},
                                      {"studies_added", n.studies_added}, {"studies_matched", n.studies_matched},
+                                     {"studies_updated", n.studies_updated},
                                      {"points_added", n.points_added}, {"points_matched", n.points_matched},
                                      {"points_updated", n.points_updated}, {"runs_added", n.runs_added},
                                      {"runs_completed", n.runs_completed}, {"runs_skipped", n.runs_skipped},
-                                     {"runs_from_base", n.runs_from_base},
+                                     {"runs_continued", n.runs_continued}, {"runs_from_base", n.runs_from_base},
                                      {"links_added", n.links_added}}
                                      .dump()
                                      .c_str());

@@ -322,11 +322,13 @@ HttpResponse post_import(Context& ctx, const HttpRequest& req, const Params&) {
         const int status = store_state ? 409 : 422;
         fail(status, codes[static_cast<int>(e.kind)], std::string(e.what()) + "; nothing was imported");
     }
-    return json_response(200, json{{"studies", {{"added", n.studies_added}, {"matched", n.studies_matched}}},
+    return json_response(200, json{{"studies", {{"added", n.studies_added}, {"matched", n.studies_matched},
+                                                {"updated", n.studies_updated}}},
                                    {"points", {{"added", n.points_added}, {"matched", n.points_matched},
                                                {"updated", n.points_updated}}},
                                    {"runs", {{"added", n.runs_added}, {"completed", n.runs_completed},
-                                             {"skipped", n.runs_skipped}, {"from_base", n.runs_from_base}}},
+                                             {"skipped", n.runs_skipped}, {"continued", n.runs_continued},
+                                             {"from_base", n.runs_from_base}}},
                                    {"links_added", n.links_added}});
 }
 

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <tuple>
@@ -253,12 +254,31 @@ const std::set<std::string> kRequestColumns = {"id", "run_key", "engine_version"
 // The checked payload of an archive (import's checks, the header's format returned too).
 json read_payload(const std::string& bytes, std::uint32_t* format);
 
-// The finished runs the bases of a continuation hold, by run key: their archived row (a full
-// base) or, for a base that is itself a continuation, when its own base finished them.
+// How far a run's result goes: the horizon it was watched to, or (a run that ran to its scene's
+// t_max, horizon NULL) where it ended. The engine is deterministic, so a run key and this
+// horizon are its result, wherever it was computed.
+double reached(const json& row) {
+    const json h = row.value("horizon", json()), t = row.value("t_end", json());
+    if (h.is_number() && h.get<double>() > 0) return h.get<double>();
+    return t.is_number() ? t.get<double>() : 0;
+}
+
+// What the bases of a continuation hold: the finished runs by run key (the archived row of a
+// whole base; for a base that is itself a continuation, how far its own base had them), and
+// the stored update time of each study (by submission: spec text and time) and point (by its
+// study and idx), so that an importing store whose rows are still the base's takes the new
+// ones whole.
 struct BaseIndex {
+    using StudyKey = std::pair<std::string, double>;
     std::map<std::string, json> rows;
-    std::map<std::string, double> finished_at;
+    std::map<std::string, double> stub_reached;
+    std::map<StudyKey, double> study_updated;
+    std::map<std::pair<StudyKey, std::int64_t>, double> point_updated;
     json listing = json::array();  // {"file", "sha256"} of each base, as given
+
+    static StudyKey study_key(const json& study) {
+        return {study.at("spec_json").get<std::string>(), study.at("created_at").get<double>()};
+    }
 
     explicit BaseIndex(const std::vector<ArchiveBase>& bases) {
         for (const ArchiveBase& b : bases) {
@@ -274,20 +294,26 @@ struct BaseIndex {
                     rows[std::move(key)] = std::move(r);
                 }
             if (j.contains("base_runs"))
-                for (const json& r : j["base_runs"])
-                    finished_at[r["run_key"].get<std::string>()] = r["finished_at"].get<double>();
+                for (const json& r : j["base_runs"]) stub_reached[r["run_key"].get<std::string>()] = r["reached"].get<double>();
+            std::map<std::int64_t, StudyKey> by_id;
+            for (const json& st : j["studies"]) {
+                by_id[st["id"].get<std::int64_t>()] = study_key(st);
+                study_updated[study_key(st)] = st.value("updated_at", 0.0);
+            }
+            for (const json& pt : j["points"])
+                point_updated[{by_id.at(pt["study_id"].get<std::int64_t>()), pt["idx"].get<std::int64_t>()}] =
+                    pt.value("updated_at", 0.0);
             listing.push_back({{"file", b.name}, {"sha256", hex(sha256(b.bytes.data(), b.bytes.size()))}});
         }
     }
     // The base holds this finished run as the store does: the same row, or, through a base's
-    // base, the same completion (a run continued since was completed again, later).
+    // base, the same result (as far).
     bool holds(const json& row) const {
         const std::string& key = row.at("run_key").get_ref<const std::string&>();
         const auto r = rows.find(key);
         if (r != rows.end()) return r->second == row;
-        const auto f = finished_at.find(key);
-        return f != finished_at.end() && row.at("finished_at").is_number() &&
-               row.at("finished_at").get<double>() == f->second;
+        const auto f = stub_reached.find(key);
+        return f != stub_reached.end() && reached(row) == f->second;
     }
 };
 
@@ -300,14 +326,16 @@ struct BaseIndex {
 //    "links": [{"point_id", "run_id", "round"}]}
 // Runs that are done carry every column but dir and job_id; any other run is a request
 // (kRequestColumns) with status "queued". A continuation (format 2) adds
-//   "base": [{"file", "sha256"}], "base_runs": [{"id", "run_key", "finished_at"}]
+//   "base": [{"file", "sha256"}], "base_runs": [{"id", "run_key", "reached"}],
+//   "base_studies": [{"id", "updated_at"}], "base_points": [{"id", "updated_at"}]
 // and leaves out of "runs" the finished runs its bases hold as they are, which links still
-// name by id through "base_runs".
+// name by id through "base_runs"; base_studies and base_points give the update time of the
+// base's row of each study and point the base has.
 std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in, ArchiveSummary* summary,
                           const std::vector<ArchiveBase>& bases) {
     const BaseIndex base(bases);
     json studies = json::array(), points = json::array(), runs = json::array(), links = json::array();
-    json base_runs = json::array();
+    json base_runs = json::array(), base_studies = json::array(), base_points = json::array();
     ArchiveSummary sum;
     store.transaction([&] {
         sqlite3* db = store.connection();
@@ -362,8 +390,8 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
             for (auto& [k, v] : row.items())
                 if (!machine_column(k) && (done || kRequestColumns.count(k))) out[k] = v;
             if (!done) out["status"] = "queued";
-            if (done && !bases.empty() && out["finished_at"].is_number() && base.holds(out)) {
-                base_runs.push_back({{"id", out["id"]}, {"run_key", out["run_key"]}, {"finished_at", out["finished_at"]}});
+            if (done && !bases.empty() && base.holds(out)) {
+                base_runs.push_back({{"id", out["id"]}, {"run_key", out["run_key"]}, {"reached", reached(out)}});
                 ++sum.runs_in_base;
                 continue;
             }
@@ -371,6 +399,19 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
             runs.push_back(std::move(out));
         }
     });
+    if (!bases.empty()) {
+        std::map<std::int64_t, BaseIndex::StudyKey> keys;
+        for (const json& st : studies) {
+            const auto k = BaseIndex::study_key(st);
+            keys[st["id"].get<std::int64_t>()] = k;
+            const auto u = base.study_updated.find(k);
+            if (u != base.study_updated.end()) base_studies.push_back({{"id", st["id"]}, {"updated_at", u->second}});
+        }
+        for (const json& pt : points) {
+            const auto u = base.point_updated.find({keys.at(pt["study_id"].get<std::int64_t>()), pt["idx"].get<std::int64_t>()});
+            if (u != base.point_updated.end()) base_points.push_back({{"id", pt["id"]}, {"updated_at", u->second}});
+        }
+    }
     sum.studies = static_cast<int>(studies.size());
     sum.points = static_cast<int>(points.size());
     sum.links = static_cast<int>(links.size());
@@ -388,6 +429,8 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
     if (!bases.empty()) {
         payload["base"] = base.listing;
         payload["base_runs"] = std::move(base_runs);
+        payload["base_studies"] = std::move(base_studies);
+        payload["base_points"] = std::move(base_points);
     }
     std::string text;
     try {
@@ -513,9 +556,21 @@ void check_payload(const json& j, std::uint32_t format) {
         for (const json& r : table(j, "base_runs")) {
             const std::int64_t id = need_int(r, "id", "a base run");
             const std::string w = "base run " + std::to_string(id);
-            need_number(r, "finished_at", w);
+            need_number(r, "reached", w);
             if (!keys.insert(need_text(r, "run_key", w)).second) malformed(w + "'s run key appears twice");
             if (!runs.insert(id).second) malformed("run id " + std::to_string(id) + " appears twice");
+        }
+    }
+    if (continuation) {
+        for (const auto& [list, ids, what] : {std::tuple<const char*, const std::set<std::int64_t>*, const char*>{
+                                                  "base_studies", &studies, "study"},
+                                              {"base_points", &points, "point"}}) {
+            for (const json& m : table(j, list)) {
+                const std::int64_t id = need_int(m, "id", std::string("an entry of ") + list);
+                need_number(m, "updated_at", std::string(list) + " " + std::to_string(id));
+                if (!ids->count(id))
+                    malformed(std::string(list) + " names " + what + " " + std::to_string(id) + ", which is not in it");
+            }
         }
     }
     for (const json& l : table(j, "links")) {
@@ -591,65 +646,95 @@ struct Importer {
         step(s.st, what);
     }
 
-    // The archive's finished run got further than the store's undecided one: continued to a
-    // longer horizon elsewhere (f: status, outcome, reached horizon of the store's row).
-    static bool further(Stmt& f, const json& r) {
-        if (f.text(2) != "undecided" || sqlite3_column_type(f.st, 3) == SQLITE_NULL) return false;
-        const json& h = r.contains("horizon") && r["horizon"].is_number() ? r["horizon"] : r.value("t_end", json());
-        return h.is_number() && h.get<double>() > sqlite3_column_double(f.st, 3);
+    // The store's row of a run, as the merge rules read it.
+    struct StoredRun {
+        std::int64_t id = 0;
+        std::string status, outcome;
+        double reached = 0;   // how far its result goes (0: no result)
+        double horizon = 0;   // the horizon it is (or was last) computed to (0: its scene's t_max)
+    };
+    std::optional<StoredRun> stored_run(const std::string& key) {
+        Stmt f(db, "SELECT id, status, IFNULL(outcome, ''), IFNULL(horizon, IFNULL(t_end, 0)), IFNULL(horizon, 0) "
+                   "FROM runs WHERE run_key=?");
+        f.bind(1, key);
+        if (!f.row()) return std::nullopt;
+        return StoredRun{f.integer(0), f.text(1), f.text(2), sqlite3_column_double(f.st, 3),
+                         sqlite3_column_double(f.st, 4)};
     }
+    static bool at_least(double a, double b) { return a >= b * (1 - 1e-12); }
 
-    // The runs a continuation takes from its base must be here, finished (at least as late:
-    // a run continued since was finished again); their store ids, for the links.
+    // The runs a continuation takes from its base must be in the store at least as far as the
+    // base had them: finished (decided, or undecided as late), or queued or running to a
+    // horizon as long. Their store ids, for the links.
     std::map<std::int64_t, std::int64_t> base_runs(const json& j) {
         std::map<std::int64_t, std::int64_t> ids;
         if (!j.contains("base_runs")) return ids;
-        int missing = 0;
+        int missing = 0, behind = 0;
         std::string example;
-        Stmt f(db, "SELECT id FROM runs WHERE run_key=? AND status='done' AND finished_at >= ?");
         for (const json& r : j["base_runs"]) {
-            sqlite3_reset(f.st);
-            f.bind(1, r.at("run_key").get<std::string>());
-            sqlite3_bind_double(f.st, 2, r.at("finished_at").get<double>());
-            if (f.row()) {
-                ids[r.at("id").get<std::int64_t>()] = f.integer(0);
+            const std::string& key = r.at("run_key").get_ref<const std::string&>();
+            const double T = r.at("reached").get<double>();
+            const auto s = stored_run(key);
+            const bool ok = s && ((s->status == "done" && (s->outcome != "undecided" || at_least(s->reached, T))) ||
+                                  ((s->status == "queued" || s->status == "running") && at_least(s->horizon, T)));
+            if (ok) {
+                ids[r.at("id").get<std::int64_t>()] = s->id;
                 ++n.runs_from_base;
-            } else if (missing++ == 0) example = r.at("run_key").get<std::string>();
+                continue;
+            }
+            ++(s ? behind : missing);
+            if (example.empty()) example = key;
         }
-        if (missing > 0) {
+        if (missing + behind > 0) {
             std::string names;
             for (const json& b : j["base"])
                 names += (names.empty() ? "" : ", then ") + b.at("file").get<std::string>() + " (SHA-256 " +
                          b.at("sha256").get<std::string>().substr(0, 12) + "...)";
-            refuse(Kind::needs_base, "the archive continues " + names + ": " + std::to_string(missing) + " of the " +
+            std::string what;
+            if (missing) what = std::to_string(missing) + " are not in this store";
+            if (behind)
+                what += (what.empty() ? "" : " and ") + std::to_string(behind) +
+                        " are in it but not as far (queued, failed or at a shorter horizon)";
+            refuse(Kind::needs_base, "the archive continues " + names + ": of the " +
                                          std::to_string(j["base_runs"].size()) +
-                                         " finished runs it takes from there are not in this store (run key " +
-                                         example + ", ...): import that first");
+                                         " finished runs it takes from there, " + what + " (run key " + example +
+                                         (missing + behind > 1 ? " and others" : "") + "): import that first");
         }
         return ids;
     }
 
+    // Runs by run key: absent, added; present, merged by how far each side's result goes.
     std::map<std::int64_t, std::int64_t> runs(const json& rows) {
         std::map<std::int64_t, std::int64_t> ids;
         for (const json& r : rows) {
             const std::int64_t aid = r.at("id").get<std::int64_t>();
             const std::string what = "run " + std::to_string(aid);
-            Stmt f(db, "SELECT id, status, outcome, IFNULL(horizon, t_end) FROM runs WHERE run_key=?");
-            f.bind(1, r.at("run_key").get<std::string>());
-            if (f.row()) {
-                const std::int64_t id = f.integer(0);
-                const std::string status = f.text(1);
-                ids[aid] = id;
-                // A result for a run the store still waits for (or saw fail), or an undecided
-                // run continued further than the store's: taken. A run running now is left to
-                // the daemon that runs it.
-                if (r.at("status") == "done" &&
-                    (status == "queued" || status == "failed" || (status == "done" && further(f, r)))) {
-                    update("runs", id, r, {"id", "run_key", "created_at"}, what);
+            if (const auto s = stored_run(r.at("run_key").get<std::string>())) {
+                ids[aid] = s->id;
+                const bool done = r.at("status") == "done";
+                const double T = done ? reached(r) : r.value("horizon", json()).is_number() ? r["horizon"].get<double>() : 0;
+                // A result the store waits for (queued to no longer horizon, or failed), or an
+                // undecided run continued further elsewhere: taken. A run running now is left
+                // to the daemon that runs it; a store's queued continuation is not undone by
+                // an earlier result.
+                const bool take =
+                    done && (((s->status == "queued" || s->status == "failed") && (s->horizon == 0 || at_least(T, s->horizon))) ||
+                             (s->status == "done" && s->outcome == "undecided" && T > s->reached));
+                // An undecided run the archive is continuing to a longer horizon: queued to it,
+                // as the daemon would (Store::watch_runs); its earlier result stays until then.
+                const bool follow = !done && T > 0 && s->status == "done" && s->outcome == "undecided" && T > s->reached;
+                if (take) {
+                    update("runs", s->id, r, {"id", "run_key", "created_at"}, what);
                     Stmt j(db, "UPDATE runs SET job_id='' WHERE id=?");
-                    j.bind(1, id);
+                    j.bind(1, s->id);
                     step(j.st, what);
                     ++n.runs_completed;
+                } else if (follow) {
+                    Stmt q(db, "UPDATE runs SET status='queued', job_id='', horizon=?, continued_from=? WHERE id=?");
+                    sqlite3_bind_double(q.st, 1, T);
+                    q.bind(2, r.value("continued_from", std::string())).bind(3, s->id);
+                    step(q.st, what);
+                    ++n.runs_continued;
                 } else {
                     ++n.runs_skipped;
                 }
@@ -667,19 +752,37 @@ struct Importer {
         return ids;
     }
 
+    // A continuation's update times of its base's rows, by archive id ("base_studies",
+    // "base_points"): a store whose row still has that time holds the base's row unchanged.
+    static std::map<std::int64_t, double> base_times(const json& j, const char* list) {
+        std::map<std::int64_t, double> out;
+        if (j.contains(list))
+            for (const json& m : j[list]) out[m.at("id").get<std::int64_t>()] = m.at("updated_at").get<double>();
+        return out;
+    }
+
     // Studies are the same when they are the same submission: the same spec text submitted at
     // the same (stored) time. A spec submitted again elsewhere is another study, whose runs
-    // are shared all the same (they have the same run keys).
-    std::map<std::int64_t, std::pair<std::int64_t, bool>> studies(const json& rows) {
+    // are shared all the same (they have the same run keys). A matched study whose row is
+    // still the continuation's base's takes the archive's row (status, priority, times).
+    std::map<std::int64_t, std::pair<std::int64_t, bool>> studies(const json& rows, const std::map<std::int64_t, double>& base,
+                                                                  std::set<std::int64_t>& touched) {
         std::map<std::int64_t, std::pair<std::int64_t, bool>> ids;  // archive id -> (store id, added)
         for (const json& s : rows) {
             const std::int64_t aid = s.at("id").get<std::int64_t>();
-            Stmt f(db, "SELECT id FROM studies WHERE spec_json=? AND created_at=?");
+            Stmt f(db, "SELECT id, updated_at FROM studies WHERE spec_json=? AND created_at=?");
             f.bind(1, s.at("spec_json").get<std::string>());
             sqlite3_bind_double(f.st, 2, s.at("created_at").get<double>());
             if (f.row()) {
-                ids[aid] = {f.integer(0), false};
+                const std::int64_t id = f.integer(0);
+                ids[aid] = {id, false};
                 ++n.studies_matched;
+                const auto b = base.find(aid);
+                if (b != base.end() && sqlite3_column_double(f.st, 1) == b->second && s.value("updated_at", json()) != b->second) {
+                    update("studies", id, s, {"id"}, "study " + std::to_string(aid));
+                    ++n.studies_updated;
+                    touched.insert(id);
+                }
                 continue;
             }
             ids[aid] = {insert("studies", s, {}, "study " + std::to_string(aid)), true};
@@ -689,10 +792,12 @@ struct Importer {
     }
 
     // Points of an added study are added; those of a matched study are found by their place in
-    // the study (idx) and must have the same settings; they take the archive's estimate when
-    // the archive's point got further (more rounds, or as many and finished).
+    // the study (idx) and must have the same settings; they take the archive's row when the
+    // store's is still the continuation's base's, else its estimate when the archive's point
+    // got further (more rounds, or as many and finished).
     std::map<std::int64_t, std::int64_t> points(const json& rows,
                                                 const std::map<std::int64_t, std::pair<std::int64_t, bool>>& sids,
+                                                const std::map<std::int64_t, double>& base,
                                                 std::set<std::int64_t>& touched_studies) {
         std::map<std::int64_t, std::int64_t> ids;
         for (const json& p : rows) {
@@ -707,7 +812,7 @@ struct Importer {
                 continue;
             }
             const std::int64_t idx = p.at("idx").get<std::int64_t>();
-            Stmt f(db, "SELECT id, point_json, status, round FROM points WHERE study_id=? AND idx=?");
+            Stmt f(db, "SELECT id, point_json, status, round, updated_at FROM points WHERE study_id=? AND idx=?");
             f.bind(1, sid).bind(2, idx);
             const int settings = f.row() ? compare_point_json(f.text(1), p.at("point_json").get<std::string>()) : -1;
             if (settings < 0)
@@ -720,17 +825,20 @@ struct Importer {
             const std::int64_t round = f.integer(3);
             ids[aid] = id;
             ++n.points_matched;
+            const auto b = base.find(aid);
+            const bool as_base = b != base.end() && sqlite3_column_double(f.st, 4) == b->second;
             const std::int64_t a_round = p.at("round").get<std::int64_t>();
             const bool further =
                 a_round > round || (a_round == round && is_terminal(p.at("status").get<std::string>()) && !is_terminal(status));
-            if (settings > 0 && !further) {  // the store's point is as far without the prior
+            if (as_base && p.value("updated_at", json()) == b->second) continue;  // unchanged since the base
+            if (settings > 0 && !further && !as_base) {  // the store's point is as far without the prior
                 Stmt u(db, "UPDATE points SET point_json=? WHERE id=?");
                 u.bind(1, p.at("point_json").get<std::string>()).bind(2, id);
                 step(u.st, what);
             }
-            if (further) {
-                update("points", id, p, settings > 0 ? std::set<std::string>{"id", "study_id", "idx"}
-                                                     : std::set<std::string>{"id", "study_id", "idx", "point_json"},
+            if (further || as_base) {
+                update("points", id, p, settings > 0 || as_base ? std::set<std::string>{"id", "study_id", "idx"}
+                                                                : std::set<std::string>{"id", "study_id", "idx", "point_json"},
                        what);
                 ++n.points_updated;
                 touched_studies.insert(sid);
@@ -794,17 +902,20 @@ ImportCounts import_archive(Store& store, const std::string& bytes) {
         check_columns(j["runs"], table_columns(im.db, "runs"), "runs");
         auto rids = im.base_runs(j);
         rids.merge(im.runs(j["runs"]));
-        const auto sids = im.studies(j["studies"]);
         std::set<std::int64_t> touched;
-        const auto pids = im.points(j["points"], sids, touched);
+        const auto sids = im.studies(j["studies"], Importer::base_times(j, "base_studies"), touched);
+        const auto pids = im.points(j["points"], sids, Importer::base_times(j, "base_points"), touched);
         im.links(j["links"], pids, rids);
         for (std::int64_t sid : touched) store.refresh_study(sid);
         const ImportCounts& c = im.n;
         store.log("imported",
                   "archive of wetsweep " + j.value("wetsweep_version", "?") + ": studies +" +
-                      std::to_string(c.studies_added) + " (" + std::to_string(c.studies_matched) + " known), points +" +
-                      std::to_string(c.points_added) + " (" + std::to_string(c.points_updated) + " updated), runs +" +
-                      std::to_string(c.runs_added) + " (" + std::to_string(c.runs_completed) + " completed, " +
+                      std::to_string(c.studies_added) + " (" + std::to_string(c.studies_matched) + " known" +
+                      (c.studies_updated ? ", " + std::to_string(c.studies_updated) + " updated" : std::string()) +
+                      "), points +" + std::to_string(c.points_added) + " (" + std::to_string(c.points_updated) +
+                      " updated), runs +" + std::to_string(c.runs_added) + " (" + std::to_string(c.runs_completed) +
+                      " completed, " +
+                      (c.runs_continued ? std::to_string(c.runs_continued) + " continued, " : std::string()) +
                       std::to_string(c.runs_skipped) + " known" +
                       (c.runs_from_base ? ", " + std::to_string(c.runs_from_base) + " from its base" : std::string()) +
                       ")");

@@ -64,8 +64,10 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids, Ar
 
 struct ImportCounts {
     int studies_added = 0, studies_matched = 0;
+    int studies_updated = 0;  // matched, still as a continuation's base had them: the new row taken
     int points_added = 0, points_matched = 0, points_updated = 0;
     int runs_added = 0, runs_completed = 0, runs_skipped = 0;
+    int runs_continued = 0;  // finished undecided here, being continued further in the archive: queued to it
     int runs_from_base = 0;  // a continuation's runs left out of it, found in the store
     int links_added = 0;
 };

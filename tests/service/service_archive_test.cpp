@@ -809,53 +809,112 @@ std::set<std::string> keys_of(const json& rows) {
     return out;
 }
 
+// Every row as an archive carries it: studies, points and links whole; a finished run with
+// every column but the machine's (dir, job_id); any other run as the request it travels as.
+std::string dump_as_archived(const std::string& db) {
+    sqlite3* h = nullptr;
+    sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
+    std::string out;
+    auto dump = [&](const std::string& sql, const std::set<std::string>& only_if_not_done) {
+        sqlite3_stmt* st = nullptr;
+        sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr);
+        while (sqlite3_step(st) == SQLITE_ROW) {
+            bool done = true;
+            for (int c = 0; c < sqlite3_column_count(st); ++c)
+                if (std::string(sqlite3_column_name(st, c)) == "status" && !only_if_not_done.empty())
+                    done = std::string(reinterpret_cast<const char*>(sqlite3_column_text(st, c))) == "done";
+            for (int c = 0; c < sqlite3_column_count(st); ++c) {
+                const std::string name = sqlite3_column_name(st, c);
+                if (!only_if_not_done.empty() && (name == "dir" || name == "job_id" || (!done && !only_if_not_done.count(name))))
+                    continue;
+                char buf[64];
+                out += name + "=";
+                switch (sqlite3_column_type(st, c)) {
+                case SQLITE_NULL: out += "NULL"; break;
+                case SQLITE_FLOAT:
+                    std::snprintf(buf, sizeof buf, "%.17g", sqlite3_column_double(st, c));
+                    out += buf;
+                    break;
+                case SQLITE_INTEGER: out += std::to_string(sqlite3_column_int64(st, c)); break;
+                default: out += reinterpret_cast<const char*>(sqlite3_column_text(st, c));
+                }
+                out += "|";
+            }
+            out += "\n";
+        }
+        sqlite3_finalize(st);
+        out += "--\n";
+    };
+    dump("SELECT * FROM studies ORDER BY id", {});
+    dump("SELECT * FROM points ORDER BY id", {});
+    dump("SELECT * FROM runs ORDER BY id", {"id", "run_key", "engine_version", "scene_json", "F", "seed", "status",
+                                            "created_at", "horizon", "continued_from"});
+    dump("SELECT * FROM point_runs ORDER BY point_id, run_id", {});
+    sqlite3_close(h);
+    return out;
+}
+
+RunResult undecided_at(double T, double cpu_s) {
+    RunResult r = result("undecided", cpu_s, T);
+    r.stop_reason = "t_max";
+    r.horizon = T;
+    return r;
+}
+
 TEST(Archive, AContinuationHoldsWhatItsBaseLacksAndOnItsBaseGivesWhatTheWholeArchiveWould) {
     const std::string a = temp_path("a.db"), base_only = temp_path("b.db"), merged = temp_path("m.db"),
-                      whole = temp_path("w.db"), empty = temp_path("e.db");
+                      whole = temp_path("w.db"), empty = temp_path("e.db"), own = temp_path("o.db");
     Filled f;
-    std::int64_t slow = 0;
+    std::int64_t slow = 0, slower = 0;
     {
         Store s(a);
         f = fill(s);
-        // An undecided run at t = 50, which point 1 continues to t = 100 after the base is made.
+        // Two runs undecided at t = 50, which point 1 continues to t = 100 after the base is
+        // made: the first finishes there, the second is still queued at the next export.
         slow = s.add_runs(f.p1, 1, {request(6.5, 16)}, "test")[0];
-        RunResult r = result("undecided", 1, 50);
-        r.stop_reason = "t_max";
-        r.horizon = 50;
-        s.mark_run_done(slow, r);
+        s.mark_run_done(slow, undecided_at(50, 1));
+        slower = s.add_runs(f.p1, 1, {request(8.5, 18)}, "test")[0];
+        s.mark_run_done(slower, undecided_at(50, 1));
     }
     const std::string base = export_all(a);
     {
         Store s(a);
-        s.mark_run_done(f.runs[3], result("arrested", 2, 60));       // queued in the base
+        s.mark_run_done(f.runs[3], result("arrested", 2, 60));               // queued in the base
         const auto added = s.add_runs(f.p1, 2, {request(5.5, 15)}, "test");  // new since
         s.mark_run_done(added[0], result("flowing", 1, 10));
-        ASSERT_EQ(s.watch_runs(f.p1, {{slow, 100}}), 1);
-        RunResult r = result("undecided", 2, 100);
-        r.stop_reason = "t_max";
-        r.horizon = 100;
-        s.mark_run_done(slow, r);
-        PointUpdate v;
-        v.status = "complete";
-        v.round = 2;
+        ASSERT_EQ(s.watch_runs(f.p1, {{slow, 100}, {slower, 100}}), 2);
+        s.mark_run_done(slow, undecided_at(100, 2));
+        // Point 0 changes within its round (no "further" for the old merge rule), point 1
+        // finishes, so the study does; its priority changed before.
+        PointUpdate u;
+        u.status = "complete";
+        u.round = 2;
+        u.F_ex = 2.05;
+        u.lo = 1.5;
+        u.hi = 2.5;
+        u.w = u.w_rel = 0.05;
+        u.runs = 3;
+        s.update_point(f.p0, u);
+        PointUpdate v = u;
         v.F_ex = 3.0;
         v.lo = 2.5;
         v.hi = 3.5;
-        v.w = v.w_rel = 0.1;
         v.runs = 4;
         s.update_point(f.p1, v);
+        EXPECT_FALSE(s.set_study_priority(f.study, 7).refused);
+        EXPECT_EQ(s.refresh_study(f.study), "complete");
     }
     ArchiveSummary sum;
     const std::string cont = export_after(a, {{"round1.wsa", base}}, &sum);
     EXPECT_EQ(sum.runs_in_base, 3) << "1.5, 2.5 and 3.5 are in the base as they are";
     EXPECT_EQ(sum.runs_done, 3) << "4.5 finished since, 5.5 is new, 6.5 was continued";
-    EXPECT_EQ(sum.runs_pending, 0);
+    EXPECT_EQ(sum.runs_pending, 1) << "8.5, queued to be continued";
     EXPECT_EQ(static_cast<unsigned char>(cont[12]), 2) << "a continuation is format 2";
     EXPECT_EQ(static_cast<unsigned char>(base[12]), 1) << "a whole archive stays format 1, which every wetsweep reads";
     EXPECT_EQ(export_after(a, {{"round1.wsa", base}}, nullptr), cont) << "deterministic";
-    const json jb = json::parse(unpack_archive(base)), jc = json::parse(unpack_archive(cont));
+    const json jc = json::parse(unpack_archive(cont));
     EXPECT_EQ(keys_of(jc["runs"]), (std::set<std::string>{request(4.5, 14).run_key, request(5.5, 15).run_key,
-                                                          request(6.5, 16).run_key}));
+                                                          request(6.5, 16).run_key, request(8.5, 18).run_key}));
     EXPECT_EQ(keys_of(jc["base_runs"]), (std::set<std::string>{request(1.5, 11).run_key, request(2.5, 12).run_key,
                                                                request(3.5, 13).run_key}));
     EXPECT_EQ(jc["base"], json::parse(R"([{"file": "round1.wsa", "sha256": ")" + sha256sum(base) + R"("}])"));
@@ -873,47 +932,72 @@ TEST(Archive, AContinuationHoldsWhatItsBaseLacksAndOnItsBaseGivesWhatTheWholeArc
         EXPECT_EQ(e.kind, ArchiveError::Kind::needs_base) << e.what();
         const std::string m = e.what();
         EXPECT_NE(m.find("round1.wsa"), std::string::npos) << m;
-        EXPECT_NE(m.find("3 of the 3"), std::string::npos) << m;
+        EXPECT_NE(m.find("of the 3 finished runs it takes from there, 3 are not in this store"), std::string::npos) << m;
         EXPECT_NE(m.find("import that first"), std::string::npos) << m;
     }
     EXPECT_EQ(fingerprint(empty), untouched);
 
-    // On its base: what the whole archive of the same store gives.
+    // On its base: every row as the whole archive of the same store gives it.
     import_into(base_only, base);
     import_into(merged, base);
     const ImportCounts n = import_into(merged, cont);
     EXPECT_EQ(n.runs_from_base, 3);
     EXPECT_EQ(n.runs_added, 1) << "5.5";
     EXPECT_EQ(n.runs_completed, 2) << "4.5 was queued there, 6.5 undecided at t = 50: both take the newer result";
-    EXPECT_EQ(n.points_updated, 1);
+    EXPECT_EQ(n.runs_continued, 1) << "8.5 is queued to t = 100, as the daemon there would";
+    EXPECT_EQ(n.points_updated, 2);
+    EXPECT_EQ(n.studies_updated, 1);
     import_into(whole, export_all(a));
-    EXPECT_EQ(dump_results(merged), dump_results(whole));
-    EXPECT_EQ(count(merged, "SELECT count(*) FROM runs WHERE horizon=100 AND t_end=100 AND continued_from LIKE '[{%'"),
-              1)
+    EXPECT_EQ(dump_as_archived(merged), dump_as_archived(whole));
+    EXPECT_EQ(count(merged, "SELECT count(*) FROM runs WHERE horizon=100 AND t_end=100 AND continued_from LIKE '[{%'"), 1)
         << "the continued run arrives with its horizon and its record of the earlier one";
+    EXPECT_EQ(count(merged, "SELECT count(*) FROM runs WHERE status='queued' AND horizon=100 AND t_end=50"), 1)
+        << "the run queued to be continued keeps its earlier result until it is";
+
+    // A store that moved on by itself since the base keeps its own rows (the usual rules).
+    import_into(own, base);
+    {
+        Store s(own);
+        PointUpdate u;
+        u.status = "complete";
+        u.round = 2;
+        u.F_ex = 1.95;
+        u.lo = 1.5;
+        u.hi = 2.5;
+        u.w = u.w_rel = 0.05;
+        u.runs = 3;
+        s.update_point(f.p0, u);
+    }
+    import_into(own, cont);
+    {
+        Store s(own, true);
+        EXPECT_DOUBLE_EQ(s.point(f.p0)->F_ex, 1.95) << "its own estimate, made after the base, is kept";
+        EXPECT_DOUBLE_EQ(s.point(f.p1)->F_ex, 3.0) << "the point it had not touched takes the new row";
+    }
 
     // A continuation of the continuation, naming only it: its base's base is reached through it.
     {
         Store s(a);
         const auto added = s.add_runs(f.p1, 3, {request(7.5, 17)}, "test");
         s.mark_run_done(added[0], result("flowing", 1, 10));
+        s.mark_run_done(slower, undecided_at(100, 2));
     }
     ArchiveSummary sum2;
     const std::string cont2 = export_after(a, {{"round2.wsa", cont}}, &sum2);
-    EXPECT_EQ(sum2.runs_in_base, 6);
-    EXPECT_EQ(sum2.runs_done, 1);
+    EXPECT_EQ(sum2.runs_in_base, 6) << "three through the first base, 4.5, 5.5 and 6.5 in the second";
+    EXPECT_EQ(sum2.runs_done, 2) << "7.5 and 8.5";
     try {
         import_into(base_only, cont2);
         ADD_FAILURE() << "accepted with only the first base";
     } catch (const ArchiveError& e) {
         EXPECT_EQ(e.kind, ArchiveError::Kind::needs_base) << e.what();
-        EXPECT_NE(std::string(e.what()).find("3 of the 6"), std::string::npos)
-            << "4.5 queued, 5.5 absent, 6.5 finished earlier there: " << e.what();
+        EXPECT_NE(std::string(e.what()).find("1 are not in this store and 2 are in it but not as far"), std::string::npos)
+            << "5.5 absent; 4.5 queued and 6.5 at t = 50 there: " << e.what();
     }
     import_into(merged, cont2);
     remove_store(whole);
     import_into(whole, export_all(a));
-    EXPECT_EQ(dump_results(merged), dump_results(whole));
+    EXPECT_EQ(dump_as_archived(merged), dump_as_archived(whole));
 
     // A base that is not an archive is named; nothing is written.
     try {
@@ -943,10 +1027,13 @@ TEST(Archive, AContinuationHoldsWhatItsBaseLacksAndOnItsBaseGivesWhatTheWholeArc
     p["base"] = json::array();
     damaged(p, 2, "names no base");
     p = jc;
+    p["base_points"].push_back({{"id", 999}, {"updated_at", 1.0}});
+    damaged(p, 2, "base_points names point 999");
+    p = jc;
     p["format_version"] = 1;
     damaged(p, 1, "a format-1 archive names a base");
     damaged(jc, 1, "format version differs");
-    for (const std::string& db : {a, base_only, merged, whole, empty}) remove_store(db);
+    for (const std::string& db : {a, base_only, merged, whole, empty, own}) remove_store(db);
 }
 
 }  // namespace

@@ -19,7 +19,8 @@ export function studyHeader(id, onCancel, onRetry) {
   let noticeUntil = 0;
   let studyMessage = '';
   function paint() {
-    const text = notice && Date.now() < noticeUntil ? notice : studyMessage;
+    // Both when both are there: a notice must not hide that the study failed meanwhile.
+    const text = [notice && Date.now() < noticeUntil ? notice : '', studyMessage].filter(Boolean).join(' ');
     message.hidden = !text;
     message.textContent = text || '';
   }
