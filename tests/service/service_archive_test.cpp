@@ -861,6 +861,19 @@ RunResult undecided_at(double T, double cpu_s) {
     return r;
 }
 
+// Point 0 of fill() as finished in its round 2, at another estimate.
+PointUpdate point0_finished_at(double F_ex) {
+    PointUpdate u;
+    u.status = "complete";
+    u.round = 2;
+    u.F_ex = F_ex;
+    u.lo = 1.5;
+    u.hi = 2.5;
+    u.w = u.w_rel = 0.05;
+    u.runs = 3;
+    return u;
+}
+
 TEST(Archive, AContinuationHoldsWhatItsBaseLacksAndOnItsBaseGivesWhatTheWholeArchiveWould) {
     const std::string a = temp_path("a.db"), base_only = temp_path("b.db"), merged = temp_path("m.db"),
                       whole = temp_path("w.db"), empty = temp_path("e.db"), own = temp_path("o.db");
@@ -886,14 +899,7 @@ TEST(Archive, AContinuationHoldsWhatItsBaseLacksAndOnItsBaseGivesWhatTheWholeArc
         s.mark_run_done(slow, undecided_at(100, 2));
         // Point 0 changes within its round (no "further" for the old merge rule), point 1
         // finishes, so the study does; its priority changed before.
-        PointUpdate u;
-        u.status = "complete";
-        u.round = 2;
-        u.F_ex = 2.05;
-        u.lo = 1.5;
-        u.hi = 2.5;
-        u.w = u.w_rel = 0.05;
-        u.runs = 3;
+        const PointUpdate u = point0_finished_at(2.05);
         s.update_point(f.p0, u);
         PointUpdate v = u;
         v.F_ex = 3.0;
@@ -958,15 +964,7 @@ TEST(Archive, AContinuationHoldsWhatItsBaseLacksAndOnItsBaseGivesWhatTheWholeArc
     import_into(own, base);
     {
         Store s(own);
-        PointUpdate u;
-        u.status = "complete";
-        u.round = 2;
-        u.F_ex = 1.95;
-        u.lo = 1.5;
-        u.hi = 2.5;
-        u.w = u.w_rel = 0.05;
-        u.runs = 3;
-        s.update_point(f.p0, u);
+        s.update_point(f.p0, point0_finished_at(1.95));
     }
     import_into(own, cont);
     {
