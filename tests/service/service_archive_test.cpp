@@ -84,6 +84,23 @@ struct Filled {
     std::vector<std::int64_t> runs;  // 1.5 (done), 2.5 (done, shared), 3.5 (done), 4.5 (queued)
 };
 
+// Point 0 of fill(): finished in its round 2 at F_ex (fill's is 2.0; tests move it).
+PointUpdate point0_finished_at(double F_ex) {
+    PointUpdate u;
+    u.status = "complete";
+    u.round = 2;
+    u.bracketed = true;
+    u.F_ex = F_ex;
+    u.lo = 1.5;
+    u.hi = 2.5;
+    u.w = 0.1;
+    u.w_rel = 0.05;
+    u.runs = 3;
+    u.cpu_s = 6.5;
+    u.stop_reason = "tolerance";
+    return u;
+}
+
 Filled fill(Store& s) {
     Filled f;
     f.study = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
@@ -98,19 +115,7 @@ Filled fill(Store& s) {
     s.mark_run_done(a[0], result("arrested", 2.5, 40));
     s.mark_run_done(a[1], result("flowing", 3.25, 30));
     s.mark_run_done(b[0], result("flowing", 1.0 / 3.0, 20));
-    PointUpdate u;
-    u.status = "complete";
-    u.round = 2;
-    u.bracketed = true;
-    u.F_ex = 2.0;
-    u.lo = 1.5;
-    u.hi = 2.5;
-    u.w = 0.1;
-    u.w_rel = 0.05;
-    u.runs = 3;
-    u.cpu_s = 6.5;
-    u.stop_reason = "tolerance";
-    s.update_point(f.p0, u);
+    s.update_point(f.p0, point0_finished_at(2.0));
     PointUpdate v;
     v.status = "running";
     v.round = 1;
@@ -859,19 +864,6 @@ RunResult undecided_at(double T, double cpu_s) {
     r.stop_reason = "t_max";
     r.horizon = T;
     return r;
-}
-
-// Point 0 of fill() as finished in its round 2, at another estimate.
-PointUpdate point0_finished_at(double F_ex) {
-    PointUpdate u;
-    u.status = "complete";
-    u.round = 2;
-    u.F_ex = F_ex;
-    u.lo = 1.5;
-    u.hi = 2.5;
-    u.w = u.w_rel = 0.05;
-    u.runs = 3;
-    return u;
 }
 
 TEST(Archive, AContinuationHoldsWhatItsBaseLacksAndOnItsBaseGivesWhatTheWholeArchiveWould) {
