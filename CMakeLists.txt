@@ -56,39 +56,71 @@ add_library(wetsweep_measure STATIC
   orchestrator/measure/outcome.cpp)
 target_link_libraries(wetsweep_measure PUBLIC wetsweep_engine nlohmann_json::nlohmann_json PRIVATE Eigen3::Eigen)
 
-# The service around them: study specs (orchestrator/spec), the SQLite store and its archives
-# (orchestrator/store; the schema is one SQL file, compiled in), one run's contract
-# (orchestrator/run), the executors, the daemon's scheduler, and the views of stored rows that
-# both the API and the command line print (orchestrator/views).
+# The service around them, one static library per folder of orchestrator/, each linking only
+# the layers below it (orchestrator/README.md; tests/layers/check_includes.sh checks every
+# include against the same order, since a static library alone does not stop one):
+#   util < spec < store < run < executors < point < daemon, views (both on point)
+# spec: study specs, scene files, a point's settings; store: the SQLite store (the schema is one
+# SQL file, compiled in) and its archives; run: one run's contract and its key; executors: where
+# runs execute; point: a point's life as data and one decision; daemon: the scheduler; views:
+# what both the API and the command line print from stored rows.
+add_library(wetsweep_util STATIC orchestrator/util/files.cpp)
+target_include_directories(wetsweep_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_library(wetsweep_spec STATIC
+  orchestrator/spec/point_json.cpp
+  orchestrator/spec/scene_json.cpp
+  orchestrator/spec/spec.cpp)
+target_link_libraries(wetsweep_spec PUBLIC wetsweep_measure nlohmann_json::nlohmann_json)
+
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/orchestrator/store/schema.sql WETSWEEP_SCHEMA_SQL)
 configure_file(orchestrator/store/schema.sql.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/schema_sql.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS orchestrator/store/schema.sql)
-add_library(wetsweep_service STATIC
-  orchestrator/spec/point_json.cpp
-  orchestrator/spec/scene_json.cpp
-  orchestrator/spec/spec.cpp
+add_library(wetsweep_store STATIC
   orchestrator/store/archive.cpp
-  orchestrator/store/store.cpp
+  orchestrator/store/states.cpp
+  orchestrator/store/store.cpp)
+target_include_directories(wetsweep_store PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(wetsweep_store PUBLIC wetsweep_spec wetsweep_util spdlog::spdlog PkgConfig::SQLITE3
+  Threads::Threads PRIVATE PkgConfig::LZMA PkgConfig::LIBCRYPTO)
+target_compile_definitions(wetsweep_store PUBLIC WETSWEEP_VERSION="${PROJECT_VERSION}")
+
+add_library(wetsweep_run STATIC
   orchestrator/run/result_json.cpp
   orchestrator/run/run_contract.cpp
+  orchestrator/run/run_key.cpp)
+target_link_libraries(wetsweep_run PUBLIC wetsweep_store)
+
+add_library(wetsweep_executors STATIC
   orchestrator/executors/local_executor.cpp
-  orchestrator/executors/slurm_executor.cpp
+  orchestrator/executors/slurm_executor.cpp)
+target_link_libraries(wetsweep_executors PUBLIC wetsweep_run)
+
+add_library(wetsweep_point STATIC
+  orchestrator/point/point.cpp
+  orchestrator/point/run_fates.cpp
+  orchestrator/point/study_prior.cpp)
+target_link_libraries(wetsweep_point PUBLIC wetsweep_run)
+
+add_library(wetsweep_daemon STATIC
   orchestrator/daemon/daemon.cpp
+  orchestrator/daemon/retention.cpp)
+target_link_libraries(wetsweep_daemon PUBLIC wetsweep_point wetsweep_executors)
+
+add_library(wetsweep_views STATIC
   orchestrator/views/ceiling_view.cpp
-  orchestrator/daemon/retention.cpp
   orchestrator/views/csv.cpp
   orchestrator/views/fit_points.cpp
   orchestrator/views/fit_view.cpp
   orchestrator/views/json_views.cpp
   orchestrator/views/measured_cf.cpp
-  orchestrator/views/run_fates.cpp
-  orchestrator/views/store_csv.cpp
-  orchestrator/util/files.cpp)
-target_include_directories(wetsweep_service PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(wetsweep_service PUBLIC wetsweep_measure nlohmann_json::nlohmann_json spdlog::spdlog
-  PkgConfig::SQLITE3 Threads::Threads)
-target_link_libraries(wetsweep_service PRIVATE PkgConfig::LZMA PkgConfig::LIBCRYPTO)
-target_compile_definitions(wetsweep_service PUBLIC WETSWEEP_VERSION="${PROJECT_VERSION}")
+  orchestrator/views/observation_time.cpp
+  orchestrator/views/store_csv.cpp)
+target_link_libraries(wetsweep_views PUBLIC wetsweep_point)
+
+# Everything of orchestrator/, for the layers above (server, app) and the service tests.
+add_library(wetsweep_service INTERFACE)
+target_link_libraries(wetsweep_service INTERFACE wetsweep_daemon wetsweep_views)
 
 # The HTTP/JSON API (cpp-httplib stays inside server/*.cpp). Debian's cpp-httplib is a compiled
 # library (libcpp-httplib.so), not header-only: it is linked here.

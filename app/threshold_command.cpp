@@ -25,7 +25,7 @@
 #include "orchestrator/store/store.hpp"
 #include "orchestrator/views/ceiling_view.hpp"
 #include "orchestrator/views/json_views.hpp"
-#include "orchestrator/views/run_fates.hpp"
+#include "orchestrator/views/observation_time.hpp"
 
 namespace wetsweep::app {
 

@@ -47,6 +47,7 @@ add_executable(service_tests
   service/service_csv_test.cpp
   service/service_daemon_test.cpp
   service/service_point_settings_test.cpp
+  service/service_point_test.cpp
   service/service_retention_test.cpp
   service/service_run_contract_test.cpp
   service/service_slurm_executor_test.cpp
@@ -67,6 +68,9 @@ add_executable(app_tests
   app/report_finite_size_test.cpp)
 target_link_libraries(app_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
 target_include_directories(app_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The layers: no include reaches up a layer (orchestrator/README.md), and the check can fail.
+add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_includes.sh ${CMAKE_SOURCE_DIR} --self-test)
 
 include(GoogleTest)
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

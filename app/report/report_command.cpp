@@ -120,7 +120,7 @@ int make_report(const ReportArgs& args, const std::string& command) {
     out.generated_at = utc_time(static_cast<double>(std::time(nullptr)));
     const ReportData rep = load_report(*store, args.ids);
 
-    if (exists(out.out) && !is_dir(out.out)) throw BadInput("--out " + out.out + " exists and is not a directory");
+    if (path_exists(out.out) && !is_dir(out.out)) throw BadInput("--out " + out.out + " exists and is not a directory");
     const Terminal term = find_terminal();  // before anything is written
 
     make_dirs(out.out + "/plots");

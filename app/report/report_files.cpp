@@ -14,19 +14,6 @@ void write_file(const std::string& path, const std::string& content) {
     if (!write_atomically(path, content)) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
 }
 
-bool is_dir(const std::string& p) {
-    struct stat sb {};
-    return ::stat(p.c_str(), &sb) == 0 && S_ISDIR(sb.st_mode);
-}
-bool exists(const std::string& p) {
-    struct stat sb {};
-    return ::lstat(p.c_str(), &sb) == 0;
-}
-long file_size(const std::string& p) {
-    struct stat sb {};
-    return ::stat(p.c_str(), &sb) == 0 && S_ISREG(sb.st_mode) ? static_cast<long>(sb.st_size) : -1;
-}
-
 void remove_previous_report(const std::string& dir) {
     std::ifstream in(dir + "/report-files.txt");
     if (!in) return;

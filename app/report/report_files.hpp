@@ -8,9 +8,6 @@
 namespace wetsweep::app::report {
 
 void write_file(const std::string& path, const std::string& content);  // atomically; throws on failure
-bool is_dir(const std::string& p);
-bool exists(const std::string& p);
-long file_size(const std::string& p);  // -1 unless a regular file
 // Removes the files a previous report listed in DIR/report-files.txt (relative names without
 // "..", regular files only), so that a report never leaves stale plots behind nor deletes
 // anything it did not write.

@@ -19,7 +19,7 @@
 #include "app/report/report_format.hpp"
 #include "app/report/report_views.hpp"
 #include "orchestrator/spec/point_json.hpp"
-#include "orchestrator/views/run_fates.hpp"
+#include "orchestrator/point/run_fates.hpp"
 
 namespace wetsweep::app::report {
 
@@ -141,7 +141,7 @@ public:
         out_.written.push_back("plots/" + name + ".gp");
         const std::string png = dir_ + "/" + name + ".png";
         const int rc = run_gnuplot({name + ".gp"}, dir_, dir_ + "/gnuplot.log");
-        if (exists(png)) out_.written.push_back("plots/" + name + ".png");
+        if (path_exists(png)) out_.written.push_back("plots/" + name + ".png");
         if (rc != 0 || file_size(png) <= 0) {
             out_.plot_errors.push_back("gnuplot failed on plots/" + name + ".gp (exit " + std::to_string(rc) +
                                        "; see plots/gnuplot.log)");

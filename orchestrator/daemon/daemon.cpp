@@ -1,156 +1,23 @@
 #include "orchestrator/daemon/daemon.hpp"
-#include "orchestrator/util/files.hpp"
-#include "engine/hash.hpp"
 
 #include <spdlog/spdlog.h>
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
-#include <nlohmann/json.hpp>
-#include <sstream>
 
-#include "orchestrator/measure/estimator.hpp"
-#include "orchestrator/measure/horizons.hpp"
-#include "orchestrator/views/run_fates.hpp"
+#include "orchestrator/point/point.hpp"
+#include "orchestrator/point/study_prior.hpp"
 #include "orchestrator/spec/point_json.hpp"
 #include "orchestrator/run/run_contract.hpp"
-#include "orchestrator/spec/scene_json.hpp"
+#include "orchestrator/util/files.hpp"
 
 namespace wetsweep {
 
-using nlohmann::json;
-
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-bool file_exists(const std::string& p) {
-    struct stat sb {};
-    return ::stat(p.c_str(), &sb) == 0;
-}
-
-
-void write_file(const std::string& path, const std::string& text) {
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << text;
-        if (!out) throw std::runtime_error("cannot write " + tmp);
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot write " + path);
-}
-
-Outcome outcome_from(const std::string& s) {
-    if (s == "flowing") return Outcome::Flowing;
-    if (s == "arrested") return Outcome::Arrested;
-    return Outcome::Undecided;
-}
-
-// The point's done runs undecided at the horizon it watches them to, short of its t_max_long,
-// in canonical order (F, seed), as the estimator's options: the chance of a verdict by the next
-// horizon (twice the last, at most t_max_long) and the events it costs at the run's own rate,
-// both as the point sees its runs (so the same for a run another point has already run further,
-// which then costs nothing here). A run without its checkpoint (an imported one) is computed
-// from its start to the new horizon: the same trajectory. `ids` gets (run, horizon).
-std::vector<ContinuationOption> continuation_options(const PointSpec& ps, const std::vector<RunRow>& runs,
-                                                     std::vector<std::pair<std::int64_t, double>>& ids) {
-    std::vector<ContinuationOption> out;
-    const double t_max = ps.scene.t_max;
-    if (!(ps.t_max_long > t_max)) return out;
-    std::vector<const RunRow*> done;
-    for (const RunRow& r : runs)
-        if (r.status == "done") done.push_back(&r);
-    std::vector<RunRow> done_rows;
-    for (const RunRow* r : done) done_rows.push_back(*r);
-    const std::vector<RunFate> fates = run_fates(done_rows, t_max);  // one per done run, in order
-    std::vector<std::size_t> cand;
-    for (std::size_t i = 0; i < fates.size(); ++i)
-        if (fates[i].outcome == Outcome::Undecided && fates[i].horizon < ps.t_max_long * (1 - 1e-9)) cand.push_back(i);
-    if (cand.empty()) return out;
-    std::sort(cand.begin(), cand.end(), [&](std::size_t a, std::size_t b) {
-        return fates[a].F != fates[b].F ? fates[a].F < fates[b].F : fates[a].seed < fates[b].seed;
-    });
-    const double per_doubling = doubling_decide_probability(fates, t_max);
-    for (std::size_t i : cand) {
-        const RunFate& f = fates[i];
-        const double T1 = f.horizon;
-        const double T2 = std::min(2 * T1, ps.t_max_long);
-        const double rate = f.events / (f.t_end > 0 ? f.t_end : T1);
-        out.push_back({f.F, decide_probability(per_doubling, T1, T2), rate * (T2 - T1)});
-        ids.emplace_back(done[i]->id, T2);
-    }
-    return out;
-}
-
-// The continuations a point that met its tolerance with too many undecided runs makes in one
-// round: as many as it needs to reach its share (at most its batch), the cheapest chance of a
-// verdict first (p_decide per event: the runs at the shortest horizons), ties nearest F_ex, then
-// in the options' canonical order. Empty when nothing can go further.
-std::vector<int> undecided_to_continue(const PointSpec& ps, const Estimate& est,
-                                       const std::vector<ContinuationOption>& options) {
-    const int allowed = static_cast<int>(std::floor(ps.max_undecided_share * est.runs + 1e-9));
-    const int needed = std::min({est.undecided - allowed, std::max(1, ps.batch), static_cast<int>(options.size())});
-    if (needed <= 0) return {};
-    std::vector<int> order(options.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    auto worth = [&](int i) {
-        const ContinuationOption& o = options[static_cast<std::size_t>(i)];
-        return o.p_decide / std::max(1.0, o.events);
-    };
-    auto distance = [&](int i) { return std::fabs(std::log(options[static_cast<std::size_t>(i)].F / est.F_ex)); };
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-        if (worth(a) != worth(b)) return worth(a) > worth(b);
-        return distance(a) < distance(b);
-    });
-    order.resize(static_cast<std::size_t>(needed));
-    return order;
-}
-
-// More of a point's runs undecided than its share allows (the stop rule of advance(), and the
-// daemon's check of finished points at a start).
-bool breaks_undecided_share(const PointSpec& ps, int undecided, int runs) {
-    return undecided > ps.max_undecided_share * runs;
-}
-
-// The trials of a point as advance() gives them to the estimator: its done runs as it sees them
-// (at the horizon it watches them to), in canonical order. open: a run still to come; failed: a
-// failed run.
-std::vector<Trial> seen_trials(const PointSpec& ps, const std::vector<RunRow>& runs, bool& open, bool& failed) {
-    std::vector<Trial> trials;
-    for (const RunRow& r : runs) {
-        if (r.status == "done") {
-            const RunFate f = run_fates({r}, ps.scene.t_max).at(0);
-            trials.push_back({r.F, r.seed, f.outcome, f.cpu_s, f.events});
-        } else if (r.status == "failed") {
-            failed = true;
-        } else {
-            open = true;
-        }
-    }
-    std::sort(trials.begin(), trials.end(),
-              [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
-    return trials;
-}
-
-// A point that can serve the others as a pilot of the study's width prior.
-bool is_pilot(const Estimate& e) {
-    return e.done || (e.bracketed && e.flowing + e.arrested >= kWidthPriorPilotRuns);
-}
-
 }  // namespace
-
-std::string run_key(const std::string& scene_json, bool early_stop, const std::string& engine_version) {
-    // The judging is part of what a run is: runs judged before the E_y* rule (plain "judge")
-    // are not reused for verdicts they never had.
-    const std::string what =
-        engine_version + "\n" + scene_json + "\n" + (early_stop ? "judge:ey_star+rho" : "judge:ey_star+rho,no-early-stop");
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(what)));
-    return buf;
-}
 
 Daemon::Daemon(Store& store, Executor& executor, DaemonOptions opt) : store_(store), exec_(executor), opt_(opt) {
     stats_.workers = exec_.capacity();
@@ -162,41 +29,23 @@ const PointSpec& Daemon::spec_of(const PointRow& p) {
     return it->second;
 }
 
-// Freezes the study's width prior into each of its points that goes on, once every point is a
-// pilot or finished (daemon.hpp); false when not yet (or nothing to freeze).
-bool Daemon::freeze_width_priors(std::int64_t study_id) {
-    const std::vector<PointRow> points = store_.points(study_id);
-    std::vector<std::vector<Trial>> trials(points.size());
-    std::vector<char> goes_on(points.size(), 0);
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        const PointRow& q = points[i];
-        const PointSpec* qp = nullptr;
+// The states of a study's points whose settings can be read (a damaged row fails its point on
+// its own).
+std::vector<PointState> Daemon::study_states(std::int64_t study_id) {
+    std::vector<PointState> out;
+    for (const PointRow& q : store_.points(study_id)) {
         try {
-            qp = &spec_of(q);
+            out.push_back(point_state(q, spec_of(q), store_.point_runs(q.id)));
         } catch (const std::exception&) {
-            continue;  // a damaged row: that point fails on its own, it neither blocks nor informs
         }
-        const PointSpec& qs = *qp;
-        if (!qs.w_prior_study || qs.w_prior_frozen) return false;  // frozen already: all at once
-        bool open = false, failed = false;
-        trials[i] = seen_trials(qs, store_.point_runs(q.id), open, failed);
-        if (q.status == "complete" || q.status == "failed" || q.status == "canceled" || failed) continue;
-        if (open) return false;
-        const Estimate e = estimate(qs.settings, trials[i]);
-        if (!is_pilot(e)) return false;
-        goes_on[i] = !e.done;
     }
-    std::vector<std::pair<std::int64_t, PointSpec>> frozen;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        if (!goes_on[i]) continue;
-        std::vector<std::vector<Trial>> others;
-        for (std::size_t j = 0; j < points.size(); ++j)
-            if (j != i) others.push_back(trials[j]);
-        PointSpec f = spec_of(points[i]);
-        f.settings.w_prior = fit_width_prior(f.settings, others);
-        f.w_prior_frozen = true;
-        frozen.emplace_back(points[i].id, std::move(f));
-    }
+    return out;
+}
+
+// Freezes the study's width prior into each of its points that goes on, once every point is a
+// pilot or finished (orchestrator/point/study_prior.hpp); false when not yet (or nothing to freeze).
+bool Daemon::freeze_width_priors(std::int64_t study_id) {
+    std::vector<std::pair<std::int64_t, PointSpec>> frozen = frozen_width_priors(study_states(study_id));
     if (frozen.empty()) return false;
     store_.transaction([&] {
         for (const auto& [id, f] : frozen) store_.set_point_json(id, point_spec_json(f));
@@ -292,171 +141,56 @@ void Daemon::retain(std::int64_t run_id) {
         spdlog::debug("run {}: {} removed ({} bytes)", run_id, r.path, r.bytes);
 }
 
+// A point: read once, decided (orchestrator/point/point.hpp), the decision applied in one
+// transaction. A daemon killed here finds either the old state or the whole new one.
 void Daemon::advance(const PointRow& p) {
-    const PointSpec& ps = spec_of(p);
-    const std::vector<RunRow> runs = store_.point_runs(p.id);
-    std::vector<Trial> trials, trials_rho;  // the primary's verdicts and the rho rule's
-    int disagreeing = 0;
-    bool open = false;
-    const RunRow* failed = nullptr;
-    for (const RunRow& r : runs) {
-        if (r.status == "done") {
-            // As this point sees it: at the horizon it watches the run to (a run continued
-            // further for another point is what it was then), so a point's rounds never depend
-            // on what other points asked of a shared run.
-            const RunFate f = run_fates({r}, ps.scene.t_max).at(0);
-            const bool cut = f.horizon < (r.horizon > 0 ? r.horizon : ps.scene.t_max);
-            const std::string rho = cut && !(r.t_decided_rho <= f.horizon) ? "undecided" : r.outcome_rho;
-            trials.push_back({r.F, r.seed, f.outcome, f.cpu_s, f.events});
-            trials_rho.push_back({r.F, r.seed, outcome_from(rho), f.cpu_s, f.events});
-            if (!rho.empty() && rho != to_string(f.outcome)) ++disagreeing;
-        }
-        else if (r.status == "failed") failed = failed ? failed : &r;
-        else open = true;
-    }
-    // The estimator sees the trials in a canonical order, whatever order they finished in.
-    std::sort(trials.begin(), trials.end(),
-              [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
-    const Estimate est = estimate(ps.settings, trials);
-    PointUpdate u;
-    // The second opinion: the same estimator on the rho rule's verdicts (it only reports; the
-    // proposals and the stopping follow the primary).
-    {
-        std::sort(trials_rho.begin(), trials_rho.end(),
-                  [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
-        const Estimate second = estimate(ps.settings, trials_rho);
-        const bool any = std::any_of(trials_rho.begin(), trials_rho.end(),
-                                     [](const Trial& t) { return t.outcome != Outcome::Undecided; });
-        u.F_ex_rho = any ? second.F_ex : kNaN;
-        u.lo_rho = any ? second.lo : kNaN;
-        u.hi_rho = any ? second.hi : kNaN;
-        u.disagreeing = disagreeing;
-    }
-    u.round = p.round;
-    u.bracketed = est.bracketed;
-    u.F_ex = trials.empty() ? kNaN : est.F_ex;
-    u.lo = trials.empty() ? kNaN : est.lo;
-    u.hi = trials.empty() ? kNaN : est.hi;  // +inf (open bound) is stored as NULL
-    u.w = est.bracketed ? est.w : kNaN;
-    u.w_rel = est.bracketed ? est.w_rel : kNaN;
-    u.runs = est.runs;
-    u.undecided = est.undecided;
-    u.cpu_s = est.cpu_s;
-    u.status = "running";
-    if (failed) {
-        u.status = "failed";
-        u.stop_reason = "run_failed";
-        u.message = "run " + std::to_string(failed->id) + " (F = " + std::to_string(failed->F) + ") failed: " +
-                    failed->stop_reason;
-        if (!store_.fail_point(p.id, failed->id, u)) {  // retried since it was read: look again
-            dirty_.insert(p.id);
-            return;
-        }
-        store_.refresh_study(p.study_id);
-        if (ps.w_prior_study && !ps.w_prior_frozen) freeze_width_priors(p.study_id);  // it may have been the last
-        return;
-    }
-    if (open) {
-        store_.update_point(p.id, u);
-        return;
-    }
-    // A study's width prior: a pilot waits for the others, then goes on with the frozen prior.
-    if (ps.w_prior_study && !ps.w_prior_frozen && is_pilot(est)) {
-        const bool done = est.done;  // (ps may be replaced by the freeze)
-        freeze_width_priors(p.study_id);
-        if (!done) {
-            store_.update_point(p.id, u);
-            return;
-        }
-    }
-    if (est.done) {
-        // Met its tolerance on too few judged runs: the undecided ones go on first (they are
-        // the runs nearest F_ex, whose verdicts would move it most). A budget or run cap is a
-        // hard stop and is left alone.
-        if (est.stop_reason == "tolerance" && breaks_undecided_share(ps, est.undecided, est.runs)) {
-            std::vector<std::pair<std::int64_t, double>> continuable;
-            const std::vector<ContinuationOption> options = continuation_options(ps, runs, continuable);
-            const std::vector<int> chosen = undecided_to_continue(ps, est, options);
-            if (!chosen.empty()) {
-                std::vector<std::pair<std::int64_t, double>> continued;
-                for (int i : chosen) continued.push_back(continuable[static_cast<std::size_t>(i)]);
-                store_.transaction([&] {
-                    if (p.status == "complete")
-                        store_.reopen_study(p.study_id, "point " + std::to_string(p.id) + " reopened: " +
-                                                            std::to_string(est.undecided) + " of " +
-                                                            std::to_string(est.runs) + " runs undecided");
-                    store_.update_point(p.id, u);
-                    store_.watch_runs(p.id, continued);
-                });
-                for (const auto& [id, T] : continued)
-                    spdlog::info("point {}: {} of {} runs undecided (more than {:.3g}): run {} continued to t = {:.6g}",
-                                 p.id, est.undecided, est.runs, ps.max_undecided_share, id, T);
-                dirty_.insert(p.id);
-                return;
-            }
-            u.message = fmt::format(
-                "{} of {} runs still undecided at the longest horizon (t_max_long {:g}), more than the share {:g} "
-                "the point allows",
-                est.undecided, est.runs, ps.t_max_long, ps.max_undecided_share);
-        }
-        u.status = "complete";
-        u.stop_reason = est.stop_reason;
-        store_.update_point(p.id, u);
-        store_.refresh_study(p.study_id);
-        spdlog::info("point {} (study {}): F_ex = {:.5g} [{:.5g}, {:.5g}] after {} runs ({})", p.id, p.study_id,
-                     est.F_ex, est.lo, est.hi, est.runs, est.stop_reason);
-        return;
-    }
-    // A round: new runs and continuations of undecided runs, chosen together by the estimator
-    // from the finished runs in canonical order (so a round does not depend on timing either).
-    std::vector<std::pair<std::int64_t, double>> continuable;  // run id, next horizon
-    const std::vector<ContinuationOption> options = continuation_options(ps, runs, continuable);
-    const RoundPlan plan = plan_round(ps.settings, ps.scene.seed, trials, options, std::max(1, ps.batch));
-    const std::vector<Proposal>& props = plan.new_runs;
-    if (props.empty() && plan.continued.empty()) {
-        u.status = "failed";
-        u.stop_reason = "estimator";
-        u.message = "the estimator proposed no run although the estimate is not done";
-        store_.update_point(p.id, u);
-        store_.refresh_study(p.study_id);
-        if (ps.w_prior_study && !ps.w_prior_frozen) freeze_width_priors(p.study_id);
-        return;
-    }
-    std::vector<RunRequest> req;
-    for (const Proposal& q : props) {
-        Scene s = ps.scene;
-        s.F = q.F;
-        s.seed = q.seed;
-        json sj = scene_to_input_json(s);
-        sj["seed"] = q.seed;
-        RunRequest r;
-        r.scene_json = sj.dump();
-        r.run_key = run_key(r.scene_json, ps.criterion.early_stop, opt_.engine_version);
-        r.F = q.F;
-        r.seed = q.seed;
-        req.push_back(std::move(r));
-    }
-    std::vector<std::pair<std::int64_t, double>> continued;
-    for (int i : plan.continued) continued.push_back(continuable[static_cast<std::size_t>(i)]);
-    // One transaction: a daemon killed here finds either the old round or the whole new one.
+    const PointState state = point_state(p, spec_of(p), store_.point_runs(p.id));
+    const Decision d = decide(state);
+    const Estimate& est = d.estimate;
+    const std::vector<RunRequest> req = run_requests(state.spec, d.new_runs, opt_.engine_version);
+    bool applied = true;
     store_.transaction([&] {
-        store_.update_point(p.id, u);
-        if (!continued.empty()) store_.watch_runs(p.id, continued);
-        store_.add_runs(p.id, p.round + 1, req, opt_.engine_version);
+        if (d.kind == Decision::Kind::Fail && d.failed_run != 0) {
+            // A retry between the read and this write leaves the point going on.
+            applied = store_.fail_point(p.id, d.failed_run, d.update);
+        } else {
+            if (!d.reopen_study.empty()) store_.reopen_study(p.study_id, d.reopen_study);
+            store_.update_point(p.id, d.update);
+        }
+        if (!applied) return;
+        if (!d.continued.empty()) store_.watch_runs(p.id, d.continued);
+        if (!req.empty()) store_.add_runs(p.id, p.round + 1, req, opt_.engine_version);
+        if (d.kind == Decision::Kind::Fail || d.kind == Decision::Kind::Stop) store_.refresh_study(p.study_id);
     });
-    for (const auto& [id, T] : continued)
-        spdlog::info("point {}: run {} undecided, continued to t = {:.6g}", p.id, id, T);
-    dirty_.insert(p.id);  // a reused run may already be done
+    if (!applied) {
+        dirty_.insert(p.id);
+        return;
+    }
+    if (d.study_prior_may_freeze) freeze_width_priors(p.study_id);
+    switch (d.kind) {
+        case Decision::Kind::Wait: break;
+        case Decision::Kind::Fail: spdlog::warn("point {} (study {}) failed: {}", p.id, p.study_id, d.update.message); break;
+        case Decision::Kind::Stop:
+            spdlog::info("point {} (study {}): F_ex = {:.5g} [{:.5g}, {:.5g}] after {} runs ({})", p.id, p.study_id,
+                         est.F_ex, est.lo, est.hi, est.runs, est.stop_reason);
+            break;
+        case Decision::Kind::Round:
+            for (const auto& [id, T] : d.continued)
+                spdlog::info("point {}: run {} undecided ({} of {} runs undecided), continued to t = {:.6g}", p.id, id,
+                             est.undecided, est.runs, T);
+            dirty_.insert(p.id);  // a reused run may already be done
+            break;
+    }
 }
 
 void Daemon::start(const RunRow& r) {
     make_dirs(r.dir);
-    write_file(r.dir + "/scene.json", r.scene_json + "\n");
+    if (!write_atomically(r.dir + "/scene.json", r.scene_json + "\n")) throw std::runtime_error("cannot write " + r.dir + "/scene.json");
     std::remove((r.dir + "/result.json").c_str());
     Job j;
     j.run_id = r.id;
     j.dir = r.dir;
-    j.resume = file_exists(r.dir + "/checkpoint.bin");
+    j.resume = path_exists(r.dir + "/checkpoint.bin");
     // A continued run goes on to its new horizon (from its checkpoint: the same trajectory).
     if (!r.continued_from.empty() && r.horizon > 0) j.t_max = r.horizon;
     // The points sharing a run share its early_stop (it is part of the run key): any one says.
@@ -518,7 +252,7 @@ bool Daemon::tick() {
         // when one of them can go further.
         for (PointRow& p : store_.points_finished_with_undecided()) {
             try {
-                if (breaks_undecided_share(spec_of(p), p.undecided, p.runs)) points.push_back(std::move(p));
+                if (worth_reopening(spec_of(p), p)) points.push_back(std::move(p));
             } catch (const std::exception&) {  // a damaged row stays as it is
             }
         }

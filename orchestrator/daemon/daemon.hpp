@@ -4,28 +4,13 @@
 // where it was when started again (recover()).
 //
 // ## How a point advances (deterministically)
-// A point proceeds in rounds. In round r the estimator proposes `batch` amplitudes at once
-// (orchestrator/measure/estimator.hpp: the first the most informative, each further one chosen as if
-// the earlier outcomes were known), one run each; round r + 1 is proposed only when every run
-// of round r has finished, from all finished runs of the point in a canonical order. The runs
-// of a point therefore do not depend on which worker was free when, how many workers there
-// are, or how often the daemon was restarted: the same spec gives the same runs and the same
-// F_ex (the one exception: a CPU budget that binds, since CPU time is measured). Workers stay
-// busy by working on several points, and several studies, at once.
-//
-// ## Continuations
-// A done run undecided at its horizon (t_max at first) whose checkpoint is at hand may be
-// continued, in a later round, to twice that horizon (at most the point's t_max_long): it goes
-// back to the queue as the same run (same id and run key: the same trajectory, resumed from its
-// checkpoint with a longer t_max), and the point waits for it as for a new run. Which runs a
-// round continues and which amplitudes it adds is one estimator call (plan_round) on the
-// finished runs in canonical order, so continuations keep a point independent of timing too.
-// The round (point update, continued runs, new runs) is one transaction. A point sees each run
-// at the horizon it watches it to (point_runs.horizon): a run continued further for another
-// point is, for this one, what it was then (runs.continued_from keeps that), so a study
-// submitted again, or imported elsewhere, takes the same rounds from the stored runs and
-// computes nothing. A run whose checkpoint is not at hand (an imported one) is computed from
-// its start to the new horizon: the same trajectory.
+// The rules of a point's life are in orchestrator/point/ (point.hpp: decide(); its README says
+// which rule is where): the daemon reads a point once, asks decide() what to do, and applies
+// the decision in one transaction. Rounds, continuations and the width prior learned across
+// a study are explained there; the daemon only makes them happen. A point proceeds in rounds,
+// each proposed from all finished runs of the point in a canonical order, so the runs of a
+// point do not depend on which worker was free when, how many workers there are, or how often
+// the daemon was restarted (the one exception: a CPU budget that binds).
 //
 // ## Runs
 // A run is started as a job of the executor (a child process, or a Slurm batch job) in its own
@@ -35,16 +20,6 @@
 // marked failed with its reason; a point with a failed run is marked failed (its study goes
 // on with its other points). Identical runs (same scene, seed, judging, engine version) are
 // computed once: a point asking for a run another point already has shares it.
-//
-// ## A width prior learned across the study (protocol.w_prior = "study")
-// Every point of such a study starts with the flat prior. A point that is a pilot (bracketed
-// with kWidthPriorPilotRuns decided runs, estimator.hpp) and not done waits for the others;
-// once every point of the study is a pilot or has finished, the prior of each waiting point is
-// fitted from the others' runs at that moment (fit_width_prior) and frozen into its point_json
-// in one transaction, and the points go on with it. What the points hold at that moment depends
-// only on their own rounds, so the priors, and every later round, do not depend on timing,
-// workers or restarts either; the report and the API read the frozen prior from point_json.
-// A point done while a pilot keeps the flat prior (its estimate is final).
 //
 // ## Recovery (on start)
 // Runs recorded as running: those the executor still follows (Slurm) are adopted; for the
@@ -58,11 +33,14 @@
 #include <map>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "orchestrator/daemon/retention.hpp"
 #include "engine/version.hpp"
 #include "orchestrator/executors/executor.hpp"
 #include "orchestrator/spec/spec.hpp"
+#include "orchestrator/point/point.hpp"
+#include "orchestrator/run/run_key.hpp"
 #include "orchestrator/store/store.hpp"
 
 namespace wetsweep {
@@ -96,6 +74,7 @@ private:
     void start(const RunRow& r);
     const PointSpec& spec_of(const PointRow& p);
     bool freeze_width_priors(std::int64_t study_id);
+    std::vector<PointState> study_states(std::int64_t study_id);
 
     Store& store_;
     Executor& exec_;
@@ -110,8 +89,5 @@ private:
     std::map<std::int64_t, PointSpec> specs_;  // parsed point_json, by point id
     StoreWatch outside_;                       // an import or a retry makes every point worth a look
 };
-
-// The key that identifies a run: a hash of what determines its result.
-std::string run_key(const std::string& scene_json, bool early_stop, const std::string& engine_version);
 
 }  // namespace wetsweep

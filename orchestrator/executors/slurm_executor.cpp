@@ -175,23 +175,6 @@ CommandResult run_program(const std::vector<std::string>& argv, double timeout_s
 
 // ---- small helpers ----
 
-// A word for bash, in single quotes: nothing in it is expanded.
-std::string sh_quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) {
-        if (c == '\'') q += "'\\''";
-        else q += c;
-    }
-    return q + "'";
-}
-
-
-bool exists(const std::string& path) {
-    struct stat st;
-    return ::stat(path.c_str(), &st) == 0;
-}
-
-
 std::vector<std::string> split(const std::string& s, char sep) {
     std::vector<std::string> parts;
     std::string cur;
@@ -265,12 +248,6 @@ void write_record(const std::string& dir, const std::string& name, int task, con
     if (!id.empty()) text += " " + id;
     if (!write_atomically(dir + "/slurm_job", text + "\n"))
         spdlog::warn("slurm: cannot write {}/slurm_job", dir);
-}
-
-double file_mtime(const std::string& path) {
-    struct stat st;
-    if (::stat(path.c_str(), &st) != 0) return -1;
-    return static_cast<double>(st.st_mtim.tv_sec) + 1e-9 * static_cast<double>(st.st_mtim.tv_nsec);
 }
 
 // perf.cpu_s of DIR/result.json when this attempt wrote it (not older than job.sh), else 0.
@@ -365,14 +342,14 @@ void SlurmExecutor::start(const Job& job) {
     std::vector<std::string> argv =
         job_command_line(opt_.wetsweep, job_run_input(job.resume, job.t_max, opt_.checkpoint_every_s, job.early_stop));
     argv.insert(argv.end(), opt_.run_flags.begin(), opt_.run_flags.end());
-    for (std::size_t i = 0; i < argv.size(); ++i) cmd << (i ? " " : "") << sh_quote(argv[i]);
+    for (std::size_t i = 0; i < argv.size(); ++i) cmd << (i ? " " : "") << shell_quote(argv[i]);
     std::string label = job.label;  // goes into a comment: nothing that could end the line
     for (char& c : label)
         if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
     std::ostringstream sh;
     sh << "#!/bin/bash\n"
        << "# Written by wetsweep's SlurmExecutor: run " << job.run_id << " (" << label << ")\n"
-       << "cd " << sh_quote(d) << " || exit 3\n"
+       << "cd " << shell_quote(d) << " || exit 3\n"
        << "rm -f exit_code exit_code.tmp\n"
        << "hostname >host 2>/dev/null\n";
     if (job.timeout_s > 0) {
@@ -475,7 +452,7 @@ void SlurmExecutor::submit_array(const std::vector<std::int64_t>& ids) {
         t.task = static_cast<int>(i);
         t.submitted = true;
         write_record(t.job.dir, name, t.task, "");
-        sh << i << ") d=" << sh_quote(t.job.dir) << " ;;\n";
+        sh << i << ") d=" << shell_quote(t.job.dir) << " ;;\n";
         if (t.job.timeout_s > 0) timeout_s = std::max(timeout_s, t.job.timeout_s);
         else unlimited = true;
     }
@@ -716,12 +693,12 @@ void SlurmExecutor::poll_queue(std::vector<Finished>& out) {
             if (!row->node.empty() && row->node != "(null)") t.host = row->node;
         }
         // Ended (a final state) or gone from the queue.
-        if (!t.cancel_requested && !exists(t.job.dir + "/exit_code") && t.rounds_without_exit_code == 0) {
+        if (!t.cancel_requested && !path_exists(t.job.dir + "/exit_code") && t.rounds_without_exit_code == 0) {
             t.rounds_without_exit_code = 1;  // the file may not be visible yet: look once more
             ++it;
             continue;
         }
-        if (!row && !t.cancel_requested && !exists(t.job.dir + "/exit_code")) {
+        if (!row && !t.cancel_requested && !path_exists(t.job.dir + "/exit_code")) {
             vanished.push_back(t.job.run_id);
             ++it;
             continue;
@@ -794,7 +771,7 @@ std::vector<std::int64_t> SlurmExecutor::adopt(const std::vector<Job>& in_flight
             t.name = opt_.name_prefix + std::to_string(job.run_id);
             t.task = -1;
         }
-        const bool have_code = exists(job.dir + "/exit_code");
+        const bool have_code = path_exists(job.dir + "/exit_code");
         if (!queue_ok) {  // cannot tell: follow it; polls will sort it out
             jobs_[job.run_id] = std::move(t);
             adopted.push_back(job.run_id);

@@ -49,9 +49,29 @@ void make_dirs(const std::string& path) {
         if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST)
             throw std::runtime_error("cannot create directory " + dir + ": " + std::strerror(errno));
     }
-    struct stat sb {};
-    if (::stat(path.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode))
+    if (!is_dir(path))
         throw std::runtime_error("cannot create directory " + path + ": not a directory");
+}
+
+bool path_exists(const std::string& path) {
+    struct stat sb {};
+    return ::lstat(path.c_str(), &sb) == 0;
+}
+
+bool is_dir(const std::string& path) {
+    struct stat sb {};
+    return ::stat(path.c_str(), &sb) == 0 && S_ISDIR(sb.st_mode);
+}
+
+long file_size(const std::string& path) {
+    struct stat sb {};
+    return ::stat(path.c_str(), &sb) == 0 && S_ISREG(sb.st_mode) ? static_cast<long>(sb.st_size) : -1;
+}
+
+double file_mtime(const std::string& path) {
+    struct stat sb {};
+    if (::stat(path.c_str(), &sb) != 0) return -1;
+    return static_cast<double>(sb.st_mtim.tv_sec) + 1e-9 * static_cast<double>(sb.st_mtim.tv_nsec);
 }
 
 }  // namespace wetsweep

@@ -18,4 +18,12 @@ bool write_atomically(const std::string& path, const std::string& data, bool exe
 // that could not be made.
 void make_dirs(const std::string& path);
 
+// Whether something (a file, a directory, even a dangling link) is at path.
+bool path_exists(const std::string& path);
+bool is_dir(const std::string& path);
+// Size of a regular file in bytes; -1 unless path is one.
+long file_size(const std::string& path);
+// Last modification time (Unix seconds, with the file system's resolution); -1 if absent.
+double file_mtime(const std::string& path);
+
 }  // namespace wetsweep

@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "orchestrator/spec/point_json.hpp"
-#include "orchestrator/views/run_fates.hpp"
+#include "orchestrator/point/run_fates.hpp"
 
 namespace wetsweep {
 

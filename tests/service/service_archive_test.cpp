@@ -21,6 +21,7 @@
 
 #include "orchestrator/store/archive.hpp"
 #include "orchestrator/daemon/daemon.hpp"
+#include "orchestrator/run/run_key.hpp"
 #include "orchestrator/executors/executor.hpp"
 #include "orchestrator/spec/spec.hpp"
 #include "orchestrator/store/store.hpp"

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "orchestrator/daemon/daemon.hpp"
+#include "orchestrator/run/run_key.hpp"
 #include "orchestrator/daemon/retention.hpp"
 #include "orchestrator/spec/spec.hpp"
 #include "orchestrator/store/store.hpp"

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "orchestrator/executors/slurm_executor.hpp"
+#include "orchestrator/util/text.hpp"
 
 namespace wetsweep {
 namespace {
@@ -163,10 +164,12 @@ TEST_F(SlurmFake, StartWritesTheJobScriptAndSubmitsOnePlainJob) {
     EXPECT_TRUE(has(a, "--output=" + dir(7) + "/slurm.out"));
     EXPECT_EQ(a.back(), dir(7) + "/job.sh");
     const std::string sh = slurp(dir(7) + "/job.sh");
-    EXPECT_NE(sh.find("cd '" + dir(7) + "' || exit 3"), std::string::npos) << sh;
-    EXPECT_NE(sh.find("timeout --kill-after=30 90 '/opt/ws/bin/wetsweep' 'run' 'scene.json' '--out' 'result.json' "
-                      "'--judge' '--checkpoint' 'checkpoint.bin' '--checkpoint-every' '30' '--resume' "
-                      "'checkpoint.bin' >stdout.log 2>stderr.log"),
+    // Words go through shell_quote (orchestrator/util/text.hpp): bare when every character is
+    // safe, as here, else in single quotes.
+    EXPECT_NE(sh.find("cd " + dir(7) + " || exit 3"), std::string::npos) << sh;
+    EXPECT_NE(sh.find("timeout --kill-after=30 90 /opt/ws/bin/wetsweep run scene.json --out result.json "
+                      "--judge --checkpoint checkpoint.bin --checkpoint-every 30 --resume "
+                      "checkpoint.bin >stdout.log 2>stderr.log"),
               std::string::npos)
         << sh;
     EXPECT_NE(sh.find("exit_code.tmp && mv -f exit_code.tmp exit_code"), std::string::npos);
@@ -521,7 +524,7 @@ TEST_F(SlurmFake, BundledStartsGoOutAsArraysWithinMaxArraySize) {
     EXPECT_EQ(a.back(), dir(1) + "/array.sh");
     EXPECT_EQ(b.back(), dir(4) + "/array.sh");
     const std::string sh = slurp(dir(1) + "/array.sh");
-    EXPECT_NE(sh.find("1) d='" + dir(2) + "' ;;"), std::string::npos) << sh;
+    EXPECT_NE(sh.find("1) d=" + dir(2) + " ;;"), std::string::npos) << sh;
     EXPECT_EQ(slurp(dir(2) + "/slurm_job"), name + " 1 100_1\n");
     // Tasks 0 and 2 of the first array still run; task 1 has finished. The second array and 7
     // are no longer listed under our prefix ("x"): they get a round of grace.
@@ -651,5 +654,25 @@ TEST(SlurmReal, RunsCancelsTimesOutAndAdopts) {
     if (!::testing::Test::HasFailure()) std::system(("rm -rf '" + root + "'").c_str());
 }
 
+}  // namespace
+}  // namespace wetsweep
+
+namespace wetsweep {
+namespace {
+// The job scripts' quoting: whatever a word holds, bash reads back the same word.
+TEST(ShellQuote, BashReadsBackEveryWordAsItWas) {
+    for (const std::string w : {std::string("plain/path-1.0"), std::string("with space"), std::string("it's"),
+                                std::string("$HOME `x` \"q\" \\ ;|&*?"), std::string("")}) {
+        const std::string cmd = "bash -c " + shell_quote("printf %s " + shell_quote(w));
+        FILE* p = ::popen(cmd.c_str(), "r");
+        ASSERT_NE(p, nullptr);
+        std::string out;
+        char buf[256];
+        while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+        EXPECT_EQ(::pclose(p), 0);
+        EXPECT_EQ(out, w);
+    }
+    EXPECT_EQ(shell_quote("plain/path-1.0"), "plain/path-1.0");  // safe words stay readable
+}
 }  // namespace
 }  // namespace wetsweep

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "orchestrator/daemon/daemon.hpp"
+#include "orchestrator/run/run_key.hpp"
 #include "orchestrator/views/measured_cf.hpp"
 #include "orchestrator/spec/point_json.hpp"
 #include "orchestrator/spec/spec.hpp"

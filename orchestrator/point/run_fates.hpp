@@ -1,8 +1,7 @@
 // The stored runs of a point as the fates F_ex(T) is estimated from
-// (orchestrator/measure/horizons.hpp), and that estimate as the API and the report show it.
+// (orchestrator/measure/horizons.hpp): how a point sees a run at the horizon it watches it to.
 #pragma once
 
-#include <nlohmann/json_fwd.hpp>
 #include <vector>
 
 #include "orchestrator/measure/horizons.hpp"
@@ -18,11 +17,5 @@ std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max);
 // The horizons a run was continued from (continued_from's "T"s; plain numbers are read too).
 std::vector<double> continued_horizons(const std::string& continued_from);
 
-// {"horizons": [{"T", "F_ex", "lo", "hi", "bracketed", "flowing", "arrested", "undecided",
-//   "censored"}], "late_arrests": [{"from", "to", "near", "not_arrested", "arrested",
-//   "fraction"}], "survival": [{"F", "runs", "t", "S", "at_risk", "censored": [{"t", "S"}]}]
-//   (survival_curves), "continued": runs continued, "t_max", "t_max_long"} for a point (settings
-// and t_max from its point_json); F_ex is the headline estimate "near" is measured from.
-nlohmann::json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, double F_ex);
 
 }  // namespace wetsweep

@@ -1,7 +1,9 @@
-#include "orchestrator/views/run_fates.hpp"
+#include "orchestrator/views/observation_time.hpp"
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+
+#include "orchestrator/point/run_fates.hpp"
 
 namespace wetsweep {
 
@@ -31,60 +33,6 @@ json survival_json(const std::vector<RunFate>& fates) {
     return out;
 }
 }  // namespace
-
-std::vector<double> continued_horizons(const std::string& continued_from) {
-    std::vector<double> out;
-    if (continued_from.empty()) return out;
-    const json j = json::parse(continued_from, nullptr, false);
-    if (!j.is_array()) return out;
-    for (const json& e : j) {
-        if (e.is_number()) out.push_back(e.get<double>());
-        else if (e.is_object() && e.contains("T") && e["T"].is_number()) out.push_back(e["T"].get<double>());
-    }
-    return out;
-}
-
-std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max) {
-    std::vector<RunFate> out;
-    for (const RunRow& r : runs) {
-        if (r.status != "done") continue;
-        RunFate f;
-        f.F = r.F;
-        f.seed = r.seed;
-        Outcome o = Outcome::Undecided;
-        outcome_from_string(r.outcome, o);
-        f.outcome = o;
-        f.t_decided = r.t_decided;
-        f.horizon = r.horizon > 0 ? r.horizon : t_max;
-        f.events = static_cast<double>(r.events);
-        f.t_end = r.t_end;
-        f.cpu_s = r.cpu_s;
-        const double W = r.watched_to > 0 ? r.watched_to : t_max;
-        if (r.watched_to >= 0 && f.horizon > W * (1 + 1e-12)) {
-            // Watched less long than it was run: as it was at W (undecided there, or it would
-            // not have been continued), from its record of that horizon.
-            f.outcome = Outcome::Undecided;
-            f.t_decided = 0;
-            f.horizon = f.t_end = W;
-            const json j = json::parse(r.continued_from.empty() ? "[]" : r.continued_from, nullptr, false);
-            bool found = false;
-            if (j.is_array())
-                for (const json& e : j)
-                    if (e.is_object() && e.value("T", -1.0) == W) {
-                        f.events = e.value("events", f.events);
-                        f.cpu_s = e.value("cpu_s", f.cpu_s);
-                        found = true;
-                    }
-            if (!found && o != Outcome::Undecided && r.t_decided <= W) {  // no record: judged by its decision time
-                f.outcome = o;
-                f.t_decided = r.t_decided;
-                f.t_end = r.t_decided;
-            }
-        }
-        out.push_back(f);
-    }
-    return out;
-}
 
 json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, double F_ex) {
     const double t_max = spec.scene.t_max;

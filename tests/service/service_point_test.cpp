@@ -1,0 +1,233 @@
+// A point's decision (orchestrator/point/point.hpp) without a store: each rule of a point's
+// life on a hand-made state whose answer follows from the rule itself (a failed run fails its
+// point, a run in flight makes it wait, a bracket narrower than the tolerance stops it, a
+// point over its undecided share continues the undecided runs first, ...).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "orchestrator/point/point.hpp"
+#include "orchestrator/point/study_prior.hpp"
+#include "orchestrator/store/states.hpp"
+
+namespace wetsweep {
+namespace {
+
+PointSpec spec_with(double tolerance, int max_runs, double t_max = 100, double t_max_long = 400) {
+    PointSpec ps;
+    ps.scene.L = 6;
+    ps.scene.h = 2;
+    ps.scene.t_max = t_max;
+    ps.scene.seed = 7;
+    ps.settings.tolerance = tolerance;
+    ps.settings.max_runs = max_runs;
+    ps.settings.cpu_budget_s = 0;
+    ps.settings.F_guess = 1.0;
+    ps.batch = 2;
+    ps.t_max_long = t_max_long;
+    return ps;
+}
+
+SeenRun done(std::int64_t id, double F, std::uint64_t seed, Outcome o, double horizon = 100) {
+    SeenRun r;
+    r.id = id;
+    r.status = RunStatus::Done;
+    r.fate.F = F;
+    r.fate.seed = seed;
+    r.fate.outcome = o;
+    r.fate.t_decided = o == Outcome::Undecided ? 0 : horizon / 2;
+    r.fate.horizon = horizon;
+    r.fate.t_end = o == Outcome::Undecided ? horizon : horizon / 2;
+    r.fate.events = 1e6;
+    r.fate.cpu_s = 1;
+    r.rho = o;
+    return r;
+}
+
+PointState state(const PointSpec& ps, std::vector<SeenRun> runs, WorkStatus status = WorkStatus::Running) {
+    PointState pt;
+    pt.id = 3;
+    pt.study_id = 1;
+    pt.status = status;
+    pt.round = 1;
+    pt.spec = ps;
+    pt.runs = std::move(runs);
+    return pt;
+}
+
+TEST(PointDecision, AFreshPointAsksForItsFirstRoundAtItsGuess) {
+    const Decision d = decide(state(spec_with(0.05, 50), {}));
+    ASSERT_EQ(d.kind, Decision::Kind::Round);
+    ASSERT_EQ(d.new_runs.size(), 2u);  // its batch
+    // Nothing is known: the bracket phase starts at F_guess and expands by bracket_factor.
+    EXPECT_DOUBLE_EQ(d.new_runs[0].F, 1.0);
+    EXPECT_TRUE(d.continued.empty());
+    EXPECT_EQ(d.update.status, "running");
+}
+
+TEST(PointDecision, ARunInFlightMakesThePointWait) {
+    std::vector<SeenRun> runs = {done(1, 1.0, 11, Outcome::Flowing)};
+    SeenRun open;
+    open.id = 2;
+    open.status = RunStatus::Running;
+    open.fate.F = 0.5;
+    runs.push_back(open);
+    const Decision d = decide(state(spec_with(0.05, 50), runs));
+    EXPECT_EQ(d.kind, Decision::Kind::Wait);
+    EXPECT_TRUE(d.new_runs.empty());
+    EXPECT_EQ(d.update.runs, 1);  // the estimate of what is done is still recorded
+}
+
+TEST(PointDecision, AFailedRunFailsThePointAndNamesIt) {
+    std::vector<SeenRun> runs = {done(1, 1.0, 11, Outcome::Flowing)};
+    SeenRun bad;
+    bad.id = 9;
+    bad.status = RunStatus::Failed;
+    bad.fate.F = 0.5;
+    bad.failure = "engine error: boom";
+    runs.push_back(bad);
+    const Decision d = decide(state(spec_with(0.05, 50), runs));
+    EXPECT_EQ(d.kind, Decision::Kind::Fail);
+    EXPECT_EQ(d.failed_run, 9);
+    EXPECT_EQ(d.update.status, "failed");
+    EXPECT_EQ(d.update.stop_reason, "run_failed");
+    EXPECT_NE(d.update.message.find("boom"), std::string::npos);
+}
+
+TEST(PointDecision, ABracketNarrowerThanTheToleranceStopsThePoint) {
+    // A sharp step between 0.95 and 1.05, sampled on both sides: the 95% interval lies inside
+    // [0.95, 1.05] (half-width at most 5%), so a tolerance of 20% is met.
+    std::vector<SeenRun> runs;
+    std::int64_t id = 1;
+    for (double F : {0.5, 0.8, 0.9, 0.95}) runs.push_back(done(id++, F, 100 + id, Outcome::Arrested));
+    for (double F : {1.05, 1.1, 1.2, 2.0}) runs.push_back(done(id++, F, 100 + id, Outcome::Flowing));
+    const Decision d = decide(state(spec_with(0.2, 50), runs));
+    ASSERT_EQ(d.kind, Decision::Kind::Stop);
+    EXPECT_EQ(d.update.status, "complete");
+    EXPECT_EQ(d.update.stop_reason, "tolerance");
+    EXPECT_GE(d.update.lo, 0.95 * (1 - 1e-9) * 0.9);
+    EXPECT_LE(d.update.hi, 1.05 * 1.1);
+    EXPECT_GT(d.update.F_ex, 0.95);
+    EXPECT_LT(d.update.F_ex, 1.05);
+}
+
+TEST(PointDecision, TheRunCapStopsThePointWhateverItsInterval) {
+    std::vector<SeenRun> runs = {done(1, 1.0, 11, Outcome::Flowing), done(2, 0.5, 12, Outcome::Flowing)};
+    const Decision d = decide(state(spec_with(0.01, 2), runs));
+    ASSERT_EQ(d.kind, Decision::Kind::Stop);
+    EXPECT_EQ(d.update.stop_reason, "max_runs");
+}
+
+// Met its tolerance with more undecided runs than its share (10%): the undecided runs go on to
+// twice their horizon, at most `batch` of them, before anything stops.
+std::vector<SeenRun> bracket_with_undecided(int undecided, double horizon) {
+    std::vector<SeenRun> runs;
+    std::int64_t id = 1;
+    for (double F : {0.5, 0.8, 0.9, 0.95}) runs.push_back(done(id++, F, 100 + id, Outcome::Arrested));
+    for (double F : {1.05, 1.1, 1.2, 2.0}) runs.push_back(done(id++, F, 100 + id, Outcome::Flowing));
+    for (int i = 0; i < undecided; ++i) runs.push_back(done(id++, 1.0 + 0.001 * i, 100 + id, Outcome::Undecided, horizon));
+    return runs;
+}
+
+TEST(PointDecision, TooManyUndecidedRunsAreContinuedBeforeThePointStops) {
+    const Decision d = decide(state(spec_with(0.2, 50), bracket_with_undecided(3, 100)));
+    ASSERT_EQ(d.kind, Decision::Kind::Round);
+    EXPECT_TRUE(d.new_runs.empty());
+    ASSERT_EQ(d.continued.size(), 2u);  // 3 undecided of 11 allow 1: 2 more to decide, batch 2
+    for (const auto& [id, T] : d.continued) {
+        EXPECT_GE(id, 9);
+        EXPECT_DOUBLE_EQ(T, 200);  // twice the horizon they were watched to
+    }
+    EXPECT_TRUE(d.reopen_study.empty());
+}
+
+TEST(PointDecision, ACompletePointOverItsShareReopensItsStudy) {
+    const Decision d = decide(state(spec_with(0.2, 50), bracket_with_undecided(3, 100), WorkStatus::Complete));
+    ASSERT_EQ(d.kind, Decision::Kind::Round);
+    EXPECT_NE(d.reopen_study.find("3 of 11 runs undecided"), std::string::npos);
+}
+
+TEST(PointDecision, UndecidedRunsAtTheLongestHorizonLetThePointStopAndSaySo) {
+    const Decision d = decide(state(spec_with(0.2, 50), bracket_with_undecided(3, 400)));
+    ASSERT_EQ(d.kind, Decision::Kind::Stop);
+    EXPECT_EQ(d.update.stop_reason, "tolerance");
+    EXPECT_NE(d.update.message.find("3 of 11 runs still undecided"), std::string::npos);
+}
+
+TEST(PointDecision, APilotOfAStudyPriorWaitsForTheOthers) {
+    PointSpec ps = spec_with(0.001, 200);  // far from its tolerance: it would go on alone
+    ps.w_prior_study = true;
+    std::vector<SeenRun> runs;
+    std::int64_t id = 1;
+    for (double F : {0.5, 0.8, 0.9, 0.95}) runs.push_back(done(id++, F, 100 + id, Outcome::Arrested));
+    for (double F : {1.05, 1.1, 1.2, 2.0}) runs.push_back(done(id++, F, 100 + id, Outcome::Flowing));
+    const Decision d = decide(state(ps, runs));
+    EXPECT_EQ(d.kind, Decision::Kind::Wait);  // 8 decided, bracketed: a pilot
+    EXPECT_TRUE(d.study_prior_may_freeze);
+    // Alone in its study, every point is a pilot: the prior is frozen now, from no other point
+    // (flat, learned from 0 points).
+    const auto frozen = frozen_width_priors({state(ps, runs)});
+    ASSERT_EQ(frozen.size(), 1u);
+    EXPECT_TRUE(frozen[0].second.w_prior_frozen);
+    EXPECT_EQ(frozen[0].second.settings.w_prior.points, 0);
+    // A second point still short of a pilot holds it back.
+    PointState other = state(ps, {done(20, 1.0, 5, Outcome::Flowing)});
+    other.id = 4;
+    EXPECT_TRUE(frozen_width_priors({state(ps, runs), other}).empty());
+}
+
+TEST(PointDecision, TrialsAreSeenInCanonicalOrderWhateverOrderRunsFinishedIn) {
+    const PointState a = state(spec_with(0.05, 50), {done(1, 2.0, 3, Outcome::Flowing), done(2, 0.5, 9, Outcome::Arrested),
+                                                   done(3, 0.5, 4, Outcome::Arrested)});
+    const std::vector<Trial> t = seen_trials(a);
+    ASSERT_EQ(t.size(), 3u);
+    EXPECT_EQ(t[0].seed, 4u);
+    EXPECT_EQ(t[1].seed, 9u);
+    EXPECT_DOUBLE_EQ(t[2].F, 2.0);
+    PointState b = a;
+    std::swap(b.runs[0], b.runs[2]);
+    const Decision da = decide(a), db = decide(b);
+    ASSERT_EQ(da.new_runs.size(), db.new_runs.size());
+    for (std::size_t i = 0; i < da.new_runs.size(); ++i) {
+        EXPECT_EQ(da.new_runs[i].F, db.new_runs[i].F);
+        EXPECT_EQ(da.new_runs[i].seed, db.new_runs[i].seed);
+    }
+}
+
+TEST(PointDecision, AStoredStateNoOneKnowsIsRefusedNotGuessed) {
+    PointRow row;
+    row.id = 5;
+    row.status = "finished";
+    EXPECT_THROW(point_state(row, spec_with(0.05, 50), {}), StateError);
+    row.status = "running";
+    RunRow r;
+    r.id = 8;
+    r.status = "done";
+    r.outcome = "flowing";
+    r.outcome_rho = "maybe";
+    try {
+        point_state(row, spec_with(0.05, 50), {r});
+        FAIL() << "an unknown rho verdict was read";
+    } catch (const std::exception& e) {
+        EXPECT_NE(std::string(e.what()).find("maybe"), std::string::npos);
+    }
+    r.outcome_rho = "";
+    r.status = "half-done";
+    EXPECT_THROW(point_state(row, spec_with(0.05, 50), {r}), StateError);
+}
+
+TEST(States, EveryStatusRoundTripsAndUnknownOnesAreRefused) {
+    for (WorkStatus s : {WorkStatus::Queued, WorkStatus::Running, WorkStatus::Complete, WorkStatus::Failed,
+                         WorkStatus::Canceled})
+        EXPECT_EQ(parse_work_status(to_string(s)), s);
+    for (RunStatus s : {RunStatus::Queued, RunStatus::Running, RunStatus::Done, RunStatus::Failed, RunStatus::Canceled})
+        EXPECT_EQ(parse_run_status(to_string(s)), s);
+    EXPECT_THROW(parse_work_status("done"), StateError);  // a run's word, not a point's
+    EXPECT_THROW(parse_run_status("complete"), StateError);
+    EXPECT_THROW(parse_run_status(""), StateError);
+}
+
+}  // namespace
+}  // namespace wetsweep
