@@ -115,10 +115,8 @@ void write_studies(std::ostringstream& md, const ReportData& rep) {
     md << "## Studies\n\n| id | name | status | points complete / total | submitted | finished | message |\n"
           "|---:|---|---|---|---|---|---|\n";
     for (const StudyInfo& s : rep.studies) {
-        int done = 0;
-        for (std::size_t i : s.points) done += rep.points[i].row.status == "complete";
-        md << "| " << s.row.id << " | " << markdown_cell(s.row.name) << " | " << s.row.status << " | " << done << " / "
-           << s.points.size() << " | " << utc_time(s.row.created_at) << " | " << utc_time(s.row.finished_at) << " | "
+        md << "| " << s.row.id << " | " << markdown_cell(s.row.name) << " | " << s.row.status << " | "
+           << s.row.progress.points_complete << " / " << s.row.progress.points_total << " | " << utc_time(s.row.created_at) << " | " << utc_time(s.row.finished_at) << " | "
            << markdown_cell(s.row.message) << " |\n";
     }
     md << "\n";

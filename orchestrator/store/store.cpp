@@ -569,6 +569,7 @@ void Store::fill_progress(StudyRow& s) {
             const std::string status = col_text(st, 1);
             p.points_total += 1;
             if (status == "complete" || status == "failed") p.points_done += 1;
+            if (status == "complete") p.points_complete += 1;
             if (status == "failed") p.points_failed += 1;
             if (status == "running") p.points_running += 1;
             Estimate e;
@@ -627,8 +628,12 @@ void Store::fill_progress(StudyRow& s) {
     // To go: the estimator's expectation at every point that has an interval (0 at a finished
     // one); a point without one yet is expected to take the mean of the points that do. While
     // no point has an interval and none has finished, nothing honest can be said.
+    // Runs are counted as runs_done is, once per distinct run of the study (a run two of its
+    // points share, or a failed point's failed run, is one run), so that runs_expected is never
+    // below what is already done.
+    const int runs_in_hand = p.runs_done + p.runs_failed + p.runs_running + p.runs_queued;
     if (is_terminal(s.status)) {
-        p.runs_expected = runs_sum;
+        p.runs_expected = p.runs_done + p.runs_failed;
         p.runs_to_go = 0;
         p.remaining_s = 0;
         return;
@@ -637,7 +642,7 @@ void Store::fill_progress(StudyRow& s) {
     const double mean_total = known_total / known;
     to_go += std::max(0.0, mean_total * unknown - unknown_runs_sum);
     p.runs_to_go = static_cast<int>(std::ceil(to_go - 1e-6));
-    p.runs_expected = runs_sum + p.runs_to_go;
+    p.runs_expected = std::max(runs_sum, runs_in_hand) + p.runs_to_go;
     const int finished = p.runs_done + p.runs_failed;
     if (finished > 0) p.remaining_s = p.cpu_s / finished * p.runs_to_go;
 }

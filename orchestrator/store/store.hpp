@@ -30,7 +30,8 @@ public:
 };
 
 struct Progress {
-    int points_total = 0, points_done = 0, points_failed = 0, points_running = 0;
+    // points_done: finished, complete or failed (points_complete + points_failed).
+    int points_total = 0, points_done = 0, points_complete = 0, points_failed = 0, points_running = 0;
     int runs_done = 0, runs_running = 0, runs_queued = 0, runs_failed = 0;
     double cpu_s = 0;           // CPU seconds of the study's finished runs (shared runs counted once per study)
     // What is still to come, from the estimator's expectation at each point

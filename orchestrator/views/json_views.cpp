@@ -48,6 +48,7 @@ json progress_json(const Progress& p, int workers) {
     auto known = [](double v) { return v >= 0 ? num_or_null(v) : json(nullptr); };
     return {{"points_total", p.points_total},
             {"points_done", p.points_done},
+            {"points_complete", p.points_complete},
             {"points_failed", p.points_failed},
             {"points_running", p.points_running},
             {"runs_done", p.runs_done},

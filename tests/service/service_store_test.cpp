@@ -128,6 +128,48 @@ TEST(Store, ProgressCountsTheRunsStillExpected) {
     std::remove(db.c_str());
 }
 
+// One count everywhere: a study of one complete and one failed point, whose points share a run,
+// counts 1 complete + 1 failed of 2 points (2 finished), and its runs once each, in runs_done
+// as in runs_expected (3 distinct runs: the shared one, one more done, one failed), although
+// the points' own run counts add up to 4.
+TEST(Store, ACompleteAndAFailedPointAreCountedOnceAndRunsOncePerRun) {
+    const std::string db = temp_path("counts.db");
+    Store s(db);
+    const std::int64_t id = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    const auto pts = s.points(id);
+    const auto r0 = s.add_runs(pts[0].id, 1, {request(1.5, 11), request(2.5, 12)}, "test");
+    const auto r1 = s.add_runs(pts[1].id, 1, {request(2.5, 12), request(3.5, 13)}, "test");
+    ASSERT_EQ(r0[1], r1[0]);
+    RunResult res;
+    res.outcome = "flowing";
+    res.stop_reason = "decided";
+    res.cpu_s = 1;
+    s.mark_run_done(r0[0], res);
+    s.mark_run_done(r0[1], res);
+    s.mark_run_failed(r1[1], 1, "engine error");
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    PointUpdate u;
+    u.F_ex = u.lo = u.hi = u.w = u.w_rel = nan;
+    u.runs = 2;
+    u.status = "complete";
+    u.stop_reason = "tolerance";
+    s.update_point(pts[0].id, u);
+    u.status = "failed";
+    u.stop_reason = "run_failed";
+    s.update_point(pts[1].id, u);
+    EXPECT_EQ(s.refresh_study(id), "complete");
+    const Progress p = s.study(id)->progress;
+    EXPECT_EQ(p.points_total, 2);
+    EXPECT_EQ(p.points_complete, 1);
+    EXPECT_EQ(p.points_failed, 1);
+    EXPECT_EQ(p.points_done, 2);
+    EXPECT_EQ(p.runs_done, 2);
+    EXPECT_EQ(p.runs_failed, 1);
+    EXPECT_EQ(p.runs_expected, 3);
+    EXPECT_EQ(p.runs_to_go, 0);
+    std::remove(db.c_str());
+}
+
 TEST(Store, IdenticalRunsAreSharedAcrossStudies) {
     const std::string db = temp_path("b.db");
     Store s(db);

@@ -19,7 +19,7 @@ export function studyPages(pages) {
 }
 
 const PROGRESS_KEYS = [
-  'points_total', 'points_done', 'points_failed', 'points_running',
+  'points_total', 'points_done', 'points_complete', 'points_failed', 'points_running',
   'runs_done', 'runs_running', 'runs_queued', 'runs_failed', 'cpu_s',
 ];
 

@@ -80,7 +80,7 @@ export function listView(root, query) {
             h(
               'td',
               { class: 'wide' },
-              progressBar(p.points_done, p.points_total, p.points_failed, p.points_running),
+              progressBar(p.points_complete, p.points_total, p.points_failed, p.points_running),
               h('div', { class: 'note runs-progress' }, runsText(p)),
             ),
             h(

@@ -42,7 +42,7 @@ export function studyHeader(id, onCancel, onRetry) {
     const stat = (k, v, t) => h('div', { class: 'stat', title: t || '' }, h('div', { class: 'k' }, k), h('div', { class: 'v' }, v));
     fill(stats,
       h('div', { class: 'stat', style: { gridColumn: 'span 2' } }, h('div', { class: 'k' }, 'points done / total'),
-        progressBar(p.points_done, p.points_total, p.points_failed, p.points_running)),
+        progressBar(p.points_complete, p.points_total, p.points_failed, p.points_running)),
       stat('runs done / running / queued', `${p.runs_done} / ${p.runs_running} / ${p.runs_queued}${p.runs_failed ? `, ${p.runs_failed} failed` : ''}`),
       stat('CPU time', duration(p.cpu_s), 'CPU time of the finished runs'),
       stat('estimated remaining', remainingText(s, p, workers)),
