@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing (scripts/setup.sh, idempotent), builds wetsweep and
-# the web page, submits studies/quick.json to ./wetsweep.db unless a study of that name is
+# the web page, submits studies/quick.json to state/wetsweep.db unless a study of that name is
 # already in it (wetsweep submit --if-absent), and starts the daemon on it
 # (http://127.0.0.1:8080, one worker per core by default). The daemon runs in the foreground:
 # Ctrl-C stops it; started again, it resumes where it was (runs in flight go on from their
 # checkpoints). Environment: WETSWEEP_DB, WETSWEEP_PORT, WETSWEEP_WORKERS, WETSWEEP_SPEC;
-# WETSWEEP_SKIP_SETUP=1 skips scripts/setup.sh (a machine set up by other means).
+# WETSWEEP_SKIP_SETUP=1 skips scripts/setup.sh (a machine set up by other means). The default
+# store, its lock file and its runs (state/wetsweep.db, .db.lock, .db.runs/) live in state/,
+# which .gitignore ignores, so a checkout stays clean after a run.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 [ "${WETSWEEP_SKIP_SETUP:-0}" = 1 ] || bash scripts/setup.sh
 root=$(pwd)
-db=${WETSWEEP_DB:-$root/wetsweep.db}
+db=${WETSWEEP_DB:-$root/state/wetsweep.db}
+mkdir -p "$(dirname "$db")"
 port=${WETSWEEP_PORT:-8080}
 workers=${WETSWEEP_WORKERS:-$(nproc)}
 spec=${WETSWEEP_SPEC:-$root/studies/quick.json}
