@@ -143,7 +143,7 @@ set_tests_properties(package PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
 
 # Benchmark of the scheduler (tests/service/scheduler_bench.cpp): 10,000 queued points, 2 busy
 # workers (fake jobs of 2 s), the scheduler's CPU, the paginated list's latency, a new study's
-# first start. Not a test (no ctest entry): its figures are recorded in the README.
+# first start. Not a test (no ctest entry): its figures are recorded in docs/speed.md.
 # What the study width prior does to a store's real points (tests/service/width_prior_replay.cpp;
 # figures in orchestrator/measure/README.md). Not a test either.
 add_executable(width_prior_replay service/width_prior_replay.cpp)

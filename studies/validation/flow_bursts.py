@@ -10,7 +10,7 @@ standard library only.
 
 Why: near F_ex at L >= 30 the flows do not settle to a steady state; they surge and nearly
 stop in turn, and the E_y* rule (which calls a flow only when two halves of its window agree)
-leaves them undecided. This prints the figures behind that statement (README, round 9).
+leaves them undecided. This prints the figures behind that statement (docs/journal.md, round 9).
 """
 import argparse
 import json

@@ -6,8 +6,8 @@
 // with it, and the runs after which the 95% half-width first fell below the study's tolerance
 // in the rounds as they were made (with the flat prior, then the frozen one after the pilot).
 // The proposals would have differed after the freeze, so the last figure is a lower bound on
-// the saving's reach, not a replay of it. Not a test (no ctest entry): the figures go in the
-// README.   usage: width_prior_replay DB STUDY_ID...
+// the saving's reach, not a replay of it. Not a test (no ctest entry): the figures go in
+// orchestrator/measure/README.md and docs/journal.md.   usage: width_prior_replay DB STUDY_ID...
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
