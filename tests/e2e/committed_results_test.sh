@@ -2,8 +2,9 @@
 # The committed results reproduce: every archive of studies/results/archives/manifest.tsv
 # (or chain "base.wsa+continuation.wsa+...", imported in that order) imported into an empty
 # store gives its committed report again (report.md apart from its
-# time, database and command lines; every text file the report wrote, byte for byte; the
-# PNG renderings are left out, they depend on gnuplot's fonts), and, for an archive of finished
+# time, database and command lines; every committed text file the report wrote, byte for byte;
+# the plots' .dat files, which are not committed (studies/results/.gitignore), are made again;
+# the PNG renderings are left out, they depend on gnuplot's fonts), and, for an archive of finished
 # studies, the API's fit over the same studies (GET /api/fit?studies=...) is the report's
 # fits.json key for key.
 # usage: committed_results_test.sh WETSWEEP_BINARY SOURCE_DIR
@@ -37,12 +38,17 @@ while IFS=$'\t' read -r archive folder ids; do
   "$BIN" report ${ids//,/ } --out "$out" --db "$db" >/dev/null 2>"$T/err.txt" || { fail "$archive: report ($(head -2 "$T/err.txt"))"; continue; }
   check "$archive: report.md as committed in $folder" cmp -s <(report_body "$want/report.md") <(report_body "$out/report.md")
   cmp -s <(report_body "$want/report.md") <(report_body "$out/report.md") || diff <(report_body "$want/report.md") <(report_body "$out/report.md") | head -20
-  bad=
+  bad= missing=
   while read -r f; do
     case "$f" in '#'*|*.png|report.md|report-files.txt) continue ;; esac
+    if [ ! -e "$want/$f" ]; then
+      # Not committed (studies/results/.gitignore: the plots' .dat files): made again here.
+      case "$f" in *.dat) [ -e "$out/$f" ] || missing="$missing $f"; continue ;; esac
+    fi
     cmp -s "$want/$f" "$out/$f" || bad="$bad $f"
   done <"$want/report-files.txt"
-  check "$archive: every text file of the report as committed${bad:+ (differ:$bad)}" test -z "$bad"
+  check "$archive: every committed text file of the report as committed${bad:+ (differ:$bad)}" test -z "$bad"
+  check "$archive: the plots' data, not committed, made again${missing:+ (missing:$missing)}" test -z "$missing"
   pending=$(sqlite3 -readonly "$db" "SELECT count(*) FROM runs WHERE status != 'done'")
   if [ "$pending" != 0 ]; then
     # A snapshot of studies still running: a daemon on it would start their queued runs, so the
