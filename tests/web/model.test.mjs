@@ -411,3 +411,20 @@ test('studies pages: merged newest first, each once, the last page\'s next', () 
   assert.deepEqual(studyPages([{ error: {} }]), { studies: [], next: null });
   assert.equal(studyPages([{ studies: [st(4)], next: '3' }]).next, null);
 });
+
+test('fit: a model these points identify nothing of is a note, not rows of "not identified"', () => {
+  // A section of L alone (one E_cb, one s_cb, one h): neither collapse model is fixed.
+  const unfixed = (name) => ({ name, value: null, identified: false });
+  const d = {
+    models: [
+      { model: 'master', formula: 'F_ex L = (1 + chi h / s_cb) a~ E_cb + b~ h', constants: ['a~', 'chi', 'b~', 'a~chi'].map(unfixed) },
+      { model: 'naive', formula: 'F_ex L = a E_cb + b h', constants: ['a', 'b'].map(unfixed) },
+    ],
+    sections: [],
+  };
+  const fit = fitOf(d, []);
+  assert.deepEqual(fit.constants, []);
+  assert.deepEqual(fit.unidentified, ['master', 'naive']);
+  assert.ok(fit.notes.includes('not identified by these points: the master and the naive model'), fit.notes.join(' | '));
+  assert.ok(!fit.notes.some((n) => n.startsWith('master:')), 'no summary of a fit that fixed nothing');
+});

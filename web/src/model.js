@@ -197,8 +197,14 @@ export function fitOf(d, studyPoints = []) {
   const naive = byModel('naive');
   const master = byModel('master');
   const constants = [];
+  // A model none of whose constants these points identify (a section of L alone fixes neither
+  // the master nor the naive model) is named in a note, not listed as rows of 'not identified':
+  // the page leads with the fits the study does make.
+  const unidentified = [];
   for (const [model, fit] of [['master', master], ['naive', naive]]) {
-    for (const c of fit?.constants || []) constants.push(constOf(model, c, fit));
+    const rows = (fit?.constants || []).map((c) => constOf(model, c, fit));
+    if (rows.length && rows.every((r) => r.value === null)) unidentified.push(model);
+    else constants.push(...rows);
   }
   // The interpretation: nu and C_U dh from the stated C_f, and from the measured one.
   const interp = d.interpretation || {};
@@ -216,13 +222,14 @@ export function fitOf(d, studyPoints = []) {
   const pm = isNum(cons.p_fit_master) ? cons.p_fit_master : master?.p_fit;
   const consistent = isNum(pm) ? pm >= 0.01 : undefined;
   const notes = [];
-  if (master) notes.push(fitSummary('master', master));
-  if (naive) notes.push(fitSummary('naive', naive));
+  if (master && !unidentified.includes('master')) notes.push(fitSummary('master', master));
+  if (naive && !unidentified.includes('naive')) notes.push(fitSummary('naive', naive));
+  if (unidentified.length) notes.push(`not identified by these points: the ${unidentified.join(' and the ')} model`);
   if (interp.message) notes.push(interp.message);
   if (Array.isArray(d.excluded) && d.excluded.length) notes.push(`left out: ${d.excluded.join('; ')}`);
   const collapse = collapseOf(d, sections, studyPoints);
   const finiteSize = finiteSizeOf(d, studyPoints);
-  return { sections, collapse, finiteSize, constants, verdict, naiveRejected: !!cons.naive_rejected, compared: !!cons.compared, consistent, notes };
+  return { sections, collapse, finiteSize, constants, unidentified, verdict, naiveRejected: !!cons.naive_rejected, compared: !!cons.compared, consistent, notes };
 }
 
 function constOf(model, c, fit, note = '') {

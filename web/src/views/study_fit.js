@@ -83,6 +83,8 @@ export function studyFit() {
     finiteBox,
   );
 
+  const constantsCard = h('div', { class: 'card' }, h('h2', null, 'Fitted constants'), fitBox);
+
   function render(fit, why) {
     if (!fit) {
       fill(fitBox, h('p', { class: 'note' }, `No fit yet${why ? `: ${why}` : '.'}`));
@@ -105,11 +107,16 @@ export function studyFit() {
     collapseNote.textContent = n ? '' : 'No master fit yet (it needs more bracketed points than constants).';
     collapsePlot(collapseBox, fit.collapse);
     renderFiniteSize(finiteCard, finiteBox, fit.finiteSize || []);
+    // Lead with the fits the study identifies: a study whose points fix no constant of the
+    // collapse models (a section of L) opens with its finite-size fit.
+    const parent = constantsCard.parentNode;
+    const lead = !fit.constants.length && (fit.finiteSize || []).length;
+    if (parent && lead && finiteCard.nextSibling !== constantsCard) parent.insertBefore(finiteCard, constantsCard);
   }
 
   return {
     elements: [
-      h('div', { class: 'card' }, h('h2', null, 'Fitted constants'), fitBox),
+      constantsCard,
       h('div', { class: 'card' }, h('h2', null, 'Phase boundary by section'), sectionsNote, sectionsBox),
       h(
         'div',
