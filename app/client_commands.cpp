@@ -143,10 +143,10 @@ int submit_command(int argc, char** argv) {
         });
         if (found) {
             std::fprintf(stderr, "submit: study '%s' is already stored as study %lld (%s, %d/%d points); nothing submitted\n",
-                         found->name.c_str(), static_cast<long long>(found->id), found->status.c_str(),
+                         found->name.c_str(), static_cast<long long>(found->id), to_string(found->status),
                          found->progress.points_done, found->progress.points_total);
             std::printf("%s\n", json{{"id", found->id}, {"name", found->name}, {"points", found->progress.points_total},
-                                     {"status", found->status}, {"submitted", false}}.dump().c_str());
+                                     {"status", to_string(found->status)}, {"submitted", false}}.dump().c_str());
             return 0;
         }
         std::printf("%s\n", json{{"id", id}, {"name", sp.spec.name}, {"points", sp.spec.points.size()},
@@ -212,7 +212,7 @@ int watch_status(const ClientArgs& c) {
         if (id > 0) {
             auto s = store.study(id);
             if (!s) throw std::runtime_error("no study " + std::to_string(id));
-            what = "study " + std::to_string(id) + " " + s->name + " (" + s->status + ")";
+            what = "study " + std::to_string(id) + " " + s->name + " (" + to_string(s->status) + ")";
             shown.push_back(*s);
         } else {
             for (StudyRow& s : store.studies())
@@ -256,7 +256,7 @@ int status_command(int argc, char** argv) {
             std::printf("%5s  %-24s %-9s %11s %9s %10s\n", "id", "name", "status", "points", "runs", "CPU s");
             for (const StudyRow& s : all)
                 std::printf("%5lld  %-24s %-9s %5d/%-5d %9d %10.0f\n", static_cast<long long>(s.id), s.name.c_str(),
-                            s.status.c_str(), s.progress.points_done, s.progress.points_total, s.progress.runs_done,
+                            to_string(s.status), s.progress.points_done, s.progress.points_total, s.progress.runs_done,
                             s.progress.cpu_s);
             return 0;
         }
@@ -276,13 +276,13 @@ int status_command(int argc, char** argv) {
             return 0;
         }
         std::printf("study %lld %s: %s, %d/%d points, %d runs, %.0f CPU s%s\n", static_cast<long long>(s->id),
-                    s->name.c_str(), s->status.c_str(), s->progress.points_done, s->progress.points_total,
+                    s->name.c_str(), to_string(s->status), s->progress.points_done, s->progress.points_total,
                     s->progress.runs_done, s->progress.cpu_s, s->message.empty() ? "" : (" (" + s->message + ")").c_str());
         std::printf("%6s %8s %6s %7s %8s  %-9s %10s %10s %10s %9s %5s\n", "point", "L", "h", "E_cb", "s_cb", "status",
                     "F_ex", "lo", "hi", "F_ex L", "runs");
         for (const PointRow& p : points)
             std::printf("%6lld %8g %6g %7g %8g  %-9s %10s %10s %10s %9s %5d\n", static_cast<long long>(p.id), p.L, p.h,
-                        p.E_cb, p.s_cb, p.status.c_str(), num(p.F_ex, 5).c_str(), num(p.lo, 5).c_str(),
+                        p.E_cb, p.s_cb, to_string(p.status), num(p.F_ex, 5).c_str(), num(p.lo, 5).c_str(),
                         num(p.hi, 5).c_str(), num(p.F_ex * p.L, 5).c_str(), p.runs);
         for (const PointRow& p : points) {  // the ceiling warnings (orchestrator/views/ceiling_view.hpp)
             const std::string note = point_ceiling_note(point_ceiling(store.point_runs(p.id), p.F_ex, p.lo, p.hi));
@@ -300,7 +300,7 @@ int cancel_command(int argc, char** argv) {
         Store store(c.db);
         if (!store.cancel_study(id, "canceled by wetsweep cancel")) throw std::runtime_error("no study " + c.positional[0]);
         const auto s = store.study(id);
-        std::printf("%s\n", json{{"id", id}, {"status", s->status}}.dump().c_str());
+        std::printf("%s\n", json{{"id", id}, {"status", to_string(s->status)}}.dump().c_str());
         return 0;
     });
 }
@@ -323,9 +323,9 @@ int priority_command(int argc, char** argv) {
         const PriorityChange r = store.set_study_priority(id, priority);
         if (!r.found) throw std::runtime_error("no study " + c.positional[0]);
         if (r.refused)
-            throw std::runtime_error("study " + c.positional[0] + " is " + r.status +
+            throw std::runtime_error("study " + c.positional[0] + " is " + to_string(r.status) +
                                      ": it has no run left to schedule, so its priority cannot change");
-        std::printf("%s\n", json{{"id", id}, {"status", r.status}, {"priority", priority}, {"was", r.was}}.dump().c_str());
+        std::printf("%s\n", json{{"id", id}, {"status", to_string(r.status)}, {"priority", priority}, {"was", r.was}}.dump().c_str());
         return 0;
     });
 }
@@ -339,12 +339,12 @@ int retry_command(int argc, char** argv) {
         Store store(c.db);
         const RetryCounts r = store.retry_failed(id);
         if (!r.found) throw std::runtime_error("no study " + c.positional[0]);
-        if (r.was == "canceled")
+        if (r.was == WorkStatus::Canceled)
             throw std::runtime_error("study " + c.positional[0] +
                                      " is canceled, which is final: submit its spec again (its finished runs are reused)");
         std::printf("%s\n", json{{"id", id},
-                                 {"was", r.was},
-                                 {"status", r.status},
+                                 {"was", to_string(r.was)},
+                                 {"status", to_string(r.status)},
                                  {"runs_requeued", r.runs_requeued},
                                  {"points_reopened", r.points_reopened}}
                                 .dump()

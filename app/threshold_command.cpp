@@ -104,9 +104,9 @@ void report_new_runs(Store& store, std::int64_t point_id, std::set<std::int64_t>
     const auto p = store.point(point_id);
     if (!p) return;
     for (const RunRow& r : store.point_runs(point_id)) {
-        if (r.status != "done" || !reported.insert(r.id).second) continue;
+        if (r.status != RunStatus::Done || !reported.insert(r.id).second) continue;
         spdlog::info("run {:3d}: F = {:.5g} -> {} at t = {:.1f} ({}), {:.1f} CPU s | F_ex = {:.5g} [{:.5g}, {:.5g}]",
-                     reported.size(), r.F, r.outcome, r.t_end, r.verdict, r.cpu_s, p->F_ex, p->lo, p->hi);
+                     reported.size(), r.F, outcome_text(r.outcome), r.t_end, r.verdict, r.cpu_s, p->F_ex, p->lo, p->hi);
     }
 }
 
@@ -133,7 +133,7 @@ json runs_json(const std::vector<RunRow>& runs) {
     json out = json::array();
     for (const RunRow& r : runs)
         out.push_back({{"round", r.round},         {"F", r.F},
-                       {"seed", r.seed},           {"outcome", r.status == "done" ? r.outcome : r.status},
+                       {"seed", r.seed},           {"outcome", r.status == RunStatus::Done ? outcome_text(r.outcome) : std::string(to_string(r.status))},
                        {"stop_reason", r.stop_reason}, {"reason", r.verdict},
                        {"t_decided", r.t_decided}, {"t_end", r.t_end},
                        {"cpu_s", r.cpu_s},         {"events", r.events},
@@ -156,7 +156,7 @@ json threshold_result(const PointFileParse& pt, const PointRow& p, const std::ve
             {"batch", ps.batch},
             {"early_stop", ps.criterion.early_stop},
             {"cost_aware", ps.settings.cost_aware},
-            {"status", p.status},
+            {"status", to_string(p.status)},
             {"bracketed", p.bracketed},
             {"F_ex", p.F_ex},
             {"interval", {p.lo, p.hi}},
@@ -195,7 +195,7 @@ json estimate_point(const PointFileParse& pt, const std::string& point_text, int
     Daemon daemon(store, exec);
     const PointRow p = drive(store, daemon, point_id);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    if (p.status != "complete") throw std::runtime_error("the point " + p.status + ": " + p.message);
+    if (p.status != WorkStatus::Complete) throw std::runtime_error(std::string("the point ") + to_string(p.status) + ": " + p.message);
     spdlog::info("F_ex = {:.5g}, 95% interval [{:.5g}, {:.5g}], w = {:.3g}, {} runs, {:.0f} CPU s, {:.0f} s wall ({})",
                  p.F_ex, p.lo, p.hi, p.w, p.runs, p.cpu_s, wall, p.stop_reason);
     std::vector<RunRow> runs = store.point_runs(point_id);

@@ -49,8 +49,8 @@ std::string metrics_text(Context& ctx, Store& store) {
         {"queued", 0}, {"running", 0}, {"complete", 0}, {"failed", 0}, {"canceled", 0}};
     std::uint64_t simulated = 0;
     store.transaction([&] {
-        for (const auto& [state, n] : store.run_counts()) runs[state] += n;
-        for (const auto& [state, n] : store.study_counts()) studies[state] += n;
+        for (const auto& [state, n] : store.run_counts()) runs[to_string(state)] += n;
+        for (const auto& [state, n] : store.study_counts()) studies[to_string(state)] += n;
         simulated = store.events_simulated();
     });
     const DaemonGauges g = ctx.daemon_gauges();

@@ -292,7 +292,7 @@ HttpResponse post_study(Context& ctx, const HttpRequest& req, const Params&) {
     });
     json out = {{"id", row.id},
                 {"name", row.name},
-                {"status", row.status},
+                {"status", to_string(row.status)},
                 {"priority", row.priority},
                 {"points_total", row.progress.points_total},
                 {"links", study_links(row.id, true)}};
@@ -381,10 +381,10 @@ HttpResponse delete_study(Context& ctx, const HttpRequest&, const Params& p) {
         // One write transaction: the check and the cancel see the same state.
         w.transaction([&] {
             const StudyRow st = need_study(w, id);
-            if (st.status == "complete" || st.status == "failed")
+            if (st.status == WorkStatus::Complete || st.status == WorkStatus::Failed)
                 fail(409, "conflict",
-                     "study " + std::to_string(id) + " is already " + st.status + ": there is nothing to cancel");
-            if (st.status != "canceled") w.cancel_study(id, "canceled through the API");
+                     "study " + std::to_string(id) + " is already " + to_string(st.status) + ": there is nothing to cancel");
+            if (st.status != WorkStatus::Canceled) w.cancel_study(id, "canceled through the API");
             out = study_detail(need_study(w, id), ctx.daemon_gauges().workers);
         });
     });
@@ -403,12 +403,12 @@ HttpResponse retry_study(Context& ctx, const HttpRequest& req, const Params& p) 
         w.transaction([&] {
             const RetryCounts r = w.retry_failed(id);
             if (!r.found) need_study(w, id);  // the 404
-            if (r.was == "canceled")
+            if (r.was == WorkStatus::Canceled)
                 fail(409, "conflict",
                      "study " + std::to_string(id) +
                          " is canceled, which is final: submit its spec again (its finished runs are reused)");
             out = study_detail(need_study(w, id), ctx.daemon_gauges().workers);
-            out["retried"] = {{"was", r.was}, {"runs_requeued", r.runs_requeued}, {"points_reopened", r.points_reopened}};
+            out["retried"] = {{"was", to_string(r.was)}, {"runs_requeued", r.runs_requeued}, {"points_reopened", r.points_reopened}};
         });
     });
     return json_response(200, out);
@@ -454,7 +454,7 @@ HttpResponse patch_study(Context& ctx, const HttpRequest& req, const Params& p) 
             if (!r.found) need_study(w, id);  // the 404
             if (r.refused)
                 fail(409, "conflict",
-                     "study " + std::to_string(id) + " is " + r.status +
+                     "study " + std::to_string(id) + " is " + to_string(r.status) +
                          ": it has no run left to schedule, so its priority cannot change");
             out = study_detail(need_study(w, id), ctx.daemon_gauges().workers);
         });

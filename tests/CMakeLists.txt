@@ -71,6 +71,8 @@ target_include_directories(app_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The layers: no include reaches up a layer (orchestrator/README.md), and the check can fail.
 add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_includes.sh ${CMAKE_SOURCE_DIR} --self-test)
+# States are types: no string comparison of a state outside orchestrator/store/states.cpp.
+add_test(NAME state_strings COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_state_strings.sh ${CMAKE_SOURCE_DIR} --self-test)
 
 include(GoogleTest)
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

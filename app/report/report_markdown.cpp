@@ -70,13 +70,13 @@ std::string md_point_row(const ReportData& rep, const PointInfo& pi) {
     const double rh = rel_half_width(p);
     std::string tol = finite(rh) ? fixed(100 * rh, 1) + "%" : std::string(kDash);
     if (finite(pi.tolerance)) tol += " (" + significant(100 * pi.tolerance, 3) + "%)";
-    std::string status = p.status + (p.stop_reason.empty() ? "" : ": " + p.stop_reason);
+    std::string status = to_string(p.status) + (p.stop_reason.empty() ? "" : ": " + p.stop_reason);
     if (pi.same_as) {
         const auto it = rep.point_index.find(pi.same_as);
         const bool fitted = it != rep.point_index.end() && rep.points[it->second].fitted;
         status += (fitted ? "; the fits use point " : "; same runs as point ") + std::to_string(pi.same_as);
     }
-    if (!p.message.empty() && p.status != "complete") status += " (" + p.message + ")";
+    if (!p.message.empty() && p.status != WorkStatus::Complete) status += " (" + p.message + ")";
     std::ostringstream o;
     o << "| " << p.id << " | " << significant(p.L, 6) << " | " << significant(p.h, 6) << " | " << significant(p.E_cb, 6)
       << " | " << significant(p.s_cb, 6) << " | " << p.N << " | " << value_in(p.F_ex, p.lo, p.hi) << " | "
@@ -115,7 +115,7 @@ void write_studies(std::ostringstream& md, const ReportData& rep) {
     md << "## Studies\n\n| id | name | status | points complete / total | submitted | finished | message |\n"
           "|---:|---|---|---|---|---|---|\n";
     for (const StudyInfo& s : rep.studies) {
-        md << "| " << s.row.id << " | " << markdown_cell(s.row.name) << " | " << s.row.status << " | "
+        md << "| " << s.row.id << " | " << markdown_cell(s.row.name) << " | " << to_string(s.row.status) << " | "
            << s.row.progress.points_complete << " / " << s.row.progress.points_total << " | " << utc_time(s.row.created_at) << " | " << utc_time(s.row.finished_at) << " | "
            << markdown_cell(s.row.message) << " |\n";
     }
@@ -412,7 +412,7 @@ void write_runs(std::ostringstream& md, const ReportData& rep, const std::vector
             const PointInfo& pi = rep.points[i];
             int n[3] = {0, 0, 0};
             for (const RunRow& r : pi.runs)
-                if (r.status == "done") ++n[r.outcome == "flowing" ? 0 : r.outcome == "arrested" ? 1 : 2];
+                if (r.status == RunStatus::Done) ++n[r.outcome == Outcome::Flowing ? 0 : r.outcome == Outcome::Arrested ? 1 : 2];
             md << "<details><summary>Study " << s.row.id << ", " << markdown_cell(point_name(pi.row)) << ": "
                << pi.runs.size() << " runs (" << n[0] << " flowing, " << n[1] << " arrested, " << n[2]
                << " undecided)</summary>\n\n";
@@ -424,12 +424,12 @@ void write_runs(std::ostringstream& md, const ReportData& rep, const std::vector
                 md << "| run | F | outcome | t_end | t_decided | CPU s | round "
                       "|\n|---:|---:|---|---:|---:|---:|---:|\n";
                 for (const RunRow* r : rs) {
-                    const bool d = r->status == "done";
+                    const bool d = r->status == RunStatus::Done;
                     md << "| " << r->id << " | " << significant(r->F, 5) << " | "
-                       << (d ? r->outcome
-                             : r->status + (r->stop_reason.empty() ? "" : ": " + markdown_cell(r->stop_reason)))
+                       << (d ? outcome_text(r->outcome)
+                             : to_string(r->status) + (r->stop_reason.empty() ? "" : ": " + markdown_cell(r->stop_reason)))
                        << " | " << (d ? significant(r->t_end, 4) : kDash) << " | "
-                       << (d && r->outcome != "undecided" ? significant(r->t_decided, 4) : kDash) << " | "
+                       << (d && r->outcome != Outcome::Undecided ? significant(r->t_decided, 4) : kDash) << " | "
                        << fixed(r->cpu_s, 1) << " | " << r->round << " |\n";
                 }
                 md << "\n";
@@ -513,7 +513,7 @@ void write_disagreements(std::ostringstream& md, const ReportData& rep) {
             if (p.disagreeing <= 0 || rep.points[i].same_as) continue;
             ++n;
             int done = 0;
-            for (const RunRow& r : rep.points[i].runs) done += r.status == "done";
+            for (const RunRow& r : rep.points[i].runs) done += r.status == RunStatus::Done;
             rows << "| " << markdown_cell(point_name(p)) << " | " << p.disagreeing << " of " << done << " | "
                  << value_in(p.F_ex, p.lo, p.hi) << " " << interval(p.lo, p.hi) << " | "
                  << value_in(p.F_ex_rho, p.lo_rho, p.hi_rho) << " " << interval(p.lo_rho, p.hi_rho) << " |\n";

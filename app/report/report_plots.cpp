@@ -462,8 +462,8 @@ std::vector<EyPage> draw_ey(Plots& plots, Store& store, const ReportData& rep, s
                 panel.id = pi.row.id;
                 std::ostringstream dat[3];
                 for (const RunRow& rr : pi.runs) {
-                    if (rr.status != "done") continue;
-                    int k = rr.outcome == "flowing" ? 0 : rr.outcome == "arrested" ? 1 : 2;
+                    if (rr.status != RunStatus::Done) continue;
+                    int k = rr.outcome == Outcome::Flowing ? 0 : rr.outcome == Outcome::Arrested ? 1 : 2;
                     const auto full = store.run(rr.id, true);
                     if (!full || full->series_json.empty()) {
                         ++missing_series;
@@ -496,7 +496,7 @@ std::vector<EyPage> draw_ey(Plots& plots, Store& store, const ReportData& rep, s
                         ++written;
                     }
                     if (!written) continue;
-                    dat[k] << "# run " << rr.id << " F = " << gnuplot_number(rr.F) << " " << rr.outcome << "\n"
+                    dat[k] << "# run " << rr.id << " F = " << gnuplot_number(rr.F) << " " << outcome_text(rr.outcome) << "\n"
                            << run.str() << "\n";
                     ++panel.n[k];
                 }

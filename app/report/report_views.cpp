@@ -72,10 +72,10 @@ namespace {
 // Studies that are not finished.
 void study_notes(const ReportData& rep, std::vector<std::string>& notes) {
     for (const StudyInfo& s : rep.studies)
-        if (s.row.status != "complete") {
+        if (s.row.status != WorkStatus::Complete) {
             int done = 0;
-            for (std::size_t i : s.points) done += rep.points[i].row.status == "complete";
-            notes.push_back("Study " + std::to_string(s.row.id) + " (" + s.row.name + ") is " + s.row.status + ": " +
+            for (std::size_t i : s.points) done += rep.points[i].row.status == WorkStatus::Complete;
+            notes.push_back("Study " + std::to_string(s.row.id) + " (" + s.row.name + ") is " + to_string(s.row.status) + ": " +
                             std::to_string(done) + " of " + std::to_string(s.points.size()) +
                             " points complete. This report is a snapshot; the fits use the complete points only." +
                             (s.row.message.empty() ? "" : " Message: " + s.row.message));
@@ -149,16 +149,16 @@ void point_notes(const ReportData& rep, std::vector<std::string>& notes) {
         const PointRow& p = pi.row;
         const std::string who = "Point " + std::to_string(p.id) + " (" + point_params(p) + ")";
         if (pi.same_as) {
-            if (p.status == "failed" || p.status == "canceled" || (p.status == "complete" && !bracketed_interval(p)))
+            if (p.status == WorkStatus::Failed || p.status == WorkStatus::Canceled || (p.status == WorkStatus::Complete && !bracketed_interval(p)))
                 notes.push_back(who + " of study " + std::to_string(pi.study_id) + " " +
-                                (p.status == "complete" ? std::string("is unbracketed") : p.status) +
+                                (p.status == WorkStatus::Complete ? std::string("is unbracketed") : std::string(to_string(p.status))) +
                                 "; the same point (same seed, same runs) as point " + std::to_string(pi.same_as) +
                                 " stands for it in the fits.");
             continue;
         }
-        if (p.status == "failed" || p.status == "canceled")
-            notes.push_back(who + " " + p.status + (p.message.empty() ? "" : ": " + p.message) + ".");
-        else if (p.status != "complete")
+        if (p.status == WorkStatus::Failed || p.status == WorkStatus::Canceled)
+            notes.push_back(who + " " + to_string(p.status) + (p.message.empty() ? "" : ": " + p.message) + ".");
+        else if (p.status != WorkStatus::Complete)
             continue;  // said with its study
         else if (!bracketed_interval(p))
             notes.push_back(who + " is unbracketed (" + (finite(p.lo) ? "F_ex > " + significant(p.lo, 4) : "no bound") +
@@ -182,7 +182,7 @@ std::vector<std::string> make_notes(const ReportData& rep, const std::vector<std
     model_notes(rep, notes);
     point_notes(rep, notes);
     int failed_runs = 0;
-    for (const auto& [id, r] : rep.runs) failed_runs += r.status == "failed";
+    for (const auto& [id, r] : rep.runs) failed_runs += r.status == RunStatus::Failed;
     if (failed_runs) notes.push_back(std::to_string(failed_runs) + " runs failed (see runs.csv, status failed).");
     for (const std::string& e : plot_errors) notes.push_back("Plot error: " + e + ".");
     return notes;
@@ -192,12 +192,12 @@ RunTotals run_totals(const ReportData& rep) {
     RunTotals t;
     for (const auto& [id, r] : rep.runs) {
         t.cpu_s += r.cpu_s;
-        if (r.status == "done") {
+        if (r.status == RunStatus::Done) {
             ++t.done;
-            t.undecided += r.outcome == "undecided";
-            t.flowing += r.outcome == "flowing";
-            t.arrested += r.outcome == "arrested";
-        } else if (r.status == "failed") {
+            t.undecided += r.outcome == Outcome::Undecided;
+            t.flowing += r.outcome == Outcome::Flowing;
+            t.arrested += r.outcome == Outcome::Arrested;
+        } else if (r.status == RunStatus::Failed) {
             ++t.failed;
         } else {
             ++t.other;

@@ -62,7 +62,7 @@ bool Daemon::freeze_width_priors(std::int64_t study_id) {
 }
 
 void Daemon::recover() {
-    const std::vector<RunRow> running = store_.runs_with_status("running");
+    const std::vector<RunRow> running = store_.runs_with_status(RunStatus::Running);
     std::vector<Job> jobs;
     for (const RunRow& r : running) {
         Job j;
@@ -83,7 +83,7 @@ void Daemon::recover() {
             RunResult res = read_run_result(r.dir);
             res.host = r.host;
             store_.mark_run_done(r.id, res);
-            spdlog::info("run {} finished while the daemon was down: recorded ({})", r.id, res.outcome);
+            spdlog::info("run {} finished while the daemon was down: recorded ({})", r.id, to_string(res.outcome));
         } catch (const std::exception&) {
             store_.mark_run_requeued(r.id, 0, "daemon restarted while the run was in flight", false);
             spdlog::info("run {} was in flight when the daemon stopped: queued again", r.id);
@@ -109,7 +109,7 @@ void Daemon::finish(const Finished& f) {
             if (f.cpu_s > 0) res.cpu_s = f.cpu_s;
             res.host = f.host;
             store_.mark_run_done(f.run_id, res);
-            spdlog::info("run {} F = {:.5g}: {} at t = {:.1f} ({:.1f} CPU s)", f.run_id, row->F, res.outcome, res.t_end,
+            spdlog::info("run {} F = {:.5g}: {} at t = {:.1f} ({:.1f} CPU s)", f.run_id, row->F, to_string(res.outcome), res.t_end,
                          res.cpu_s);
             retain(f.run_id);
             return;
@@ -275,7 +275,7 @@ bool Daemon::tick() {
         } catch (const std::exception& e) {  // a damaged row fails its point, not the daemon
             PointUpdate u;
             u.F_ex = u.lo = u.hi = u.w = u.w_rel = kNaN;
-            u.status = "failed";
+            u.status = WorkStatus::Failed;
             u.stop_reason = "error";
             u.message = e.what();
             store_.update_point(p.id, u);
@@ -309,7 +309,7 @@ bool Daemon::tick() {
     if (!changed && !looked_at_all) return false;
     int queued = 0;
     for (const auto& [status, n] : store_.run_counts())
-        if (status == "queued") queued = n;
+        if (status == RunStatus::Queued) queued = n;
     stats_.busy = static_cast<int>(in_flight_.size());
     stats_.queued = queued;
     return changed;

@@ -8,7 +8,7 @@ namespace wetsweep {
 namespace fs = std::filesystem;
 
 namespace {
-bool finished(const RunRow& r) { return r.status == "done" || r.status == "failed"; }
+bool finished(const RunRow& r) { return r.status == RunStatus::Done || r.status == RunStatus::Failed; }
 
 // A done undecided run may be continued to a longer horizon from its checkpoint; a failed
 // one's checkpoint is not trusted (an engine error) or belongs to a run given up on.
@@ -16,7 +16,7 @@ bool keeps_checkpoint(KeepCheckpoints keep, const RunRow& r) {
     switch (keep) {
         case KeepCheckpoints::All: return true;
         case KeepCheckpoints::None: return false;
-        case KeepCheckpoints::Undecided: return r.status == "done" && r.outcome == "undecided";
+        case KeepCheckpoints::Undecided: return r.status == RunStatus::Done && r.outcome == Outcome::Undecided;
     }
     return true;
 }
@@ -78,7 +78,7 @@ std::uintmax_t GcReport::bytes() const {
 
 GcReport collect_garbage(Store& store, KeepCheckpoints keep, bool dry_run) {
     GcReport rep;
-    for (const char* status : {"done", "failed"}) {
+    for (RunStatus status : {RunStatus::Done, RunStatus::Failed}) {
         for (const RunRow& listed : store.runs_with_status(status)) {
             // Read again: a run a daemon started again since the list was read is not finished.
             const auto run = store.run(listed.id);

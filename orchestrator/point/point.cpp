@@ -24,12 +24,7 @@ bool canonical(const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F :
 std::optional<Outcome> rho_seen(const RunRow& r, const RunFate& f, double t_max) {
     const bool cut = f.horizon < (r.horizon > 0 ? r.horizon : t_max);
     if (cut && !(r.t_decided_rho <= f.horizon)) return Outcome::Undecided;
-    if (r.outcome_rho.empty()) return std::nullopt;
-    Outcome o = Outcome::Undecided;
-    if (!outcome_from_string(r.outcome_rho, o))
-        throw std::runtime_error("run " + std::to_string(r.id) + ": outcome_rho '" + r.outcome_rho +
-                                 "' is not one of flowing, arrested, undecided");
-    return o;
+    return r.outcome_rho;  // parsed (and refused when unknown) where the store read it
 }
 
 // The undecided done runs short of t_max_long, in canonical order, as the estimator's options
@@ -127,7 +122,7 @@ PointUpdate recorded(const PointState& pt, const std::vector<Trial>& trials, con
     u.runs = est.runs;
     u.undecided = est.undecided;
     u.cpu_s = est.cpu_s;
-    u.status = "running";
+    u.status = WorkStatus::Running;
     return u;
 }
 }  // namespace
@@ -136,14 +131,14 @@ PointState point_state(const PointRow& row, const PointSpec& spec, const std::ve
     PointState pt;
     pt.id = row.id;
     pt.study_id = row.study_id;
-    pt.status = parse_work_status(row.status, "point " + std::to_string(row.id) + " status");
+    pt.status = row.status;
     pt.round = row.round;
     pt.spec = spec;
     const double t_max = spec.scene.t_max;
     for (const RunRow& r : runs) {
         SeenRun s;
         s.id = r.id;
-        s.status = parse_run_status(r.status, "run " + std::to_string(r.id) + " status");
+        s.status = r.status;
         s.fate.F = r.F;
         s.fate.seed = r.seed;
         if (s.status == RunStatus::Done) {
@@ -187,7 +182,7 @@ Decision decide(const PointState& pt) {
         if (r.status == RunStatus::Failed) {
             d.kind = Decision::Kind::Fail;
             d.failed_run = r.id;
-            u.status = "failed";
+            u.status = WorkStatus::Failed;
             u.stop_reason = "run_failed";
             u.message = "run " + std::to_string(r.id) + " (F = " + std::to_string(r.fate.F) + ") failed: " + r.failure;
             d.study_prior_may_freeze = study_prior_open;  // it may have been the last one waited for
@@ -228,7 +223,7 @@ Decision decide(const PointState& pt) {
                 est.undecided, est.runs, ps.t_max_long, ps.max_undecided_share);
         }
         d.kind = Decision::Kind::Stop;
-        u.status = "complete";
+        u.status = WorkStatus::Complete;
         u.stop_reason = est.stop_reason;
         return d;
     }
@@ -238,7 +233,7 @@ Decision decide(const PointState& pt) {
     const RoundPlan plan = plan_round(ps.settings, ps.scene.seed, trials, options, std::max(1, ps.batch));
     if (plan.new_runs.empty() && plan.continued.empty()) {
         d.kind = Decision::Kind::Fail;
-        u.status = "failed";
+        u.status = WorkStatus::Failed;
         u.stop_reason = "estimator";
         u.message = "the estimator proposed no run although the estimate is not done";
         d.study_prior_may_freeze = study_prior_open;

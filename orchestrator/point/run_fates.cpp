@@ -22,12 +22,11 @@ std::vector<double> continued_horizons(const std::string& continued_from) {
 std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max) {
     std::vector<RunFate> out;
     for (const RunRow& r : runs) {
-        if (r.status != "done") continue;
+        if (r.status != RunStatus::Done) continue;
         RunFate f;
         f.F = r.F;
         f.seed = r.seed;
-        Outcome o = Outcome::Undecided;
-        outcome_from_string(r.outcome, o);
+        const Outcome o = r.outcome.value_or(Outcome::Undecided);
         f.outcome = o;
         f.t_decided = r.t_decided;
         f.horizon = r.horizon > 0 ? r.horizon : t_max;

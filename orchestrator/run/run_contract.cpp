@@ -301,12 +301,14 @@ RunResult read_run_result(const std::string& dir) {
     RunResult r;
     try {
         const json& v = j.at("verdict");
-        r.outcome = v.at("outcome").get<std::string>();
+        const std::optional<Outcome> o = parse_outcome(v.at("outcome").get<std::string>(), "verdict.outcome");
+        if (!o) throw StateError("verdict.outcome is empty");
+        r.outcome = *o;
         r.verdict = v.at("reason").get<std::string>();
         r.t_decided = v.at("t_decided").get<double>();
         if (j.contains("verdict_rho")) {  // the second opinion (results written before it have none)
             const json& w = j.at("verdict_rho");
-            r.outcome_rho = w.at("outcome").get<std::string>();
+            r.outcome_rho = parse_outcome(w.at("outcome").get<std::string>(), "verdict_rho.outcome");
             r.verdict_rho = w.at("reason").get<std::string>();
             r.t_decided_rho = w.at("t_decided").get<double>();
         }

@@ -543,7 +543,13 @@ void check_payload(const json& j, std::uint32_t format) {
         const std::int64_t id = need_int(r, "id", "a run");
         const std::string w = "run " + std::to_string(id);
         const std::string& status = need_text(r, "status", w);
-        if (status != "done" && status != "queued") malformed(w + " has status '" + status + "'");
+        RunStatus st = RunStatus::Queued;
+        try {
+            st = parse_run_status(status, w + " status");
+        } catch (const StateError& e) {
+            malformed(e.what());
+        }
+        if (st != RunStatus::Done && st != RunStatus::Queued) malformed(w + " has status '" + status + "'");
         if (!keys.insert(need_text(r, "run_key", w)).second) malformed(w + "'s run key appears twice");
         if (!runs.insert(id).second) malformed("run id " + std::to_string(id) + " appears twice");
     }
@@ -649,7 +655,8 @@ struct Importer {
     // The store's row of a run, as the merge rules read it.
     struct StoredRun {
         std::int64_t id = 0;
-        std::string status, outcome;
+        RunStatus status = RunStatus::Queued;
+        std::optional<Outcome> outcome;
         double reached = 0;   // how far its result goes (0: no result)
         double horizon = 0;   // the horizon it is (or was last) computed to (0: its scene's t_max)
     };
@@ -658,7 +665,8 @@ struct Importer {
                    "FROM runs WHERE run_key=?");
         f.bind(1, key);
         if (!f.row()) return std::nullopt;
-        return StoredRun{f.integer(0), f.text(1), f.text(2), sqlite3_column_double(f.st, 3),
+        return StoredRun{f.integer(0), parse_run_status(f.text(1), "run status"), parse_outcome(f.text(2), "run outcome"),
+                         sqlite3_column_double(f.st, 3),
                          sqlite3_column_double(f.st, 4)};
     }
     static bool at_least(double a, double b) { return a >= b * (1 - 1e-12); }
@@ -675,8 +683,8 @@ struct Importer {
             const std::string& key = r.at("run_key").get_ref<const std::string&>();
             const double T = r.at("reached").get<double>();
             const auto s = stored_run(key);
-            const bool ok = s && ((s->status == "done" && (s->outcome != "undecided" || at_least(s->reached, T))) ||
-                                  ((s->status == "queued" || s->status == "running") && at_least(s->horizon, T)));
+            const bool ok = s && ((s->status == RunStatus::Done && (s->outcome != Outcome::Undecided || at_least(s->reached, T))) ||
+                                  (is_open(s->status) && at_least(s->horizon, T)));
             if (ok) {
                 ids[r.at("id").get<std::int64_t>()] = s->id;
                 ++n.runs_from_base;
@@ -718,11 +726,11 @@ struct Importer {
                 // to the daemon that runs it; a store's queued continuation is not undone by
                 // an earlier result.
                 const bool take =
-                    done && (((s->status == "queued" || s->status == "failed") && (s->horizon == 0 || at_least(T, s->horizon))) ||
-                             (s->status == "done" && s->outcome == "undecided" && T > s->reached));
+                    done && (((s->status == RunStatus::Queued || s->status == RunStatus::Failed) && (s->horizon == 0 || at_least(T, s->horizon))) ||
+                             (s->status == RunStatus::Done && s->outcome == Outcome::Undecided && T > s->reached));
                 // An undecided run the archive is continuing to a longer horizon: queued to it,
                 // as the daemon would (Store::watch_runs); its earlier result stays until then.
-                const bool follow = !done && T > 0 && s->status == "done" && s->outcome == "undecided" && T > s->reached;
+                const bool follow = !done && T > 0 && s->status == RunStatus::Done && s->outcome == Outcome::Undecided && T > s->reached;
                 if (take) {
                     update("runs", s->id, r, {"id", "run_key", "created_at"}, what);
                     Stmt j(db, "UPDATE runs SET job_id='' WHERE id=?");
@@ -829,7 +837,8 @@ struct Importer {
             const bool as_base = b != base.end() && sqlite3_column_double(f.st, 4) == b->second;
             const std::int64_t a_round = p.at("round").get<std::int64_t>();
             const bool further =
-                a_round > round || (a_round == round && is_terminal(p.at("status").get<std::string>()) && !is_terminal(status));
+                a_round > round || (a_round == round && is_terminal(parse_work_status(p.at("status").get<std::string>(), "points[].status")) &&
+                                    !is_terminal(parse_work_status(status, "point status")));
             if (as_base && p.value("updated_at", json()) == b->second) continue;  // unchanged since the base
             if (settings > 0 && !further && !as_base) {  // the store's point is as far without the prior
                 Stmt u(db, "UPDATE points SET point_json=? WHERE id=?");

@@ -1,5 +1,5 @@
--- The wetsweep store, schema version 4 (2: idempotency keys; 3: the rho rule's second opinion on
--- runs and points; 4: runs continued to longer horizons). Compiled into the binary (orchestrator/store/store.cpp);
+-- The wetsweep store, schema version 5 (2: idempotency keys; 3: the rho rule's second opinion on
+-- runs and points; 4: runs continued to longer horizons; 5: the states checked). Compiled into the binary (orchestrator/store/store.cpp);
 -- a database is stamped with PRAGMA application_id = 0x57535750 ('WSWP') and
 -- PRAGMA user_version = the schema version, so a foreign or newer file is refused, never
 -- overwritten. Times are Unix seconds (REAL). States use the workflow vocabulary:
@@ -116,3 +116,14 @@ CREATE INDEX runs_by_status ON runs(status);
 CREATE INDEX point_runs_by_run ON point_runs(run_id);
 CREATE INDEX events_by_run ON events(run_id);
 CREATE INDEX events_by_study ON events(study_id);
+
+-- The states (version 5): a status or verdict outside its vocabulary is refused by SQLite itself,
+-- whoever writes it (orchestrator/store/states.hpp is the code's side). Triggers rather than
+-- CHECK constraints, so that a migrated store has exactly the rules of a new one (SQLite cannot
+-- add a CHECK to an existing table).
+CREATE TRIGGER studies_status_insert BEFORE INSERT ON studies WHEN NEW.status NOT IN ('queued','running','complete','failed','canceled') BEGIN SELECT RAISE(ABORT, 'studies.status must be one of queued, running, complete, failed, canceled'); END;
+CREATE TRIGGER studies_status_update BEFORE UPDATE OF status ON studies WHEN NEW.status NOT IN ('queued','running','complete','failed','canceled') BEGIN SELECT RAISE(ABORT, 'studies.status must be one of queued, running, complete, failed, canceled'); END;
+CREATE TRIGGER points_status_insert BEFORE INSERT ON points WHEN NEW.status NOT IN ('queued','running','complete','failed','canceled') BEGIN SELECT RAISE(ABORT, 'points.status must be one of queued, running, complete, failed, canceled'); END;
+CREATE TRIGGER points_status_update BEFORE UPDATE OF status ON points WHEN NEW.status NOT IN ('queued','running','complete','failed','canceled') BEGIN SELECT RAISE(ABORT, 'points.status must be one of queued, running, complete, failed, canceled'); END;
+CREATE TRIGGER runs_states_insert BEFORE INSERT ON runs WHEN NEW.status NOT IN ('queued','running','done','failed','canceled') OR IFNULL(NEW.outcome,'') NOT IN ('','flowing','arrested','undecided') OR IFNULL(NEW.outcome_rho,'') NOT IN ('','flowing','arrested','undecided') BEGIN SELECT RAISE(ABORT, 'runs.status must be one of queued, running, done, failed, canceled and runs.outcome, outcome_rho one of flowing, arrested, undecided'); END;
+CREATE TRIGGER runs_states_update BEFORE UPDATE OF status, outcome, outcome_rho ON runs WHEN NEW.status NOT IN ('queued','running','done','failed','canceled') OR IFNULL(NEW.outcome,'') NOT IN ('','flowing','arrested','undecided') OR IFNULL(NEW.outcome_rho,'') NOT IN ('','flowing','arrested','undecided') BEGIN SELECT RAISE(ABORT, 'runs.status must be one of queued, running, done, failed, canceled and runs.outcome, outcome_rho one of flowing, arrested, undecided'); END;

@@ -37,4 +37,14 @@ RunStatus parse_run_status(const std::string& s, const std::string& what) {
     throw StateError(what + ": '" + s + "' is not one of queued, running, done, failed, canceled");
 }
 
+std::optional<Outcome> parse_outcome(const std::string& s, const std::string& what) {
+    if (s.empty()) return std::nullopt;
+    Outcome o = Outcome::Undecided;
+    if (!outcome_from_string(s, o))
+        throw StateError(what + ": '" + s + "' is not one of flowing, arrested, undecided");
+    return o;
+}
+
+std::string outcome_text(const std::optional<Outcome>& o) { return o ? to_string(*o) : ""; }
+
 }  // namespace wetsweep

@@ -8,8 +8,11 @@
 //                       a retry, a daemon restart, a continuation to a longer horizon)
 #pragma once
 
+#include <optional>
 #include <stdexcept>
 #include <string>
+
+#include "orchestrator/measure/outcome.hpp"
 
 namespace wetsweep {
 
@@ -27,6 +30,16 @@ const char* to_string(RunStatus s);
 // what names the field in the error ("study status", "runs[3].status", ...).
 WorkStatus parse_work_status(const std::string& s, const std::string& what = "status");
 RunStatus parse_run_status(const std::string& s, const std::string& what = "status");
+
+// A run's verdict as stored: none (a run not done, or no second opinion) is the empty word.
+std::optional<Outcome> parse_outcome(const std::string& s, const std::string& what = "outcome");
+std::string outcome_text(const std::optional<Outcome>& o);  // "" for none
+
+// In JSON a state is its word, never the enum's number (nlohmann_json finds these by argument-
+// dependent lookup; declared as templates so that this header needs no JSON header).
+template <class Json> void to_json(Json& j, WorkStatus s) { j = to_string(s); }
+template <class Json> void to_json(Json& j, RunStatus s) { j = to_string(s); }
+template <class Json> void to_json(Json& j, Outcome o) { j = to_string(o); }
 
 // After it nothing more is scheduled for the study or point.
 constexpr bool is_terminal(WorkStatus s) {

@@ -49,6 +49,14 @@ const char* const kMigrations[] = {
     "ALTER TABLE runs ADD COLUMN horizon REAL;"
     "ALTER TABLE runs ADD COLUMN continued_from TEXT NOT NULL DEFAULT '';"
     "ALTER TABLE point_runs ADD COLUMN horizon REAL;",
+    // 4 -> 5: the states checked by SQLite (schema.sql): a store holding a word outside the
+    // vocabulary is refused by the check before (check_and_migrate), not by the triggers.
+    "CREATE TRIGGER studies_status_insert BEFORE INSERT ON studies WHEN NEW.status NOT IN ('queued','running','complete','failed','canceled') BEGIN SELECT RAISE(ABORT, 'studies.status must be one of queued, running, complete, failed, canceled'); END;"
+    "CREATE TRIGGER studies_status_update BEFORE UPDATE OF status ON studies WHEN NEW.status NOT IN ('queued','running','complete','failed','canceled') BEGIN SELECT RAISE(ABORT, 'studies.status must be one of queued, running, complete, failed, canceled'); END;"
+    "CREATE TRIGGER points_status_insert BEFORE INSERT ON points WHEN NEW.status NOT IN ('queued','running','complete','failed','canceled') BEGIN SELECT RAISE(ABORT, 'points.status must be one of queued, running, complete, failed, canceled'); END;"
+    "CREATE TRIGGER points_status_update BEFORE UPDATE OF status ON points WHEN NEW.status NOT IN ('queued','running','complete','failed','canceled') BEGIN SELECT RAISE(ABORT, 'points.status must be one of queued, running, complete, failed, canceled'); END;"
+    "CREATE TRIGGER runs_states_insert BEFORE INSERT ON runs WHEN NEW.status NOT IN ('queued','running','done','failed','canceled') OR IFNULL(NEW.outcome,'') NOT IN ('','flowing','arrested','undecided') OR IFNULL(NEW.outcome_rho,'') NOT IN ('','flowing','arrested','undecided') BEGIN SELECT RAISE(ABORT, 'runs.status must be one of queued, running, done, failed, canceled and runs.outcome, outcome_rho one of flowing, arrested, undecided'); END;"
+    "CREATE TRIGGER runs_states_update BEFORE UPDATE OF status, outcome, outcome_rho ON runs WHEN NEW.status NOT IN ('queued','running','done','failed','canceled') OR IFNULL(NEW.outcome,'') NOT IN ('','flowing','arrested','undecided') OR IFNULL(NEW.outcome_rho,'') NOT IN ('','flowing','arrested','undecided') BEGIN SELECT RAISE(ABORT, 'runs.status must be one of queued, running, done, failed, canceled and runs.outcome, outcome_rho one of flowing, arrested, undecided'); END;",
 };
 
 // Binds by position, from 1. Doubles that are NaN are stored as NULL; +inf (an open bound)
@@ -68,6 +76,9 @@ struct Binder {
         return *this;
     }
     Binder& operator()(const char* v) { return (*this)(std::string(v)); }
+    // States cross into SQL as their words (states.hpp), and only here.
+    Binder& operator()(WorkStatus v) { return (*this)(to_string(v)); }
+    Binder& operator()(RunStatus v) { return (*this)(to_string(v)); }
 };
 
 std::string col_text(sqlite3_stmt* st, int c) {
@@ -104,8 +115,8 @@ RunRow read_run(sqlite3_stmt* st, int c0 = 0) {
     r.run_key = col_text(st, c++);
     r.engine_version = col_text(st, c++);
     r.scene_json = col_text(st, c++);
-    r.status = col_text(st, c++);
-    r.outcome = col_text(st, c++);
+    r.status = parse_run_status(col_text(st, c++), "run " + std::to_string(r.id) + " status");
+    r.outcome = parse_outcome(col_text(st, c++), "run " + std::to_string(r.id) + " outcome");
     r.stop_reason = col_text(st, c++);
     r.verdict = col_text(st, c++);
     r.host = col_text(st, c++);
@@ -124,7 +135,7 @@ RunRow read_run(sqlite3_stmt* st, int c0 = 0) {
     r.started_at = col_double(st, c++, 0);
     r.finished_at = col_double(st, c++, 0);
     r.failures = static_cast<int>(col_int(st, c++));
-    r.outcome_rho = col_text(st, c++);
+    r.outcome_rho = parse_outcome(col_text(st, c++), "run " + std::to_string(r.id) + " outcome_rho");
     r.verdict_rho = col_text(st, c++);
     r.t_decided_rho = col_double(st, c++, 0);
     r.horizon = col_double(st, c++, 0);
@@ -149,7 +160,7 @@ PointRow read_point(sqlite3_stmt* st) {
     p.N = col_int(st, c++);
     p.seed = col_u64(st, c++);
     p.point_json = col_text(st, c++);
-    p.status = col_text(st, c++);
+    p.status = parse_work_status(col_text(st, c++), "point " + std::to_string(p.id) + " status");
     p.stop_reason = col_text(st, c++);
     p.message = col_text(st, c++);
     p.round = static_cast<int>(col_int(st, c++));
@@ -242,6 +253,30 @@ void Store::rollback() {
     if (--depth_ == 0) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
 }
 
+// Before the states are checked by SQLite (migration 4 -> 5): a store whose rows hold a word
+// outside the vocabulary is refused, naming the first, and left as it was.
+void Store::refuse_unknown_states() {
+    struct Check {
+        const char* what;
+        const char* sql;
+    };
+    static const Check checks[] = {
+        {"studies.status", "SELECT id, status FROM studies WHERE status NOT IN ('queued','running','complete','failed','canceled') LIMIT 1"},
+        {"points.status", "SELECT id, status FROM points WHERE status NOT IN ('queued','running','complete','failed','canceled') LIMIT 1"},
+        {"runs.status", "SELECT id, status FROM runs WHERE status NOT IN ('queued','running','done','failed','canceled') LIMIT 1"},
+        {"runs.outcome", "SELECT id, outcome FROM runs WHERE IFNULL(outcome,'') NOT IN ('','flowing','arrested','undecided') LIMIT 1"},
+        {"runs.outcome_rho", "SELECT id, outcome_rho FROM runs WHERE IFNULL(outcome_rho,'') NOT IN ('','flowing','arrested','undecided') LIMIT 1"},
+    };
+    for (const Check& c : checks) {
+        sqlite3_stmt* st = prepare(c.sql);
+        Reset r{st};
+        if (sqlite3_step(st) == SQLITE_ROW)
+            throw StoreError("database " + path_ + " cannot be migrated: " + c.what + " of row " +
+                             std::to_string(col_int(st, 0)) + " is '" + col_text(st, 1) +
+                             "', not a state wetsweep knows; nothing was changed");
+    }
+}
+
 void Store::check_and_migrate() {
     // The first read of the header: a file that is not SQLite fails here (SQLITE_NOTADB).
     auto pragma_int = [&](const char* sql) {
@@ -294,6 +329,7 @@ void Store::check_and_migrate() {
         transaction([&] {
             for (int v = version; v < kSchemaVersion; ++v) {
                 if (v < 1) throw StoreError("database " + path_ + " has no schema version; refusing to touch it");
+                if (v == 4) refuse_unknown_states();
                 exec(kMigrations[v - 1]);
             }
             exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
@@ -418,7 +454,7 @@ RetryCounts Store::retry_failed(std::int64_t study_id) {
         if (!s) return;
         c.found = true;
         c.was = c.status = s->status;
-        if (s->status == "canceled") return;
+        if (s->status == WorkStatus::Canceled) return;
         const double t = now_s();
         // The runs of the points that go on (failed ones, and active ones that may have a failed
         // run they have not seen yet). A complete point's run that failed later, continued for
@@ -439,17 +475,17 @@ RetryCounts Store::retry_failed(std::int64_t study_id) {
         if (sqlite3_step(pq) != SQLITE_DONE) throw StoreError(std::string("retry points: ") + sqlite3_errmsg(db_));
         c.points_reopened = sqlite3_changes(db_);
         if (c.runs_requeued == 0 && c.points_reopened == 0) return;
-        if (c.points_reopened > 0 && (s->status == "complete" || s->status == "failed")) {
+        if (c.points_reopened > 0 && (s->status == WorkStatus::Complete || s->status == WorkStatus::Failed)) {
             sqlite3_stmt* st = prepare(
                 "UPDATE studies SET status='running', message='', updated_at=?, finished_at=NULL WHERE id=?");
             Reset r3{st};
             Binder{st}(t)(study_id);
             if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(std::string("retry study: ") + sqlite3_errmsg(db_));
-            c.status = "running";
+            c.status = WorkStatus::Running;
         }
         log("retried",
             std::to_string(c.runs_requeued) + " failed runs queued again, " + std::to_string(c.points_reopened) +
-                " failed points running again (study was " + c.was + ")",
+                " failed points running again (study was " + to_string(c.was) + ")",
             study_id);
     });
     return c;
@@ -488,7 +524,7 @@ StudyRow read_study(sqlite3_stmt* st) {
     s.id = col_int(st, c++);
     s.name = col_text(st, c++);
     s.spec_json = col_text(st, c++);
-    s.status = col_text(st, c++);
+    s.status = parse_work_status(col_text(st, c++), "study " + std::to_string(s.id) + " status");
     s.message = col_text(st, c++);
     s.priority = static_cast<int>(col_int(st, c++));
     s.created_at = col_double(st, c++, 0);
@@ -566,12 +602,12 @@ void Store::fill_progress(StudyRow& s) {
         Reset r{st};
         Binder{st}(s.id);
         while (sqlite3_step(st) == SQLITE_ROW) {
-            const std::string status = col_text(st, 1);
+            const WorkStatus status = parse_work_status(col_text(st, 1), "point " + std::to_string(col_int(st, 0)) + " status");
             p.points_total += 1;
-            if (status == "complete" || status == "failed") p.points_done += 1;
-            if (status == "complete") p.points_complete += 1;
-            if (status == "failed") p.points_failed += 1;
-            if (status == "running") p.points_running += 1;
+            if (status == WorkStatus::Complete || status == WorkStatus::Failed) p.points_done += 1;
+            if (status == WorkStatus::Complete) p.points_complete += 1;
+            if (status == WorkStatus::Failed) p.points_failed += 1;
+            if (status == WorkStatus::Running) p.points_running += 1;
             Estimate e;
             e.runs = static_cast<int>(col_int(st, 6));
             runs_sum += e.runs;
@@ -615,14 +651,14 @@ void Store::fill_progress(StudyRow& s) {
         Reset r{st};
         Binder{st}(s.id);
         while (sqlite3_step(st) == SQLITE_ROW) {
-            const std::string status = col_text(st, 0);
+            const RunStatus status = parse_run_status(col_text(st, 0), "run status");
             const int n = static_cast<int>(col_int(st, 1));
             const double cpu = col_double(st, 2, 0);
-            if (status == "done") p.runs_done = n;
-            else if (status == "running") p.runs_running = n;
-            else if (status == "queued") p.runs_queued = n;
-            else if (status == "failed") p.runs_failed = n;
-            if (status == "done" || status == "failed") p.cpu_s += cpu;
+            if (status == RunStatus::Done) p.runs_done = n;
+            else if (status == RunStatus::Running) p.runs_running = n;
+            else if (status == RunStatus::Queued) p.runs_queued = n;
+            else if (status == RunStatus::Failed) p.runs_failed = n;
+            if (status == RunStatus::Done || status == RunStatus::Failed) p.cpu_s += cpu;
         }
     }
     // To go: the estimator's expectation at every point that has an interval (0 at a finished
@@ -647,7 +683,6 @@ void Store::fill_progress(StudyRow& s) {
     if (finished > 0) p.remaining_s = p.cpu_s / finished * p.runs_to_go;
 }
 
-bool is_terminal(const std::string& s) { return s == "complete" || s == "failed" || s == "canceled"; }
 
 std::vector<PointRow> Store::points(std::int64_t study_id) {
     static const std::string sql = std::string("SELECT ") + kPointCols + " FROM points WHERE study_id=? ORDER BY idx";
@@ -742,7 +777,7 @@ std::optional<RunRow> Store::run(std::int64_t id, bool with_series) {
     return row;
 }
 
-std::vector<RunRow> Store::runs_with_status(const std::string& status) {
+std::vector<RunRow> Store::runs_with_status(RunStatus status) {
     static const std::string sql = std::string("SELECT ") + kRunCols + " FROM runs r WHERE r.status=? ORDER BY r.id";
     sqlite3_stmt* st = prepare(sql.c_str());
     Reset r{st};
@@ -773,19 +808,21 @@ std::vector<EventRow> Store::events(std::int64_t after_id, int limit, std::int64
     return out;
 }
 
-std::vector<std::pair<std::string, int>> Store::run_counts() {
+std::vector<std::pair<RunStatus, int>> Store::run_counts() {
     sqlite3_stmt* st = prepare("SELECT status, count(*) FROM runs GROUP BY status ORDER BY status");
     Reset r{st};
-    std::vector<std::pair<std::string, int>> out;
-    while (sqlite3_step(st) == SQLITE_ROW) out.emplace_back(col_text(st, 0), static_cast<int>(col_int(st, 1)));
+    std::vector<std::pair<RunStatus, int>> out;
+    while (sqlite3_step(st) == SQLITE_ROW)
+        out.emplace_back(parse_run_status(col_text(st, 0), "run status"), static_cast<int>(col_int(st, 1)));
     return out;
 }
 
-std::vector<std::pair<std::string, int>> Store::study_counts() {
+std::vector<std::pair<WorkStatus, int>> Store::study_counts() {
     sqlite3_stmt* st = prepare("SELECT status, count(*) FROM studies GROUP BY status ORDER BY status");
     Reset r{st};
-    std::vector<std::pair<std::string, int>> out;
-    while (sqlite3_step(st) == SQLITE_ROW) out.emplace_back(col_text(st, 0), static_cast<int>(col_int(st, 1)));
+    std::vector<std::pair<WorkStatus, int>> out;
+    while (sqlite3_step(st) == SQLITE_ROW)
+        out.emplace_back(parse_work_status(col_text(st, 0), "study status"), static_cast<int>(col_int(st, 1)));
     return out;
 }
 
@@ -865,7 +902,7 @@ void Store::update_point(std::int64_t point_id, const PointUpdate& u) {
         if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
         if (is_terminal(u.status)) {
             auto p = point(point_id);
-            log("point_" + u.status, u.stop_reason + (u.message.empty() ? "" : ": " + u.message), p ? p->study_id : 0,
+            log(std::string("point_") + to_string(u.status), u.stop_reason + (u.message.empty() ? "" : ": " + u.message), p ? p->study_id : 0,
                 point_id);
         }
     });
@@ -876,15 +913,15 @@ bool Store::fail_point(std::int64_t point_id, std::int64_t run_id, const PointUp
     // BEGIN IMMEDIATE: a retry commits wholly before this reads the run or after it writes.
     transaction([&] {
         const auto r = run(run_id);
-        if (!r || r->status != "failed") return;
+        if (!r || r->status != RunStatus::Failed) return;
         update_point(point_id, u);
         wrote = true;
     });
     return wrote;
 }
 
-std::string Store::refresh_study(std::int64_t study_id) {
-    std::string status;
+WorkStatus Store::refresh_study(std::int64_t study_id) {
+    WorkStatus status = WorkStatus::Queued;
     transaction([&] {
         auto s = study(study_id);
         if (!s) return;
@@ -892,7 +929,7 @@ std::string Store::refresh_study(std::int64_t study_id) {
         if (is_terminal(status)) return;
         const Progress& p = s->progress;
         if (p.points_done < p.points_total) return;
-        status = p.points_failed == p.points_total ? "failed" : "complete";
+        status = p.points_failed == p.points_total ? WorkStatus::Failed : WorkStatus::Complete;
         const double t = now_s();
         sqlite3_stmt* st = prepare("UPDATE studies SET status=?, message=?, updated_at=?, finished_at=? WHERE id=?");
         Reset r{st};
@@ -901,7 +938,7 @@ std::string Store::refresh_study(std::int64_t study_id) {
                             : "";
         Binder{st}(status)(msg)(t)(t)(study_id);
         sqlite3_step(st);
-        log("study_" + status, msg, study_id);
+        log(std::string("study_") + to_string(status), msg, study_id);
     });
     return status;
 }
@@ -909,7 +946,7 @@ std::string Store::refresh_study(std::int64_t study_id) {
 void Store::reopen_study(std::int64_t study_id, const std::string& why) {
     transaction([&] {
         auto s = study(study_id);
-        if (!s || s->status != "complete") return;
+        if (!s || s->status != WorkStatus::Complete) return;
         sqlite3_stmt* st =
             prepare("UPDATE studies SET status='running', message='', updated_at=?, finished_at=NULL WHERE id=?");
         Reset r{st};
@@ -1016,11 +1053,11 @@ void Store::mark_run_done(std::int64_t run_id, const RunResult& x) {
             "cpu_s=cpu_s+?, wall_s=?, host=?, summary_json=?, series_json=?, finished_at=?, outcome_rho=NULLIF(?,''), "
             "verdict_rho=?, t_decided_rho=?, horizon=IFNULL(?, horizon) WHERE id=?");
         Reset r{st};
-        Binder{st}(x.outcome)(x.stop_reason)(x.verdict)(x.t_decided)(x.t_end)(static_cast<std::int64_t>(x.events))(
-            x.cpu_s)(x.wall_s)(x.host)(x.summary_json)(x.series_json)(now_s())(x.outcome_rho)(x.verdict_rho)(
-            x.outcome_rho.empty() ? kNaN : x.t_decided_rho)(x.horizon > 0 ? x.horizon : kNaN)(run_id);
+        Binder{st}(std::string(to_string(x.outcome)))(x.stop_reason)(x.verdict)(x.t_decided)(x.t_end)(static_cast<std::int64_t>(x.events))(
+            x.cpu_s)(x.wall_s)(x.host)(x.summary_json)(x.series_json)(now_s())(outcome_text(x.outcome_rho))(x.verdict_rho)(
+            !x.outcome_rho ? kNaN : x.t_decided_rho)(x.horizon > 0 ? x.horizon : kNaN)(run_id);
         if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
-        log("run_done", x.outcome + " (" + x.stop_reason + "): " + x.verdict, 0, 0, run_id);
+        log("run_done", std::string(to_string(x.outcome)) + " (" + x.stop_reason + "): " + x.verdict, 0, 0, run_id);
     });
 }
 
@@ -1040,7 +1077,7 @@ int Store::watch_runs(std::int64_t point_id, const std::vector<std::pair<std::in
             const auto row = run(id);
             const double reached = row ? (row->horizon > 0 ? row->horizon : row->t_end) : 0;
             // Already run that far (for another point), or on its way: nothing to compute.
-            if (!row || row->status != "done" || row->outcome != "undecided" || reached >= T * (1 - 1e-12)) continue;
+            if (!row || row->status != RunStatus::Done || row->outcome != Outcome::Undecided || reached >= T * (1 - 1e-12)) continue;
             char snap[160];
             std::snprintf(snap, sizeof snap, "{\"T\":%.17g,\"events\":%llu,\"cpu_s\":%.17g}", reached,
                           static_cast<unsigned long long>(row->events), row->cpu_s);

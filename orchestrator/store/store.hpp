@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "orchestrator/spec/spec.hpp"
+#include "orchestrator/store/states.hpp"
 
 struct sqlite3;
 struct sqlite3_stmt;
@@ -43,14 +44,13 @@ struct Progress {
 
 struct StudyRow {
     std::int64_t id = 0;
-    std::string name, spec_json, status, message;
+    std::string name, spec_json, message;
+    WorkStatus status = WorkStatus::Queued;
     int priority = 1;
     double created_at = 0, updated_at = 0, finished_at = 0;  // 0: not yet
     Progress progress;
 };
 
-// A study's or point's status after which nothing more is scheduled for it.
-bool is_terminal(const std::string& status);
 
 struct PointRow {
     std::int64_t id = 0, study_id = 0;
@@ -58,7 +58,8 @@ struct PointRow {
     double L = 0, h = 0, E_cb = 0, s_cb = 0;
     std::int64_t N = 0;
     std::uint64_t seed = 0;
-    std::string point_json, status, stop_reason, message;
+    std::string point_json, stop_reason, message;
+    WorkStatus status = WorkStatus::Queued;
     int round = 0;
     bool bracketed = false;
     // NaN when not known yet; hi = +inf for an open bound.
@@ -74,8 +75,11 @@ struct PointRow {
 
 struct RunRow {
     std::int64_t id = 0;
-    std::string run_key, engine_version, scene_json, status, outcome, stop_reason, verdict, host, dir, job_id;
-    std::string outcome_rho, verdict_rho;  // the rho rule's second opinion ("" when none)
+    std::string run_key, engine_version, scene_json, stop_reason, verdict, host, dir, job_id;
+    RunStatus status = RunStatus::Queued;
+    std::optional<Outcome> outcome;        // done runs
+    std::optional<Outcome> outcome_rho;    // the rho rule's second opinion (none: no second opinion)
+    std::string verdict_rho;
     double t_decided_rho = 0;
     double F = 0;
     std::uint64_t seed = 0;
@@ -103,10 +107,11 @@ struct EventRow {
 
 // A finished run as the daemon records it.
 struct RunResult {
-    std::string outcome;      // flowing, arrested, undecided
+    Outcome outcome = Outcome::Undecided;
     std::string stop_reason;  // decided, t_max
     std::string verdict;
-    std::string outcome_rho, verdict_rho;  // the rho rule's second opinion ("" when the result has none)
+    std::optional<Outcome> outcome_rho;  // the rho rule's second opinion (none when the result has none)
+    std::string verdict_rho;
     double t_decided_rho = 0;
     double t_decided = 0, t_end = 0, cpu_s = 0, wall_s = 0;
     std::uint64_t events = 0;
@@ -116,7 +121,7 @@ struct RunResult {
 
 // The estimate of a point as the daemon records it.
 struct PointUpdate {
-    std::string status;  // new status
+    WorkStatus status = WorkStatus::Running;  // new status
     int round = 0;
     bool bracketed = false;
     double F_ex, lo, hi, w, w_rel;  // NaN: unknown
@@ -132,14 +137,14 @@ struct PointUpdate {
 struct PriorityChange {
     bool found = false;
     bool refused = false;  // the study is finished
-    std::string status;    // the study's status
+    WorkStatus status = WorkStatus::Queued;  // the study's status
     int was = 0;           // its priority before
 };
 
 // What Store::retry_failed did.
 struct RetryCounts {
     bool found = false;
-    std::string was, status;  // the study's status before and after
+    WorkStatus was = WorkStatus::Queued, status = WorkStatus::Queued;  // the study's status before and after
     int runs_requeued = 0, points_reopened = 0;
 };
 
@@ -173,7 +178,7 @@ public:
     Store(const Store&) = delete;
     Store& operator=(const Store&) = delete;
 
-    static constexpr int kSchemaVersion = 4;
+    static constexpr int kSchemaVersion = 5;
     const std::string& path() const { return path_; }
     // Directory under which run directories are made: PATH.runs/ beside the database, as an
     // absolute path (a job changes into its directory, and a daemon may start elsewhere).
@@ -213,8 +218,8 @@ public:
     std::optional<RunRow> run(std::int64_t id, bool with_series = false);
     std::vector<EventRow> events(std::int64_t after_id, int limit, std::int64_t run_id = 0);
     // Counts of runs by status, for metrics.
-    std::vector<std::pair<std::string, int>> run_counts();
-    std::vector<std::pair<std::string, int>> study_counts();  // studies by status, likewise
+    std::vector<std::pair<RunStatus, int>> run_counts();
+    std::vector<std::pair<WorkStatus, int>> study_counts();  // studies by status, likewise
     std::uint64_t events_simulated();  // sum of events over done runs
 
     // ---- the daemon ----
@@ -241,14 +246,14 @@ public:
     void set_point_json(std::int64_t point_id, const std::string& point_json);
     // Recomputes a study's status from its points (complete when every point has finished,
     // failed when every point failed); returns the new status.
-    std::string refresh_study(std::int64_t study_id);
+    WorkStatus refresh_study(std::int64_t study_id);
     // A complete study one of whose points goes on again (the daemon's undecided-share rule):
     // running, its finish time cleared, `why` in the event log. Any other status: unchanged.
     void reopen_study(std::int64_t study_id, const std::string& why);
     // Queued runs that some active point still wants, in the order to start them: studies by
     // fair share (runs given so far per unit of priority), then point order.
     std::vector<RunRow> runnable_runs(int limit);
-    std::vector<RunRow> runs_with_status(const std::string& status);
+    std::vector<RunRow> runs_with_status(RunStatus status);
     // The point watches each run to a longer horizon: the link's horizon is set, and a done run
     // undecided at a shorter horizon than that goes back to the queue to be continued (same
     // run), what it was at its old horizon appended to continued_from; a run already run that
@@ -295,6 +300,7 @@ private:
     void commit();
     void rollback();
     void check_and_migrate();
+    void refuse_unknown_states();
     void fill_progress(StudyRow& s);
     int depth_ = 0;  // nested transaction() calls join the outermost one
     std::map<std::int64_t, EstimatorSettings> settings_;  // parsed from point_json, by point id (set_point_json drops one)

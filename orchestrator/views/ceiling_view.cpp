@@ -32,13 +32,13 @@ double number_or_nan(const json& j, const char* key) {
 
 RunCeiling run_ceiling(const RunRow& r) {
     RunCeiling c;
-    if (r.status != "done" || r.summary_json.empty()) return c;
+    if (r.status != RunStatus::Done || r.summary_json.empty()) return c;
     const json s = json::parse(r.summary_json, nullptr, false);
     if (!s.is_object() || !s.contains("ceiling") || !s["ceiling"].is_object()) return c;
     const json& w = s["ceiling"];
     c.known = true;
     c.t_settled = number_or_nan(w, "t_settled");
-    c.t_judged = r.outcome == "undecided" ? r.t_end : r.t_decided;
+    c.t_judged = r.outcome == Outcome::Undecided ? r.t_end : r.t_decided;
     c.hits_after_settling = w.value("hits_after_settling", std::uint64_t{0});
     c.t_first_hit = number_or_nan(w, "t_first_hit");
     c.touched_while_judged = std::isfinite(c.t_first_hit) && c.t_first_hit <= c.t_judged;
@@ -69,9 +69,9 @@ PointCeiling point_ceiling(const std::vector<RunRow>& runs, double F_ex, double 
     double below = -std::numeric_limits<double>::infinity(), above = std::numeric_limits<double>::infinity();
     if (std::isfinite(F_ex))
         for (const RunRow& r : runs) {
-            if (r.status != "done") continue;
-            if (r.outcome == "arrested" && r.F <= F_ex) below = std::max(below, r.F);
-            if (r.outcome == "flowing" && r.F >= F_ex) above = std::min(above, r.F);
+            if (r.status != RunStatus::Done) continue;
+            if (r.outcome == Outcome::Arrested && r.F <= F_ex) below = std::max(below, r.F);
+            if (r.outcome == Outcome::Flowing && r.F >= F_ex) above = std::min(above, r.F);
         }
     double rate_sum = 0;
     int rated = 0;
@@ -80,7 +80,7 @@ PointCeiling point_ceiling(const std::vector<RunRow>& runs, double F_ex, double 
         if (!c.known) continue;
         ++p.runs_known;
         if (c.touched_while_judged) ++p.runs_touched;
-        const bool decided = r.outcome == "flowing" || r.outcome == "arrested";
+        const bool decided = r.outcome == Outcome::Flowing || r.outcome == Outcome::Arrested;
         const bool in_interval = std::isfinite(F_ex) && std::isfinite(lo) && r.F >= lo && r.F <= hi;  // hi may be +inf
         const bool near = decided && (in_interval || r.F == below || r.F == above);
         if (!near) continue;

@@ -33,7 +33,7 @@ std::string point_key(const PointRow& p) {
 
 // x is better evidence than y.
 bool better(const PointRow& x, const PointRow& y) {
-    const int cx = x.status == "complete", cy = y.status == "complete";
+    const int cx = x.status == WorkStatus::Complete, cy = y.status == WorkStatus::Complete;
     if (cx != cy) return cx > cy;
     const int bx = bracketed_interval(x), by = bracketed_interval(y);
     if (bx != by) return bx > by;
@@ -58,7 +58,7 @@ FitSelection select_fit_points(const std::vector<PointRow>& rows, const std::vec
         for (std::size_t i : members)
             if (better(rows[i], rows[best])) best = i;
         for (std::size_t i : members) sel.stands_for[i] = rows[best].id;
-        if (rows[best].status == "complete") sel.fitted[best] = true;
+        if (rows[best].status == WorkStatus::Complete) sel.fitted[best] = true;
     }
     for (std::size_t i = 0; i < rows.size(); ++i) {
         if (!sel.fitted[i]) continue;

@@ -64,7 +64,7 @@ json progress_json(const Progress& p, int workers) {
             {"fraction", p.points_total > 0 ? json(static_cast<double>(p.points_done) / p.points_total) : json(0.0)}};
 }
 
-bool run_done(const RunRow& r) { return r.status == "done"; }
+bool run_done(const RunRow& r) { return r.status == RunStatus::Done; }
 
 }  // namespace
 
@@ -77,7 +77,7 @@ json study_links(std::int64_t id, bool all) {
 json study_summary(const StudyRow& s, int workers) {
     json j = {{"id", s.id},
               {"name", s.name},
-              {"status", s.status},
+              {"status", to_string(s.status)},
               {"priority", s.priority},
               {"progress", progress_json(s.progress, workers)}};
     put_time(j, "created_at", s.created_at);
@@ -113,7 +113,7 @@ json point_view(const PointRow& p) {
               {"N", p.N},
               {"H", num_or_null(stored_box_height(p.point_json))},
               {"seed", std::to_string(p.seed)},
-              {"status", p.status},
+              {"status", to_string(p.status)},
               {"round", p.round},
               {"bracketed", p.bracketed},
               {"F_ex", num_or_null(p.F_ex)},
@@ -165,15 +165,15 @@ json run_view(const RunRow& r, bool detail, bool with_series) {
     if (r.round >= 0) j["round"] = r.round;
     j.update({{"F", r.F},
               {"seed", std::to_string(r.seed)},
-              {"status", r.status},
-              {"outcome", done && !r.outcome.empty() ? json(r.outcome) : json(nullptr)},
+              {"status", to_string(r.status)},
+              {"outcome", done && r.outcome ? json(to_string(*r.outcome)) : json(nullptr)},
               {"stop_reason", r.stop_reason},
               {"verdict", r.verdict},
-              {"outcome_rho", done && !r.outcome_rho.empty() ? json(r.outcome_rho) : json(nullptr)},
+              {"outcome_rho", done && r.outcome_rho ? json(to_string(*r.outcome_rho)) : json(nullptr)},
               {"verdict_rho", r.verdict_rho},
               {"t_decided_rho",
-               done && !r.outcome_rho.empty() && r.outcome_rho != "undecided" ? num_or_null(r.t_decided_rho) : json(nullptr)},
-              {"t_decided", done && r.outcome != "undecided" ? num_or_null(r.t_decided) : json(nullptr)},
+               done && r.outcome_rho && r.outcome_rho != Outcome::Undecided ? num_or_null(r.t_decided_rho) : json(nullptr)},
+              {"t_decided", done && r.outcome != Outcome::Undecided ? num_or_null(r.t_decided) : json(nullptr)},
               {"t_end", done ? num_or_null(r.t_end) : json(nullptr)},
               {"horizon", r.horizon > 0 ? json(r.horizon) : json(nullptr)},
               {"continued_from", continued_horizons(r.continued_from)},

@@ -12,7 +12,7 @@ MeasuredCf measured_C_f(const std::vector<RunRow>& runs, double F_ex, std::size_
     if (!std::isfinite(F_ex)) return out;
     std::vector<std::pair<double, double>> near;  // (|F - F_ex|, C_f)
     for (const RunRow& r : runs) {
-        if (r.status != "done" || r.outcome != "flowing" || r.summary_json.empty()) continue;
+        if (r.status != RunStatus::Done || r.outcome != Outcome::Flowing || r.summary_json.empty()) continue;
         const nlohmann::json s = nlohmann::json::parse(r.summary_json, nullptr, false);
         if (!s.is_object() || !s.contains("C_f") || !s["C_f"].is_number()) continue;
         const double c = s["C_f"].get<double>();

@@ -30,7 +30,7 @@ void point_csv_fields(CsvWriter& w, const PointRow& p) {
     const bool known = std::isfinite(p.F_ex);
     const double nan = std::nan("");
     w.integer(p.id).integer(p.idx).number(p.L).number(p.h).number(p.E_cb).number(p.s_cb).integer(p.N);
-    w.unsigned_integer(p.seed).text(p.status).integer(p.round).boolean(p.bracketed).number(p.F_ex);
+    w.unsigned_integer(p.seed).text(to_string(p.status)).integer(p.round).boolean(p.bracketed).number(p.F_ex);
     w.number(known ? p.lo : nan).number(known ? p.hi : nan).number(known ? p.F_ex * p.L : nan);
     w.number(p.w).number(p.w_rel).integer(p.runs).integer(p.undecided).number(p.cpu_s).text(p.stop_reason);
 }
@@ -43,11 +43,11 @@ const std::vector<std::string>& run_csv_columns() {
 }
 
 void run_csv_fields(CsvWriter& w, std::int64_t point_id, const RunRow& r) {
-    const bool done = r.status == "done";
-    const bool decided = done && r.outcome != "undecided";
-    w.integer(point_id).integer(r.round).integer(r.id).number(r.F).unsigned_integer(r.seed).text(r.status);
+    const bool done = r.status == RunStatus::Done;
+    const bool decided = done && r.outcome != Outcome::Undecided;
+    w.integer(point_id).integer(r.round).integer(r.id).number(r.F).unsigned_integer(r.seed).text(to_string(r.status));
     if (done)
-        w.text(r.outcome);
+        w.text(outcome_text(r.outcome));
     else
         w.empty();
     w.text(r.stop_reason);
@@ -72,12 +72,12 @@ void run_horizon_csv_fields(CsvWriter& w, const RunRow& r) {
     std::string from;
     for (double T : continued_horizons(r.continued_from)) from += (from.empty() ? "" : ";") + csv_number(T);
     w.text(from);
-    const bool done = r.status == "done";
-    if (done && !r.outcome_rho.empty())
-        w.text(r.outcome_rho);
+    const bool done = r.status == RunStatus::Done;
+    if (done && r.outcome_rho)
+        w.text(outcome_text(r.outcome_rho));
     else
         w.empty();
-    if (done && !r.outcome_rho.empty() && r.outcome_rho != "undecided")
+    if (done && r.outcome_rho && r.outcome_rho != Outcome::Undecided)
         w.number(r.t_decided_rho);
     else
         w.empty();

@@ -28,7 +28,7 @@ bool has(const std::string& md, const std::string& s) { return md.find(s) != std
 // sigma(F_ex L) = 0.04 F_ex L / 3.92.
 void finish_on_the_model(Store& s, const PointRow& p) {
     PointUpdate u;
-    u.status = "complete";
+    u.status = WorkStatus::Complete;
     u.bracketed = true;
     u.F_ex = (c0_of(p.h, p.E_cb, p.s_cb) + kC1 / p.L) / p.L;
     u.lo = u.F_ex * 0.98;
@@ -172,7 +172,7 @@ TEST(ReportFiniteSize, OneSizeHasNoSection) {
         id = s.insert_study(sp.spec, text);
         for (const PointRow& p : s.points(id)) {
             PointUpdate u;
-            u.status = "complete";
+            u.status = WorkStatus::Complete;
             u.bracketed = true;
             u.F_ex = 1 + 0.1 * p.h;
             u.lo = u.F_ex * 0.98;

@@ -123,7 +123,7 @@ void fill_study(const std::string& db, long long study, int runs_per_point) {
                 const std::int64_t id = s.add_runs(p.id, k / 2, {q}, "bench").at(0);
                 s.mark_run_started(id, "0", "bench");
                 wetsweep::RunResult x;
-                x.outcome = k % 2 ? "flowing" : "arrested";
+                x.outcome = k % 2 ? wetsweep::Outcome::Flowing : wetsweep::Outcome::Arrested;
                 x.stop_reason = "decided";
                 x.verdict = "bench";
                 x.t_decided = x.t_end = 50;

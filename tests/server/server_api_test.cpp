@@ -50,12 +50,12 @@ const char* kSpec = R"({
 // Ends every point of a study with `status` (F_ex 1.2 [1.1, 1.3]); the study's new status.
 std::string finish_every_point(Store& s, std::int64_t study, const std::string& status) {
     wetsweep::PointUpdate u;
-    u.status = status;
+    u.status = wetsweep::parse_work_status(status);
     u.F_ex = 1.2;
     u.lo = 1.1;
     u.hi = 1.3;
     for (const auto& p : s.points(study)) s.update_point(p.id, u);
-    return s.refresh_study(study);
+    return wetsweep::to_string(s.refresh_study(study));
 }
 
 fs::path fresh_dir(const std::string& tag) {
@@ -386,7 +386,7 @@ TEST_F(ApiTest, PatchRefusesBadBodiesUnknownAndFinishedStudies) {
                               409, "conflict");
         Store s(db, true);
         EXPECT_EQ(s.study(sid)->priority, 1);
-        EXPECT_NE(e["message"].get<std::string>().find(s.study(sid)->status), std::string::npos) << e["message"];
+        EXPECT_NE(e["message"].get<std::string>().find(wetsweep::to_string(s.study(sid)->status)), std::string::npos) << e["message"];
     }
     Store s(db, true);
     for (const auto& e : s.events(0, 100)) EXPECT_NE(e.kind, "priority") << e.message;
@@ -431,7 +431,7 @@ TEST_F(ApiTest, RetryPutsAFailedStudyBackAndRefusesACanceledOne) {
     expect_error(cli->Post(path, R"({"runs": "all"})", "application/json"), 400, "unexpected_body");
     expect_error(cli->Get(path), 405, "method_not_allowed");
     Store s(db, true);
-    EXPECT_EQ(s.study(canceled)->status, "canceled");
+    EXPECT_EQ(s.study(canceled)->status, wetsweep::WorkStatus::Canceled);
     int retried = 0;
     for (const auto& ev : s.events(0, 1000)) retried += ev.kind == "retried";
     EXPECT_EQ(retried, 1) << "only the real retry is logged";
@@ -670,7 +670,7 @@ TEST_F(ApiTest, RunsAndSeriesOfAFinishedRun) {
         rid2 = ids[1];
         s.mark_run_started(rid, "1234", "node1");
         wetsweep::RunResult x;
-        x.outcome = "arrested";
+        x.outcome = wetsweep::Outcome::Arrested;
         x.stop_reason = "decided";
         x.verdict = "cold";
         x.t_decided = 41.5;
@@ -681,12 +681,12 @@ TEST_F(ApiTest, RunsAndSeriesOfAFinishedRun) {
         x.host = "node1";
         x.summary_json = R"({"C_f": 0.5})";
         x.series_json = R"({"t": [0, 0.5, 1], "E_x": [1, 2, 3], "E_y": [4, 5, 6], "E_z": [7, 8, 9]})";
-        x.outcome_rho = "flowing";  // the rho rule's second opinion, here calling it differently
+        x.outcome_rho = wetsweep::Outcome::Flowing;  // the rho rule's second opinion, here calling it differently
         x.verdict_rho = "hot";
         x.t_decided_rho = 30;
         s.mark_run_done(rid, x);
         wetsweep::PointUpdate u;
-        u.status = "running";
+        u.status = wetsweep::WorkStatus::Running;
         u.F_ex = 1.3;
         u.lo = 1.2;
         u.hi = 1.4;
@@ -827,7 +827,7 @@ TEST_F(ApiTest, ContinuedRunsInTheSurvivalCurvesAndTheCsvHorizonColumns) {
         auto finish = [&](std::int64_t rid, const char* outcome, double t_decided, double t_end, double horizon) {
             ASSERT_TRUE(s.mark_run_started(rid, "", "node1"));
             wetsweep::RunResult x;
-            x.outcome = outcome;
+            x.outcome = *wetsweep::parse_outcome(outcome);
             x.stop_reason = t_decided > 0 ? "decided" : "t_max";
             x.t_decided = t_decided;
             x.t_end = t_end;
@@ -835,7 +835,7 @@ TEST_F(ApiTest, ContinuedRunsInTheSurvivalCurvesAndTheCsvHorizonColumns) {
             x.events = 1000;
             x.cpu_s = 1;
             if (rid == A) {  // the rho rule's second opinion, on one run only
-                x.outcome_rho = "arrested";
+                x.outcome_rho = wetsweep::Outcome::Arrested;
                 x.t_decided_rho = 35;
             }
             s.mark_run_done(rid, x);
@@ -938,7 +938,7 @@ TEST_F(ApiTest, PointEstimatesOpenBoundsAndCompleteStudies) {
         Store s(db);
         const auto pts = s.points(id);
         wetsweep::PointUpdate u;
-        u.status = "complete";
+        u.status = wetsweep::WorkStatus::Complete;
         u.bracketed = true;
         u.F_ex = 1.2;
         u.lo = 1.1;
@@ -950,7 +950,7 @@ TEST_F(ApiTest, PointEstimatesOpenBoundsAndCompleteStudies) {
         u.stop_reason = "tolerance";
         s.update_point(pts[0].id, u);
         wetsweep::PointUpdate open = u;
-        open.status = "running";
+        open.status = wetsweep::WorkStatus::Running;
         open.bracketed = false;
         open.hi = std::numeric_limits<double>::infinity();
         open.stop_reason = "";
@@ -1008,7 +1008,7 @@ TEST_F(ApiTest, FitIsNotFoundUntilAPointIsBracketed) {
         for (std::int64_t sid : {id, id2}) {
             for (const auto& p : s.points(sid)) {
                 wetsweep::PointUpdate u;
-                u.status = "complete";
+                u.status = wetsweep::WorkStatus::Complete;
                 u.bracketed = true;
                 u.F_ex = F;
                 u.lo = F - 0.05;
@@ -1067,7 +1067,7 @@ TEST_F(ApiTest, FitOverAMasterAndItsSectionsIsTheReports) {
             for (const auto& p : s.points(sid)) {
                 wetsweep::PointUpdate u;
                 const bool running = p.E_cb > 0.65;
-                u.status = running ? "running" : "complete";
+                u.status = running ? wetsweep::WorkStatus::Running : wetsweep::WorkStatus::Complete;
                 u.bracketed = true;
                 u.F_ex = 0.5 + 0.1 * p.h + 2 * p.E_cb + 0.01 * (p.h * p.h);
                 u.lo = u.F_ex * 0.95;
@@ -1117,7 +1117,7 @@ TEST_F(ApiTest, FitCountsOnePointInTwoBoxesTwice) {
         for (std::int64_t sid : ids)
             for (const auto& p : s.points(sid)) {
                 wetsweep::PointUpdate u;
-                u.status = "complete";
+                u.status = wetsweep::WorkStatus::Complete;
                 u.bracketed = true;
                 u.F_ex = sid == ids[0] ? 1.5 : 1.2;
                 u.lo = u.F_ex * 0.95;
@@ -1406,7 +1406,7 @@ TEST_F(ApiTest, UnknownAndMalformedIds) {
     expect_error(cli->Get("/api/points/999999"), 404, "not_found");
     Store s(db, true);
     EXPECT_EQ(s.studies().size(), 2u);
-    EXPECT_EQ(s.study(id)->status, "queued");
+    EXPECT_EQ(s.study(id)->status, wetsweep::WorkStatus::Queued);
 }
 
 TEST_F(ApiTest, UnknownRoutesAndWrongMethods) {

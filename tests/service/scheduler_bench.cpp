@@ -290,8 +290,8 @@ int main(int argc, char** argv) {
         out["scheduler_cpu_percent"] = phase_wall[1] > 0 ? 100.0 * phase_cpu[1] / phase_wall[1] : 0;
         int done = 0, queued = 0;
         for (const auto& [k, n] : store.run_counts()) {
-            if (k == "done") done = n;
-            if (k == "queued") queued = n;
+            if (k == RunStatus::Done) done = n;
+            if (k == RunStatus::Queued) queued = n;
         }
         out["runs_done"] = done;
         out["runs_queued"] = queued;

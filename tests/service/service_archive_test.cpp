@@ -64,7 +64,7 @@ RunRequest request(double F, std::uint64_t seed) {
 
 RunResult result(const std::string& outcome, double cpu_s, double t_end) {
     RunResult x;
-    x.outcome = outcome;
+    x.outcome = *parse_outcome(outcome);
     x.stop_reason = "decided";
     x.verdict = outcome + " for a while";
     x.t_decided = t_end - 1;
@@ -88,7 +88,7 @@ struct Filled {
 // Point 0 of fill(): finished in its round 2 at F_ex (fill's is 2.0; tests move it).
 PointUpdate point0_finished_at(double F_ex) {
     PointUpdate u;
-    u.status = "complete";
+    u.status = WorkStatus::Complete;
     u.round = 2;
     u.bracketed = true;
     u.F_ex = F_ex;
@@ -118,7 +118,7 @@ Filled fill(Store& s) {
     s.mark_run_done(b[0], result("flowing", 1.0 / 3.0, 20));
     s.update_point(f.p0, point0_finished_at(2.0));
     PointUpdate v;
-    v.status = "running";
+    v.status = WorkStatus::Running;
     v.round = 1;
     v.F_ex = 2.5;
     v.lo = 2.0;
@@ -264,8 +264,8 @@ TEST(Archive, RoundTripIntoAnEmptyStoreKeepsEveryRowAndTheBytes) {
     EXPECT_EQ(r0->job_id, "") << "an executor's handle does not travel";
     EXPECT_DOUBLE_EQ(s.run(f.runs[2])->cpu_s, 1.0 / 3.0);
     const auto queued = s.run(f.runs[3]);
-    EXPECT_EQ(queued->status, "queued");
-    EXPECT_EQ(queued->outcome, "");
+    EXPECT_EQ(queued->status, RunStatus::Queued);
+    EXPECT_FALSE(queued->outcome.has_value());
     const auto p1 = s.point(f.p1);
     EXPECT_TRUE(std::isinf(p1->hi)) << "an open bound stays open";
     EXPECT_TRUE(std::isnan(p1->w));
@@ -336,11 +336,11 @@ TEST(Archive, MergeSharesTheRunsTheStoreAlreadyHolds) {
     Store s(c, true);
     EXPECT_EQ(s.run(own_15)->cpu_s, 9.0) << "a run already done keeps its own result";
     const auto r25 = s.run(own_25, true);
-    EXPECT_EQ(r25->status, "done");
-    EXPECT_EQ(r25->outcome, "flowing");
+    EXPECT_EQ(r25->status, RunStatus::Done);
+    EXPECT_EQ(r25->outcome, Outcome::Flowing);
     EXPECT_EQ(r25->cpu_s, 3.25);
     EXPECT_EQ(r25->series_json, R"({"t":[0,0.5,1],"E_x":[1,2,3],"E_y":[4.25,5,6],"E_z":[7,8,9.125]})");
-    EXPECT_EQ(s.run(own_99)->status, "queued");
+    EXPECT_EQ(s.run(own_99)->status, RunStatus::Queued);
     // The imported study's points use the store's rows of the shared runs.
     const auto studies = s.studies();
     ASSERT_EQ(studies.size(), 2u);
@@ -352,7 +352,7 @@ TEST(Archive, MergeSharesTheRunsTheStoreAlreadyHolds) {
     ASSERT_EQ(used.size(), 3u);
     EXPECT_EQ(used[0], own_15);
     EXPECT_EQ(used[1], own_25);
-    EXPECT_EQ(pts[0].status, "complete");
+    EXPECT_EQ(pts[0].status, WorkStatus::Complete);
     EXPECT_DOUBLE_EQ(pts[0].F_ex, 2.0);
     remove_store(a);
     remove_store(c);
@@ -527,7 +527,7 @@ const char* kSmall = R"({"name": "small", "grid": {"L": 6, "h": 2},
 
 bool all_finished(Store& s) {
     for (const StudyRow& st : s.studies())
-        if (st.status == "queued" || st.status == "running") return false;
+        if (st.status == WorkStatus::Queued || st.status == WorkStatus::Running) return false;
     return true;
 }
 
@@ -549,7 +549,7 @@ TEST(Archive, TheDaemonNeverRecomputesAnImportedRun) {
         ASSERT_TRUE(all_finished(s));
         ASSERT_GT(ex.started, 2);
         original = s.points(1);
-        ASSERT_EQ(original[0].status, "complete");
+        ASSERT_EQ(original[0].status, WorkStatus::Complete);
     }
     const std::string bytes = export_all(a);
     // Store b: imported, then the same spec submitted again: every run it wants is known.
@@ -564,10 +564,10 @@ TEST(Archive, TheDaemonNeverRecomputesAnImportedRun) {
         ASSERT_TRUE(all_finished(s));
         EXPECT_EQ(ex.started, 0) << "no run computed again";
         const auto p = s.points(again);
-        EXPECT_EQ(p[0].status, "complete");
+        EXPECT_EQ(p[0].status, WorkStatus::Complete);
         EXPECT_DOUBLE_EQ(p[0].F_ex, original[0].F_ex);
         EXPECT_EQ(p[0].runs, original[0].runs);
-        EXPECT_EQ(s.points(1)[0].status, "complete") << "the imported study itself is left done";
+        EXPECT_EQ(s.points(1)[0].status, WorkStatus::Complete) << "the imported study itself is left done";
     }
     // Store c: the daemon already runs the study (its first runs queued, no worker free) when
     // the archive is imported through another connection.
@@ -580,7 +580,7 @@ TEST(Archive, TheDaemonNeverRecomputesAnImportedRun) {
         d.recover();
         d.tick();
         d.tick();
-        ASSERT_GT(s.runs_with_status("queued").size(), 0u);
+        ASSERT_GT(s.runs_with_status(RunStatus::Queued).size(), 0u);
         ImportCounts n;
         {
             Store other(c);
@@ -624,7 +624,7 @@ TEST(Archive, ContinuedRunsTravelWithTheirHorizonsAndAreNeverRecomputed) {
     EXPECT_EQ(continued[0].continued_from.rfind(R"([{"T":60,)", 0), 0u) << continued[0].continued_from;
     EXPECT_EQ(continued[0].horizon, 120);
     EXPECT_EQ(continued[0].t_decided, 90);
-    EXPECT_NE(continued[0].outcome, "undecided");
+    EXPECT_NE(continued[0].outcome, Outcome::Undecided);
     const std::string bytes = export_all(a);
     {
         Store s(b);
@@ -680,8 +680,8 @@ TEST(Archive, AStudyExportedHalfWayFinishesElsewhereAsIfUninterrupted) {
         d.recover();
         for (int i = 0; i < 4; ++i) d.tick();  // round 2's runs started, not yet collected
         ASSERT_FALSE(all_finished(s));
-        ASSERT_GT(s.runs_with_status("running").size(), 0u);
-        runs_a = static_cast<int>(s.runs_with_status("done").size());
+        ASSERT_GT(s.runs_with_status(RunStatus::Running).size(), 0u);
+        runs_a = static_cast<int>(s.runs_with_status(RunStatus::Done).size());
         ASSERT_GT(runs_a, 0);
         ArchiveSummary sum;
         bytes = write_archive(s, {}, &sum);
@@ -696,7 +696,7 @@ TEST(Archive, AStudyExportedHalfWayFinishesElsewhereAsIfUninterrupted) {
     run_daemon(s, d);
     ASSERT_TRUE(all_finished(s));
     const PointRow p = s.points(1)[0];
-    EXPECT_EQ(p.status, "complete");
+    EXPECT_EQ(p.status, WorkStatus::Complete);
     EXPECT_EQ(p.F_ex, uninterrupted.F_ex);
     EXPECT_EQ(p.lo, uninterrupted.lo);
     EXPECT_EQ(p.hi, uninterrupted.hi);
@@ -749,7 +749,7 @@ TEST(Archive, AStudyWhoseWidthPriorWasFrozenElsewhereMergesBack) {
         ASSERT_EQ(points.size(), 2u);
         for (std::size_t i = 0; i < points.size(); ++i) {
             EXPECT_EQ(points[i].point_json, frozen[i]);
-            EXPECT_EQ(points[i].status, "complete");
+            EXPECT_EQ(points[i].status, WorkStatus::Complete);
         }
     }
     // A point whose other settings differ is still a conflict.
@@ -901,7 +901,7 @@ TEST(Archive, AContinuationHoldsWhatItsBaseLacksAndOnItsBaseGivesWhatTheWholeArc
         v.runs = 4;
         s.update_point(f.p1, v);
         EXPECT_FALSE(s.set_study_priority(f.study, 7).refused);
-        EXPECT_EQ(s.refresh_study(f.study), "complete");
+        EXPECT_EQ(s.refresh_study(f.study), WorkStatus::Complete);
     }
     ArchiveSummary sum;
     const std::string cont = export_after(a, {{"round1.wsa", base}}, &sum);

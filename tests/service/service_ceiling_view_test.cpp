@@ -42,9 +42,9 @@ TEST(CeilingView, CountsTheHitsAfterTheHotStartAndWhileJudged) {
 
 RunRow run(double F, const std::string& outcome, double t_decided, double t_first_hit, bool with_series = false) {
     RunRow r;
-    r.status = "done";
+    r.status = RunStatus::Done;
     r.F = F;
-    r.outcome = outcome;
+    r.outcome = parse_outcome(outcome);
     r.t_decided = t_decided;
     r.t_end = outcome == "undecided" ? 300 : t_decided;
     json ceiling = {{"t_settled", 1.0}, {"hits_after_settling", 10}, {"hits_hot_start", 14}};
@@ -82,7 +82,7 @@ TEST(CeilingView, RunTouchedWhileJudgedWhenItsFirstHitComesByTheDecision) {
     EXPECT_FALSE(run_ceiling(old).known);
     EXPECT_TRUE(api_detail::run_ceiling_view(old).is_null());
     RunRow queued = run(1.0, "flowing", 40, 2);
-    queued.status = "queued";
+    queued.status = RunStatus::Queued;
     EXPECT_FALSE(run_ceiling(queued).known);
     RunRow damaged = run(1.0, "flowing", 40, 2);
     damaged.summary_json = "{not json";

@@ -77,7 +77,7 @@ TEST(Csv, PointRowInTheApiColumns) {
     p.s_cb = 0.0625;
     p.N = 1200;
     p.seed = 77;
-    p.status = "complete";
+    p.status = WorkStatus::Complete;
     p.round = 4;
     p.bracketed = false;
     p.F_ex = 0.5;
@@ -111,8 +111,8 @@ TEST(Csv, RunRowInTheApiColumns) {
     r.round = 2;
     r.F = 1.25;
     r.seed = 5;
-    r.status = "done";
-    r.outcome = "undecided";
+    r.status = RunStatus::Done;
+    r.outcome = Outcome::Undecided;
     r.stop_reason = "t_max";
     r.t_decided = 12;  // not decided: left empty
     r.t_end = 400;
@@ -124,8 +124,8 @@ TEST(Csv, RunRowInTheApiColumns) {
     CsvWriter w(run_csv_columns());
     run_csv_fields(w, 4, r);
     w.end_row();
-    r.status = "queued";
-    r.outcome = "flowing";  // not done: no outcome, no times
+    r.status = RunStatus::Queued;
+    r.outcome = Outcome::Flowing;  // not done: no outcome, no times
     run_csv_fields(w, 4, r);
     w.end_row();
     EXPECT_EQ(w.str(),

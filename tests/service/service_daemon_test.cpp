@@ -279,9 +279,9 @@ std::vector<PointRecord> record(Store& store, std::int64_t study) {
     std::vector<PointRecord> out;
     for (const PointRow& p : store.points(study)) {
         PointRecord r;
-        for (const RunRow& run : store.point_runs(p.id)) r.runs.emplace_back(run.round, run.F, run.seed, run.outcome);
+        for (const RunRow& run : store.point_runs(p.id)) r.runs.emplace_back(run.round, run.F, run.seed, outcome_text(run.outcome));
         std::sort(r.runs.begin(), r.runs.end());
-        r.status = p.status;
+        r.status = to_string(p.status);
         r.stop_reason = p.stop_reason;
         r.F_ex = p.F_ex;
         r.lo = p.lo;
@@ -332,16 +332,16 @@ TEST(DaemonScheduler, RoundsAreProposedFromTheOutcomesSoFarOnly) {
         const PointRow& p = points[k];
         SCOPED_TRACE("point h = " + std::to_string(p.h));
         const PointSpec ps = point_spec_from_json(p.point_json);
-        EXPECT_EQ(p.status, "complete") << p.message;
+        EXPECT_EQ(p.status, WorkStatus::Complete) << p.message;
         // Replay: round r holds exactly what the estimator proposes from the runs of the
         // rounds before it (sorted by F, then seed), `batch` at once.
         std::map<int, std::vector<std::pair<double, std::uint64_t>>> by_round;
         std::map<int, std::vector<Trial>> trials_of_round;
         for (const RunRow& r : store.point_runs(p.id)) {
-            EXPECT_EQ(r.status, "done");
+            EXPECT_EQ(r.status, RunStatus::Done);
             by_round[r.round].push_back({r.F, r.seed});
             // The outcome the daemon stored is the fake child's.
-            EXPECT_EQ(r.outcome, to_string(synthetic_outcome(r.F, r.seed, p.h))) << "run " << r.id;
+            EXPECT_EQ(r.outcome, synthetic_outcome(r.F, r.seed, p.h)) << "run " << r.id;
             EXPECT_EQ(r.verdict, "synthetic step");
             trials_of_round[r.round].push_back({r.F, r.seed, synthetic_outcome(r.F, r.seed, p.h), r.cpu_s, synthetic_events(r.F, p.h)});
         }
@@ -368,7 +368,7 @@ TEST(DaemonScheduler, RoundsAreProposedFromTheOutcomesSoFarOnly) {
         EXPECT_GE(p.hi, truth);
         EXPECT_NEAR(p.F_ex, truth, 0.15 * truth);
     }
-    EXPECT_EQ(store.study(id)->status, "complete");
+    EXPECT_EQ(store.study(id)->status, WorkStatus::Complete);
 }
 
 // protocol.early_stop = false reaches the jobs (their command line says --no-early-stop), and
@@ -470,21 +470,21 @@ TEST(DaemonScheduler, RunsEndingBadlyAreRetriedUpToTheLimitThenFailTheirPoint) {
     for (const auto& [rid, n] : order) nth[n] = rid;
     ASSERT_GE(nth.size(), 3u);
     const auto killed = store.run(nth[0]), broken = store.run(nth[1]), silent = store.run(nth[2]);
-    EXPECT_EQ(killed->status, "done");
+    EXPECT_EQ(killed->status, RunStatus::Done);
     EXPECT_EQ(killed->attempts, 3);
     EXPECT_EQ(killed->failures, 2);
     EXPECT_EQ(starts_of(nth[0]), (std::vector<bool>{false, true, true})) << "a killed run goes on from its checkpoint";
-    EXPECT_EQ(broken->status, "done");
+    EXPECT_EQ(broken->status, RunStatus::Done);
     EXPECT_EQ(broken->failures, 1);
     EXPECT_EQ(starts_of(nth[1]), (std::vector<bool>{false, false})) << "after an engine error the checkpoint is not trusted";
-    EXPECT_EQ(silent->status, "done");
+    EXPECT_EQ(silent->status, RunStatus::Done);
     EXPECT_EQ(silent->failures, 1);
     EXPECT_EQ(starts_of(nth[2]), (std::vector<bool>{false, false})) << "exit 0 without a result counts as an engine error";
 
     // The second point: its runs failed after exactly max_failures attempts, and so did it.
     int failed_runs = 0;
     for (const RunRow& r : store.point_runs(points[1].id)) {
-        if (r.status != "failed") continue;
+        if (r.status != RunStatus::Failed) continue;
         ++failed_runs;
         EXPECT_EQ(r.attempts, 3);
         EXPECT_EQ(starts_of(r.id).size(), 3u) << "run " << r.id << " started again after it failed";
@@ -492,14 +492,14 @@ TEST(DaemonScheduler, RunsEndingBadlyAreRetriedUpToTheLimitThenFailTheirPoint) {
     }
     EXPECT_GE(failed_runs, 1);
     const auto p1 = store.point(points[1].id);
-    EXPECT_EQ(p1->status, "failed");
+    EXPECT_EQ(p1->status, WorkStatus::Failed);
     EXPECT_EQ(p1->stop_reason, "run_failed");
     EXPECT_NE(p1->message.find("failed"), std::string::npos) << p1->message;
 
     // The first point went on as if nothing had happened; the study finished with one failed point.
     const auto clean = reference(text);
     EXPECT_TRUE(record(store, id)[0] == clean[0]) << describe(record(store, id)) << "want:\n" << describe(clean);
-    EXPECT_EQ(store.study(id)->status, "complete");
+    EXPECT_EQ(store.study(id)->status, WorkStatus::Complete);
     EXPECT_EQ(store.study(id)->progress.points_failed, 1);
 }
 
@@ -528,29 +528,29 @@ TEST(DaemonScheduler, ARetriedStudyGoesOnAsIfItsFailuresHadNotHappened) {
     Daemon d(store, ex, opt);
     d.recover();
     drive(d, ex, store);
-    ASSERT_EQ(store.point(points[1].id)->status, "failed");
-    ASSERT_EQ(store.study(id)->status, "complete");
+    ASSERT_EQ(store.point(points[1].id)->status, WorkStatus::Failed);
+    ASSERT_EQ(store.study(id)->status, WorkStatus::Complete);
     std::int64_t failed_run = 0;
     for (const RunRow& r : store.point_runs(points[1].id))
-        if (r.status == "failed") failed_run = r.id;
+        if (r.status == RunStatus::Failed) failed_run = r.id;
     ASSERT_NE(failed_run, 0);
 
     mended = true;
     {
         Store other(db.path);  // as the terminal client or the API would
         const RetryCounts c = other.retry_failed(id);
-        EXPECT_EQ(c.was, "complete");
-        EXPECT_EQ(c.status, "running");
+        EXPECT_EQ(c.was, WorkStatus::Complete);
+        EXPECT_EQ(c.status, WorkStatus::Running);
         EXPECT_EQ(c.points_reopened, 1);
         EXPECT_GE(c.runs_requeued, 1);
     }
     drive(d, ex, store);
     const auto clean = reference(text);
     EXPECT_TRUE(record(store, id) == clean) << describe(record(store, id)) << "want:\n" << describe(clean);
-    EXPECT_EQ(store.study(id)->status, "complete");
+    EXPECT_EQ(store.study(id)->status, WorkStatus::Complete);
     EXPECT_EQ(store.study(id)->progress.points_failed, 0);
     const auto row = store.run(failed_run);
-    EXPECT_EQ(row->status, "done");
+    EXPECT_EQ(row->status, RunStatus::Done);
     EXPECT_EQ(row->attempts, 4) << "three that failed, one after the retry";
     EXPECT_EQ(row->failures, 0);
 }
@@ -572,7 +572,7 @@ KilledDaemon kill_with_three_in_flight(Store& store, const std::string& text) {
     d.recover();
     d.tick();
     const auto ids = ex.running_ids();
-    EXPECT_EQ(store.runs_with_status("running").size(), 3u);
+    EXPECT_EQ(store.runs_with_status(RunStatus::Running).size(), 3u);
     if (ids.size() != 3) {
         ADD_FAILURE() << ids.size() << " jobs in flight, not 3";
         return k;
@@ -599,10 +599,10 @@ TEST(DaemonScheduler, RecoveryRecordsFinishedRunsAndRequeuesTheRest) {
     Daemon d(store, ex);
     d.recover();
     const auto a = store.run(k.a), b = store.run(k.b), c = store.run(k.c);
-    EXPECT_EQ(a->status, "done");
-    EXPECT_EQ(a->outcome, outcome_a);
-    EXPECT_EQ(b->status, "queued");
-    EXPECT_EQ(c->status, "queued");
+    EXPECT_EQ(a->status, RunStatus::Done);
+    EXPECT_EQ(outcome_text(a->outcome), outcome_a);
+    EXPECT_EQ(b->status, RunStatus::Queued);
+    EXPECT_EQ(c->status, RunStatus::Queued);
     EXPECT_EQ(b->failures, 0) << "a restart is not the run's fault";
     EXPECT_EQ(c->failures, 0);
     d.tick();
@@ -629,15 +629,15 @@ TEST(DaemonScheduler, RecoveryAdoptsTheJobsTheExecutorStillRuns) {
     ex.adoptable = {k.b};
     Daemon d(store, ex);
     d.recover();
-    EXPECT_EQ(store.run(k.a)->status, "done");
-    EXPECT_EQ(store.run(k.b)->status, "running") << "an adopted job stays running";
-    EXPECT_EQ(store.run(k.c)->status, "queued");
+    EXPECT_EQ(store.run(k.a)->status, RunStatus::Done);
+    EXPECT_EQ(store.run(k.b)->status, RunStatus::Running) << "an adopted job stays running";
+    EXPECT_EQ(store.run(k.c)->status, RunStatus::Queued);
     drive(d, ex, store);
     for (const auto& s : ex.starts) {
         EXPECT_NE(s.run_id, k.a);
         EXPECT_NE(s.run_id, k.b) << "an adopted job is not started a second time";
     }
-    EXPECT_EQ(store.run(k.b)->status, "done");
+    EXPECT_EQ(store.run(k.b)->status, RunStatus::Done);
     EXPECT_EQ(store.run(k.b)->attempts, 1);
     const auto got = record(store, k.study), want = reference(text);
     EXPECT_TRUE(got == want) << describe(got) << "want:\n" << describe(want);
@@ -674,8 +674,8 @@ TEST(DaemonScheduler, WorkersAreSharedBetweenStudiesByPriority) {
         }
         EXPECT_EQ(got, want);
         EXPECT_EQ(std::count(want.begin(), want.end(), high), 15) << "3 of every 4 runs";
-        EXPECT_EQ(store.study(low)->status, "complete") << "the low-priority study is not starved";
-        EXPECT_EQ(store.study(high)->status, "complete");
+        EXPECT_EQ(store.study(low)->status, WorkStatus::Complete) << "the low-priority study is not starved";
+        EXPECT_EQ(store.study(high)->status, WorkStatus::Complete);
     }
 }
 
@@ -708,12 +708,12 @@ HorizonRecord horizon_record(Store& store, std::int64_t study) {
     HorizonRecord h;
     const PointRow p = store.points(study).at(0);
     for (const RunRow& r : store.point_runs(p.id))
-        h.runs.emplace_back(r.F, r.seed, r.outcome, r.horizon, r.continued_from, r.t_decided);
+        h.runs.emplace_back(r.F, r.seed, outcome_text(r.outcome), r.horizon, r.continued_from, r.t_decided);
     std::sort(h.runs.begin(), h.runs.end());
     h.F_ex = p.F_ex;
     h.lo = p.lo;
     h.hi = p.hi;
-    h.status = p.status;
+    h.status = to_string(p.status);
     return h;
 }
 std::string describe(const HorizonRecord& h) {
@@ -747,12 +747,12 @@ TEST(DaemonContinuation, UndecidedRunsAreContinuedFromTheirCheckpointsAsTheSameR
     d.recover();
     drive(d, ex, store);
     const PointRow p = store.points(id).at(0);
-    EXPECT_EQ(p.status, "complete") << p.message;
+    EXPECT_EQ(p.status, WorkStatus::Complete) << p.message;
     int continued = 0, decided_late = 0, still_undecided = 0;
     std::map<std::int64_t, int> starts_of;
     for (const auto& st : ex.starts) ++starts_of[st.run_id];
     for (const RunRow& r : store.point_runs(p.id)) {
-        ASSERT_EQ(r.status, "done");
+        ASSERT_EQ(r.status, RunStatus::Done);
         const double t_d = synthetic_decision_time(r.F, r.seed, p.h);
         if (r.continued_from.empty()) {
             EXPECT_EQ(r.horizon, 100) << "run " << r.id;
@@ -780,11 +780,11 @@ TEST(DaemonContinuation, UndecidedRunsAreContinuedFromTheirCheckpointsAsTheSameR
         EXPECT_EQ(resumed_to_T, static_cast<int>(from.size())) << "continuations resume from the checkpoint";
         if (t_d <= r.horizon) {
             ++decided_late;
-            EXPECT_EQ(r.outcome, to_string(synthetic_outcome(r.F, r.seed, p.h))) << "run " << r.id;
+            EXPECT_EQ(r.outcome, synthetic_outcome(r.F, r.seed, p.h)) << "run " << r.id;
             EXPECT_DOUBLE_EQ(r.t_decided, t_d) << "the time its fate became plain";
         } else {
             ++still_undecided;
-            EXPECT_EQ(r.outcome, "undecided");
+            EXPECT_EQ(r.outcome, Outcome::Undecided);
         }
     }
     EXPECT_GT(continued, 0) << "no undecided run was continued: " << describe(horizon_record(store, id));
@@ -792,8 +792,7 @@ TEST(DaemonContinuation, UndecidedRunsAreContinuedFromTheirCheckpointsAsTheSameR
     // The estimate is the estimator's on the final verdicts.
     std::vector<Trial> trials;
     for (const RunRow& r : store.point_runs(p.id)) {
-        Outcome o = Outcome::Undecided;
-        outcome_from_string(r.outcome, o);
+        const Outcome o = r.outcome.value_or(Outcome::Undecided);
         trials.push_back({r.F, r.seed, o, r.cpu_s, static_cast<double>(r.events)});
     }
     std::sort(trials.begin(), trials.end(),
@@ -830,7 +829,7 @@ TEST(DaemonContinuation, AStudySubmittedAgainSeesContinuedRunsAsItsRoundsAskAndC
     drive(d, ex, store);
     EXPECT_EQ(ex.starts.size(), starts) << "no run computed for the identical study";
     const PointRow a = store.points(first).at(0), b = store.points(again).at(0);
-    EXPECT_EQ(b.status, "complete");
+    EXPECT_EQ(b.status, WorkStatus::Complete);
     EXPECT_EQ(b.F_ex, a.F_ex);
     EXPECT_EQ(b.lo, a.lo);
     EXPECT_EQ(b.hi, a.hi);
@@ -875,7 +874,7 @@ TEST(DaemonContinuation, SameRunsAndHorizonsWhateverTheWorkersOrderAndKills) {
             for (const std::int64_t rid : ex.running_ids()) {
                 const auto r = store.run(rid);
                 if (r && !r->continued_from.empty() && killed_once.insert(rid).second) {
-                    EXPECT_EQ(r->status, "running");
+                    EXPECT_EQ(r->status, RunStatus::Running);
                     killed = true;  // this daemon and its executor are dropped with the job in flight
                 }
             }
@@ -939,7 +938,7 @@ TEST(DaemonContinuation, AFinishedPointWithTooManyUndecidedRunsIsReopenedAtTheNe
         d.recover();
         drive(d, ex, store);
         const HorizonRecord before = horizon_record(store, id);
-        ASSERT_EQ(store.study(id)->status, "complete");
+        ASSERT_EQ(store.study(id)->status, WorkStatus::Complete);
         ASSERT_GT(undecided_of(before), 0.1 * static_cast<double>(before.runs.size())) << describe(before);
         const PointRow p = store.points(id).at(0);
         PointSpec ps = point_spec_from_json(p.point_json);
@@ -948,7 +947,7 @@ TEST(DaemonContinuation, AFinishedPointWithTooManyUndecidedRunsIsReopenedAtTheNe
         // A pass of a running daemon does not read finished points (its cost must not grow
         // with what exists): only a start does.
         d.tick();
-        EXPECT_EQ(store.points(id).at(0).status, "complete");
+        EXPECT_EQ(store.points(id).at(0).status, WorkStatus::Complete);
     }
     const HorizonRecord before = horizon_record(store, id);
     {
@@ -957,8 +956,8 @@ TEST(DaemonContinuation, AFinishedPointWithTooManyUndecidedRunsIsReopenedAtTheNe
         Daemon d(store, ex);
         d.recover();
         d.tick();
-        EXPECT_EQ(store.points(id).at(0).status, "running") << "reopened at the start";
-        EXPECT_EQ(store.study(id)->status, "running");
+        EXPECT_EQ(store.points(id).at(0).status, WorkStatus::Running) << "reopened at the start";
+        EXPECT_EQ(store.study(id)->status, WorkStatus::Running);
         drive(d, ex, store);
         int resumed = 0;
         for (const auto& st : ex.starts) resumed += st.resume && st.t_max > 0;
@@ -966,7 +965,7 @@ TEST(DaemonContinuation, AFinishedPointWithTooManyUndecidedRunsIsReopenedAtTheNe
     }
     const HorizonRecord after = horizon_record(store, id);
     EXPECT_EQ(after.status, "complete");
-    EXPECT_EQ(store.study(id)->status, "complete");
+    EXPECT_EQ(store.study(id)->status, WorkStatus::Complete);
     EXPECT_LT(undecided_of(after), undecided_of(before)) << describe(after);
     EXPECT_TRUE(undecided_of(after) <= 0.1 * static_cast<double>(after.runs.size()) || undecided_at_longest(after, 400))
         << describe(after);
@@ -998,17 +997,17 @@ TEST(DaemonScheduler, AFinishedDecidedRunKeepsItsCheckpointOnlyWithKeepAll) {
         Daemon d(store, ex, opt);
         d.recover();
         for (int t = 0; t < 12; ++t) d.tick();  // a few runs killed, resumed, finished
-        const std::vector<RunRow> done = store.runs_with_status("done");
+        const std::vector<RunRow> done = store.runs_with_status(RunStatus::Done);
         ASSERT_FALSE(done.empty());
         for (const RunRow& r : done) {
-            ASSERT_NE(r.outcome, "undecided");  // the synthetic runs always decide
+            ASSERT_NE(r.outcome, Outcome::Undecided);  // the synthetic runs always decide
             EXPECT_TRUE(fs::exists(r.dir + "/result.json")) << "run " << r.id;
             EXPECT_EQ(fs::exists(r.dir + "/checkpoint.bin"), keep == KeepCheckpoints::All)
                 << "run " << r.id << " with --keep-checkpoints " << to_string(keep);
             EXPECT_FALSE(store.run(r.id, true)->series_json.empty()) << "the series stays in the store";
         }
         // A run killed and queued again keeps its checkpoint whatever the policy: it resumes from it.
-        for (const RunRow& r : store.runs_with_status("queued")) {
+        for (const RunRow& r : store.runs_with_status(RunStatus::Queued)) {
             if (r.attempts > 0) {
                 EXPECT_TRUE(fs::exists(r.dir + "/checkpoint.bin")) << "run " << r.id;
             }
@@ -1054,7 +1053,7 @@ TEST(DaemonWidthPrior, FrozenFromTheOtherPointsAndTheSameWhateverTheWorkersOrder
     for (std::size_t i = 0; i < points.size(); ++i) {
         const PointSpec ps = point_spec_from_json(points[i].point_json);
         EXPECT_TRUE(ps.w_prior_study);
-        EXPECT_EQ(points[i].status, "complete") << points[i].message;
+        EXPECT_EQ(points[i].status, WorkStatus::Complete) << points[i].message;
         if (!ps.w_prior_frozen) continue;
         ++frozen;
         EXPECT_FALSE(ps.settings.w_prior.flat);

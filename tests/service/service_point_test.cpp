@@ -64,7 +64,7 @@ TEST(PointDecision, AFreshPointAsksForItsFirstRoundAtItsGuess) {
     // Nothing is known: the bracket phase starts at F_guess and expands by bracket_factor.
     EXPECT_DOUBLE_EQ(d.new_runs[0].F, 1.0);
     EXPECT_TRUE(d.continued.empty());
-    EXPECT_EQ(d.update.status, "running");
+    EXPECT_EQ(d.update.status, WorkStatus::Running);
 }
 
 TEST(PointDecision, ARunInFlightMakesThePointWait) {
@@ -91,7 +91,7 @@ TEST(PointDecision, AFailedRunFailsThePointAndNamesIt) {
     const Decision d = decide(state(spec_with(0.05, 50), runs));
     EXPECT_EQ(d.kind, Decision::Kind::Fail);
     EXPECT_EQ(d.failed_run, 9);
-    EXPECT_EQ(d.update.status, "failed");
+    EXPECT_EQ(d.update.status, WorkStatus::Failed);
     EXPECT_EQ(d.update.stop_reason, "run_failed");
     EXPECT_NE(d.update.message.find("boom"), std::string::npos);
 }
@@ -105,7 +105,7 @@ TEST(PointDecision, ABracketNarrowerThanTheToleranceStopsThePoint) {
     for (double F : {1.05, 1.1, 1.2, 2.0}) runs.push_back(done(id++, F, 100 + id, Outcome::Flowing));
     const Decision d = decide(state(spec_with(0.2, 50), runs));
     ASSERT_EQ(d.kind, Decision::Kind::Stop);
-    EXPECT_EQ(d.update.status, "complete");
+    EXPECT_EQ(d.update.status, WorkStatus::Complete);
     EXPECT_EQ(d.update.stop_reason, "tolerance");
     EXPECT_GE(d.update.lo, 0.95 * (1 - 1e-9) * 0.9);
     EXPECT_LE(d.update.hi, 1.05 * 1.1);
@@ -196,28 +196,6 @@ TEST(PointDecision, TrialsAreSeenInCanonicalOrderWhateverOrderRunsFinishedIn) {
     }
 }
 
-TEST(PointDecision, AStoredStateNoOneKnowsIsRefusedNotGuessed) {
-    PointRow row;
-    row.id = 5;
-    row.status = "finished";
-    EXPECT_THROW(point_state(row, spec_with(0.05, 50), {}), StateError);
-    row.status = "running";
-    RunRow r;
-    r.id = 8;
-    r.status = "done";
-    r.outcome = "flowing";
-    r.outcome_rho = "maybe";
-    try {
-        point_state(row, spec_with(0.05, 50), {r});
-        FAIL() << "an unknown rho verdict was read";
-    } catch (const std::exception& e) {
-        EXPECT_NE(std::string(e.what()).find("maybe"), std::string::npos);
-    }
-    r.outcome_rho = "";
-    r.status = "half-done";
-    EXPECT_THROW(point_state(row, spec_with(0.05, 50), {r}), StateError);
-}
-
 TEST(States, EveryStatusRoundTripsAndUnknownOnesAreRefused) {
     for (WorkStatus s : {WorkStatus::Queued, WorkStatus::Running, WorkStatus::Complete, WorkStatus::Failed,
                          WorkStatus::Canceled})
@@ -229,5 +207,15 @@ TEST(States, EveryStatusRoundTripsAndUnknownOnesAreRefused) {
     EXPECT_THROW(parse_run_status(""), StateError);
 }
 
+}  // namespace
+}  // namespace wetsweep
+
+#include <nlohmann/json.hpp>
+namespace wetsweep {
+namespace {
+TEST(States, AStateInJsonIsItsWordNeverANumber) {
+    const nlohmann::json j = {{"s", WorkStatus::Canceled}, {"r", RunStatus::Done}, {"o", Outcome::Arrested}};
+    EXPECT_EQ(j.dump(), R"({"o":"arrested","r":"done","s":"canceled"})");
+}
 }  // namespace
 }  // namespace wetsweep

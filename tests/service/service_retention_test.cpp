@@ -54,9 +54,9 @@ struct Fixture {
         RunResult res;
         res.stop_reason = "decided";
         res.series_json = R"({"t":[0,1]})";
-        res.outcome = "flowing";
+        res.outcome = Outcome::Flowing;
         s.mark_run_done(decided, res);
-        res.outcome = "undecided";
+        res.outcome = Outcome::Undecided;
         res.stop_reason = "t_max";
         s.mark_run_done(undecided, res);
         s.mark_run_failed(failed, 1, "engine error");
@@ -107,7 +107,7 @@ TEST(Retention, GcByDefaultKeepsOnlyTheCheckpointsOfUndecidedRuns) {
     }
     // The store is unchanged: results and series stay.
     EXPECT_EQ(s.run(f.decided, true)->series_json, R"({"t":[0,1]})");
-    EXPECT_EQ(s.run(f.decided)->outcome, "flowing");
+    EXPECT_EQ(s.run(f.decided)->outcome, Outcome::Flowing);
     // Again: nothing left to free.
     EXPECT_EQ(collect_garbage(s, KeepCheckpoints::Undecided, false).freed.size(), 0u);
 }

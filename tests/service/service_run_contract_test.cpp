@@ -173,7 +173,7 @@ json version1_result() {
 TEST_F(RunContract, Version1ResultsAreRead) {
     std::ofstream(path("result.json")) << version1_result().dump();
     const RunResult r = read_run_result(dir_);
-    EXPECT_EQ(r.outcome, "arrested");
+    EXPECT_EQ(r.outcome, Outcome::Arrested);
     EXPECT_EQ(r.verdict, "cold");
     EXPECT_EQ(r.t_decided, 39.5);
     EXPECT_EQ(r.t_end, 40);

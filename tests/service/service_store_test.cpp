@@ -21,6 +21,8 @@
 #include "orchestrator/spec/spec.hpp"
 #include "orchestrator/store/store.hpp"
 
+#include <sqlite3.h>
+
 namespace wetsweep {
 namespace {
 
@@ -41,6 +43,9 @@ StudySpec spec_of(const std::string& text) {
     EXPECT_TRUE(sp.errors.empty()) << (sp.errors.empty() ? "" : sp.errors[0].field + ": " + sp.errors[0].reason);
     return sp.spec;
 }
+
+// Turns a store back into one of schema 4 or older as far as the state checks go (schema 5).
+const char* kDropStateTriggers = "DROP TRIGGER studies_status_insert; DROP TRIGGER studies_status_update; DROP TRIGGER points_status_insert; DROP TRIGGER points_status_update; DROP TRIGGER runs_states_insert; DROP TRIGGER runs_states_update;";
 
 const char* kTwoPoints = R"({"name": "two", "grid": {"L": 6, "h": [2, 3]}, "protocol": {"seed": 5}})";
 
@@ -70,7 +75,7 @@ TEST(Store, StudyAndPointsRoundTrip) {
     auto st = s.study(id);
     ASSERT_TRUE(st);
     EXPECT_EQ(st->name, "two");
-    EXPECT_EQ(st->status, "queued");
+    EXPECT_EQ(st->status, WorkStatus::Queued);
     EXPECT_EQ(st->spec_json, kTwoPoints);
     EXPECT_EQ(st->progress.points_total, 2);
     EXPECT_LT(st->progress.remaining_s, 0) << "no estimate before a point has finished";
@@ -100,7 +105,7 @@ TEST(Store, ProgressCountsTheRunsStillExpected) {
     ASSERT_EQ(pts.size(), 2u);
     const double nan = std::numeric_limits<double>::quiet_NaN();
     PointUpdate u;
-    u.status = "running";
+    u.status = WorkStatus::Running;
     u.round = 2;
     u.F_ex = 1;
     u.lo = 0;
@@ -141,7 +146,7 @@ TEST(Store, ACompleteAndAFailedPointAreCountedOnceAndRunsOncePerRun) {
     const auto r1 = s.add_runs(pts[1].id, 1, {request(2.5, 12), request(3.5, 13)}, "test");
     ASSERT_EQ(r0[1], r1[0]);
     RunResult res;
-    res.outcome = "flowing";
+    res.outcome = Outcome::Flowing;
     res.stop_reason = "decided";
     res.cpu_s = 1;
     s.mark_run_done(r0[0], res);
@@ -151,13 +156,13 @@ TEST(Store, ACompleteAndAFailedPointAreCountedOnceAndRunsOncePerRun) {
     PointUpdate u;
     u.F_ex = u.lo = u.hi = u.w = u.w_rel = nan;
     u.runs = 2;
-    u.status = "complete";
+    u.status = WorkStatus::Complete;
     u.stop_reason = "tolerance";
     s.update_point(pts[0].id, u);
-    u.status = "failed";
+    u.status = WorkStatus::Failed;
     u.stop_reason = "run_failed";
     s.update_point(pts[1].id, u);
-    EXPECT_EQ(s.refresh_study(id), "complete");
+    EXPECT_EQ(s.refresh_study(id), WorkStatus::Complete);
     const Progress p = s.study(id)->progress;
     EXPECT_EQ(p.points_total, 2);
     EXPECT_EQ(p.points_complete, 1);
@@ -167,6 +172,84 @@ TEST(Store, ACompleteAndAFailedPointAreCountedOnceAndRunsOncePerRun) {
     EXPECT_EQ(p.runs_failed, 1);
     EXPECT_EQ(p.runs_expected, 3);
     EXPECT_EQ(p.runs_to_go, 0);
+    std::remove(db.c_str());
+}
+
+// States are checked by SQLite (schema version 5): a write of a word outside the vocabulary
+// fails whoever makes it, and an old store holding one is refused at its migration, unchanged.
+void sql(const std::string& db, const std::string& text) {
+    sqlite3* c = nullptr;
+    ASSERT_EQ(sqlite3_open(db.c_str(), &c), SQLITE_OK);
+    char* err = nullptr;
+    const int rc = sqlite3_exec(c, text.c_str(), nullptr, nullptr, &err);
+    const std::string msg = err ? err : "";
+    sqlite3_free(err);
+    sqlite3_close(c);
+    ASSERT_EQ(rc, SQLITE_OK) << msg;
+}
+
+std::string sql_error(const std::string& db, const std::string& text) {
+    sqlite3* c = nullptr;
+    sqlite3_open(db.c_str(), &c);
+    char* err = nullptr;
+    sqlite3_exec(c, text.c_str(), nullptr, nullptr, &err);
+    const std::string msg = err ? err : "";
+    sqlite3_free(err);
+    sqlite3_close(c);
+    return msg;
+}
+
+TEST(Store, AStateOutsideItsVocabularyIsRefusedBySQLite) {
+    const std::string db = temp_path("states.db");
+    std::int64_t id = 0;
+    {
+        Store s(db);
+        id = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+        s.add_runs(s.points(id)[0].id, 1, {request(1.5, 11)}, "test");
+    }
+    EXPECT_NE(sql_error(db, "UPDATE points SET status='finished'").find("points.status must be one of"), std::string::npos);
+    EXPECT_NE(sql_error(db, "UPDATE runs SET outcome='maybe'").find("runs.status must be one of"), std::string::npos);
+    EXPECT_NE(sql_error(db, "UPDATE studies SET status='done'").find("studies.status must be one of"), std::string::npos);
+    Store s(db);
+    EXPECT_EQ(s.study(id)->status, WorkStatus::Running);  // as add_runs left it: nothing was written
+}
+
+TEST(Store, AnOldStoreIsMigratedToCheckedStatesAndOneWithAnUnknownWordIsRefusedUnchanged) {
+    // A store of schema 4 (no triggers), with what a store of that time holds.
+    const std::string db = temp_path("v4.db");
+    std::int64_t id = 0;
+    {
+        Store s(db);
+        id = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    }
+    const std::string to_v4 =
+        "DROP TRIGGER studies_status_insert; DROP TRIGGER studies_status_update; DROP TRIGGER points_status_insert;"
+        "DROP TRIGGER points_status_update; DROP TRIGGER runs_states_insert; DROP TRIGGER runs_states_update;"
+        "PRAGMA user_version = 4;";
+    sql(db, to_v4);
+    {
+        Store s(db);  // migrated
+        EXPECT_EQ(s.study(id)->status, WorkStatus::Queued);
+    }
+    EXPECT_NE(sql_error(db, "UPDATE points SET status='finished'").find("points.status"), std::string::npos);
+    // The same old store with a point in a state no wetsweep wrote: refused, named, unchanged.
+    sql(db, to_v4);
+    sql(db, "UPDATE points SET status='finished' WHERE idx=1");
+    try {
+        Store s(db);
+        FAIL() << "a store with an unknown state was opened";
+    } catch (const StoreError& e) {
+        EXPECT_NE(std::string(e.what()).find("points.status of row"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("'finished'"), std::string::npos) << e.what();
+    }
+    sqlite3* c = nullptr;
+    sqlite3_open(db.c_str(), &c);
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(c, "PRAGMA user_version", -1, &st, nullptr);
+    ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+    EXPECT_EQ(sqlite3_column_int(st, 0), 4) << "the refused store is left as it was";
+    sqlite3_finalize(st);
+    sqlite3_close(c);
     std::remove(db.c_str());
 }
 
@@ -182,10 +265,10 @@ TEST(Store, IdenticalRunsAreSharedAcrossStudies) {
     ASSERT_EQ(rb.size(), 2u);
     EXPECT_EQ(ra[1], rb[0]) << "the same scene and seed is one run";
     EXPECT_NE(rb[1], ra[0]);
-    EXPECT_EQ(s.runs_with_status("queued").size(), 3u);
+    EXPECT_EQ(s.runs_with_status(RunStatus::Queued).size(), 3u);
     EXPECT_EQ(s.points_of_run(ra[1]).size(), 2u);
     RunResult res;
-    res.outcome = "flowing";
+    res.outcome = Outcome::Flowing;
     res.stop_reason = "decided";
     res.cpu_s = 2;
     res.series_json = R"({"t":[0,1],"E_x":[1,2],"E_y":[3,4],"E_z":[5,6]})";
@@ -240,10 +323,10 @@ TEST(Store, CancelIsIdempotentAndLeavesOtherStudies) {
     EXPECT_TRUE(s.cancel_study(a, "test"));
     EXPECT_TRUE(s.cancel_study(a, "again"));
     EXPECT_FALSE(s.cancel_study(999, "none"));
-    EXPECT_EQ(s.study(a)->status, "canceled");
+    EXPECT_EQ(s.study(a)->status, WorkStatus::Canceled);
     EXPECT_EQ(s.study(a)->message, "test") << "the second cancel changes nothing";
-    for (const auto& p : s.points(a)) EXPECT_EQ(p.status, "canceled");
-    EXPECT_EQ(s.study(b)->status, "queued");
+    for (const auto& p : s.points(a)) EXPECT_EQ(p.status, WorkStatus::Canceled);
+    EXPECT_EQ(s.study(b)->status, WorkStatus::Queued);
     EXPECT_EQ(s.active_points().size(), 2u);
     std::remove(db.c_str());
 }
@@ -263,7 +346,7 @@ TEST(Store, RetryQueuesFailedRunsAgainAndReopensFailedPoints) {
     const auto shared = s.add_runs(pa[1].id, 1, {request(1.2, 3)}, "test");
     EXPECT_EQ(s.add_runs(pb[0].id, 1, {request(1.2, 3)}, "test"), shared) << "the identical run is shared";
     RunResult done;
-    done.outcome = "flowing";
+    done.outcome = Outcome::Flowing;
     done.stop_reason = "decided";
     ASSERT_TRUE(s.mark_run_started(ra[0], "j", "h"));
     s.mark_run_done(ra[0], done);
@@ -276,36 +359,36 @@ TEST(Store, RetryQueuesFailedRunsAgainAndReopensFailedPoints) {
     }
     PointUpdate u;
     u.F_ex = u.lo = u.hi = u.w = u.w_rel = std::numeric_limits<double>::quiet_NaN();
-    u.status = "failed";
+    u.status = WorkStatus::Failed;
     u.stop_reason = "run_failed";
     u.message = "run failed: timeout";
     for (const auto& p : {pa[0], pa[1], pb[0]}) s.update_point(p.id, u);
-    EXPECT_EQ(s.refresh_study(a), "failed");
+    EXPECT_EQ(s.refresh_study(a), WorkStatus::Failed);
     const std::int64_t last_event = s.events(0, 100000).back().id;
 
     const RetryCounts c = s.retry_failed(a);
     EXPECT_TRUE(c.found);
-    EXPECT_EQ(c.was, "failed");
-    EXPECT_EQ(c.status, "running");
+    EXPECT_EQ(c.was, WorkStatus::Failed);
+    EXPECT_EQ(c.status, WorkStatus::Running);
     EXPECT_EQ(c.runs_requeued, 2);
     EXPECT_EQ(c.points_reopened, 2);
-    EXPECT_EQ(s.study(a)->status, "running");
+    EXPECT_EQ(s.study(a)->status, WorkStatus::Running);
     EXPECT_EQ(s.study(a)->finished_at, 0);
     for (const auto& p : s.points(a)) {
-        EXPECT_EQ(p.status, "running");
+        EXPECT_EQ(p.status, WorkStatus::Running);
         EXPECT_EQ(p.stop_reason, "");
         EXPECT_EQ(p.message, "");
     }
     for (const std::int64_t r : {ra[1], shared[0]}) {
         const auto row = s.run(r);
-        EXPECT_EQ(row->status, "queued");
+        EXPECT_EQ(row->status, RunStatus::Queued);
         EXPECT_EQ(row->failures, 0) << "a retried run gets the full number of attempts again";
         EXPECT_EQ(row->attempts, 3) << "its history is kept";
         EXPECT_DOUBLE_EQ(row->cpu_s, 4.5) << "so is the CPU it has cost";
         EXPECT_EQ(row->stop_reason, "");
     }
-    EXPECT_EQ(s.run(ra[0])->status, "done") << "a done run is left as it is";
-    EXPECT_EQ(s.point(pb[0].id)->status, "failed") << "the other study's point is that study's to retry";
+    EXPECT_EQ(s.run(ra[0])->status, RunStatus::Done) << "a done run is left as it is";
+    EXPECT_EQ(s.point(pb[0].id)->status, WorkStatus::Failed) << "the other study's point is that study's to retry";
     const auto events = s.events(last_event, 100);
     ASSERT_EQ(events.size(), 1u);
     EXPECT_EQ(events[0].kind, "retried");
@@ -313,16 +396,16 @@ TEST(Store, RetryQueuesFailedRunsAgainAndReopensFailedPoints) {
 
     const RetryCounts again = s.retry_failed(a);
     EXPECT_EQ(again.runs_requeued + again.points_reopened, 0);
-    EXPECT_EQ(again.status, "running");
+    EXPECT_EQ(again.status, WorkStatus::Running);
     EXPECT_EQ(s.events(last_event, 100).size(), 1u) << "nothing to retry logs nothing";
 
     EXPECT_FALSE(s.retry_failed(999).found);
     s.cancel_study(b, "test");
     const RetryCounts canceled = s.retry_failed(b);
-    EXPECT_EQ(canceled.was, "canceled");
+    EXPECT_EQ(canceled.was, WorkStatus::Canceled);
     EXPECT_EQ(canceled.runs_requeued + canceled.points_reopened, 0);
-    EXPECT_EQ(s.study(b)->status, "canceled");
-    EXPECT_EQ(s.point(pb[0].id)->status, "failed");
+    EXPECT_EQ(s.study(b)->status, WorkStatus::Canceled);
+    EXPECT_EQ(s.point(pb[0].id)->status, WorkStatus::Failed);
 
     // A complete study whose finished run failed later (continued for another study): nothing
     // of it would ever start that run, so it is left alone and the study stays complete.
@@ -331,11 +414,11 @@ TEST(Store, RetryQueuesFailedRunsAgainAndReopensFailedPoints) {
     const std::int64_t rc = s.add_runs(pc[0].id, 1, {request(1.3, 4)}, "test").at(0);
     ASSERT_TRUE(s.mark_run_started(rc, "j", "h"));
     s.mark_run_done(rc, done);
-    u.status = "complete";
+    u.status = WorkStatus::Complete;
     u.stop_reason = "tolerance";
     u.message = "";
     for (const auto& p : pc) s.update_point(p.id, u);
-    ASSERT_EQ(s.refresh_study(sc), "complete");
+    ASSERT_EQ(s.refresh_study(sc), WorkStatus::Complete);
     sqlite3* raw = nullptr;
     ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
     ASSERT_EQ(sqlite3_exec(raw, ("UPDATE runs SET status = 'failed' WHERE id = " + std::to_string(rc)).c_str(), nullptr,
@@ -344,9 +427,9 @@ TEST(Store, RetryQueuesFailedRunsAgainAndReopensFailedPoints) {
     sqlite3_close(raw);
     const RetryCounts none = s.retry_failed(sc);
     EXPECT_EQ(none.runs_requeued + none.points_reopened, 0);
-    EXPECT_EQ(none.status, "complete");
-    EXPECT_EQ(s.study(sc)->status, "complete");
-    EXPECT_EQ(s.run(rc)->status, "failed");
+    EXPECT_EQ(none.status, WorkStatus::Complete);
+    EXPECT_EQ(s.study(sc)->status, WorkStatus::Complete);
+    EXPECT_EQ(s.run(rc)->status, RunStatus::Failed);
     std::remove(db.c_str());
 }
 
@@ -369,17 +452,17 @@ TEST(Store, APointIsNotFailedForARunARetryQueuedAgain) {
     fail_run();
     PointUpdate u;
     u.F_ex = u.lo = u.hi = u.w = u.w_rel = std::numeric_limits<double>::quiet_NaN();
-    u.status = "failed";
+    u.status = WorkStatus::Failed;
     u.stop_reason = "run_failed";
     u.message = "run failed: timeout";
     // The daemon read the run failed; the retry commits before the daemon writes.
     EXPECT_EQ(s.retry_failed(a).runs_requeued, 1);
     EXPECT_FALSE(s.fail_point(pa[0].id, r, u));
-    EXPECT_EQ(s.point(pa[0].id)->status, "running") << "the point goes on with its queued run";
-    EXPECT_EQ(s.run(r)->status, "queued");
+    EXPECT_EQ(s.point(pa[0].id)->status, WorkStatus::Running) << "the point goes on with its queued run";
+    EXPECT_EQ(s.run(r)->status, RunStatus::Queued);
     fail_run();
     EXPECT_TRUE(s.fail_point(pa[0].id, r, u));
-    EXPECT_EQ(s.point(pa[0].id)->status, "failed");
+    EXPECT_EQ(s.point(pa[0].id)->status, WorkStatus::Failed);
     EXPECT_EQ(s.point(pa[0].id)->message, "run failed: timeout");
     std::remove(db.c_str());
 }
@@ -417,7 +500,7 @@ TEST(Store, FairShareCountsRunsAlreadyGiven) {
     const auto ra = s.add_runs(s.points(a)[0].id, 1, {request(1.1, 1), request(1.2, 2), request(1.3, 3)}, "test");
     s.add_runs(s.points(b)[0].id, 1, {request(2.1, 4)}, "test");
     RunResult done;
-    done.outcome = "arrested";
+    done.outcome = Outcome::Arrested;
     s.mark_run_done(ra[0], done);
     s.mark_run_done(ra[1], done);
     const auto next = s.runnable_runs(1);
@@ -444,7 +527,7 @@ TEST(Store, RaisedPriorityIsSeenAtTheNextPick) {
         const PriorityChange c = api.set_study_priority(b, 2);
         EXPECT_TRUE(c.found && !c.refused);
         EXPECT_EQ(c.was, 1);
-        EXPECT_EQ(c.status, "running") << "its runs were added";
+        EXPECT_EQ(c.status, WorkStatus::Running) << "its runs were added";
         EXPECT_EQ(api.set_study_priority(b, 2).was, 2) << "unchanged: no second event";
         EXPECT_FALSE(api.set_study_priority(999, 5).found);
     }
@@ -462,7 +545,7 @@ TEST(Store, RaisedPriorityIsSeenAtTheNextPick) {
     daemon.cancel_study(a, "test");
     const PriorityChange refused = daemon.set_study_priority(a, 9);
     EXPECT_TRUE(refused.found && refused.refused);
-    EXPECT_EQ(refused.status, "canceled");
+    EXPECT_EQ(refused.status, WorkStatus::Canceled);
     EXPECT_EQ(daemon.study(a)->priority, 1);
     EXPECT_EQ(daemon.events(0, 1000).back().kind, "canceled") << "a refused change logs nothing";
     std::remove(db.c_str());
@@ -472,8 +555,8 @@ TEST(MeasuredCf, MeanOfTheFlowingRunsNearestFex) {
     auto run = [](double F, const char* outcome, double C_f) {
         RunRow r;
         r.F = F;
-        r.status = "done";
-        r.outcome = outcome;
+        r.status = RunStatus::Done;
+        r.outcome = parse_outcome(outcome);
         r.summary_json = "{\"C_f\": " + std::to_string(C_f) + "}";
         return r;
     };
@@ -547,7 +630,9 @@ TEST(Store, Version1StoreIsMigrated) {
     {
         sqlite3* d = nullptr;
         sqlite3_open(db.c_str(), &d);
-        // A version-1 file: no idempotency keys (2), no second opinion (3), no continuations (4).
+        // A version-1 file: no idempotency keys (2), no second opinion (3), no continuations (4),
+        // no state checks (5).
+        ASSERT_EQ(sqlite3_exec(d, kDropStateTriggers, nullptr, nullptr, nullptr), SQLITE_OK);
         ASSERT_EQ(sqlite3_exec(d,
                                "DROP TABLE idempotency_keys; ALTER TABLE runs DROP COLUMN outcome_rho;"
                                "ALTER TABLE runs DROP COLUMN verdict_rho; ALTER TABLE runs DROP COLUMN t_decided_rho;"
@@ -618,25 +703,25 @@ TEST(Store, SecondOpinionRoundTripsOnRunsAndPoints) {
     const std::int64_t pid = s.points(id)[0].id;
     const auto ids = s.add_runs(pid, 1, {request(1.0, 1), request(2.0, 2)}, "test");
     RunResult r;
-    r.outcome = "undecided";
+    r.outcome = Outcome::Undecided;
     r.stop_reason = "t_max";
     r.verdict = "creeping";
-    r.outcome_rho = "arrested";
+    r.outcome_rho = Outcome::Arrested;
     r.verdict_rho = "cold";
     r.t_decided_rho = 31.5;
     r.t_end = 100;
     s.mark_run_done(ids[0], r);
     RunResult old;  // a result without a second opinion
-    old.outcome = "flowing";
+    old.outcome = Outcome::Flowing;
     old.stop_reason = "decided";
     s.mark_run_done(ids[1], old);
     const auto a = s.run(ids[0]), b = s.run(ids[1]);
-    EXPECT_EQ(a->outcome_rho, "arrested");
+    EXPECT_EQ(a->outcome_rho, Outcome::Arrested);
     EXPECT_EQ(a->verdict_rho, "cold");
     EXPECT_EQ(a->t_decided_rho, 31.5);
-    EXPECT_EQ(b->outcome_rho, "");
+    EXPECT_FALSE(b->outcome_rho.has_value());
     PointUpdate u;
-    u.status = "running";
+    u.status = WorkStatus::Running;
     u.F_ex = 1.5;
     u.lo = 1.4;
     u.hi = 1.6;
@@ -667,7 +752,7 @@ TEST(Store, SchemaTwoIsMigratedWithTheRhoVerdictsAsTheSecondOpinion) {
         pid = s.points(id)[0].id;
         run_id = s.add_runs(pid, 1, {request(1.0, 1)}, "test")[0];
         RunResult r;
-        r.outcome = "arrested";
+        r.outcome = Outcome::Arrested;
         r.stop_reason = "decided";
         r.verdict = "arrested: ruptures per collision 0.001";
         r.t_decided = 30;
@@ -676,6 +761,7 @@ TEST(Store, SchemaTwoIsMigratedWithTheRhoVerdictsAsTheSecondOpinion) {
     {
         sqlite3* d = nullptr;
         ASSERT_EQ(sqlite3_open(db.c_str(), &d), SQLITE_OK);
+        ASSERT_EQ(sqlite3_exec(d, kDropStateTriggers, nullptr, nullptr, nullptr), SQLITE_OK);
         for (const char* sql :
              {"ALTER TABLE runs DROP COLUMN outcome_rho", "ALTER TABLE runs DROP COLUMN verdict_rho",
               "ALTER TABLE runs DROP COLUMN t_decided_rho", "ALTER TABLE points DROP COLUMN F_ex_rho",
@@ -691,15 +777,15 @@ TEST(Store, SchemaTwoIsMigratedWithTheRhoVerdictsAsTheSecondOpinion) {
         Store s(db);
         const auto r = s.run(run_id);
         ASSERT_TRUE(r);
-        EXPECT_EQ(r->outcome, "arrested");
-        EXPECT_EQ(r->outcome_rho, "arrested");
+        EXPECT_EQ(r->outcome, Outcome::Arrested);
+        EXPECT_EQ(r->outcome_rho, Outcome::Arrested);
         EXPECT_EQ(r->verdict_rho, "arrested: ruptures per collision 0.001");
         EXPECT_EQ(r->t_decided_rho, 30);
         EXPECT_EQ(s.point(pid)->disagreeing, 0);
         EXPECT_TRUE(std::isnan(s.point(pid)->F_ex_rho));
     }
     Store reader(db, true);  // migrated: readers accept it now
-    EXPECT_EQ(reader.run(run_id)->outcome_rho, "arrested");
+    EXPECT_EQ(reader.run(run_id)->outcome_rho, Outcome::Arrested);
     std::remove(db.c_str());
 }
 
@@ -717,11 +803,11 @@ TEST(Store, SchemaThreeIsMigratedAndUndecidedRunsAreContinuedInPlace) {
         undecided = ids[0];
         arrested = ids[1];
         RunResult r;
-        r.outcome = "undecided";
+        r.outcome = Outcome::Undecided;
         r.stop_reason = "t_max";
         r.t_end = 100;
         s.mark_run_done(undecided, r);
-        r.outcome = "arrested";
+        r.outcome = Outcome::Arrested;
         r.stop_reason = "decided";
         r.t_decided = r.t_end = 40;
         s.mark_run_done(arrested, r);
@@ -729,6 +815,7 @@ TEST(Store, SchemaThreeIsMigratedAndUndecidedRunsAreContinuedInPlace) {
     {
         sqlite3* d = nullptr;
         ASSERT_EQ(sqlite3_open(db.c_str(), &d), SQLITE_OK);
+        ASSERT_EQ(sqlite3_exec(d, kDropStateTriggers, nullptr, nullptr, nullptr), SQLITE_OK);
         for (const char* sql : {"ALTER TABLE runs DROP COLUMN horizon", "ALTER TABLE runs DROP COLUMN continued_from",
                                 "ALTER TABLE point_runs DROP COLUMN horizon", "PRAGMA user_version = 3"})
             ASSERT_EQ(sqlite3_exec(d, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql << ": " << sqlite3_errmsg(d);
@@ -742,16 +829,16 @@ TEST(Store, SchemaThreeIsMigratedAndUndecidedRunsAreContinuedInPlace) {
     // as none was stored) recorded; the link watches it to 200; the decided run is left alone.
     EXPECT_EQ(s.watch_runs(pid, {{undecided, 200}, {arrested, 200}}), 1);
     auto u = s.run(undecided);
-    EXPECT_EQ(u->status, "queued");
+    EXPECT_EQ(u->status, RunStatus::Queued);
     EXPECT_EQ(u->horizon, 200);
     EXPECT_EQ(u->continued_from, R"([{"T":100,"events":0,"cpu_s":0}])");
-    EXPECT_EQ(s.run(arrested)->status, "done");
+    EXPECT_EQ(s.run(arrested)->status, RunStatus::Done);
     EXPECT_EQ(s.run(arrested)->continued_from, "");
     for (const RunRow& r : s.point_runs(pid)) EXPECT_EQ(r.watched_to, 200) << "run " << r.id;
     // Done again at 200, still undecided, continued to 400: the list grows; the id stays.
     ASSERT_TRUE(s.mark_run_started(undecided, "", ""));
     RunResult r;
-    r.outcome = "undecided";
+    r.outcome = Outcome::Undecided;
     r.stop_reason = "t_max";
     r.t_end = 200;
     r.horizon = 200;
@@ -771,7 +858,7 @@ TEST(Store, SchemaThreeIsMigratedAndUndecidedRunsAreContinuedInPlace) {
     const std::int64_t other = s.points(s.insert_study(spec_of(kTwoPoints), kTwoPoints)).at(0).id;
     s.add_runs(other, 1, {request(1.0, 1)}, "test");
     EXPECT_EQ(s.watch_runs(other, {{undecided, 400}}), 0);
-    EXPECT_EQ(s.run(undecided)->status, "done");
+    EXPECT_EQ(s.run(undecided)->status, RunStatus::Done);
     EXPECT_EQ(s.point_runs(other).at(0).watched_to, 400);
     std::remove(db.c_str());
 }

@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
         for (const PointRow& p : store.points(study)) {
             Point q{p, point_spec_from_json(p.point_json), {}};
             for (const RunRow& r : store.point_runs(p.id)) {
-                if (r.status != "done") continue;
+                if (r.status != RunStatus::Done) continue;
                 const RunFate f = run_fates({r}, q.spec.scene.t_max).at(0);
                 q.by_round[r.round].push_back({r.F, r.seed, f.outcome, f.cpu_s, f.events});
             }
