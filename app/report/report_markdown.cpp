@@ -471,15 +471,27 @@ void write_observation_time(std::ostringstream& md, const ReportData& rep, const
             for (const RunRow& r : pi.runs) continued += !continued_horizons(r.continued_from).empty();
             md << "### " << markdown_cell(point_name(pi.row)) << "\n\nt_max " << significant(spec.scene.t_max, 6)
                << ", t_max_long " << significant(spec.t_max_long, 6) << "; " << continued << " run"
-               << (continued == 1 ? "" : "s") << " continued.\n\n"
-               << "| T | F_ex | 95% interval | flowing | arrested | undecided | censored |\n"
-                  "|---:|---:|---|---:|---:|---:|---:|\n";
+               << (continued == 1 ? "" : "s") << " continued. Measures "
+               << (spec.observable == Observable::ArrestByHorizon ? "F_arr(T = t_max), arrested by the horizon"
+                                                                   : "F_ex from the verdicts")
+               << "; F_arr(T) and F_flow(T) are the steps of \"called arrested by T\" and \"called flowing by T\", "
+                  "between which F_ex lies.\n\n"
+               << "| T | F_arr(T) [95%] | F_flow(T) [95%] | F_ex | 95% interval | flowing | arrested | undecided | censored |\n"
+                  "|---:|---|---|---:|---|---:|---:|---:|---:|\n";
             const std::vector<double> Ts = report_horizons(spec.scene.t_max, spec.t_max_long);
+            const std::vector<ThresholdBracket> brackets = brackets_by_horizon(spec.settings, fates, Ts);
+            auto step_text = [](const Estimate& e) {
+                return e.flowing > 0 && e.arrested > 0 ? value_in(e.F_ex, e.lo, e.hi) + " " + interval(e.lo, e.hi)
+                                                       : std::string(kDash);
+            };
+            std::size_t k = 0;
             for (const HorizonEstimate& h : fex_by_horizon(spec.settings, fates, Ts)) {
                 const bool any = h.e.flowing + h.e.arrested > 0;
-                md << "| " << significant(h.T, 6) << " | " << (any ? value_in(h.e.F_ex, h.e.lo, h.e.hi) : kDash)
+                md << "| " << significant(h.T, 6) << " | " << step_text(brackets[k].arrest) << " | "
+                   << step_text(brackets[k].flow) << " | " << (any ? value_in(h.e.F_ex, h.e.lo, h.e.hi) : kDash)
                    << " | " << (any ? interval(h.e.lo, h.e.hi) : kDash) << " | " << h.e.flowing << " | "
                    << h.e.arrested << " | " << h.e.undecided << " | " << h.censored << " |\n";
+                ++k;
             }
             md << "\n";
             std::string late;

@@ -49,6 +49,44 @@ std::vector<HorizonEstimate> fex_by_horizon(const EstimatorSettings& settings, c
     return out;
 }
 
+std::vector<Trial> trials_by_horizon(const std::vector<RunFate>& runs, double T, Witness w, int* censored) {
+    std::vector<Trial> trials;
+    for (const RunFate& r : runs) {
+        const FateAt f = fate_at(r, T);
+        if (f == FateAt::Censored) {
+            if (censored) ++*censored;
+            continue;
+        }
+        const bool yes = w == Witness::Arrest ? f == FateAt::Arrested : f == FateAt::Flowing;
+        // The estimator's step rises with F: "not arrested" and "flowing" are its upper side.
+        const Outcome o = w == Witness::Arrest ? (yes ? Outcome::Arrested : Outcome::Flowing)
+                                               : (yes ? Outcome::Flowing : Outcome::Arrested);
+        trials.push_back({r.F, r.seed, o, r.cpu_s, r.events});
+    }
+    std::sort(trials.begin(), trials.end(),
+              [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
+    return trials;
+}
+
+std::vector<ThresholdBracket> brackets_by_horizon(const EstimatorSettings& settings, const std::vector<RunFate>& runs,
+                                                  const std::vector<double>& horizons) {
+    std::vector<ThresholdBracket> out;
+    for (double T : horizons) {
+        ThresholdBracket b;
+        b.T = T;
+        b.arrest = estimate(settings, trials_by_horizon(runs, T, Witness::Arrest, &b.censored));
+        b.flow = estimate(settings, trials_by_horizon(runs, T, Witness::Flow));
+        for (const RunFate& r : runs) {
+            const FateAt f = fate_at(r, T);
+            b.arrested += f == FateAt::Arrested;
+            b.flowing += f == FateAt::Flowing;
+            b.neither += f == FateAt::Undecided;
+        }
+        out.push_back(b);
+    }
+    return out;
+}
+
 LateArrests late_arrests(const std::vector<RunFate>& runs, double F_ex, double near, double T1, double T2) {
     LateArrests a;
     a.T1 = T1;

@@ -43,6 +43,29 @@ struct HorizonEstimate {
 std::vector<HorizonEstimate> fex_by_horizon(const EstimatorSettings& settings, const std::vector<RunFate>& runs,
                                             const std::vector<double>& horizons);
 
+// ## The arrest threshold at a horizon (protocol.observable "arrest_by_horizon")
+// Whether a run has been called arrested by T is a yes or no known for every run watched
+// through T (or called before it): a run called flowing, or still undecided at T, is "not
+// arrested by T". P(arrested by T | F) steps down at F_arr(T): the estimator's step on these
+// trials (Arrest witness: arrested by T -> Arrested, otherwise -> Flowing). An arrest call is
+// final (the long-run validation: no arrested bed flowed again), so a run arrested by T is
+// arrested by every later horizon and F_arr(T) can only rise with T; it approaches F_ex from
+// below. Called flowing by T (Flow witness: flowing by T -> Flowing, otherwise -> Arrested)
+// steps at F_flow(T), which can only fall with T and approaches F_ex from above. A run watched
+// less than T without a call is censored at T: left out of both.
+enum class Witness { Arrest, Flow };
+std::vector<Trial> trials_by_horizon(const std::vector<RunFate>& runs, double T, Witness w, int* censored = nullptr);
+
+struct ThresholdBracket {
+    double T = 0;
+    Estimate arrest;   // F_arr(T)
+    Estimate flow;     // F_flow(T)
+    int censored = 0;  // left out of both
+    int arrested = 0, flowing = 0, neither = 0;  // called arrested, called flowing, neither by T
+};
+std::vector<ThresholdBracket> brackets_by_horizon(const EstimatorSettings& settings, const std::vector<RunFate>& runs,
+                                                  const std::vector<double>& horizons);
+
 // Runs within a relative distance `near` of F_ex undecided at T1 and watched through T2, and of
 // those the ones called arrested by T2 (a flowing call is final, so only undecided runs count).
 struct LateArrests {

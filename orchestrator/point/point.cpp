@@ -14,6 +14,8 @@
 
 namespace wetsweep {
 
+std::vector<RunFate> done_fates(const PointState& pt);
+
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -100,9 +102,16 @@ PointUpdate recorded(const PointState& pt, const std::vector<Trial>& trials, con
     int disagreeing = 0;
     for (const SeenRun& r : pt.runs) {
         if (r.status != RunStatus::Done) continue;
-        const Outcome rho = r.rho.value_or(Outcome::Undecided);
+        Outcome rho = r.rho.value_or(Outcome::Undecided);
+        Outcome primary = r.fate.outcome;
+        if (pt.spec.observable == Observable::ArrestByHorizon) {
+            // The same observable on the rho rule's calls: arrested by T or not.
+            const double T = pt.spec.scene.t_max;
+            rho = rho == Outcome::Arrested && r.rho_t_decided <= T * (1 + 1e-12) ? Outcome::Arrested : Outcome::Flowing;
+            primary = fate_at(r.fate, T) == FateAt::Arrested ? Outcome::Arrested : Outcome::Flowing;
+        }
         trials_rho.push_back({r.fate.F, r.fate.seed, rho, r.fate.cpu_s, r.fate.events});
-        if (r.rho && *r.rho != r.fate.outcome) ++disagreeing;
+        if (r.rho && rho != primary) ++disagreeing;
     }
     std::sort(trials_rho.begin(), trials_rho.end(), canonical);
     const Estimate second = estimate(pt.spec.settings, trials_rho);
@@ -144,6 +153,7 @@ PointState point_state(const PointRow& row, const PointSpec& spec, const std::ve
         if (s.status == RunStatus::Done) {
             s.fate = run_fates({r}, t_max).at(0);
             s.rho = rho_seen(r, s.fate, t_max);
+            s.rho_t_decided = r.t_decided_rho;
         } else if (s.status == RunStatus::Failed) {
             s.failure = r.stop_reason;
         }
@@ -152,7 +162,16 @@ PointState point_state(const PointRow& row, const PointSpec& spec, const std::ve
     return pt;
 }
 
+std::vector<RunFate> done_fates(const PointState& pt) {
+    std::vector<RunFate> fates;
+    for (const SeenRun& r : pt.runs)
+        if (r.status == RunStatus::Done) fates.push_back(r.fate);
+    return fates;
+}
+
 std::vector<Trial> seen_trials(const PointState& pt) {
+    if (pt.spec.observable == Observable::ArrestByHorizon)
+        return trials_by_horizon(done_fates(pt), pt.spec.scene.t_max, Witness::Arrest);
     std::vector<Trial> trials;
     for (const SeenRun& r : pt.runs)
         if (r.status == RunStatus::Done)
@@ -165,6 +184,105 @@ bool is_pilot(const Estimate& e) { return e.done || (e.bracketed && e.flowing + 
 
 bool worth_reopening(const PointSpec& spec, const PointRow& row) {
     return breaks_undecided_share(spec, row.undecided, row.runs);
+}
+
+namespace {
+bool watched_through(const RunFate& f, double T) { return f.horizon >= T * (1 - 1e-9); }
+
+std::string estimate_text(const Estimate& e) {
+    if (!e.bracketed) return "not bracketed";
+    return fmt::format("{:.5g} [{:.5g}, {:.5g}]", e.F_ex, e.lo, e.hi);
+}
+
+// The runs near the step that F_arr(2 T) needs: not arrested by T (and not called flowing, a
+// call being final), inside F_arr(T)'s 95% interval, not yet watched through 2 T; indices into
+// fates, in canonical order.
+std::vector<std::size_t> near_step(const PointSpec& ps, const std::vector<RunFate>& fates, const Estimate& at_T) {
+    std::vector<std::size_t> out;
+    const double T = ps.scene.t_max, T2 = 2 * T;
+    if (!at_T.bracketed || ps.t_max_long < T2 * (1 - 1e-9)) return out;
+    for (std::size_t i = 0; i < fates.size(); ++i) {
+        const RunFate& f = fates[i];
+        if (fate_at(f, T) == FateAt::Undecided && f.F >= at_T.lo && f.F <= at_T.hi && !watched_through(f, T2))
+            out.push_back(i);
+    }
+    std::sort(out.begin(), out.end(), [&](std::size_t a, std::size_t b) {
+        return fates[a].F != fates[b].F ? fates[a].F < fates[b].F : fates[a].seed < fates[b].seed;
+    });
+    return out;
+}
+
+std::vector<std::pair<std::int64_t, double>> near_step_to_double(const PointState& pt, const Estimate& at_T) {
+    std::vector<std::int64_t> ids;
+    for (const SeenRun& r : pt.runs)
+        if (r.status == RunStatus::Done) ids.push_back(r.id);
+    std::vector<std::pair<std::int64_t, double>> out;
+    for (std::size_t i : near_step(pt.spec, done_fates(pt), at_T)) out.emplace_back(ids[i], 2 * pt.spec.scene.t_max);
+    return out;
+}
+}  // namespace
+
+Convergence convergence(const PointSpec& ps, const std::vector<RunFate>& fates) {
+    Convergence c;
+    const double T = ps.scene.t_max;
+    std::vector<double> Ts;
+    for (double t = T; t <= std::max(T, ps.t_max_long) * (1 + 1e-12) && Ts.size() < 3; t *= 2) Ts.push_back(t);
+    c.brackets = brackets_by_horizon(ps.settings, fates, Ts);
+    if (c.brackets.size() < 2 || !c.brackets[0].arrest.bracketed) return c;
+    const Estimate& at_T = c.brackets[0].arrest;
+    const Estimate& at_2T = c.brackets[1].arrest;
+    c.checked = near_step(ps, fates, at_T).empty() && at_2T.bracketed;
+    c.converged = c.checked && at_2T.F_ex >= at_T.lo && at_2T.F_ex <= at_T.hi;
+    return c;
+}
+
+Convergence convergence(const PointState& pt) { return convergence(pt.spec, done_fates(pt)); }
+
+// The point measured by "arrested by T = t_max" (Observable::ArrestByHorizon): new amplitudes
+// until F_arr(T) meets the tolerance (a run costs at most T: an early call, either way, ends it,
+// and neither changes whether it is arrested by T), then the runs near the step are continued to
+// 2 T once, so that the point reports whether F_arr(2 T) stays inside F_arr(T)'s interval. No
+// run is ever undecided: "not arrested by T" is an answer.
+Decision decide_by_horizon(const PointState& pt, const std::vector<Trial>& trials, Decision d) {
+    const PointSpec& ps = pt.spec;
+    const Estimate& est = d.estimate;
+    PointUpdate& u = d.update;
+    const double T = ps.scene.t_max;
+    if (!est.done) {
+        const RoundPlan plan = plan_round(ps.settings, ps.scene.seed, trials, {}, std::max(1, ps.batch));
+        if (plan.new_runs.empty()) {
+            d.kind = Decision::Kind::Fail;
+            u.status = WorkStatus::Failed;
+            u.stop_reason = "estimator";
+            u.message = "the estimator proposed no run although the estimate is not done";
+            d.study_prior_may_freeze = ps.w_prior_study && !ps.w_prior_frozen;
+            return d;
+        }
+        d.kind = Decision::Kind::Round;
+        d.new_runs = plan.new_runs;
+        return d;
+    }
+    // Met on the tolerance: the convergence check (a budget or run cap is a hard stop).
+    if (est.stop_reason == "tolerance") {
+        d.continued = near_step_to_double(pt, est);
+        if (!d.continued.empty()) {
+            d.kind = Decision::Kind::Round;
+            return d;
+        }
+    }
+    const Convergence c = convergence(pt);
+    std::string msg = fmt::format("F_arr(T = {:g}) = {}", T, estimate_text(est));
+    if (!c.brackets.empty()) msg += fmt::format(", F_flow(T) = {}", estimate_text(c.brackets[0].flow));
+    if (c.checked)
+        msg += fmt::format("; F_arr(2T = {:g}) = {}: {}", 2 * T, estimate_text(c.brackets[1].arrest),
+                           c.converged ? "converged (inside F_arr(T)'s interval)" : "NOT converged (outside F_arr(T)'s interval)");
+    else
+        msg += ps.t_max_long < 2 * T * (1 - 1e-9) ? "; convergence not checked (t_max_long < 2T)" : "; convergence not checked";
+    d.kind = Decision::Kind::Stop;
+    u.status = WorkStatus::Complete;
+    u.stop_reason = est.stop_reason;
+    u.message = msg;
+    return d;
 }
 
 Decision decide(const PointState& pt) {
@@ -201,6 +319,7 @@ Decision decide(const PointState& pt) {
             return d;
         }
     }
+    if (ps.observable == Observable::ArrestByHorizon) return decide_by_horizon(pt, trials, std::move(d));
     std::vector<std::pair<std::int64_t, double>> continuable;  // run id, next horizon
     if (est.done) {
         // Met its tolerance on too few judged runs: the undecided ones go on first (they are

@@ -32,6 +32,7 @@ struct SeenRun {
     RunStatus status = RunStatus::Queued;
     RunFate fate;                           // done runs: as the point sees it (F and seed always)
     std::optional<Outcome> rho;             // done runs with a second opinion
+    double rho_t_decided = 0;               // when the rho rule called it (a call)
     std::string failure;                    // failed runs: why
 };
 
@@ -70,7 +71,8 @@ struct Decision {
 Decision decide(const PointState& point);
 
 // The trials the estimator sees: the done runs at the point's horizon, in canonical order
-// (F, seed), whatever order they finished in.
+// (F, seed), whatever order they finished in; for Observable::ArrestByHorizon, "arrested by
+// T = t_max" or not (orchestrator/measure/horizons.hpp, trials_by_horizon).
 std::vector<Trial> seen_trials(const PointState& point);
 
 // A finished point that the stop rule of today would not have stopped (one stored before
@@ -81,6 +83,18 @@ bool worth_reopening(const PointSpec& spec, const PointRow& row);
 // what determines its result.
 std::vector<RunRequest> run_requests(const PointSpec& spec, const std::vector<Proposal>& new_runs,
                                      const std::string& engine_version);
+
+// The arrest threshold's convergence at a point measured by ArrestByHorizon: F_arr and F_flow at
+// T and 2 T, and whether F_arr(2 T) lies inside F_arr(T)'s 95% interval (checked: 2 T within
+// t_max_long and the runs near the step watched through 2 T).
+struct Convergence {
+    std::vector<ThresholdBracket> brackets;  // at T, 2 T, 4 T as far as t_max_long goes
+    bool checked = false, converged = false;
+};
+Convergence convergence(const PointState& point);
+Convergence convergence(const PointSpec& spec, const std::vector<RunFate>& fates);  // the same, on fates
+// The done runs' fates, in the point's order.
+std::vector<RunFate> done_fates(const PointState& point);
 
 // A point that can serve the others as a pilot of the study's width prior.
 bool is_pilot(const Estimate& e);

@@ -27,6 +27,8 @@ std::string point_spec_json(const PointSpec& p) {
               {"max_undecided_share", p.max_undecided_share}};
     // The seed is a uint64: kept exact as an unsigned JSON integer.
     j["scene"]["seed"] = p.scene.seed;
+    // Written when not the verdicts: a row without the key is a point stored before it.
+    if (p.observable == Observable::ArrestByHorizon) j["observable"] = "arrest_by_horizon";
     // Written only when not the default, so a default point's row is what it always was.
     if (s.w_rel_min != EstimatorSettings{}.w_rel_min) j["estimator"]["w_rel_min"] = s.w_rel_min;
     // Written only when not flat, so a flat point's row is what it always was.
@@ -86,6 +88,11 @@ PointSpec point_spec_from_json(const std::string& text) {
         // Rows written before the key are held to the default share (the rule is the stop
         // rule of every point now; the daemon reopens a finished one it would not have stopped).
         p.max_undecided_share = j.value("max_undecided_share", kDefaultMaxUndecidedShare);
+        // Rows written before the key measured F_ex from the verdicts.
+        const std::string obs = j.value("observable", std::string("verdict"));
+        if (obs == "arrest_by_horizon") p.observable = Observable::ArrestByHorizon;
+        else if (obs == "verdict") p.observable = Observable::Verdict;
+        else throw std::runtime_error("stored point has observable '" + obs + "', not arrest_by_horizon or verdict");
     } catch (const json::exception& ex) {
         throw std::runtime_error(std::string("stored point is damaged: ") + ex.what());
     }

@@ -300,6 +300,11 @@ bool read_setting(const std::string& k, const json& v, const std::string& path, 
     } else if (k == "early_stop") read_bool(v, path, s.criterion.early_stop, e);
     else if (k == "t_max_long") read_number(v, path, 0, false, 1e8, s.t_max_long, e);
     else if (k == "max_undecided_share") read_number(v, path, 0, true, 1, s.max_undecided_share, e);
+    else if (k == "observable") {
+        if (v == "arrest_by_horizon") s.observable = Observable::ArrestByHorizon;
+        else if (v == "verdict") s.observable = Observable::Verdict;
+        else e.add(path, "must be \"arrest_by_horizon\" or \"verdict\", got " + describe(v));
+    }
     else return false;
     return true;
 }

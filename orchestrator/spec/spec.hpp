@@ -24,6 +24,13 @@ constexpr double kDefaultMaxUndecidedShare = 0.1;
 // width (estimator.hpp; studies/coverage/README.md measures what a floor does to coverage).
 constexpr double kWRelMinLow = 1e-4, kWRelMinHigh = 0.1;
 
+// What a point measures (protocol.observable; orchestrator/point/README.md, "The observable").
+//   ArrestByHorizon: F_arr(T), the step of "called arrested by the horizon T = t_max" in F; every
+//     run is decided at min(t_arrest, T), and no run is left undecided. The default.
+//   Verdict: F_ex from the runs' verdicts, flowing or arrested; a run undecided at t_max tells
+//     nothing and may be continued (max_undecided_share). Every point stored before the key.
+enum class Observable { Verdict, ArrestByHorizon };
+
 // One grid point: the scene of its runs without F (scene.F = 0; scene.seed is the point's
 // seed, from which the estimator derives each run's seed), how to estimate F_ex there, and
 // how to judge each run.
@@ -42,6 +49,9 @@ struct PointSpec {
     // pilots (the daemon); until then settings.w_prior is flat. Frozen: settings.w_prior is it.
     bool w_prior_study = false;
     bool w_prior_frozen = false;
+    // A point built by hand (or read from a row without the key) measures the verdicts; a spec's
+    // protocol sets it (PointSettings::observable, default ArrestByHorizon).
+    Observable observable = Observable::Verdict;
 };
 
 // The settings of a point besides its scene: how F_ex is estimated there, how each run is
@@ -57,6 +67,7 @@ struct PointSettings {
     double t_max_long = 0;        // 0: 4 t_max
     double max_undecided_share = kDefaultMaxUndecidedShare;
     bool w_prior_study = false;   // w_prior: "flat" (false) or "study"
+    Observable observable = Observable::ArrestByHorizon;
     // Fills p.settings, p.criterion, p.batch and p.t_max_long for the point's L (p.scene must be set).
     void apply_to(PointSpec& p) const {
         p.settings = estimator;
@@ -66,6 +77,7 @@ struct PointSettings {
         p.t_max_long = t_max_long > 0 ? t_max_long : 4 * p.scene.t_max;
         p.max_undecided_share = max_undecided_share;
         p.w_prior_study = w_prior_study;
+        p.observable = observable;
     }
 };
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "orchestrator/point/point.hpp"
 #include "orchestrator/point/run_fates.hpp"
 
 namespace wetsweep {
@@ -39,9 +40,29 @@ json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, doubl
     const std::vector<RunFate> fates = run_fates(runs, t_max);
     const std::vector<double> Ts = report_horizons(t_max, spec.t_max_long);
     json hs = json::array();
+    const std::vector<ThresholdBracket> brackets = brackets_by_horizon(spec.settings, fates, Ts);
+    auto step = [](const Estimate& e, json& j, const char* name) {
+        const bool any = e.flowing > 0 && e.arrested > 0;  // both sides of the step seen
+        j[name] = any ? number(e.F_ex) : json(nullptr);
+        j[std::string(name) + "_lo"] = any ? number(e.lo) : json(nullptr);
+        j[std::string(name) + "_hi"] = any ? number(e.hi) : json(nullptr);
+    };
+    std::size_t k = 0;
     for (const HorizonEstimate& h : fex_by_horizon(spec.settings, fates, Ts)) {
         const bool any = h.e.flowing + h.e.arrested > 0;
+        // F_arr(T) and F_flow(T): the steps of "called arrested by T" and "called flowing by T"
+        // (orchestrator/point/README.md, "The observable"), whatever the point's observable.
+        json b;
+        step(brackets[k].arrest, b, "F_arr");
+        step(brackets[k].flow, b, "F_flow");
+        ++k;
         hs.push_back({{"T", h.T},
+                      {"F_arr", b["F_arr"]},
+                      {"F_arr_lo", b["F_arr_lo"]},
+                      {"F_arr_hi", b["F_arr_hi"]},
+                      {"F_flow", b["F_flow"]},
+                      {"F_flow_lo", b["F_flow_lo"]},
+                      {"F_flow_hi", b["F_flow_hi"]},
                       {"F_ex", any ? number(h.e.F_ex) : json(nullptr)},
                       {"lo", any ? number(h.e.lo) : json(nullptr)},
                       {"hi", any ? number(h.e.hi) : json(nullptr)},
@@ -64,7 +85,11 @@ json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, doubl
     }
     int continued = 0;
     for (const RunRow& r : runs) continued += !continued_horizons(r.continued_from).empty();
-    return {{"t_max", t_max},
+    const bool by_horizon = spec.observable == Observable::ArrestByHorizon;
+    const Convergence c = convergence(spec, fates);
+    return {{"observable", by_horizon ? "arrest_by_horizon" : "verdict"},
+            {"converged", by_horizon && c.checked ? json(c.converged) : json(nullptr)},
+            {"t_max", t_max},
             {"t_max_long", spec.t_max_long},
             {"continued", continued},
             {"horizons", std::move(hs)},

@@ -17,11 +17,13 @@ trap cleanup EXIT
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 q() { sqlite3 -readonly "$1" "$2"; }
 
-# L = 6, h = 3 at t_max = 40: most runs near F_ex are undecided at 40 (measured: 35 of 40).
+# L = 6, h = 3 at t_max = 40: most runs near F_ex are undecided at 40 (measured: 35 of 40). The
+# verdicts' observable, whose undecided runs are continued (arrested by T continues only for
+# its convergence check: tests/service/service_daemon_test.cpp, DaemonHorizon).
 cat >"$T/spec.json" <<'JSON'
 {"name": "continuation", "grid": {"L": 6, "h": 3},
  "protocol": {"t_max": 40, "t_max_long": 160, "tolerance": 0.05, "batch": 2, "seed": 11, "cpu_budget_s": 0,
-              "max_runs": 14}}
+              "max_runs": 14, "observable": "verdict"}}
 JSON
 
 start_daemon() {  # db log -> sets DPID

@@ -72,7 +72,7 @@ check "exact fit stated" grep -q "exact fit" "$MD"
 check "section h fitted" grep -q "### Section (b): h varied" "$MD"
 check "master model's message" grep -q "too few points: 2 used for 3 constants" "$MD"
 check "no nan or inf in report.md" bash -c "! grep -qiwE 'nan|-?inf(inity)?' '$MD'"
-check "F_ex(T) table per point" test "$(grep -c '^| T | F_ex | 95% interval | flowing | arrested | undecided | censored |' "$MD")" = 2
+check "F_ex(T) table per point, with the bracket F_arr(T), F_flow(T)" test "$(grep -c '^| T | F_arr(T) \[95%\] | F_flow(T) \[95%\] | F_ex | 95% interval | flowing | arrested | undecided | censored |' "$MD")" = 2
 check "survival plot per point" test "$(grep -c '](plots/survival-[0-9]*\.png)' "$MD")" = 2
 check "runs per point in details blocks" test "$(grep -c '^<details><summary>Study 1, point' "$MD")" = 2
 

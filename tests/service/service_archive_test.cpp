@@ -602,7 +602,7 @@ TEST(Archive, ContinuedRunsTravelWithTheirHorizonsAndAreNeverRecomputed) {
     const std::string a = temp_path("a.db"), b = temp_path("b.db");
     const char* spec = R"({"name": "slow", "grid": {"L": 6, "h": 2},
       "protocol": {"t_max": 60, "t_max_long": 240, "tolerance": 0.2, "batch": 2, "seed": 3, "cpu_budget_s": 0,
-                   "max_runs": 12}})";
+                   "max_runs": 12, "observable": "verdict"}})";
     std::vector<RunRow> continued;
     PointRow original;
     {

@@ -684,13 +684,15 @@ TEST(DaemonScheduler, WorkersAreSharedBetweenStudiesByPriority) {
 
 // One point (L = 6, h = 2) whose runs within ~1% of F_ex end undecided at t_max = 100
 // (synthetic_decision_time); t_max_long 400: continued to 200, then 400.
+// The verdicts' observable (continuations of undecided runs) unless another is named.
 std::string horizon_spec_text(const std::string& name, double t_max_long = 400, double max_undecided_share = 0.1,
-                              double tolerance = 0.03, int max_runs = 24) {
+                              double tolerance = 0.03, int max_runs = 24, const std::string& observable = "verdict") {
     return json{{"name", name},
                 {"grid", {{"L", 6}, {"h", 2}}},
                 {"protocol",
                  {{"t_max", 100}, {"t_max_long", t_max_long}, {"tolerance", tolerance}, {"batch", 2}, {"seed", 5},
-                  {"cpu_budget_s", 0}, {"max_runs", max_runs}, {"max_undecided_share", max_undecided_share}}}}
+                  {"cpu_budget_s", 0}, {"max_runs", max_runs}, {"max_undecided_share", max_undecided_share},
+                  {"observable", observable}}}}
         .dump();
 }
 
@@ -902,6 +904,48 @@ bool undecided_at_longest(const HorizonRecord& h, double t_max_long) {
     for (const auto& run : h.runs)
         if (std::get<2>(run) == "undecided" && std::get<3>(run) < t_max_long) return false;
     return true;
+}
+
+// The observable "arrested by T" on the same synthetic point, whose runs near F_ex are called
+// only after t_max = 100 (synthetic_decision_time): every run is decided by T (none undecided),
+// no run goes beyond 2T (the convergence check), and F_arr(T) lies below the true F_ex, since a
+// run arrested by T is arrested (the step can only rise with T towards F_ex). The same point
+// under the verdicts computes more: its undecided runs near F_ex are continued to 400.
+TEST(DaemonHorizon, EveryRunIsDecidedByTheHorizonAndFArrLiesBelowFEx) {
+    auto run_study = [](const std::string& text, double& time_run, PointRow& point) {
+        TempDb db;
+        Store store(db.path);
+        const std::int64_t id = submit(store, text);
+        FakeExecutor ex(2);
+        ex.horizons = true;
+        Daemon d(store, ex);
+        d.recover();
+        drive(d, ex, store);
+        point = store.points(id).at(0);
+        time_run = 0;
+        std::vector<RunRow> runs = store.point_runs(point.id);
+        for (const RunRow& r : runs) time_run += r.t_end;
+        return runs;
+    };
+    double t_horizon = 0, t_verdict = 0;
+    PointRow p, pv;
+    const std::vector<RunRow> runs =
+        run_study(horizon_spec_text("arrest", 400, 0.1, 0.03, 40, "arrest_by_horizon"), t_horizon, p);
+    run_study(horizon_spec_text("verdicts", 400, 0.1, 0.03, 40, "verdict"), t_verdict, pv);
+    ASSERT_EQ(p.status, WorkStatus::Complete) << p.message;
+    EXPECT_EQ(p.undecided, 0) << "no run is undecided: not arrested by T is an answer";
+    int continued = 0;
+    for (const RunRow& r : runs) {
+        ASSERT_EQ(r.status, RunStatus::Done);
+        EXPECT_LE(r.t_end, 200 + 1e-9) << "run " << r.id << ": computed beyond 2T";
+        continued += !r.continued_from.empty();
+        if (!r.continued_from.empty()) EXPECT_EQ(r.horizon, 200) << "the convergence check goes to 2T once";
+    }
+    EXPECT_GT(continued, 0) << "the runs near the step were continued for the convergence check";
+    EXPECT_LT(p.F_ex, true_F_ex(p.h)) << "F_arr(T) approaches F_ex from below";
+    EXPECT_NE(p.message.find("F_arr(T = 100)"), std::string::npos) << p.message;
+    EXPECT_NE(p.message.find("F_arr(2T = 200)"), std::string::npos) << p.message;
+    EXPECT_LT(t_horizon, t_verdict) << "time run: " << t_horizon << " against " << t_verdict << " for the verdicts";
 }
 
 TEST(DaemonContinuation, APointDoesNotStopOnItsToleranceWithMoreUndecidedRunsThanItsShare) {

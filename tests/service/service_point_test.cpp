@@ -15,8 +15,10 @@
 namespace wetsweep {
 namespace {
 
-PointSpec spec_with(double tolerance, int max_runs, double t_max = 100, double t_max_long = 400) {
+PointSpec spec_with(double tolerance, int max_runs, double t_max = 100, double t_max_long = 400,
+                    Observable observable = Observable::Verdict) {
     PointSpec ps;
+    ps.observable = observable;
     ps.scene.L = 6;
     ps.scene.h = 2;
     ps.scene.t_max = t_max;
@@ -194,6 +196,69 @@ TEST(PointDecision, TrialsAreSeenInCanonicalOrderWhateverOrderRunsFinishedIn) {
         EXPECT_EQ(da.new_runs[i].F, db.new_runs[i].F);
         EXPECT_EQ(da.new_runs[i].seed, db.new_runs[i].seed);
     }
+}
+
+// Arrested by T: a run undecided at T is "not arrested by T", so a point whose runs near the
+// step all end undecided at T still has a bracket at T: arrested runs up to 0.95, undecided ones
+// at 1.0-1.04, flowing ones above. The step of "arrested by T" lies between 0.95 and 1.0.
+std::vector<SeenRun> undecided_band(double horizon_of_undecided) {
+    std::vector<SeenRun> runs;
+    std::int64_t id = 1;
+    for (double F : {0.5, 0.8, 0.9, 0.95}) runs.push_back(done(id++, F, 100 + id, Outcome::Arrested));
+    for (double F : {1.0, 1.02, 1.04}) runs.push_back(done(id++, F, 100 + id, Outcome::Undecided, horizon_of_undecided));
+    for (double F : {1.2, 2.0}) runs.push_back(done(id++, F, 100 + id, Outcome::Flowing));
+    return runs;
+}
+
+TEST(PointHorizon, RunsUndecidedAtTheHorizonAreNotArrestedByItAndThePointDecidesAtT) {
+    const PointSpec ps = spec_with(0.2, 50, 100, 400, Observable::ArrestByHorizon);
+    const Decision d = decide(state(ps, undecided_band(100)));
+    EXPECT_EQ(d.update.undecided, 0);
+    EXPECT_TRUE(d.update.bracketed);
+    EXPECT_GT(d.update.F_ex, 0.95);
+    EXPECT_LT(d.update.F_ex, 1.0);
+    // Met its tolerance at T: the not-arrested runs inside the interval go to 2T, once.
+    ASSERT_EQ(d.kind, Decision::Kind::Round);
+    EXPECT_TRUE(d.new_runs.empty());
+    ASSERT_FALSE(d.continued.empty());
+    for (const auto& [id, T] : d.continued) {
+        EXPECT_DOUBLE_EQ(T, 200);
+        EXPECT_GE(id, 5);  // the undecided ones (ids 5 to 7), not the flowing calls
+        EXPECT_LE(id, 7);
+    }
+    // The same point under the verdicts has no bracket narrower than 0.95..1.2 and keeps the
+    // undecided runs out: it would continue them for its share instead.
+    const Decision v = decide(state(spec_with(0.2, 50), undecided_band(100)));
+    EXPECT_EQ(v.update.undecided, 3);
+}
+
+TEST(PointHorizon, AfterTheCheckAtTwiceTheHorizonThePointStopsAndSaysWhetherItConverged) {
+    const PointSpec ps = spec_with(0.2, 50, 100, 400, Observable::ArrestByHorizon);
+    // Watched through 2T and still not arrested: F_arr(2T) = F_arr(T), converged.
+    std::vector<SeenRun> runs = undecided_band(200);
+    Decision d = decide(state(ps, runs));
+    ASSERT_EQ(d.kind, Decision::Kind::Stop);
+    EXPECT_EQ(d.update.stop_reason, "tolerance");
+    EXPECT_NE(d.update.message.find("F_arr(T = 100)"), std::string::npos) << d.update.message;
+    EXPECT_NE(d.update.message.find(": converged"), std::string::npos) << d.update.message;
+    EXPECT_TRUE(convergence(state(ps, runs)).converged);
+    // The three arrest between T and 2T: "arrested by 2T" moves the step up past 1.04, outside
+    // F_arr(T)'s interval (which lies below 1.0): not converged, and the headline is still F_arr(T).
+    for (SeenRun& r : runs)
+        if (r.fate.outcome == Outcome::Undecided) {
+            r.fate.outcome = Outcome::Arrested;
+            r.fate.t_decided = 150;
+        }
+    d = decide(state(ps, runs));
+    ASSERT_EQ(d.kind, Decision::Kind::Stop);
+    EXPECT_NE(d.update.message.find("NOT converged"), std::string::npos) << d.update.message;
+    EXPECT_LT(d.update.F_ex, 1.0);
+    const Convergence c = convergence(state(ps, runs));
+    EXPECT_TRUE(c.checked);
+    EXPECT_FALSE(c.converged);
+    EXPECT_GT(c.brackets[1].arrest.F_ex, 1.04);
+    // F_flow(T): called flowing by T only at 1.2 and 2.0: its step lies above the undecided band.
+    EXPECT_GT(c.brackets[0].flow.F_ex, 1.04);
 }
 
 TEST(States, EveryStatusRoundTripsAndUnknownOnesAreRefused) {

@@ -11,6 +11,7 @@
 #include <set>
 #include <string>
 
+#include "orchestrator/spec/point_json.hpp"
 #include "orchestrator/spec/spec.hpp"
 
 namespace wetsweep {
@@ -600,5 +601,31 @@ TEST(Spec, PointJsonAndLabel) {
     EXPECT_EQ(format_spec_errors({{"grid.h", "is required"}}), "error: spec field 'grid.h': is required\n");
 }
 
+}  // namespace
+}  // namespace wetsweep
+
+namespace wetsweep {
+namespace {
+// protocol.observable: arrested by the horizon unless the verdicts are asked for; a stored point
+// without the key (every point before it) measures the verdicts; a bad word names the field.
+TEST(Spec, TheObservableIsArrestByHorizonByDefaultAndAStoredPointWithoutItMeasuresTheVerdicts) {
+    auto parsed = [](const std::string& protocol) {
+        return parse_spec_text(R"({"name": "o", "grid": {"L": 6, "h": 2}, "protocol": {)" + protocol + "}}");
+    };
+    const SpecParse def = parsed("");
+    ASSERT_TRUE(def.errors.empty());
+    EXPECT_EQ(def.spec.points.at(0).observable, Observable::ArrestByHorizon);
+    const SpecParse verdict = parsed(R"("observable": "verdict")");
+    ASSERT_TRUE(verdict.errors.empty());
+    EXPECT_EQ(verdict.spec.points.at(0).observable, Observable::Verdict);
+    const SpecParse bad = parsed(R"("observable": "rho")");
+    ASSERT_EQ(bad.errors.size(), 1u);
+    EXPECT_EQ(bad.errors[0].field, "protocol.observable");
+    // Round trip through the stored row; a row without the key is read as the verdicts.
+    EXPECT_EQ(point_spec_from_json(point_spec_json(def.spec.points.at(0))).observable, Observable::ArrestByHorizon);
+    nlohmann::json row = nlohmann::json::parse(point_spec_json(def.spec.points.at(0)));
+    row.erase("observable");
+    EXPECT_EQ(point_spec_from_json(row.dump()).observable, Observable::Verdict);
+}
 }  // namespace
 }  // namespace wetsweep

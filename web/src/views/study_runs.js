@@ -33,7 +33,13 @@ function runRow(r, chosen, onToggle) {
   );
 }
 
-// F_ex against observation time (the point's observation_time): one row per horizon T.
+// A step and its 95% interval ("1.234 [1.2, 1.27]"), or a dash while it is not seen.
+function stepText(v, lo, hi) {
+  return isNum(v) ? `${num(v, 4)} [${isNum(lo) ? num(lo, 4) : '–'}, ${isNum(hi) ? num(hi, 4) : '∞'}]` : '–';
+}
+
+// F_ex against observation time (the point's observation_time): one row per horizon T, with the
+// bracket [F_arr(T), F_flow(T)] beside the verdicts' F_ex(T).
 function horizonRows(obs) {
   const hs = Array.isArray(obs?.horizons) ? obs.horizons : [];
   return hs.map((x) =>
@@ -41,6 +47,8 @@ function horizonRows(obs) {
       'tr',
       null,
       h('td', { class: 'num' }, num(x.T, 5)),
+      h('td', { class: 'num f-arr' }, stepText(x.F_arr, x.F_arr_lo, x.F_arr_hi)),
+      h('td', { class: 'num f-flow' }, stepText(x.F_flow, x.F_flow_lo, x.F_flow_hi)),
       h('td', { class: 'num' }, isNum(x.F_ex) ? num(x.F_ex, 4) : '–'),
       h('td', { class: 'num' }, isNum(x.lo) ? `[${num(x.lo, 4)}, ${isNum(x.hi) ? num(x.hi, 4) : '∞'}]` : '–'),
       h('td', { class: 'num' }, String(x.flowing)),
@@ -71,7 +79,9 @@ export function runsPanel(onToggle) {
         'tr',
         null,
         h('th', { class: 'num', title: 'observation time' }, 'T'),
-        h('th', { class: 'num' }, 'F_ex(T)'),
+        h('th', { class: 'num', title: 'the step of "called arrested by T", 95% interval' }, 'F_arr(T)'),
+        h('th', { class: 'num', title: 'the step of "called flowing by T", 95% interval' }, 'F_flow(T)'),
+        h('th', { class: 'num', title: 'from the verdicts at T' }, 'F_ex(T)'),
         h('th', { class: 'num' }, '95% interval'),
         h('th', { class: 'num' }, 'flowing'),
         h('th', { class: 'num' }, 'arrested'),
@@ -128,11 +138,15 @@ export function runsPanel(onToggle) {
           `+ where an undecided run left the count; dashed: the observation times T.`;
         survivalPlot(survivalBox, curves, (observation.horizons || []).map((x) => x.T));
       }
+      const measures = observation?.observable === 'arrest_by_horizon'
+        ? `This point measures F_arr(T = ${num(observation.t_max, 5)}), arrested by the horizon${
+          observation.converged === true ? ': converged (F_arr(2T) inside its interval)'
+            : observation.converged === false ? ': NOT converged (F_arr(2T) outside its interval)' : ''}. `
+        : observation ? 'This point measures F_ex from the verdicts. ' : '';
       horizonNote.textContent = observation
-        ? `F_ex against observation time (t_max ${num(observation.t_max, 5)}, runs continued up to ${num(
-            observation.t_max_long,
-            5,
-          )}: ${observation.continued}); a run without a verdict whose horizon ended before T is censored.`
+        ? `${measures}F_arr(T) and F_flow(T), the steps of "called arrested by T" and "called flowing by T", bracket F_ex ` +
+          `(t_max ${num(observation.t_max, 5)}, runs continued up to ${num(observation.t_max_long, 5)}: ` +
+          `${observation.continued}); a run without a verdict whose horizon ended before T is censored.`
         : '';
       if (!pt) {
         title.textContent = 'Runs';
