@@ -1,4 +1,5 @@
 #include "app/report/report_csv.hpp"
+#include "orchestrator/spec/spec.hpp"
 
 #include <cmath>
 #include <limits>
@@ -16,7 +17,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 double run_C_f(const RunRow& r) {
     if (r.summary_json.empty()) return kNaN;
     try {
-        const nlohmann::json s = nlohmann::json::parse(r.summary_json);
+        const nlohmann::json s = parse_stored_json(r.summary_json);
         if (s.is_object() && s.contains("C_f") && s["C_f"].is_number()) return s["C_f"].get<double>();
     } catch (const std::exception&) {
     }

@@ -1,4 +1,5 @@
 #include "app/report/report_model.hpp"
+#include "orchestrator/spec/spec.hpp"
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -30,7 +31,7 @@ namespace {
 
 double requested_tolerance(const PointRow& p) {
     try {
-        const json pj = json::parse(p.point_json);
+        const json pj = parse_stored_json(p.point_json);
         if (pj.contains("estimator") && pj["estimator"].contains("tolerance") &&
             pj["estimator"]["tolerance"].is_number())
             return pj["estimator"]["tolerance"].get<double>();

@@ -1,4 +1,5 @@
 #include "app/report/report_plots.hpp"
+#include "orchestrator/spec/spec.hpp"
 
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -471,7 +472,7 @@ std::vector<EyPage> draw_ey(Plots& plots, Store& store, const ReportData& rep, s
                     }
                     json sj;
                     try {
-                        sj = json::parse(full->series_json);
+                        sj = parse_stored_json(full->series_json);
                     } catch (const std::exception&) {
                         ++missing_series;
                         continue;

@@ -48,7 +48,9 @@ std::string point_spec_json(const PointSpec& p) {
 PointSpec point_spec_from_json(const std::string& text) {
     PointSpec p;
     try {
-        const json j = json::parse(text);
+        std::string why;
+        const json j = parse_stored_json(text, &why);
+        if (j.is_discarded()) throw std::runtime_error("stored point is damaged: " + why);
         json scene = j.at("scene");
         scene["F"] = 0.0;
         SceneParse sp = parse_scene(scene);
@@ -93,7 +95,7 @@ PointSpec point_spec_from_json(const std::string& text) {
 }
 
 double stored_box_height(const std::string& text) {
-    const json j = json::parse(text, nullptr, false);
+    const json j = parse_stored_json(text);
     if (j.is_object() && j.contains("scene") && j["scene"].is_object()) {
         const json& s = j["scene"];
         if (s.contains("H") && s["H"].is_number()) return s["H"].get<double>();

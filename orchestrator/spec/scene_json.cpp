@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "orchestrator/spec/spec.hpp"
+
 namespace wetsweep {
 
 using nlohmann::json;
@@ -82,6 +84,12 @@ SceneParse parse_scene(const json& j, const std::vector<std::string>& allow) {
 
 SceneParse parse_scene_text(const std::string& text, const std::vector<std::string>& allow) {
     json j;
+    // A scene is flat; its text comes from users, the store and archives (stored JSON's bounds).
+    if (std::string why = stored_json_error(text); !why.empty()) {
+        SceneParse out;
+        out.errors.push_back({"(json)", std::move(why)});
+        return out;
+    }
     try {
         j = json::parse(text);
     } catch (const json::out_of_range& e) {  // a number beyond the range of a double

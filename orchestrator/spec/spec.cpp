@@ -755,6 +755,43 @@ SpecParse parse_spec(const json& j, const SpecLimits& limits) {
     return out;
 }
 
+std::string json_depth_error(const std::string& text, int max_depth) {
+    int depth = 0;
+    bool in_string = false, escaped = false;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (in_string) {
+            if (escaped) escaped = false;
+            else if (c == '\\') escaped = true;
+            else if (c == '"') in_string = false;
+        } else if (c == '"') in_string = true;
+        else if (c == '[' || c == '{') {
+            if (++depth > max_depth)
+                return "nested deeper than " + std::to_string(max_depth) + " levels (at byte " + std::to_string(i) + ")";
+        } else if ((c == ']' || c == '}') && depth > 0) --depth;
+    }
+    return "";
+}
+
+std::string stored_json_error(const std::string& text) {
+    if (text.size() > kStoredJsonMaxBytes)
+        return "the value has " + std::to_string(text.size()) + " bytes, above the limit of " +
+               std::to_string(kStoredJsonMaxBytes) + " for a stored JSON value";
+    std::string why = json_depth_error(text, kStoredJsonMaxDepth);
+    return why.empty() ? why : why + ", the limit of a stored JSON value";
+}
+
+json parse_stored_json(const std::string& text, std::string* why) {
+    std::string bad = stored_json_error(text);
+    if (bad.empty()) {
+        json j = json::parse(text, nullptr, false);
+        if (!j.is_discarded()) return j;
+        bad = "not JSON";
+    }
+    if (why) *why = std::move(bad);
+    return json(json::value_t::discarded);
+}
+
 std::vector<FieldError> parse_json_text(const std::string& text, const SpecLimits& limits, json& parsed_out) {
     std::vector<FieldError> errors;
     if (text.size() > limits.max_bytes) {
@@ -763,24 +800,9 @@ std::vector<FieldError> parse_json_text(const std::string& text, const SpecLimit
         return errors;
     }
     // Nesting depth before parsing, so no input can make any parser recurse deeply.
-    {
-        int depth = 0;
-        bool in_string = false, escaped = false;
-        for (std::size_t i = 0; i < text.size(); ++i) {
-            const char c = text[i];
-            if (in_string) {
-                if (escaped) escaped = false;
-                else if (c == '\\') escaped = true;
-                else if (c == '"') in_string = false;
-            } else if (c == '"') in_string = true;
-            else if (c == '[' || c == '{') {
-                if (++depth > limits.max_depth) {
-                    errors.push_back({"(json)", "nested deeper than " + std::to_string(limits.max_depth) +
-                                                    " levels (at byte " + std::to_string(i) + ")"});
-                    return errors;
-                }
-            } else if ((c == ']' || c == '}') && depth > 0) --depth;
-        }
+    if (std::string why = json_depth_error(text, limits.max_depth); !why.empty()) {
+        errors.push_back({"(json)", std::move(why)});
+        return errors;
     }
     // Duplicate keys: the JSON library keeps the last silently; a text with one is refused.
     struct Frame {

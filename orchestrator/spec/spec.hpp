@@ -98,6 +98,25 @@ SpecParse parse_spec_text(const std::string& text, const SpecLimits& limits = {}
 // parsed text, its last value kept).
 std::vector<FieldError> parse_json_text(const std::string& text, const SpecLimits& limits, nlohmann::json& out);
 
+// "" when no array or object of the text is nested deeper than max_depth, else the reason
+// (naming the limit and the byte). One pass, no parsing: run before any parser sees the text.
+std::string json_depth_error(const std::string& text, int max_depth);
+
+// The bounds of every JSON value the store holds (a study's spec, a point's settings, a run's
+// scene, summary, series and continuations) wherever it comes from (a submission, the daemon,
+// an archive, an older store), checked where it is written and where it is read: the copy,
+// comparison and dump of the JSON library recurse, so a value nested a million levels deep
+// overflows the stack of whoever reads it. The real ones are far below: specs and point
+// settings nest 4 levels, series 2; the longest series of the committed results is 288 KB.
+// The depth is a submission's (SpecLimits::max_depth), so every spec accepted can be read.
+constexpr std::size_t kStoredJsonMaxBytes = 16u << 20;
+constexpr int kStoredJsonMaxDepth = 64;
+// "" when text is within those bounds, else the reason naming the limit. Does not parse.
+std::string stored_json_error(const std::string& text);
+// A stored value parsed within those bounds; discarded (is_discarded()) when it is outside them
+// or is not JSON, with the reason in *why.
+nlohmann::json parse_stored_json(const std::string& text, std::string* why = nullptr);
+
 // The seed of the point (L, h, E_cb, s_cb) in a study of base seed `base`, from the IEEE 754
 // bit patterns b(x) of the values:
 //     z = splitmix64(base); z = splitmix64(z ^ b(L)); z = splitmix64(z ^ b(h));

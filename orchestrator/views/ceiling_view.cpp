@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "orchestrator/spec/spec.hpp"
+
 #include "engine/scene.hpp"
 
 namespace wetsweep {
@@ -33,7 +35,7 @@ double number_or_nan(const json& j, const char* key) {
 RunCeiling run_ceiling(const RunRow& r) {
     RunCeiling c;
     if (r.status != "done" || r.summary_json.empty()) return c;
-    const json s = json::parse(r.summary_json, nullptr, false);
+    const json s = parse_stored_json(r.summary_json);
     if (!s.is_object() || !s.contains("ceiling") || !s["ceiling"].is_object()) return c;
     const json& w = s["ceiling"];
     c.known = true;
@@ -42,7 +44,7 @@ RunCeiling run_ceiling(const RunRow& r) {
     c.hits_after_settling = w.value("hits_after_settling", std::uint64_t{0});
     c.t_first_hit = number_or_nan(w, "t_first_hit");
     c.touched_while_judged = std::isfinite(c.t_first_hit) && c.t_first_hit <= c.t_judged;
-    const json scene = json::parse(r.scene_json, nullptr, false);
+    const json scene = parse_stored_json(r.scene_json);
     // the run's scene file names h, not N (scene_to_input_json): N as the engine derives it
     double n = scene.is_object() ? number_or_nan(scene, "N") : std::numeric_limits<double>::quiet_NaN();
     if (!(n > 0) && scene.is_object() && number_or_nan(scene, "L") > 0 && number_or_nan(scene, "h") > 0)
@@ -52,7 +54,7 @@ RunCeiling run_ceiling(const RunRow& r) {
     if (n > 0 && std::isfinite(c.t_settled) && r.t_end > c.t_settled)
         c.hit_rate = static_cast<double>(c.hits_after_settling) / (n * (r.t_end - c.t_settled));
     if (r.series_json.empty()) return c;
-    const json ser = json::parse(r.series_json, nullptr, false);
+    const json ser = parse_stored_json(r.series_json);
     if (!ser.is_object() || !ser.contains("t") || !ser.contains("ceiling_hits")) return c;
     try {
         const auto t = ser["t"].get<std::vector<double>>();

@@ -22,7 +22,7 @@ bool bracketed_interval(const PointRow& p) {
 // sections at the same (L, h, E_cb, s_cb) and seed in different boxes are two measurements.
 // A row without a stored point_json (only made by tests) falls back to the parameters and seed.
 std::string point_key(const PointRow& p) {
-    const nlohmann::json j = nlohmann::json::parse(p.point_json, nullptr, false);
+    const nlohmann::json j = parse_stored_json(p.point_json);
     if (j.is_object() && j.contains("scene"))
         return j["scene"].dump() + (j.value("early_stop", true) ? " early" : " late");
     char key[160];

@@ -23,9 +23,12 @@ std::string iso_time(double t) {
 
 json num_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
+// A stored value outside the bounds of orchestrator/spec/spec.hpp (from an older store or a
+// hand-edited one) is shown as null, like text that is not JSON: the value itself could not be
+// copied or written out without recursing as deep as it nests.
 json parse_stored(const std::string& text) {
     if (text.empty()) return nullptr;
-    json j = json::parse(text, nullptr, false);
+    json j = parse_stored_json(text);
     return j.is_discarded() ? json(nullptr) : j;
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+
+#include "orchestrator/spec/spec.hpp"
 #include <utility>
 
 namespace wetsweep {
@@ -13,7 +15,7 @@ MeasuredCf measured_C_f(const std::vector<RunRow>& runs, double F_ex, std::size_
     std::vector<std::pair<double, double>> near;  // (|F - F_ex|, C_f)
     for (const RunRow& r : runs) {
         if (r.status != "done" || r.outcome != "flowing" || r.summary_json.empty()) continue;
-        const nlohmann::json s = nlohmann::json::parse(r.summary_json, nullptr, false);
+        const nlohmann::json s = parse_stored_json(r.summary_json);
         if (!s.is_object() || !s.contains("C_f") || !s["C_f"].is_number()) continue;
         const double c = s["C_f"].get<double>();
         if (std::isfinite(c)) near.emplace_back(std::abs(r.F - F_ex), c);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "orchestrator/spec/spec.hpp"
+
 namespace wetsweep {
 
 using nlohmann::json;
@@ -35,7 +37,7 @@ json survival_json(const std::vector<RunFate>& fates) {
 std::vector<double> continued_horizons(const std::string& continued_from) {
     std::vector<double> out;
     if (continued_from.empty()) return out;
-    const json j = json::parse(continued_from, nullptr, false);
+    const json j = parse_stored_json(continued_from);
     if (!j.is_array()) return out;
     for (const json& e : j) {
         if (e.is_number()) out.push_back(e.get<double>());
@@ -66,7 +68,7 @@ std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max) {
             f.outcome = Outcome::Undecided;
             f.t_decided = 0;
             f.horizon = f.t_end = W;
-            const json j = json::parse(r.continued_from.empty() ? "[]" : r.continued_from, nullptr, false);
+            const json j = parse_stored_json(r.continued_from.empty() ? "[]" : r.continued_from);
             bool found = false;
             if (j.is_array())
                 for (const json& e : j)

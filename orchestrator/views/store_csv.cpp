@@ -13,7 +13,7 @@ constexpr int kHorizonColumns = 3;  // report_horizons gives at most three
 
 // The scene's t_max of a run stored before continuations (NaN when the scene does not say).
 double scene_t_max(const std::string& scene_json) {
-    const nlohmann::json j = nlohmann::json::parse(scene_json, nullptr, false);
+    const nlohmann::json j = parse_stored_json(scene_json);
     if (j.is_object() && j.contains("t_max") && j["t_max"].is_number()) return j["t_max"].get<double>();
     return std::nan("");
 }
