@@ -424,9 +424,9 @@ int import_command(int argc, char** argv) {
         if (!read_file(file, bytes)) throw std::invalid_argument("cannot read archive file " + file);
         try {
             // Checked before the store is opened, so a refused file does not even create one.
-            unpack_archive(bytes);
+            const CheckedArchive archive = check_archive(bytes);
             Store store(c.db);
-            const ImportCounts n = import_archive(store, bytes);
+            const ImportCounts n = import_archive(store, archive);
             std::printf("%s\n", json{{"archive", file},
                                      {"studies_added", n.studies_added}, {"studies_matched", n.studies_matched},
                                      {"studies_updated", n.studies_updated},

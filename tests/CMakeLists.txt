@@ -54,6 +54,8 @@ add_executable(service_tests
   service/service_store_test.cpp)
 target_link_libraries(service_tests PRIVATE wetsweep_service GTest::gtest GTest::gtest_main)
 target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# tests/fuzz/archive_regressions and the committed archives are read from the source tree.
+target_compile_definitions(service_tests PRIVATE WETSWEEP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # server/: the HTTP API on a real server. It links the command-line layer for one test only:
 # the API's fit over several studies must be the report's (app/report), the same rule.
@@ -61,6 +63,7 @@ add_executable(server_tests
   server/server_api_test.cpp)
 target_link_libraries(server_tests PRIVATE wetsweep_app PkgConfig::HTTPLIB GTest::gtest GTest::gtest_main)
 target_include_directories(server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(server_tests PRIVATE WETSWEEP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # app/: the command-line layer: the report's model and views on synthetic stores.
 add_executable(app_tests

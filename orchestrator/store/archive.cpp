@@ -13,7 +13,11 @@
 #include <set>
 #include <tuple>
 
+#include "orchestrator/spec/point_json.hpp"
+#include "orchestrator/spec/scene_json.hpp"
+#include "orchestrator/spec/spec.hpp"
 #include "orchestrator/store/store.hpp"
+#include "schema_sql.hpp"
 
 namespace wetsweep {
 
@@ -63,7 +67,9 @@ std::string hex(const std::string& s) {
 
 std::string bytes_text(std::uint64_t n) { return std::to_string(n) + (n == 1 ? " byte" : " bytes"); }
 
-[[noreturn]] void refuse(Kind k, const std::string& why) { throw ArchiveError(k, why); }
+[[noreturn]] void refuse(Kind k, const std::string& why, const std::string& field = "") {
+    throw ArchiveError(k, why, field);
+}
 
 // What a file that is not an archive looks like, for the message.
 std::string file_type(const std::string& b) {
@@ -116,7 +122,7 @@ std::string pack_archive(const std::string& payload, std::uint32_t format) {
     return out;
 }
 
-std::string unpack_archive(const std::string& b, std::uint32_t* format_out) {
+std::string unpack_archive(const std::string& b, std::uint32_t* format_out, const ArchiveLimits& limits) {
     const std::uint64_t size = b.size();
     if (size == 0) refuse(Kind::not_archive, "the file is empty, not a wetsweep archive");
     const std::size_t prefix = std::min<std::size_t>(b.size(), kMagicSize);
@@ -151,20 +157,47 @@ std::string unpack_archive(const std::string& b, std::uint32_t* format_out) {
         refuse(Kind::damaged, "the archive is damaged: checksum mismatch (SHA-256 of its content is " +
                                   hex(digest).substr(0, 16) + "..., its trailer says " + hex(stored).substr(0, 16) +
                                   "...)");
-    if (payload_size > kArchiveMaxPayload)
-        refuse(Kind::unsupported, "the archive's content (" + bytes_text(payload_size) + " once decompressed) is above " +
-                                      "the limit of " + bytes_text(kArchiveMaxPayload));
-    std::string out(static_cast<std::size_t>(payload_size), '\0');
-    std::uint64_t memlimit = 256ull << 20;
-    std::size_t in_pos = 0, out_pos = 0;
-    const lzma_ret rc = lzma_stream_buffer_decode(
-        &memlimit, 0, nullptr, reinterpret_cast<const std::uint8_t*>(b.data() + head), &in_pos,
-        static_cast<std::size_t>(xz_size), reinterpret_cast<std::uint8_t*>(out.empty() ? nullptr : &out[0]), &out_pos,
-        out.size());
-    if (rc != LZMA_OK || out_pos != out.size() || in_pos != xz_size)
+    // Both bounds from the header alone, before a byte is allocated or decoded: a few hundred
+    // bytes announcing 512 MiB once cost that much memory (and the writer's lock) until the
+    // decoder found the lie.
+    const std::uint64_t max_payload = std::min(limits.max_payload, kArchiveMaxPayload);
+    if (payload_size > max_payload)
+        refuse(Kind::too_large, "the archive's content (" + bytes_text(payload_size) + " once decompressed) is above " +
+                                    "the limit of " + bytes_text(max_payload));
+    if (limits.max_ratio > 0 && payload_size / limits.max_ratio > size)
+        refuse(Kind::too_large, "the archive's content (" + bytes_text(payload_size) + " once decompressed) is more than " +
+                                    std::to_string(limits.max_ratio) + " times the archive's " + bytes_text(size) +
+                                    ", above what this wetsweep decompresses");
+    // Decoded in steps, the output grown only as the content really decodes (to at most one
+    // byte past the announced size, which is then refused).
+    lzma_stream strm = LZMA_STREAM_INIT;
+    if (lzma_stream_decoder(&strm, 256ull << 20, 0) != LZMA_OK)
+        throw std::runtime_error("xz decompression is unavailable (liblzma)");
+    struct End {
+        lzma_stream* s;
+        ~End() { lzma_end(s); }
+    } end{&strm};
+    std::string out;
+    strm.next_in = reinterpret_cast<const std::uint8_t*>(b.data() + head);
+    strm.avail_in = static_cast<std::size_t>(xz_size);
+    std::size_t out_pos = 0;
+    lzma_ret rc = LZMA_OK;
+    while (rc == LZMA_OK) {
+        if (out_pos == out.size()) {
+            if (out.size() > payload_size) break;  // decodes to more than announced
+            const std::uint64_t grown = std::max<std::uint64_t>(std::uint64_t{1} << 20, 2 * out.size());
+            out.resize(static_cast<std::size_t>(std::min<std::uint64_t>(payload_size + 1, grown)));
+        }
+        strm.next_out = reinterpret_cast<std::uint8_t*>(&out[out_pos]);
+        strm.avail_out = out.size() - out_pos;
+        rc = lzma_code(&strm, LZMA_FINISH);
+        out_pos = out.size() - strm.avail_out;
+    }
+    if (rc != LZMA_STREAM_END || out_pos != payload_size || strm.avail_in != 0)
         refuse(Kind::damaged, "the archive is damaged: its compressed content does not decode to the " +
                                   bytes_text(payload_size) + " its header announces (liblzma code " +
                                   std::to_string(rc) + ")");
+    out.resize(out_pos);
     if (format_out) *format_out = format;
     return out;
 }
@@ -234,13 +267,6 @@ void bind_value(sqlite3_stmt* st, int i, const json& v, const std::string& where
         const std::string& s = v.get_ref<const std::string&>();
         sqlite3_bind_text(st, i, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
     } else refuse(Kind::damaged, "the archive is damaged: " + where + " is not a number, a string or null");
-}
-
-std::set<std::string> table_columns(sqlite3* db, const std::string& table) {
-    Stmt s(db, "PRAGMA table_info(" + table + ")");
-    std::set<std::string> out;
-    while (s.row()) out.insert(s.text(1));
-    return out;
 }
 
 // The columns of a run that depend on the machine it ran on: never archived nor imported.
@@ -452,7 +478,8 @@ namespace {
 int compare_point_json(const std::string& store_row, const std::string& archive_row) {
     if (store_row == archive_row) return 0;
     try {
-        json a = json::parse(store_row), b = json::parse(archive_row);
+        json a = parse_stored_json(store_row), b = parse_stored_json(archive_row);
+        if (a.is_discarded() || b.is_discarded()) return -1;
         json& ea = a.at("estimator");
         json& eb = b.at("estimator");
         const bool fa = ea.contains("w_prior_frozen"), fb = eb.contains("w_prior_frozen");
@@ -485,6 +512,19 @@ const std::string& need_text(const json& row, const char* key, const std::string
     if (!v.is_string()) malformed(where + "'s '" + key + "' is not a string");
     return v.get_ref<const std::string&>();
 }
+// An id the store and the API can live with (kArchiveMaxId): 0, negative ids and ids near
+// 2^63 were once kept, hidden from the listing or unaddressable, and the last one made SQLite
+// give every later study a random 19-digit id.
+std::int64_t need_id(const json& row, const char* key, const std::string& where, const std::string& field) {
+    const json& v = need(row, key, where);
+    if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<std::uint64_t>() > std::uint64_t(kArchiveMaxId)) ||
+        v.get<std::int64_t>() < 1 || v.get<std::int64_t>() > kArchiveMaxId)
+        refuse(Kind::invalid,
+               "the archive's " + field + " is " + v.dump().substr(0, 40) + ": an id must be an integer from 1 to " +
+                   std::to_string(kArchiveMaxId),
+               field);
+    return v.get<std::int64_t>();
+}
 double need_number(const json& row, const char* key, const std::string& where) {
     const json& v = need(row, key, where);
     if (!v.is_number()) malformed(where + "'s '" + key + "' is not a number");
@@ -509,6 +549,9 @@ void check_payload(const json& j, std::uint32_t format) {
     const bool continuation = format >= 2;
     if (!continuation && (j.contains("base") || j.contains("base_runs")))
         malformed("a format-1 archive names a base");
+    for (const char* k : {"wetsweep_version", "engine_version"})
+        if (j.contains(k) && !j[k].is_string())
+            refuse(Kind::invalid, std::string("the archive's '") + k + "' is " + j[k].dump().substr(0, 40) + ", not a string", k);
     const json& sv = need(j, "schema_version", "the archive");
     if (!sv.is_number_integer()) malformed("'schema_version' is not an integer");
     if (sv.get<std::int64_t>() > Store::kSchemaVersion)
@@ -519,15 +562,17 @@ void check_payload(const json& j, std::uint32_t format) {
     std::set<std::int64_t> studies, points, runs;
     std::set<std::string> keys;
     std::set<std::pair<std::int64_t, std::int64_t>> slots;
+    std::size_t i = 0;
     for (const json& s : table(j, "studies")) {
-        const std::int64_t id = need_int(s, "id", "a study");
+        const std::int64_t id = need_id(s, "id", "a study", "studies[" + std::to_string(i++) + "].id");
         const std::string w = "study " + std::to_string(id);
         need_text(s, "spec_json", w);
         need_number(s, "created_at", w);
         if (!studies.insert(id).second) malformed("study id " + std::to_string(id) + " appears twice");
     }
+    i = 0;
     for (const json& p : table(j, "points")) {
-        const std::int64_t id = need_int(p, "id", "a point");
+        const std::int64_t id = need_id(p, "id", "a point", "points[" + std::to_string(i++) + "].id");
         const std::string w = "point " + std::to_string(id);
         const std::int64_t sid = need_int(p, "study_id", w);
         const std::int64_t idx = need_int(p, "idx", w);
@@ -539,8 +584,9 @@ void check_payload(const json& j, std::uint32_t format) {
         if (!slots.emplace(sid, idx).second)
             malformed("study " + std::to_string(sid) + " has two points at idx " + std::to_string(idx));
     }
+    i = 0;
     for (const json& r : table(j, "runs")) {
-        const std::int64_t id = need_int(r, "id", "a run");
+        const std::int64_t id = need_id(r, "id", "a run", "runs[" + std::to_string(i++) + "].id");
         const std::string w = "run " + std::to_string(id);
         const std::string& status = need_text(r, "status", w);
         if (status != "done" && status != "queued") malformed(w + " has status '" + status + "'");
@@ -553,8 +599,9 @@ void check_payload(const json& j, std::uint32_t format) {
             need_text(b, "sha256", "a base");
         }
         if (j["base"].empty()) malformed("a continuation names no base");
+        i = 0;
         for (const json& r : table(j, "base_runs")) {
-            const std::int64_t id = need_int(r, "id", "a base run");
+            const std::int64_t id = need_id(r, "id", "a base run", "base_runs[" + std::to_string(i++) + "].id");
             const std::string w = "base run " + std::to_string(id);
             need_number(r, "reached", w);
             if (!keys.insert(need_text(r, "run_key", w)).second) malformed(w + "'s run key appears twice");
@@ -582,14 +629,152 @@ void check_payload(const json& j, std::uint32_t format) {
     }
 }
 
+// The columns of this wetsweep's schema (the store an archive is imported into is migrated to
+// it), read from the compiled schema in a private in-memory database, so that an archive is
+// checked entirely before the store's write lock is taken.
+struct Column {
+    char type = 'T';  // I: INTEGER, R: REAL, T: TEXT
+    bool not_null = false;
+};
+using Columns = std::map<std::string, Column>;
+const std::map<std::string, Columns>& schema_columns() {
+    static const std::map<std::string, Columns> cols = [] {
+        sqlite3* db = nullptr;
+        if (sqlite3_open(":memory:", &db) != SQLITE_OK || sqlite3_exec(db, kSchemaSql, nullptr, nullptr, nullptr) != SQLITE_OK) {
+            sqlite3_close(db);
+            throw std::runtime_error("the compiled store schema does not load into SQLite");
+        }
+        std::map<std::string, Columns> out;
+        for (const char* t : {"studies", "points", "runs"}) {
+            Stmt s(db, std::string("PRAGMA table_info(") + t + ")");
+            while (s.row()) {
+                const std::string type = s.text(2);
+                out[t][s.text(1)] = {type == "INTEGER" ? 'I' : type == "REAL" ? 'R' : 'T', s.integer(3) != 0};
+            }
+        }
+        sqlite3_close(db);
+        return out;
+    }();
+    return cols;
+}
+
 // Every key of every row must be a column of the store's table (the archive's schema is not
-// newer, so an unknown key means a damaged or hand-made archive).
-void check_columns(const json& rows, const std::set<std::string>& cols, const std::string& name) {
-    for (const json& row : rows)
-        for (auto it = row.begin(); it != row.end(); ++it)
-            if (!cols.count(it.key()) || (name == "runs" && machine_column(it.key())))
+// newer, so an unknown key means a damaged or hand-made archive), holding the column's type:
+// an integer, a number or a text, null only where the column allows it.
+void check_columns(const json& rows, const std::string& name) {
+    const Columns& cols = schema_columns().at(name);
+    std::size_t i = 0;
+    for (const json& row : rows) {
+        for (auto it = row.begin(); it != row.end(); ++it) {
+            const auto c = cols.find(it.key());
+            if (c == cols.end() || (name == "runs" && machine_column(it.key())))
                 refuse(Kind::unsupported, "the archive's " + name + " have a column '" + it.key() +
                                               "' that this store does not know");
+            const json& v = it.value();
+            const bool ok = v.is_null() ? !c->second.not_null && it.key() != "id"
+                            : c->second.type == 'I' ? v.is_number_integer() && !(v.is_number_unsigned() && v.get<std::uint64_t>() > INT64_MAX)
+                            : c->second.type == 'R' ? v.is_number()
+                                                    : v.is_string();
+            if (!ok) {
+                const std::string field = name + "[" + std::to_string(i) + "]." + it.key();
+                const char* want = c->second.type == 'I' ? "an integer" : c->second.type == 'R' ? "a number" : "a string";
+                refuse(Kind::invalid, "the archive's " + field + " is " + v.dump().substr(0, 40) + ": it must be " + want +
+                                          (c->second.not_null ? "" : " or null"),
+                       field);
+            }
+        }
+        ++i;
+    }
+}
+
+[[noreturn]] void invalid(const std::string& field, const std::string& why) {
+    refuse(Kind::invalid, "the archive's " + field + " " + why, field);
+}
+
+// A text column holding JSON: within the bounds of every stored JSON value (spec.hpp).
+void check_stored_json(const json& row, const char* key, const std::string& field) {
+    const auto it = row.find(key);
+    if (it == row.end() || !it->is_string() || it->get_ref<const std::string&>().empty()) return;
+    const std::string why = stored_json_error(it->get_ref<const std::string&>());
+    if (!why.empty()) invalid(field + "." + key, "is refused: " + why);
+}
+
+const std::set<std::string> kStates = {"queued", "running", "complete", "failed", "canceled"};
+
+// What each row holds, validated by the code that validates what it came from: a study's spec
+// by parse_spec_text (as a submission), its priority as PATCH reads one, a point's settings as
+// the daemon reads them back, a run's scene as a run reads its scene file; states from the
+// schema's vocabulary, counts not negative, every JSON text within the stored bounds.
+void check_rows(const json& j) {
+    std::map<std::int64_t, std::size_t> points_of;  // study id -> its points in the archive
+    for (const json& p : j["points"]) ++points_of[p["study_id"].get<std::int64_t>()];
+    std::map<std::int64_t, std::size_t> grid;  // study id -> points of its spec
+    std::size_t i = 0;
+    for (const json& s : j["studies"]) {
+        const std::string f = "studies[" + std::to_string(i++) + "]";
+        check_stored_json(s, "spec_json", f);
+        SpecLimits limits;
+        // the spec made the archive's points: as many are allowed as it holds
+        limits.max_points = std::max(limits.max_points, points_of[s["id"].get<std::int64_t>()]);
+        const SpecParse sp = parse_spec_text(s["spec_json"].get<std::string>(), limits);
+        if (!sp.errors.empty())
+            invalid(f + ".spec_json", "is not a valid spec: " + sp.errors[0].field + ": " + sp.errors[0].reason +
+                                          (sp.errors.size() > 1 ? " (and " + std::to_string(sp.errors.size() - 1) + " more)" : ""));
+        grid[s["id"].get<std::int64_t>()] = sp.spec.points.size();
+        if (s.contains("priority")) {
+            int priority = 0;
+            std::vector<FieldError> errors;
+            if (!read_priority(s["priority"], priority, errors)) invalid(f + ".priority", errors[0].reason);
+        }
+        if (s.contains("status") && !kStates.count(s["status"].get<std::string>()))
+            invalid(f + ".status", "is '" + s["status"].get<std::string>().substr(0, 40) + "', not a study's state");
+    }
+    i = 0;
+    for (const json& p : j["points"]) {
+        const std::string f = "points[" + std::to_string(i++) + "]";
+        check_stored_json(p, "point_json", f);
+        try {
+            (void)point_spec_from_json(p["point_json"].get<std::string>());
+        } catch (const std::exception& e) {
+            invalid(f + ".point_json", std::string("is not a point's settings: ") + e.what());
+        }
+        const std::int64_t idx = p["idx"].get<std::int64_t>();
+        const std::size_t n = grid.at(p["study_id"].get<std::int64_t>());
+        if (idx < 0 || static_cast<std::uint64_t>(idx) >= n)
+            invalid(f + ".idx", "is " + std::to_string(idx) + ", but its study's spec has " + std::to_string(n) + " points");
+        if (!kStates.count(p["status"].get<std::string>()))
+            invalid(f + ".status", "is '" + p["status"].get<std::string>().substr(0, 40) + "', not a point's state");
+        for (const char* k : {"round", "runs", "undecided", "N", "disagreeing"})
+            if (p.contains(k) && p[k].is_number() && p[k].get<double>() < 0) invalid(f + "." + k, "is negative");
+    }
+    i = 0;
+    for (const json& r : j["runs"]) {
+        const std::string f = "runs[" + std::to_string(i++) + "]";
+        for (const char* k : {"scene_json", "summary_json", "series_json", "continued_from"}) check_stored_json(r, k, f);
+        if (r.contains("scene_json") && r["scene_json"].is_string()) {
+            const SceneParse sc = parse_scene_text(r["scene_json"].get<std::string>());
+            if (!sc.errors.empty())
+                invalid(f + ".scene_json", "is not a valid scene: " + sc.errors[0].field + ": " + sc.errors[0].reason);
+        }
+        if (r["status"] == "done") {
+            const json o = r.value("outcome", json());
+            if (!o.is_string() || (o != "flowing" && o != "arrested" && o != "undecided"))
+                invalid(f + ".outcome", "is " + o.dump().substr(0, 40) + ": a done run's is flowing, arrested or undecided");
+        }
+        const json cf = r.value("continued_from", json());
+        if (cf.is_string() && !cf.get_ref<const std::string&>().empty() && !parse_stored_json(cf.get<std::string>()).is_array())
+            invalid(f + ".continued_from", "is not a JSON array");
+        for (const char* k : {"events", "cpu_s", "wall_s", "attempts", "failures", "horizon", "t_end"})
+            if (r.contains(k) && r[k].is_number() && !(r[k].get<double>() >= 0))
+                invalid(f + "." + k, "is negative");
+    }
+    i = 0;
+    for (const json& l : j["links"]) {
+        const std::string f = "links[" + std::to_string(i++) + "]";
+        if (l["round"].get<std::int64_t>() < 0) invalid(f + ".round", "is negative");
+        if (l.contains("horizon") && !l["horizon"].is_null() && !l["horizon"].is_number())
+            invalid(f + ".horizon", "is not a number");
+    }
 }
 
 struct Importer {
@@ -874,32 +1059,55 @@ struct Importer {
 }  // namespace
 
 namespace {
-json read_payload(const std::string& bytes, std::uint32_t* format_out) {
+// The payload itself nests 3 levels (the object, its lists, their rows); the JSON texts its rows
+// hold are strings, bounded by check_rows.
+constexpr int kPayloadMaxDepth = 8;
+
+json read_payload(const std::string& bytes, std::uint32_t* format_out, const ArchiveLimits& limits) {
     std::uint32_t format = 0;
-    const std::string payload = unpack_archive(bytes, &format);
+    const std::string payload = unpack_archive(bytes, &format, limits);
     json j;
+    if (const std::string why = json_depth_error(payload, kPayloadMaxDepth); !why.empty())
+        malformed("it is " + why + ", where an archive's content nests " + std::to_string(3));
     try {
         j = json::parse(payload);
     } catch (const json::exception& e) {
         malformed(std::string("it is not JSON (") + e.what() + ")");
     }
     try {
+        // Types column by column first, so a wrong one is refused naming its row and column.
+        if (!j.is_object()) malformed("it is not a wetsweep archive's");
+        for (const char* t : {"studies", "points", "runs"}) check_columns(table(j, t), t);
         check_payload(j, format);
+        check_rows(j);
     } catch (const json::exception& e) {
         malformed(e.what());
     }
     if (format_out) *format_out = format;
     return j;
 }
+json read_payload(const std::string& bytes, std::uint32_t* format_out) { return read_payload(bytes, format_out, {}); }
 }  // namespace
 
-ImportCounts import_archive(Store& store, const std::string& bytes) {
-    json j = read_payload(bytes, nullptr);
+struct CheckedArchive::Content {
+    json j;
+};
+CheckedArchive::CheckedArchive(std::unique_ptr<Content> c) : content_(std::move(c)) {}
+CheckedArchive::CheckedArchive(CheckedArchive&&) noexcept = default;
+CheckedArchive::~CheckedArchive() = default;
+
+CheckedArchive check_archive(const std::string& bytes, const ArchiveLimits& limits) {
+    return CheckedArchive(std::make_unique<CheckedArchive::Content>(CheckedArchive::Content{read_payload(bytes, nullptr, limits)}));
+}
+
+ImportCounts import_archive(Store& store, const std::string& bytes, const ArchiveLimits& limits) {
+    return import_archive(store, check_archive(bytes, limits));
+}
+
+ImportCounts import_archive(Store& store, const CheckedArchive& archive) {
+    const json& j = archive.content().j;
     Importer im{store, store.connection(), {}};
     store.transaction([&] {
-        check_columns(j["studies"], table_columns(im.db, "studies"), "studies");
-        check_columns(j["points"], table_columns(im.db, "points"), "points");
-        check_columns(j["runs"], table_columns(im.db, "runs"), "runs");
         auto rids = im.base_runs(j);
         rids.merge(im.runs(j["runs"]));
         std::set<std::int64_t> touched;

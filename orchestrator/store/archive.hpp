@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,9 +25,14 @@ public:
         damaged,      // truncated, checksum mismatch, undecodable, malformed content
         conflict,     // fine, but disagrees with the store (a matched study's point differs)
         needs_base,   // a continuation whose base's runs the store does not hold: import the base first
+        invalid,      // well-formed, but a row holds what a store cannot (a bad spec, a wrong type, an id
+                      // out of range, a JSON value beyond the stored bounds): `field` names it
+        too_large,    // its content, once decompressed, would be above the limits (ArchiveLimits)
     };
-    ArchiveError(Kind k, const std::string& what) : std::runtime_error(what), kind(k) {}
+    ArchiveError(Kind k, const std::string& what, std::string field_ = "")
+        : std::runtime_error(what), kind(k), field(std::move(field_)) {}
     Kind kind;
+    std::string field;  // for invalid: the row and column, as "studies[0].spec_json" ("" otherwise)
 };
 
 // Format 1: an archive that holds all it needs. Format 2: a continuation, which leaves out the
@@ -37,11 +43,26 @@ constexpr std::uint32_t kArchiveFormatFull = 1;
 // The largest payload (decompressed) read or written: a bound on memory, far above any store
 // of this project (the committed results are a few MB).
 constexpr std::uint64_t kArchiveMaxPayload = 512ull << 20;
+// The largest payload-to-archive size ratio read. xz gives 2.45-2.53 on the committed archives
+// (their JSON is mostly doubles); a limit 400 times that leaves room for any real store and
+// stops a small file from announcing (and making a reader hold) a huge content.
+constexpr std::uint64_t kArchiveMaxRatio = 1000;
+// Ids an archive may give its studies, points and runs: 1 to 2^53 - 1, the integers a JSON
+// client (a double) holds exactly and the API addresses. New rows made by the store take its
+// largest id plus one (SQLite's rowid rule), so every stored id stays addressable.
+constexpr std::int64_t kArchiveMaxId = (std::int64_t{1} << 53) - 1;
+
+// Bounds of what is read, checked from the header before anything is allocated.
+struct ArchiveLimits {
+    std::uint64_t max_payload = kArchiveMaxPayload;  // decompressed bytes (at most kArchiveMaxPayload)
+    std::uint64_t max_ratio = kArchiveMaxRatio;      // decompressed bytes per archive byte
+};
 
 // The container: header (magic, format, producer), xz-compressed payload, SHA-256 trailer.
 std::string pack_archive(const std::string& payload, std::uint32_t format = kArchiveFormatFull);
 // Checks and decompresses; throws ArchiveError naming what is wrong. format: the header's.
-std::string unpack_archive(const std::string& bytes, std::uint32_t* format = nullptr);
+// Memory grows with what the content really decodes to, never with what the header claims.
+std::string unpack_archive(const std::string& bytes, std::uint32_t* format = nullptr, const ArchiveLimits& limits = {});
 
 struct ArchiveSummary {
     int studies = 0, points = 0, runs_done = 0, runs_pending = 0, links = 0;
@@ -72,9 +93,27 @@ struct ImportCounts {
     int links_added = 0;
 };
 
+// An archive read and checked without a store: container, decompression, JSON, and every row
+// validated as the store would take it (specs by parse_spec_text, point settings, scenes,
+// states, column types, ids, the bounds of stored JSON). The costly part of an import, done
+// before the store's write lock is taken. Throws ArchiveError.
+class CheckedArchive {
+public:
+    struct Content;
+    explicit CheckedArchive(std::unique_ptr<Content> c);
+    CheckedArchive(CheckedArchive&&) noexcept;
+    ~CheckedArchive();
+    const Content& content() const { return *content_; }
+
+private:
+    std::unique_ptr<Content> content_;
+};
+CheckedArchive check_archive(const std::string& bytes, const ArchiveLimits& limits = {});
+
 // Merges an archive into the store in one transaction (rules: orchestrator/README.md). The
 // archive is checked entirely before the store is touched; any refusal (ArchiveError) or
 // store error leaves the store as it was.
-ImportCounts import_archive(Store& store, const std::string& bytes);
+ImportCounts import_archive(Store& store, const CheckedArchive& archive);
+ImportCounts import_archive(Store& store, const std::string& bytes, const ArchiveLimits& limits = {});
 
 }  // namespace wetsweep

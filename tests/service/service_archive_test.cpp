@@ -6,6 +6,7 @@
 // also when the import happens while it runs; a continuation holds only what its base lacks and,
 // imported on its base, gives the store the whole archive would.
 #include <gtest/gtest.h>
+#include <openssl/evp.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
@@ -16,12 +17,14 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 #include <sstream>
 #include <string>
 
 #include "orchestrator/store/archive.hpp"
 #include "orchestrator/daemon/daemon.hpp"
 #include "orchestrator/executors/executor.hpp"
+#include "orchestrator/spec/point_json.hpp"
 #include "orchestrator/spec/spec.hpp"
 #include "orchestrator/store/store.hpp"
 
@@ -1024,6 +1027,316 @@ TEST(Archive, AContinuationHoldsWhatItsBaseLacksAndOnItsBaseGivesWhatTheWholeArc
     damaged(p, 1, "a format-1 archive names a base");
     damaged(jc, 1, "format version differs");
     for (const std::string& db : {a, base_only, merged, whole, empty, own}) remove_store(db);
+}
+
+// ---------------------------------------------------------------------------------------
+// An archive is input like any other (issue 29): validated, bounded, unable to hurt the store.
+
+std::string read_bytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+std::string regression(const std::string& name) {
+    const std::string bytes = read_bytes(std::string(WETSWEEP_SOURCE_DIR) + "/tests/fuzz/archive_regressions/" + name);
+    EXPECT_FALSE(bytes.empty()) << name;
+    return bytes;
+}
+
+std::string integrity(const std::string& db) {
+    sqlite3* h = nullptr;
+    sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(h, "PRAGMA integrity_check", -1, &st, nullptr);
+    std::string out = sqlite3_step(st) == SQLITE_ROW ? reinterpret_cast<const char*>(sqlite3_column_text(st, 0)) : "?";
+    sqlite3_finalize(st);
+    sqlite3_close(h);
+    return out;
+}
+
+// The hand-made archives of tests/fuzz/archive_regressions (written by Python's lzma and
+// hashlib, tests/fuzz/make_archive_regressions.py, from the committed section (a) archive):
+// good.wsa imports, and each of the others, which today's main imported (or answered with a
+// 500, or took 537 MB for), is refused naming its field; the store keeps what it had.
+TEST(ArchiveInput, TheHandMadeArchivesOfIssue29AreRefusedNamingTheField) {
+    const std::string db = temp_path("regress.db");
+    {
+        Store s(db);
+        fill(s);
+    }
+    const std::string before = fingerprint(db);
+    struct Case {
+        const char* file;
+        ArchiveError::Kind kind;
+        const char* field;
+        const char* words;
+    };
+    using K = ArchiveError::Kind;
+    const Case cases[] = {
+        {"deep-spec.wsa", K::invalid, "studies[0].spec_json", "nested deeper than 64 levels"},
+        {"deep-point.wsa", K::invalid, "points[0].point_json", "nested deeper than 64 levels"},
+        {"deep-series.wsa", K::invalid, "runs[0].series_json", "nested deeper than 64 levels"},
+        {"version-number.wsa", K::invalid, "wetsweep_version", "not a string"},
+        {"study-id-max.wsa", K::invalid, "studies[0].id", "from 1 to 9007199254740991"},
+        {"study-id-zero.wsa", K::invalid, "studies[0].id", "from 1 to 9007199254740991"},
+        {"study-id-negative.wsa", K::invalid, "studies[0].id", "is -3"},
+        {"run-id-max.wsa", K::invalid, "runs[0].id", "from 1 to 9007199254740991"},
+        {"spec-L-negative.wsa", K::invalid, "studies[0].spec_json", "grid.L"},
+        {"point-round-text.wsa", K::invalid, "points[0].round", "must be an integer"},
+        {"claims-512MiB.wsa", K::too_large, "", "more than 1000 times the archive's 171 bytes"},
+    };
+    for (const Case& c : cases) {
+        try {
+            Store s(db);
+            import_archive(s, regression(c.file));
+            ADD_FAILURE() << c.file << ": accepted";
+        } catch (const ArchiveError& e) {
+            EXPECT_EQ(static_cast<int>(e.kind), static_cast<int>(c.kind)) << c.file << ": " << e.what();
+            EXPECT_EQ(e.field, c.field) << c.file << ": " << e.what();
+            EXPECT_NE(std::string(e.what()).find(c.words), std::string::npos) << c.file << ": " << e.what();
+        }
+    }
+    EXPECT_EQ(fingerprint(db), before) << "a refused import wrote nothing, not even an event";
+    EXPECT_EQ(integrity(db), "ok");
+    // The forger is right about everything else: its unchanged archive imports, at its ids.
+    {
+        Store s(db);
+        const ImportCounts n = import_archive(s, regression("good.wsa"));
+        EXPECT_EQ(n.studies_added, 1);
+        EXPECT_EQ(n.points_added, 1);
+        EXPECT_EQ(n.runs_added, 1);
+        EXPECT_EQ(n.links_added, 1);
+    }
+    const std::string empty = temp_path("regress-empty.db");
+    {
+        Store s(empty);
+        import_archive(s, regression("good.wsa"));
+        ASSERT_EQ(s.studies().size(), 1u);
+        EXPECT_EQ(s.studies()[0].id, 1) << "the committed archive's study id, kept in an empty store";
+    }
+    remove_store(db);
+    remove_store(empty);
+}
+
+// Ids: an archive may not give a row an id the API cannot address (0, negative, beyond 2^53 - 1,
+// the integers a JSON client holds exactly); at the edge it is kept, and the store's next own
+// id is its largest plus one, so every row stays addressable and new ids stay sequential.
+TEST(ArchiveInput, IdsOutsideWhatTheApiAddressesAreRefusedAndNewIdsStaySequential) {
+    const std::string a = temp_path("ids-a.db"), b = temp_path("ids-b.db");
+    {
+        Store s(a);
+        fill(s);
+    }
+    const json good = json::parse(unpack_archive(export_all(a)));
+    {
+        Store s(b);
+        s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    }
+    const std::string before = fingerprint(b);
+    const std::int64_t edge = (std::int64_t{1} << 53) - 1;  // 9007199254740991
+    for (const auto& [table, column, value] :
+         std::vector<std::tuple<std::string, std::string, json>>{{"studies", "id", 0},
+                                                                 {"studies", "id", -3},
+                                                                 {"studies", "id", edge + 1},
+                                                                 {"studies", "id", INT64_MAX},
+                                                                 {"studies", "id", 18446744073709551615ull},
+                                                                 {"studies", "id", 1.5},
+                                                                 {"points", "id", 0},
+                                                                 {"runs", "id", edge + 1}}) {
+        json p = good;
+        const json old = p[table][0][column];
+        p[table][0][column] = value;
+        // keep the archive's own references consistent, so the id alone is what is wrong
+        if (table == "studies")
+            for (json& pt : p["points"]) pt["study_id"] = value;
+        if (table == "points")
+            for (json& l : p["links"])
+                if (l["point_id"] == old) l["point_id"] = value;
+        if (table == "runs")
+            for (json& l : p["links"])
+                if (l["run_id"] == old) l["run_id"] = value;
+        try {
+            Store s(b);
+            import_archive(s, pack_archive(p.dump()));
+            ADD_FAILURE() << table << ".id = " << value << ": accepted";
+        } catch (const ArchiveError& e) {
+            EXPECT_EQ(static_cast<int>(e.kind), static_cast<int>(ArchiveError::Kind::invalid)) << e.what();
+            const std::string field = table + "[0]." + column;
+            EXPECT_EQ(e.field, field) << e.what();
+        }
+    }
+    EXPECT_EQ(fingerprint(b), before);
+    // At the edge: kept, and the next submission takes edge + 1, addressable (< 10^18).
+    json p = good;
+    p["studies"][0]["id"] = edge;
+    for (json& pt : p["points"]) pt["study_id"] = edge;
+    {
+        Store s(b);
+        import_archive(s, pack_archive(p.dump()));
+        ASSERT_TRUE(s.study(edge));
+        EXPECT_EQ(s.insert_study(spec_of(kTwoPoints), kTwoPoints), edge + 1);
+    }
+    EXPECT_EQ(integrity(b), "ok");
+    remove_store(a);
+    remove_store(b);
+}
+
+// Every column's type and every state, range and setting, by the code that checks what the row
+// came from; a wrong one is refused naming its row and column (the API's 422 with that field).
+TEST(ArchiveInput, RowsAreValidatedAsTheSubmissionTheyCameFromWouldBe) {
+    const std::string a = temp_path("rows-a.db"), b = temp_path("rows-b.db");
+    {
+        Store s(a);
+        fill(s);
+    }
+    const json good = json::parse(unpack_archive(export_all(a)));
+    {
+        Store s(b);
+        s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    }
+    const std::string before = fingerprint(b);
+    auto refused = [&](const std::function<void(json&)>& change, const std::string& field, const std::string& words) {
+        json p = good;
+        change(p);
+        try {
+            Store s(b);
+            import_archive(s, pack_archive(p.dump()));
+            ADD_FAILURE() << field << ": accepted";
+        } catch (const ArchiveError& e) {
+            EXPECT_EQ(static_cast<int>(e.kind), static_cast<int>(ArchiveError::Kind::invalid)) << field << ": " << e.what();
+            EXPECT_EQ(e.field, field) << e.what();
+            EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << field << ": " << e.what();
+        }
+    };
+    auto spec_with = [](const char* text) { return [text](json& p) { p["studies"][0]["spec_json"] = text; }; };
+    refused(spec_with(R"({"name": "two", "grid": {"L": -5, "h": [2, 3]}, "protocol": {"seed": 5}})"),
+            "studies[0].spec_json", "grid.L: must be a number in (0, 10000]");
+    refused(spec_with(R"({"name": "two", "grid": {"L": 6, "h": [2, 3]}, "protocol": {"seed": 5}, "colour": 1})"),
+            "studies[0].spec_json", "colour");
+    refused(spec_with("not json"), "studies[0].spec_json", "not a valid spec");
+    refused([](json& p) { p["studies"][0]["priority"] = 0; }, "studies[0].priority", "");
+    refused([](json& p) { p["studies"][0]["priority"] = "high"; }, "studies[0].priority", "must be an integer");
+    refused([](json& p) { p["studies"][0]["status"] = "zombie"; }, "studies[0].status", "not a study's state");
+    refused([](json& p) { p["studies"][0]["name"] = nullptr; }, "studies[0].name", "must be a string");
+    refused([](json& p) { p["points"][1]["idx"] = 2; }, "points[1].idx", "its study's spec has 2 points");
+    refused([](json& p) { p["points"][0]["status"] = "done"; }, "points[0].status", "not a point's state");
+    refused([](json& p) { p["points"][0]["round"] = -1; }, "points[0].round", "negative");
+    refused([](json& p) { p["points"][0]["point_json"] = R"({"scene": {"L": 6}})"; }, "points[0].point_json",
+            "not a point's settings");
+    refused([](json& p) { p["points"][0]["F_ex"] = "2.0"; }, "points[0].F_ex", "must be a number or null");
+    refused([](json& p) { p["runs"][0]["outcome"] = "melted"; }, "runs[0].outcome", "flowing, arrested or undecided");
+    refused([](json& p) { p["runs"][0]["scene_json"] = R"({"L": -6, "h": 2})"; }, "runs[0].scene_json",
+            "not a valid scene");
+    refused([](json& p) { p["runs"][0]["cpu_s"] = -1.0; }, "runs[0].cpu_s", "negative");
+    refused([](json& p) { p["runs"][0]["F"] = "1.5"; }, "runs[0].F", "must be a number");
+    refused([](json& p) { p["runs"][0]["continued_from"] = R"({"T": 40})"; }, "runs[0].continued_from",
+            "not a JSON array");
+    refused([](json& p) { p["runs"][0]["summary_json"] = std::string(100, '{') + std::string(100, '}'); },
+            "runs[0].summary_json", "nested deeper than 64 levels");
+    refused([](json& p) { p["links"][0]["round"] = -2; }, "links[0].round", "negative");
+    refused([](json& p) { p["engine_version"] = json::array(); }, "engine_version", "not a string");
+    EXPECT_EQ(fingerprint(b), before);
+    EXPECT_EQ(integrity(b), "ok");
+    remove_store(a);
+    remove_store(b);
+}
+
+// The archive's own JSON is bounded too, before it is parsed: a row nested deeply is refused.
+TEST(ArchiveInput, ThePayloadItselfIsBoundedInDepth) {
+    const std::string deep = R"({"format": "wetsweep-archive", "format_version": 1, "schema_version": 4, "studies": [)" +
+                             std::string(100000, '[') + std::string(100000, ']') + R"(], "points": [], "runs": [], "links": []})";
+    try {
+        check_archive(pack_archive(deep));
+        ADD_FAILURE() << "accepted";
+    } catch (const ArchiveError& e) {
+        EXPECT_NE(std::string(e.what()).find("nested deeper than 8 levels"), std::string::npos) << e.what();
+    }
+}
+
+// The raw SHA-256 of the bytes (libcrypto), to reseal an archive whose header a test changed.
+std::string sha256_bytes(const std::string& b) {
+    unsigned char md[EVP_MAX_MD_SIZE];
+    unsigned int len = 0;
+    EVP_Digest(b.data(), b.size(), md, &len, EVP_sha256(), nullptr);
+    return std::string(reinterpret_cast<const char*>(md), len);
+}
+
+std::int64_t peak_rss_kb() {
+    std::ifstream in("/proc/self/status");
+    std::string line;
+    while (std::getline(in, line))
+        if (line.rfind("VmHWM:", 0) == 0) return std::stoll(line.substr(6));
+    return -1;
+}
+
+// The header's announced size is bounded (a limit, and a ratio to the archive's own size)
+// before anything is allocated; memory then grows with what the content really decodes to.
+TEST(ArchiveInput, DecompressionIsBoundedBeforeItAllocates) {
+    const std::string claim = regression("claims-512MiB.wsa");  // 171 bytes announcing 512 MiB
+    const std::int64_t before = peak_rss_kb();
+    try {
+        (void)unpack_archive(claim);
+        ADD_FAILURE() << "accepted";
+    } catch (const ArchiveError& e) {
+        EXPECT_EQ(static_cast<int>(e.kind), static_cast<int>(ArchiveError::Kind::too_large)) << e.what();
+    }
+    // 512 MiB touched would raise the peak by 524288 kB; the refusal costs nothing measurable.
+    EXPECT_LT(peak_rss_kb() - before, 16 * 1024) << "kB of peak memory added by the refusal";
+    // The daemon's limit (ApiOptions::import_payload_limit), from the header alone.
+    const std::string payload(3u << 20, ' ');  // 3 MiB of spaces: compresses about 7000-fold
+    ArchiveLimits small;
+    small.max_payload = 2u << 20;
+    small.max_ratio = 0;  // the limit alone
+    try {
+        (void)unpack_archive(pack_archive(payload), nullptr, small);
+        ADD_FAILURE() << "accepted";
+    } catch (const ArchiveError& e) {
+        EXPECT_EQ(static_cast<int>(e.kind), static_cast<int>(ArchiveError::Kind::too_large)) << e.what();
+        EXPECT_NE(std::string(e.what()).find("above the limit of 2097152 bytes"), std::string::npos) << e.what();
+    }
+    ArchiveLimits roomy;
+    roomy.max_ratio = 0;
+    EXPECT_EQ(unpack_archive(pack_archive(payload), nullptr, roomy).size(), payload.size());
+    // The default ratio refuses it: more than 1000 times the archive's size.
+    EXPECT_THROW((void)unpack_archive(pack_archive(payload)), ArchiveError);
+    // A header announcing more than the content holds (within the bounds) is refused once what
+    // is there is decoded, with memory for that only.
+    std::string lie = pack_archive("{}");
+    const std::size_t at = 18 + static_cast<unsigned char>(lie[16]);  // the payload size
+    lie[at] = 100;
+    lie = lie.substr(0, lie.size() - 32) + sha256_bytes(lie.substr(0, lie.size() - 32));
+    try {
+        (void)unpack_archive(lie);
+        ADD_FAILURE() << "accepted";
+    } catch (const ArchiveError& e) {
+        EXPECT_NE(std::string(e.what()).find("does not decode to the 100 bytes its header announces"), std::string::npos)
+            << e.what();
+    }
+    // Committed archives decode within the default bounds (ratios 2.45-2.53).
+    for (const char* f : {"section_a_L-engine2.wsa", "round10-studies.wsa"})
+        EXPECT_NO_THROW(check_archive(read_bytes(std::string(WETSWEEP_SOURCE_DIR) + "/studies/results/archives/" + f)))
+            << f;
+}
+
+// A store written before these bounds (or edited by hand) may hold a value nested deeper than
+// they allow: it is read as no value (null), never recursed into; the point's settings name it.
+TEST(ArchiveInput, StoredValuesBeyondTheBoundsAreReadAsNoValue) {
+    const std::string deep = std::string(1000000, '[') + std::string(1000000, ']');
+    std::string why;
+    EXPECT_TRUE(parse_stored_json(deep, &why).is_discarded());
+    EXPECT_NE(why.find("nested deeper than 64 levels (at byte 64)"), std::string::npos) << why;
+    EXPECT_FALSE(parse_stored_json(std::string(64, '[') + std::string(64, ']')).is_discarded()) << "64 levels are allowed";
+    EXPECT_TRUE(parse_stored_json(std::string(65, '[') + std::string(65, ']')).is_discarded());
+    EXPECT_TRUE(parse_stored_json("\"" + std::string(kStoredJsonMaxBytes, 'x') + "\"", &why).is_discarded());
+    EXPECT_NE(why.find("above the limit of 16777216"), std::string::npos) << why;
+    try {
+        (void)point_spec_from_json(deep);
+        ADD_FAILURE() << "a deep point read";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("nested deeper than 64 levels"), std::string::npos) << e.what();
+    }
 }
 
 }  // namespace
