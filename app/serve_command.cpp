@@ -106,6 +106,8 @@ int serve_command(int argc, char** argv) {
                 if (!parse_keep_checkpoints(v, dopt.keep_checkpoints))
                     throw std::invalid_argument("--keep-checkpoints must be undecided, all or none, got '" + v + "'");
             }
+            else if (arg == "--import-payload-limit")
+                api.import_payload_limit = static_cast<std::size_t>(parse_int(arg, value(), 1, 512)) << 20;
             else if (arg == "--max-points") api.limits.max_points = static_cast<std::size_t>(parse_int(arg, value(), 1, 1000000));
             else throw std::invalid_argument((arg.empty() || arg[0] != '-' ? "unexpected argument " : "unknown option ") + arg);
         }

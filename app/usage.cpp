@@ -34,6 +34,7 @@ const CommandText kCommands[] = {
      "usage: wetsweep serve [--db PATH] [--workers N] [--port P] [--host H --token T] [--web DIR]\n"
      "                      [--executor local|slurm] [--partition P] [--max-jobs K] [--poll-interval S]\n"
      "                      [--max-failures N] [--run-timeout S] [--checkpoint-every S] [--max-points N]\n"
+     "                      [--import-payload-limit MIB]\n"
      "                      [--keep-checkpoints undecided|all|none]\n"
      "  --db PATH                the store (default wetsweep.db; created if absent)\n"
      "  --workers N              runs at once with the local executor (default: one per core)\n"
@@ -46,6 +47,8 @@ const CommandText kCommands[] = {
      "  --run-timeout S          seconds a run may take (default 0: no limit)\n"
      "  --checkpoint-every S     seconds between a run's checkpoints (default 30)\n"
      "  --max-points N           the largest grid a submission may have (default 1000)\n"
+     "  --import-payload-limit MIB  the largest archive content POST /api/import decompresses\n"
+     "                           (1 to 512, default 128)\n"
      "  --keep-checkpoints P     what a finished run keeps of its checkpoint: undecided (default: only undecided\n"
      "                           runs keep theirs, they may be continued), all, none (see wetsweep gc)\n"},
     {"submit", "store a study spec (the daemon picks it up)",

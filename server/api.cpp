@@ -162,11 +162,35 @@ void ApiServer::start() {
         // Answered before an archive of up to import_limit bytes is read from a stranger.
         if (archive && !authorized(*ctx, convert(req))) return answer_now(dispatch(*ctx, convert(req)));  // the 401
         if (req.has_header("Content-Length")) {
-            const std::size_t limit = archive ? ctx->opt.import_limit : ctx->opt.body_limit;
-            const std::string v = req.get_header_value("Content-Length");
+            // RFC 9112, 6.3: a Content-Length that is not one decimal number (the library reads
+            // "12abc" as 12 and takes the first of two different ones) leaves the framing
+            // unknown: 400, and the connection closed. Repeats of one value are allowed (RFC
+            // 9110, 8.6).
+            const auto range = req.headers.equal_range("Content-Length");
+            const std::string v = range.first->second;
+            bool framed = true;
+            for (auto it = range.first; it != range.second; ++it)
+                framed = framed && it->second == v;
             const bool digits = !v.empty() && v.size() <= 18 &&
                                 std::all_of(v.begin(), v.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
-            if (!digits || std::stoull(v) <= limit) return httplib::Server::HandlerResponse::Unhandled;
+            if (!framed || !digits) {
+                std::string shown;
+                for (auto it = range.first; it != range.second; ++it) {
+                    std::string one = it->second.substr(0, 24);
+                    for (char& c : one)
+                        if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+                    shown += (shown.empty() ? "'" : ", '") + one + "'";
+                }
+                return answer_now(error_response(400, "bad_content_length",
+                                                 std::string(framed ? "the Content-Length header is " + shown +
+                                                                          ", not a decimal number of bytes"
+                                                                    : "the request has Content-Length headers that differ (" +
+                                                                          shown + ")") +
+                                                     ": the body cannot be framed",
+                                                 "Content-Length"));
+            }
+            const std::size_t limit = archive ? ctx->opt.import_limit : ctx->opt.body_limit;
+            if (std::stoull(v) <= limit) return httplib::Server::HandlerResponse::Unhandled;
             return answer_now(error_response(413, "payload_too_large",
                                              "the body has " + v + " bytes, above the limit of " +
                                                  std::to_string(limit) + " for " + req.method + " " + req.path));

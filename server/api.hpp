@@ -24,6 +24,11 @@ struct ApiOptions {
     std::string web_dir;             // static files of the web page; "": none
     std::size_t body_limit = 1 << 20;
     std::size_t import_limit = 64 << 20;  // POST /api/import's body (an archive) only
+    // An archive's content once decompressed (wetsweep serve --import-payload-limit): refused
+    // from its header, before anything is decoded or the store's write lock is taken. 128 MiB
+    // is three times the largest committed store (42 MB of JSON); the JSON library holds about
+    // ten times the text while an import runs.
+    std::size_t import_payload_limit = 128 << 20;
     int threads = 8;
     SpecLimits limits;
     double read_timeout_s = 5, write_timeout_s = 5;

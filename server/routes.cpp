@@ -314,13 +314,18 @@ HttpResponse post_import(Context& ctx, const HttpRequest& req, const Params&) {
     if (req.body.empty()) fail(400, "empty_body", "the body is empty: send an archive (wetsweep export --archive)");
     ImportCounts n;
     try {
-        with_write(ctx, [&](Store& w) { n = import_archive(w, req.body); });
+        // Decompressed, parsed and validated before the write lock: a large or hostile archive
+        // costs its sender time, not every submission and cancel waiting behind it.
+        ArchiveLimits limits;
+        limits.max_payload = ctx.opt.import_payload_limit;
+        const CheckedArchive archive = check_archive(req.body, limits);
+        with_write(ctx, [&](Store& w) { n = import_archive(w, archive); });
     } catch (const ArchiveError& e) {
         static const char* codes[] = {"not_an_archive", "unsupported_archive", "damaged_archive", "conflict",
-                                      "needs_base_archive"};
+                                      "needs_base_archive", "invalid_archive", "archive_too_large"};
         const bool store_state = e.kind == ArchiveError::Kind::conflict || e.kind == ArchiveError::Kind::needs_base;
-        const int status = store_state ? 409 : 422;
-        fail(status, codes[static_cast<int>(e.kind)], std::string(e.what()) + "; nothing was imported");
+        const int status = store_state ? 409 : e.kind == ArchiveError::Kind::too_large ? 413 : 422;
+        fail(status, codes[static_cast<int>(e.kind)], std::string(e.what()) + "; nothing was imported", e.field);
     }
     return json_response(200, json{{"studies", {{"added", n.studies_added}, {"matched", n.studies_matched},
                                                 {"updated", n.studies_updated}}},
