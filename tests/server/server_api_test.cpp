@@ -6,6 +6,7 @@
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <sqlite3.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -20,6 +21,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -1707,6 +1709,179 @@ TEST_F(ApiTest, ConcurrentReadersAndWriters) {
     EXPECT_EQ(bad.load(), 0);
     Store s(db, true);
     EXPECT_EQ(s.studies().size(), 7u);
+}
+
+// ---------------------------------------------------------------------------------------
+// An archive is input like any other (issue 29)
+
+std::string source_file(const std::string& rel) {
+    std::ifstream in(std::string(WETSWEEP_SOURCE_DIR) + "/" + rel, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+std::string sql_text(const std::string& db, const std::string& sql) {
+    sqlite3* h = nullptr;
+    sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr);
+    std::string out;
+    if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0))
+        out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+    sqlite3_finalize(st);
+    sqlite3_close(h);
+    return out;
+}
+
+// Each hand-made archive of tests/fuzz/archive_regressions is refused with the status, code and
+// field below; the daemon stays up and the store holds nothing of them. On main f33cfa7 the deep
+// ones imported with 200 and the next GET of the study killed the process (SIGSEGV), the
+// version-number one answered 500, the ids were kept.
+TEST_F(ApiTest, HandMadeArchivesAreRefusedNamingTheFieldAndTheDaemonStaysUp) {
+    start();
+    struct Case {
+        const char* file;
+        int status;
+        const char* code;
+        const char* field;
+    };
+    const Case cases[] = {
+        {"deep-spec.wsa", 422, "invalid_archive", "studies[0].spec_json"},
+        {"deep-point.wsa", 422, "invalid_archive", "points[0].point_json"},
+        {"deep-series.wsa", 422, "invalid_archive", "runs[0].series_json"},
+        {"version-number.wsa", 422, "invalid_archive", "wetsweep_version"},
+        {"study-id-max.wsa", 422, "invalid_archive", "studies[0].id"},
+        {"study-id-zero.wsa", 422, "invalid_archive", "studies[0].id"},
+        {"study-id-negative.wsa", 422, "invalid_archive", "studies[0].id"},
+        {"run-id-max.wsa", 422, "invalid_archive", "runs[0].id"},
+        {"spec-L-negative.wsa", 422, "invalid_archive", "studies[0].spec_json"},
+        {"point-round-text.wsa", 422, "invalid_archive", "points[0].round"},
+        {"claims-512MiB.wsa", 413, "archive_too_large", nullptr},
+    };
+    for (const Case& c : cases) {
+        const std::string bytes = source_file(std::string("tests/fuzz/archive_regressions/") + c.file);
+        ASSERT_FALSE(bytes.empty()) << c.file;
+        json e = expect_error(cli->Post("/api/import", bytes, "application/octet-stream"), c.status, c.code);
+        if (c.field) EXPECT_EQ(e.value("field", ""), c.field) << c.file << ": " << e;
+        EXPECT_NE(e.value("message", "").find("nothing was imported"), std::string::npos) << e;
+        auto h = cli->Get("/healthz");
+        ASSERT_TRUE(h) << c.file << ": the daemon is down";
+        EXPECT_EQ(h->status, 200);
+    }
+    expect_nothing_stored();
+    EXPECT_EQ(sql_text(db, "PRAGMA integrity_check"), "ok");
+    // The same archive unchanged: imported, and every view of it reads.
+    auto r = cli->Post("/api/import", source_file("tests/fuzz/archive_regressions/good.wsa"), "application/octet-stream");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+    const std::string pid = sql_text(db, "SELECT id FROM points"), rid = sql_text(db, "SELECT id FROM runs");
+    for (const std::string& path : {std::string("/api/studies/1"), "/api/points/" + pid, "/api/runs/" + rid + "?series=1"}) {
+        auto g = cli->Get(path);
+        ASSERT_TRUE(g) << path;
+        EXPECT_EQ(g->status, 200) << path << ": " << g->body;
+    }
+    // New studies take the next small id.
+    EXPECT_EQ(submit(), 2);
+}
+
+// A store that already holds values nested a million levels deep (written before the bounds,
+// or by hand): the study, its point and its run's series read as null, and the daemon stays up.
+// On main f33cfa7 each of these GETs killed the process with SIGSEGV.
+TEST_F(ApiTest, DeepValuesAlreadyStoredAreReadAsNullWithoutRecursing) {
+    std::int64_t id = 0, pid = 0, rid = 0;
+    {
+        Store s(db);
+        id = s.insert_study(wetsweep::parse_spec_text(kSpec).spec, kSpec);
+        pid = s.points(id).at(0).id;
+        wetsweep::RunRequest q;
+        q.run_key = "k1";
+        q.scene_json = R"({"L": 6, "F": 1.25})";
+        q.F = 1.25;
+        q.seed = 7;
+        rid = s.add_runs(pid, 0, {q}, "0.1.0").at(0);
+        wetsweep::RunResult x;
+        x.outcome = "arrested";
+        x.stop_reason = "decided";
+        x.t_end = 42;
+        x.series_json = std::string(1000000, '[') + std::string(1000000, ']');
+        s.mark_run_done(rid, x);
+    }
+    {
+        sqlite3* h = nullptr;
+        ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+        std::string nested;
+        for (int i = 0; i < 100000; ++i) nested += "{\"a\":";
+        nested += "1" + std::string(100000, '}');
+        for (const char* sql : {"UPDATE studies SET spec_json=?1", "UPDATE points SET point_json=?1"}) {
+            sqlite3_stmt* st = nullptr;
+            sqlite3_prepare_v2(h, sql, -1, &st, nullptr);
+            sqlite3_bind_text(st, 1, nested.data(), static_cast<int>(nested.size()), SQLITE_TRANSIENT);
+            EXPECT_EQ(sqlite3_step(st), SQLITE_DONE);
+            sqlite3_finalize(st);
+        }
+        sqlite3_close(h);
+    }
+    start();
+    auto g = cli->Get("/api/studies/" + std::to_string(id));
+    ASSERT_TRUE(g) << "the daemon is down";
+    ASSERT_EQ(g->status, 200) << g->body;
+    EXPECT_TRUE(json::parse(g->body)["spec"].is_null()) << g->body.substr(0, 200);
+    g = cli->Get("/api/points/" + std::to_string(pid));
+    ASSERT_TRUE(g) << "the daemon is down";
+    ASSERT_EQ(g->status, 200) << g->body;
+    EXPECT_TRUE(json::parse(g->body)["settings"].is_null()) << g->body.substr(0, 200);
+    g = cli->Get("/api/runs/" + std::to_string(rid) + "?series=1");
+    ASSERT_TRUE(g) << "the daemon is down";
+    ASSERT_EQ(g->status, 200) << g->body;
+    EXPECT_TRUE(json::parse(g->body)["series"].is_null()) << g->body.substr(0, 200);
+    g = cli->Get("/api/studies/" + std::to_string(id) + "/points");
+    ASSERT_TRUE(g) << "the daemon is down";
+    auto h = cli->Get("/healthz");
+    ASSERT_TRUE(h);
+    EXPECT_EQ(h->status, 200);
+}
+
+// The decompressed size is a daemon setting (ApiOptions::import_payload_limit), refused from the
+// header before the write lock: a submission made meanwhile is never held behind it.
+TEST_F(ApiTest, ImportPayloadLimitIsRefusedFromTheHeader) {
+    const std::string src = (dir / "src.db").string();
+    std::string archive;
+    {
+        Store s(src);
+        s.insert_study(wetsweep::parse_spec_text(kSpec).spec, kSpec);
+        archive = wetsweep::write_archive(s, {});
+    }
+    ApiOptions o;
+    o.import_payload_limit = 1000;  // below this archive's content
+    start(o);
+    json e = expect_error(cli->Post("/api/import", archive, "application/octet-stream"), 413, "archive_too_large");
+    EXPECT_NE(e["message"].get<std::string>().find("above the limit of 1000 bytes"), std::string::npos) << e;
+    expect_nothing_stored();
+}
+
+// RFC 9112, 6.3: a Content-Length that is not one decimal number is a 400, before any body is
+// read; the library alone read "12abc", and the first of two different ones, as 12.
+TEST_F(ApiTest, ConflictingOrMalformedContentLengthIs400) {
+    start();
+    const std::string body = std::string(kSpec);
+    const std::string n = std::to_string(body.size());
+    for (const std::string& headers :
+         {"Content-Length: " + n + "\r\nContent-Length: 12\r\n", "Content-Length: " + n + "abc\r\n",
+          "Content-Length: -" + n + "\r\n", "Content-Length: " + n + ", " + n + "\r\n",
+          "Content-Length: 0x" + n + "\r\n"}) {
+        RawAnswer a = raw_request(server->port(), "POST /api/studies HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n" +
+                                                      headers + "\r\n" + body);
+        EXPECT_EQ(a.status, 400) << headers << a.head << a.body;
+        const json j = json::parse(a.body, nullptr, false);
+        EXPECT_EQ(j.is_object() ? j["error"].value("code", "") : "", "bad_content_length") << headers << a.body;
+    }
+    expect_nothing_stored();
+    // The same value twice is one length (RFC 9110, 8.6): accepted.
+    RawAnswer a = raw_request(server->port(), "POST /api/studies HTTP/1.1\r\nHost: x\r\nConnection: close\r\n"
+                                              "Content-Type: application/json\r\nContent-Length: " + n +
+                                                  "\r\nContent-Length: " + n + "\r\n\r\n" + body);
+    EXPECT_EQ(a.status, 201) << a.head << a.body;
 }
 
 }  // namespace
