@@ -498,6 +498,19 @@ try:
     expect("POST /api/import of garbage", request("POST", "/api/import", "/api/import", b"not an archive", O)[0], 422)
     expect("POST /api/import truncated", request("POST", "/api/import", "/api/import", arc_bytes[:len(arc_bytes) // 2], O)[0], 422)
     expect("POST /api/import empty", request("POST", "/api/import", "/api/import", b"", O)[0], 400)
+    # issue 29: hand-made archives (tests/fuzz/archive_regressions), refused naming the field
+    regress = os.path.join(SRC, "tests", "fuzz", "archive_regressions")
+    for name, want in (("deep-series.wsa", 422), ("study-id-max.wsa", 422), ("version-number.wsa", 422),
+                       ("claims-512MiB.wsa", 413)):
+        with open(os.path.join(regress, name), "rb") as f:
+            expect(f"POST /api/import of {name}", request("POST", "/api/import", "/api/import", f.read(), O)[0], want)
+    expect("POST with two different Content-Length headers",
+           raw(f"POST /api/studies HTTP/1.1\r\nHost: localhost\r\nAuthorization: Bearer {TOKEN}\r\n"
+               "Content-Type: application/json\r\nContent-Length: 2\r\nContent-Length: 12\r\n\r\n{}",
+               "POST", "/api/studies"), 400)
+    expect("POST with Content-Length 2abc",
+           raw(f"POST /api/studies HTTP/1.1\r\nHost: localhost\r\nAuthorization: Bearer {TOKEN}\r\n"
+               "Content-Type: application/json\r\nContent-Length: 2abc\r\n\r\n{}", "POST", "/api/studies"), 400)
     expect("POST /api/import as JSON", request("POST", "/api/import", "/api/import", arc_bytes, J)[0], 415)
     expect("POST /api/import without a token", request("POST", "/api/import", "/api/import", arc_bytes, O, token=False)[0], 401)
     expect("GET / without a token", request("GET", "/", "/", token=False)[0], 401)
