@@ -101,6 +101,10 @@ set_tests_properties(threshold_study PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 # libFuzzer over the study-spec parser (clang++-14, ASan + UBSan), for a bounded time.
 add_test(NAME fuzz_spec COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_spec_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz)
 set_tests_properties(fuzz_spec PROPERTIES TIMEOUT 300)
+# libFuzzer over the archive reader and import, 60 s, seeded by the committed archives and the
+# hand-made ones of issue 29 (tests/fuzz/archive_regressions).
+add_test(NAME fuzz_archive COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_archive_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz-archive 60)
+set_tests_properties(fuzz_archive PROPERTIES TIMEOUT 600)
 
 # The Slurm executor against a real single-node cluster (needs root, slurm-wlm and munge).
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/slurm_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
@@ -134,6 +138,10 @@ set_tests_properties(web_unit PROPERTIES TIMEOUT 60)
 # POST /api/import), the same report, fits and API answers; no run computed again; refusals.
 add_test(NAME archive COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/archive_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(archive PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+# Issue 29: hand-made archives refused by the CLI and the API naming their field, the store intact
+# and the daemon up; a store holding deep values read without a crash; Content-Length framing.
+add_test(NAME archive_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/archive_input_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+set_tests_properties(archive_input PROPERTIES TIMEOUT 300)
 # The committed results reproduce: each archive of studies/results/archives/manifest.tsv imported
 # into an empty store gives its committed report and the same fit over the API.
 add_test(NAME committed_results COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/committed_results_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
