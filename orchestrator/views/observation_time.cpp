@@ -5,6 +5,7 @@
 
 #include "orchestrator/point/point.hpp"
 #include "orchestrator/point/run_fates.hpp"
+#include "orchestrator/spec/spec.hpp"
 
 namespace wetsweep {
 
