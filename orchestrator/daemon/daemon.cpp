@@ -142,42 +142,28 @@ void Daemon::retain(std::int64_t run_id) {
 }
 
 // A point: read once, decided (orchestrator/point/point.hpp), the decision applied in one
-// transaction. A daemon killed here finds either the old state or the whole new one.
+// transaction (Store::apply). A daemon killed here finds either the old state or the whole new
+// one. A study whose width prior may be frozen now is looked at after the pass (tick).
 void Daemon::advance(const PointRow& p) {
     const PointState state = point_state(p, spec_of(p), store_.point_runs(p.id));
     const Decision d = decide(state);
-    const Estimate& est = d.estimate;
-    const std::vector<RunRequest> req = run_requests(state.spec, d.new_runs, opt_.engine_version);
-    bool applied = true;
-    store_.transaction([&] {
-        if (d.kind == Decision::Kind::Fail && d.failed_run != 0) {
-            // A retry between the read and this write leaves the point going on.
-            applied = store_.fail_point(p.id, d.failed_run, d.update);
-        } else {
-            if (!d.reopen_study.empty()) store_.reopen_study(p.study_id, d.reopen_study);
-            store_.update_point(p.id, d.update);
-        }
-        if (!applied) return;
-        if (!d.continued.empty()) store_.watch_runs(p.id, d.continued);
-        if (!req.empty()) store_.add_runs(p.id, p.round + 1, req, opt_.engine_version);
-        if (d.kind == Decision::Kind::Fail || d.kind == Decision::Kind::Stop) store_.refresh_study(p.study_id);
-    });
-    if (!applied) {
-        dirty_.insert(p.id);
+    if (!store_.apply(p.id, p.study_id, change_of(d, state.spec, opt_.engine_version), opt_.engine_version)) {
+        dirty_.insert(p.id);  // a retry queued the failed run again since it was read: look again
         return;
     }
-    if (d.study_prior_may_freeze) freeze_width_priors(p.study_id);
+    if (d.study_prior_may_freeze) prior_studies_.insert(p.study_id);
+    const Estimate& est = d.estimate;
     switch (d.kind) {
         case Decision::Kind::Wait: break;
         case Decision::Kind::Fail: spdlog::warn("point {} (study {}) failed: {}", p.id, p.study_id, d.update.message); break;
         case Decision::Kind::Stop:
-            spdlog::info("point {} (study {}): F_ex = {:.5g} [{:.5g}, {:.5g}] after {} runs ({})", p.id, p.study_id,
-                         est.F_ex, est.lo, est.hi, est.runs, est.stop_reason);
+            spdlog::info("point {} (study {}): F_ex = {:.5g} [{:.5g}, {:.5g}] after {} runs ({}){}", p.id, p.study_id,
+                         est.F_ex, est.lo, est.hi, est.runs, est.stop_reason,
+                         d.update.message.empty() ? std::string() : "; " + d.update.message);
             break;
         case Decision::Kind::Round:
             for (const auto& [id, T] : d.continued)
-                spdlog::info("point {}: run {} undecided ({} of {} runs undecided), continued to t = {:.6g}", p.id, id,
-                             est.undecided, est.runs, T);
+                spdlog::info("point {}: run {} continued to t = {:.6g}", p.id, id, T);
             dirty_.insert(p.id);  // a reused run may already be done
             break;
     }
@@ -280,12 +266,19 @@ bool Daemon::tick() {
             u.message = e.what();
             store_.update_point(p.id, u);
             store_.refresh_study(p.study_id);
-            try {  // the other points of a study-prior study may be waiting for this one
-                freeze_width_priors(p.study_id);
-            } catch (const std::exception&) {
-            }
+            prior_studies_.insert(p.study_id);  // the other points of a study-prior study may be waiting for this one
         }
         changed = true;
+    }
+    // The studies whose width prior may be frozen now (a point became a pilot or finished).
+    std::set<std::int64_t> priors;
+    priors.swap(prior_studies_);
+    for (std::int64_t sid : priors) {
+        try {
+            if (freeze_width_priors(sid)) changed = true;
+        } catch (const std::exception& e) {
+            spdlog::error("study {}: the width prior could not be frozen: {}", sid, e.what());
+        }
     }
     const bool looked_at_all = all_dirty_;
     all_dirty_ = false;

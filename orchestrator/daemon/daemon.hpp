@@ -83,6 +83,7 @@ private:
     std::set<std::int64_t> in_flight_;    // run ids the executor is running for us
     std::set<std::int64_t> canceling_;    // of those, asked to stop
     std::set<std::int64_t> dirty_;        // points to look at in the next pass
+    std::set<std::int64_t> prior_studies_;  // studies whose width prior may be frozen after this pass
     bool all_dirty_ = true;
     std::int64_t last_study_id_ = 0;      // the newest study seen: those after it are new
     bool runnable_stale_ = true;          // runs may have become startable since the last look

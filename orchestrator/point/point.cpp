@@ -364,6 +364,17 @@ Decision decide(const PointState& pt) {
     return d;
 }
 
+PointChange change_of(const Decision& d, const PointSpec& spec, const std::string& engine_version) {
+    PointChange c;
+    c.update = d.update;
+    c.fail_because_of = d.kind == Decision::Kind::Fail ? d.failed_run : 0;
+    c.reopen_study = d.reopen_study;
+    c.watch = d.continued;
+    c.new_runs = run_requests(spec, d.new_runs, engine_version);
+    c.refresh_study = d.kind == Decision::Kind::Fail || d.kind == Decision::Kind::Stop;
+    return c;
+}
+
 std::vector<RunRequest> run_requests(const PointSpec& spec, const std::vector<Proposal>& new_runs,
                                      const std::string& engine_version) {
     std::vector<RunRequest> req;

@@ -70,6 +70,10 @@ struct Decision {
 
 Decision decide(const PointState& point);
 
+// What the store writes for a decision (Store::apply, one transaction): the update, the runs
+// watched further, the new runs as requests keyed for engine_version.
+PointChange change_of(const Decision& d, const PointSpec& spec, const std::string& engine_version);
+
 // The trials the estimator sees: the done runs at the point's horizon, in canonical order
 // (F, seed), whatever order they finished in; for Observable::ArrestByHorizon, "arrested by
 // T = t_max" or not (orchestrator/measure/horizons.hpp, trials_by_horizon).

@@ -908,6 +908,23 @@ void Store::update_point(std::int64_t point_id, const PointUpdate& u) {
     });
 }
 
+bool Store::apply(std::int64_t point_id, std::int64_t study_id, const PointChange& c, const std::string& engine_version) {
+    bool applied = true;
+    transaction([&] {
+        if (c.fail_because_of != 0) {
+            applied = fail_point(point_id, c.fail_because_of, c.update);
+            if (!applied) return;
+        } else {
+            if (!c.reopen_study.empty()) reopen_study(study_id, c.reopen_study);
+            update_point(point_id, c.update);
+        }
+        if (!c.watch.empty()) watch_runs(point_id, c.watch);
+        if (!c.new_runs.empty()) add_runs(point_id, c.update.round + 1, c.new_runs, engine_version);
+        if (c.refresh_study) refresh_study(study_id);
+    });
+    return applied;
+}
+
 bool Store::fail_point(std::int64_t point_id, std::int64_t run_id, const PointUpdate& u) {
     bool wrote = false;
     // BEGIN IMMEDIATE: a retry commits wholly before this reads the run or after it writes.

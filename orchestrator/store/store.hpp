@@ -155,6 +155,17 @@ struct RunRequest {
     std::uint64_t seed = 0;
 };
 
+// What the daemon writes for one decision about a point (orchestrator/point/point.hpp),
+// applied by Store::apply in one transaction.
+struct PointChange {
+    PointUpdate update;                 // the point's estimate and new status
+    std::int64_t fail_because_of = 0;   // the point fails because this run failed: only while it still has
+    std::string reopen_study;           // non-empty: a complete study runs again, this in its event log
+    std::vector<std::pair<std::int64_t, double>> watch;  // (run, longer horizon), as watch_runs
+    std::vector<RunRequest> new_runs;   // added in round update.round + 1, as add_runs
+    bool refresh_study = false;         // the point finished: the study's status from its points
+};
+
 class Store;
 
 // For the daemon: true when another connection has committed a change that makes every active
@@ -242,6 +253,9 @@ public:
     // longer failed when this commits: a retry may have queued it again since the daemon read
     // it, and the point must then go on. Returns whether the point was written.
     bool fail_point(std::int64_t point_id, std::int64_t run_id, const PointUpdate& u);
+    // One decision about a point, whole or not at all (BEGIN IMMEDIATE): false, and nothing
+    // written, when it fails the point because of a run that a retry has queued again since.
+    bool apply(std::int64_t point_id, std::int64_t study_id, const PointChange& change, const std::string& engine_version);
     // Replaces a point's stored settings (the daemon freezing a study's width prior into them).
     void set_point_json(std::int64_t point_id, const std::string& point_json);
     // Recomputes a study's status from its points (complete when every point has finished,
