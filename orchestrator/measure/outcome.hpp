@@ -26,82 +26,64 @@ enum class Outcome { Flowing, Arrested, Undecided };
 const char* to_string(Outcome o);            // "flowing", "arrested", "undecided"
 bool outcome_from_string(const std::string& s, Outcome& o);
 
+// What both rules share: how samples are grouped into blocks and blocks into the windows that
+// decide, and when a flowing call may come before t_max. Each rule's file explains the values
+// for its own tests (ey_star_criterion.cpp, outcome.cpp); the defaults are the same for both.
+struct WindowParams {
+    // Blocks: the samples are grouped into blocks of at least this many core collisions per
+    // particle (4-7 time units at L = 8..20, h = 3..5); every test is made on blocks.
+    double block_collisions = 100;
+    // Arrested: the last arrest_collisions collisions per particle (at least arrest_blocks
+    // blocks) all pass the rule's arrest test, their trend within trend_tolerance.
+    double arrest_collisions = 400;
+    int arrest_blocks = 4;
+    // Flowing window: the last flow_ruptures ruptures per particle (at least flow_blocks
+    // blocks) all pass the rule's flow test, the energy budget closed within balance_tolerance
+    // (|work - dissipated| <= balance_tolerance * dissipated), its two halves within
+    // trend_tolerance of each other.
+    double flow_ruptures = 150;
+    int flow_blocks = 4;
+    double balance_tolerance = 0.1;
+    // Relative change allowed: rise of an arrest window's level (least-squares slope times its
+    // span), and difference between a flowing window's two halves.
+    double trend_tolerance = 0.15;
+    // Flowing before t_max only with a margin from the fold of the flowing branch (2E_x/(N E_cb)
+    // >= theta_safe) in a bed flowing since the start; at t_max after a flowing stretch of
+    // finish_streak_ruptures per particle; a weak flow there (below theta_safe) counts only if
+    // weak_flow_is_flowing (otherwise it is undecided).
+    double theta_safe = 1.1;
+    double finish_streak_ruptures = 300;
+    bool weak_flow_is_flowing = true;
+};
+
 // The primary rule (E_y*); ey_star_criterion.cpp explains each value and orchestrator/README.md
 // the reasoning. Energies per particle in units of E_cb: e_perp = (E_x + E_z) / (2 N E_cb), the
 // rattling energy of one direction; e_y* = E_y* / (N E_cb).
-struct EyStarParams {
-    double block_collisions = 100;  // block length, core collisions per particle (as the rho rule's)
+struct EyStarParams : WindowParams {
     // Rattling block: e_y* <= rattle_ratio * e_perp (equipartition gives 1) and the rattling
     // colder than the bonds, 2 e_perp <= theta_bond (a hot gas is no network).
     double rattle_ratio = 2;
     double theta_bond = 0.4;
-    // Arrested: the last arrest_collisions per particle (>= arrest_blocks blocks) all rattling,
-    // e_y* not rising by more than trend_tolerance, and the network frozen: the ruptures over
-    // the window have dissipated no more than frozen_budget times the rattling kinetic energy
-    // the bed holds (2 e_perp + e_y* per particle), i.e. nothing had to feed them.
-    double arrest_collisions = 400;
-    int arrest_blocks = 4;
+    // Arrested also needs the network frozen: the ruptures over the window have dissipated no
+    // more than frozen_budget times the rattling kinetic energy the bed holds (2 e_perp + e_y*
+    // per particle), i.e. nothing had to feed them.
     double frozen_budget = 1.0;
     // Flowing block: sign(F) c1 at least c1_sigmas standard deviations of its thermal noise
     // (2 sqrt(E_y*) / N per sample, over the block's samples) above zero.
     double c1_sigmas = 5;
-    // Flowing window: the last flow_ruptures per particle (>= flow_blocks blocks) all flowing,
-    // e_y* and c1 of its two halves within trend_tolerance, centre-of-mass work balanced by the
-    // dissipation within balance_tolerance.
-    double flow_ruptures = 150;
-    int flow_blocks = 4;
-    double balance_tolerance = 0.1;
-    double trend_tolerance = 0.15;
-    // Before t_max only with a margin from the fold of the flowing branch (2E_x/(N E_cb) >=
-    // theta_safe, the fold temperature measured for the rho rule) in a bed flowing since the
-    // start; at t_max after a flowing stretch of finish_streak_ruptures per particle.
-    double theta_safe = 1.1;
-    double finish_streak_ruptures = 300;
-    bool weak_flow_is_flowing = true;
 };
 
 // Every threshold of the rho rule; outcome.cpp explains each value. Per block of samples:
 //   rho     = ruptures / core collisions, the fraction of contacts that end in a rupture;
 //   theta_a = 2 E_a / (N E_cb) for a = x, z: kinetic energy per particle along a in units of
 //             E_cb (a granular temperature; E_y is not used for the call, see outcome.cpp).
-struct CriterionParams {
+struct CriterionParams : WindowParams {
     bool early_stop = true;  // false: never stop before t_max (the verdict is still given at the end)
-
-    // Blocks: the samples are grouped into blocks of at least this many core collisions per
-    // particle (4-7 time units at L = 8..20, h = 3..5); every test below is made on blocks.
-    double block_collisions = 100;
-
     // Cold block: rho < rho_arrest and theta_x, theta_z < theta_arrest.
     double rho_arrest = 0.025;
     double theta_arrest = 0.4;
-    // Arrested: the last arrest_collisions collisions per particle (at least arrest_blocks
-    // blocks) all cold, and their temperature not rising by more than trend_tolerance.
-    double arrest_collisions = 400;
-    int arrest_blocks = 4;
-
-    // Hot block: rho > rho_flow.
+    // Hot block: rho > rho_flow (the flowing window's halves compare rho).
     double rho_flow = 0.05;
-    // Flowing window: the last flow_ruptures ruptures per particle (at least flow_blocks
-    // blocks) all hot, their energy budget closed (|work - dissipated| <= balance_tolerance *
-    // dissipated), and rho over their second half within a factor (1 - trend_tolerance) of rho
-    // over their first half (neither declining nor still rising).
-    double flow_ruptures = 150;
-    int flow_blocks = 4;
-    double balance_tolerance = 0.1;
-    // Flowing before t_max: a flowing window whose mean theta_x >= theta_safe, in a bed that
-    // has been hot in every block since the start. A steady flow below theta_safe (near the
-    // fold of the flowing branch, where it may still arrest) and a bed that has faltered
-    // (crept, stuck and slipped, started late) are never called early.
-    double theta_safe = 1.1;
-    // Flowing at t_max: a flowing window at the end of a hot stretch of at least
-    // finish_streak_ruptures ruptures per particle; a weak one (below theta_safe) counts only
-    // if weak_flow_is_flowing (otherwise it is undecided).
-    double finish_streak_ruptures = 300;
-    bool weak_flow_is_flowing = true;
-
-    // Relative change allowed: rise of a cold window's temperature (least-squares slope times
-    // its span), and difference between the rho of a flowing window's two halves.
-    double trend_tolerance = 0.15;
 
     EyStarParams ey_star;  // the primary rule's (early_stop above applies to both)
     // An early stop waits until the second opinion has decided too (or t_max), so that every

@@ -30,42 +30,33 @@ function constantsTable(constants) {
   );
 }
 
-// One card per section, reused by key so that a plot is updated in place.
-function renderSections(box, note, sections) {
-  note.textContent = sections.length ? '' : 'No section (points that differ in one parameter only) has been fitted yet.';
+// One card per item (a section, a finite-size model), reused by its key so that a plot is
+// updated in place; draw(plotElement, item) draws it.
+function renderCards(box, items, cls, draw) {
   const keep = new Map([...box.children].map((c) => [c.dataset.key, c]));
-  const cards = sections.map((sec) => {
-    const card = keep.get(sec.key) ||
-      h('div', { class: 'plot-card section', 'data-key': sec.key }, h('h3', null), h('div', { class: 'plot' }), h('div', { class: 'caption' }));
-    keep.delete(sec.key);
+  const cards = items.map((it) => {
+    const card = keep.get(it.key) ||
+      h('div', { class: `plot-card ${cls}`, 'data-key': it.key }, h('h3', null), h('div', { class: 'plot' }), h('div', { class: 'caption' }));
+    keep.delete(it.key);
     return card;
   });
   for (const c of keep.values()) destroyPlot(c.querySelector('.plot'));
   fill(box, ...cards);
-  sections.forEach((sec, i) => {
-    cards[i].querySelector('h3').textContent = sec.title;
-    phasePlot(cards[i].querySelector('.plot'), sec);
-    cards[i].querySelector('.caption').textContent = sec.caption || '';
+  items.forEach((it, i) => {
+    cards[i].querySelector('h3').textContent = it.title;
+    draw(cards[i].querySelector('.plot'), it);
+    cards[i].querySelector('.caption').textContent = it.caption || '';
   });
 }
 
-// One card per finite-size model (a section of L), reused by key like the sections.
+function renderSections(box, note, sections) {
+  note.textContent = sections.length ? '' : 'No section (points that differ in one parameter only) has been fitted yet.';
+  renderCards(box, sections, 'section', phasePlot);
+}
+
 function renderFiniteSize(card, box, fits) {
   card.hidden = !fits.length;
-  const keep = new Map([...box.children].map((c) => [c.dataset.key, c]));
-  const cards = fits.map((fs) => {
-    const c = keep.get(fs.key) ||
-      h('div', { class: 'plot-card finite-size', 'data-key': fs.key }, h('h3', null), h('div', { class: 'plot' }), h('div', { class: 'caption' }));
-    keep.delete(fs.key);
-    return c;
-  });
-  for (const c of keep.values()) destroyPlot(c.querySelector('.plot'));
-  fill(box, ...cards);
-  fits.forEach((fs, i) => {
-    cards[i].querySelector('h3').textContent = fs.title;
-    finiteSizePlot(cards[i].querySelector('.plot'), fs);
-    cards[i].querySelector('.caption').textContent = fs.caption || '';
-  });
+  renderCards(box, fits, 'finite-size', finiteSizePlot);
 }
 
 export function studyFit() {
