@@ -156,6 +156,9 @@ PointState point_state(const PointRow& row, const PointSpec& spec, const std::ve
             s.rho_t_decided = r.t_decided_rho;
         } else if (s.status == RunStatus::Failed) {
             s.failure = r.stop_reason;
+        } else if (const std::optional<RunFate> f = earlier_fate(r)) {
+            s.fate = *f;
+            s.earlier = true;
         }
         pt.runs.push_back(std::move(s));
     }
@@ -170,8 +173,16 @@ std::vector<RunFate> done_fates(const PointState& pt) {
 }
 
 std::vector<Trial> seen_trials(const PointState& pt) {
-    if (pt.spec.observable == Observable::ArrestByHorizon)
-        return trials_by_horizon(done_fates(pt), pt.spec.scene.t_max, Witness::Arrest);
+    if (pt.spec.observable == Observable::ArrestByHorizon) {
+        // A run being continued past T (the convergence check) was watched through T without an
+        // arrest call: it is still "not arrested by T" while it goes on, so the estimate at T
+        // does not change while the check runs.
+        std::vector<RunFate> fates = done_fates(pt);
+        const double T = pt.spec.scene.t_max;
+        for (const SeenRun& r : pt.runs)
+            if (r.earlier && r.fate.horizon >= T * (1 - 1e-9)) fates.push_back(r.fate);
+        return trials_by_horizon(fates, T, Witness::Arrest);
+    }
     std::vector<Trial> trials;
     for (const SeenRun& r : pt.runs)
         if (r.status == RunStatus::Done)

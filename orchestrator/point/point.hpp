@@ -34,6 +34,9 @@ struct SeenRun {
     std::optional<Outcome> rho;             // done runs with a second opinion
     double rho_t_decided = 0;               // when the rho rule called it (a call)
     std::string failure;                    // failed runs: why
+    // A run being continued to a longer horizon: fate holds what it was at the last horizon it
+    // reached, which a point measuring "arrested by T" still knows at T while the run goes on.
+    bool earlier = false;
 };
 
 struct PointState {

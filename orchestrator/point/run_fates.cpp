@@ -21,6 +21,23 @@ std::vector<double> continued_horizons(const std::string& continued_from) {
     return out;
 }
 
+std::optional<RunFate> earlier_fate(const RunRow& r) {
+    if (!is_open(r.status) || r.continued_from.empty()) return std::nullopt;
+    const json j = parse_stored_json(r.continued_from);
+    if (!j.is_array() || j.empty() || !j.back().is_object()) return std::nullopt;
+    const json& last = j.back();
+    const double T = last.value("T", 0.0);
+    if (!(T > 0)) return std::nullopt;
+    RunFate f;
+    f.F = r.F;
+    f.seed = r.seed;
+    f.outcome = Outcome::Undecided;
+    f.horizon = f.t_end = T;
+    f.events = last.value("events", 0.0);
+    f.cpu_s = last.value("cpu_s", 0.0);
+    return f;
+}
+
 std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max) {
     std::vector<RunFate> out;
     for (const RunRow& r : runs) {

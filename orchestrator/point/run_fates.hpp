@@ -2,6 +2,7 @@
 // (orchestrator/measure/horizons.hpp): how a point sees a run at the horizon it watches it to.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "orchestrator/measure/horizons.hpp"
@@ -14,6 +15,9 @@ namespace wetsweep {
 // (for another point) is what it was at the point's horizon (continued_from holds that: it
 // was undecided then). Outside a point (watched_to < 0), as far as it was run.
 std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max);
+// A run queued or running again to a longer horizon, as it was at the last horizon it reached
+// (undecided there, or it would not have been continued); none for any other run.
+std::optional<RunFate> earlier_fate(const RunRow& run);
 // The horizons a run was continued from (continued_from's "T"s; plain numbers are read too).
 std::vector<double> continued_horizons(const std::string& continued_from);
 

@@ -261,6 +261,25 @@ TEST(PointHorizon, AfterTheCheckAtTwiceTheHorizonThePointStopsAndSaysWhetherItCo
     EXPECT_GT(c.brackets[0].flow.F_ex, 1.04);
 }
 
+// While the convergence check runs, the runs continued past T are queued again; what they were
+// at T (not arrested) is still known, so the point's estimate at T does not change meanwhile.
+TEST(PointHorizon, TheEstimateAtTStaysWhileTheNearStepRunsGoOnToTwiceT) {
+    const PointSpec ps = spec_with(0.2, 50, 100, 400, Observable::ArrestByHorizon);
+    const Decision before = decide(state(ps, undecided_band(100)));
+    std::vector<SeenRun> runs = undecided_band(100);
+    for (SeenRun& r : runs)
+        if (r.fate.outcome == Outcome::Undecided) {
+            r.status = RunStatus::Queued;  // continued to 200: back in the queue
+            r.earlier = true;              // what it was at 100 (undecided there)
+        }
+    const Decision during = decide(state(ps, runs));
+    EXPECT_EQ(during.kind, Decision::Kind::Wait);
+    EXPECT_DOUBLE_EQ(during.update.F_ex, before.update.F_ex);
+    EXPECT_DOUBLE_EQ(during.update.lo, before.update.lo);
+    EXPECT_DOUBLE_EQ(during.update.hi, before.update.hi);
+    EXPECT_EQ(during.update.runs, before.update.runs);
+}
+
 TEST(States, EveryStatusRoundTripsAndUnknownOnesAreRefused) {
     for (WorkStatus s : {WorkStatus::Queued, WorkStatus::Running, WorkStatus::Complete, WorkStatus::Failed,
                          WorkStatus::Canceled})
