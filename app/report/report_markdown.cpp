@@ -77,6 +77,13 @@ std::string md_point_row(const ReportData& rep, const PointInfo& pi) {
         status += (fitted ? "; the fits use point " : "; same runs as point ") + std::to_string(pi.same_as);
     }
     if (!p.message.empty() && p.status != WorkStatus::Complete) status += " (" + p.message + ")";
+    // What the F_ex column holds: the verdicts' F_ex, or F_arr at the point's horizon.
+    try {
+        const PointSpec spec = point_spec_from_json(p.point_json);
+        if (spec.observable == Observable::ArrestByHorizon)
+            status += "; F_ex is F_arr(T = " + significant(spec.scene.t_max, 6) + ")";
+    } catch (const std::exception&) {
+    }
     std::ostringstream o;
     o << "| " << p.id << " | " << significant(p.L, 6) << " | " << significant(p.h, 6) << " | " << significant(p.E_cb, 6)
       << " | " << significant(p.s_cb, 6) << " | " << p.N << " | " << value_in(p.F_ex, p.lo, p.hi) << " | "
