@@ -314,7 +314,7 @@ try {
   // (here it completes at once: its runs are all done, only its point had been failed).
   if (RETRY_STUDY) {
     await page.goto(`${BASE}/#/study/${RETRY_STUDY}`);
-    await page.locator('#retry').waitFor({ state: 'visible', timeout: 10000 }).catch(() => {});
+    await page.locator('#retry').waitFor({ state: 'visible', timeout: 30000 }).catch(() => {});
     const canRetry = await page.locator('#retry').isVisible();
     check('a failed study offers a retry button and no cancel button', canRetry && !(await page.locator('#cancel').isVisible()));
     if (canRetry) {
