@@ -14,10 +14,19 @@
 
 namespace wetsweep {
 
-std::vector<RunFate> done_fates(const PointState& pt);
-
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The estimator proposed nothing although its estimate is not done: the point fails (both
+// observables).
+Decision estimator_failed(Decision d, const PointSpec& ps) {
+    d.kind = Decision::Kind::Fail;
+    d.update.status = WorkStatus::Failed;
+    d.update.stop_reason = "estimator";
+    d.update.message = "the estimator proposed no run although the estimate is not done";
+    d.study_prior_may_freeze = ps.w_prior_study && !ps.w_prior_frozen;
+    return d;
+}
 
 bool canonical(const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; }
 
@@ -261,14 +270,7 @@ Decision decide_by_horizon(const PointState& pt, const std::vector<Trial>& trial
     const double T = ps.scene.t_max;
     if (!est.done) {
         const RoundPlan plan = plan_round(ps.settings, ps.scene.seed, trials, {}, std::max(1, ps.batch));
-        if (plan.new_runs.empty()) {
-            d.kind = Decision::Kind::Fail;
-            u.status = WorkStatus::Failed;
-            u.stop_reason = "estimator";
-            u.message = "the estimator proposed no run although the estimate is not done";
-            d.study_prior_may_freeze = ps.w_prior_study && !ps.w_prior_frozen;
-            return d;
-        }
+        if (plan.new_runs.empty()) return estimator_failed(std::move(d), ps);
         d.kind = Decision::Kind::Round;
         d.new_runs = plan.new_runs;
         return d;
@@ -361,14 +363,7 @@ Decision decide(const PointState& pt) {
     // from the finished runs in canonical order (so a round does not depend on timing either).
     const std::vector<ContinuationOption> options = continuation_options(pt, continuable);
     const RoundPlan plan = plan_round(ps.settings, ps.scene.seed, trials, options, std::max(1, ps.batch));
-    if (plan.new_runs.empty() && plan.continued.empty()) {
-        d.kind = Decision::Kind::Fail;
-        u.status = WorkStatus::Failed;
-        u.stop_reason = "estimator";
-        u.message = "the estimator proposed no run although the estimate is not done";
-        d.study_prior_may_freeze = study_prior_open;
-        return d;
-    }
+    if (plan.new_runs.empty() && plan.continued.empty()) return estimator_failed(std::move(d), ps);
     d.kind = Decision::Kind::Round;
     for (int i : plan.continued) d.continued.push_back(continuable[static_cast<std::size_t>(i)]);
     d.new_runs = plan.new_runs;

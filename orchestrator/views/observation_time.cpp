@@ -87,9 +87,15 @@ json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, doubl
     int continued = 0;
     for (const RunRow& r : runs) continued += !continued_horizons(r.continued_from).empty();
     const bool by_horizon = spec.observable == Observable::ArrestByHorizon;
-    const Convergence c = convergence(spec, fates);
+    // Only a point measuring arrested by T has a convergence check (its estimates are computed
+    // once more at T, 2T and 4T: not worth it for the others).
+    json converged = nullptr;
+    if (by_horizon) {
+        const Convergence c = convergence(spec, fates);
+        if (c.checked) converged = c.converged;
+    }
     return {{"observable", by_horizon ? "arrest_by_horizon" : "verdict"},
-            {"converged", by_horizon && c.checked ? json(c.converged) : json(nullptr)},
+            {"converged", converged},
             {"t_max", t_max},
             {"t_max_long", spec.t_max_long},
             {"continued", continued},
