@@ -5,16 +5,21 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <iterator>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "app/commands.hpp"
 #include "app/usage.hpp"
 #include "engine/init.hpp"
+#include "engine/version.hpp"
+#include "orchestrator/util/files.hpp"
 
 namespace wetsweep::app {
 
@@ -57,11 +62,12 @@ json finish(const Engine& e, std::uint64_t events, double wall, double cpu, doub
 // Reference scene of the issue: L = 20, h = 5, E_cb = 3/8, s_cb = 1/16, T0 = 40 E_cb, F = 0,
 // t = 0 to 50 (the setup of the random start is not timed). `forced`: the same with F = 0.7
 // (a flowing bed) to t = 100; `large`: L = 60 (about 44,000 particles) to t = 5.
-json bench_reference(double nl_skin, double L = 20, double t_max = 50, double F = 0) {
+json bench_reference(double nl_skin, double L = 20, double t_max = 50, double F = 0, const char* field = "cosine") {
     Scene s;
     s.L = L;
     s.h = 5;
     s.F = F;
+    s.field = field;
     s.t_max = t_max;
     s.sample_dt = 1.0;
     s.nl_skin = nl_skin;
@@ -83,6 +89,82 @@ json bench_reference(double nl_skin, double L = 20, double t_max = 50, double F 
         j["kicks_per_event"] = static_cast<double>(e.counters().kicks) / events;
     }
     j["energy_drift"] = e.ledger().drift / e.ledger().initial;
+    return j;
+}
+
+// Like-for-like scenes (issue 28): a bed brought to the state a study's runs spend their time
+// in, then timed from there. The spin-up is run once and kept as a checkpoint in the cache
+// directory (its name says the scene and the engine version), so that A/B timings of two builds
+// start from the same bytes; a checkpoint this engine cannot read is made again.
+struct SpunUpScene {
+    double L;
+    double F;
+    std::string field;  // "cosine" or "uniform"
+    double t_spin;      // spin-up from the hot start, not timed
+    double t_run;       // timed segment
+};
+
+json bench_spun_up(const SpunUpScene& sc, const std::string& cache_dir, double nl_skin) {
+    Scene s;
+    s.L = sc.L;
+    s.h = 5;
+    s.F = sc.F;
+    s.field = sc.field;
+    s.t_max = sc.t_spin + sc.t_run;
+    s.sample_dt = 1.0;
+    s.nl_skin = nl_skin;
+    s.seed = 1;
+    if (!complete_and_validate(s).empty()) throw std::logic_error("bench scene invalid");
+    std::ostringstream name;
+    name << cache_dir << "/spinup-engine" << kEngineVersion << "-L" << sc.L << "-F" << sc.F << "-" << sc.field << "-skin"
+         << nl_skin << "-t" << sc.t_spin << ".ckpt";
+    const std::string path = name.str();
+    double spin_cpu = -1;  // -1: read from the cache
+    auto engine = [&]() -> Engine {
+        std::string text;
+        if (read_file(path, text)) {
+            try {
+                std::istringstream in(text);
+                return Engine::load(in, nullptr);
+            } catch (const std::exception&) {
+                // another engine's checkpoint, or damaged: made again below
+            }
+        }
+        const InitialState st = initial_state(s);
+        Engine e(config_for(s), st.pos, st.vel);
+        const double c0 = cpu_now();
+        e.run(sc.t_spin);
+        spin_cpu = cpu_now() - c0;
+        std::ostringstream out;
+        e.save(out, "bench spin-up");
+        make_dirs(cache_dir);
+        if (!write_atomically(path, out.str())) throw std::runtime_error("cannot write " + path);
+        return e;
+    }();
+    const Counters before = engine.counters();
+    const auto t0 = Clock::now();
+    const double c0 = cpu_now();
+    engine.run(s.t_max);
+    const double cpu = cpu_now() - c0;
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    const Counters& after = engine.counters();
+    const std::uint64_t events = after.physical() - before.physical();
+    const double ev = static_cast<double>(events);
+    const double n = static_cast<double>(engine.size());
+    json j = finish(engine, events, wall, cpu, sc.t_run);
+    j["stale_per_event"] = static_cast<double>(after.stale - before.stale) / ev;
+    j["rebuilds_per_event"] = static_cast<double>(after.rebuilds - before.rebuilds) / ev;
+    j["kick_predictions_per_event"] = static_cast<double>(after.kicks - before.kicks) / ev;
+    j["F"] = sc.F;
+    j["field"] = sc.field;
+    j["t_from"] = sc.t_spin;
+    j["t_to"] = s.t_max;
+    j["spin_up_cpu_s"] = spin_cpu < 0 ? json(nullptr) : json(spin_cpu);
+    // The state timed: flowing (E_y* per particle well above the settled bed's) or not.
+    const Sample m = engine.measure();
+    j["E_y_star_per_particle"] = m.E_y_star / n;
+    j["c1"] = m.c1;
+    j["bridges_per_particle"] = static_cast<double>(engine.bridges()) / n;
     return j;
 }
 
@@ -171,13 +253,21 @@ json in_child(F&& f) {
 int bench_command(int argc, char** argv) {
     std::uint64_t events = 5'000'000;
     std::string only;
+    std::string cache_dir = "state/bench";
     double skin = 0;  // 0: each scene's own default
+    static const char* const kScenes[] = {"reference", "hardspheres", "forced", "large", "memory",
+                                          "uniform", "flowing", "settled_large", "flowing_large"};
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
-        const bool takes_value = arg == "--events" || arg == "--only" || arg == "--nl-skin";
+        const bool takes_value = arg == "--events" || arg == "--only" || arg == "--nl-skin" || arg == "--cache";
         if (!takes_value) return usage_error("bench", (arg.empty() || arg[0] != '-' ? "unexpected argument " : "unknown option ") + arg);
         if (a + 1 >= argc) return usage_error("bench", arg + " needs a value");
         const std::string v = argv[++a];
+        if (arg == "--cache") {
+            if (v.empty()) return usage_error("bench", "--cache needs a directory");
+            cache_dir = v;
+            continue;
+        }
         std::size_t used = 0;
         try {
             if (arg == "--events") events = std::stoull(v, &used);
@@ -190,27 +280,45 @@ int bench_command(int argc, char** argv) {
             (arg == "--nl-skin" && !(skin > 0 && skin < 10)))
             return usage_error("bench", arg + (arg == "--events" ? " must be a positive integer" : " must be a number in (0, 10)") +
                                             ", got '" + v + "'");
-        if (arg == "--only" && only != "reference" && only != "hardspheres" && only != "forced" && only != "large" &&
-            only != "memory")
-            return usage_error("bench", "--only must be reference, hardspheres, forced or large, got '" + v + "'");
+        if (arg == "--only" && std::none_of(std::begin(kScenes), std::end(kScenes), [&](const char* k) { return only == k; }))
+            return usage_error("bench", "--only must be reference, hardspheres, forced, large, uniform, flowing, settled_large "
+                                        "or flowing_large, got '" + v + "'");
     }
-    json out;
-    if (only.empty() || only == "reference") out["reference"] = in_child([&] { return bench_reference(skin > 0 ? skin : Scene{}.nl_skin); });
-    if (only.empty() || only == "hardspheres") out["hardspheres"] = in_child([&] { return bench_hardspheres(events, skin > 0 ? skin : 0.5); });
+    auto wanted = [&](const char* scene) { return only.empty() || only == scene; };
     const double ref_skin = skin > 0 ? skin : Scene{}.nl_skin;
-    if (only.empty() || only == "forced") out["forced"] = in_child([&] { return bench_reference(ref_skin, 20, 100, 0.7); });
+    json out;
+    if (wanted("reference")) out["reference"] = in_child([&] { return bench_reference(ref_skin); });
+    if (wanted("hardspheres")) out["hardspheres"] = in_child([&] { return bench_hardspheres(events, skin > 0 ? skin : 0.5); });
+    if (wanted("forced")) out["forced"] = in_child([&] { return bench_reference(ref_skin, 20, 100, 0.7); });
     // The literature's reference size (L = 60, about 44,000 particles), short run: cache
     // behaviour and memory at scale ("memory" is its former name).
-    if (only.empty() || only == "large" || only == "memory")
-        out["large"] = in_child([&] { return bench_reference(ref_skin, 60, 5); });
-    if (out.contains("forced") && out.contains("reference") && out["reference"].contains("cpu_s_per_event") &&
-        out["forced"].contains("cpu_s_per_event"))
-        out["forced_over_reference_cpu_per_event"] =
-            out["forced"]["cpu_s_per_event"].get<double>() / out["reference"]["cpu_s_per_event"].get<double>();
-    if (out.contains("large") && out.contains("reference") && out["reference"].contains("events_per_s") &&
-        out["large"].contains("events_per_s"))
-        out["large_over_reference_events_per_s"] =
-            out["large"]["events_per_s"].get<double>() / out["reference"]["events_per_s"].get<double>();
+    if (wanted("large") || only == "memory") out["large"] = in_child([&] { return bench_reference(ref_skin, 60, 5); });
+    // The forcing's own cost: the reference scene under a uniform field so weak (the bed's
+    // centre of mass gains 0.05 by t = 50) that it changes no collision statistics, against
+    // F = 0: the difference is the kick instants.
+    if (wanted("uniform")) out["uniform"] = in_child([&] { return bench_reference(ref_skin, 20, 50, 1e-3, "uniform"); });
+    // Spun-up beds, timed after the hot start has gone: flowing at L = 20 (F = 0.85, about
+    // 1.3 F_ex) and at L = 50 (F = 0.33, about 1.3 F_ex), settled at L = 50 (F = 0).
+    if (wanted("flowing"))
+        out["flowing"] = in_child([&] { return bench_spun_up({20, 0.85, "cosine", 60, 20}, cache_dir, ref_skin); });
+    if (wanted("settled_large"))
+        out["settled_large"] = in_child([&] { return bench_spun_up({50, 0, "cosine", 40, 10}, cache_dir, ref_skin); });
+    if (wanted("flowing_large"))
+        out["flowing_large"] = in_child([&] { return bench_spun_up({50, 0.33, "cosine", 40, 4}, cache_dir, ref_skin); });
+
+    // Ratios within this one run (the machine is shared: compare only within a run).
+    auto ratio = [&](const char* key, const char* a, const char* b, const char* field, bool inverse = false) {
+        if (!out.contains(a) || !out.contains(b) || !out[a].contains(field) || !out[b].contains(field)) return;
+        const double x = out[a][field].get<double>(), y = out[b][field].get<double>();
+        out["ratios"][key] = inverse ? y / x : x / y;
+    };
+    ratio("forced_over_reference_cpu_per_event", "forced", "reference", "cpu_s_per_event");
+    ratio("large_over_reference_events_per_cpu_s", "large", "reference", "cpu_s_per_event", true);
+    ratio("uniform_over_reference_cpu_per_event", "uniform", "reference", "cpu_s_per_event");
+    ratio("flowing_over_reference_cpu_per_event", "flowing", "reference", "cpu_s_per_event");
+    ratio("settled_large_over_reference_events_per_cpu_s", "settled_large", "reference", "cpu_s_per_event", true);
+    ratio("flowing_large_over_reference_events_per_cpu_s", "flowing_large", "reference", "cpu_s_per_event", true);
+    ratio("flowing_large_over_settled_large_cpu_per_event", "flowing_large", "settled_large", "cpu_s_per_event");
     std::puts(out.dump(1).c_str());
     return 0;
 }

@@ -105,11 +105,19 @@ const CommandText kCommands[] = {
      "  --out DIR                where report.md and its files go\n"
      "  --db PATH                the store (default wetsweep.db)\n"},
     {"bench", "the engine's speed on fixed scenes, as JSON",
-     "usage: wetsweep bench [--events N] [--only reference|hardspheres|forced|large] [--nl-skin X]\n"
+     "usage: wetsweep bench [--only SCENE] [--events N] [--nl-skin X] [--cache DIR]\n"
+     "  --only SCENE             one scene (default: all):\n"
+     "                             reference      L = 20, F = 0, the hot start to t = 50 (mostly settled)\n"
+     "                             hardspheres    5,000 hard spheres, phi = 0.43, periodic cube\n"
+     "                             forced         the reference scene at F = 0.7 to t = 100\n"
+     "                             large          L = 60, the hot start to t = 5 (memory: its former name)\n"
+     "                             uniform        the reference scene under a uniform field F = 0.001\n"
+     "                             flowing        L = 20, F = 0.85, spun up to t = 60, timed to t = 80\n"
+     "                             settled_large  L = 50, F = 0, spun up to t = 40, timed to t = 50\n"
+     "                             flowing_large  L = 50, F = 0.33, spun up to t = 40, timed to t = 44\n"
      "  --events N               events of the hard-sphere scene (default 5000000)\n"
-     "  --only NAME              one scene: reference, hardspheres, forced (F = 0.7) or large (L = 60;\n"
-     "                           memory is its former name)\n"
-     "  --nl-skin X              the neighbour lists' skin (default: each scene's own)\n"},
+     "  --nl-skin X              the neighbour lists' skin (default: each scene's own)\n"
+     "  --cache DIR              where spun-up states are kept (default state/bench)\n"},
 };
 
 const CommandText* find(const std::string& cmd) {

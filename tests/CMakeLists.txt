@@ -21,6 +21,10 @@ target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME engine_trajectory_identity
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/engine/trajectory_identity.sh $<TARGET_FILE:wetsweep>)
 set_tests_properties(engine_trajectory_identity PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# The bench's spun-up scenes: the cache of checkpoints is read, refused when damaged, and made
+# again with the same result (tests/engine/bench_cache.sh; about 25 s).
+add_test(NAME engine_bench_cache COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/engine/bench_cache.sh $<TARGET_FILE:wetsweep>)
+set_tests_properties(engine_bench_cache PROPERTIES TIMEOUT 180)
 # The AVX2 unit (engine/predict_avx2.cpp) defines one external symbol: no inline
 # function compiled there with AVX instructions can reach the rest of the engine.
 if(TARGET wetsweep_engine_avx2)
