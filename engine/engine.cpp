@@ -146,11 +146,28 @@ void Engine::for_centres_near(std::uint32_t i, F&& f) const {
     auto wrap = [](int j, int n) { return j < 0 ? j + n : (j >= n ? j - n : j); };
     const int xs[3] = {wrap(ix - 1, nx), ix, wrap(ix + 1, nx)};
     const int ys[3] = {wrap(iy - 1, ny), iy, wrap(iy + 1, ny)};
+    // The squared distance from the centre to each neighbouring cell's box, per axis (lower
+    // neighbour, own cell, upper neighbour): a cell farther than the list radius holds no
+    // centre that could pass the test below, so it is not scanned (a corner cell is out for
+    // about half of the centres). The gaps are shrunk by 1e-9 so that a centre the cell index
+    // rounded into a cell is never skipped; the scan order of the cells kept is unchanged, so
+    // the lists come out the same.
+    auto gaps = [](double u, double side, double out[3]) {
+        const double lo = std::max(0.0, u - 1e-9), hi = std::max(0.0, side - u - 1e-9);
+        out[0] = lo * lo;
+        out[1] = 0.0;
+        out[2] = hi * hi;
+    };
+    double gx[3], gy[3], gz3[3], gz[3];
+    gaps(c.x - ix * csx_, csx_, gx);
+    gaps(c.y - iy * csy_, csy_, gy);
+    gaps(c.z - iz * csz_, csz_, gz3);
     int zs[3], nzs = 0;
     for (int dz = -1; dz <= 1; ++dz) {
         const int jz = iz + dz;
-        if (!cfg_.walls) zs[nzs++] = wrap(jz, nz);
-        else if (jz >= 0 && jz < nz) zs[nzs++] = jz;
+        if (cfg_.walls && (jz < 0 || jz >= nz)) continue;
+        gz[nzs] = gz3[dz + 1];
+        zs[nzs++] = cfg_.walls ? jz : wrap(jz, nz);
     }
     const bool walls = cfg_.walls;
     const double Lx = cfg_.Lx, hLx = hLx_, Ly = cfg_.Ly, hLy = hLy_, Lz = cfg_.H, hLz = hLz_, rnl2 = rnl2_;
@@ -159,8 +176,11 @@ void Engine::for_centres_near(std::uint32_t i, F&& f) const {
     const std::int32_t* next = cell_next_.data();
     for (int a = 0; a < nzs; ++a)
         for (int b = 0; b < 3; ++b) {
+            const double gzy = gz[a] + gy[b];
+            if (gzy >= rnl2) continue;
             const int row = (zs[a] * ny + ys[b]) * nx;
-            for (int d = 0; d < 3; ++d)
+            for (int d = 0; d < 3; ++d) {
+                if (gzy + gx[d] >= rnl2) continue;
                 for (std::int32_t k = head[row + xs[d]]; k >= 0; k = next[k]) {
                     if (static_cast<std::uint32_t>(k) == i) continue;
                     const Vec3& o = C[k];
@@ -169,6 +189,7 @@ void Engine::for_centres_near(std::uint32_t i, F&& f) const {
                     const double dz = walls ? o.z - c.z : geom::min_image(o.z - c.z, Lz, hLz);
                     if (dx * dx + dy * dy + dz * dz < rnl2) f(static_cast<std::uint32_t>(k));
                 }
+            }
         }
 }
 
