@@ -285,8 +285,13 @@ int status_command(int argc, char** argv) {
                         p.E_cb, p.s_cb, to_string(p.status), num(p.F_ex, 5).c_str(), num(p.lo, 5).c_str(),
                         num(p.hi, 5).c_str(), num(p.F_ex * p.L, 5).c_str(), p.runs);
         for (const PointRow& p : points) {  // the ceiling warnings (orchestrator/views/ceiling_view.hpp)
-            const std::string note = point_ceiling_note(point_ceiling(store.point_runs(p.id), p.F_ex, p.lo, p.hi));
-            if (!note.empty()) std::printf("warning: point %lld: %s\n", static_cast<long long>(p.id), note.c_str());
+            const PointCeiling c = point_ceiling(store.point_runs(p.id), p.F_ex, p.lo, p.hi);
+            const std::string note = point_ceiling_note(c);
+            // only a bed pressed against the lid near F_ex is a warning; stray particles of the
+            // gas above the bed, or hits away from F_ex, are a note
+            if (!note.empty())
+                std::printf("%s: point %lld: %s\n", c.flag == "near_F_ex" ? "warning" : "note", static_cast<long long>(p.id),
+                            note.c_str());
         }
         return 0;
     });
