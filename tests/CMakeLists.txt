@@ -90,6 +90,9 @@ gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # End-to-end tests of the wetsweep command line.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cli_test.sh $<TARGET_FILE:wetsweep>)
+# Every study spec shipped in studies/ is accepted by `wetsweep submit` (tests/e2e/shipped_specs_test.sh).
+add_test(NAME shipped_specs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/shipped_specs_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
+set_tests_properties(shipped_specs PROPERTIES TIMEOUT 120)
 set_tests_properties(cli PROPERTIES TIMEOUT 300)
 
 # The API against its OpenAPI document (server/openapi.json) on a real daemon: every route of
