@@ -259,13 +259,14 @@ bool Daemon::tick() {
         try {
             advance(p);
         } catch (const std::exception& e) {  // a damaged row fails its point, not the daemon
-            PointUpdate u;
+            PointChange failed;
+            PointUpdate& u = failed.update;
             u.F_ex = u.lo = u.hi = u.w = u.w_rel = kNaN;
             u.status = WorkStatus::Failed;
             u.stop_reason = "error";
             u.message = e.what();
-            store_.update_point(p.id, u);
-            store_.refresh_study(p.study_id);
+            failed.refresh_study = true;
+            store_.apply(p.id, p.study_id, failed, opt_.engine_version);
             prior_studies_.insert(p.study_id);  // the other points of a study-prior study may be waiting for this one
         }
         changed = true;

@@ -834,52 +834,61 @@ std::uint64_t Store::events_simulated() {
 
 // ---------------------------------------------------------------------------------------
 // The daemon
+//
+// A decision about a point is written by apply() in one BEGIN IMMEDIATE. Its parts are the
+// write_* helpers below, which open no transaction of their own: each runs inside the one its
+// caller holds (apply, or the public call of the same name, which is one transaction around it).
+
+std::vector<std::int64_t> Store::write_new_runs(std::int64_t point_id, int round, const std::vector<RunRequest>& runs,
+                                                const std::string& engine_version) {
+    std::vector<std::int64_t> ids;
+    const double t = now_s();
+    sqlite3_stmt* find = prepare("SELECT id FROM runs WHERE run_key=?");
+    sqlite3_stmt* ins = prepare(
+        "INSERT INTO runs(run_key, engine_version, scene_json, F, seed, status, dir, created_at) "
+        "VALUES(?,?,?,?,?,'queued','',?)");
+    sqlite3_stmt* dir = prepare("UPDATE runs SET dir=? WHERE id=?");
+    sqlite3_stmt* link = prepare("INSERT OR IGNORE INTO point_runs(point_id, run_id, round) VALUES(?,?,?)");
+    for (const RunRequest& q : runs) {
+        std::int64_t id = 0;
+        {
+            Reset r{find};
+            Binder{find}(q.run_key);
+            if (sqlite3_step(find) == SQLITE_ROW) id = col_int(find, 0);
+        }
+        if (id == 0) {
+            Reset r{ins};
+            Binder{ins}(q.run_key)(engine_version)(q.scene_json)(q.F)(std::to_string(q.seed))(t);
+            if (sqlite3_step(ins) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+            id = sqlite3_last_insert_rowid(db_);
+            Reset rd{dir};
+            Binder{dir}(runs_dir() + "/r" + std::to_string(id))(id);
+            sqlite3_step(dir);
+        } else {
+            log("reused", "identical run already known", 0, point_id, id);
+        }
+        Reset rl{link};
+        Binder{link}(point_id)(id)(round);
+        sqlite3_step(link);
+        ids.push_back(id);
+    }
+    sqlite3_stmt* up = prepare("UPDATE points SET round=?, status='running', updated_at=? WHERE id=?");
+    Reset ru{up};
+    Binder{up}(round)(t)(point_id);
+    sqlite3_step(up);
+    sqlite3_stmt* ss = prepare(
+        "UPDATE studies SET status='running', updated_at=? WHERE status='queued' AND id=(SELECT study_id FROM "
+        "points WHERE id=?)");
+    Reset rs{ss};
+    Binder{ss}(t)(point_id);
+    sqlite3_step(ss);
+    return ids;
+}
 
 std::vector<std::int64_t> Store::add_runs(std::int64_t point_id, int round, const std::vector<RunRequest>& runs,
                                           const std::string& engine_version) {
     std::vector<std::int64_t> ids;
-    transaction([&] {
-        const double t = now_s();
-        sqlite3_stmt* find = prepare("SELECT id FROM runs WHERE run_key=?");
-        sqlite3_stmt* ins = prepare(
-            "INSERT INTO runs(run_key, engine_version, scene_json, F, seed, status, dir, created_at) "
-            "VALUES(?,?,?,?,?,'queued','',?)");
-        sqlite3_stmt* dir = prepare("UPDATE runs SET dir=? WHERE id=?");
-        sqlite3_stmt* link = prepare("INSERT OR IGNORE INTO point_runs(point_id, run_id, round) VALUES(?,?,?)");
-        for (const RunRequest& q : runs) {
-            std::int64_t id = 0;
-            {
-                Reset r{find};
-                Binder{find}(q.run_key);
-                if (sqlite3_step(find) == SQLITE_ROW) id = col_int(find, 0);
-            }
-            if (id == 0) {
-                Reset r{ins};
-                Binder{ins}(q.run_key)(engine_version)(q.scene_json)(q.F)(std::to_string(q.seed))(t);
-                if (sqlite3_step(ins) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
-                id = sqlite3_last_insert_rowid(db_);
-                Reset rd{dir};
-                Binder{dir}(runs_dir() + "/r" + std::to_string(id))(id);
-                sqlite3_step(dir);
-            } else {
-                log("reused", "identical run already known", 0, point_id, id);
-            }
-            Reset rl{link};
-            Binder{link}(point_id)(id)(round);
-            sqlite3_step(link);
-            ids.push_back(id);
-        }
-        sqlite3_stmt* up = prepare("UPDATE points SET round=?, status='running', updated_at=? WHERE id=?");
-        Reset ru{up};
-        Binder{up}(round)(t)(point_id);
-        sqlite3_step(up);
-        sqlite3_stmt* ss = prepare(
-            "UPDATE studies SET status='running', updated_at=? WHERE status='queued' AND id=(SELECT study_id FROM "
-            "points WHERE id=?)");
-        Reset rs{ss};
-        Binder{ss}(t)(point_id);
-        sqlite3_step(ss);
-    });
+    transaction([&] { ids = write_new_runs(point_id, round, runs, engine_version); });
     return ids;
 }
 
@@ -891,86 +900,107 @@ void Store::set_point_json(std::int64_t point_id, const std::string& point_json)
     settings_.erase(point_id);
 }
 
+void Store::write_point_update(std::int64_t point_id, std::int64_t study_id, const PointUpdate& u) {
+    sqlite3_stmt* st = prepare(
+        "UPDATE points SET status=?, round=?, bracketed=?, F_ex=?, lo=?, hi=?, w=?, w_rel=?, runs=?, undecided=?, "
+        "cpu_s=?, stop_reason=?, message=?, updated_at=?, F_ex_rho=?, lo_rho=?, hi_rho=?, disagreeing=? WHERE id=?");
+    Reset r{st};
+    Binder{st}(u.status)(u.round)(u.bracketed ? 1 : 0)(u.F_ex)(u.lo)(u.hi)(u.w)(u.w_rel)(u.runs)(u.undecided)(
+        u.cpu_s)(u.stop_reason)(u.message)(now_s())(u.F_ex_rho)(u.lo_rho)(u.hi_rho)(u.disagreeing)(point_id);
+    if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+    if (is_terminal(u.status))
+        log(std::string("point_") + to_string(u.status), u.stop_reason + (u.message.empty() ? "" : ": " + u.message),
+            study_id, point_id);
+}
+
 void Store::update_point(std::int64_t point_id, const PointUpdate& u) {
     transaction([&] {
-        sqlite3_stmt* st = prepare(
-            "UPDATE points SET status=?, round=?, bracketed=?, F_ex=?, lo=?, hi=?, w=?, w_rel=?, runs=?, undecided=?, "
-            "cpu_s=?, stop_reason=?, message=?, updated_at=?, F_ex_rho=?, lo_rho=?, hi_rho=?, disagreeing=? WHERE id=?");
-        Reset r{st};
-        Binder{st}(u.status)(u.round)(u.bracketed ? 1 : 0)(u.F_ex)(u.lo)(u.hi)(u.w)(u.w_rel)(u.runs)(u.undecided)(
-            u.cpu_s)(u.stop_reason)(u.message)(now_s())(u.F_ex_rho)(u.lo_rho)(u.hi_rho)(u.disagreeing)(point_id);
-        if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
-        if (is_terminal(u.status)) {
-            auto p = point(point_id);
-            log(std::string("point_") + to_string(u.status), u.stop_reason + (u.message.empty() ? "" : ": " + u.message), p ? p->study_id : 0,
-                point_id);
-        }
+        const auto p = point(point_id);
+        write_point_update(point_id, p ? p->study_id : 0, u);
     });
 }
 
+bool Store::run_still_failed(std::int64_t run_id) {
+    sqlite3_stmt* st = prepare("SELECT 1 FROM runs WHERE id=? AND status='failed'");
+    Reset r{st};
+    Binder{st}(run_id);
+    return sqlite3_step(st) == SQLITE_ROW;
+}
+
 bool Store::apply(std::int64_t point_id, std::int64_t study_id, const PointChange& c, const std::string& engine_version) {
-    bool applied = true;
+    bool applied = false;
     transaction([&] {
-        if (c.fail_because_of != 0) {
-            applied = fail_point(point_id, c.fail_because_of, c.update);
-            if (!applied) return;
-        } else {
-            if (!c.reopen_study.empty()) reopen_study(study_id, c.reopen_study);
-            update_point(point_id, c.update);
-        }
-        if (!c.watch.empty()) watch_runs(point_id, c.watch);
-        if (!c.new_runs.empty()) add_runs(point_id, c.update.round + 1, c.new_runs, engine_version);
-        if (c.refresh_study) refresh_study(study_id);
+        // BEGIN IMMEDIATE: a retry commits wholly before this reads the failed run or after it writes.
+        if (c.fail_because_of != 0 && !run_still_failed(c.fail_because_of)) return;
+        if (!c.reopen_study.empty()) write_study_reopened(study_id, c.reopen_study);
+        write_point_update(point_id, study_id, c.update);
+        if (!c.watch.empty()) write_watch(point_id, c.watch);
+        if (!c.new_runs.empty()) write_new_runs(point_id, c.update.round + 1, c.new_runs, engine_version);
+        if (c.refresh_study) write_study_status(study_id);
+        applied = true;
     });
     return applied;
 }
 
 bool Store::fail_point(std::int64_t point_id, std::int64_t run_id, const PointUpdate& u) {
     bool wrote = false;
-    // BEGIN IMMEDIATE: a retry commits wholly before this reads the run or after it writes.
     transaction([&] {
-        const auto r = run(run_id);
-        if (!r || r->status != RunStatus::Failed) return;
-        update_point(point_id, u);
+        if (!run_still_failed(run_id)) return;
+        const auto p = point(point_id);
+        write_point_update(point_id, p ? p->study_id : 0, u);
         wrote = true;
     });
     return wrote;
 }
 
-WorkStatus Store::refresh_study(std::int64_t study_id) {
+WorkStatus Store::write_study_status(std::int64_t study_id) {
+    // The study's status and the counts of its points by status, in one read (not the whole
+    // progress). A study going on finishes when every point has: failed when every one failed.
+    sqlite3_stmt* q = prepare(
+        "SELECT s.status, count(p.id), IFNULL(sum(p.status IN ('complete','failed')),0), IFNULL(sum(p.status='failed'),0) "
+        "FROM studies s LEFT JOIN points p ON p.study_id=s.id WHERE s.id=? GROUP BY s.id");
     WorkStatus status = WorkStatus::Queued;
-    transaction([&] {
-        auto s = study(study_id);
-        if (!s) return;
-        status = s->status;
-        if (is_terminal(status)) return;
-        const Progress& p = s->progress;
-        if (p.points_done < p.points_total) return;
-        status = p.points_failed == p.points_total ? WorkStatus::Failed : WorkStatus::Complete;
-        const double t = now_s();
-        sqlite3_stmt* st = prepare("UPDATE studies SET status=?, message=?, updated_at=?, finished_at=? WHERE id=?");
-        Reset r{st};
-        const std::string msg =
-            p.points_failed ? std::to_string(p.points_failed) + " of " + std::to_string(p.points_total) + " points failed"
-                            : "";
-        Binder{st}(status)(msg)(t)(t)(study_id);
-        sqlite3_step(st);
-        log(std::string("study_") + to_string(status), msg, study_id);
-    });
+    int total = 0, finished = 0, failed = 0;
+    {
+        Reset r{q};
+        Binder{q}(study_id);
+        if (sqlite3_step(q) != SQLITE_ROW) return status;
+        status = parse_work_status(col_text(q, 0), fmt::format("study {} status", study_id));
+        total = static_cast<int>(col_int(q, 1));
+        finished = static_cast<int>(col_int(q, 2));
+        failed = static_cast<int>(col_int(q, 3));
+    }
+    if (is_terminal(status) || finished < total) return status;
+    status = failed == total ? WorkStatus::Failed : WorkStatus::Complete;
+    const double t = now_s();
+    sqlite3_stmt* st = prepare("UPDATE studies SET status=?, message=?, updated_at=?, finished_at=? WHERE id=?");
+    Reset r{st};
+    const std::string msg = failed ? fmt::format("{} of {} points failed", failed, total) : "";
+    Binder{st}(status)(msg)(t)(t)(study_id);
+    sqlite3_step(st);
+    log(std::string("study_") + to_string(status), msg, study_id);
     return status;
 }
 
+WorkStatus Store::refresh_study(std::int64_t study_id) {
+    WorkStatus status = WorkStatus::Queued;
+    transaction([&] { status = write_study_status(study_id); });
+    return status;
+}
+
+void Store::write_study_reopened(std::int64_t study_id, const std::string& why) {
+    // Only a complete study runs again (a canceled or failed one stays as it is).
+    sqlite3_stmt* st = prepare(
+        "UPDATE studies SET status='running', message='', updated_at=?, finished_at=NULL WHERE id=? AND "
+        "status='complete'");
+    Reset r{st};
+    Binder{st}(now_s())(study_id);
+    if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(std::string("reopen study: ") + sqlite3_errmsg(db_));
+    if (sqlite3_changes(db_) > 0) log("study_reopened", why, study_id);
+}
+
 void Store::reopen_study(std::int64_t study_id, const std::string& why) {
-    transaction([&] {
-        auto s = study(study_id);
-        if (!s || s->status != WorkStatus::Complete) return;
-        sqlite3_stmt* st =
-            prepare("UPDATE studies SET status='running', message='', updated_at=?, finished_at=NULL WHERE id=?");
-        Reset r{st};
-        Binder{st}(now_s())(study_id);
-        if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(std::string("reopen study: ") + sqlite3_errmsg(db_));
-        log("study_reopened", why, study_id);
-    });
+    transaction([&] { write_study_reopened(study_id, why); });
 }
 
 std::vector<RunRow> Store::runnable_runs(int limit) {
@@ -1078,39 +1108,43 @@ void Store::mark_run_done(std::int64_t run_id, const RunResult& x) {
     });
 }
 
+int Store::write_watch(std::int64_t point_id, const std::vector<std::pair<std::int64_t, double>>& run_horizons) {
+    int n = 0;
+    sqlite3_stmt* link = prepare("UPDATE point_runs SET horizon=? WHERE point_id=? AND run_id=?");
+    sqlite3_stmt* st = prepare(
+        "UPDATE runs SET status='queued', job_id='', horizon=?, continued_from=? WHERE id=? AND status='done' AND "
+        "outcome='undecided'");
+    for (const auto& [id, T] : run_horizons) {
+        {
+            Reset r{link};
+            Binder{link}(T)(point_id)(id);
+            if (sqlite3_step(link) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+        }
+        const auto row = run(id);
+        const double reached = row ? (row->horizon > 0 ? row->horizon : row->t_end) : 0;
+        // Already run that far (for another point), or on its way: nothing to compute.
+        if (!row || row->status != RunStatus::Done || row->outcome != Outcome::Undecided || reached >= T * (1 - 1e-12)) continue;
+        char snap[160];
+        std::snprintf(snap, sizeof snap, "{\"T\":%.17g,\"events\":%llu,\"cpu_s\":%.17g}", reached,
+                      static_cast<unsigned long long>(row->events), row->cpu_s);
+        const std::string list = row->continued_from.empty() || row->continued_from == "[]"
+                                     ? "[" + std::string(snap) + "]"
+                                     : row->continued_from.substr(0, row->continued_from.size() - 1) + "," + snap + "]";
+        Reset r{st};
+        Binder{st}(T)(list)(id);
+        if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
+        if (sqlite3_changes(db_) == 0) continue;
+        ++n;
+        char msg[96];
+        std::snprintf(msg, sizeof msg, "undecided at t = %.6g: continued to t = %.6g", reached, T);
+        log("run_continued", msg, 0, point_id, id);
+    }
+    return n;
+}
+
 int Store::watch_runs(std::int64_t point_id, const std::vector<std::pair<std::int64_t, double>>& run_horizons) {
     int n = 0;
-    transaction([&] {
-        sqlite3_stmt* link = prepare("UPDATE point_runs SET horizon=? WHERE point_id=? AND run_id=?");
-        sqlite3_stmt* st = prepare(
-            "UPDATE runs SET status='queued', job_id='', horizon=?, continued_from=? WHERE id=? AND status='done' AND "
-            "outcome='undecided'");
-        for (const auto& [id, T] : run_horizons) {
-            {
-                Reset r{link};
-                Binder{link}(T)(point_id)(id);
-                if (sqlite3_step(link) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
-            }
-            const auto row = run(id);
-            const double reached = row ? (row->horizon > 0 ? row->horizon : row->t_end) : 0;
-            // Already run that far (for another point), or on its way: nothing to compute.
-            if (!row || row->status != RunStatus::Done || row->outcome != Outcome::Undecided || reached >= T * (1 - 1e-12)) continue;
-            char snap[160];
-            std::snprintf(snap, sizeof snap, "{\"T\":%.17g,\"events\":%llu,\"cpu_s\":%.17g}", reached,
-                          static_cast<unsigned long long>(row->events), row->cpu_s);
-            const std::string list = row->continued_from.empty() || row->continued_from == "[]"
-                                         ? "[" + std::string(snap) + "]"
-                                         : row->continued_from.substr(0, row->continued_from.size() - 1) + "," + snap + "]";
-            Reset r{st};
-            Binder{st}(T)(list)(id);
-            if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
-            if (sqlite3_changes(db_) == 0) continue;
-            ++n;
-            char msg[96];
-            std::snprintf(msg, sizeof msg, "undecided at t = %.6g: continued to t = %.6g", reached, T);
-            log("run_continued", msg, 0, point_id, id);
-        }
-    });
+    transaction([&] { n = write_watch(point_id, run_horizons); });
     return n;
 }
 

@@ -253,8 +253,10 @@ public:
     // longer failed when this commits: a retry may have queued it again since the daemon read
     // it, and the point must then go on. Returns whether the point was written.
     bool fail_point(std::int64_t point_id, std::int64_t run_id, const PointUpdate& u);
-    // One decision about a point, whole or not at all (BEGIN IMMEDIATE): false, and nothing
-    // written, when it fails the point because of a run that a retry has queued again since.
+    // One decision about a point, whole or not at all: one BEGIN IMMEDIATE, no nested one
+    // (reopen the study, write the estimate and status, watch runs further, add the new runs,
+    // settle the study's status). False, and nothing written, when it fails the point because of
+    // a run that a retry has queued again since.
     bool apply(std::int64_t point_id, std::int64_t study_id, const PointChange& change, const std::string& engine_version);
     // Replaces a point's stored settings (the daemon freezing a study's width prior into them).
     void set_point_json(std::int64_t point_id, const std::string& point_json);
@@ -271,8 +273,8 @@ public:
     // The point watches each run to a longer horizon: the link's horizon is set, and a done run
     // undecided at a shorter horizon than that goes back to the queue to be continued (same
     // run), what it was at its old horizon appended to continued_from; a run already run that
-    // far (for another point) is left as it is. One transaction (join it with add_runs in an
-    // outer transaction() to make a round in one); returns the runs queued again.
+    // far (for another point) is left as it is. One transaction (apply makes a round in one);
+    // returns the runs queued again.
     int watch_runs(std::int64_t point_id, const std::vector<std::pair<std::int64_t, double>>& run_horizons);
     // False, and nothing written, when the run is no longer queued (an import completed it).
     bool mark_run_started(std::int64_t run_id, const std::string& job_id, const std::string& host);
@@ -316,6 +318,15 @@ private:
     void check_and_migrate();
     void refuse_unknown_states();
     void fill_progress(StudyRow& s);
+    // The parts of a decision about a point (apply) and of the public calls of the same name:
+    // each writes inside the transaction its caller holds and opens none of its own.
+    bool run_still_failed(std::int64_t run_id);
+    void write_point_update(std::int64_t point_id, std::int64_t study_id, const PointUpdate& u);
+    int write_watch(std::int64_t point_id, const std::vector<std::pair<std::int64_t, double>>& run_horizons);
+    std::vector<std::int64_t> write_new_runs(std::int64_t point_id, int round, const std::vector<RunRequest>& runs,
+                                             const std::string& engine_version);
+    WorkStatus write_study_status(std::int64_t study_id);
+    void write_study_reopened(std::int64_t study_id, const std::string& why);
     int depth_ = 0;  // nested transaction() calls join the outermost one
     std::map<std::int64_t, EstimatorSettings> settings_;  // parsed from point_json, by point id (set_point_json drops one)
 
