@@ -98,7 +98,7 @@ target_link_libraries(wetsweep_executors PUBLIC wetsweep_run)
 
 add_library(wetsweep_point STATIC
   orchestrator/point/point.cpp
-  orchestrator/point/run_fates.cpp
+  orchestrator/point/point_state.cpp
   orchestrator/point/study_prior.cpp)
 target_link_libraries(wetsweep_point PUBLIC wetsweep_run)
 

@@ -20,7 +20,7 @@
 #include "app/report/report_format.hpp"
 #include "app/report/report_views.hpp"
 #include "orchestrator/spec/point_json.hpp"
-#include "orchestrator/point/run_fates.hpp"
+#include "orchestrator/point/point_state.hpp"
 
 namespace wetsweep::app::report {
 

@@ -173,4 +173,122 @@ std::vector<SurvivalCurve> survival_curves(const std::vector<RunFate>& runs) {
     return out;
 }
 
+// ---------------------------------------------------------------- a point's runs, assessed
+
+namespace {
+bool canonical(const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; }
+bool watched_through(const RunFate& f, double T) { return f.horizon >= T * (1 - 1e-9); }
+
+// The second opinion's trials on the point's observable, and how many done runs the two rules
+// see differently (for ArrestByHorizon both through the same bit: arrested by T or not).
+std::vector<Trial> second_opinion_trials(const PointProtocol& p, const std::vector<RunFate>& done, int& disagreeing) {
+    std::vector<Trial> trials;
+    disagreeing = 0;
+    const double T = p.t_max;
+    for (const RunFate& f : done) {
+        Outcome second = f.second.value_or(Outcome::Undecided);
+        Outcome primary = f.outcome;
+        if (p.observable == Observable::ArrestByHorizon) {
+            second = second == Outcome::Arrested && f.second_t_decided <= T * (1 + 1e-12) ? Outcome::Arrested
+                                                                                           : Outcome::Flowing;
+            primary = fate_at(f, T) == FateAt::Arrested ? Outcome::Arrested : Outcome::Flowing;
+        }
+        trials.push_back({f.F, f.seed, second, f.cpu_s, f.events});
+        if (f.second && second != primary) ++disagreeing;
+    }
+    std::sort(trials.begin(), trials.end(), canonical);
+    return trials;
+}
+
+// Verdict: the done runs undecided short of t_max_long, in canonical order, as the estimator's
+// options (a run another point ran further costs nothing here: the point sees it at its horizon).
+std::vector<ContinuationOption> continuation_options(const PointProtocol& p, const std::vector<RunFate>& done,
+                                                     std::vector<std::pair<std::size_t, double>>& runs) {
+    std::vector<ContinuationOption> out;
+    if (!(p.t_max_long > p.t_max)) return out;
+    std::vector<std::size_t> cand;
+    for (std::size_t i = 0; i < done.size(); ++i)
+        if (done[i].outcome == Outcome::Undecided && done[i].horizon < p.t_max_long * (1 - 1e-9)) cand.push_back(i);
+    if (cand.empty()) return out;
+    std::sort(cand.begin(), cand.end(), [&](std::size_t a, std::size_t b) {
+        return done[a].F != done[b].F ? done[a].F < done[b].F : done[a].seed < done[b].seed;
+    });
+    const double per_doubling = doubling_decide_probability(done, p.t_max);
+    for (std::size_t i : cand) {
+        const RunFate& f = done[i];
+        const double T1 = f.horizon, T2 = std::min(2 * T1, p.t_max_long);
+        const double rate = f.events / (f.t_end > 0 ? f.t_end : T1);
+        out.push_back({f.F, decide_probability(per_doubling, T1, T2), rate * (T2 - T1)});
+        runs.emplace_back(i, T2);
+    }
+    return out;
+}
+}  // namespace
+
+std::vector<Trial> point_trials(const PointProtocol& p, const std::vector<RunFate>& done,
+                                const std::vector<RunFate>& continuing) {
+    if (p.observable == Observable::ArrestByHorizon) {
+        // A run being continued past T (the convergence check) was watched through T without an
+        // arrest call: it is still "not arrested by T" while it goes on, so the estimate at T
+        // does not change while the check runs.
+        std::vector<RunFate> seen = done;
+        for (const RunFate& f : continuing)
+            if (watched_through(f, p.t_max)) seen.push_back(f);
+        return trials_by_horizon(seen, p.t_max, Witness::Arrest);
+    }
+    std::vector<Trial> trials;
+    for (const RunFate& f : done) trials.push_back({f.F, f.seed, f.outcome, f.cpu_s, f.events});
+    std::sort(trials.begin(), trials.end(), canonical);
+    return trials;
+}
+
+std::vector<std::size_t> near_step(const PointProtocol& p, const std::vector<RunFate>& done, const Estimate& at_T) {
+    std::vector<std::size_t> out;
+    const double T = p.t_max, T2 = 2 * T;
+    if (!at_T.bracketed || p.t_max_long < T2 * (1 - 1e-9)) return out;
+    for (std::size_t i = 0; i < done.size(); ++i) {
+        const RunFate& f = done[i];
+        if (fate_at(f, T) == FateAt::Undecided && f.F >= at_T.lo && f.F <= at_T.hi && !watched_through(f, T2))
+            out.push_back(i);
+    }
+    std::sort(out.begin(), out.end(), [&](std::size_t a, std::size_t b) {
+        return done[a].F != done[b].F ? done[a].F < done[b].F : done[a].seed < done[b].seed;
+    });
+    return out;
+}
+
+Convergence convergence(const PointProtocol& p, const std::vector<RunFate>& done) {
+    Convergence c;
+    const double T = p.t_max;
+    std::vector<double> Ts;
+    for (double t = T; t <= std::max(T, p.t_max_long) * (1 + 1e-12) && Ts.size() < 3; t *= 2) Ts.push_back(t);
+    c.brackets = brackets_by_horizon(p.estimator, done, Ts);
+    if (c.brackets.size() < 2 || !c.brackets[0].arrest.bracketed) return c;
+    const Estimate& at_T = c.brackets[0].arrest;
+    const Estimate& at_2T = c.brackets[1].arrest;
+    c.checked = near_step(p, done, at_T).empty() && at_2T.bracketed;
+    c.converged = c.checked && at_2T.F_ex >= at_T.lo && at_2T.F_ex <= at_T.hi;
+    return c;
+}
+
+Assessment assess(const PointProtocol& p, const std::vector<RunFate>& done, const std::vector<RunFate>& continuing,
+                  bool next_step) {
+    Assessment a;
+    const bool by_horizon = p.observable == Observable::ArrestByHorizon;
+    a.trials = point_trials(p, done, continuing);
+    const std::vector<Trial> second = second_opinion_trials(p, done, a.disagreeing);
+    if (!by_horizon) a.options = continuation_options(p, done, a.option_runs);
+    a.estimate = estimate(p.estimator, a.trials);
+    a.second = estimate(p.estimator, second);
+    a.second_called = std::any_of(second.begin(), second.end(), [](const Trial& t) { return t.outcome != Outcome::Undecided; });
+    if (!next_step) return a;
+    if (!a.estimate.done) {
+        a.plan = plan_round(p.estimator, p.seed, a.trials, a.options, std::max(1, p.batch));
+    } else if (by_horizon) {
+        a.near_step = near_step(p, done, a.estimate);
+        a.convergence = convergence(p, done);
+    }
+    return a;
+}
+
 }  // namespace wetsweep

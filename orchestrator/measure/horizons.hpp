@@ -1,5 +1,6 @@
 // F_ex against observation time, from the runs' fates and decision times (issue 15, item 5),
-// and what the daemon needs to decide whether an undecided run is worth continuing.
+// what the daemon needs to decide whether an undecided run is worth continuing, and the one
+// call a point's decision makes into measure/ (assess, at the end).
 //
 // A run watched to its horizon (the t_max it last ran to) has at an observation time T:
 //   - its verdict, when it was decided at t_decided <= T (a call is final in the criterion: a
@@ -11,7 +12,9 @@
 // F_ex(T) is the estimator's posterior (orchestrator/measure/estimator.hpp) on the fates at T.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "orchestrator/measure/estimator.hpp"
@@ -25,6 +28,9 @@ struct RunFate {
     double t_decided = 0;                  // when it was decided (decided runs)
     double horizon = 0;                    // how long it was watched
     double events = 0, t_end = 0, cpu_s = 0;
+    // The second opinion (the rho rule) at the same horizon: none when the run has none.
+    std::optional<Outcome> second;
+    double second_t_decided = 0;  // when it made its call (a call)
 };
 
 enum class FateAt { Flowing, Arrested, Undecided, Censored };
@@ -97,5 +103,66 @@ struct SurvivalCurve {
     std::vector<double> censored_t, censored_S;
 };
 std::vector<SurvivalCurve> survival_curves(const std::vector<RunFate>& runs);
+
+// ## A point's runs, assessed in one call
+// What a point measures (protocol.observable; orchestrator/point/README.md, "The observable").
+//   ArrestByHorizon: F_arr(T), the step of "called arrested by the horizon T = t_max" in F; every
+//     run is decided at min(t_arrest, T), and no run is left undecided. A spec's default.
+//   Verdict: F_ex from the runs' verdicts, flowing or arrested; a run undecided at t_max tells
+//     nothing and may be continued (max_undecided_share). Every point stored before the key.
+enum class Observable { Verdict, ArrestByHorizon };
+
+// How a point is measured: the estimator's settings and the point's seed (its runs' seeds derive
+// from it), what it measures, its horizon T = t_max and the longest one a run may be continued
+// to, and how many runs a round has.
+struct PointProtocol {
+    EstimatorSettings estimator;
+    std::uint64_t seed = 0;
+    Observable observable = Observable::Verdict;
+    double t_max = 0, t_max_long = 0;
+    int batch = 1;
+};
+
+// F_arr's convergence at a point measured by ArrestByHorizon: F_arr and F_flow at T, 2 T, 4 T
+// (as far as t_max_long goes), and whether F_arr(2 T) lies inside F_arr(T)'s 95% interval
+// (checked: 2 T within t_max_long and every run near the step watched through 2 T).
+struct Convergence {
+    std::vector<ThresholdBracket> brackets;
+    bool checked = false, converged = false;
+};
+Convergence convergence(const PointProtocol& p, const std::vector<RunFate>& done);
+// The runs F_arr(2 T) needs (indices into done, in canonical order): not arrested by T and not
+// called flowing (a call is final), inside F_arr(T)'s 95% interval, not yet watched through 2 T.
+std::vector<std::size_t> near_step(const PointProtocol& p, const std::vector<RunFate>& done, const Estimate& at_T);
+
+// The trials the estimator sees at a point: the done runs at its horizon in canonical order
+// (F, seed), whatever order they finished in; for ArrestByHorizon "arrested by T" or not, with
+// the runs being continued past T (the convergence check) as they were at T.
+std::vector<Trial> point_trials(const PointProtocol& p, const std::vector<RunFate>& done,
+                                const std::vector<RunFate>& continuing);
+
+// Everything a decision about a point needs from its runs. done: its done runs, in its order;
+// continuing: the runs queued or running again to a longer horizon, as at the last one they
+// reached. next_step: no run of the point is open or failed, so the point may move on: the
+// round's plan, and for a done F_arr(T) the runs near its step and the convergence, are worked
+// out too.
+struct Assessment {
+    std::vector<Trial> trials;  // point_trials
+    Estimate estimate;          // the primary rule's, on the trials
+    Estimate second;            // the second opinion's, on the same observable (it only reports)
+    bool second_called = false; // some run has a call of the second opinion
+    int disagreeing = 0;        // done runs the two rules see differently
+    // Verdict: the done runs undecided short of t_max_long (canonical order), each as the
+    // estimator's option (the chance of a verdict by its next horizon, twice the last and at most
+    // t_max_long, and the events that costs at the run's own rate); option_runs[i]: the index
+    // into done of options[i] and that next horizon.
+    std::vector<ContinuationOption> options;
+    std::vector<std::pair<std::size_t, double>> option_runs;
+    RoundPlan plan;                      // next_step and not done: new amplitudes and options chosen
+    std::vector<std::size_t> near_step;  // next_step, ArrestByHorizon and done: as near_step()
+    Convergence convergence;             // the same: as convergence()
+};
+Assessment assess(const PointProtocol& p, const std::vector<RunFate>& done, const std::vector<RunFate>& continuing,
+                  bool next_step);
 
 }  // namespace wetsweep

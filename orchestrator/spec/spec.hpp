@@ -12,6 +12,7 @@
 
 #include "engine/scene.hpp"
 #include "orchestrator/measure/estimator.hpp"
+#include "orchestrator/measure/horizons.hpp"
 #include "orchestrator/measure/outcome.hpp"
 
 namespace wetsweep {
@@ -24,12 +25,7 @@ constexpr double kDefaultMaxUndecidedShare = 0.1;
 // width (estimator.hpp; studies/coverage/README.md measures what a floor does to coverage).
 constexpr double kWRelMinLow = 1e-4, kWRelMinHigh = 0.1;
 
-// What a point measures (protocol.observable; orchestrator/point/README.md, "The observable").
-//   ArrestByHorizon: F_arr(T), the step of "called arrested by the horizon T = t_max" in F; every
-//     run is decided at min(t_arrest, T), and no run is left undecided. The default.
-//   Verdict: F_ex from the runs' verdicts, flowing or arrested; a run undecided at t_max tells
-//     nothing and may be continued (max_undecided_share). Every point stored before the key.
-enum class Observable { Verdict, ArrestByHorizon };
+// What a point measures: Observable (orchestrator/measure/horizons.hpp).
 
 // One grid point: the scene of its runs without F (scene.F = 0; scene.seed is the point's
 // seed, from which the estimator derives each run's seed), how to estimate F_ex there, and
@@ -52,6 +48,8 @@ struct PointSpec {
     // A point built by hand (or read from a row without the key) measures the verdicts; a spec's
     // protocol sets it (PointSettings::observable, default ArrestByHorizon).
     Observable observable = Observable::Verdict;
+    // How the point is measured, as measure/ takes it (horizons.hpp).
+    PointProtocol protocol() const { return {settings, scene.seed, observable, scene.t_max, t_max_long, batch}; }
 };
 
 // The settings of a point besides its scene: how F_ex is estimated there, how each run is

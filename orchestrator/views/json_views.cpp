@@ -6,7 +6,7 @@
 
 #include "orchestrator/views/ceiling_view.hpp"
 #include "orchestrator/spec/point_json.hpp"
-#include "orchestrator/point/run_fates.hpp"
+#include "orchestrator/point/point_state.hpp"
 #include "orchestrator/views/observation_time.hpp"
 #include "orchestrator/views/store_csv.hpp"
 

@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "orchestrator/point/point.hpp"
-#include "orchestrator/point/run_fates.hpp"
+#include "orchestrator/point/point_state.hpp"
 #include "orchestrator/spec/spec.hpp"
 
 namespace wetsweep {
@@ -91,7 +91,7 @@ json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, doubl
     // once more at T, 2T and 4T: not worth it for the others).
     json converged = nullptr;
     if (by_horizon) {
-        const Convergence c = convergence(spec, fates);
+        const Convergence c = convergence(spec.protocol(), fates);
         if (c.checked) converged = c.converged;
     }
     return {{"observable", by_horizon ? "arrest_by_horizon" : "verdict"},

@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "orchestrator/spec/point_json.hpp"
-#include "orchestrator/point/run_fates.hpp"
+#include "orchestrator/point/point_state.hpp"
 
 namespace wetsweep {
 

@@ -44,7 +44,7 @@ SeenRun done(std::int64_t id, double F, std::uint64_t seed, Outcome o, double ho
     r.fate.t_end = o == Outcome::Undecided ? horizon : horizon / 2;
     r.fate.events = 1e6;
     r.fate.cpu_s = 1;
-    r.rho = o;
+    r.fate.second = o;
     return r;
 }
 

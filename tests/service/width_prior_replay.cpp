@@ -18,7 +18,7 @@
 #include "orchestrator/measure/estimator.hpp"
 #include "orchestrator/spec/point_json.hpp"
 #include "orchestrator/store/store.hpp"
-#include "orchestrator/point/run_fates.hpp"
+#include "orchestrator/point/point_state.hpp"
 
 using namespace wetsweep;
 
