@@ -29,13 +29,20 @@ const PointSpec& Daemon::spec_of(const PointRow& p) {
     return it->second;
 }
 
+// A point read once: its settings, its runs, and the state they make (point_state.hpp).
+PointState Daemon::state_of(const PointRow& p) {
+    const PointSpec& spec = spec_of(p);
+    const std::vector<RunRow> runs = store_.point_runs(p.id);
+    return point_state(p, spec, runs);
+}
+
 // The states of a study's points whose settings can be read (a damaged row fails its point on
 // its own).
 std::vector<PointState> Daemon::study_states(std::int64_t study_id) {
     std::vector<PointState> out;
     for (const PointRow& q : store_.points(study_id)) {
         try {
-            out.push_back(point_state(q, spec_of(q), store_.point_runs(q.id)));
+            out.push_back(state_of(q));
         } catch (const std::exception&) {
         }
     }
@@ -145,9 +152,10 @@ void Daemon::retain(std::int64_t run_id) {
 // transaction (Store::apply). A daemon killed here finds either the old state or the whole new
 // one. A study whose width prior may be frozen now is looked at after the pass (tick).
 void Daemon::advance(const PointRow& p) {
-    const PointState state = point_state(p, spec_of(p), store_.point_runs(p.id));
+    const PointState state = state_of(p);
     const Decision d = decide(state);
-    if (!store_.apply(p.id, p.study_id, change_of(d, state.spec, opt_.engine_version), opt_.engine_version)) {
+    const PointChange change = change_of(d, state.spec, opt_.engine_version);
+    if (!store_.apply(p.id, p.study_id, change, opt_.engine_version)) {
         dirty_.insert(p.id);  // a retry queued the failed run again since it was read: look again
         return;
     }

@@ -73,6 +73,7 @@ private:
     void advance(const PointRow& p);
     void start(const RunRow& r);
     const PointSpec& spec_of(const PointRow& p);
+    PointState state_of(const PointRow& p);
     bool freeze_width_priors(std::int64_t study_id);
     std::vector<PointState> study_states(std::int64_t study_id);
 

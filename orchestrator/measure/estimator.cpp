@@ -763,6 +763,21 @@ std::vector<Proposal> with_seeds(std::uint64_t point_seed, const std::vector<Tri
     return out;
 }
 
+// The amplitudes of the next k runs from the analysis (runs in flight: pending): the bracket
+// phase, bisection, or the adaptive choice on new amplitudes alone.
+std::vector<double> next_amplitudes(const Analysis& an, const std::vector<Trial>& trials,
+                                    const std::vector<Proposal>& pending, int k) {
+    if (!an.e.bracketed) return bracket_amplitudes(an, pending, k);
+    if (an.c.method == EstimatorMethod::Bisection) return bisection_amplitudes(an, pending, k);
+    return adaptive_amplitudes(an, trials, pending, k);
+}
+
+// How many more runs max_runs leaves room for (it counts the runs in flight too).
+long long runs_left(const Analysis& an, const std::vector<Trial>& trials, const std::vector<Proposal>& pending) {
+    return static_cast<long long>(an.c.max_runs) - static_cast<long long>(trials.size()) -
+           static_cast<long long>(pending.size());
+}
+
 }  // namespace
 
 Estimate estimate(const EstimatorSettings& settings, const std::vector<Trial>& trials) {
@@ -772,47 +787,35 @@ Estimate estimate(const EstimatorSettings& settings, const std::vector<Trial>& t
 std::vector<Proposal> propose(const EstimatorSettings& settings, std::uint64_t point_seed,
                               const std::vector<Trial>& trials, const std::vector<Proposal>& pending, int k) {
     const Analysis an = analyse(settings, trials);
-    if (an.e.done || k <= 0) return {};
-    const long long room = static_cast<long long>(an.c.max_runs) - static_cast<long long>(trials.size()) -
-                           static_cast<long long>(pending.size());
-    if (room <= 0) return {};
+    const long long room = runs_left(an, trials, pending);
+    if (an.e.done || k <= 0 || room <= 0) return {};
     k = static_cast<int>(std::min<long long>(k, room));
-
-    std::vector<double> F;
-    if (!an.e.bracketed) F = bracket_amplitudes(an, pending, k);
-    else if (an.c.method == EstimatorMethod::Bisection) F = bisection_amplitudes(an, pending, k);
-    else F = adaptive_amplitudes(an, trials, pending, k);
-
-    return with_seeds(point_seed, trials, pending, F);
+    return with_seeds(point_seed, trials, pending, next_amplitudes(an, trials, pending, k));
 }
 
+// One analysis: the estimate, then the round's amplitudes and continuations, then the seeds.
 RoundPlan plan_round(const EstimatorSettings& settings, std::uint64_t point_seed, const std::vector<Trial>& trials,
                      const std::vector<ContinuationOption>& options, int k) {
     RoundPlan plan;
     const Analysis an = analyse(settings, trials);
+    plan.estimate = an.e;
     if (an.e.done || k <= 0) return plan;
-    if (options.empty()) {
-        plan.new_runs = propose(settings, point_seed, trials, {}, k);
-        return plan;
-    }
-    const long long room = static_cast<long long>(an.c.max_runs) - static_cast<long long>(trials.size());
-    std::vector<double> F;
-    std::vector<int> chosen;
-    if (an.e.bracketed && an.c.method == EstimatorMethod::Adaptive && an.c.cost_aware) {
-        F = adaptive_amplitudes(an, trials, {}, k, options, &chosen);
-    } else if (an.e.flowing + an.e.arrested == 0) {
+    const long long room = runs_left(an, trials, {});
+    std::vector<double> fresh;
+    if (!options.empty() && an.e.bracketed && an.c.method == EstimatorMethod::Adaptive && an.c.cost_aware) {
+        // Slot by slot, a continuation or a new amplitude, whichever is worth more per event.
+        std::vector<int> chosen;
+        const std::vector<double> F = adaptive_amplitudes(an, trials, {}, k, options, &chosen);
+        for (std::size_t n = 0; n < chosen.size(); ++n) {
+            if (chosen[n] >= 0) plan.continued.push_back(chosen[n]);
+            else if (static_cast<long long>(fresh.size()) < room) fresh.push_back(F[n]);
+        }
+    } else if (!options.empty() && an.e.flowing + an.e.arrested == 0) {
         // Nothing decided yet: a horizon too short for every run so far. New amplitudes would
         // end the same way; the runs in hand go on first (in the options' order).
-        for (int i = 0; i < k && i < static_cast<int>(options.size()); ++i) chosen.push_back(i);
-    }
-    std::vector<double> fresh;
-    for (std::size_t n = 0; n < chosen.size(); ++n) {
-        if (chosen[n] >= 0) plan.continued.push_back(chosen[n]);
-        else if (static_cast<long long>(fresh.size()) < room) fresh.push_back(F[n]);
-    }
-    if (chosen.empty()) {  // the bracket, bisection, or information-only scoring: new runs only
-        plan.new_runs = propose(settings, point_seed, trials, {}, k);
-        return plan;
+        for (int i = 0; i < k && i < static_cast<int>(options.size()); ++i) plan.continued.push_back(i);
+    } else if (room > 0) {  // the bracket, bisection, or information-only scoring: new runs only
+        fresh = next_amplitudes(an, trials, {}, static_cast<int>(std::min<long long>(k, room)));
     }
     plan.new_runs = with_seeds(point_seed, trials, {}, fresh);
     return plan;

@@ -250,11 +250,14 @@ struct ContinuationOption {
     double p_decide = 0;  // chance that the continuation ends decided
     double events = 0;    // its expected cost: events between the two horizons
 };
+// A round from one analysis of the trials: the estimate it rests on, and the round itself.
 struct RoundPlan {
+    Estimate estimate;               // estimate(settings, trials)
     std::vector<int> continued;      // indices into the options, in the order chosen
     std::vector<Proposal> new_runs;  // with seeds, as propose gives them
 };
-// The trials include the undecided runs the options are of. Empty when the estimate is done.
+// The trials include the undecided runs the options are of. No round when the estimate is done,
+// and none asked for with k = 0 (the estimate alone).
 RoundPlan plan_round(const EstimatorSettings& settings, std::uint64_t point_seed, const std::vector<Trial>& trials,
                      const std::vector<ContinuationOption>& options, int k);
 

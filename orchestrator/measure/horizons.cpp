@@ -275,16 +275,17 @@ Assessment assess(const PointProtocol& p, const std::vector<RunFate>& done, cons
                   bool next_step) {
     Assessment a;
     const bool by_horizon = p.observable == Observable::ArrestByHorizon;
+    // What the runs are to the estimator, by the primary rule and by the second opinion.
     a.trials = point_trials(p, done, continuing);
     const std::vector<Trial> second = second_opinion_trials(p, done, a.disagreeing);
     if (!by_horizon) a.options = continuation_options(p, done, a.option_runs);
-    a.estimate = estimate(p.estimator, a.trials);
+    // The second opinion only reports; the primary's estimate and, for a point that may move on,
+    // its next round come from one analysis.
     a.second = estimate(p.estimator, second);
     a.second_called = std::any_of(second.begin(), second.end(), [](const Trial& t) { return t.outcome != Outcome::Undecided; });
-    if (!next_step) return a;
-    if (!a.estimate.done) {
-        a.plan = plan_round(p.estimator, p.seed, a.trials, a.options, std::max(1, p.batch));
-    } else if (by_horizon) {
+    a.plan = plan_round(p.estimator, p.seed, a.trials, a.options, next_step ? std::max(1, p.batch) : 0);
+    a.estimate = a.plan.estimate;
+    if (next_step && by_horizon && a.estimate.done) {
         a.near_step = near_step(p, done, a.estimate);
         a.convergence = convergence(p, done);
     }

@@ -158,7 +158,7 @@ struct Assessment {
     // into done of options[i] and that next horizon.
     std::vector<ContinuationOption> options;
     std::vector<std::pair<std::size_t, double>> option_runs;
-    RoundPlan plan;                      // next_step and not done: new amplitudes and options chosen
+    RoundPlan plan;                      // the estimate's; next_step and not done: the round (plan_round)
     std::vector<std::size_t> near_step;  // next_step, ArrestByHorizon and done: as near_step()
     Convergence convergence;             // the same: as convergence()
 };

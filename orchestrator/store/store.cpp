@@ -928,18 +928,16 @@ bool Store::run_still_failed(std::int64_t run_id) {
 }
 
 bool Store::apply(std::int64_t point_id, std::int64_t study_id, const PointChange& c, const std::string& engine_version) {
-    bool applied = false;
-    transaction([&] {
-        // BEGIN IMMEDIATE: a retry commits wholly before this reads the failed run or after it writes.
-        if (c.fail_because_of != 0 && !run_still_failed(c.fail_because_of)) return;
-        if (!c.reopen_study.empty()) write_study_reopened(study_id, c.reopen_study);
-        write_point_update(point_id, study_id, c.update);
-        if (!c.watch.empty()) write_watch(point_id, c.watch);
-        if (!c.new_runs.empty()) write_new_runs(point_id, c.update.round + 1, c.new_runs, engine_version);
-        if (c.refresh_study) write_study_status(study_id);
-        applied = true;
-    });
-    return applied;
+    Transaction t(*this);
+    // BEGIN IMMEDIATE: a retry commits wholly before this reads the failed run or after it writes.
+    if (c.fail_because_of != 0 && !run_still_failed(c.fail_because_of)) return false;
+    if (!c.reopen_study.empty()) write_study_reopened(study_id, c.reopen_study);
+    write_point_update(point_id, study_id, c.update);
+    if (!c.watch.empty()) write_watch(point_id, c.watch);
+    if (!c.new_runs.empty()) write_new_runs(point_id, c.update.round + 1, c.new_runs, engine_version);
+    if (c.refresh_study) settle_study(study_id);
+    t.commit();
+    return true;
 }
 
 bool Store::fail_point(std::int64_t point_id, std::int64_t run_id, const PointUpdate& u) {
@@ -953,25 +951,24 @@ bool Store::fail_point(std::int64_t point_id, std::int64_t run_id, const PointUp
     return wrote;
 }
 
-WorkStatus Store::write_study_status(std::int64_t study_id) {
-    // The study's status and the counts of its points by status, in one read (not the whole
-    // progress). A study going on finishes when every point has: failed when every one failed.
+std::optional<WorkStatus> Store::settle_study(std::int64_t study_id) {
+    // The counts of a going study's points by status, in one read (not the whole progress). It
+    // finishes when every point has: failed when every one failed.
     sqlite3_stmt* q = prepare(
-        "SELECT s.status, count(p.id), IFNULL(sum(p.status IN ('complete','failed')),0), IFNULL(sum(p.status='failed'),0) "
-        "FROM studies s LEFT JOIN points p ON p.study_id=s.id WHERE s.id=? GROUP BY s.id");
-    WorkStatus status = WorkStatus::Queued;
+        "SELECT count(p.id), IFNULL(sum(p.status IN ('complete','failed')),0), IFNULL(sum(p.status='failed'),0) "
+        "FROM studies s LEFT JOIN points p ON p.study_id=s.id WHERE s.id=? AND s.status IN ('queued','running') "
+        "GROUP BY s.id");
     int total = 0, finished = 0, failed = 0;
     {
         Reset r{q};
         Binder{q}(study_id);
-        if (sqlite3_step(q) != SQLITE_ROW) return status;
-        status = parse_work_status(col_text(q, 0), fmt::format("study {} status", study_id));
-        total = static_cast<int>(col_int(q, 1));
-        finished = static_cast<int>(col_int(q, 2));
-        failed = static_cast<int>(col_int(q, 3));
+        if (sqlite3_step(q) != SQLITE_ROW) return std::nullopt;  // finished already, or no such study
+        total = static_cast<int>(col_int(q, 0));
+        finished = static_cast<int>(col_int(q, 1));
+        failed = static_cast<int>(col_int(q, 2));
     }
-    if (is_terminal(status) || finished < total) return status;
-    status = failed == total ? WorkStatus::Failed : WorkStatus::Complete;
+    if (finished < total) return std::nullopt;
+    const WorkStatus status = failed == total ? WorkStatus::Failed : WorkStatus::Complete;
     const double t = now_s();
     sqlite3_stmt* st = prepare("UPDATE studies SET status=?, message=?, updated_at=?, finished_at=? WHERE id=?");
     Reset r{st};
@@ -984,7 +981,10 @@ WorkStatus Store::write_study_status(std::int64_t study_id) {
 
 WorkStatus Store::refresh_study(std::int64_t study_id) {
     WorkStatus status = WorkStatus::Queued;
-    transaction([&] { status = write_study_status(study_id); });
+    transaction([&] {
+        settle_study(study_id);
+        if (const auto s = study(study_id)) status = s->status;
+    });
     return status;
 }
 

@@ -295,17 +295,32 @@ public:
     // (every column, NULLs kept), inside transaction().
     sqlite3* connection() { return db_; }
 
+    // One transaction as a scope: BEGIN IMMEDIATE when made, COMMIT at commit(), ROLLBACK when
+    // left without it (a throw, or an early return that writes nothing). Nested ones join the
+    // outermost.
+    class Transaction {
+    public:
+        explicit Transaction(Store& s) : s_(s) { s_.begin(); }
+        ~Transaction() {
+            if (!done_) s_.rollback();
+        }
+        void commit() {
+            done_ = true;
+            s_.commit();
+        }
+        Transaction(const Transaction&) = delete;
+        Transaction& operator=(const Transaction&) = delete;
+
+    private:
+        Store& s_;
+        bool done_ = false;
+    };
     // Runs a function in one transaction (BEGIN IMMEDIATE ... COMMIT; ROLLBACK on throw).
     template <class F>
     void transaction(F&& f) {
-        begin();
-        try {
-            f();
-        } catch (...) {
-            rollback();
-            throw;
-        }
-        commit();
+        Transaction t(*this);
+        f();
+        t.commit();
     }
 
 private:
@@ -325,7 +340,8 @@ private:
     int write_watch(std::int64_t point_id, const std::vector<std::pair<std::int64_t, double>>& run_horizons);
     std::vector<std::int64_t> write_new_runs(std::int64_t point_id, int round, const std::vector<RunRequest>& runs,
                                              const std::string& engine_version);
-    WorkStatus write_study_status(std::int64_t study_id);
+    // The study's status from its points' when every one has finished (its new status), or none.
+    std::optional<WorkStatus> settle_study(std::int64_t study_id);
     void write_study_reopened(std::int64_t study_id, const std::string& why);
     int depth_ = 0;  // nested transaction() calls join the outermost one
     std::map<std::int64_t, EstimatorSettings> settings_;  // parsed from point_json, by point id (set_point_json drops one)
