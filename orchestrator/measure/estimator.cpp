@@ -28,6 +28,10 @@ struct Config {
     bool cost_aware;
     double cost_h;
     WidthPrior prior;  // flat, or a valid mixture (ln_sd > 0, flat_weight in [0, 1])
+    // A location prior: the bracket phase climbs the ladder around F0 (the prediction) whose
+    // first rung is h from it (in ln F).
+    bool located = false;
+    double h = 0;
 };
 
 Config sanitize(const EstimatorSettings& s) {
@@ -61,8 +65,37 @@ Config sanitize(const EstimatorSettings& s) {
         c.prior = WidthPrior{};
     c.prior.ln_sd = std::clamp(c.prior.ln_sd, 1e-3, 1e3);
     c.prior.flat_weight = std::clamp(c.prior.flat_weight, 0.0, 1.0);
+    const LocationPrior& loc = s.location;
+    if (loc.given && finite_positive(loc.F)) {
+        c.located = true;
+        c.F0 = loc.F;
+        const double sd = finite_positive(loc.ln_sd) ? loc.ln_sd : 0;
+        const double w = std::max(finite_positive(loc.w_rel) ? loc.w_rel : 0.0, std::exp(c.ls_min));
+        c.h = std::min(std::max(kLocationPriorSpan * sd, kLocationPriorMinWidths * w), std::log(c.r));
+    }
     return c;
 }
+
+// The ladder of a location prior, in x = ln(F / F0): rungs at 0 and +-u_j, u_1 = h, each step
+// out as long as the distance already covered (at least h, at most ln r): h, 2h, 4h, ...
+double rung(const Config& c, int j) {
+    double u = 0;
+    for (int i = 0; i < j; ++i) u += std::min(std::max(c.h, u), std::log(c.r));
+    return u;
+}
+// The first rung strictly below x, and strictly above.
+double rung_below(const Config& c, double x) {
+    const double eps = 1e-9 * c.h;
+    if (x > eps) {
+        int j = 0;
+        while (rung(c, j + 1) < x - eps) ++j;
+        return rung(c, j);
+    }
+    int j = 1;
+    while (-rung(c, j) >= x - eps) ++j;
+    return -rung(c, j);
+}
+double rung_above(const Config& c, double x) { return -rung_below(c, -x); }
 
 // Decided runs grouped by amplitude: distinct ln F, ascending, with the counts of each outcome.
 struct Decided {
@@ -479,14 +512,15 @@ Analysis analyse(const EstimatorSettings& settings, const std::vector<Trial>& tr
     e.bracketed = d.any_flow && d.any_arr;
     e.rel_half_width = kInf;
     if (!e.bracketed) {
+        // F_ex is the next amplitude to try.
         if (d.any_flow) {
             e.lo = 0;
             e.hi = d.min_flow;
-            e.F_ex = d.min_flow / c.r;
+            e.F_ex = c.located ? c.F0 * std::exp(rung_below(c, std::log(d.min_flow / c.F0))) : d.min_flow / c.r;
         } else if (d.any_arr) {
             e.lo = d.max_arr;
             e.hi = kInf;
-            e.F_ex = d.max_arr * c.r;
+            e.F_ex = c.located ? c.F0 * std::exp(rung_above(c, std::log(d.max_arr / c.F0))) : d.max_arr * c.r;
         } else {
             e.lo = 0;
             e.hi = kInf;
@@ -554,6 +588,22 @@ std::vector<double> bracket_amplitudes(const Analysis& an, const std::vector<Pro
             if (same_amplitude(u, F)) return false;
         return count_near(an.undecided, std::log(F), c.radius) < c.U;
     };
+    if (c.located) {
+        // The ladder around the prediction: down from the smallest flowing amplitude, up from
+        // the largest arrested one, or 0, +u_1, -u_1, +u_2, ... while nothing is decided.
+        double down = an.d.any_flow ? std::log(an.d.min_flow / c.F0) : 0, up = an.d.any_arr ? std::log(an.d.max_arr / c.F0) : 0;
+        for (int step = 0; static_cast<int>(out.size()) < k && step < 4000; ++step) {
+            double x;
+            if (an.d.any_flow) x = down = rung_below(c, down);
+            else if (an.d.any_arr) x = up = rung_above(c, up);
+            else x = step == 0 ? 0 : (step % 2 == 1 ? rung(c, (step + 1) / 2) : -rung(c, (step + 1) / 2));
+            const double F = c.F0 * std::exp(x);
+            if (usable(F)) {
+                out.push_back(F);
+                used.push_back(F);
+            }
+        }
+    }
     for (int step = 0; static_cast<int>(out.size()) < k && step < 4000; ++step) {
         double F;
         if (an.d.any_flow) {

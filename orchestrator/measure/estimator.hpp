@@ -13,7 +13,8 @@
 //    amplitude when everything so far flowed, up from the largest arrested one when
 //    everything arrested, and F_guess, F_guess r, F_guess / r, F_guess r^2, ... while nothing
 //    is decided yet. Runs in flight are assumed to continue the trend, so k cores expand k
-//    steps at once. Both methods share this phase.
+//    steps at once. Both methods share this phase. With a location prior (settings.location,
+//    below) the amplitudes are the rungs of a ladder around the predicted F_ex instead.
 // 2. Refine, Adaptive (the default). The model:
 //        P(flow | F) = lapse + (1 - 2 lapse) Phi(ln(F / F_ex) / s)
 //    Phi the standard normal CDF. F_ex is the amplitude at which the bed flows with
@@ -143,6 +144,27 @@ struct WidthPrior {
     int points = 0;  // how many points it was learned from (reported; the estimator ignores it)
 };
 
+// Where the step is expected (protocol.location_prior "study"): F_ex predicted at the point from
+// the study's finished points by the collapse fit that applies (fits.hpp, predict_F_ex), with
+// its error. Not given (the default): the bracket starts at F_guess and expands by
+// bracket_factor. Given: the first bracket is a ladder around F: rungs at F e^{+-u_j} with
+// u_1 = h = max(kLocationPriorSpan ln_sd, kLocationPriorMinWidths max(w_rel, w_rel_min)) (at most
+// ln bracket_factor), each further rung twice as far from F as the last (a step at most
+// bracket_factor): the first runs go to F and F e^{+-h}, and a step outside the ladder's first
+// rungs is still found, a few runs later. Only the amplitudes of the bracket phase move: the
+// posterior stays flat in ln F_ex, so a wrong prediction costs runs, never the interval.
+struct LocationPrior {
+    bool given = false;
+    double F = 0;       // the predicted F_ex
+    double ln_sd = 0;   // its error, relative (in ln F)
+    double w_rel = 0;   // the step's relative width the study's points share (0: not known)
+    int points = 0;     // how many points it was predicted from (reported; the estimator ignores it)
+};
+// The first rung's distance from the prediction: this many prediction errors, and never fewer
+// than this many step widths (a bracket inside the step would tell little).
+constexpr double kLocationPriorSpan = 2.0;
+constexpr double kLocationPriorMinWidths = 2.0;
+
 struct EstimatorSettings {
     EstimatorMethod method = EstimatorMethod::Adaptive;
     double F_guess = 0;       // first amplitude to try; 0: the estimator's default (1.0)
@@ -161,6 +183,7 @@ struct EstimatorSettings {
     double w_rel_min = 0.01;
     double w_rel_max = 0.3;
     WidthPrior w_prior;  // flat unless a study's points gave one (fit_width_prior)
+    LocationPrior location;  // not given unless a study's points predicted F_ex here
     // Numerics (Adaptive). With the defaults a call takes a few ms at 100-200 runs.
     int grid_F = 200;           // fine grid: values of ln F_ex (range chosen from the data)
     int grid_w = 20;            // values of ln s over [w_rel_min, w_rel_max]

@@ -1112,4 +1112,85 @@ FitReport fit_all(const std::vector<FitPoint>& points, const FitOptions& opt) {
     return rep;
 }
 
+// ---------------------------------------------------------------- a prediction at a new point
+
+namespace {
+
+// The known points and the new one lie on one section along axis: its other parameters (for
+// s_cb: L, h and E_cb / s_cb) and the box (one H, or along h one H / h, or no H known) agree.
+bool one_section(const std::vector<FitPoint>& pts, SectionAxis axis, double rel) {
+    std::vector<XFn> others;
+    if (axis != SectionAxis::L) others.push_back([](const FitPoint& p) { return p.L; });
+    if (axis != SectionAxis::h) others.push_back(h_of);
+    if (axis == SectionAxis::s_cb) {
+        others.push_back([](const FitPoint& p) { return p.E_cb / p.s_cb; });
+    } else {
+        if (axis != SectionAxis::E_cb) others.push_back(E_of);
+        others.push_back(s_of);
+    }
+    double v;
+    for (const XFn& g : others)
+        if (!single_value(pts, g, rel, &v)) return false;
+    const bool any_H = std::any_of(pts.begin(), pts.end(), [](const FitPoint& p) { return std::isfinite(p.H); });
+    if (!any_H) return true;
+    if (!std::all_of(pts.begin(), pts.end(), [](const FitPoint& p) { return std::isfinite(p.H); })) return false;
+    return single_value(pts, [](const FitPoint& p) { return p.H; }, rel, &v) ||
+           (axis == SectionAxis::h && single_value(pts, [](const FitPoint& p) { return p.H / p.h; }, rel, &v));
+}
+
+}  // namespace
+
+FexPrediction predict_F_ex(const std::vector<FitPoint>& known, const FitPoint& at, const FitOptions& opt) {
+    FexPrediction out;
+    if (!parameter_problem(at).empty()) {
+        out.why = "the point's parameters: " + parameter_problem(at);
+        return out;
+    }
+    std::vector<FitPoint> with_at = known;
+    with_at.push_back(at);
+    // The model: the section through the point if the known points lie on one with it (F_ex L
+    // against 1/L along L, linear in the varied parameter along the others), else the master.
+    FitWork w;
+    std::vector<double> row;
+    bool found = false;
+    for (SectionAxis axis : {SectionAxis::L, SectionAxis::h, SectionAxis::E_cb, SectionAxis::s_cb}) {
+        if (!one_section(with_at, axis, opt.same_value_rel)) continue;
+        if (axis == SectionAxis::L) {
+            w = finite_size_work(known, 1, opt);
+            row = {1, 1 / at.L};
+        } else {
+            w = section_work(known, axis, opt);
+            row = {1, axis_value(at, axis)};
+        }
+        found = true;
+        break;
+    }
+    if (!found) {
+        w = master_work(known, opt);
+        row = {at.E_cb, at.E_cb * at.h / at.s_cb, at.h};
+    }
+    out.model = w.fit.model;
+    out.points = w.fit.n_used;
+    if (!w.fit.ok) {
+        out.why = w.fit.model + ": " + (w.fit.message.empty() ? "not solved" : w.fit.message);
+        return out;
+    }
+    // The fitted value at the point and its error by the fits' convention (the stated intervals'
+    // error scaled up by the scatter when there is a degree of freedom to see it).
+    const Eigen::Index p = w.sol.beta.size();
+    Eigen::VectorXd g(p);
+    for (Eigen::Index j = 0; j < p; ++j) g(j) = row[static_cast<std::size_t>(j)];
+    const double y = g.dot(w.sol.beta);
+    const double plain = std::sqrt(std::max(0.0, static_cast<double>(g.transpose() * w.sol.cov * g)));
+    const double sd = w.fit.dof > 0 ? plain * w.fit.error_scale : plain;
+    if (!(y > 0) || !std::isfinite(sd)) {
+        out.why = w.fit.model + ": the fitted F_ex L at the point is " + num(y);
+        return out;
+    }
+    out.ok = true;
+    out.F_ex = y / at.L;
+    out.ln_sd = sd / y;
+    return out;
+}
+
 }  // namespace wetsweep

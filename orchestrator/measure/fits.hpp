@@ -254,6 +254,23 @@ Fit fit_master(const std::vector<FitPoint>& points, const FitOptions& opt = {});
 Fit fit_section(const std::vector<FitPoint>& points, SectionAxis varied, const FitOptions& opt = {});
 FiniteSizeFit fit_finite_size(const std::vector<FitPoint>& points, const FitOptions& opt = {});
 
+// F_ex expected at a point not measured yet from the points measured (a study's location prior,
+// estimator.hpp): when the known points and the new one lie on one section, that section's fit
+// (along L the finite-size model F_ex L = c0 + c1 / L, along h, E_cb or s_cb the section's
+// line), else the master model; F_ex is the fitted F_ex L at the point over its L, ln_sd the
+// relative error of that fitted value by the error convention above (the stated intervals'
+// covariance, scaled by max(1, sqrt(chi2 / dof)) when there is a degree of freedom). Not ok when
+// that fit is not solved with every constant identified (too few points, or a design that does
+// not fix it), or predicts F_ex L <= 0; why says which.
+struct FexPrediction {
+    bool ok = false;
+    double F_ex = kFitNaN, ln_sd = kFitNaN;
+    std::string model;  // the fit's model name ("finite_size:1/L", "section:h", "master", ...)
+    int points = 0;     // the points it used
+    std::string why;    // when not ok
+};
+FexPrediction predict_F_ex(const std::vector<FitPoint>& known, const FitPoint& at, const FitOptions& opt = {});
+
 // The distributions behind the intervals and tests, written here (no statistics library).
 double student_t_quantile(double p, int dof);  // inverse CDF, dof >= 1, 0 < p < 1
 double student_t_sf(double t, int dof);        // P(T > t)

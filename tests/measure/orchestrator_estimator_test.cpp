@@ -16,6 +16,7 @@
 
 #include "tests/measure/synthetic_mix.hpp"
 #include "orchestrator/measure/estimator.hpp"
+#include "orchestrator/measure/fits.hpp"
 #include "orchestrator/measure/outcome.hpp"
 
 namespace {
@@ -1088,4 +1089,186 @@ TEST(EstimatorWidthPrior, APointFiveTimesWiderThanTheOthersKeepsItsCoverage) {
     EXPECT_GE(flat.coverage(), 0.9);
     EXPECT_GE(study.coverage(), 0.85);
     EXPECT_LT(study.mean_runs(), flat.mean_runs());
+}
+
+// ---------------------------------------------------------------- a location prior from the study
+
+namespace {
+
+// A synthetic section (a): F_ex L = c0 + c1 / L at L = 10, 15, 20, 30, 40, 50, 60 (c0 in
+// [11, 14], c1 in [-15, 15]: F_ex L moves by up to 10% between L = 10 and 60, as a finite-size
+// effect could), steps of w_rel 0.02 (section (a) measured 1.2-3.4%), lapse 0.005.
+const double kSectionL[] = {10, 15, 20, 30, 40, 50, 60};
+constexpr int kSectionPilots = 2;  // the cheapest points, L = 10 and 15, start flat
+
+std::vector<Truth> section_truths(std::uint64_t key, double w_rel = 0.02) {
+    const double c0 = 11 + 3 * uniform01(key), c1 = -15 + 30 * uniform01(key ^ 0x77);
+    std::vector<Truth> out;
+    for (double L : kSectionL) {
+        Truth t;
+        t.F_ex = (c0 + c1 / L) / L;
+        t.w_rel = w_rel;
+        t.lapse = 0.005;
+        out.push_back(t);
+    }
+    return out;
+}
+
+// As a study spec's protocol would: tolerance 3%, the first guess F_guess_L / L with the
+// default F_guess_L = 10.
+EstimatorSettings section_settings(double L) {
+    EstimatorSettings s = settings_for(EstimatorMethod::Adaptive);
+    s.tolerance = 0.03;
+    s.F_guess = 10 / L;
+    return s;
+}
+
+FitPoint fit_point(std::size_t j, const Estimate& e) {
+    FitPoint p;
+    p.id = static_cast<std::int64_t>(j) + 1;
+    p.L = kSectionL[j];
+    p.h = 5;
+    p.E_cb = 0.375;
+    p.s_cb = 0.0625;
+    p.H = 7.5;
+    p.F_ex = e.F_ex;
+    p.lo = e.lo;
+    p.hi = e.hi;
+    return p;
+}
+
+struct SectionFigures {
+    double runs = 0, covered = 0, n = 0, predicted = 0, pred_err = 0;
+    double far = 0;  // runs at 1.5 F_ex or more, or at F_ex / 1.5 or less
+    void add(const PointRun& r, const Truth& t) {
+        runs += r.est.runs;
+        covered += r.est.lo <= t.F_ex && t.F_ex <= r.est.hi;
+        n += 1;
+        for (const Trial& q : r.trials) far += std::abs(std::log(q.F / t.F_ex)) >= std::log(1.5);
+    }
+    double mean_far() const { return far / n; }
+    double mean_runs() const { return runs / n; }
+    double coverage() const { return covered / n; }
+};
+
+// One study of the section, k runs a round: the pilots flat; then each other point flat
+// (prior = false) or from the prediction of the pilots' fit (predict_F_ex) with the pilots'
+// median width, that prediction moved by the factor (1 + error) when error != 0 (a wrong prior
+// claiming the same precision). Figures over the points after the pilots.
+void run_section(const std::vector<Truth>& truths, std::uint64_t seed0, bool prior, double error, int k,
+                 SectionFigures& f, double F_guess_L = 10) {
+    std::vector<PointRun> pilots;
+    std::vector<FitPoint> known;
+    std::vector<double> widths;
+    for (int j = 0; j < kSectionPilots; ++j) {
+        pilots.push_back(run_point(section_settings(kSectionL[j]), truths[j], seed0 + j, k));
+        known.push_back(fit_point(j, pilots.back().est));
+        widths.push_back(pilots.back().est.w_rel);
+    }
+    std::sort(widths.begin(), widths.end());
+    for (std::size_t j = kSectionPilots; j < truths.size(); ++j) {
+        EstimatorSettings s = section_settings(kSectionL[j]);
+        s.F_guess = F_guess_L / kSectionL[j];
+        if (prior) {
+            FitPoint at = fit_point(j, Estimate{});
+            const FexPrediction pr = predict_F_ex(known, at);
+            EXPECT_TRUE(pr.ok) << pr.why;
+            EXPECT_EQ(pr.model, "finite_size:1/L");
+            s.location = {true, pr.F_ex * (1 + error), pr.ln_sd, widths[widths.size() / 2], kSectionPilots};
+            f.predicted += 1;
+            f.pred_err += std::abs(std::log(pr.F_ex / truths[j].F_ex));
+        }
+        const PointRun r = run_point(s, truths[j], seed0 + j, k);
+        EXPECT_TRUE(r.est.done);
+        f.add(r, truths[j]);
+    }
+}
+
+}  // namespace
+
+TEST(EstimatorLocationPrior, TheLadderStartsAtThePredictionAndWidensOutside) {
+    EstimatorSettings s = settings_for(EstimatorMethod::Adaptive);
+    s.F_guess = 0.5;  // ignored once a prediction is given
+    s.location = {true, 1.3, 0.02, 0.01, 2};
+    // h = max(2 x 0.02, 2 x 0.01) = 0.04: the first runs at the prediction and one rung either side.
+    const double h = 0.04;
+    auto p = propose(s, 1, {}, {}, 3);
+    ASSERT_EQ(p.size(), 3u);
+    EXPECT_DOUBLE_EQ(p[0].F, 1.3);
+    EXPECT_NEAR(p[1].F, 1.3 * std::exp(h), 1e-12);
+    EXPECT_NEAR(p[2].F, 1.3 * std::exp(-h), 1e-12);
+    // Everything flowed down to the first rung below: the rungs below go 2h, 4h, 8h from the
+    // prediction (each step as long as the distance covered), so a step 20% below is reached in
+    // three more runs.
+    std::vector<Trial> flowing{{1.3, 11, Outcome::Flowing, 1}, {1.3 * std::exp(-h), 12, Outcome::Flowing, 1}};
+    p = propose(s, 1, flowing, {}, 3);
+    ASSERT_EQ(p.size(), 3u);
+    EXPECT_NEAR(p[0].F, 1.3 * std::exp(-2 * h), 1e-12);
+    EXPECT_NEAR(p[1].F, 1.3 * std::exp(-4 * h), 1e-12);
+    EXPECT_NEAR(p[2].F, 1.3 * std::exp(-8 * h), 1e-12);
+    // The unbracketed estimate names the next rung.
+    EXPECT_NEAR(estimate(s, flowing).F_ex, 1.3 * std::exp(-2 * h), 1e-12);
+    // Far off, the steps stop growing at bracket_factor.
+    std::vector<Trial> arrested{{1.3 * std::exp(3.0), 13, Outcome::Arrested, 1}};
+    p = propose(s, 1, arrested, {}, 1);
+    ASSERT_EQ(p.size(), 1u);
+    EXPECT_GT(p[0].F, 1.3 * std::exp(3.0));
+    EXPECT_LE(p[0].F, 1.3 * std::exp(3.0) * 2 * (1 + 1e-12));
+    // The floor: a precise prediction still brackets two step widths either side.
+    s.location = {true, 1.3, 0.001, 0.03, 2};
+    p = propose(s, 1, {}, {}, 2);
+    EXPECT_NEAR(p[1].F, 1.3 * std::exp(0.06), 1e-12);
+    // Without a prediction: today's bracket from F_guess.
+    s.location = LocationPrior{};
+    p = propose(s, 1, {}, {}, 2);
+    EXPECT_DOUBLE_EQ(p[0].F, 0.5);
+    EXPECT_DOUBLE_EQ(p[1].F, 1.0);
+}
+
+TEST(EstimatorLocationPrior, PredictionFromTheSectionSavesRunsAtTheSameCoverage) {
+    // 30 synthetic studies of section (a), 5 points each after the two pilots (150 points).
+    for (int k : {1, 2}) {
+        SectionFigures flat, study, guessed;
+        for (int m = 0; m < 30; ++m) {
+            const std::vector<Truth> truths = section_truths(61000 + m);
+            const std::uint64_t seed0 = 0x1234u * (m + 1) + 7;
+            run_section(truths, seed0, false, 0, k, flat);
+            run_section(truths, seed0, true, 0, k, study);
+            // The flat start from a guess as good on average as a user's who knew F_ex L ~ 12.5.
+            run_section(truths, seed0, false, 0, k, guessed, 12.5);
+        }
+        std::printf("[ location ] batch %d: flat from F_guess_L 12.5 (the section's mean): %.2f runs (%.2f far off), "
+                    "coverage %.3f\n",
+                    k, guessed.mean_runs(), guessed.mean_far(), guessed.coverage());
+        std::printf("[ location ] batch %d: flat %.2f runs (%.2f at 1.5x F_ex or more off), coverage %.3f; study prior "
+                    "%.2f runs (%+.0f%%; %.2f far off), coverage %.3f; mean |ln(prediction / F_ex)| %.4f (%g points)\n",
+                    k, flat.mean_runs(), flat.mean_far(), flat.coverage(), study.mean_runs(),
+                    100 * (study.mean_runs() / flat.mean_runs() - 1), study.mean_far(), study.coverage(),
+                    study.pred_err / study.predicted, study.n);
+        // The measured saving is 13-16% (docs/journal.md, 2026-12-23); asserted: a saving, no
+        // run far off, the coverage of the flat start.
+        EXPECT_LT(study.mean_runs(), 0.95 * flat.mean_runs()) << "batch " << k;
+        EXPECT_LT(study.mean_far(), 0.5 * flat.mean_far()) << "batch " << k;
+        EXPECT_GE(study.coverage(), 0.9) << "batch " << k;
+    }
+}
+
+TEST(EstimatorLocationPrior, AWrongPredictionIsStillFoundAndCovered) {
+    // The same studies with the prediction moved 10% and 20% either way, its claimed error kept.
+    auto studies = [](double error) {
+        SectionFigures f;
+        for (int m = 0; m < 30; ++m) run_section(section_truths(61000 + m), 0x1234u * (m + 1) + 7, true, error, 2, f);
+        return f;
+    };
+    const SectionFigures right = studies(0);
+    for (double error : {-0.2, -0.1, 0.1, 0.2}) {
+        const SectionFigures wrong = studies(error);
+        std::printf("[ location ] prediction off by %+.0f%%: %.2f runs (right: %.2f, %+.2f), coverage %.3f (right: %.3f)\n",
+                    100 * error, wrong.mean_runs(), right.mean_runs(), wrong.mean_runs() - right.mean_runs(),
+                    wrong.coverage(), right.coverage());
+        // Found (every point done on its tolerance, checked in run_section) and covered as
+        // often; the extra cost is a few runs (measured: +0.4 to +2.7).
+        EXPECT_GE(wrong.coverage(), 0.9) << "error " << error;
+        EXPECT_LT(wrong.mean_runs(), right.mean_runs() + 6) << "error " << error;
+    }
 }

@@ -851,3 +851,58 @@ TEST(FitJson, ShapeAndNulls) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------- predictions at a new point
+
+namespace {
+
+TEST(FitPrediction, TheSectionThroughThePointOrTheMasterPredictsWithTheFittedValuesError) {
+    // Along L: F_ex L = 12 + 8 / L exactly, 3% intervals at L = 10 and 20. The prediction at
+    // L = 40 is the line's value; its error is the fitted value's from the stated intervals
+    // (two points, no degree of freedom): sigma_y^2 (g^T (X^T W X)^-1 g), here worked out by hand.
+    auto fs = [](double L) { return 12 + 8 / L; };
+    std::vector<FitPoint> known;
+    for (double L : {10.0, 20.0}) known.push_back(make_point(static_cast<std::int64_t>(L), {L, 5, 0.375, 0.0625}, fs(L), kRelSigma * fs(L)));
+    FitPoint at = make_point(40, {40, 5, 0.375, 0.0625}, 0, 1);
+    FexPrediction p = predict_F_ex(known, at);
+    ASSERT_TRUE(p.ok) << p.why;
+    EXPECT_EQ(p.model, "finite_size:1/L");
+    EXPECT_EQ(p.points, 2);
+    EXPECT_NEAR(p.F_ex, fs(40) / 40, 1e-9 * fs(40) / 40);
+    // Two points, x = 1/L: the line through them evaluated at x0 = 1/40 has variance
+    // ((x0 - x2) / (x1 - x2))^2 s1^2 + ((x0 - x1) / (x2 - x1))^2 s2^2.
+    const double x1 = 0.1, x2 = 0.05, x0 = 0.025, s1 = kRelSigma * fs(10), s2 = kRelSigma * fs(20);
+    const double sd = std::sqrt(std::pow((x0 - x2) / (x1 - x2), 2) * s1 * s1 + std::pow((x0 - x1) / (x2 - x1), 2) * s2 * s2);
+    EXPECT_NEAR(p.ln_sd, sd / fs(40), 1e-9);
+    // Along h: the section's line. Along s_cb at a fixed E_cb / s_cb, likewise.
+    known = {make_point(1, {10, 3, 0.375, 0.0625}, 30, 0.9), make_point(2, {10, 4, 0.375, 0.0625}, 40, 1.2)};
+    p = predict_F_ex(known, make_point(3, {10, 6, 0.375, 0.0625}, 0, 1));
+    ASSERT_TRUE(p.ok) << p.why;
+    EXPECT_EQ(p.model, "section:h");
+    EXPECT_NEAR(p.F_ex, 60.0 / 10, 1e-9);
+    known = {make_point(1, {10, 5, 0.2, 1.0 / 30}, 20, 0.6), make_point(2, {10, 5, 0.4, 2.0 / 30}, 24, 0.7)};
+    p = predict_F_ex(known, make_point(3, {10, 5, 0.6, 0.1}, 0, 1));
+    ASSERT_TRUE(p.ok) << p.why;
+    EXPECT_EQ(p.model, "section:s_cb");
+    EXPECT_NEAR(p.F_ex, 28.0 / 10, 1e-9);
+    // Off every section of the known points: the master model, which needs three of them that fix it.
+    std::vector<FitPoint> grid;
+    std::int64_t id = 1;
+    for (const Params& q : std::vector<Params>{{10, 3, 0.2, 0.0625}, {10, 5, 0.375, 0.0625}, {10, 8, 0.6, 1.0 / 32}, {20, 5, 0.2, 0.125}})
+        grid.push_back(make_point(id++, q, master_y(q.h, q.E, q.s), kRelSigma * master_y(q.h, q.E, q.s)));
+    const Params far{30, 4, 0.5, 0.1};
+    p = predict_F_ex(grid, make_point(99, far, 0, 1));
+    ASSERT_TRUE(p.ok) << p.why;
+    EXPECT_EQ(p.model, "master");
+    EXPECT_NEAR(p.F_ex, master_y(far.h, far.E, far.s) / far.L, 1e-9 * master_y(far.h, far.E, far.s));
+    EXPECT_GT(p.ln_sd, 0);
+    // Too few points, or none usable: no prediction, and why.
+    p = predict_F_ex({known[0]}, make_point(3, {10, 5, 0.6, 0.1}, 0, 1));
+    EXPECT_FALSE(p.ok);
+    EXPECT_FALSE(p.why.empty());
+    FitPoint open = known[1];
+    open.hi = kInf;
+    EXPECT_FALSE(predict_F_ex({known[0], open}, make_point(3, {10, 5, 0.6, 0.1}, 0, 1)).ok);
+}
+
+}  // namespace
