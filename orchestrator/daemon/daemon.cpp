@@ -49,23 +49,40 @@ std::vector<PointState> Daemon::study_states(std::int64_t study_id) {
     return out;
 }
 
-// Freezes the study's width prior into each of its points that goes on, once every point is a
-// pilot or finished (orchestrator/point/study_prior.hpp); false when not yet (or nothing to freeze).
-bool Daemon::freeze_width_priors(std::int64_t study_id) {
-    std::vector<std::pair<std::int64_t, PointSpec>> frozen = frozen_width_priors(study_states(study_id));
-    if (frozen.empty()) return false;
-    store_.transaction([&] {
-        for (const auto& [id, f] : frozen) store_.set_point_json(id, point_spec_json(f));
-    });
-    for (auto& [id, f] : frozen) {
-        const WidthPrior& w = f.settings.w_prior;
-        spdlog::info("point {} (study {}): width prior from {} points: w_rel {:.4g} (x/ {:.3g}), flat share {:.2g}", id,
-                     study_id, w.points, w.flat ? 0.0 : std::exp(w.ln_mean), w.flat ? 0.0 : std::exp(w.ln_sd),
-                     w.flat ? 1.0 : w.flat_weight);
-        specs_[id] = std::move(f);
-        dirty_.insert(id);
+// Freezes the study's priors into its points (orchestrator/point/study_prior.hpp): the width
+// prior into each point that goes on, once every point is a pilot or finished; the location
+// prior into each point waiting for it, once every pilot has finished. False when neither was
+// frozen now.
+bool Daemon::freeze_study_priors(std::int64_t study_id) {
+    bool any = false;
+    for (const bool width : {true, false}) {
+        const std::vector<PointState> states = study_states(study_id);
+        std::vector<std::pair<std::int64_t, PointSpec>> frozen =
+            width ? frozen_width_priors(states) : frozen_location_priors(states);
+        if (frozen.empty()) continue;
+        store_.transaction([&] {
+            for (const auto& [id, f] : frozen) store_.set_point_json(id, point_spec_json(f));
+        });
+        for (auto& [id, f] : frozen) {
+            if (width) {
+                const WidthPrior& w = f.settings.w_prior;
+                spdlog::info("point {} (study {}): width prior from {} points: w_rel {:.4g} (x/ {:.3g}), flat share {:.2g}",
+                             id, study_id, w.points, w.flat ? 0.0 : std::exp(w.ln_mean), w.flat ? 0.0 : std::exp(w.ln_sd),
+                             w.flat ? 1.0 : w.flat_weight);
+            } else if (f.settings.location.given) {
+                const LocationPrior& l = f.settings.location;
+                spdlog::info("point {} (study {}): F_ex predicted {:.5g} (+- {:.2g}%) by {} from {} pilots", id, study_id, l.F,
+                             100 * l.ln_sd, f.location_model, l.points);
+            } else {
+                spdlog::info("point {} (study {}): no prediction of F_ex ({}): it starts from F_guess", id, study_id,
+                             f.location_model);
+            }
+            specs_[id] = std::move(f);
+            dirty_.insert(id);
+        }
+        any = true;
     }
-    return true;
+    return any;
 }
 
 void Daemon::recover() {
@@ -150,7 +167,7 @@ void Daemon::retain(std::int64_t run_id) {
 
 // A point: read once, decided (orchestrator/point/point.hpp), the decision applied in one
 // transaction (Store::apply). A daemon killed here finds either the old state or the whole new
-// one. A study whose width prior may be frozen now is looked at after the pass (tick).
+// one. A study whose priors may be frozen now is looked at after the pass (tick).
 void Daemon::advance(const PointRow& p) {
     const PointState state = state_of(p);
     const Decision d = decide(state);
@@ -212,7 +229,7 @@ bool Daemon::tick() {
     bool changed = false;
     // An archive imported meanwhile (by another connection) may hold studies to go on with or
     // results that points here wait for, and a retry puts failed points back: every active
-    // point is looked at again. (An import may also have brought a point's frozen width prior:
+    // point is looked at again. (An import may also have brought a point's frozen study priors:
     // the parsed specs are read again.)
     if (outside_.seen_new(store_)) {
         all_dirty_ = true;
@@ -279,14 +296,14 @@ bool Daemon::tick() {
         }
         changed = true;
     }
-    // The studies whose width prior may be frozen now (a point became a pilot or finished).
+    // The studies whose priors may be frozen now (a point became a pilot or finished).
     std::set<std::int64_t> priors;
     priors.swap(prior_studies_);
     for (std::int64_t sid : priors) {
         try {
-            if (freeze_width_priors(sid)) changed = true;
+            if (freeze_study_priors(sid)) changed = true;
         } catch (const std::exception& e) {
-            spdlog::error("study {}: the width prior could not be frozen: {}", sid, e.what());
+            spdlog::error("study {}: the study's priors could not be frozen: {}", sid, e.what());
         }
     }
     const bool looked_at_all = all_dirty_;

@@ -6,8 +6,9 @@
 // ## How a point advances (deterministically)
 // The rules of a point's life are in orchestrator/point/ (point.hpp: decide(); its README says
 // which rule is where): the daemon reads a point once, asks decide() what to do, and applies
-// the decision in one transaction. Rounds, continuations and the width prior learned across
-// a study are explained there; the daemon only makes them happen. A point proceeds in rounds,
+// the decision in one transaction. Rounds, continuations and the priors learned across a study
+// (the step's width, where it lies: point/study_prior.hpp) are explained there; the daemon only
+// makes them happen. A point proceeds in rounds,
 // each proposed from all finished runs of the point in a canonical order, so the runs of a
 // point do not depend on which worker was free when, how many workers there are, or how often
 // the daemon was restarted (the one exception: a CPU budget that binds).
@@ -74,7 +75,7 @@ private:
     void start(const RunRow& r);
     const PointSpec& spec_of(const PointRow& p);
     PointState state_of(const PointRow& p);
-    bool freeze_width_priors(std::int64_t study_id);
+    bool freeze_study_priors(std::int64_t study_id);
     std::vector<PointState> study_states(std::int64_t study_id);
 
     Store& store_;
@@ -84,7 +85,7 @@ private:
     std::set<std::int64_t> in_flight_;    // run ids the executor is running for us
     std::set<std::int64_t> canceling_;    // of those, asked to stop
     std::set<std::int64_t> dirty_;        // points to look at in the next pass
-    std::set<std::int64_t> prior_studies_;  // studies whose width prior may be frozen after this pass
+    std::set<std::int64_t> prior_studies_;  // studies whose priors may be frozen after this pass
     bool all_dirty_ = true;
     std::int64_t last_study_id_ = 0;      // the newest study seen: those after it are new
     bool runnable_stale_ = true;          // runs may have become startable since the last look

@@ -200,14 +200,27 @@ Decision decide(const PointState& pt) {
     const auto failed = std::find_if(pt.runs.begin(), pt.runs.end(),
                                      [](const SeenRun& r) { return r.status == RunStatus::Failed; });
     const bool open = std::any_of(pt.runs.begin(), pt.runs.end(), [](const SeenRun& r) { return is_open(r.status); });
+    const bool awaits_pilots = waits_for_location_prior(ps);
     const MeasuredRuns m = measured_runs(pt);
     // The one call into measure/: a point that may move on gets its next step worked out too.
-    const Assessment a = assess(ps.protocol(), m.done, m.continuing, failed == pt.runs.end() && !open);
+    const Assessment a = assess(ps.protocol(), m.done, m.continuing, failed == pt.runs.end() && !open && !awaits_pilots);
     Decision d;
     d.estimate = a.estimate;
     d.update = recorded(pt, a);
     PointUpdate& u = d.update;
     const bool study_prior_open = ps.w_prior_study && !ps.w_prior_frozen;
+    // A study's location prior: its pilots' end may let the others start.
+    const bool location_pilot = ps.location_prior == LocationPriorRole::Pilot;
+
+    // A point that starts from the study's prediction waits, with no run, for the pilots (the
+    // daemon freezes the prediction into its settings once they have all finished).
+    if (awaits_pilots) {
+        d.kind = Decision::Kind::Wait;
+        u.status = WorkStatus::Queued;
+        u.message = "waiting for the study's pilots to predict where its F_ex lies (location_prior)";
+        d.study_prior_may_freeze = true;  // a daemon started after the last pilot ended looks again
+        return d;
+    }
 
     // A failed run fails its point (its study goes on with its other points).
     if (failed != pt.runs.end()) {
@@ -217,7 +230,7 @@ Decision decide(const PointState& pt) {
         u.stop_reason = "run_failed";
         u.message = "run " + std::to_string(failed->id) + " (F = " + std::to_string(failed->fate.F) +
                     ") failed: " + failed->failure;
-        d.study_prior_may_freeze = study_prior_open;  // it may have been the last one waited for
+        d.study_prior_may_freeze = study_prior_open || location_pilot;  // it may have been the last one waited for
         return d;
     }
     // A round is proposed only when every run of the last one has finished.
@@ -233,8 +246,15 @@ Decision decide(const PointState& pt) {
             return d;
         }
     }
-    if (ps.observable == Observable::ArrestByHorizon) return decide_by_horizon(ps, a, m, std::move(d));
-    return decide_by_verdicts(pt, a, m, std::move(d));
+    d = ps.observable == Observable::ArrestByHorizon ? decide_by_horizon(ps, a, m, std::move(d))
+                                                      : decide_by_verdicts(pt, a, m, std::move(d));
+    if (location_pilot && (d.kind == Decision::Kind::Stop || d.kind == Decision::Kind::Fail))
+        d.study_prior_may_freeze = true;
+    return d;
+}
+
+bool waits_for_location_prior(const PointSpec& spec) {
+    return spec.location_prior == LocationPriorRole::FromPilots && !spec.location_frozen;
 }
 
 PointChange change_of(const Decision& d, const PointSpec& spec, const std::string& engine_version) {

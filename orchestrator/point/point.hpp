@@ -26,8 +26,8 @@
 namespace wetsweep {
 
 // What to do with a point.
-//   Wait:  runs are still to come (or it is a study-prior pilot waiting for the others); the
-//          estimate is recorded.
+//   Wait:  runs are still to come (or it is a width-prior pilot waiting for the others, or a
+//          point waiting for its study's location prior); the estimate is recorded.
 //   Fail:  a run failed (failed_run), or the estimator proposed nothing although not done.
 //   Stop:  the point is complete (update.stop_reason says why, update.message more).
 //   Round: continue `continued` runs to longer horizons and add `new_runs`; a complete point
@@ -41,8 +41,9 @@ struct Decision {
     std::vector<std::pair<std::int64_t, double>> continued;  // (run id, new horizon)
     std::vector<Proposal> new_runs;
     std::string reopen_study;            // non-empty: reopen the study, with this reason
-    // The study's width prior may be frozen now (protocol.w_prior "study"): this point is a
-    // pilot or has finished (study_prior.hpp decides whether every point is ready).
+    // The study's priors may be frozen now (protocol.w_prior or location_prior "study"): this
+    // point is a width pilot or has finished, or a location pilot has finished (study_prior.hpp
+    // decides whether every point is ready).
     bool study_prior_may_freeze = false;
 };
 
@@ -70,5 +71,8 @@ Convergence convergence(const PointState& point);
 
 // A point that can serve the others as a pilot of the study's width prior.
 bool is_pilot(const Estimate& e);
+// A point that starts from its study's location prior and has not got it yet (it waits for the
+// study's pilots, with no run).
+bool waits_for_location_prior(const PointSpec& spec);
 
 }  // namespace wetsweep

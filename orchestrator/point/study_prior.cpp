@@ -1,6 +1,9 @@
 #include "orchestrator/point/study_prior.hpp"
 
 #include <algorithm>
+#include <cmath>
+
+#include "orchestrator/measure/fits.hpp"
 
 namespace wetsweep {
 
@@ -14,6 +17,10 @@ std::vector<std::pair<std::int64_t, PointSpec>> frozen_width_priors(const std::v
         const bool failed_run = std::any_of(q.runs.begin(), q.runs.end(),
                                             [](const SeenRun& r) { return r.status == RunStatus::Failed; });
         if (is_terminal(q.status) || failed_run) continue;
+        if (waits_for_location_prior(q.spec)) {  // no run yet: it starts later, with the frozen prior
+            goes_on[i] = 1;
+            continue;
+        }
         if (std::any_of(q.runs.begin(), q.runs.end(), [](const SeenRun& r) { return is_open(r.status); })) return {};
         const Estimate e = estimate(q.spec.settings, trials[i]);
         if (!is_pilot(e)) return {};
@@ -29,6 +36,63 @@ std::vector<std::pair<std::int64_t, PointSpec>> frozen_width_priors(const std::v
         f.settings.w_prior = fit_width_prior(f.settings, others);
         f.w_prior_frozen = true;
         frozen.emplace_back(points[i].id, std::move(f));
+    }
+    return frozen;
+}
+
+std::vector<std::pair<std::int64_t, PointSpec>> frozen_location_priors(const std::vector<PointState>& points) {
+    std::vector<FitPoint> known;
+    std::vector<double> widths;
+    bool any_waiting = false;
+    for (const PointState& q : points) {
+        if (waits_for_location_prior(q.spec)) any_waiting = true;
+        if (q.spec.location_prior != LocationPriorRole::Pilot) continue;
+        if (!is_terminal(q.status)) return {};  // a pilot still going
+        if (q.status != WorkStatus::Complete) continue;
+        const Estimate e = estimate(q.spec.settings, seen_trials(q));
+        FitPoint p;
+        p.id = q.id;
+        p.L = q.spec.scene.L;
+        p.h = q.spec.scene.h;
+        p.E_cb = q.spec.scene.E_cb;
+        p.s_cb = q.spec.scene.s_cb;
+        p.H = q.spec.scene.H;
+        p.F_ex = e.F_ex;
+        p.lo = e.lo;
+        p.hi = e.hi;
+        known.push_back(p);
+        if (e.bracketed && e.w_rel > 0) widths.push_back(e.w_rel);
+    }
+    if (!any_waiting) return {};
+    std::sort(widths.begin(), widths.end());
+    const double pilots_width = widths.empty() ? 0 : widths[widths.size() / 2];
+    std::vector<std::pair<std::int64_t, PointSpec>> frozen;
+    for (const PointState& q : points) {
+        if (!waits_for_location_prior(q.spec)) continue;
+        PointSpec f = q.spec;
+        FitPoint at;
+        at.id = q.id;
+        at.L = f.scene.L;
+        at.h = f.scene.h;
+        at.E_cb = f.scene.E_cb;
+        at.s_cb = f.scene.s_cb;
+        at.H = f.scene.H;
+        const FexPrediction pr = predict_F_ex(known, at);
+        LocationPrior& l = f.settings.location;
+        l = LocationPrior{};
+        l.points = pr.points;
+        if (pr.ok) {
+            const WidthPrior& w = f.settings.w_prior;
+            l.given = true;
+            l.F = pr.F_ex;
+            l.ln_sd = pr.ln_sd;
+            l.w_rel = f.w_prior_frozen && !w.flat ? std::exp(w.ln_mean) : pilots_width;
+            f.location_model = pr.model;
+        } else {
+            f.location_model = known.empty() ? "no pilot completed" : pr.why;
+        }
+        f.location_frozen = true;
+        frozen.emplace_back(q.id, std::move(f));
     }
     return frozen;
 }

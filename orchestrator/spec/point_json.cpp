@@ -44,6 +44,20 @@ std::string point_spec_json(const PointSpec& p) {
                                                 {"flat_weight", w.flat_weight}};
         }
     }
+    // Written only for a study with a location prior, likewise.
+    if (p.location_prior != LocationPriorRole::Off) {
+        json& e = j["estimator"];
+        e["location_prior"] = p.location_prior == LocationPriorRole::Pilot ? "pilot" : "study";
+        if (p.location_frozen) {
+            const LocationPrior& l = s.location;
+            e["location_prior_frozen"] = l.given ? json{{"points", l.points},
+                                                        {"model", p.location_model},
+                                                        {"F", l.F},
+                                                        {"ln_sd", l.ln_sd},
+                                                        {"w_rel", l.w_rel}}
+                                                 : json{{"points", l.points}, {"none", p.location_model}};
+        }
+    }
     return j.dump();
 }
 
@@ -79,6 +93,26 @@ PointSpec point_spec_from_json(const std::string& text) {
                 w.ln_mean = f.at("ln_mean").get<double>();
                 w.ln_sd = f.at("ln_sd").get<double>();
                 w.flat_weight = f.at("flat_weight").get<double>();
+            }
+        }
+        const std::string role = e.value("location_prior", std::string("flat"));
+        if (role == "pilot") p.location_prior = LocationPriorRole::Pilot;
+        else if (role == "study") p.location_prior = LocationPriorRole::FromPilots;
+        else if (role != "flat")
+            throw std::runtime_error("stored point has location_prior '" + role + "', not pilot, study or flat");
+        if (p.location_prior != LocationPriorRole::Off && e.contains("location_prior_frozen")) {
+            const json& f = e.at("location_prior_frozen");
+            p.location_frozen = true;
+            LocationPrior& l = p.settings.location;
+            l.points = f.at("points").get<int>();
+            l.given = f.contains("F");
+            if (l.given) {
+                l.F = f.at("F").get<double>();
+                l.ln_sd = f.at("ln_sd").get<double>();
+                l.w_rel = f.at("w_rel").get<double>();
+                p.location_model = f.at("model").get<std::string>();
+            } else {
+                p.location_model = f.value("none", std::string());
             }
         }
         p.criterion.early_stop = j.at("early_stop").get<bool>();

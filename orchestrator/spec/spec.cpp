@@ -289,6 +289,11 @@ bool read_setting(const std::string& k, const json& v, const std::string& path, 
         else if (v == "study") s.w_prior_study = true;
         else e.add(path, "must be \"flat\" or \"study\", got " + describe(v));
     }
+    else if (k == "location_prior") {
+        if (v == "flat") s.location_prior_study = false;
+        else if (v == "study") s.location_prior_study = true;
+        else e.add(path, "must be \"flat\" or \"study\", got " + describe(v));
+    }
     else if (k == "F_guess") {
         s.F_guess_given = true;
         read_number(v, path, 0, false, 1e6, s.F_guess, e);
@@ -609,6 +614,35 @@ std::string format_spec_errors(const std::vector<FieldError>& errors) {
     return out;
 }
 
+namespace {
+// protocol.location_prior = "study": the pilots are the study's cheapest points (fewest
+// particles, then the first in the spec's order), as many as the model that predicts the others
+// has constants: two when the points vary along one parameter (a section: F_ex L against 1/L, or
+// a line; E_cb and s_cb at a fixed ratio count as one), three otherwise (the master model). A
+// study of no more points than that has only pilots: nothing to predict.
+void assign_location_roles(std::vector<PointSpec>& points) {
+    const Scene& first = points.front().scene;
+    bool vL = false, vh = false, vE = false, vs = false, ratio = true;
+    for (const PointSpec& p : points) {
+        vL = vL || p.scene.L != first.L;
+        vh = vh || p.scene.h != first.h;
+        vE = vE || p.scene.E_cb != first.E_cb;
+        vs = vs || p.scene.s_cb != first.s_cb;
+        ratio = ratio && std::abs(p.scene.E_cb * first.s_cb - first.E_cb * p.scene.s_cb) <=
+                             1e-9 * std::abs(first.E_cb * p.scene.s_cb);
+    }
+    if (vE && vs && ratio) vE = false;
+    const int varying = vL + vh + vE + vs;
+    const std::size_t pilots = std::min(points.size(), static_cast<std::size_t>(varying <= 1 ? 2 : 3));
+    std::vector<std::size_t> order(points.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return points[a].scene.N < points[b].scene.N; });
+    for (std::size_t r = 0; r < order.size(); ++r)
+        points[order[r]].location_prior = r < pilots ? LocationPriorRole::Pilot : LocationPriorRole::FromPilots;
+}
+}  // namespace
+
 SpecParse parse_spec(const json& j, const SpecLimits& limits) {
     SpecParse out;
     Errors e(limits.max_errors);
@@ -756,7 +790,9 @@ SpecParse parse_spec(const json& j, const SpecLimits& limits) {
         e.add(where, std::to_string(bad_points - kMaxPointsListed) + " more points fail validation (the first " +
                          std::to_string(kMaxPointsListed) + " are listed)");
     out.errors = e.finish();
-    if (out.errors.empty()) spec.points = std::move(points);
+    if (!out.errors.empty()) return out;
+    if (pr.settings.location_prior_study) assign_location_roles(points);
+    spec.points = std::move(points);
     return out;
 }
 
@@ -916,6 +952,9 @@ PointFileParse parse_point_file(const std::string& text) {
     check_settings(settings, "", e);
     if (settings.w_prior_study)
         e.add("w_prior", "must be \"flat\" in a point file: \"study\" learns the prior from a study's other points");
+    if (settings.location_prior_study)
+        e.add("location_prior",
+              "must be \"flat\" in a point file: \"study\" predicts F_ex from a study's other points");
     scene_part["F"] = 0.0;  // validated as a scene with F = 0; each run sets its own F
     const SceneParse sp = parse_scene(scene_part);
     for (const FieldError& fe : sp.errors) e.add(fe.field, fe.reason);

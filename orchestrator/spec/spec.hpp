@@ -27,6 +27,9 @@ constexpr double kWRelMinLow = 1e-4, kWRelMinHigh = 0.1;
 
 // What a point measures: Observable (orchestrator/measure/horizons.hpp).
 
+// A point's part in its study's location prior (PointSpec::location_prior).
+enum class LocationPriorRole { Off, Pilot, FromPilots };
+
 // One grid point: the scene of its runs without F (scene.F = 0; scene.seed is the point's
 // seed, from which the estimator derives each run's seed), how to estimate F_ex there, and
 // how to judge each run.
@@ -45,6 +48,15 @@ struct PointSpec {
     // pilots (the daemon); until then settings.w_prior is flat. Frozen: settings.w_prior is it.
     bool w_prior_study = false;
     bool w_prior_frozen = false;
+    // protocol.location_prior = "study": where the step is expected is learned from the study's
+    // finished points (estimator.hpp, LocationPrior; fits.hpp, predict_F_ex). The study's cheapest
+    // points are its pilots (Pilot: measured from F_guess as without the key); every other point
+    // (FromPilots) waits, with no run, until the pilots have finished, then starts from the
+    // prediction frozen into its settings (settings.location; not given when none could be made,
+    // location_model then says why).
+    LocationPriorRole location_prior = LocationPriorRole::Off;
+    bool location_frozen = false;
+    std::string location_model;  // frozen: the fit it came from, or why there was none
     // A point built by hand (or read from a row without the key) measures the verdicts; a spec's
     // protocol sets it (PointSettings::observable, default ArrestByHorizon).
     Observable observable = Observable::Verdict;
@@ -65,6 +77,7 @@ struct PointSettings {
     double t_max_long = 0;        // 0: 4 t_max
     double max_undecided_share = kDefaultMaxUndecidedShare;
     bool w_prior_study = false;   // w_prior: "flat" (false) or "study"
+    bool location_prior_study = false;  // location_prior: "flat" (false) or "study" (roles: parse_spec)
     Observable observable = Observable::ArrestByHorizon;
     // Fills p.settings, p.criterion, p.batch and p.t_max_long for the point's L (p.scene must be set).
     void apply_to(PointSpec& p) const {

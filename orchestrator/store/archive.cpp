@@ -472,9 +472,10 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
 
 namespace {
 
-// Two stored rows of one point agree: the same text, or the same but for the width prior one
-// of them has frozen since (a study with w_prior "study", orchestrator/daemon/daemon.hpp).
-// 1: agree, the archive's holds the frozen prior the store's lacks; 0: agree; -1: differ.
+// Two stored rows of one point agree: the same text, or the same but for the study priors (width,
+// location) one of them has frozen since (a study with w_prior or location_prior "study",
+// orchestrator/point/study_prior.hpp). 1: agree, the archive's holds frozen priors the store's
+// lacks; 0: agree; -1: differ.
 int compare_point_json(const std::string& store_row, const std::string& archive_row) {
     if (store_row == archive_row) return 0;
     try {
@@ -482,12 +483,18 @@ int compare_point_json(const std::string& store_row, const std::string& archive_
         if (a.is_discarded() || b.is_discarded()) return -1;
         json& ea = a.at("estimator");
         json& eb = b.at("estimator");
-        const bool fa = ea.contains("w_prior_frozen"), fb = eb.contains("w_prior_frozen");
-        if (fa == fb) return -1;
-        ea.erase("w_prior_frozen");
-        eb.erase("w_prior_frozen");
-        if (a != b) return -1;
-        return fb ? 1 : 0;
+        bool store_more = false, archive_more = false;
+        for (const char* key : {"w_prior_frozen", "location_prior_frozen"}) {
+            const bool fa = ea.contains(key), fb = eb.contains(key);
+            if (fa && fb && ea[key] != eb[key]) return -1;
+            store_more = store_more || (fa && !fb);
+            archive_more = archive_more || (fb && !fa);
+            ea.erase(key);
+            eb.erase(key);
+        }
+        if (a != b || (store_more && archive_more)) return -1;
+        if (!store_more && !archive_more) return -1;  // the texts differ, the rows do not: another writer's
+        return archive_more ? 1 : 0;
     } catch (const json::exception&) {
         return -1;
     }

@@ -146,14 +146,40 @@ json point_view(const PointRow& p) {
     return j;
 }
 
+// The point's part in its study's location prior (protocol.location_prior "study",
+// orchestrator/point/study_prior.hpp); null without one.
+json location_prior_view(const PointSpec& ps) {
+    if (ps.location_prior == LocationPriorRole::Off) return nullptr;
+    const bool pilot = ps.location_prior == LocationPriorRole::Pilot;
+    const LocationPrior& l = ps.settings.location;
+    const bool given = !pilot && ps.location_frozen && l.given;
+    std::string note;
+    if (pilot) note = "a pilot: measured from F_guess, its estimate predicts the study's other points";
+    else if (!ps.location_frozen) note = "waiting for the study's pilots to finish";
+    else if (!given) note = "no prediction (" + ps.location_model + "): started from F_guess";
+    return {{"role", pilot ? "pilot" : "predicted"},
+            {"frozen", ps.location_frozen},
+            {"F_ex", given ? json(l.F) : json(nullptr)},
+            {"F_ex_L", given ? json(l.F * ps.scene.L) : json(nullptr)},
+            {"rel_error", given ? json(l.ln_sd) : json(nullptr)},
+            {"w_rel", given ? json(l.w_rel) : json(nullptr)},
+            {"model", given ? json(ps.location_model) : json(nullptr)},
+            {"points", ps.location_frozen ? l.points : 0},
+            {"note", note}};
+}
+
 json point_detail(const PointRow& p, const std::vector<RunRow>& runs) {
     json j = point_view(p);
     j["settings"] = parse_stored(p.point_json);
-    // F_ex against observation time (orchestrator/measure/horizons.hpp); null for a damaged row.
+    // F_ex against observation time (orchestrator/measure/horizons.hpp) and the study's location
+    // prior; null for a damaged row.
     try {
-        j["observation_time"] = horizons_json(point_spec_from_json(p.point_json), runs, p.F_ex);
+        const PointSpec ps = point_spec_from_json(p.point_json);
+        j["observation_time"] = horizons_json(ps, runs, p.F_ex);
+        j["location_prior"] = location_prior_view(ps);
     } catch (const std::exception&) {
         j["observation_time"] = nullptr;
+        j["location_prior"] = nullptr;
     }
     json list = json::array();
     for (const RunRow& r : runs) list.push_back(run_view(r, false, false));

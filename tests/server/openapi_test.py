@@ -462,6 +462,24 @@ try:
         expect("GET run, bad series", request("GET", f"/api/runs/{rid}?series=maybe", "/api/runs/{rid}")[0], 400)
         expect("GET events of a run", request("GET", f"/api/events?run={rid}", "/api/events")[0], 200)
     expect("GET unknown run", request("GET", "/api/runs/999999", "/api/runs/{rid}")[0], 404)
+    # A study with a location prior: its points' detail says each one's part (pilot, predicted).
+    lprior = json.dumps({"name": "openapi-lprior", "grid": {"L": 6, "h": [2, 3, 4]},
+                         "protocol": {"t_max": 100, "tolerance": 0.3, "batch": 2, "seed": 5, "max_runs": 4,
+                                      "location_prior": "study"}})
+    st, _, body = request("POST", "/api/studies", "/api/studies", lprior, J)
+    expect("POST a study with a location prior", st, 201)
+    if st == 201:
+        c = json.loads(body)["id"]
+        roles = []
+        for q in json.loads(request("GET", f"/api/studies/{c}/points", "/api/studies/{id}/points")[2])["points"]:
+            st, _, body = request("GET", f"/api/studies/{c}/points/{q['id']}", T)
+            expect("GET point of a location-prior study", st, 200)
+            if st == 200:
+                lp = json.loads(body)["location_prior"]
+                roles.append(lp["role"] if lp else None)
+        if sorted(map(str, roles)) != ["pilot", "pilot", "predicted"]:
+            fail(f"the location-prior study's points have roles {roles}, not two pilots and one predicted")
+        request("DELETE", f"/api/studies/{c}", "/api/studies/{id}")
 
     st = request("GET", f"/api/studies/{a}/fit", "/api/studies/{id}/fit")[0]
     if st not in (200, 404):

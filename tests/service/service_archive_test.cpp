@@ -770,6 +770,54 @@ TEST(Archive, AStudyWhoseWidthPriorWasFrozenElsewhereMergesBack) {
     remove_store(b);
 }
 
+// The same for a study with a location prior (location_prior "study"): exported while its
+// non-pilot points were still waiting for the pilots, finished elsewhere (where the prediction
+// was frozen into them), and imported back: no conflict, the store takes the frozen settings.
+TEST(Archive, AStudyWhoseLocationPriorWasFrozenElsewhereMergesBack) {
+    const char* spec = R"({"name": "lprior", "grid": {"L": 6, "h": [2, 3, 4]},
+      "protocol": {"t_max": 60, "tolerance": 0.1, "batch": 2, "seed": 3, "cpu_budget_s": 0, "max_runs": 24,
+                   "location_prior": "study"}})";
+    const std::string a = temp_path("a.db"), b = temp_path("b.db");
+    std::string early;
+    {
+        Store s(a);
+        s.insert_study(spec_of(spec), spec);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        for (int i = 0; i < 2; ++i) d.tick();
+        for (const PointRow& p : s.points(1)) ASSERT_EQ(p.point_json.find("location_prior_frozen"), std::string::npos);
+        early = write_archive(s, {});
+    }
+    std::string late;
+    std::vector<std::string> frozen;
+    {
+        Store s(b);
+        import_archive(s, early);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        run_daemon(s, d);
+        ASSERT_TRUE(all_finished(s));
+        for (const PointRow& p : s.points(1)) frozen.push_back(p.point_json);
+        ASSERT_NE(frozen[2].find("location_prior_frozen"), std::string::npos) << frozen[2];
+        late = write_archive(s, {});
+    }
+    {
+        Store s(a);
+        const ImportCounts n = import_archive(s, late);
+        EXPECT_EQ(n.points_matched, 3);
+        const auto points = s.points(1);
+        ASSERT_EQ(points.size(), 3u);
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            EXPECT_EQ(points[i].point_json, frozen[i]);
+            EXPECT_EQ(points[i].status, WorkStatus::Complete);
+        }
+    }
+    remove_store(a);
+    remove_store(b);
+}
+
 // A daemon's pass has picked two queued runs to start when an import
 // completes them. The first is running already (it goes on); the second is not started.
 TEST(Archive, ARunCompletedByAnImportWhileBeingPickedIsNotStarted) {

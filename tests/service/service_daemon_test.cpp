@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -1159,6 +1160,126 @@ TEST(DaemonWidthPrior, FrozenFromTheOtherPointsAndTheSameWhateverTheWorkersOrder
         EXPECT_TRUE(got == want) << "after " << restarts << " restarts:\n" << describe(got) << "want:\n" << describe(want);
         EXPECT_EQ(point_jsons(store, id), want_json);
         EXPECT_GT(restarts, 3);
+    }
+}
+
+// ---- where the step lies, learned across the study (protocol.location_prior = "study") ----
+
+// Four points (h = 2, 3, 4, 5) at L = 6: tolerance 5%, at most 40 runs each, 2 per round. The
+// two with the fewest particles (h = 2, 3) are the pilots; F_ex = 0.45 h, so the section's line
+// through the pilots predicts the others.
+std::string location_prior_spec_text(const std::string& location_prior, const std::string& w_prior = "flat") {
+    return json{{"name", "lprior"},
+                {"grid", {{"L", 6}, {"h", {2, 3, 4, 5}}}},
+                {"protocol",
+                 {{"t_max", 100}, {"tolerance", 0.05}, {"batch", 2}, {"seed", 9}, {"cpu_budget_s", 0}, {"max_runs", 40},
+                  {"location_prior", location_prior}, {"w_prior", w_prior}}}}
+        .dump();
+}
+
+TEST(DaemonLocationPrior, ThePilotsPredictWhereTheOthersStartTheSameWhateverTheWorkersOrderAndRestarts) {
+    const std::string text = location_prior_spec_text("study");
+    TempDb ref_db;
+    Store ref(ref_db.path);
+    const std::int64_t ref_id = submit(ref, text);
+    {
+        FakeExecutor ex(1);
+        Daemon d(ref, ex);
+        d.recover();
+        drive(d, ex, ref);
+    }
+    const std::vector<PointRecord> want = record(ref, ref_id);
+    const std::vector<std::string> want_json = point_jsons(ref, ref_id);
+    std::int64_t last_pilot_run = 0, first_other_run = std::numeric_limits<std::int64_t>::max();
+    int predicted = 0;
+    for (const PointRow& p : ref.points(ref_id)) {
+        const PointSpec ps = point_spec_from_json(p.point_json);
+        EXPECT_EQ(p.status, WorkStatus::Complete) << p.message;
+        const std::vector<RunRow> runs = ref.point_runs(p.id);
+        ASSERT_FALSE(runs.empty());
+        if (p.h <= 3) {
+            EXPECT_EQ(ps.location_prior, LocationPriorRole::Pilot) << "h " << p.h;
+            EXPECT_FALSE(ps.location_frozen);
+            for (const RunRow& r : runs) last_pilot_run = std::max(last_pilot_run, r.id);
+            continue;
+        }
+        EXPECT_EQ(ps.location_prior, LocationPriorRole::FromPilots) << "h " << p.h;
+        ASSERT_TRUE(ps.location_frozen);
+        const LocationPrior& l = ps.settings.location;
+        ASSERT_TRUE(l.given) << ps.location_model;
+        ++predicted;
+        EXPECT_EQ(ps.location_model, "section:h");
+        EXPECT_EQ(l.points, 2);
+        EXPECT_GT(l.ln_sd, 0);
+        EXPECT_GT(l.w_rel, 0);
+        // The pilots' line predicts the truth within its error (and a few per cent).
+        EXPECT_LT(std::fabs(std::log(l.F / true_F_ex(p.h))), 3 * l.ln_sd + 0.01) << "h " << p.h << ": " << l.F;
+        for (const RunRow& r : runs) first_other_run = std::min(first_other_run, r.id);
+        // Its first round is the ladder's first rungs around the prediction.
+        std::vector<double> first;
+        for (const RunRow& r : runs)
+            if (r.round == 1) first.push_back(r.F);
+        std::sort(first.begin(), first.end());
+        std::vector<double> rungs;
+        for (const Proposal& q : propose(ps.settings, ps.scene.seed, {}, {}, ps.batch)) rungs.push_back(q.F);
+        std::sort(rungs.begin(), rungs.end());
+        EXPECT_EQ(first, rungs) << "h " << p.h;
+        EXPECT_NE(std::find(first.begin(), first.end(), l.F), first.end());
+    }
+    EXPECT_EQ(predicted, 2);
+    EXPECT_GT(first_other_run, last_pilot_run) << "a point started before the pilots had finished";
+    // Four workers with jobs ending in a random order, and a daemon killed every few ticks.
+    for (std::uint64_t order : {1u, 2u}) {
+        TempDb db;
+        Store store(db.path);
+        const std::int64_t id = submit(store, text);
+        run_in_order(store, 4, order);
+        const auto got = record(store, id);
+        EXPECT_TRUE(got == want) << "order " << order << ":\n" << describe(got) << "want:\n" << describe(want);
+        EXPECT_EQ(point_jsons(store, id), want_json);
+    }
+    {
+        TempDb db;
+        Store store(db.path);
+        const std::int64_t id = submit(store, text);
+        const int restarts = run_with_kills(store, 2000, 300, 3);
+        const auto got = record(store, id);
+        EXPECT_TRUE(got == want) << "after " << restarts << " restarts:\n" << describe(got) << "want:\n" << describe(want);
+        EXPECT_EQ(point_jsons(store, id), want_json);
+        EXPECT_GT(restarts, 3);
+    }
+    // Without the key nothing waits and no row says a word of it.
+    {
+        TempDb db;
+        Store store(db.path);
+        const std::int64_t id = submit(store, location_prior_spec_text("flat"));
+        FakeExecutor ex(1);
+        Daemon d(store, ex);
+        d.recover();
+        drive(d, ex, store);
+        for (const std::string& pj : point_jsons(store, id)) EXPECT_EQ(pj.find("location_prior"), std::string::npos) << pj;
+    }
+}
+
+TEST(DaemonLocationPrior, WithTheWidthPriorTooTheStudyFinishes) {
+    // The width prior's pilots wait for every point to be one, the location prior's waiting points
+    // for the pilots to finish: the waiting points must not block the width prior's freeze.
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t id = submit(store, location_prior_spec_text("study", "study"));
+    FakeExecutor ex(2);
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    for (const PointRow& p : store.points(id)) {
+        EXPECT_EQ(p.status, WorkStatus::Complete) << "h " << p.h << ": " << p.message;
+        const PointSpec ps = point_spec_from_json(p.point_json);
+        if (ps.location_prior != LocationPriorRole::FromPilots) continue;
+        EXPECT_TRUE(ps.w_prior_frozen) << "h " << p.h;
+        ASSERT_TRUE(ps.location_frozen) << "h " << p.h;
+        EXPECT_TRUE(ps.settings.location.given) << ps.location_model;
+        // The width the bracket keeps is the frozen width prior's.
+        EXPECT_DOUBLE_EQ(ps.settings.location.w_rel, std::exp(ps.settings.w_prior.ln_mean));
     }
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -184,6 +185,68 @@ TEST(PointSettings, WidthPriorIsFlatOrStudyFlatLeavesTheStoredPointAsItWasAndAFr
     const PointSpec ff = point_spec_from_json(point_spec_json(st));
     EXPECT_TRUE(ff.w_prior_frozen);
     EXPECT_TRUE(ff.settings.w_prior.flat);
+}
+
+TEST(PointSettings, LocationPriorIsFlatOrStudyThePilotsAreTheCheapestAndAFrozenOneRoundTrips) {
+    // A bad value, named; a point file has no study to predict from.
+    const SpecParse bad = as_spec({{"location_prior", "fit"}});
+    ASSERT_NE(find(bad.errors, "protocol.location_prior"), nullptr) << format_spec_errors(bad.errors);
+    EXPECT_NE(find(bad.errors, "protocol.location_prior")->reason.find("\"flat\" or \"study\""), std::string::npos);
+    EXPECT_NE(find(as_spec({{"location_prior", true}}).errors, "protocol.location_prior"), nullptr);
+    const PointFileParse pf = as_point_file({{"location_prior", "study"}});
+    ASSERT_NE(find(pf.errors, "location_prior"), nullptr) << format_spec_errors(pf.errors);
+    EXPECT_TRUE(as_point_file({{"location_prior", "flat"}}).errors.empty());
+    // "flat" (given or not) stores exactly the row of before the key existed.
+    const SpecParse none = as_spec(json::object()), flat = as_spec({{"location_prior", "flat"}});
+    ASSERT_TRUE(none.errors.empty() && flat.errors.empty());
+    const std::string row = point_spec_json(none.spec.points[0]);
+    EXPECT_EQ(point_spec_json(flat.spec.points[0]), row);
+    EXPECT_EQ(row.find("location_prior"), std::string::npos) << row;
+    // A section along L: the two cheapest points (fewest particles: the smallest L) are the
+    // pilots, whatever their order in the spec; the others start from their prediction.
+    json section = {{"name", "a"},
+                    {"grid", {{"L", {40, 10, 20, 15}}, {"h", 5}}},
+                    {"geometry", {{"H", 7.5}}},
+                    {"protocol", {{"location_prior", "study"}}}};
+    const SpecParse sec = parse_spec(section);
+    ASSERT_TRUE(sec.errors.empty()) << format_spec_errors(sec.errors);
+    std::map<double, LocationPriorRole> role;
+    for (const PointSpec& p : sec.spec.points) role[p.scene.L] = p.location_prior;
+    EXPECT_EQ(role[10], LocationPriorRole::Pilot);
+    EXPECT_EQ(role[15], LocationPriorRole::Pilot);
+    EXPECT_EQ(role[20], LocationPriorRole::FromPilots);
+    EXPECT_EQ(role[40], LocationPriorRole::FromPilots);
+    // Along two parameters the master model needs three.
+    section["grid"] = {{"L", 10}, {"h", {3, 4, 5}}, {"E_cb", {0.2, 0.375}}};
+    const SpecParse grid = parse_spec(section);
+    ASSERT_TRUE(grid.errors.empty()) << format_spec_errors(grid.errors);
+    int pilots = 0;
+    for (const PointSpec& p : grid.spec.points) pilots += p.location_prior == LocationPriorRole::Pilot;
+    EXPECT_EQ(pilots, 3);
+    // The roles and a frozen prediction come back bit for bit from the store.
+    PointSpec st = sec.spec.points[0];
+    ASSERT_EQ(st.location_prior, LocationPriorRole::FromPilots);
+    EXPECT_FALSE(point_spec_from_json(point_spec_json(st)).location_frozen);
+    EXPECT_EQ(point_spec_from_json(point_spec_json(st)).location_prior, LocationPriorRole::FromPilots);
+    st.location_frozen = true;
+    st.settings.location = {true, 0.3141, 1.0 / 3.0 * 0.1, 0.0173, 2};
+    st.location_model = "finite_size:1/L";
+    const PointSpec fr = point_spec_from_json(point_spec_json(st));
+    EXPECT_TRUE(fr.location_frozen);
+    EXPECT_TRUE(fr.settings.location.given);
+    EXPECT_EQ(fr.settings.location.F, 0.3141);
+    EXPECT_EQ(fr.settings.location.ln_sd, 1.0 / 3.0 * 0.1);
+    EXPECT_EQ(fr.settings.location.w_rel, 0.0173);
+    EXPECT_EQ(fr.settings.location.points, 2);
+    EXPECT_EQ(fr.location_model, "finite_size:1/L");
+    EXPECT_EQ(point_spec_json(fr), point_spec_json(st));
+    // Frozen without a prediction: it starts from F_guess, and says why.
+    st.settings.location = LocationPrior{};
+    st.location_model = "no pilot completed";
+    const PointSpec none_frozen = point_spec_from_json(point_spec_json(st));
+    EXPECT_TRUE(none_frozen.location_frozen);
+    EXPECT_FALSE(none_frozen.settings.location.given);
+    EXPECT_EQ(none_frozen.location_model, "no pilot completed");
 }
 
 TEST(PointSettings, WidthFloorIsReadChecksItsRangeAndIsStoredOnlyWhenNotTheDefault) {

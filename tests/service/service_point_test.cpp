@@ -69,6 +69,30 @@ TEST(PointDecision, AFreshPointAsksForItsFirstRoundAtItsGuess) {
     EXPECT_EQ(d.update.status, WorkStatus::Running);
 }
 
+TEST(PointDecision, APointStartingFromTheStudysPredictionWaitsForItThenStartsThere) {
+    PointSpec ps = spec_with(0.05, 50);
+    ps.location_prior = LocationPriorRole::FromPilots;
+    Decision d = decide(state(ps, {}, WorkStatus::Queued));
+    EXPECT_EQ(d.kind, Decision::Kind::Wait);
+    EXPECT_TRUE(d.new_runs.empty());
+    EXPECT_EQ(d.update.status, WorkStatus::Queued);  // it has not started
+    EXPECT_TRUE(d.study_prior_may_freeze);
+    // Frozen: its first runs are at the prediction and one rung above it (not at F_guess).
+    ps.location_frozen = true;
+    ps.settings.location = {true, 1.7, 0.03, 0.02, 2};
+    d = decide(state(ps, {}, WorkStatus::Queued));
+    ASSERT_EQ(d.kind, Decision::Kind::Round);
+    ASSERT_EQ(d.new_runs.size(), 2u);
+    EXPECT_DOUBLE_EQ(d.new_runs[0].F, 1.7);
+    EXPECT_NEAR(d.new_runs[1].F, 1.7 * std::exp(2 * 0.03), 1e-12);
+    // A pilot's end may let the others start.
+    PointSpec pilot = spec_with(0.01, 2);
+    pilot.location_prior = LocationPriorRole::Pilot;
+    d = decide(state(pilot, {done(1, 1.0, 11, Outcome::Flowing), done(2, 0.5, 12, Outcome::Flowing)}));
+    ASSERT_EQ(d.kind, Decision::Kind::Stop);
+    EXPECT_TRUE(d.study_prior_may_freeze);
+}
+
 TEST(PointDecision, ARunInFlightMakesThePointWait) {
     std::vector<SeenRun> runs = {done(1, 1.0, 11, Outcome::Flowing)};
     SeenRun open;
