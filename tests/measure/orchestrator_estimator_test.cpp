@@ -1263,9 +1263,10 @@ TEST(EstimatorLocationPrior, AWrongPredictionIsStillFoundAndCovered) {
     const SectionFigures right = studies(0);
     for (double error : {-0.2, -0.1, 0.1, 0.2}) {
         const SectionFigures wrong = studies(error);
-        std::printf("[ location ] prediction off by %+.0f%%: %.2f runs (right: %.2f, %+.2f), coverage %.3f (right: %.3f)\n",
+        std::printf("[ location ] prediction off by %+.0f%%: %.2f runs (right: %.2f, %+.2f; %.2f far off), coverage %.3f "
+                    "(right: %.3f)\n",
                     100 * error, wrong.mean_runs(), right.mean_runs(), wrong.mean_runs() - right.mean_runs(),
-                    wrong.coverage(), right.coverage());
+                    wrong.mean_far(), wrong.coverage(), right.coverage());
         // Found (every point done on its tolerance, checked in run_section) and covered as
         // often; the extra cost is a few runs (measured: +0.4 to +2.7).
         EXPECT_GE(wrong.coverage(), 0.9) << "error " << error;
