@@ -143,9 +143,9 @@ std::vector<Trial> point_trials(const PointProtocol& p, const std::vector<RunFat
 
 // Everything a decision about a point needs from its runs. done: its done runs, in its order;
 // continuing: the runs queued or running again to a longer horizon, as at the last one they
-// reached. next_step: no run of the point is open or failed, so the point may move on: the
-// round's plan, and for a done F_arr(T) the runs near its step and the convergence, are worked
-// out too.
+// reached. next_step: the point may move on (its decision says so: no run open or failed,
+// nothing to wait for), so the round's plan, and for a done F_arr(T) the runs near its step and
+// the convergence, are worked out too.
 struct Assessment {
     std::vector<Trial> trials;  // point_trials
     Estimate estimate;          // the primary rule's, on the trials
