@@ -1,6 +1,7 @@
 #include "app/report/report_markdown.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <set>
@@ -446,6 +447,26 @@ void write_runs(std::ostringstream& md, const ReportData& rep, const std::vector
     }
 }
 
+// The point's part in its study's location prior (protocol.location_prior "study"), one
+// sentence, empty without one: a pilot, or where the study's prediction put it and how far the
+// point's own F_ex landed from it.
+std::string location_prior_text(const PointSpec& spec, const PointRow& row) {
+    if (spec.location_prior == LocationPriorRole::Off) return "";
+    if (spec.location_prior == LocationPriorRole::Pilot)
+        return " A pilot of the study's location prior: started from F_guess; its F_ex predicts the study's other points.";
+    if (!spec.location_frozen) return " Location prior: waiting for the study's pilots.";
+    const LocationPrior& l = spec.settings.location;
+    if (!l.given) return " Location prior: no prediction (" + spec.location_model + "); started from F_guess.";
+    const double L = spec.scene.L;
+    std::string t = " Started from the study's location prior: F_ex L = " + significant(l.F * L, 5) + " predicted (+-" +
+                    significant(100 * l.ln_sd, 2) + "%, " + spec.location_model + ", from " + std::to_string(l.points) +
+                    " points)";
+    if (row.bracketed && std::isfinite(row.F_ex) && row.F_ex > 0)
+        t += "; the point measured " + significant(row.F_ex * L, 5) + ", " + significant(100 * (row.F_ex / l.F - 1), 2) +
+             "% from it";
+    return t + ".";
+}
+
 // F_ex against observation time, per point: the estimator on the runs' fates at t_max, 2 t_max
 // and 4 t_max (orchestrator/measure/horizons.hpp), the late arrests near F_ex, the survival plot.
 void write_observation_time(std::ostringstream& md, const ReportData& rep, const std::vector<SurvivalPlot>& survival) {
@@ -482,7 +503,7 @@ void write_observation_time(std::ostringstream& md, const ReportData& rep, const
                << (spec.observable == Observable::ArrestByHorizon ? "F_arr(T = t_max), arrested by the horizon"
                                                                    : "F_ex from the verdicts")
                << "; F_arr(T) and F_flow(T) are the steps of \"called arrested by T\" and \"called flowing by T\", "
-                  "between which F_ex lies.\n\n"
+                  "between which F_ex lies." << location_prior_text(spec, pi.row) << "\n\n"
                << "| T | F_arr(T) [95%] | F_flow(T) [95%] | F_ex | 95% interval | flowing | arrested | undecided | censored |\n"
                   "|---:|---|---|---:|---|---:|---:|---:|---:|\n";
             const std::vector<double> Ts = report_horizons(spec.scene.t_max, spec.t_max_long);

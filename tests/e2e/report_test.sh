@@ -184,5 +184,29 @@ check "no gnuplot: exit 1 (rc $rc)" test $rc = 1
 check "no gnuplot: message ($(head -1 "$T/e7.txt"))" grep -q "gnuplot not found" "$T/e7.txt"
 check "no gnuplot: nothing written" test ! -e "$T/bad"
 
+# A study with the location prior (protocol.location_prior "study"): the report says, per
+# point, which were the pilots and where the study's prediction put the others, and how far each
+# landed from it (about 12 s on 2 workers).
+LDB=$T/lprior.db
+cat >"$T/lprior.json" <<'JSON'
+{"name": "lprior", "grid": {"L": 6, "h": [2, 2.5, 3]},
+ "protocol": {"t_max": 60, "tolerance": 0.08, "batch": 2, "seed": 11, "cpu_budget_s": 0, "max_runs": 30,
+              "location_prior": "study"}}
+JSON
+"$BIN" submit "$T/lprior.json" --db "$LDB" >/dev/null || fail "submit the location-prior study"
+"$BIN" serve --db "$LDB" --workers 2 --port 0 --web "$T" >"$T/lprior-daemon.log" 2>&1 &
+DPID=$!
+lprior_complete() { [ "$(sqlite3 -readonly "$LDB" "SELECT status FROM studies WHERE id=1" 2>/dev/null)" = complete ]; }
+if wait_for 200 lprior_complete; then pass "location-prior study complete"; else fail "location-prior study did not complete"; fi
+kill "$DPID" 2>/dev/null
+wait "$DPID" 2>/dev/null
+DPID=
+"$BIN" report 1 --out "$T/lprior-report" --db "$LDB" >/dev/null 2>"$T/e8.txt" || fail "location-prior report ($(head -1 "$T/e8.txt"))"
+LMD=$T/lprior-report/report.md
+check "location prior: the two pilots say so" test "$(grep -c "A pilot of the study's location prior" "$LMD")" = 2
+check "location prior: the third point says its prediction and how far it landed" \
+  grep -Eq "Started from the study's location prior: F_ex L = [0-9.]+ predicted \(\+-[0-9.]+%, section:h, from 2 points\); the point measured [0-9.]+, -?[0-9.]+% from it\." "$LMD"
+check "location prior: nothing said of the smoke study, which has none" bash -c "[ -s '$MD' ] && ! grep -q 'location prior' '$MD'"
+
 echo "$fails failures"
 [ "$fails" = 0 ]
