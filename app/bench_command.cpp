@@ -40,29 +40,32 @@ double temperature(const Engine& e) {
     return (2.0 * s.kinetic - (p.x * p.x + p.y * p.y + p.z * p.z) / n) / (3.0 * n);
 }
 
-json finish(const Engine& e, std::uint64_t events, double wall, double cpu, double sim_time) {
+// The figures of a timed segment: events and the bookkeeping per event counted since `before`
+// (the counters at the segment's start; zero for a run timed from its start).
+json finish(const Engine& e, double wall, double cpu, double sim_time, const Counters& before = {}) {
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
+    const Counters& c = e.counters();
+    const std::uint64_t events = c.physical() - before.physical();
+    const double ev = static_cast<double>(events);
     const double n = static_cast<double>(e.size());
     return {{"N", e.size()},
             {"events", events},
             {"wall_s", wall},
-            {"events_per_s", events / wall},
+            {"events_per_s", ev / wall},
             {"cpu_s", cpu},
-            {"cpu_s_per_event", cpu / static_cast<double>(events)},
-            {"events_per_particle_time", events / (n * sim_time)},
+            {"cpu_s_per_event", cpu / ev},
+            {"events_per_particle_time", ev / (n * sim_time)},
             {"temperature", temperature(e)},
             {"mean_list_length", e.mean_list_length()},
-            {"stale_per_event", static_cast<double>(e.counters().stale) / static_cast<double>(events)},
-            {"rebuilds_per_event", static_cast<double>(e.counters().rebuilds) / static_cast<double>(events)},
+            {"stale_per_event", static_cast<double>(c.stale - before.stale) / ev},
+            {"rebuilds_per_event", static_cast<double>(c.rebuilds - before.rebuilds) / ev},
             {"peak_rss_kb", ru.ru_maxrss},
             {"peak_rss_bytes_per_particle", ru.ru_maxrss * 1024.0 / n}};
 }
 
-// Reference scene of the issue: L = 20, h = 5, E_cb = 3/8, s_cb = 1/16, T0 = 40 E_cb, F = 0,
-// t = 0 to 50 (the setup of the random start is not timed). `forced`: the same with F = 0.7
-// (a flowing bed) to t = 100; `large`: L = 60 (about 44,000 particles) to t = 5.
-json bench_reference(double nl_skin, double L = 20, double t_max = 50, double F = 0, const char* field = "cosine") {
+// The bench's beds: h = 5, E_cb = 3/8, s_cb = 1/16, T0 = 40 E_cb, seed 1, sampled every unit.
+Scene bench_scene(double L, double F, const std::string& field, double t_max, double nl_skin) {
     Scene s;
     s.L = L;
     s.h = 5;
@@ -72,7 +75,15 @@ json bench_reference(double nl_skin, double L = 20, double t_max = 50, double F 
     s.sample_dt = 1.0;
     s.nl_skin = nl_skin;
     s.seed = 1;
-    if (!complete_and_validate(s).empty()) throw std::logic_error("reference scene invalid");
+    if (!complete_and_validate(s).empty()) throw std::logic_error("bench scene invalid");
+    return s;
+}
+
+// Reference scene of the issue: L = 20, h = 5, E_cb = 3/8, s_cb = 1/16, T0 = 40 E_cb, F = 0,
+// t = 0 to 50 (the setup of the random start is not timed). `forced`: the same with F = 0.7
+// (a flowing bed) to t = 100; `large`: L = 60 (about 44,000 particles) to t = 5.
+json bench_reference(double nl_skin, double L = 20, double t_max = 50, double F = 0, const char* field = "cosine") {
+    const Scene s = bench_scene(L, F, field, t_max, nl_skin);
     const InitialState st = initial_state(s);
     Engine e(config_for(s), st.pos, st.vel);
     const auto t0 = Clock::now();
@@ -81,7 +92,7 @@ json bench_reference(double nl_skin, double L = 20, double t_max = 50, double F 
     const double cpu = cpu_now() - c0;
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
     const double events = static_cast<double>(e.counters().physical());
-    json j = finish(e, e.counters().physical(), wall, cpu, s.t_max);
+    json j = finish(e, wall, cpu, s.t_max);
     j["bridges"] = e.bridges();
     if (F != 0) {
         j["F"] = F;
@@ -105,16 +116,7 @@ struct SpunUpScene {
 };
 
 json bench_spun_up(const SpunUpScene& sc, const std::string& cache_dir, double nl_skin) {
-    Scene s;
-    s.L = sc.L;
-    s.h = 5;
-    s.F = sc.F;
-    s.field = sc.field;
-    s.t_max = sc.t_spin + sc.t_run;
-    s.sample_dt = 1.0;
-    s.nl_skin = nl_skin;
-    s.seed = 1;
-    if (!complete_and_validate(s).empty()) throw std::logic_error("bench scene invalid");
+    const Scene s = bench_scene(sc.L, sc.F, sc.field, sc.t_spin + sc.t_run, nl_skin);
     std::ostringstream name;
     name << cache_dir << "/spinup-engine" << kEngineVersion << "-L" << sc.L << "-F" << sc.F << "-" << sc.field << "-skin"
          << nl_skin << "-t" << sc.t_spin << ".ckpt";
@@ -147,14 +149,10 @@ json bench_spun_up(const SpunUpScene& sc, const std::string& cache_dir, double n
     engine.run(s.t_max);
     const double cpu = cpu_now() - c0;
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-    const Counters& after = engine.counters();
-    const std::uint64_t events = after.physical() - before.physical();
-    const double ev = static_cast<double>(events);
+    json j = finish(engine, wall, cpu, sc.t_run, before);
     const double n = static_cast<double>(engine.size());
-    json j = finish(engine, events, wall, cpu, sc.t_run);
-    j["stale_per_event"] = static_cast<double>(after.stale - before.stale) / ev;
-    j["rebuilds_per_event"] = static_cast<double>(after.rebuilds - before.rebuilds) / ev;
-    j["kick_predictions_per_event"] = static_cast<double>(after.kicks - before.kicks) / ev;
+    j["kick_predictions_per_event"] =
+        static_cast<double>(engine.counters().kicks - before.kicks) / static_cast<double>(j["events"].get<std::uint64_t>());
     j["F"] = sc.F;
     j["field"] = sc.field;
     j["t_from"] = sc.t_spin;
@@ -209,7 +207,7 @@ json bench_hardspheres(std::uint64_t events, double nl_skin) {
     while (e.counters().physical() < events) e.step(100000);
     const double cpu = cpu_now() - c0;
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-    return finish(e, e.counters().physical(), wall, cpu, e.time());
+    return finish(e, wall, cpu, e.time());
 }
 
 // Runs f in a child process and returns what it printed (JSON) parsed.
@@ -280,9 +278,11 @@ int bench_command(int argc, char** argv) {
             (arg == "--nl-skin" && !(skin > 0 && skin < 10)))
             return usage_error("bench", arg + (arg == "--events" ? " must be a positive integer" : " must be a number in (0, 10)") +
                                             ", got '" + v + "'");
-        if (arg == "--only" && std::none_of(std::begin(kScenes), std::end(kScenes), [&](const char* k) { return only == k; }))
-            return usage_error("bench", "--only must be reference, hardspheres, forced, large, uniform, flowing, settled_large "
-                                        "or flowing_large, got '" + v + "'");
+        if (arg == "--only" && std::none_of(std::begin(kScenes), std::end(kScenes), [&](const char* k) { return only == k; })) {
+            std::string names;
+            for (const char* k : kScenes) names += std::string(names.empty() ? "" : ", ") + k;
+            return usage_error("bench", "--only must be one of " + names + ", got '" + v + "'");
+        }
     }
     auto wanted = [&](const char* scene) { return only.empty() || only == scene; };
     const double ref_skin = skin > 0 ? skin : Scene{}.nl_skin;

@@ -287,10 +287,8 @@ int status_command(int argc, char** argv) {
         for (const PointRow& p : points) {  // the ceiling warnings (orchestrator/views/ceiling_view.hpp)
             const PointCeiling c = point_ceiling(store.point_runs(p.id), p.F_ex, p.lo, p.hi);
             const std::string note = point_ceiling_note(c);
-            // only a bed pressed against the lid near F_ex is a warning; stray particles of the
-            // gas above the bed, or hits away from F_ex, are a note
             if (!note.empty())
-                std::printf("%s: point %lld: %s\n", c.flag == "near_F_ex" ? "warning" : "note", static_cast<long long>(p.id),
+                std::printf("%s: point %lld: %s\n", ceiling_warns(c) ? "warning" : "note", static_cast<long long>(p.id),
                             note.c_str());
         }
         return 0;

@@ -204,7 +204,7 @@ void write_ceiling_warnings(std::ostringstream& md, const ReportData& rep, const
         const std::string note = point_ceiling_note(c);
         if (note.empty()) continue;
         md << (flagged++ ? "" : "Ceiling (hits after the hot start while the criterion judged the run):\n\n");
-        md << "- " << (c.flag == "near_F_ex" ? "**warning**: " : "") << point_name(pi.row) << ": " << note << "\n";
+        md << "- " << (ceiling_warns(c) ? "**warning**: " : "") << point_name(pi.row) << ": " << note << "\n";
     }
     if (flagged) md << "\n";
     if (unknown > 0)

@@ -8,6 +8,16 @@ namespace wetsweep {
 
 namespace {
 double decided_at(const RunFate& r) { return r.t_decided > 0 ? r.t_decided : r.t_end; }
+// The canonical order of a point's runs, and so of its trials: by amplitude, then seed (Trial
+// and RunFate alike), so that nothing depends on the order runs finished in.
+template <class A>
+bool canonical(const A& a, const A& b) {
+    return a.F != b.F ? a.F < b.F : a.seed < b.seed;
+}
+// Indices into runs in canonical order.
+void sort_canonically(std::vector<std::size_t>& idx, const std::vector<RunFate>& runs) {
+    std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return canonical(runs[a], runs[b]); });
+}
 }  // namespace
 
 FateAt fate_at(const RunFate& r, double T) {
@@ -63,8 +73,7 @@ std::vector<Trial> trials_by_horizon(const std::vector<RunFate>& runs, double T,
                                                : (yes ? Outcome::Flowing : Outcome::Arrested);
         trials.push_back({r.F, r.seed, o, r.cpu_s, r.events});
     }
-    std::sort(trials.begin(), trials.end(),
-              [](const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; });
+    std::sort(trials.begin(), trials.end(), canonical<Trial>);
     return trials;
 }
 
@@ -176,7 +185,6 @@ std::vector<SurvivalCurve> survival_curves(const std::vector<RunFate>& runs) {
 // ---------------------------------------------------------------- a point's runs, assessed
 
 namespace {
-bool canonical(const Trial& a, const Trial& b) { return a.F != b.F ? a.F < b.F : a.seed < b.seed; }
 bool watched_through(const RunFate& f, double T) { return f.horizon >= T * (1 - 1e-9); }
 
 // The second opinion's trials on the point's observable, and how many done runs the two rules
@@ -196,7 +204,7 @@ std::vector<Trial> second_opinion_trials(const PointProtocol& p, const std::vect
         trials.push_back({f.F, f.seed, second, f.cpu_s, f.events});
         if (f.second && second != primary) ++disagreeing;
     }
-    std::sort(trials.begin(), trials.end(), canonical);
+    std::sort(trials.begin(), trials.end(), canonical<Trial>);
     return trials;
 }
 
@@ -210,9 +218,7 @@ std::vector<ContinuationOption> continuation_options(const PointProtocol& p, con
     for (std::size_t i = 0; i < done.size(); ++i)
         if (done[i].outcome == Outcome::Undecided && done[i].horizon < p.t_max_long * (1 - 1e-9)) cand.push_back(i);
     if (cand.empty()) return out;
-    std::sort(cand.begin(), cand.end(), [&](std::size_t a, std::size_t b) {
-        return done[a].F != done[b].F ? done[a].F < done[b].F : done[a].seed < done[b].seed;
-    });
+    sort_canonically(cand, done);
     const double per_doubling = doubling_decide_probability(done, p.t_max);
     for (std::size_t i : cand) {
         const RunFate& f = done[i];
@@ -238,7 +244,7 @@ std::vector<Trial> point_trials(const PointProtocol& p, const std::vector<RunFat
     }
     std::vector<Trial> trials;
     for (const RunFate& f : done) trials.push_back({f.F, f.seed, f.outcome, f.cpu_s, f.events});
-    std::sort(trials.begin(), trials.end(), canonical);
+    std::sort(trials.begin(), trials.end(), canonical<Trial>);
     return trials;
 }
 
@@ -251,9 +257,7 @@ std::vector<std::size_t> near_step(const PointProtocol& p, const std::vector<Run
         if (fate_at(f, T) == FateAt::Undecided && f.F >= at_T.lo && f.F <= at_T.hi && !watched_through(f, T2))
             out.push_back(i);
     }
-    std::sort(out.begin(), out.end(), [&](std::size_t a, std::size_t b) {
-        return done[a].F != done[b].F ? done[a].F < done[b].F : done[a].seed < done[b].seed;
-    });
+    sort_canonically(out, done);
     return out;
 }
 

@@ -40,6 +40,20 @@ std::vector<std::pair<std::int64_t, PointSpec>> frozen_width_priors(const std::v
     return frozen;
 }
 
+namespace {
+// A point's place in the fits: its four values and its box (F_ex and its interval unset).
+FitPoint fit_point_at(std::int64_t id, const Scene& s) {
+    FitPoint p;
+    p.id = id;
+    p.L = s.L;
+    p.h = s.h;
+    p.E_cb = s.E_cb;
+    p.s_cb = s.s_cb;
+    p.H = s.H;
+    return p;
+}
+}  // namespace
+
 std::vector<std::pair<std::int64_t, PointSpec>> frozen_location_priors(const std::vector<PointState>& points) {
     std::vector<FitPoint> known;
     std::vector<double> widths;
@@ -50,13 +64,7 @@ std::vector<std::pair<std::int64_t, PointSpec>> frozen_location_priors(const std
         if (!is_terminal(q.status)) return {};  // a pilot still going
         if (q.status != WorkStatus::Complete) continue;
         const Estimate e = estimate(q.spec.settings, seen_trials(q));
-        FitPoint p;
-        p.id = q.id;
-        p.L = q.spec.scene.L;
-        p.h = q.spec.scene.h;
-        p.E_cb = q.spec.scene.E_cb;
-        p.s_cb = q.spec.scene.s_cb;
-        p.H = q.spec.scene.H;
+        FitPoint p = fit_point_at(q.id, q.spec.scene);
         p.F_ex = e.F_ex;
         p.lo = e.lo;
         p.hi = e.hi;
@@ -70,14 +78,7 @@ std::vector<std::pair<std::int64_t, PointSpec>> frozen_location_priors(const std
     for (const PointState& q : points) {
         if (!waits_for_location_prior(q.spec)) continue;
         PointSpec f = q.spec;
-        FitPoint at;
-        at.id = q.id;
-        at.L = f.scene.L;
-        at.h = f.scene.h;
-        at.E_cb = f.scene.E_cb;
-        at.s_cb = f.scene.s_cb;
-        at.H = f.scene.H;
-        const FexPrediction pr = predict_F_ex(known, at);
+        const FexPrediction pr = predict_F_ex(known, fit_point_at(q.id, f.scene));
         LocationPrior& l = f.settings.location;
         l = LocationPrior{};
         l.points = pr.points;

@@ -112,7 +112,7 @@ std::string rate_words(double rate) {
 
 std::string point_ceiling_note(const PointCeiling& c) {
     const std::string of = std::to_string(c.runs_touched) + " of " + std::to_string(c.runs_known) + " runs";
-    if (c.flag == "near_F_ex")
+    if (ceiling_warns(c))
         return "the bed touched the ceiling while being judged in " + of + ", " + std::to_string(c.runs_near_touched) +
                " of the " + std::to_string(c.runs_near) +
                " near F_ex (" + rate_words(c.near_hit_rate) +

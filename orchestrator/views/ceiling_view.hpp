@@ -60,5 +60,9 @@ inline constexpr double kBedHitRate = 0.02;
 PointCeiling point_ceiling(const std::vector<RunRow>& runs, double F_ex, double lo, double hi);
 // The flag in words, for the report and the page ("" when nothing is to be said).
 std::string point_ceiling_note(const PointCeiling& c);
+// A bed pressed against the lid near F_ex (flag near_F_ex): the point is not measuring the
+// model's F_ex, which the report, the API and `wetsweep status` call a warning (the other
+// flags' notes are notes).
+inline bool ceiling_warns(const PointCeiling& c) { return c.flag == "near_F_ex"; }
 
 }  // namespace wetsweep

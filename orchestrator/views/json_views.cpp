@@ -249,7 +249,7 @@ json point_ceiling_view(const PointRow& p, const std::vector<RunRow>& runs) {
             {"runs_near_F_ex_touched", c.runs_near_touched},
             {"near_F_ex_hit_rate", num_or_null(c.near_hit_rate)},
             {"flag", c.flag},
-            {"measuring_model_F_ex", c.flag == "unknown" ? json(nullptr) : json(c.flag != "near_F_ex")},
+            {"measuring_model_F_ex", c.flag == "unknown" ? json(nullptr) : json(!ceiling_warns(c))},
             {"note", point_ceiling_note(c)}};
 }
 
