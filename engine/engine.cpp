@@ -83,12 +83,18 @@ void Engine::setup_derived() {
     edge2_ = (1.0 + c.s_cb) * (1.0 + c.s_cb);
     const double rnl = r_int_ + c.nl_skin;
     rnl2_ = rnl * rnl;
-    // Each particle may wander inside a vertical cylinder of radius a and half-height a around
-    // its list centre (an exact quadratic exit time even under gravity); its distance from the
-    // centre is then at most a sqrt(2), so two particles close in by at most 2 sqrt(2) a.
+    // Each particle may wander inside a vertical cylinder of radius r and half-height h around
+    // its list centre (an exact quadratic exit time even under gravity) with r^2 + h^2 =
+    // (nl_skin / 2)^2, so two particles inside their regions close in by at most nl_skin. The
+    // cylinder is flat (theta = 20 degrees: r = (nl_skin / 2) cos theta, h = (nl_skin / 2) sin
+    // theta) because a flowing bed leaves its regions mostly sideways and a settled bed hardly
+    // at all: 8% less CPU per event on a flowing bed at L = 20, 13% at L = 50, 4.5% more on the
+    // settled reference (engine/README.md, "The list region's shape"; engine version 3).
     // Without gravity the region is simply a sphere of radius nl_skin / 2.
-    region_a_ = c.nl_skin / (2.0 * std::sqrt(2.0));
-    region_a2_ = region_a_ * region_a_;
+    constexpr double kRegionTheta = 20.0 * kPi / 180.0;
+    region_r_ = 0.5 * c.nl_skin * std::cos(kRegionTheta);
+    region_r2_xy_ = region_r_ * region_r_;
+    region_h_ = 0.5 * c.nl_skin * std::sin(kRegionTheta);
     region_r2_ = 0.25 * c.nl_skin * c.nl_skin;
     kwave_ = kTwoPi / c.Lx;
     ncx_ = geom::cells_along(c.Lx, rnl);
@@ -343,8 +349,8 @@ double Engine::predict_time(std::uint32_t i) {
             t = geom::exit_time(dx * dx + dy * dy + dz * dz, dx * a.vx + dy * a.vy + dz * a.vz,
                                 a.vx * a.vx + a.vy * a.vy + a.vz * a.vz, region_r2_);
         } else {
-            t = geom::exit_time(dx * dx + dy * dy, dx * a.vx + dy * a.vy, a.vx * a.vx + a.vy * a.vy, region_a2_);
-            const double tz = geom::leave_slab_time(dz, a.vz, g, region_a_);
+            t = geom::exit_time(dx * dx + dy * dy, dx * a.vx + dy * a.vy, a.vx * a.vx + a.vy * a.vy, region_r2_xy_);
+            const double tz = geom::leave_slab_time(dz, a.vz, g, region_h_);
             if (tz < t) t = tz;
         }
         if (t < best) {

@@ -35,7 +35,7 @@ struct EngineConfig {
     double E_cb = 0.375, s_cb = 1.0 / 16.0;
     double F = 0.0;          // shear forcing amplitude
     bool uniform_field = false;  // force F along y whatever x (tests, plain body force)
-    double kick_dt = 0.05;   // interval of the forcing's kick instants (all particles at once)
+    double kick_dt = 0.1;    // interval of the forcing's kick instants (all particles at once)
     double nl_skin = 0.4;    // neighbour-list radius minus interaction range
     double sample_dt = 0.5;  // observables sampled every sample_dt (0: never)
     int profile_bins_x = 0;  // v_y(x) bins (0: round(Lx))
@@ -172,7 +172,7 @@ private:
     EngineConfig cfg_;
     // derived constants
     double hLx_ = 0, hLy_ = 0, hLz_ = 0, zf_ = 0, zc_ = 0;
-    double r_int_ = 1, edge2_ = 1, rnl2_ = 1, region_a_ = 0, region_a2_ = 0, region_r2_ = 0, kwave_ = 0;
+    double r_int_ = 1, edge2_ = 1, rnl2_ = 1, region_r_ = 0, region_r2_xy_ = 0, region_h_ = 0, region_r2_ = 0, kwave_ = 0;
     int ncx_ = 1, ncy_ = 1, ncz_ = 1;
     double csx_ = 1, csy_ = 1, csz_ = 1;
     int nbx_ = 1, nbz_ = 1;

@@ -34,7 +34,7 @@ struct Scene {
     double T0_over_Ecb = 40.0;  // initial granular temperature in units of E_cb
     // Forcing accuracy knob: every kick_dt all particles take the force as an impulse at once
     // (kick-drift-kick, second order in kick_dt; engine/MODEL.md).
-    double kick_dt = 0.05;
+    double kick_dt = 0.1;
     // Engine knob, not physics: neighbour lists hold pairs within 1 + s_cb + nl_skin.
     double nl_skin = 0.4;
 };

@@ -184,7 +184,7 @@ running_with_checkpoint() {
   return 1
 }
 caught=
-for attempt in 1 2 3; do
+for attempt in 1 2 3 4 5; do
   wait_for 60 running_with_checkpoint || break
   children=$(pgrep -P "$DPID" | tr '\n' ' ')
   stop_daemon

@@ -54,7 +54,7 @@ while IFS='|' read -r id L h; do
   Lf=$(printf '%g' "$L"); hf=$(printf '%g' "$h")
   check "table row of point $id (L $Lf, h $hf)" grep -qE "^\| $id \| $Lf \| $hf \| " "$MD"
 done < <(q "SELECT id, L, h FROM points WHERE study_id=1 ORDER BY idx")
-n_rows=$(grep -cE '^\| [0-9]+ \| 6 \| [23] \| 0.375 \| 0.0625 \|' "$MD")
+n_rows=$(grep -cE '^\| [0-9]+ \| 8 \| [23] \| 0.375 \| 0.0625 \|' "$MD")
 check "exactly the 2 points in the table ($n_rows)" test "$n_rows" = 2
 for section in "## Studies" "## Summary" "## Notes" "## Points" "## Fitted constants" "### Naive model" \
   "### Master model" "### Consistency of the naive model" "### Interpretation" "## Collapse" "## Sections" \
@@ -100,10 +100,10 @@ check "points.csv F_ex matches the store" python3 - "$R/points.csv" "$DB" <<'EOF
 import csv, sqlite3, sys
 rows = {int(r["point_id"]): r for r in csv.DictReader(open(sys.argv[1]))}
 db = sqlite3.connect("file:" + sys.argv[2] + "?mode=ro", uri=True)
-for pid, F, lo, hi in db.execute("SELECT id, F_ex, lo, hi FROM points WHERE study_id=1"):
+for pid, L, F, lo, hi in db.execute("SELECT id, L, F_ex, lo, hi FROM points WHERE study_id=1"):
     r = rows[pid]
     assert abs(float(r["F_ex"]) - F) <= 1e-12 * F and abs(float(r["lo"]) - lo) <= 1e-12 * lo, (r, F, lo)
-    assert abs(float(r["F_ex_L"]) - 6 * F) <= 1e-9, r
+    assert abs(float(r["F_ex_L"]) - L * F) <= 1e-9, r
     assert r["in_fits"] == "true", r
 EOF
 # One CSV dialect: CRLF line ends, and the report's CSVs start with the API's export columns

@@ -133,13 +133,14 @@ TEST(Determinism, InitialStateIsAFunctionOfTheSeed) {
 }
 
 TEST(Checkpoint, RoundTripAtAKickInstantAndASample) {
-    // t = 4.5 is both a sample time and a kick instant (90 kick_dt): the checkpoint is taken
+    // t = 4.5 is both a sample time and a kick instant (45 kick_dt of 0.1): the checkpoint is taken
     // with the sample and the kick of that instant done, and the run resumes bit for bit, also
     // against a run that never stopped there.
     const Scene s = scene(10);
     Engine orig = start(s), straight = start(s);
     orig.run(4.5);
-    ASSERT_EQ(orig.counters().kick_instants, 91u);  // t = 0, 0.05, ..., 4.5
+    ASSERT_EQ(s.kick_dt, 0.1);
+    ASSERT_EQ(orig.counters().kick_instants, 46u);  // t = 0, 0.1, ..., 4.5
     std::stringstream buf;
     orig.save(buf, "m");
     Engine loaded = Engine::load(buf, nullptr);

@@ -3,13 +3,14 @@
 # the run produced (result.json's counters, ledger, series and profiles, the final state of every
 # particle read from the end-of-run checkpoint, and for the hard spheres the bench's event counts
 # and temperature).
-# A speed change that keeps engine version 2 must leave every digest unchanged, bit for bit.
+# A speed change that keeps engine version 3 must leave every digest unchanged, bit for bit.
 #
 #   trajectory_identity.sh WETSWEEP                # compare with trajectory_identity.expected
 #   trajectory_identity.sh WETSWEEP --print        # print the digests (to record a new file)
 #
-# The expected digests were printed by the engine-2 binary of main at commit 7b451ac (x86-64,
-# Debian 12, g++ 12, glibc's cos), not by the code under test; another libm or compiler may
+# The expected digests were printed by the engine-3 binary (the flat list region and kick_dt 0.1;
+# engine 2's were printed at commit 7b451ac) on x86-64, Debian 12, g++ 12, glibc's cos, when the
+# version was bumped, not by the code under a later test; another libm or compiler may
 # round differently and then fails here, as its runs would differ from the stored ones.
 set -euo pipefail
 bin=${1:?usage: trajectory_identity.sh WETSWEEP [--print]}
