@@ -271,7 +271,9 @@ Convergence convergence(const PointProtocol& p, const std::vector<RunFate>& done
     const Estimate& at_T = c.brackets[0].arrest;
     const Estimate& at_2T = c.brackets[1].arrest;
     c.checked = near_step(p, done, at_T).empty() && at_2T.bracketed;
-    c.converged = c.checked && at_2T.F_ex >= at_T.lo && at_2T.F_ex <= at_T.hi;
+    c.drift_allowed = 0.5 * p.estimator.tolerance;
+    if (c.checked) c.drift = at_2T.F_ex / at_T.F_ex - 1;
+    c.converged = c.checked && std::fabs(c.drift) <= c.drift_allowed;
     return c;
 }
 

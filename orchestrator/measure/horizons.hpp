@@ -124,11 +124,17 @@ struct PointProtocol {
 };
 
 // F_arr's convergence at a point measured by ArrestByHorizon: F_arr and F_flow at T, 2 T, 4 T
-// (as far as t_max_long goes), and whether F_arr(2 T) lies inside F_arr(T)'s 95% interval
-// (checked: 2 T within t_max_long and every run near the step watched through 2 T).
+// (as far as t_max_long goes); checked once 2 T is within t_max_long and every run near the step
+// was watched through 2 T. drift = F_arr(2 T) / F_arr(T) - 1 (the same runs read at two horizons).
+// Converged when |drift| is at most half the tolerance: a doubling of T then moves F_arr by less
+// than half the interval's stated half-width. (Inside F_arr(T)'s interval, the rule before, lets
+// a drift as large as the tolerance itself pass: the 1% drift seen at L = 10 and 40 at a 3%
+// tolerance could not have failed it.)
 struct Convergence {
     std::vector<ThresholdBracket> brackets;
     bool checked = false, converged = false;
+    double drift = 0;          // when checked
+    double drift_allowed = 0;  // half the tolerance
 };
 Convergence convergence(const PointProtocol& p, const std::vector<RunFate>& done);
 // The runs F_arr(2 T) needs (indices into done, in canonical order): not arrested by T and not

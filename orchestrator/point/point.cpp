@@ -127,8 +127,9 @@ Decision decide_by_horizon(const PointSpec& ps, const Assessment& a, const Measu
     std::string msg = fmt::format("F_arr(T = {:g}) = {}", T, estimate_text(est));
     if (!c.brackets.empty()) msg += fmt::format(", F_flow(T) = {}", estimate_text(c.brackets[0].flow));
     if (c.checked)
-        msg += fmt::format("; F_arr(2T = {:g}) = {}: {}", 2 * T, estimate_text(c.brackets[1].arrest),
-                           c.converged ? "converged (inside F_arr(T)'s interval)" : "NOT converged (outside F_arr(T)'s interval)");
+        msg += fmt::format("; F_arr(2T = {:g}) = {}: drift {:+.2f}%, {} half the tolerance ({:.2g}%)", 2 * T,
+                           estimate_text(c.brackets[1].arrest), 100 * c.drift,
+                           c.converged ? "converged: within" : "NOT converged: more than", 100 * c.drift_allowed);
     else
         msg += ps.t_max_long < 2 * T * (1 - 1e-9) ? "; convergence not checked (t_max_long < 2T)" : "; convergence not checked";
     d.kind = Decision::Kind::Stop;

@@ -89,13 +89,19 @@ json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, doubl
     const bool by_horizon = spec.observable == Observable::ArrestByHorizon;
     // Only a point measuring arrested by T has a convergence check (its estimates are computed
     // once more at T, 2T and 4T: not worth it for the others).
-    json converged = nullptr;
+    json converged = nullptr, drift = nullptr, drift_allowed = nullptr;
     if (by_horizon) {
         const Convergence c = convergence(spec.protocol(), fates);
-        if (c.checked) converged = c.converged;
+        drift_allowed = c.drift_allowed;
+        if (c.checked) {
+            converged = c.converged;
+            drift = c.drift;
+        }
     }
     return {{"observable", by_horizon ? "arrest_by_horizon" : "verdict"},
             {"converged", converged},
+            {"drift", drift},
+            {"drift_allowed", drift_allowed},
             {"t_max", t_max},
             {"t_max_long", spec.t_max_long},
             {"continued", continued},

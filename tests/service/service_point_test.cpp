@@ -264,10 +264,12 @@ TEST(PointHorizon, AfterTheCheckAtTwiceTheHorizonThePointStopsAndSaysWhetherItCo
     ASSERT_EQ(d.kind, Decision::Kind::Stop);
     EXPECT_EQ(d.update.stop_reason, "tolerance");
     EXPECT_NE(d.update.message.find("F_arr(T = 100)"), std::string::npos) << d.update.message;
-    EXPECT_NE(d.update.message.find(": converged"), std::string::npos) << d.update.message;
+    EXPECT_NE(d.update.message.find("drift +0.00%, converged: within half the tolerance (10%)"), std::string::npos)
+        << d.update.message;
     EXPECT_TRUE(convergence(state(ps, runs)).converged);
     // The three arrest between T and 2T: "arrested by 2T" moves the step up past 1.04, outside
-    // F_arr(T)'s interval (which lies below 1.0): not converged, and the headline is still F_arr(T).
+    // F_arr(T)'s interval (which lies below 1.0), a drift of more than the 10% allowed: not
+    // converged, and the headline is still F_arr(T).
     for (SeenRun& r : runs)
         if (r.fate.outcome == Outcome::Undecided) {
             r.fate.outcome = Outcome::Arrested;
@@ -275,14 +277,42 @@ TEST(PointHorizon, AfterTheCheckAtTwiceTheHorizonThePointStopsAndSaysWhetherItCo
         }
     d = decide(state(ps, runs));
     ASSERT_EQ(d.kind, Decision::Kind::Stop);
-    EXPECT_NE(d.update.message.find("NOT converged"), std::string::npos) << d.update.message;
+    EXPECT_NE(d.update.message.find("NOT converged: more than half the tolerance"), std::string::npos) << d.update.message;
     EXPECT_LT(d.update.F_ex, 1.0);
     const Convergence c = convergence(state(ps, runs));
     EXPECT_TRUE(c.checked);
     EXPECT_FALSE(c.converged);
     EXPECT_GT(c.brackets[1].arrest.F_ex, 1.04);
+    EXPECT_GT(c.drift, 0.1);
     // F_flow(T): called flowing by T only at 1.2 and 2.0: its step lies above the undecided band.
     EXPECT_GT(c.brackets[0].flow.F_ex, 1.04);
+}
+
+// Converged means F_arr moved by at most half the tolerance from T to 2T. Only the run at
+// F = 1.0 arrests between T and 2T: F_arr(2T) stays inside F_arr(T)'s wide interval (nine runs:
+// the rule before called this converged) but the step moves by more than half of a 4% tolerance.
+TEST(PointHorizon, ConvergedMeansADriftOfAtMostHalfTheToleranceNotInsideTheInterval) {
+    const PointSpec ps = spec_with(0.04, 50, 100, 400, Observable::ArrestByHorizon);
+    std::vector<SeenRun> runs = undecided_band(200);
+    const Convergence still = convergence(state(ps, runs));
+    ASSERT_TRUE(still.checked);
+    EXPECT_DOUBLE_EQ(still.drift, 0.0);  // nothing arrested between T and 2T: the same step
+    EXPECT_TRUE(still.converged);
+    for (SeenRun& r : runs)
+        if (r.fate.outcome == Outcome::Undecided && r.fate.F == 1.0) {
+            r.fate.outcome = Outcome::Arrested;
+            r.fate.t_decided = 150;
+        }
+    const Convergence c = convergence(state(ps, runs));
+    ASSERT_TRUE(c.checked);
+    const Estimate& at_T = c.brackets[0].arrest;
+    const Estimate& at_2T = c.brackets[1].arrest;
+    ASSERT_GE(at_2T.F_ex, at_T.lo);  // inside F_arr(T)'s interval ...
+    ASSERT_LE(at_2T.F_ex, at_T.hi);
+    EXPECT_DOUBLE_EQ(c.drift, at_2T.F_ex / at_T.F_ex - 1);
+    EXPECT_DOUBLE_EQ(c.drift_allowed, 0.02);
+    EXPECT_GT(c.drift, 0.02);  // ... but moved by more than half the tolerance
+    EXPECT_FALSE(c.converged);
 }
 
 // While the convergence check runs, the runs continued past T are queued again; what they were

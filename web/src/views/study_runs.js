@@ -40,6 +40,14 @@ function stepText(v, lo, hi) {
 
 // F_ex against observation time (the point's observation_time): one row per horizon T, with the
 // bracket [F_arr(T), F_flow(T)] beside the verdicts' F_ex(T).
+// "+0.91%, within half the tolerance 1.5%": F_arr(2T) / F_arr(T) - 1 against its allowance.
+function driftText(obs) {
+  if (!isNum(obs.drift)) return '';
+  const pct = (x) => `${x >= 0 ? '+' : ''}${num(100 * x, 2)}%`;
+  const allowed = isNum(obs.drift_allowed) ? ` half the tolerance ${num(100 * obs.drift_allowed, 2)}%` : ' its allowance';
+  return `${pct(obs.drift)}, ${obs.converged ? 'within' : 'more than'}${allowed}`;
+}
+
 function horizonRows(obs) {
   const hs = Array.isArray(obs?.horizons) ? obs.horizons : [];
   return hs.map((x) =>
@@ -140,8 +148,8 @@ export function runsPanel(onToggle) {
       }
       const measures = observation?.observable === 'arrest_by_horizon'
         ? `This point measures F_arr(T = ${num(observation.t_max, 5)}), arrested by the horizon${
-          observation.converged === true ? ': converged (F_arr(2T) inside its interval)'
-            : observation.converged === false ? ': NOT converged (F_arr(2T) outside its interval)' : ''}. `
+          observation.converged === true ? `: converged (F_arr(2T) drifts ${driftText(observation)})`
+            : observation.converged === false ? `: NOT converged (F_arr(2T) drifts ${driftText(observation)})` : ''}. `
         : observation ? 'This point measures F_ex from the verdicts. ' : '';
       horizonNote.textContent = observation
         ? `${measures}F_arr(T) and F_flow(T), the steps of "called arrested by T" and "called flowing by T", bracket F_ex ` +
