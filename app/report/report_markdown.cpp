@@ -467,6 +467,17 @@ std::string location_prior_text(const PointSpec& spec, const PointRow& row) {
     return t + ".";
 }
 
+// The convergence check of a point measuring F_arr(T) (orchestrator/measure/horizons.hpp), one
+// sentence: the drift F_arr(2T) / F_arr(T) - 1 against half the tolerance.
+std::string convergence_text(const Convergence& c) {
+    if (!c.checked)
+        return "Convergence: not checked (F_arr(T) not bracketed, 2T beyond t_max_long, or runs near the step not "
+               "watched through 2T).\n\n";
+    return "Convergence: F_arr(2T) / F_arr(T) - 1 = " + std::string(c.drift >= 0 ? "+" : "") +
+           significant(100 * c.drift, 2) + "%, " + (c.converged ? "within" : "more than") + " half the tolerance (" +
+           significant(100 * c.drift_allowed, 2) + "%): " + (c.converged ? "converged" : "NOT converged") + ".\n\n";
+}
+
 // F_ex against observation time, per point: the estimator on the runs' fates at t_max, 2 t_max
 // and 4 t_max (orchestrator/measure/horizons.hpp), the late arrests near F_ex, the survival plot.
 void write_observation_time(std::ostringstream& md, const ReportData& rep, const std::vector<SurvivalPlot>& survival) {
@@ -522,6 +533,7 @@ void write_observation_time(std::ostringstream& md, const ReportData& rep, const
                 ++k;
             }
             md << "\n";
+            if (spec.observable == Observable::ArrestByHorizon) md << convergence_text(convergence(spec.protocol(), fates));
             std::string late;
             for (std::size_t k = 0; k + 1 < Ts.size(); ++k) {
                 const LateArrests a = late_arrests(fates, pi.row.F_ex, 0.05, Ts[k], Ts[k + 1]);

@@ -206,6 +206,9 @@ LMD=$T/lprior-report/report.md
 check "location prior: the two pilots say so" test "$(grep -c "A pilot of the study's location prior" "$LMD")" = 2
 check "location prior: the third point says its prediction and how far it landed" \
   grep -Eq "Started from the study's location prior: F_ex L = [0-9.]+ predicted \(\+-[0-9.]+%, section:h, from 2 points\); the point measured [0-9.]+, -?[0-9.]+% from it\." "$LMD"
+check "convergence: one sentence per point measuring F_arr(T), the drift or why not checked" \
+  test "$(grep -cE '^Convergence: (F_arr\(2T\) / F_arr\(T\) - 1 = [-+][0-9.]+%, (within|more than) half the tolerance \(4%\): (converged|NOT converged)|not checked)' "$LMD")" = 3
+check "convergence: none for the smoke study, which measures the verdicts" bash -c "! grep -q '^Convergence:' '$MD'"
 check "location prior: nothing said of the smoke study, which has none" bash -c "[ -s '$MD' ] && ! grep -q 'location prior' '$MD'"
 
 echo "$fails failures"

@@ -325,7 +325,8 @@ try {
       check('retry sends POST /api/studies/{id}/retry and says what it did',
         resp && resp.status() === 200 && body?.retried?.points_reopened === 1,
         `POST answered ${resp ? resp.status() : 'nothing'}: ${JSON.stringify(body?.retried ?? null)}`);
-      // The page polls every 3 s; what the retry did must still be shown after a poll.
+      // Said once the daemon answered; the page polls every 3 s, and it must still be shown after a poll.
+      await page.waitForFunction(() => /Retried: /.test(document.querySelector('.error-box')?.innerText || ''), null, { timeout: 10000 }).catch(() => {});
       await page.waitForTimeout(4000);
       const said = await page.locator('.error-box').innerText().catch(() => '');
       check('the page says what the retry did, and still does after its next poll', /Retried: \d+ failed run/.test(said), `it shows '${said}'`);

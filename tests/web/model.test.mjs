@@ -5,7 +5,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { ceilingMarkOf } from '../../web/src/ceiling.js';
-import { studiesOf, studyPages, progressOf, runsText, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf, survivalOf, survivalAt } from '../../web/src/model.js';
+import { studiesOf, studyPages, progressOf, runsText, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf, survivalOf, survivalAt, driftText, priorText } from '../../web/src/model.js';
 
 const close = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol * Math.max(1, Math.abs(b)), `${a} != ${b}`);
 
@@ -427,4 +427,28 @@ test('fit: a model these points identify nothing of is a note, not rows of "not 
   assert.deepEqual(fit.unidentified, ['master', 'naive']);
   assert.ok(fit.notes.includes('not identified by these points: the master and the naive model'), fit.notes.join(' | '));
   assert.ok(!fit.notes.some((n) => n.startsWith('master:')), 'no summary of a fit that fixed nothing');
+});
+
+test('convergence: the drift against half the tolerance, nothing before the check', () => {
+  // drift 0.0091 = +0.91%; allowed 0.015 = 1.5%
+  assert.equal(driftText({ converged: true, drift: 0.0091, drift_allowed: 0.015 }), '+0.91%, within half the tolerance 1.5%');
+  // -0.02 = -2%, more than 1.5%: not converged
+  assert.equal(driftText({ converged: false, drift: -0.02, drift_allowed: 0.015 }), '-2%, more than half the tolerance 1.5%');
+  assert.equal(driftText({ converged: null, drift: null, drift_allowed: 0.015 }), '');
+  assert.equal(driftText(null), '');
+});
+
+test('location prior: pilot, waiting, no prediction, and a prediction with how far the point landed', () => {
+  assert.equal(priorText(null, {}), '');
+  assert.match(priorText({ role: 'pilot', frozen: false }, {}), /^A pilot of the study's location prior/);
+  assert.equal(priorText({ role: 'predicted', frozen: false }, {}), "Location prior: waiting for the study's pilots.");
+  assert.equal(priorText({ role: 'predicted', frozen: true, F_ex: null, note: 'no prediction (master): started from F_guess' }, {}),
+    'Location prior: no prediction (master): started from F_guess.');
+  // predicted F_ex 0.25 at L = 40: F_ex L = 10; measured 0.26: 10.4, 0.26 / 0.25 - 1 = +4%
+  const prior = { role: 'predicted', frozen: true, F_ex: 0.25, F_ex_L: 10, rel_error: 0.021, model: 'finite_size:1/L', points: 2 };
+  assert.equal(priorText(prior, { L: 40, F_ex: 0.26, bracketed: true }),
+    "Started from the study's location prior: F_ex L = 10 predicted (±2.1%, finite_size:1/L, from 2 points); the point measured 10.4, 4% from it.");
+  // not bracketed yet: the prediction only
+  assert.equal(priorText(prior, { L: 40, F_ex: 0.26, bracketed: false }),
+    "Started from the study's location prior: F_ex L = 10 predicted (±2.1%, finite_size:1/L, from 2 points).");
 });

@@ -153,6 +153,33 @@ export function survivalAt(c, x) {
   return { S: c.S[i], at_risk: c.at_risk[i] };
 }
 
+// The convergence check's drift against its allowance (observation_time, server/API.md):
+// "+0.91%, within half the tolerance 1.5%"; '' before the check.
+export function driftText(obs) {
+  if (!obs || !isNum(obs.drift)) return '';
+  const allowed = isNum(obs.drift_allowed) ? `half the tolerance ${num(100 * obs.drift_allowed, 2)}%` : 'its allowance';
+  return `${obs.drift >= 0 ? '+' : ''}${num(100 * obs.drift, 2)}%, ${obs.converged ? 'within' : 'more than'} ${allowed}`;
+}
+
+// The point's part in its study's location prior (location_prior of GET .../points/{pid},
+// server/API.md), one sentence as the report has it; '' without one. pt: the point's row
+// (L, F_ex, bracketed), for how far its own F_ex landed from the prediction.
+export function priorText(prior, pt) {
+  if (!prior || typeof prior !== 'object') return '';
+  if (prior.role === 'pilot') return "A pilot of the study's location prior: started from F_guess; its F_ex predicts the study's other points.";
+  if (!prior.frozen) return "Location prior: waiting for the study's pilots.";
+  if (!isNum(prior.F_ex)) return `Location prior: ${prior.note || 'no prediction; started from F_guess'}.`;
+  const L = isNum(pt?.L) ? pt.L : null;
+  const FL = isNum(prior.F_ex_L) ? prior.F_ex_L : L !== null ? prior.F_ex * L : null;
+  let t = `Started from the study's location prior: ${FL !== null ? `F_ex L = ${num(FL, 5)}` : `F_ex = ${num(prior.F_ex, 5)}`} predicted` +
+    ` (±${num(100 * (prior.rel_error ?? 0), 2)}%, ${prior.model ?? '?'}, from ${prior.points ?? 0} points)`;
+  if (pt && pt.bracketed !== false && isNum(pt.F_ex) && pt.F_ex > 0) {
+    const measured = L !== null && FL !== null ? `${num(pt.F_ex * L, 5)}` : `${num(pt.F_ex, 5)}`;
+    t += `; the point measured ${measured}, ${num(100 * (pt.F_ex / prior.F_ex - 1), 2)}% from it`;
+  }
+  return `${t}.`;
+}
+
 export const PARAMS = ['L', 'h', 'E_cb', 's_cb'];
 
 export function pointLabel(p) {

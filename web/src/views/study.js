@@ -46,15 +46,26 @@ export function studyView(root, id, query) {
     }
   }
 
+  // What the retry did is said as soon as the daemon answers (a refresh on a busy machine can
+  // take seconds), and a refresh that fails afterwards does not call the retry refused.
   async function onRetry() {
     header.retryBtn.disabled = true;
     try {
-      const r = await api.retry(id);
+      let r;
+      try {
+        r = await api.retry(id);
+      } catch (err) {
+        header.showMessage(`The retry was refused: ${err.message}`);
+        return;
+      }
       const n = r?.retried || {};
-      await refresh();
-      header.showMessage(`Retried: ${n.runs_requeued ?? 0} failed run(s) queued again, ${n.points_reopened ?? 0} failed point(s) running again.`);
-    } catch (err) {
-      header.showMessage(`The retry was refused: ${err.message}`);
+      const said = `Retried: ${n.runs_requeued ?? 0} failed run(s) queued again, ${n.points_reopened ?? 0} failed point(s) running again.`;
+      header.showMessage(said);
+      try {
+        await refresh();
+      } catch (err) {
+        header.showMessage(`${said} The page could not refresh: ${err.message}`);
+      }
     } finally {
       header.retryBtn.disabled = false;
     }
@@ -70,7 +81,7 @@ export function studyView(root, id, query) {
 
   const chosenPoint = () => state.points.find((p) => String(p.id) === String(state.pointId));
   const renderPoints = () => points.render(state.points, state.pointId);
-  const renderRuns = () => runs.render(chosenPoint(), state.runs, state.chosen, state.observation);
+  const renderRuns = () => runs.render(chosenPoint(), state.runs, state.chosen, state.observation, state.prior);
 
   function choosePoint(pid) {
     if (String(pid) === String(state.pointId)) return;
@@ -79,6 +90,7 @@ export function studyView(root, id, query) {
     state.defaulted = false;
     state.runs = [];
     state.observation = null;
+    state.prior = null;
     setQuery();
     renderPoints();
     refreshPoint().catch((err) => header.showMessage(err.message));
@@ -103,6 +115,7 @@ export function studyView(root, id, query) {
     if (state.destroyed) return;
     state.runs = list;
     state.observation = detail?.observation_time ?? null;
+    state.prior = detail?.location_prior ?? null;
     if (!state.chosen.size && !state.defaulted) {
       for (const rid of defaultTraceRuns(list, chosenPoint()?.F_ex, MAX_TRACES)) state.chosen.add(rid);
       if (state.chosen.size) state.defaulted = true;

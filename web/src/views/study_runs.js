@@ -1,7 +1,7 @@
 // The runs of the chosen point as a table with a tick box per run, F_ex against observation
 // time with the survival plot beside it, and the E_y(t) traces of the ticked runs.
 import { h, fill, num, duration, statusBadge, isNum } from '../util.js';
-import { pointLabel, survivalOf } from '../model.js';
+import { pointLabel, survivalOf, driftText, priorText } from '../model.js';
 import { tracePlot, survivalPlot, COLOURS } from '../plots.js';
 
 // chosen: the live set of chosen run ids (read again when a row is clicked).
@@ -40,14 +40,6 @@ function stepText(v, lo, hi) {
 
 // F_ex against observation time (the point's observation_time): one row per horizon T, with the
 // bracket [F_arr(T), F_flow(T)] beside the verdicts' F_ex(T).
-// "+0.91%, within half the tolerance 1.5%": F_arr(2T) / F_arr(T) - 1 against its allowance.
-function driftText(obs) {
-  if (!isNum(obs.drift)) return '';
-  const pct = (x) => `${x >= 0 ? '+' : ''}${num(100 * x, 2)}%`;
-  const allowed = isNum(obs.drift_allowed) ? ` half the tolerance ${num(100 * obs.drift_allowed, 2)}%` : ' its allowance';
-  return `${pct(obs.drift)}, ${obs.converged ? 'within' : 'more than'}${allowed}`;
-}
-
 function horizonRows(obs) {
   const hs = Array.isArray(obs?.horizons) ? obs.horizons : [];
   return hs.map((x) =>
@@ -74,6 +66,7 @@ export function runsPanel(onToggle) {
   const traceNote = h('p', { class: 'note' }, 'Choose a point above to see its runs.');
   const horizonBody = h('tbody');
   const horizonNote = h('p', { class: 'note' });
+  const priorNote = h('p', { class: 'note', id: 'location-prior' });
   const survivalBox = h('div', { class: 'plot', id: 'survival-plot' });
   const survivalCaption = h('div', { class: 'caption' });
   const survivalCard = h('div', { class: 'plot-card survival' }, survivalBox, survivalCaption);
@@ -128,12 +121,16 @@ export function runsPanel(onToggle) {
       title,
       h('table', { class: 'grid runs', id: 'runs' }, h('thead', null, head), body),
       horizonNote,
+      priorNote,
       h('div', { class: 'horizon-row' }, horizonTable, survivalCard),
       h('div', { class: 'plot-card' }, legend, traceBox),
       traceNote,
     ),
-    // The runs of point pt (none chosen: an empty table and plot).
-    render(pt, runs, chosen, observation) {
+    // The runs of point pt (none chosen: an empty table and plot); observation and prior: the
+    // point detail's observation_time and location_prior.
+    render(pt, runs, chosen, observation, prior) {
+      priorNote.textContent = priorText(prior, pt);
+      priorNote.hidden = !priorNote.textContent;
       fill(horizonBody, ...horizonRows(observation));
       horizonTable.hidden = !observation;
       survivalCard.hidden = !observation;
