@@ -87,7 +87,13 @@ std::vector<std::pair<std::int64_t, PointSpec>> frozen_location_priors(const std
             l.given = true;
             l.F = pr.F_ex;
             l.ln_sd = pr.ln_sd;
-            l.w_rel = f.w_prior_frozen && !w.flat ? std::exp(w.ln_mean) : pilots_width;
+            // The ladder's step width: the finished pilots' median width, the best the study knows
+            // of it now. The width prior was frozen earlier, from the pilots' first runs, and can
+            // sit at a bound of its range with a broad sd: in section (a) to L = 60 it froze at
+            // w_rel 0.3 and 0.01 (pilots' widths 0.016 to 0.02), and 0.3 put a point's second run
+            // at 1.8 times its prediction (docs/journal.md, 2026-12-24). Its mean serves only
+            // when no pilot has a width.
+            l.w_rel = pilots_width > 0 ? pilots_width : f.w_prior_frozen && !w.flat ? std::exp(w.ln_mean) : 0;
             f.location_model = pr.model;
         } else {
             f.location_model = known.empty() ? "no pilot completed" : pr.why;

@@ -1271,6 +1271,11 @@ TEST(DaemonLocationPrior, WithTheWidthPriorTooTheStudyFinishes) {
     Daemon d(store, ex);
     d.recover();
     drive(d, ex, store);
+    std::vector<double> pilot_widths;
+    for (const PointRow& p : store.points(id))
+        if (point_spec_from_json(p.point_json).location_prior == LocationPriorRole::Pilot) pilot_widths.push_back(p.w_rel);
+    ASSERT_EQ(pilot_widths.size(), 2u);
+    std::sort(pilot_widths.begin(), pilot_widths.end());
     for (const PointRow& p : store.points(id)) {
         EXPECT_EQ(p.status, WorkStatus::Complete) << "h " << p.h << ": " << p.message;
         const PointSpec ps = point_spec_from_json(p.point_json);
@@ -1278,8 +1283,9 @@ TEST(DaemonLocationPrior, WithTheWidthPriorTooTheStudyFinishes) {
         EXPECT_TRUE(ps.w_prior_frozen) << "h " << p.h;
         ASSERT_TRUE(ps.location_frozen) << "h " << p.h;
         EXPECT_TRUE(ps.settings.location.given) << ps.location_model;
-        // The width the bracket keeps is the frozen width prior's.
-        EXPECT_DOUBLE_EQ(ps.settings.location.w_rel, std::exp(ps.settings.w_prior.ln_mean));
+        // The width the bracket keeps is the finished pilots' median (of two: the upper), not
+        // the width prior's mean, which was frozen from the pilots' first runs.
+        EXPECT_DOUBLE_EQ(ps.settings.location.w_rel, pilot_widths[1]);
     }
 }
 
