@@ -710,15 +710,15 @@ TEST(Archive, AStudyExportedHalfWayFinishesElsewhereAsIfUninterrupted) {
     remove_store(b);
 }
 
-// A study with the study width prior (w_prior "study") exported before its prior was frozen,
-// finished elsewhere (where the daemon froze it into the points' stored settings), and
-// imported back: the points are the same but for the frozen prior, so the import is no
-// conflict, and the store takes the frozen settings with the further estimate.
-TEST(Archive, AStudyWhoseWidthPriorWasFrozenElsewhereMergesBack) {
-    const char* spec = R"({"name": "wprior", "grid": {"L": 6, "h": [2, 3]},
-      "protocol": {"t_max": 60, "tolerance": 0.005, "batch": 2, "seed": 3, "cpu_budget_s": 0, "max_runs": 24,
-                   "w_prior": "study"}})";
-    const std::string a = temp_path("a.db"), b = temp_path("b.db");
+// A study exported before the daemon froze one of its study priors into the points' stored
+// settings (`frozen_key`, absent from every point after `early_ticks` ticks), finished elsewhere
+// (where it was frozen: point `probe` has the key then), and imported back into the first store:
+// the points are the same but for the frozen prior, so the import is no conflict, and the store
+// takes the frozen settings with the further estimate. The study has n_points points. Leaves the
+// two stores at a and b.
+void expect_frozen_elsewhere_merges_back(const char* spec, std::size_t n_points, int early_ticks,
+                                         const std::string& frozen_key, std::size_t probe, const std::string& a,
+                                         const std::string& b) {
     std::string early;
     {
         Store s(a);
@@ -726,8 +726,8 @@ TEST(Archive, AStudyWhoseWidthPriorWasFrozenElsewhereMergesBack) {
         InstantExecutor ex;
         Daemon d(s, ex);
         d.recover();
-        for (int i = 0; i < 4; ++i) d.tick();
-        for (const PointRow& p : s.points(1)) ASSERT_EQ(p.point_json.find("w_prior_frozen"), std::string::npos);
+        for (int i = 0; i < early_ticks; ++i) d.tick();
+        for (const PointRow& p : s.points(1)) ASSERT_EQ(p.point_json.find(frozen_key), std::string::npos);
         early = write_archive(s, {});
     }
     std::string late;
@@ -741,20 +741,28 @@ TEST(Archive, AStudyWhoseWidthPriorWasFrozenElsewhereMergesBack) {
         run_daemon(s, d);
         ASSERT_TRUE(all_finished(s));
         for (const PointRow& p : s.points(1)) frozen.push_back(p.point_json);
-        ASSERT_NE(frozen[0].find("w_prior_frozen"), std::string::npos) << frozen[0];
+        ASSERT_EQ(frozen.size(), n_points);
+        ASSERT_NE(frozen[probe].find(frozen_key), std::string::npos) << frozen[probe];
         late = write_archive(s, {});
     }
-    {
-        Store s(a);
-        const ImportCounts n = import_archive(s, late);
-        EXPECT_EQ(n.points_matched, 2);
-        const auto points = s.points(1);
-        ASSERT_EQ(points.size(), 2u);
-        for (std::size_t i = 0; i < points.size(); ++i) {
-            EXPECT_EQ(points[i].point_json, frozen[i]);
-            EXPECT_EQ(points[i].status, WorkStatus::Complete);
-        }
+    Store s(a);
+    const ImportCounts n = import_archive(s, late);
+    EXPECT_EQ(n.points_matched, static_cast<int>(n_points));
+    const auto points = s.points(1);
+    ASSERT_EQ(points.size(), n_points);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        EXPECT_EQ(points[i].point_json, frozen[i]);
+        EXPECT_EQ(points[i].status, WorkStatus::Complete);
     }
+}
+
+// The study width prior (w_prior "study"), exported before its prior was frozen.
+TEST(Archive, AStudyWhoseWidthPriorWasFrozenElsewhereMergesBack) {
+    const char* spec = R"({"name": "wprior", "grid": {"L": 6, "h": [2, 3]},
+      "protocol": {"t_max": 60, "tolerance": 0.005, "batch": 2, "seed": 3, "cpu_budget_s": 0, "max_runs": 24,
+                   "w_prior": "study"}})";
+    const std::string a = temp_path("a.db"), b = temp_path("b.db");
+    expect_frozen_elsewhere_merges_back(spec, 2, 4, "w_prior_frozen", 0, a, b);
     // A point whose other settings differ is still a conflict.
     {
         Store s(b);
@@ -770,50 +778,14 @@ TEST(Archive, AStudyWhoseWidthPriorWasFrozenElsewhereMergesBack) {
     remove_store(b);
 }
 
-// The same for a study with a location prior (location_prior "study"): exported while its
-// non-pilot points were still waiting for the pilots, finished elsewhere (where the prediction
-// was frozen into them), and imported back: no conflict, the store takes the frozen settings.
+// The location prior (location_prior "study"), exported while its non-pilot points were still
+// waiting for the pilots.
 TEST(Archive, AStudyWhoseLocationPriorWasFrozenElsewhereMergesBack) {
     const char* spec = R"({"name": "lprior", "grid": {"L": 6, "h": [2, 3, 4]},
       "protocol": {"t_max": 60, "tolerance": 0.1, "batch": 2, "seed": 3, "cpu_budget_s": 0, "max_runs": 24,
                    "location_prior": "study"}})";
     const std::string a = temp_path("a.db"), b = temp_path("b.db");
-    std::string early;
-    {
-        Store s(a);
-        s.insert_study(spec_of(spec), spec);
-        InstantExecutor ex;
-        Daemon d(s, ex);
-        d.recover();
-        for (int i = 0; i < 2; ++i) d.tick();
-        for (const PointRow& p : s.points(1)) ASSERT_EQ(p.point_json.find("location_prior_frozen"), std::string::npos);
-        early = write_archive(s, {});
-    }
-    std::string late;
-    std::vector<std::string> frozen;
-    {
-        Store s(b);
-        import_archive(s, early);
-        InstantExecutor ex;
-        Daemon d(s, ex);
-        d.recover();
-        run_daemon(s, d);
-        ASSERT_TRUE(all_finished(s));
-        for (const PointRow& p : s.points(1)) frozen.push_back(p.point_json);
-        ASSERT_NE(frozen[2].find("location_prior_frozen"), std::string::npos) << frozen[2];
-        late = write_archive(s, {});
-    }
-    {
-        Store s(a);
-        const ImportCounts n = import_archive(s, late);
-        EXPECT_EQ(n.points_matched, 3);
-        const auto points = s.points(1);
-        ASSERT_EQ(points.size(), 3u);
-        for (std::size_t i = 0; i < points.size(); ++i) {
-            EXPECT_EQ(points[i].point_json, frozen[i]);
-            EXPECT_EQ(points[i].status, WorkStatus::Complete);
-        }
-    }
+    expect_frozen_elsewhere_merges_back(spec, 3, 2, "location_prior_frozen", 2, a, b);
     remove_store(a);
     remove_store(b);
 }

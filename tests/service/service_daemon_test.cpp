@@ -1078,6 +1078,31 @@ std::vector<std::string> point_jsons(Store& store, std::int64_t study) {
     return out;
 }
 
+// The study of `text` run by four workers with jobs ending in two random orders, and by a daemon
+// killed (with its jobs) every few ticks (kill seeds from kill_seed): every point's record and
+// stored settings as in the clean run (want, want_json).
+void expect_same_whatever_the_workers_order_and_restarts(const std::string& text, const std::vector<PointRecord>& want,
+                                                         const std::vector<std::string>& want_json,
+                                                         std::uint64_t kill_seed) {
+    for (std::uint64_t order : {1u, 2u}) {
+        TempDb db;
+        Store store(db.path);
+        const std::int64_t id = submit(store, text);
+        run_in_order(store, 4, order);
+        const auto got = record(store, id);
+        EXPECT_TRUE(got == want) << "order " << order << ":\n" << describe(got) << "want:\n" << describe(want);
+        EXPECT_EQ(point_jsons(store, id), want_json);
+    }
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t id = submit(store, text);
+    const int restarts = run_with_kills(store, 2000, kill_seed, 3);
+    const auto got = record(store, id);
+    EXPECT_TRUE(got == want) << "after " << restarts << " restarts:\n" << describe(got) << "want:\n" << describe(want);
+    EXPECT_EQ(point_jsons(store, id), want_json);
+    EXPECT_GT(restarts, 3);
+}
+
 TEST(DaemonWidthPrior, FrozenFromTheOtherPointsAndTheSameWhateverTheWorkersOrderAndRestarts) {
     const std::string text = width_prior_spec_text("study");
     TempDb ref_db;
@@ -1140,27 +1165,7 @@ TEST(DaemonWidthPrior, FrozenFromTheOtherPointsAndTheSameWhateverTheWorkersOrder
         EXPECT_FALSE(record(store, id) == want);
         for (const std::string& pj : point_jsons(store, id)) EXPECT_EQ(pj.find("w_prior"), std::string::npos) << pj;
     }
-    // Four workers with jobs ending in a random order.
-    for (std::uint64_t order : {1u, 2u}) {
-        TempDb db;
-        Store store(db.path);
-        const std::int64_t id = submit(store, text);
-        run_in_order(store, 4, order);
-        const auto got = record(store, id);
-        EXPECT_TRUE(got == want) << "order " << order << ":\n" << describe(got) << "want:\n" << describe(want);
-        EXPECT_EQ(point_jsons(store, id), want_json);
-    }
-    // A daemon killed (with its jobs) every few ticks.
-    {
-        TempDb db;
-        Store store(db.path);
-        const std::int64_t id = submit(store, text);
-        const int restarts = run_with_kills(store, 2000, 200, 3);
-        const auto got = record(store, id);
-        EXPECT_TRUE(got == want) << "after " << restarts << " restarts:\n" << describe(got) << "want:\n" << describe(want);
-        EXPECT_EQ(point_jsons(store, id), want_json);
-        EXPECT_GT(restarts, 3);
-    }
+    expect_same_whatever_the_workers_order_and_restarts(text, want, want_json, 200);
 }
 
 // ---- where the step lies, learned across the study (protocol.location_prior = "study") ----
@@ -1228,26 +1233,7 @@ TEST(DaemonLocationPrior, ThePilotsPredictWhereTheOthersStartTheSameWhateverTheW
     }
     EXPECT_EQ(predicted, 2);
     EXPECT_GT(first_other_run, last_pilot_run) << "a point started before the pilots had finished";
-    // Four workers with jobs ending in a random order, and a daemon killed every few ticks.
-    for (std::uint64_t order : {1u, 2u}) {
-        TempDb db;
-        Store store(db.path);
-        const std::int64_t id = submit(store, text);
-        run_in_order(store, 4, order);
-        const auto got = record(store, id);
-        EXPECT_TRUE(got == want) << "order " << order << ":\n" << describe(got) << "want:\n" << describe(want);
-        EXPECT_EQ(point_jsons(store, id), want_json);
-    }
-    {
-        TempDb db;
-        Store store(db.path);
-        const std::int64_t id = submit(store, text);
-        const int restarts = run_with_kills(store, 2000, 300, 3);
-        const auto got = record(store, id);
-        EXPECT_TRUE(got == want) << "after " << restarts << " restarts:\n" << describe(got) << "want:\n" << describe(want);
-        EXPECT_EQ(point_jsons(store, id), want_json);
-        EXPECT_GT(restarts, 3);
-    }
+    expect_same_whatever_the_workers_order_and_restarts(text, want, want_json, 300);
     // Without the key nothing waits and no row says a word of it.
     {
         TempDb db;
