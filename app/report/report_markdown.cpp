@@ -11,6 +11,7 @@
 #include "app/report/report_views.hpp"
 #include "orchestrator/views/ceiling_view.hpp"
 #include "orchestrator/spec/point_json.hpp"
+#include "orchestrator/point/point.hpp"
 #include "orchestrator/point/point_state.hpp"
 
 namespace wetsweep::app::report {
@@ -469,11 +470,19 @@ std::string location_prior_text(const PointSpec& spec, const PointRow& row) {
 
 // The convergence check of a point measuring F_arr(T) (orchestrator/measure/horizons.hpp), one
 // sentence: the drift F_arr(2T) / F_arr(T) - 1 against half the tolerance.
-std::string convergence_text(const Convergence& c) {
+std::string convergence_text(const WorkingHorizon& wh, const Convergence& c) {
+    std::string doubled;
+    for (std::size_t i = 0; i < wh.passed.size(); ++i)
+        doubled += (doubled.empty() ? "" : ", ") + std::string("F_arr(") + significant(wh.passed[i], 6) + ") drifted " +
+                   (wh.drifts[i] >= 0 ? "+" : "") + significant(100 * wh.drifts[i], 2) + "% by " +
+                   significant(2 * wh.passed[i], 6);
+    if (!doubled.empty())
+        doubled = "the horizon doubled to T = " + significant(wh.at.t_max, 6) + " (" + doubled +
+                  ", more than half the tolerance); at T = " + significant(wh.at.t_max, 6) + ", ";
     if (!c.checked)
-        return "Convergence: not checked (F_arr(T) not bracketed, 2T beyond t_max_long, or runs near the step not "
+        return "Convergence: " + doubled + "not checked (F_arr(T) not bracketed, 2T beyond t_max_long, or runs near the step not "
                "watched through 2T).\n\n";
-    return "Convergence: F_arr(2T) / F_arr(T) - 1 = " + std::string(c.drift >= 0 ? "+" : "") +
+    return "Convergence: " + doubled + "F_arr(2T) / F_arr(T) - 1 = " + std::string(c.drift >= 0 ? "+" : "") +
            significant(100 * c.drift, 2) + "%, " + (c.converged ? "within" : "more than") + " half the tolerance (" +
            significant(100 * c.drift_allowed, 2) + "%): " + (c.converged ? "converged" : "NOT converged") + ".\n\n";
 }
@@ -533,7 +542,10 @@ void write_observation_time(std::ostringstream& md, const ReportData& rep, const
                 ++k;
             }
             md << "\n";
-            if (spec.observable == Observable::ArrestByHorizon) md << convergence_text(convergence(spec.protocol(), fates));
+            if (spec.observable == Observable::ArrestByHorizon) {
+                const WorkingHorizon wh = working_horizon(spec, pi.runs);
+                md << convergence_text(wh, convergence(wh.at, fates));
+            }
             std::string late;
             for (std::size_t k = 0; k + 1 < Ts.size(); ++k) {
                 const LateArrests a = late_arrests(fates, pi.row.F_ex, 0.05, Ts[k], Ts[k + 1]);

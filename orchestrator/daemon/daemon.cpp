@@ -203,7 +203,8 @@ void Daemon::start(const RunRow& r) {
     j.dir = r.dir;
     j.resume = path_exists(r.dir + "/checkpoint.bin");
     // A continued run goes on to its new horizon (from its checkpoint: the same trajectory).
-    if (!r.continued_from.empty() && r.horizon > 0) j.t_max = r.horizon;
+    // So does a new run that a point wants beyond its scene's t_max (its doubled horizon).
+    if (r.horizon > 0) j.t_max = r.horizon;
     // The points sharing a run share its early_stop (it is part of the run key): any one says.
     for (std::int64_t pid : store_.points_of_run(r.id))
         if (const auto p = store_.point(pid)) {
@@ -258,12 +259,12 @@ bool Daemon::tick() {
     todo.swap(dirty_);  // advance() marks points for the next pass
     if (all_dirty_) {
         points = store_.active_points();
-        // A finished point the stop rule of today would not have stopped (one stored before
-        // max_undecided_share, with too many undecided runs) is looked at again: it reopens
-        // when one of them can go further.
-        for (PointRow& p : store_.points_finished_with_undecided()) {
+        // A finished point the rules of today would not have stopped (one stored before
+        // max_undecided_share with too many undecided runs, or before the horizon could double)
+        // is looked at again: it reopens when it can go further.
+        for (PointRow& p : store_.points_finished_on_tolerance()) {
             try {
-                if (worth_reopening(spec_of(p), p)) points.push_back(std::move(p));
+                if (worth_reopening(state_of(p))) points.push_back(std::move(p));
             } catch (const std::exception&) {  // a damaged row stays as it is
             }
         }

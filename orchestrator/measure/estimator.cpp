@@ -792,12 +792,13 @@ std::vector<double> adaptive_amplitudes(const Analysis& an, const std::vector<Tr
 // Seeds: the n-th run of the point gets splitmix64(point_seed ^ splitmix64(n)), skipping
 // seeds already used at this point.
 std::vector<Proposal> with_seeds(std::uint64_t point_seed, const std::vector<Trial>& trials,
-                                 const std::vector<Proposal>& pending, const std::vector<double>& F) {
-    std::vector<std::uint64_t> used;
+                                 const std::vector<Proposal>& pending, const std::vector<double>& F,
+                                 const std::vector<std::uint64_t>& unseen = {}) {
+    std::vector<std::uint64_t> used(unseen);
     for (const Trial& t : trials) used.push_back(t.seed);
     for (const Proposal& p : pending) used.push_back(p.seed);
     std::sort(used.begin(), used.end());
-    std::uint64_t n = static_cast<std::uint64_t>(trials.size() + pending.size());
+    std::uint64_t n = static_cast<std::uint64_t>(trials.size() + pending.size() + unseen.size());
     std::vector<Proposal> out;
     for (double f : F) {
         std::uint64_t s;
@@ -845,7 +846,8 @@ std::vector<Proposal> propose(const EstimatorSettings& settings, std::uint64_t p
 
 // One analysis: the estimate, then the round's amplitudes and continuations, then the seeds.
 RoundPlan plan_round(const EstimatorSettings& settings, std::uint64_t point_seed, const std::vector<Trial>& trials,
-                     const std::vector<ContinuationOption>& options, int k) {
+                     const std::vector<ContinuationOption>& options, int k,
+                     const std::vector<std::uint64_t>& unseen_seeds) {
     RoundPlan plan;
     const Analysis an = analyse(settings, trials);
     plan.estimate = an.e;
@@ -867,7 +869,7 @@ RoundPlan plan_round(const EstimatorSettings& settings, std::uint64_t point_seed
     } else if (room > 0) {  // the bracket, bisection, or information-only scoring: new runs only
         fresh = next_amplitudes(an, trials, {}, static_cast<int>(std::min<long long>(k, room)));
     }
-    plan.new_runs = with_seeds(point_seed, trials, {}, fresh);
+    plan.new_runs = with_seeds(point_seed, trials, {}, fresh, unseen_seeds);
     return plan;
 }
 

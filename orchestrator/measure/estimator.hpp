@@ -280,9 +280,12 @@ struct RoundPlan {
     std::vector<Proposal> new_runs;  // with seeds, as propose gives them
 };
 // The trials include the undecided runs the options are of. No round when the estimate is done,
-// and none asked for with k = 0 (the estimate alone).
+// and none asked for with k = 0 (the estimate alone). unseen_seeds: the seeds of the point's runs
+// that the trials leave out (runs censored at a point's doubled horizon); new runs never reuse
+// them, and they count in the n of "the n-th run's seed".
 RoundPlan plan_round(const EstimatorSettings& settings, std::uint64_t point_seed, const std::vector<Trial>& trials,
-                     const std::vector<ContinuationOption>& options, int k);
+                     const std::vector<ContinuationOption>& options, int k,
+                     const std::vector<std::uint64_t>& unseen_seeds = {});
 
 // The runs a point is still expected to need before it stops (progress, issue 17), from what
 // the estimate knows: its interval, its tolerance, its limits. The rule (Adaptive): with n

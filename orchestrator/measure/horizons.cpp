@@ -277,9 +277,55 @@ Convergence convergence(const PointProtocol& p, const std::vector<RunFate>& done
     return c;
 }
 
-Assessment assess(const PointProtocol& p, const std::vector<RunFate>& done, const std::vector<RunFate>& continuing,
+namespace {
+// The protocol at horizon T: limits less what the runs censored at T took.
+PointProtocol at_horizon(const PointProtocol& p, double T, const std::vector<RunFate>& done, WorkingHorizon& wh) {
+    PointProtocol q = p;
+    q.t_max = T;
+    wh.unseen_seeds.clear();
+    wh.censored = 0;
+    wh.censored_cpu_s = 0;
+    for (const RunFate& f : done)
+        if (fate_at(f, T) == FateAt::Censored) {
+            ++wh.censored;
+            wh.censored_cpu_s += f.cpu_s;
+            wh.unseen_seeds.push_back(f.seed);
+        }
+    std::sort(wh.unseen_seeds.begin(), wh.unseen_seeds.end());
+    if (q.estimator.max_runs > 0) q.estimator.max_runs = std::max(1, q.estimator.max_runs - wh.censored);
+    if (q.estimator.cpu_budget_s > 0)
+        q.estimator.cpu_budget_s = std::max(1e-9, q.estimator.cpu_budget_s - wh.censored_cpu_s);
+    return q;
+}
+}  // namespace
+
+WorkingHorizon working_horizon(const PointProtocol& p, const std::vector<RunFate>& done,
+                               const std::vector<RunFate>& continuing) {
+    WorkingHorizon wh;
+    wh.at = p;
+    if (p.observable != Observable::ArrestByHorizon || !(p.t_max > 0)) return wh;
+    double T = p.t_max;
+    wh.at = at_horizon(p, T, done, wh);
+    // A check in flight holds the horizon: its runs are not done, so nothing at 2 T is known yet.
+    while (continuing.empty() && 2 * T <= p.t_max_long * (1 + 1e-12)) {
+        const PointProtocol q = wh.at;
+        const Estimate e = estimate(q.estimator, point_trials(q, done, {}));
+        if (!e.done || e.stop_reason != "tolerance" || !near_step(q, done, e).empty()) break;
+        const Convergence c = convergence(q, done);
+        if (!c.checked || c.converged) break;
+        wh.passed.push_back(T);
+        wh.drifts.push_back(c.drift);
+        T *= 2;
+        wh.at = at_horizon(p, T, done, wh);
+    }
+    return wh;
+}
+
+Assessment assess(const PointProtocol& p_asked, const std::vector<RunFate>& done, const std::vector<RunFate>& continuing,
                   bool next_step) {
     Assessment a;
+    a.horizon = working_horizon(p_asked, done, continuing);
+    const PointProtocol& p = a.horizon.at;
     const bool by_horizon = p.observable == Observable::ArrestByHorizon;
     // What the runs are to the estimator, by the primary rule and by the second opinion.
     a.trials = point_trials(p, done, continuing);
@@ -289,7 +335,8 @@ Assessment assess(const PointProtocol& p, const std::vector<RunFate>& done, cons
     // its next round come from one analysis.
     a.second = estimate(p.estimator, second);
     a.second_called = std::any_of(second.begin(), second.end(), [](const Trial& t) { return t.outcome != Outcome::Undecided; });
-    a.plan = plan_round(p.estimator, p.seed, a.trials, a.options, next_step ? std::max(1, p.batch) : 0);
+    a.plan = plan_round(p.estimator, p.seed, a.trials, a.options, next_step ? std::max(1, p.batch) : 0,
+                        a.horizon.unseen_seeds);
     a.estimate = a.plan.estimate;
     if (next_step && by_horizon && a.estimate.done) {
         a.near_step = near_step(p, done, a.estimate);

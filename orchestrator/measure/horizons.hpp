@@ -137,6 +137,30 @@ struct Convergence {
     double drift_allowed = 0;  // half the tolerance
 };
 Convergence convergence(const PointProtocol& p, const std::vector<RunFate>& done);
+
+// ## The horizon a point measures at (ArrestByHorizon)
+// A point starts at T = t_max. Once F_arr(T) has met the tolerance and its check at 2 T says NOT
+// converged, the point's horizon doubles: it measures F_arr(2 T) from then on (new runs run to
+// 2 T, the runs near the new step go on to 4 T for the next check), while 2 T is within
+// t_max_long. Why: at L = 50, F_arr(300) rose by 3.2% by t = 600 at a 3% tolerance (docs/journal.md,
+// 2026-12-24); the time a flow needs to show itself grows with L (about like L^2), so a fixed T
+// serves small beds and biases large ones low. The check measures that time instead of a guessed
+// power of L, and F_arr(T) only rises with T, so each doubling moves the answer towards F_ex.
+// At 2 T, a run not arrested by T and not continued (it lay outside F_arr(T)'s interval) is
+// censored: left out of the step (nobody watched it to 2 T), but counted in the run cap and the
+// CPU budget, and its seed is not used again. Runs being continued hold the horizon where it is
+// until they are back. A pure function of the runs: a daemon resumed, or a store imported
+// elsewhere, finds the same horizon.
+struct WorkingHorizon {
+    PointProtocol at;                        // the protocol at the working horizon (t_max), its
+                                             // run cap and budget less what the censored runs took
+    std::vector<double> passed, drifts;      // each horizon left behind (t_max first) and its drift
+    std::vector<std::uint64_t> unseen_seeds; // the censored runs' seeds
+    int censored = 0;
+    double censored_cpu_s = 0;
+};
+WorkingHorizon working_horizon(const PointProtocol& p, const std::vector<RunFate>& done,
+                               const std::vector<RunFate>& continuing);
 // The runs F_arr(2 T) needs (indices into done, in canonical order): not arrested by T and not
 // called flowing (a call is final), inside F_arr(T)'s 95% interval, not yet watched through 2 T.
 std::vector<std::size_t> near_step(const PointProtocol& p, const std::vector<RunFate>& done, const Estimate& at_T);
@@ -147,7 +171,8 @@ std::vector<std::size_t> near_step(const PointProtocol& p, const std::vector<Run
 std::vector<Trial> point_trials(const PointProtocol& p, const std::vector<RunFate>& done,
                                 const std::vector<RunFate>& continuing);
 
-// Everything a decision about a point needs from its runs. done: its done runs, in its order;
+// Everything a decision about a point needs from its runs, at its working horizon (ArrestByHorizon).
+// done: its done runs, in its order;
 // continuing: the runs queued or running again to a longer horizon, as at the last one they
 // reached. next_step: the point may move on (its decision says so: no run open or failed,
 // nothing to wait for), so the round's plan, and for a done F_arr(T) the runs near its step and
@@ -167,6 +192,7 @@ struct Assessment {
     RoundPlan plan;                      // the estimate's; next_step and not done: the round (plan_round)
     std::vector<std::size_t> near_step;  // next_step, ArrestByHorizon and done: as near_step()
     Convergence convergence;             // the same: as convergence()
+    WorkingHorizon horizon;              // ArrestByHorizon: where the point measures (Verdict: p itself)
 };
 Assessment assess(const PointProtocol& p, const std::vector<RunFate>& done, const std::vector<RunFate>& continuing,
                   bool next_step);

@@ -80,9 +80,10 @@ PointUpdate recorded(const PointState& pt, const Assessment& a) {
     u.hi = none ? kNaN : est.hi;  // +inf (open bound) is stored as NULL
     u.w = est.bracketed ? est.w : kNaN;
     u.w_rel = est.bracketed ? est.w_rel : kNaN;
-    u.runs = est.runs;
+    // At a doubled horizon the runs censored there count too: what the point ran and spent.
+    u.runs = est.runs + a.horizon.censored;
     u.undecided = est.undecided;
-    u.cpu_s = est.cpu_s;
+    u.cpu_s = est.cpu_s + a.horizon.censored_cpu_s;
     u.status = WorkStatus::Running;
     return u;
 }
@@ -103,28 +104,47 @@ std::string estimate_text(const Estimate& e) {
     return fmt::format("{:.5g} [{:.5g}, {:.5g}]", e.F_ex, e.lo, e.hi);
 }
 
-// The point measured by "arrested by T = t_max" (Observable::ArrestByHorizon): new amplitudes
-// until F_arr(T) meets the tolerance (a run costs at most T: an early call, either way, ends it,
-// and neither changes whether it is arrested by T), then the runs near the step are continued to
-// 2 T once, so that the point reports whether F_arr(2 T) stays inside F_arr(T)'s interval. No
-// run is ever undecided: "not arrested by T" is an answer.
-Decision decide_by_horizon(const PointSpec& ps, const Assessment& a, const MeasuredRuns& m, Decision d) {
+// How the point's horizon moved, for its message: "" at t_max.
+std::string doublings_text(const WorkingHorizon& wh) {
+    std::string out;
+    for (std::size_t i = 0; i < wh.passed.size(); ++i)
+        out += fmt::format("{}F_arr({:g}) drifted {:+.2f}% by {:g}", out.empty() ? "" : ", ", wh.passed[i],
+                           100 * wh.drifts[i], 2 * wh.passed[i]);
+    return out.empty() ? out : "horizon doubled (" + out + "): ";
+}
+
+// The point measured by "arrested by T" (Observable::ArrestByHorizon) at its working horizon T
+// (t_max, doubled while the check says NOT converged: horizons.hpp, working_horizon): new
+// amplitudes until F_arr(T) meets the tolerance (a run costs at most T: an early call, either
+// way, ends it, and neither changes whether it is arrested by T), then the runs near the step are
+// continued to 2 T, so that the point reports F_arr(2 T) and the drift; a drift of more than half
+// the tolerance doubles the horizon and the point goes on there. No run is ever undecided: "not
+// arrested by T" is an answer.
+Decision decide_by_horizon(const PointState& pt, const Assessment& a, const MeasuredRuns& m, Decision d) {
+    const PointSpec& ps = pt.spec;
     const Estimate& est = a.estimate;
-    const double T = ps.scene.t_max;
+    const double T = a.horizon.at.t_max;
+    const bool reopened = pt.status == WorkStatus::Complete;
     if (!est.done) {
         if (a.plan.new_runs.empty()) return estimator_failed(std::move(d), ps);
         d.kind = Decision::Kind::Round;
         d.new_runs = a.plan.new_runs;
+        d.new_runs_horizon = T > ps.scene.t_max * (1 + 1e-12) ? T : 0;
+        if (reopened)
+            d.reopen_study = fmt::format("point {} reopened: {}new runs to t = {:g}", pt.id, doublings_text(a.horizon), T);
         return d;
     }
-    // Met on the tolerance: the convergence check, once (a budget or run cap is a hard stop).
+    // Met on the tolerance: the convergence check (a budget or run cap is a hard stop).
     if (est.stop_reason == "tolerance" && !a.near_step.empty()) {
         for (std::size_t i : a.near_step) d.continued.emplace_back(m.ids[i], 2 * T);
         d.kind = Decision::Kind::Round;
+        if (reopened)
+            d.reopen_study = fmt::format("point {} reopened: {}the runs near the step continued to t = {:g}", pt.id,
+                                         doublings_text(a.horizon), 2 * T);
         return d;
     }
     const Convergence& c = a.convergence;
-    std::string msg = fmt::format("F_arr(T = {:g}) = {}", T, estimate_text(est));
+    std::string msg = doublings_text(a.horizon) + fmt::format("F_arr(T = {:g}) = {}", T, estimate_text(est));
     if (!c.brackets.empty()) msg += fmt::format(", F_flow(T) = {}", estimate_text(c.brackets[0].flow));
     if (c.checked)
         msg += fmt::format("; F_arr(2T = {:g}) = {}: drift {:+.2f}%, {} half the tolerance ({:.2g}%)", 2 * T,
@@ -185,15 +205,39 @@ Decision decide_by_verdicts(const PointState& pt, const Assessment& a, const Mea
 
 std::vector<Trial> seen_trials(const PointState& pt) {
     const MeasuredRuns m = measured_runs(pt);
-    return point_trials(pt.spec.protocol(), m.done, m.continuing);
+    return point_trials(working_horizon(pt.spec.protocol(), m.done, m.continuing).at, m.done, m.continuing);
 }
 
-Convergence convergence(const PointState& pt) { return convergence(pt.spec.protocol(), measured_runs(pt).done); }
+WorkingHorizon working_horizon(const PointState& pt) {
+    const MeasuredRuns m = measured_runs(pt);
+    return working_horizon(pt.spec.protocol(), m.done, m.continuing);
+}
+
+WorkingHorizon working_horizon(const PointSpec& spec, const std::vector<RunRow>& runs) {
+    std::vector<RunFate> continuing;
+    for (const RunRow& r : runs)
+        if (const std::optional<RunFate> f = earlier_fate(r)) continuing.push_back(*f);
+    return working_horizon(spec.protocol(), run_fates(runs, spec.scene.t_max), continuing);
+}
+
+Convergence convergence(const PointState& pt) {
+    const MeasuredRuns m = measured_runs(pt);
+    return convergence(working_horizon(pt.spec.protocol(), m.done, m.continuing).at, m.done);
+}
 
 bool is_pilot(const Estimate& e) { return e.done || (e.bracketed && e.flowing + e.arrested >= kWidthPriorPilotRuns); }
 
-bool worth_reopening(const PointSpec& spec, const PointRow& row) {
-    return breaks_undecided_share(spec, row.undecided, row.runs);
+bool worth_reopening(const PointState& pt) {
+    if (pt.status != WorkStatus::Complete) return false;
+    if (pt.spec.observable == Observable::ArrestByHorizon) {
+        // It goes on at its doubled horizon, or its runs already converged there (the rule before
+        // stopped it at t_max): then it is restated once, with F_arr at that horizon.
+        const Decision d = decide(pt);
+        return d.kind == Decision::Kind::Round ||
+               (d.kind == Decision::Kind::Stop && !working_horizon(pt).passed.empty() && d.update.message != pt.message);
+    }
+    const Estimate e = estimate(pt.spec.settings, seen_trials(pt));
+    return e.stop_reason == "tolerance" && breaks_undecided_share(pt.spec, e.undecided, e.runs);
 }
 
 Decision decide(const PointState& pt) {
@@ -247,7 +291,7 @@ Decision decide(const PointState& pt) {
             return d;
         }
     }
-    d = ps.observable == Observable::ArrestByHorizon ? decide_by_horizon(ps, a, m, std::move(d))
+    d = ps.observable == Observable::ArrestByHorizon ? decide_by_horizon(pt, a, m, std::move(d))
                                                       : decide_by_verdicts(pt, a, m, std::move(d));
     if (location_pilot && (d.kind == Decision::Kind::Stop || d.kind == Decision::Kind::Fail))
         d.study_prior_may_freeze = true;
@@ -265,6 +309,7 @@ PointChange change_of(const Decision& d, const PointSpec& spec, const std::strin
     c.reopen_study = d.reopen_study;
     c.watch = d.continued;
     c.new_runs = run_requests(spec, d.new_runs, engine_version);
+    for (RunRequest& r : c.new_runs) r.horizon = d.new_runs_horizon;
     c.refresh_study = d.kind == Decision::Kind::Fail || d.kind == Decision::Kind::Stop;
     return c;
 }

@@ -40,6 +40,7 @@ struct Decision {
     std::int64_t failed_run = 0;         // Fail because of this run (0: the estimator)
     std::vector<std::pair<std::int64_t, double>> continued;  // (run id, new horizon)
     std::vector<Proposal> new_runs;
+    double new_runs_horizon = 0;         // > 0: the new runs go to this horizon, not their scene's t_max
     std::string reopen_study;            // non-empty: reopen the study, with this reason
     // The study's priors may be frozen now (protocol.w_prior or location_prior "study"): this
     // point is a width pilot or has finished, or a location pilot has finished (study_prior.hpp
@@ -56,17 +57,20 @@ PointChange change_of(const Decision& d, const PointSpec& spec, const std::strin
 // The trials the estimator sees (orchestrator/measure/horizons.hpp, point_trials).
 std::vector<Trial> seen_trials(const PointState& point);
 
-// A finished point that the stop rule of today would not have stopped (one stored before
-// max_undecided_share, with too many undecided runs): worth a look at a daemon's start.
-bool worth_reopening(const PointSpec& spec, const PointRow& row);
+// A complete point that the rules of today would not have stopped: one stored before
+// max_undecided_share with too many undecided runs, or one measured by arrested by T whose check
+// said NOT converged before its horizon could double. Worth a look at a daemon's start.
+bool worth_reopening(const PointState& point);
 
 // The runs to store for a round's new amplitudes: the point's scene at each (F, seed), keyed by
 // what determines its result.
 std::vector<RunRequest> run_requests(const PointSpec& spec, const std::vector<Proposal>& new_runs,
                                      const std::string& engine_version);
 
-// F_arr's convergence at a point measured by ArrestByHorizon (horizons.hpp, convergence), on
-// its done runs.
+// Where a point measured by ArrestByHorizon measures (horizons.hpp, working_horizon), and F_arr's
+// convergence there (horizons.hpp, convergence), on its done runs.
+WorkingHorizon working_horizon(const PointState& point);
+WorkingHorizon working_horizon(const PointSpec& spec, const std::vector<RunRow>& runs);  // the point's runs
 Convergence convergence(const PointState& point);
 
 // A point that can serve the others as a pilot of the study's width prior.

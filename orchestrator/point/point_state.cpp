@@ -96,6 +96,7 @@ PointState point_state(const PointRow& row, const PointSpec& spec, const std::ve
     pt.study_id = row.study_id;
     pt.status = row.status;
     pt.round = row.round;
+    pt.message = row.message;
     pt.spec = spec;
     for (const RunRow& r : runs) {
         SeenRun s;

@@ -32,6 +32,7 @@ struct PointState {
     std::int64_t id = 0, study_id = 0;
     WorkStatus status = WorkStatus::Queued;
     int round = 0;
+    std::string message;        // as stored (a complete point restated by today's rules: worth_reopening)
     PointSpec spec;
     std::vector<SeenRun> runs;  // in the store's order (the decision sorts what it needs)
 };

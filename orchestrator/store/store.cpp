@@ -710,9 +710,9 @@ std::vector<PointRow> Store::active_points() {
     return read_points(st);
 }
 
-std::vector<PointRow> Store::points_finished_with_undecided() {
+std::vector<PointRow> Store::points_finished_on_tolerance() {
     static const std::string sql = std::string("SELECT ") + kPointCols +
-                                   " FROM points WHERE status = 'complete' AND stop_reason = 'tolerance' AND undecided > 0 "
+                                   " FROM points WHERE status = 'complete' AND stop_reason = 'tolerance' "
                                    "AND study_id IN (SELECT id FROM studies WHERE status IN ('queued','running','complete')) "
                                    "ORDER BY study_id, idx";
     sqlite3_stmt* st = prepare(sql.c_str());
@@ -845,10 +845,11 @@ std::vector<std::int64_t> Store::write_new_runs(std::int64_t point_id, int round
     const double t = now_s();
     sqlite3_stmt* find = prepare("SELECT id FROM runs WHERE run_key=?");
     sqlite3_stmt* ins = prepare(
-        "INSERT INTO runs(run_key, engine_version, scene_json, F, seed, status, dir, created_at) "
-        "VALUES(?,?,?,?,?,'queued','',?)");
+        "INSERT INTO runs(run_key, engine_version, scene_json, F, seed, status, dir, created_at, horizon) "
+        "VALUES(?,?,?,?,?,'queued','',?,?)");
     sqlite3_stmt* dir = prepare("UPDATE runs SET dir=? WHERE id=?");
-    sqlite3_stmt* link = prepare("INSERT OR IGNORE INTO point_runs(point_id, run_id, round) VALUES(?,?,?)");
+    sqlite3_stmt* link =
+        prepare("INSERT OR IGNORE INTO point_runs(point_id, run_id, round, horizon) VALUES(?,?,?,?)");
     for (const RunRequest& q : runs) {
         std::int64_t id = 0;
         {
@@ -858,7 +859,8 @@ std::vector<std::int64_t> Store::write_new_runs(std::int64_t point_id, int round
         }
         if (id == 0) {
             Reset r{ins};
-            Binder{ins}(q.run_key)(engine_version)(q.scene_json)(q.F)(std::to_string(q.seed))(t);
+            Binder{ins}(q.run_key)(engine_version)(q.scene_json)(q.F)(std::to_string(q.seed))(t)(
+                q.horizon > 0 ? q.horizon : kNaN);
             if (sqlite3_step(ins) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
             id = sqlite3_last_insert_rowid(db_);
             Reset rd{dir};
@@ -867,9 +869,14 @@ std::vector<std::int64_t> Store::write_new_runs(std::int64_t point_id, int round
         } else {
             log("reused", "identical run already known", 0, point_id, id);
         }
-        Reset rl{link};
-        Binder{link}(point_id)(id)(round);
-        sqlite3_step(link);
+        {
+            Reset rl{link};
+            Binder{link}(point_id)(id)(round)(q.horizon > 0 ? q.horizon : kNaN);
+            sqlite3_step(link);
+        }
+        // A run found by its key may have been run less far (for another point): it goes on to
+        // this point's horizon, as a continuation does.
+        if (q.horizon > 0) write_watch(point_id, {{id, q.horizon}});
         ids.push_back(id);
     }
     sqlite3_stmt* up = prepare("UPDATE points SET round=?, status='running', updated_at=? WHERE id=?");

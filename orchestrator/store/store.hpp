@@ -153,6 +153,7 @@ struct RunRequest {
     std::string run_key, scene_json;
     double F = 0;
     std::uint64_t seed = 0;
+    double horizon = 0;  // > 0: run to (and watched to) this horizon, not the scene's t_max
 };
 
 // What the daemon writes for one decision about a point (orchestrator/point/point.hpp),
@@ -236,9 +237,9 @@ public:
     // ---- the daemon ----
     // Points of active studies that are not finished.
     std::vector<PointRow> active_points();
-    // Complete points that stopped on their tolerance with undecided runs, of studies not
-    // canceled (the daemon checks them against the undecided share at a start).
-    std::vector<PointRow> points_finished_with_undecided();
+    // Complete points that stopped on their tolerance, of studies not canceled (the daemon asks
+    // at a start whether today's rules would have stopped them: point.hpp, worth_reopening).
+    std::vector<PointRow> points_finished_on_tolerance();
     // The scheduler's reads of what changed: the newest study's id (0: none), the active points
     // of the studies with after < id <= upto, and one point if it and its study are active.
     std::int64_t max_study_id();

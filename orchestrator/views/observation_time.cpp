@@ -89,9 +89,15 @@ json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, doubl
     const bool by_horizon = spec.observable == Observable::ArrestByHorizon;
     // Only a point measuring arrested by T has a convergence check (its estimates are computed
     // once more at T, 2T and 4T: not worth it for the others).
-    json converged = nullptr, drift = nullptr, drift_allowed = nullptr;
+    json converged = nullptr, drift = nullptr, drift_allowed = nullptr, horizon = t_max;
+    json doublings = json::array();
     if (by_horizon) {
-        const Convergence c = convergence(spec.protocol(), fates);
+        // At the point's working horizon (t_max, doubled while the check said NOT converged).
+        const WorkingHorizon wh = working_horizon(spec, runs);
+        horizon = wh.at.t_max;
+        for (std::size_t i = 0; i < wh.passed.size(); ++i)
+            doublings.push_back({{"from", wh.passed[i]}, {"to", 2 * wh.passed[i]}, {"drift", wh.drifts[i]}});
+        const Convergence c = convergence(wh.at, fates);
         drift_allowed = c.drift_allowed;
         if (c.checked) {
             converged = c.converged;
@@ -103,6 +109,8 @@ json horizons_json(const PointSpec& spec, const std::vector<RunRow>& runs, doubl
             {"drift", drift},
             {"drift_allowed", drift_allowed},
             {"t_max", t_max},
+            {"horizon", horizon},
+            {"doublings", std::move(doublings)},
             {"t_max_long", spec.t_max_long},
             {"continued", continued},
             {"horizons", std::move(hs)},

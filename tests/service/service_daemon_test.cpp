@@ -9,6 +9,7 @@
 // engine that has not run, with the verdict and perf added as run_command adds them), so
 // the daemon reads it back through its own code path.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -908,45 +909,78 @@ bool undecided_at_longest(const HorizonRecord& h, double t_max_long) {
 }
 
 // The observable "arrested by T" on the same synthetic point, whose runs near F_ex are called
-// only after t_max = 100 (synthetic_decision_time): every run is decided by T (none undecided),
-// no run goes beyond 2T (the convergence check), and F_arr(T) lies below the true F_ex, since a
-// run arrested by T is arrested (the step can only rise with T towards F_ex). The same point
-// under the verdicts computes more: its undecided runs near F_ex are continued to 400.
-TEST(DaemonHorizon, EveryRunIsDecidedByTheHorizonAndFArrLiesBelowFEx) {
-    auto run_study = [](const std::string& text, double& time_run, PointRow& point) {
-        TempDb db;
-        Store store(db.path);
-        const std::int64_t id = submit(store, text);
-        FakeExecutor ex(2);
-        ex.horizons = true;
-        Daemon d(store, ex);
-        d.recover();
-        drive(d, ex, store);
-        point = store.points(id).at(0);
-        time_run = 0;
-        std::vector<RunRow> runs = store.point_runs(point.id);
-        for (const RunRow& r : runs) time_run += r.t_end;
-        return runs;
-    };
-    double t_horizon = 0, t_verdict = 0;
-    PointRow p, pv;
-    const std::vector<RunRow> runs =
-        run_study(horizon_spec_text("arrest", 400, 0.1, 0.03, 40, "arrest_by_horizon"), t_horizon, p);
-    run_study(horizon_spec_text("verdicts", 400, 0.1, 0.03, 40, "verdict"), t_verdict, pv);
+// only after t_max = 100 (synthetic_decision_time): an arrested run at a relative distance d
+// below F_ex is called at 30 (1 + 0.1 / d) (0.5 + u), u uniform in [0, 1), so by T only the runs
+// farther than about 0.1 / (T / 30 - 1) below F_ex are arrested: F_arr(T) lies some 4% below
+// F_ex at T = 100 and 2% at 200. The drift from 100 to 200, about 2%, is more than half the 3%
+// tolerance: the point's horizon doubles to 200, its new runs go there, and from 200 to 400 the
+// drift (about 1%) is within it, so the point stops there, converged. Every run is decided by
+// its horizon (none undecided), none goes beyond 400 = t_max_long, and F_arr lies below the true
+// F_ex, since a run arrested by T is arrested (the step can only rise with T towards F_ex), up
+// to its interval.
+TEST(DaemonHorizon, EveryRunIsDecidedByTheHorizonWhichDoublesUntilFArrConvergesBelowFEx) {
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t id = submit(store, horizon_spec_text("arrest", 400, 0.1, 0.03, 200, "arrest_by_horizon"));
+    FakeExecutor ex(2);
+    ex.horizons = true;
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    const PointRow p = store.points(id).at(0);
+    const std::vector<RunRow> runs = store.point_runs(p.id);
     ASSERT_EQ(p.status, WorkStatus::Complete) << p.message;
+    EXPECT_EQ(p.stop_reason, "tolerance") << p.message;
     EXPECT_EQ(p.undecided, 0) << "no run is undecided: not arrested by T is an answer";
-    int continued = 0;
+    EXPECT_EQ(p.runs, static_cast<int>(runs.size())) << "the runs censored at 200 count too";
+    int continued = 0, started_at_200 = 0;
     for (const RunRow& r : runs) {
         ASSERT_EQ(r.status, RunStatus::Done);
-        EXPECT_LE(r.t_end, 200 + 1e-9) << "run " << r.id << ": computed beyond 2T";
+        EXPECT_LE(r.t_end, 400 + 1e-9) << "run " << r.id << ": computed beyond t_max_long";
         continued += !r.continued_from.empty();
-        if (!r.continued_from.empty()) EXPECT_EQ(r.horizon, 200) << "the convergence check goes to 2T once";
+        started_at_200 += r.continued_from.empty() && r.horizon == 200;
     }
-    EXPECT_GT(continued, 0) << "the runs near the step were continued for the convergence check";
-    EXPECT_LT(p.F_ex, true_F_ex(p.h)) << "F_arr(T) approaches F_ex from below";
-    EXPECT_NE(p.message.find("F_arr(T = 100)"), std::string::npos) << p.message;
-    EXPECT_NE(p.message.find("F_arr(2T = 200)"), std::string::npos) << p.message;
-    EXPECT_LT(t_horizon, t_verdict) << "time run: " << t_horizon << " against " << t_verdict << " for the verdicts";
+    EXPECT_GT(continued, 0) << "the runs near the step were continued for the convergence checks";
+    EXPECT_GT(started_at_200, 0) << "new runs go to the doubled horizon";
+    for (const FakeExecutor::Start& s : ex.starts)
+        if (!s.resume) EXPECT_TRUE(s.t_max == 0 || s.t_max == 200) << "a fresh run went to " << s.t_max;
+    // F_arr(200) lies about 2% below F_ex, inside a 95% interval of half-width 3%: its interval
+    // must not lie above F_ex, nor wholly below 0.96 F_ex (where F_arr(100) lay).
+    EXPECT_LT(p.lo, true_F_ex(p.h)) << "F_arr(T) approaches F_ex from below";
+    EXPECT_GT(p.hi, true_F_ex(p.h) * (1 - 0.04)) << "F_arr(200) lies within about 2% of F_ex";
+    EXPECT_NE(p.message.find("horizon doubled (F_arr(100) drifted +"), std::string::npos) << p.message;
+    EXPECT_NE(p.message.find("F_arr(T = 200)"), std::string::npos) << p.message;
+    EXPECT_NE(p.message.find("F_arr(2T = 400)"), std::string::npos) << p.message;
+    EXPECT_NE(p.message.find("converged: within"), std::string::npos) << p.message;
+
+    // The same point as the rule before stored it: stopped at T = 100, NOT converged, F_arr(100)
+    // as its headline. A daemon's start restates it by today's rule, once, computing nothing.
+    auto complete_events = [&] {
+        int n = 0;
+        for (const EventRow& e : store.events(0, 100000)) n += e.kind == "point_complete" && e.point_id == p.id;
+        return n;
+    };
+    {
+        sqlite3* h = nullptr;
+        ASSERT_EQ(sqlite3_open(db.path.c_str(), &h), SQLITE_OK);
+        const std::string sql = "UPDATE points SET F_ex = 0.86, message = 'F_arr(T = 100) = 0.86: NOT converged' WHERE id = " +
+                                std::to_string(p.id);
+        EXPECT_EQ(sqlite3_exec(h, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+        sqlite3_close(h);
+    }
+    const std::size_t starts = ex.starts.size();
+    const int events_before = complete_events();
+    for (int restart = 0; restart < 2; ++restart) {
+        Daemon again(store, ex);
+        again.recover();
+        drive(again, ex, store);
+    }
+    const PointRow restated = store.points(id).at(0);
+    EXPECT_EQ(restated.status, WorkStatus::Complete);
+    EXPECT_EQ(restated.message, p.message);
+    EXPECT_DOUBLE_EQ(restated.F_ex, p.F_ex);
+    EXPECT_EQ(ex.starts.size(), starts) << "a restated point computes nothing";
+    EXPECT_EQ(complete_events(), events_before + 1) << "restated once, not at every start";
 }
 
 TEST(DaemonContinuation, APointDoesNotStopOnItsToleranceWithMoreUndecidedRunsThanItsShare) {

@@ -173,6 +173,8 @@ TEST(PointDecision, ACompletePointOverItsShareReopensItsStudy) {
     const Decision d = decide(state(spec_with(0.2, 50), bracket_with_undecided(3, 100), WorkStatus::Complete));
     ASSERT_EQ(d.kind, Decision::Kind::Round);
     EXPECT_NE(d.reopen_study.find("3 of 11 runs undecided"), std::string::npos);
+    EXPECT_TRUE(worth_reopening(state(spec_with(0.2, 50), bracket_with_undecided(3, 100), WorkStatus::Complete)));
+    EXPECT_FALSE(worth_reopening(state(spec_with(0.2, 50), bracket_with_undecided(0, 100), WorkStatus::Complete)));
 }
 
 TEST(PointDecision, UndecidedRunsAtTheLongestHorizonLetThePointStopAndSaySo) {
@@ -256,7 +258,7 @@ TEST(PointHorizon, RunsUndecidedAtTheHorizonAreNotArrestedByItAndThePointDecides
     EXPECT_EQ(v.update.undecided, 3);
 }
 
-TEST(PointHorizon, AfterTheCheckAtTwiceTheHorizonThePointStopsAndSaysWhetherItConverged) {
+TEST(PointHorizon, AfterTheCheckAtTwiceTheHorizonThePointStopsIfConvergedElseMeasuresThere) {
     const PointSpec ps = spec_with(0.2, 50, 100, 400, Observable::ArrestByHorizon);
     // Watched through 2T and still not arrested: F_arr(2T) = F_arr(T), converged.
     std::vector<SeenRun> runs = undecided_band(200);
@@ -269,23 +271,87 @@ TEST(PointHorizon, AfterTheCheckAtTwiceTheHorizonThePointStopsAndSaysWhetherItCo
     EXPECT_TRUE(convergence(state(ps, runs)).converged);
     // The three arrest between T and 2T: "arrested by 2T" moves the step up past 1.04, outside
     // F_arr(T)'s interval (which lies below 1.0), a drift of more than the 10% allowed: not
-    // converged, and the headline is still F_arr(T).
+    // converged at T = 100, so the point measures at 200 from then on. There the step lies
+    // between 1.04 (arrested) and 1.2 (flowing), too wide for the tolerance: new runs, to 200.
     for (SeenRun& r : runs)
         if (r.fate.outcome == Outcome::Undecided) {
             r.fate.outcome = Outcome::Arrested;
             r.fate.t_decided = 150;
         }
     d = decide(state(ps, runs));
-    ASSERT_EQ(d.kind, Decision::Kind::Stop);
-    EXPECT_NE(d.update.message.find("NOT converged: more than half the tolerance"), std::string::npos) << d.update.message;
-    EXPECT_LT(d.update.F_ex, 1.0);
+    ASSERT_EQ(d.kind, Decision::Kind::Round) << d.update.message;
+    EXPECT_FALSE(d.new_runs.empty());
+    EXPECT_DOUBLE_EQ(d.new_runs_horizon, 200);
+    EXPECT_GT(d.update.F_ex, 1.04);
+    const WorkingHorizon wh = working_horizon(state(ps, runs));
+    EXPECT_DOUBLE_EQ(wh.at.t_max, 200);
+    ASSERT_EQ(wh.passed.size(), 1u);
+    EXPECT_DOUBLE_EQ(wh.passed[0], 100);
+    EXPECT_GT(wh.drifts[0], 0.1);
+    // F_flow(T) at the new horizon: called flowing by 200 only at 1.2 and 2.0, above the band.
     const Convergence c = convergence(state(ps, runs));
-    EXPECT_TRUE(c.checked);
-    EXPECT_FALSE(c.converged);
-    EXPECT_GT(c.brackets[1].arrest.F_ex, 1.04);
-    EXPECT_GT(c.drift, 0.1);
-    // F_flow(T): called flowing by T only at 1.2 and 2.0: its step lies above the undecided band.
     EXPECT_GT(c.brackets[0].flow.F_ex, 1.04);
+    // The same runs at t_max_long = T: no check can be made, the point stays at T and stops there.
+    const Decision fixed = decide(state(spec_with(0.2, 50, 100, 100, Observable::ArrestByHorizon), runs));
+    ASSERT_EQ(fixed.kind, Decision::Kind::Stop);
+    EXPECT_LT(fixed.update.F_ex, 1.0);
+    EXPECT_NE(fixed.update.message.find("convergence not checked (t_max_long < 2T)"), std::string::npos)
+        << fixed.update.message;
+}
+
+// The horizon issue's premise, a fixed T, failed at L = 50 (F_arr(300) +3.2% by 600 at a 3%
+// tolerance). Here F_arr(100) meets a 5% tolerance, the runs near its step all arrest between
+// 100 and 200, and the step at 200 moves by far more than 2.5%: the point now measures at 200.
+// The runs not arrested by 100 that were not continued are censored at 200: the step there is
+// seen between the last arrested run and the first flowing call, too wide for the tolerance, so
+// new runs go to 200. Those censored runs still count in the point's runs and CPU, and their
+// seeds are not used again. The same runs stored as a complete point (the rule before stopped it
+// NOT converged) reopen it, and its study.
+TEST(PointHorizon, ADriftOfMoreThanHalfTheToleranceDoublesTheHorizonAndNewRunsGoThere) {
+    const PointSpec ps = spec_with(0.05, 50, 100, 400, Observable::ArrestByHorizon);
+    std::vector<SeenRun> runs;
+    std::int64_t id = 1;
+    for (double F : {0.5, 0.8, 0.85, 0.9, 0.92, 0.93, 0.94, 0.95}) runs.push_back(done(id++, F, 100 + id, Outcome::Arrested));
+    for (double F : {0.96, 0.97, 0.98, 0.99, 1.0, 1.01, 1.02, 1.05, 1.1, 1.15})
+        runs.push_back(done(id++, F, 100 + id, Outcome::Undecided, 100));
+    for (double F : {1.3, 2.0}) runs.push_back(done(id++, F, 100 + id, Outcome::Flowing));
+    const Decision first = decide(state(ps, runs));
+    ASSERT_EQ(first.kind, Decision::Kind::Round) << first.update.message;
+    ASSERT_TRUE(first.new_runs.empty()) << first.update.F_ex << " [" << first.update.lo << ", " << first.update.hi << "]";
+    ASSERT_FALSE(first.continued.empty());
+    ASSERT_LT(first.continued.size(), 10u);  // not every undecided run: some stay censored at 200
+    for (const auto& [rid, T] : first.continued) {
+        EXPECT_DOUBLE_EQ(T, 200);
+        SeenRun& r = runs[static_cast<std::size_t>(rid - 1)];
+        r.fate.outcome = Outcome::Arrested;
+        r.fate.t_decided = 150;
+        r.fate.horizon = 200;
+    }
+    const Decision d = decide(state(ps, runs));
+    ASSERT_EQ(d.kind, Decision::Kind::Round) << d.update.message;
+    EXPECT_TRUE(d.continued.empty());
+    ASSERT_FALSE(d.new_runs.empty());
+    EXPECT_DOUBLE_EQ(d.new_runs_horizon, 200);
+    EXPECT_GT(d.update.F_ex, first.update.F_ex);  // F_arr only rises with T
+    EXPECT_EQ(d.update.runs, static_cast<int>(runs.size()));
+    EXPECT_DOUBLE_EQ(d.update.cpu_s, static_cast<double>(runs.size()));  // 1 CPU s each
+    for (const Proposal& q : d.new_runs)
+        for (const SeenRun& r : runs) EXPECT_NE(q.seed, r.fate.seed) << "a censored run's seed used again";
+    const WorkingHorizon wh = working_horizon(state(ps, runs));
+    EXPECT_DOUBLE_EQ(wh.at.t_max, 200);
+    EXPECT_EQ(wh.censored, 10 - static_cast<int>(first.continued.size()));
+    ASSERT_EQ(wh.drifts.size(), 1u);
+    EXPECT_GT(wh.drifts[0], 0.025);
+    // The run requests carry the horizon.
+    for (const RunRequest& q : change_of(d, ps, "test").new_runs) EXPECT_DOUBLE_EQ(q.horizon, 200);
+    // Stored complete by the rule before: worth reopening, and the decision reopens the study.
+    const PointState stored = state(ps, runs, WorkStatus::Complete);
+    EXPECT_TRUE(worth_reopening(stored));
+    const Decision reopened = decide(stored);
+    EXPECT_NE(reopened.reopen_study.find("horizon doubled"), std::string::npos) << reopened.reopen_study;
+    // A converged complete point is not (the first test's band watched through 2T: no drift).
+    EXPECT_FALSE(worth_reopening(state(spec_with(0.2, 50, 100, 400, Observable::ArrestByHorizon), undecided_band(200),
+                                       WorkStatus::Complete)));
 }
 
 // Converged means F_arr moved by at most half the tolerance from T to 2T. Only the run at

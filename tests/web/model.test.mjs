@@ -5,7 +5,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { ceilingMarkOf } from '../../web/src/ceiling.js';
-import { studiesOf, studyPages, progressOf, runsText, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf, survivalOf, survivalAt, driftText, priorText } from '../../web/src/model.js';
+import { studiesOf, studyPages, progressOf, runsText, time, pointsOf, runsOf, pointLabel, fitOf, defaultTraceRuns, traceOf, survivalOf, survivalAt, driftText, doublingsText, priorText } from '../../web/src/model.js';
 
 const close = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol * Math.max(1, Math.abs(b)), `${a} != ${b}`);
 
@@ -436,6 +436,15 @@ test('convergence: the drift against half the tolerance, nothing before the chec
   assert.equal(driftText({ converged: false, drift: -0.02, drift_allowed: 0.015 }), '-2%, more than half the tolerance 1.5%');
   assert.equal(driftText({ converged: null, drift: null, drift_allowed: 0.015 }), '');
   assert.equal(driftText(null), '');
+});
+
+test('horizon: each doubling with the drift that made it, nothing at t_max', () => {
+  assert.equal(doublingsText({ doublings: [] }), '');
+  assert.equal(doublingsText(null), '');
+  assert.equal(doublingsText({ doublings: [{ from: 'x' }] }), '');
+  // drift 0.032 = +3.2% from 300 to 600, then 0.021 from 600 to 1200
+  assert.equal(doublingsText({ doublings: [{ from: 300, to: 600, drift: 0.032 }, { from: 600, to: 1200, drift: 0.021 }] }),
+    'the horizon doubled: F_arr(300) drifted +3.2% by 600, F_arr(600) drifted +2.1% by 1200');
 });
 
 test('location prior: pilot, waiting, no prediction, and a prediction with how far the point landed', () => {

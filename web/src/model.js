@@ -161,6 +161,14 @@ export function driftText(obs) {
   return `${obs.drift >= 0 ? '+' : ''}${num(100 * obs.drift, 2)}%, ${obs.converged ? 'within' : 'more than'} ${allowed}`;
 }
 
+// How a point's horizon moved (observation_time.doublings, server/API.md): '' while it is t_max.
+export function doublingsText(obs) {
+  const d = Array.isArray(obs?.doublings) ? obs.doublings.filter((x) => isNum(x?.from) && isNum(x?.to) && isNum(x?.drift)) : [];
+  if (!d.length) return '';
+  return 'the horizon doubled: ' +
+    d.map((x) => `F_arr(${num(x.from, 5)}) drifted ${x.drift >= 0 ? '+' : ''}${num(100 * x.drift, 2)}% by ${num(x.to, 5)}`).join(', ');
+}
+
 // The point's part in its study's location prior (location_prior of GET .../points/{pid},
 // server/API.md), one sentence as the report has it; '' without one. pt: the point's row
 // (L, F_ex, bracketed), for how far its own F_ex landed from the prediction.

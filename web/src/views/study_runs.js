@@ -1,7 +1,7 @@
 // The runs of the chosen point as a table with a tick box per run, F_ex against observation
 // time with the survival plot beside it, and the E_y(t) traces of the ticked runs.
 import { h, fill, num, duration, statusBadge, isNum } from '../util.js';
-import { pointLabel, survivalOf, driftText, priorText } from '../model.js';
+import { pointLabel, survivalOf, driftText, doublingsText, priorText } from '../model.js';
 import { tracePlot, survivalPlot, COLOURS } from '../plots.js';
 
 // chosen: the live set of chosen run ids (read again when a row is clicked).
@@ -144,7 +144,8 @@ export function runsPanel(onToggle) {
         survivalPlot(survivalBox, curves, (observation.horizons || []).map((x) => x.T));
       }
       const measures = observation?.observable === 'arrest_by_horizon'
-        ? `This point measures F_arr(T = ${num(observation.t_max, 5)}), arrested by the horizon${
+        ? `This point measures F_arr(T = ${num(observation.horizon ?? observation.t_max, 5)}), arrested by the horizon${
+          doublingsText(observation) ? ` (${doublingsText(observation)})` : ''}${
           observation.converged === true ? `: converged (F_arr(2T) drifts ${driftText(observation)})`
             : observation.converged === false ? `: NOT converged (F_arr(2T) drifts ${driftText(observation)})` : ''}. `
         : observation ? 'This point measures F_ex from the verdicts. ' : '';
