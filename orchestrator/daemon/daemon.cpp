@@ -202,8 +202,9 @@ void Daemon::start(const RunRow& r) {
     j.run_id = r.id;
     j.dir = r.dir;
     j.resume = path_exists(r.dir + "/checkpoint.bin");
-    // A continued run goes on to its new horizon (from its checkpoint: the same trajectory).
-    // So does a new run that a point wants beyond its scene's t_max (its doubled horizon).
+    // A continued run goes on to its new horizon (from its checkpoint: the same trajectory). A
+    // run is given a horizon before it is done only by a continuation (and by the daemons of
+    // 0569fa1, for a new run to a doubled horizon: such a run still goes there).
     if (r.horizon > 0) j.t_max = r.horizon;
     // The points sharing a run share its early_stop (it is part of the run key): any one says.
     for (std::int64_t pid : store_.points_of_run(r.id))

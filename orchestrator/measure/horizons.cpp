@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 namespace wetsweep {
@@ -196,6 +197,8 @@ std::vector<Trial> second_opinion_trials(const PointProtocol& p, const std::vect
     for (const RunFate& f : done) {
         Outcome second = f.second.value_or(Outcome::Undecided);
         Outcome primary = f.outcome;
+        // A run censored at the point's horizon is left out of both (nobody watched it to T).
+        if (p.observable == Observable::ArrestByHorizon && fate_at(f, T) == FateAt::Censored) continue;
         if (p.observable == Observable::ArrestByHorizon) {
             second = second == Outcome::Arrested && f.second_t_decided <= T * (1 + 1e-12) ? Outcome::Arrested
                                                                                            : Outcome::Flowing;
@@ -304,14 +307,20 @@ WorkingHorizon working_horizon(const PointProtocol& p, const std::vector<RunFate
     WorkingHorizon wh;
     wh.at = p;
     if (p.observable != Observable::ArrestByHorizon || !(p.t_max > 0)) return wh;
+    // Every run the point has, a run being continued as it was at the last horizon it reached
+    // (known there, and at every shorter one).
+    std::vector<RunFate> seen = done;
+    seen.insert(seen.end(), continuing.begin(), continuing.end());
     double T = p.t_max;
     wh.at = at_horizon(p, T, done, wh);
-    // A check in flight holds the horizon: its runs are not done, so nothing at 2 T is known yet.
-    while (continuing.empty() && 2 * T <= p.t_max_long * (1 + 1e-12)) {
+    while (4 * T <= p.t_max_long * (1 + 1e-12)) {
+        // A check in flight at T: runs being continued from T (or from before it) are not back.
+        if (std::any_of(continuing.begin(), continuing.end(), [&](const RunFate& f) { return f.horizon <= T * (1 + 1e-9); }))
+            break;
         const PointProtocol q = wh.at;
-        const Estimate e = estimate(q.estimator, point_trials(q, done, {}));
-        if (!e.done || e.stop_reason != "tolerance" || !near_step(q, done, e).empty()) break;
-        const Convergence c = convergence(q, done);
+        const Estimate e = estimate(q.estimator, point_trials(q, seen, {}));
+        if (!e.done || e.stop_reason != "tolerance" || !near_step(q, seen, e).empty()) break;
+        const Convergence c = convergence(q, seen);
         if (!c.checked || c.converged) break;
         wh.passed.push_back(T);
         wh.drifts.push_back(c.drift);

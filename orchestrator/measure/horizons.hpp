@@ -146,11 +146,16 @@ Convergence convergence(const PointProtocol& p, const std::vector<RunFate>& done
 // 2026-12-24); the time a flow needs to show itself grows with L (about like L^2), so a fixed T
 // serves small beds and biases large ones low. The check measures that time instead of a guessed
 // power of L, and F_arr(T) only rises with T, so each doubling moves the answer towards F_ex.
-// At 2 T, a run not arrested by T and not continued (it lay outside F_arr(T)'s interval) is
-// censored: left out of the step (nobody watched it to 2 T), but counted in the run cap and the
-// CPU budget, and its seed is not used again. Runs being continued hold the horizon where it is
-// until they are back. A pure function of the runs: a daemon resumed, or a store imported
-// elsewhere, finds the same horizon.
+// The horizon doubles only to one the point can check in turn (4 T within t_max_long: with the
+// default t_max_long = 4 t_max, once). At 2 T, a run not arrested by T and not continued (it lay
+// outside F_arr(T)'s interval) is censored: left out of the step (nobody watched it to 2 T), but
+// counted in the run cap and the CPU budget, and its seed is not used again. Each check is judged
+// on every run the point has, those at 2 T too: the drift measured on more runs is the better
+// measurement, so a point whose runs at 2 T bring the drift at T within half the tolerance stops
+// at T, converged, like a point that never doubled (at L = 50 the drift from 300 to 600 was +3.2%
+// on the first runs read at 600 and +1.15% once four more had run there). A check in flight
+// (runs being continued from T) holds the horizon at T until they are back. A pure function of
+// the runs: a daemon resumed, or a store imported elsewhere, finds the same.
 struct WorkingHorizon {
     PointProtocol at;                        // the protocol at the working horizon (t_max), its
                                              // run cap and budget less what the censored runs took

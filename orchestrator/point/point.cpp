@@ -152,6 +152,8 @@ Decision decide_by_horizon(const PointState& pt, const Assessment& a, const Meas
                            c.converged ? "converged: within" : "NOT converged: more than", 100 * c.drift_allowed);
     else
         msg += ps.t_max_long < 2 * T * (1 - 1e-9) ? "; convergence not checked (t_max_long < 2T)" : "; convergence not checked";
+    if (c.checked && !c.converged && est.stop_reason == "tolerance")
+        msg += fmt::format(" (the horizon doubles only to one it can check, 4T within t_max_long {:g})", ps.t_max_long);
     d.kind = Decision::Kind::Stop;
     d.update.status = WorkStatus::Complete;
     d.update.stop_reason = est.stop_reason;
@@ -308,19 +310,21 @@ PointChange change_of(const Decision& d, const PointSpec& spec, const std::strin
     c.fail_because_of = d.kind == Decision::Kind::Fail ? d.failed_run : 0;
     c.reopen_study = d.reopen_study;
     c.watch = d.continued;
-    c.new_runs = run_requests(spec, d.new_runs, engine_version);
-    for (RunRequest& r : c.new_runs) r.horizon = d.new_runs_horizon;
+    c.new_runs = run_requests(spec, d.new_runs, engine_version, d.new_runs_horizon);
     c.refresh_study = d.kind == Decision::Kind::Fail || d.kind == Decision::Kind::Stop;
     return c;
 }
 
 std::vector<RunRequest> run_requests(const PointSpec& spec, const std::vector<Proposal>& new_runs,
-                                     const std::string& engine_version) {
+                                     const std::string& engine_version, double horizon) {
     std::vector<RunRequest> req;
     for (const Proposal& q : new_runs) {
         Scene s = spec.scene;
         s.F = q.F;
         s.seed = q.seed;
+        // A run to a doubled horizon is a scene of its own (its key too): a run another point
+        // started to t_max is never taken for it, nor it for one.
+        if (horizon > 0) s.t_max = horizon;
         nlohmann::json sj = scene_to_input_json(s);
         sj["seed"] = q.seed;
         RunRequest r;
@@ -328,6 +332,7 @@ std::vector<RunRequest> run_requests(const PointSpec& spec, const std::vector<Pr
         r.run_key = run_key(r.scene_json, spec.criterion.early_stop, engine_version);
         r.F = q.F;
         r.seed = q.seed;
+        r.horizon = horizon;
         req.push_back(std::move(r));
     }
     return req;

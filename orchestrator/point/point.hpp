@@ -63,9 +63,9 @@ std::vector<Trial> seen_trials(const PointState& point);
 bool worth_reopening(const PointState& point);
 
 // The runs to store for a round's new amplitudes: the point's scene at each (F, seed), keyed by
-// what determines its result.
+// what determines its result; horizon > 0: run to it (the scene's t_max), watched to it.
 std::vector<RunRequest> run_requests(const PointSpec& spec, const std::vector<Proposal>& new_runs,
-                                     const std::string& engine_version);
+                                     const std::string& engine_version, double horizon = 0);
 
 // Where a point measured by ArrestByHorizon measures (horizons.hpp, working_horizon), and F_arr's
 // convergence there (horizons.hpp, convergence), on its done runs.

@@ -1,5 +1,6 @@
 #include "orchestrator/point/point_state.hpp"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "orchestrator/spec/spec.hpp"

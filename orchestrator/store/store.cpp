@@ -845,8 +845,8 @@ std::vector<std::int64_t> Store::write_new_runs(std::int64_t point_id, int round
     const double t = now_s();
     sqlite3_stmt* find = prepare("SELECT id FROM runs WHERE run_key=?");
     sqlite3_stmt* ins = prepare(
-        "INSERT INTO runs(run_key, engine_version, scene_json, F, seed, status, dir, created_at, horizon) "
-        "VALUES(?,?,?,?,?,'queued','',?,?)");
+        "INSERT INTO runs(run_key, engine_version, scene_json, F, seed, status, dir, created_at) "
+        "VALUES(?,?,?,?,?,'queued','',?)");
     sqlite3_stmt* dir = prepare("UPDATE runs SET dir=? WHERE id=?");
     sqlite3_stmt* link =
         prepare("INSERT OR IGNORE INTO point_runs(point_id, run_id, round, horizon) VALUES(?,?,?,?)");
@@ -859,8 +859,7 @@ std::vector<std::int64_t> Store::write_new_runs(std::int64_t point_id, int round
         }
         if (id == 0) {
             Reset r{ins};
-            Binder{ins}(q.run_key)(engine_version)(q.scene_json)(q.F)(std::to_string(q.seed))(t)(
-                q.horizon > 0 ? q.horizon : kNaN);
+            Binder{ins}(q.run_key)(engine_version)(q.scene_json)(q.F)(std::to_string(q.seed))(t);
             if (sqlite3_step(ins) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
             id = sqlite3_last_insert_rowid(db_);
             Reset rd{dir};
@@ -874,9 +873,6 @@ std::vector<std::int64_t> Store::write_new_runs(std::int64_t point_id, int round
             Binder{link}(point_id)(id)(round)(q.horizon > 0 ? q.horizon : kNaN);
             sqlite3_step(link);
         }
-        // A run found by its key may have been run less far (for another point): it goes on to
-        // this point's horizon, as a continuation does.
-        if (q.horizon > 0) write_watch(point_id, {{id, q.horizon}});
         ids.push_back(id);
     }
     sqlite3_stmt* up = prepare("UPDATE points SET round=?, status='running', updated_at=? WHERE id=?");

@@ -153,7 +153,7 @@ struct RunRequest {
     std::string run_key, scene_json;
     double F = 0;
     std::uint64_t seed = 0;
-    double horizon = 0;  // > 0: run to (and watched to) this horizon, not the scene's t_max
+    double horizon = 0;  // > 0: the point watches it to this horizon (its scene's t_max), not the point's t_max
 };
 
 // What the daemon writes for one decision about a point (orchestrator/point/point.hpp),

@@ -4,6 +4,7 @@
 // point over its undecided share continues the undecided runs first, ...).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -291,6 +292,15 @@ TEST(PointHorizon, AfterTheCheckAtTwiceTheHorizonThePointStopsIfConvergedElseMea
     // F_flow(T) at the new horizon: called flowing by 200 only at 1.2 and 2.0, above the band.
     const Convergence c = convergence(state(ps, runs));
     EXPECT_GT(c.brackets[0].flow.F_ex, 1.04);
+    // The same runs at t_max_long = 2T: the check at T says NOT converged, but 2T could not be
+    // checked in turn, so the horizon does not double: the point stops at T and says why.
+    const Decision unchecked = decide(state(spec_with(0.2, 50, 100, 200, Observable::ArrestByHorizon), runs));
+    ASSERT_EQ(unchecked.kind, Decision::Kind::Stop);
+    EXPECT_LT(unchecked.update.F_ex, 1.0);
+    EXPECT_NE(unchecked.update.message.find("NOT converged"), std::string::npos) << unchecked.update.message;
+    EXPECT_NE(unchecked.update.message.find("the horizon doubles only to one it can check, 4T within t_max_long 200"),
+              std::string::npos)
+        << unchecked.update.message;
     // The same runs at t_max_long = T: no check can be made, the point stays at T and stops there.
     const Decision fixed = decide(state(spec_with(0.2, 50, 100, 100, Observable::ArrestByHorizon), runs));
     ASSERT_EQ(fixed.kind, Decision::Kind::Stop);
@@ -352,6 +362,32 @@ TEST(PointHorizon, ADriftOfMoreThanHalfTheToleranceDoublesTheHorizonAndNewRunsGo
     // A converged complete point is not (the first test's band watched through 2T: no drift).
     EXPECT_FALSE(worth_reopening(state(spec_with(0.2, 50, 100, 400, Observable::ArrestByHorizon), undecided_band(200),
                                        WorkStatus::Complete)));
+}
+
+// A check in flight holds the horizon where it is. The band's runs all arrest between 100 and
+// 200 (the point measures at 200, as in the test above); one more run, not arrested by 200, is
+// being continued from 200 to 400 (queued again, what it was at 200 known). The point waits at
+// 200 and its headline stays F_arr(200): the rule before read any run in flight as "no horizon
+// known", and went back to F_arr(100) for as long as the check ran.
+TEST(PointHorizon, ACheckInFlightHoldsTheHorizonWhereItIs) {
+    const PointSpec ps = spec_with(0.2, 50, 100, 400, Observable::ArrestByHorizon);
+    std::vector<SeenRun> runs = undecided_band(200);
+    for (SeenRun& r : runs)
+        if (r.fate.outcome == Outcome::Undecided) {
+            r.fate.outcome = Outcome::Arrested;
+            r.fate.t_decided = 150;
+        }
+    SeenRun going_on = done(20, 1.1, 999, Outcome::Undecided, 200);
+    going_on.status = RunStatus::Queued;
+    going_on.earlier = true;
+    runs.push_back(going_on);
+    const WorkingHorizon wh = working_horizon(state(ps, runs));
+    EXPECT_DOUBLE_EQ(wh.at.t_max, 200);
+    ASSERT_EQ(wh.passed.size(), 1u);
+    const Decision waiting = decide(state(ps, runs));
+    EXPECT_EQ(waiting.kind, Decision::Kind::Wait);
+    EXPECT_GT(waiting.update.F_ex, 1.04) << "the headline is F_arr(200) while the check runs";
+    EXPECT_EQ(waiting.update.runs, static_cast<int>(runs.size()));
 }
 
 // Converged means F_arr moved by at most half the tolerance from T to 2T. Only the run at
