@@ -336,6 +336,8 @@ TEST(PointHorizon, ADriftOfMoreThanHalfTheToleranceDoublesTheHorizonAndNewRunsGo
         r.fate.outcome = Outcome::Arrested;
         r.fate.t_decided = 150;
         r.fate.horizon = 200;
+        r.fate.second = Outcome::Arrested;  // the second opinion calls every run as the primary does
+        r.fate.second_t_decided = 150;
     }
     const Decision d = decide(state(ps, runs));
     ASSERT_EQ(d.kind, Decision::Kind::Round) << d.update.message;
@@ -345,6 +347,10 @@ TEST(PointHorizon, ADriftOfMoreThanHalfTheToleranceDoublesTheHorizonAndNewRunsGo
     EXPECT_GT(d.update.F_ex, first.update.F_ex);  // F_arr only rises with T
     EXPECT_EQ(d.update.runs, static_cast<int>(runs.size()));
     EXPECT_DOUBLE_EQ(d.update.cpu_s, static_cast<double>(runs.size()));  // 1 CPU s each
+    // The second opinion, calling every run as the primary does, sees the same runs at 200 (the
+    // censored ones left out of both) and so the same step.
+    EXPECT_EQ(d.update.disagreeing, 0);
+    EXPECT_DOUBLE_EQ(d.update.F_ex_rho, d.update.F_ex);
     for (const Proposal& q : d.new_runs)
         for (const SeenRun& r : runs) EXPECT_NE(q.seed, r.fate.seed) << "a censored run's seed used again";
     const WorkingHorizon wh = working_horizon(state(ps, runs));
