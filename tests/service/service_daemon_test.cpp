@@ -844,9 +844,10 @@ TEST(DaemonContinuation, AStudySubmittedAgainSeesContinuedRunsAsItsRoundsAskAndC
     EXPECT_EQ(la, lb) << "the same runs, each watched as long";
 }
 
-TEST(DaemonContinuation, SameRunsAndHorizonsWhateverTheWorkersOrderAndKills) {
-    const std::string text = horizon_spec_text("order");
-    const HorizonRecord want = horizon_reference(text);
+// The study of `text` (its runs near F_ex undecided at their horizons) ends with the same runs,
+// horizons and estimate whatever the workers' order, and after a kill -9 with each continuation
+// in flight.
+void expect_same_runs_and_horizons_whatever_the_order_and_kills(const std::string& text, const HorizonRecord& want) {
     for (std::uint64_t order : {1u, 2u}) {
         TempDb db;
         Store store(db.path);
@@ -890,6 +891,23 @@ TEST(DaemonContinuation, SameRunsAndHorizonsWhateverTheWorkersOrderAndKills) {
     EXPECT_GT(kills, 0) << "no continuation was ever in flight";
     const HorizonRecord got = horizon_record(store, id);
     EXPECT_TRUE(got == want) << kills << " kills\n" << describe(got) << "\nwant:\n" << describe(want);
+}
+
+TEST(DaemonContinuation, SameRunsAndHorizonsWhateverTheWorkersOrderAndKills) {
+    const std::string text = horizon_spec_text("order");
+    expect_same_runs_and_horizons_whatever_the_order_and_kills(text, horizon_reference(text));
+}
+
+// The same for a point whose horizon doubles (arrested by T: the synthetic point's F_arr(100)
+// drifts by more than half the tolerance, DaemonHorizon below): its new runs to 200 and its
+// checks at 200 and 400 do not depend on the order of endings or on kills either.
+TEST(DaemonHorizon, ADoublingHorizonIsTheSameWhateverTheWorkersOrderAndKills) {
+    const std::string text = horizon_spec_text("order-doubling", 400, 0.1, 0.03, 200, "arrest_by_horizon");
+    const HorizonRecord want = horizon_reference(text);
+    int fresh_at_200 = 0;
+    for (const auto& [F, seed, outcome, horizon, from, t_d] : want.runs) fresh_at_200 += from.empty() && horizon == 200;
+    ASSERT_GT(fresh_at_200, 0) << "the reference did not double: " << describe(want);
+    expect_same_runs_and_horizons_whatever_the_order_and_kills(text, want);
 }
 
 // The undecided share (protocol.max_undecided_share): a point whose interval meets its
