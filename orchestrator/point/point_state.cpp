@@ -1,6 +1,5 @@
 #include "orchestrator/point/point_state.hpp"
 
-#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "orchestrator/spec/spec.hpp"
