@@ -23,14 +23,18 @@ set title "point 3:  L 30, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.4167 [0.
 plot 'ey-point-3-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (7)', \
      'ey-point-3-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (15)', \
      'ey-point-3-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (4)'
-set title "point 4:  L 40, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.303 [0.279, 0.335]" font ',10'
-plot 'ey-point-4-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (5)', \
-     'ey-point-4-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (10)', \
-     'ey-point-4-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (2)'
-set title "point 5:  L 50, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.143 [0.000, 0.261]" font ',10'
-plot 'ey-point-5-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (1)'
-set title "point 7:  L 10, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 1.251 [1.224, 1.296]" font ',10'
-plot 'ey-point-7-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (3)', \
+set title "point 4:  L 40, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.3043 [0.2964, 0.3111]" font ',10'
+plot 'ey-point-4-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (8)', \
+     'ey-point-4-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (23)', \
+     'ey-point-4-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (7)'
+set title "point 5:  L 50, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.2393 [0.2342, 0.2497]" font ',10'
+plot 'ey-point-5-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (1)', \
+     'ey-point-5-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (14)', \
+     'ey-point-5-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (8)'
+set title "point 6:  L 60, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.120 [0.000, 0.218]" font ',10'
+plot 'ey-point-6-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (1)'
+set title "point 7:  L 10, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 1.275 [1.249, 1.312]" font ',10'
+plot 'ey-point-7-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (5)', \
      'ey-point-7-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (13)'
 set title "point 8:  L 20, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.6458 [0.6293, 0.6675]" font ',10'
 plot 'ey-point-8-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (12)', \
@@ -39,8 +43,4 @@ set title "point 9:  L 30, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.4216 [0.
 plot 'ey-point-9-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (3)', \
      'ey-point-9-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (5)', \
      'ey-point-9-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (2)'
-set title "point 10:  L 40, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.3043 [0.2974, 0.3121]" font ',10'
-plot 'ey-point-10-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (2)', \
-     'ey-point-10-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (12)', \
-     'ey-point-10-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (6)'
 unset multiplot

@@ -10,13 +10,13 @@ set title "Section (a): F_{ex} L against L   (h = 5, E_{cb} = 0.375, s_{cb} = 0.
 set xlabel "L  [d]"
 set ylabel "F_{ex} L  [m g d]"
 set key top left Left reverse box opaque samplen 2
-set xrange [6.8:53.2]
-set yrange [11.42454084:13.97422324]   # room at the top for the key
+set xrange [6:64]
+set yrange [11.40356969:13.98101944]   # room at the top for the key
 set samples 200
-intercept = 13.14388769
-slope = -0.02305974095
+intercept = 13.18752989
+slope = -0.02422184471
 f(x) = intercept + slope * x
-mean = 12.49423021
+mean = 12.36479033
 plot 'section-L-1.dat' using 2:3:4:5 with yerrorbars pt 7 ps 1.4 lw 1.5 lc rgb '#1F77B4' title 'measured F_{ex} L, 95% interval', \
-     f(x) with lines lw 2 lc rgb '#D62728' title "fit: F_{ex} L = 13.14 - 0.02306 L", \
-     mean with lines dt 2 lw 1.5 lc rgb '#555555' title "weighted mean 12.49"
+     f(x) with lines lw 2 lc rgb '#D62728' title "fit: F_{ex} L = 13.19 - 0.02422 L", \
+     mean with lines dt 2 lw 1.5 lc rgb '#555555' title "weighted mean 12.36"

@@ -12,13 +12,13 @@ set ylabel 'fraction not yet arrested'
 set yrange [-0.02:1.05]
 set xrange [0:612]
 set key outside right top Left reverse samplen 2
-plot 'survival-11.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.21723 (1)", \
-     'survival-11.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.22426 (1)", \
-     'survival-11.dat' index 2 using 1:2 with lines lw 1.5 title "F = 0.22831 (1)", \
-     'survival-11.dat' index 3 using 1:2 with lines lw 1.5 title "F = 0.23043 (1)", \
-     'survival-11.dat' index 4 using 1:2 with lines lw 3 title "F = 0.23264 (1)", \
-     'survival-11.dat' index 5 using 1:2 with lines lw 3 title "F = 0.23437 (1)", \
-     'survival-11.dat' index 6 using 1:2 with lines lw 3 title "F = 0.2379 (1)", \
+plot 'survival-11.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.22426 (1)", \
+     'survival-11.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.22831 (1)", \
+     'survival-11.dat' index 2 using 1:2 with lines lw 1.5 title "F = 0.23043 (1)", \
+     'survival-11.dat' index 3 using 1:2 with lines lw 3 title "F = 0.23264 (1)", \
+     'survival-11.dat' index 4 using 1:2 with lines lw 3 title "F = 0.23437 (1)", \
+     'survival-11.dat' index 5 using 1:2 with lines lw 3 title "F = 0.2379 (1)", \
+     'survival-11.dat' index 6 using 1:2 with lines lw 3 title "F = 0.23915 (1)", \
      'survival-11.dat' index 7 using 1:2 with lines lw 1.5 title "F = 0.2423 (1)", \
      'survival-11.dat' index 8 using 1:2 with lines lw 1.5 title "F = 0.24398 (1)", \
-     'survival-11.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.25019 (1)"
+     'survival-11.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.24485 (1)"

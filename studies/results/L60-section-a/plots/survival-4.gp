@@ -10,15 +10,15 @@ set title "Point 4: runs not yet called arrested"
 set xlabel 't'
 set ylabel 'fraction not yet arrested'
 set yrange [-0.02:1.05]
-set xrange [0:306]
+set xrange [0:612]
 set key outside right top Left reverse samplen 2
-plot 'survival-4.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.27704 (1)", \
-     'survival-4.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.2774 (1)", \
-     'survival-4.dat' index 2 using 1:2 with lines lw 1.5 title "F = 0.27779 (1)", \
-     'survival-4.dat' index 3 using 1:2 with lines lw 1.5 title "F = 0.27994 (1)", \
-     'survival-4.dat' index 4 using 1:2 with lines lw 1.5 title "F = 0.28143 (1)", \
-     'survival-4.dat' index 5 using 1:2 with lines lw 3 title "F = 0.29765 (1)", \
+plot 'survival-4.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.29765 (1)", \
+     'survival-4.dat' index 1 using 1:2 with lines lw 3 title "F = 0.30266 (1)", \
+     'survival-4.dat' index 2 using 1:2 with lines lw 3 title "F = 0.30387 (1)", \
+     'survival-4.dat' index 3 using 1:2 with lines lw 3 title "F = 0.30544 (1)", \
+     'survival-4.dat' index 4 using 1:2 with lines lw 3 title "F = 0.30556 (1)", \
+     'survival-4.dat' index 5 using 1:2 with lines lw 3 title "F = 0.30668 (1)", \
      'survival-4.dat' index 6 using 1:2 with lines lw 3 title "F = 0.30668 (1)", \
-     'survival-4.dat' index 7 using 1:2 with lines lw 1.5 title "F = 0.31506 (1)", \
-     'survival-4.dat' index 8 using 1:2 with lines lw 1.5 title "F = 0.32607 (1)", \
-     'survival-4.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.33373 (1)"
+     'survival-4.dat' index 7 using 1:2 with lines lw 3 title "F = 0.30828 (1)", \
+     'survival-4.dat' index 8 using 1:2 with lines lw 3 title "F = 0.3092 (1)", \
+     'survival-4.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.31098 (1)"
