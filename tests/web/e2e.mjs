@@ -314,9 +314,20 @@ try {
   // (here it completes at once: its runs are all done, only its point had been failed).
   if (RETRY_STUDY) {
     await page.goto(`${BASE}/#/study/${RETRY_STUDY}`);
-    await page.locator('#retry').waitFor({ state: 'visible', timeout: 30000 }).catch(() => {});
+    // A loaded 2-core machine (the suite at -j2 beside the daemon) has taken more than 30 s here.
+    await page.locator('#retry').waitFor({ state: 'visible', timeout: 60000 }).catch(() => {});
     const canRetry = await page.locator('#retry').isVisible();
-    check('a failed study offers a retry button and no cancel button', canRetry && !(await page.locator('#cancel').isVisible()));
+    const cancelShown = await page.locator('#cancel').isVisible();
+    if (!canRetry || cancelShown) {
+      // What the daemon and the page said, to tell a slow page from a study that is not failed.
+      const api = await (await fetch(`${BASE}/api/studies/${RETRY_STUDY}`)).json().catch(() => ({}));
+      const heading = await page.locator('h1').innerText().catch(() => '');
+      await page.screenshot({ path: path.join(ART, 'retry.png'), fullPage: true }).catch(() => {});
+      check('a failed study offers a retry button and no cancel button', false,
+        `API: status ${api.status}, points_failed ${api.progress?.points_failed}; page: '${heading}', retry ${canRetry ? 'shown' : 'hidden'}, cancel ${cancelShown ? 'shown' : 'hidden'} (retry.png)`);
+    } else {
+      check('a failed study offers a retry button and no cancel button', true);
+    }
     if (canRetry) {
       const post = page.waitForResponse((r) => r.request().method() === 'POST' && /\/retry$/.test(r.url()), { timeout: 10000 }).catch(() => null);
       await page.locator('#retry').click();
