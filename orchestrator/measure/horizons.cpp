@@ -318,9 +318,10 @@ WorkingHorizon working_horizon(const PointProtocol& p, const std::vector<RunFate
         if (std::any_of(continuing.begin(), continuing.end(), [&](const RunFate& f) { return f.horizon <= T * (1 + 1e-9); }))
             break;
         const PointProtocol q = wh.at;
-        const Estimate e = estimate(q.estimator, point_trials(q, seen, {}));
-        if (!e.done || e.stop_reason != "tolerance" || !near_step(q, seen, e).empty()) break;
+        // F_arr(T) is the check's first bracket (the same trials as point_trials at T): one estimate.
         const Convergence c = convergence(q, seen);
+        const Estimate& e = c.brackets.front().arrest;
+        if (!e.done || e.stop_reason != "tolerance" || !near_step(q, seen, e).empty()) break;
         if (!c.checked || c.converged) break;
         wh.passed.push_back(T);
         wh.drifts.push_back(c.drift);
