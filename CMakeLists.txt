@@ -142,6 +142,7 @@ add_library(wetsweep_app STATIC
   app/bench_command.cpp
   app/client_commands.cpp
   app/gc_command.cpp
+  app/judge_command.cpp
   app/run_command.cpp
   app/serve_command.cpp
   app/threshold_command.cpp

@@ -17,5 +17,6 @@ int export_command(int argc, char** argv);
 int import_command(int argc, char** argv);
 int gc_command(int argc, char** argv);
 int report_command(int argc, char** argv);
+int judge_command(int argc, char** argv);
 
 }  // namespace wetsweep::app

@@ -28,6 +28,7 @@ const Command kCommands[] = {
     {"import", wetsweep::app::import_command},
     {"gc", wetsweep::app::gc_command},
     {"report", wetsweep::app::report_command},
+    {"judge", wetsweep::app::judge_command},
     {"bench", wetsweep::app::bench_command},
 };
 

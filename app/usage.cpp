@@ -99,6 +99,15 @@ const CommandText kCommands[] = {
      "                           continued), all, none; *.tmp leftovers of finished runs always go\n"
      "  --dry-run                say what would be freed, remove nothing\n"
      "  --verbose                one line per file\n"},
+    {"judge", "recorded runs judged again by this binary's arrest rules (nothing is written)",
+     "usage: wetsweep judge RESULT.json... | --db PATH\n"
+     "  RESULT.json...           result files of `wetsweep run --judge` or of a daemon's run directories\n"
+     "  --db PATH                every done run of a store (read only) whose series carries the criteria's\n"
+     "                           columns (runs stored before 2026-12-24 do not: they are named on stderr)\n"
+     "  One JSON object per line: the scene, the verdicts stored with the run and the rules' verdicts now,\n"
+     "  replayed sample by sample and stopped where the run would have stopped. A rule that would decide\n"
+     "  only after the run's last sample is undecided: a replay sees no further than the run went.\n"
+     "  Exit 1 when some run could not be read.\n"},
     {"report", "a self-contained report (Markdown, plots, CSVs) of studies",
      "usage: wetsweep report ID... --out DIR [--db PATH]\n"
      "  ID...                    the studies to report on, together\n"

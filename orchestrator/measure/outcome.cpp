@@ -36,10 +36,22 @@
 //   factor 2 above the residual and below the coldest flow.
 // Hot block: rho > rho_flow = 0.05 (theta 0.55). Steady flows measured: blocks with rho >=
 //   0.061 (L = 20, F = 0.7, which oscillates), >= 0.13 at L = 8..10.
+// Unfed window: the forcing's work over it, in the centre-of-mass frame (work minus the change
+//   of P_y^2 / 2N: a rigid slide is no shear), is at most unfed_budget = 1 times the rattling
+//   energy the bed holds, 3 (theta_x + theta_z) / 4 E_cb per particle (equipartition, without
+//   E_y). A static load does no work: an arrested bed's only income is the slight heating by the
+//   forcing impulses. Cold is not enough at large L: the flows near F_ex at L = 40 to 60 are
+//   plug-like (the bulk moves, shear is concentrated, ruptures per collision 0.01 and theta_x
+//   0.27-0.32 are close to thermal), and without this test the rule called every one of them
+//   arrested at t = 29.5. Measured on 56 recorded runs at L = 10 to 60 (`wetsweep judge`,
+//   docs/journal.md): the 30 beds the primary called arrested at most 0.79 of the budget over
+//   their last 16 time units; the 18 that flowed or crept at least 6.9 times it in every window
+//   (t >= 20) that was cold by the tests above. The threshold sits 1.3 times above the one and 7
+//   times below the other.
 // ARRESTED, called at the end of a block, when the last arrest_collisions = 400 collisions per
-//   particle (at least arrest_blocks = 4 blocks, ~20 time units) are all cold and their
-//   temperature (theta_x + theta_z)/2 has not risen by more than trend_tolerance = 15%
-//   (least-squares slope times the span). Arrest is absorbing: in 96 runs no bed that had
+//   particle (at least arrest_blocks = 4 blocks, ~20 time units) are all cold, the window is
+//   unfed, and its temperature (theta_x + theta_z)/2 has not risen by more than
+//   trend_tolerance = 15% (least-squares slope times the span). Arrest is absorbing: in 96 runs no bed that had
 //   turned cold ever flowed again. 400 collisions per particle: every particle has rattled
 //   in its wells hundreds of times without the network yielding.
 // Flowing window: the last flow_ruptures = 150 ruptures per particle (at least flow_blocks =
@@ -177,6 +189,8 @@ void RhoCriterion::close_block(const Sample& s) {
     b.collisions = dc / n_;
     b.work = (s.work - block_start_.work) / (n_ * ecb_);
     b.dissipated = (s.dissipated - block_start_.dissipated) / (n_ * ecb_);
+    auto slide = [&](const Sample& x) { return x.P_y * x.P_y / (2.0 * n_); };
+    b.work_cm = (s.work - slide(s) - (block_start_.work - slide(block_start_))) / (n_ * ecb_);
     b.bridges = static_cast<double>(s.bridges) / n_;
     b.cold = b.rho < params_.rho_arrest && b.theta_x < params_.theta_arrest && b.theta_z < params_.theta_arrest;
     b.hot = b.rho > params_.rho_flow;
@@ -195,6 +209,18 @@ bool RhoCriterion::arrested_window(std::string* why) const {
     const auto first = blocks_.end() - static_cast<std::ptrdiff_t>(k);
     const double trend = relative_trend(first, blocks_.end());
     if (trend > params_.trend_tolerance) return false;
+    // Unfed: the forcing's work over the window (centre-of-mass frame, per particle, in E_cb)
+    // against the rattling energy 3 (theta_x + theta_z) / 4 (time-weighted over the window).
+    double work = 0, rattle = 0, span = 0;
+    for (auto b = first; b != blocks_.end(); ++b) {
+        work += b->work_cm;
+        rattle += 0.75 * (b->theta_x + b->theta_z) * (b->t1 - b->t0);
+        span += b->t1 - b->t0;
+    }
+    if (!(span > 0)) return false;
+    rattle /= span;
+    const double budget = params_.unfed_budget * rattle;
+    if (std::fabs(work) > budget) return false;
     if (why) {
         double th = 0, dr = 0, dc = 0;
         for (auto b = first; b != blocks_.end(); ++b) {
@@ -206,8 +232,9 @@ bool RhoCriterion::arrested_window(std::string* why) const {
         *why = "arrested: ruptures per collision " + fmt("%.2g", dr / dc) + " < " + fmt("%.3g", params_.rho_arrest) +
                " and 2E_x/(N E_cb), 2E_z/(N E_cb) <= " + fmt("%.2g", th) + " < " + fmt("%.3g", params_.theta_arrest) +
                " over " + fmt("%.0f", dc) + " collisions per particle since t = " + fmt("%g", first->t0) +
-               " (temperature trend " + fmt("%+.0f", 100 * trend) + "%; bridges/N = " + fmt("%.2f", last.bridges) +
-               ", E_y/(N E_cb) = " + fmt("%.3g", last.ey) + ")";
+               ", unfed: the forcing's work " + fmt("%.2g", work) + " E_cb per particle <= the rattling energy " +
+               fmt("%.2g", budget) + " (temperature trend " + fmt("%+.0f", 100 * trend) +
+               "%; bridges/N = " + fmt("%.2f", last.bridges) + ", E_y/(N E_cb) = " + fmt("%.3g", last.ey) + ")";
     }
     return true;
 }
@@ -314,7 +341,7 @@ ArrestCriterion& ArrestCriterion::operator=(ArrestCriterion&&) noexcept = defaul
 bool ArrestCriterion::observe(const Sample& s) {
     const bool p = primary_->observe(s);
     const bool q = second_->observe(s);
-    return early_stop_ && p && (q || !wait_);
+    return early_stop_ && p && (q || !wait_ || primary_->verdict().outcome == Outcome::Flowing);
 }
 
 const Verdict& ArrestCriterion::verdict() const { return primary_->verdict(); }
@@ -325,5 +352,22 @@ Verdict ArrestCriterion::finish(double t_end) {
 }
 
 Verdict ArrestCriterion::second_opinion(double t_end) { return second_->finish(t_end); }
+
+Rejudgement judge_samples(const Scene& scene, const std::vector<Sample>& samples, const CriterionParams& params) {
+    ArrestCriterion c(scene, params);
+    Rejudgement r;
+    double t_end = 0;
+    for (const Sample& s : samples) {
+        t_end = s.t;
+        if (c.observe(s)) {
+            r.t_stop = s.t;
+            break;
+        }
+    }
+    // As run_to_result closes a run: a stop keeps the primary's call, the end closes it.
+    r.primary = r.t_stop >= 0 ? c.verdict() : c.finish(t_end);
+    r.second = c.second_opinion(t_end);
+    return r;
+}
 
 }  // namespace wetsweep

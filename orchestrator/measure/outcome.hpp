@@ -82,12 +82,21 @@ struct CriterionParams : WindowParams {
     // Cold block: rho < rho_arrest and theta_x, theta_z < theta_arrest.
     double rho_arrest = 0.025;
     double theta_arrest = 0.4;
+    // Arrested also needs the window unfed: the forcing's centre-of-mass-frame work over it is
+    // at most unfed_budget times the rattling energy the bed holds (3 (E_x + E_z) / (2N) per
+    // particle). A static load does no work; a cold bed the forcing keeps working on is a
+    // plug-like flow or a creep (the large beds, outcome.cpp).
+    double unfed_budget = 1.0;
     // Hot block: rho > rho_flow (the flowing window's halves compare rho).
     double rho_flow = 0.05;
 
     EyStarParams ey_star;  // the primary rule's (early_stop above applies to both)
-    // An early stop waits until the second opinion has decided too (or t_max), so that every
-    // run carries two real verdicts; false: stop on the primary's call alone.
+    // An early arrest call waits until the second opinion has decided too (or t_max), so that
+    // every arrested run carries two real verdicts; false: stop on the primary's call alone. A
+    // flowing call stops the run at once whatever this says: it never changes the answer at the
+    // horizon, and waiting for the rho rule after it cost 8-12% of the CPU at L = 30 and 40
+    // (flows called at t = 150-290 run on to t_max with the rho rule undecided). The second
+    // opinion of such a run is what it said by the stop.
     bool stop_waits_for_second = true;
 };
 
@@ -118,6 +127,7 @@ private:
         double rho = 0;               // ruptures / collisions
         double ruptures = 0, collisions = 0;  // per particle
         double work = 0, dissipated = 0;      // in units of N E_cb
+        double work_cm = 0;           // work - change of P_y^2 / 2N (the rigid slide's share out), N E_cb
         double bridges = 0;           // per particle, at its end
         bool cold = false, hot = false;
     };
@@ -157,7 +167,7 @@ public:
     ArrestCriterion(ArrestCriterion&&) noexcept;
     ArrestCriterion& operator=(ArrestCriterion&&) noexcept;
     // Feeds both. True when the run may stop: the primary has decided and early stopping is
-    // on (and the second has decided too, if stop_waits_for_second).
+    // on (and, after an arrest call, the second has decided too, if stop_waits_for_second).
     bool observe(const Sample& s);
     const Verdict& verdict() const;  // the primary's
     Verdict finish(double t_end);    // closes both (idempotent); returns the primary's
@@ -169,5 +179,15 @@ private:
     std::unique_ptr<RhoCriterion> second_;
     bool early_stop_ = true, wait_ = true;
 };
+
+// A recorded run judged again by today's rules (`wetsweep judge`): its samples fed in order to
+// both, stopped where the run loop would have stopped (early_stop), else closed at the last
+// sample. A series that ended before a rule decides leaves that rule undecided: a replay sees
+// no further than the run went.
+struct Rejudgement {
+    Verdict primary, second;
+    double t_stop = -1;  // the sample at which the run would have stopped; < 0: not before its end
+};
+Rejudgement judge_samples(const Scene& scene, const std::vector<Sample>& samples, const CriterionParams& params = {});
 
 }  // namespace wetsweep

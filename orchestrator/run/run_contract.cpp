@@ -180,6 +180,11 @@ int result_version(const json& j, const std::string& dir) {
     return v.get<int>();
 }
 
+// The columns of a result's series kept with the run in the store beside t, E_x, E_y and E_z:
+// what the page plots and every column a criterion reads.
+constexpr const char* kJudgedColumns[] = {"P_y",  "E_y_star",   "c1",      "ceiling_hits", "kinetic",   "potential",
+                                          "work", "dissipated", "bridges", "ruptures",     "collisions"};
+
 std::string summary_of(const json& j) {
     const json& s = j.at("series");
     json summary = {{"ledger", j.at("ledger")},
@@ -321,12 +326,94 @@ RunResult read_run_result(const std::string& dir) {
             r.horizon = j["run"]["t_max"].get<double>();  // version 2: the horizon it ran to
         const json& s = j.at("series");
         json stored{{"t", s.at("t")}, {"E_x", s.at("E_x")}, {"E_y", s.at("E_y")}, {"E_z", s.at("E_z")}};
-        for (const char* c : {"P_y", "E_y_star", "c1", "ceiling_hits"})
+        // With the counters and the ledger, a stored run can be judged again by a later rule
+        // (samples_of_series, `wetsweep judge --db`); the wall forces are left in result.json.
+        for (const char* c : kJudgedColumns)
             if (s.contains(c)) stored[c] = s.at(c);
         r.series_json = stored.dump();
         r.summary_json = summary_of(j);
     } catch (const json::exception& e) {
         throw std::runtime_error("result.json in " + dir + " is incomplete: " + e.what());
+    }
+    return r;
+}
+
+namespace {
+template <class T>
+void column(const json& s, const char* name, std::vector<Sample>& out, T Sample::*field) {
+    if (!s.contains(name) || !s[name].is_array()) throw std::runtime_error(std::string("series has no column ") + name);
+    const json& a = s[name];
+    if (a.size() != out.size())
+        throw std::runtime_error(std::string("series column ") + name + " has " + std::to_string(a.size()) +
+                                 " values, t has " + std::to_string(out.size()));
+    for (std::size_t i = 0; i < out.size(); ++i) out[i].*field = a[i].get<T>();
+}
+
+std::vector<Sample> samples_of(const json& s) {
+    if (!s.is_object() || !s.contains("t") || !s["t"].is_array()) throw std::runtime_error("series has no column t");
+    std::vector<Sample> out(s["t"].size(), Sample{});
+    column(s, "t", out, &Sample::t);
+    column(s, "E_x", out, &Sample::E_x);
+    column(s, "E_y", out, &Sample::E_y);
+    column(s, "E_z", out, &Sample::E_z);
+    column(s, "P_y", out, &Sample::P_y);
+    column(s, "E_y_star", out, &Sample::E_y_star);
+    column(s, "c1", out, &Sample::c1);
+    column(s, "kinetic", out, &Sample::kinetic);
+    column(s, "potential", out, &Sample::potential);
+    column(s, "work", out, &Sample::work);
+    column(s, "dissipated", out, &Sample::dissipated);
+    column(s, "bridges", out, &Sample::bridges);
+    column(s, "ruptures", out, &Sample::ruptures);
+    column(s, "collisions", out, &Sample::collisions);
+    if (s.contains("ceiling_hits")) column(s, "ceiling_hits", out, &Sample::ceiling_hits);
+    return out;
+}
+
+Verdict verdict_of(const json& v) {
+    Verdict out;
+    const std::optional<Outcome> o = parse_outcome(v.at("outcome").get<std::string>(), "outcome");
+    out.outcome = o ? *o : Outcome::Undecided;
+    out.t_decided = v.at("t_decided").get<double>();
+    out.reason = v.at("reason").get<std::string>();
+    return out;
+}
+}  // namespace
+
+std::vector<Sample> samples_of_series(const std::string& series_json) {
+    try {
+        return samples_of(json::parse(series_json));
+    } catch (const json::exception& e) {
+        throw std::runtime_error(std::string("series: ") + e.what());
+    }
+}
+
+RecordedRun read_recorded_run(const std::string& path) {
+    std::string text;
+    if (!read_file(path, text)) throw std::runtime_error(path + ": cannot be read");
+    RecordedRun r;
+    try {
+        const json j = json::parse(text);
+        result_version(j, path);
+        json scene = j.at("scene");
+        scene.erase("N");  // the scene as run carries the N derived from h; the parser derives it again
+        const SceneParse sp = parse_scene(scene);
+        if (!sp.errors.empty()) throw std::runtime_error("its scene is invalid: " + format_errors(sp.errors));
+        r.scene = sp.scene;
+        r.samples = samples_of(j.at("series"));
+        if (j.contains("verdict")) {
+            r.judged = true;
+            r.verdict = verdict_of(j.at("verdict"));
+        }
+        if (j.contains("verdict_rho")) {
+            r.has_rho = true;
+            r.verdict_rho = verdict_of(j.at("verdict_rho"));
+        }
+        if (j.contains("run") && j["run"].is_object()) r.early_stop = j["run"].value("early_stop", true);
+    } catch (const json::exception& e) {
+        throw std::runtime_error(path + ": " + e.what());
+    } catch (const std::exception& e) {
+        throw std::runtime_error(path + ": " + e.what());
     }
     return r;
 }

@@ -61,6 +61,21 @@ void run_to_result(const RunInput& in);
 // unknown version, or a missing or incomplete one, throws std::runtime_error naming it.
 constexpr int kResultFormatVersion = 2;
 RunResult read_run_result(const std::string& dir);
+// A result file as a record to judge again (`wetsweep judge`): its scene, its samples and the
+// verdicts it was written with. Throws std::runtime_error naming the file and what is missing
+// or wrong (a series without a column the criteria read, an invalid scene).
+struct RecordedRun {
+    Scene scene;
+    std::vector<Sample> samples;
+    bool judged = false, has_rho = false;  // it carries a verdict, and a second opinion
+    Verdict verdict, verdict_rho;          // as written
+    bool early_stop = true;                // how it was run (a result without "run": true)
+};
+RecordedRun read_recorded_run(const std::string& result_path);
+// The samples of a series as stored (result.json's "series", a run's series_json): every
+// column a criterion reads. Throws std::runtime_error naming the first column missing.
+std::vector<Sample> samples_of_series(const std::string& series_json);
+
 // Only perf.cpu_s of a result file, of any version; 0 when the file or the value is missing.
 double read_result_cpu_s(const std::string& path);
 

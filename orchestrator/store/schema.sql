@@ -71,7 +71,7 @@ CREATE TABLE runs (
   dir            TEXT NOT NULL,        -- run directory: scene.json, checkpoint.bin, result.json, logs
   job_id         TEXT NOT NULL DEFAULT '', -- the executor's handle (pid, Slurm job id)
   summary_json   TEXT,                 -- summary observables (ledger, counters, last sample, C_f)
-  series_json    TEXT,                 -- {"t":[...],"E_x":[...],"E_y":[...],"E_z":[...],"P_y":[...],"E_y_star":[...],"c1":[...],"ceiling_hits":[...]}
+  series_json    TEXT,                 -- {"t":[...],"E_x":[...],"E_y":[...],"E_z":[...],"P_y":[...],"E_y_star":[...],"c1":[...],"ceiling_hits":[...]}; runs stored since 0.1.0 of 2026-12-24 also carry the columns a criterion reads (work, ruptures, collisions, ...: samples_of_series)
   created_at     REAL NOT NULL,
   started_at     REAL,
   finished_at    REAL,

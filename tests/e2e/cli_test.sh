@@ -4,6 +4,7 @@
 # identical to an uninterrupted one; `threshold` brackets and estimates F_ex at a tiny point.
 set -euo pipefail
 bin=$(readlink -f "$1")
+src=$(cd "$(dirname "$0")/../.." && pwd)
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 cd "$dir"
@@ -168,6 +169,34 @@ set +e; "$bin" run scene.json --out junk_out.json --resume junk.bin 2> err.txt; 
 check "corrupt checkpoint refused" test "$rc" != 0
 check "corrupt checkpoint explained" grep -qi "checkpoint" err.txt
 check "corrupt checkpoint writes nothing" test ! -e junk_out.json
+
+# judge: a judged run judged again gives the verdicts it was written with; a result without
+# the criteria's columns is named on stderr (exit 1); no arguments is a usage error (exit 2)
+echo '{"L": 6, "h": 2, "F": 0.3, "t_max": 80, "seed": 4}' > judged.json
+"$bin" run judged.json --out judged_out.json --judge 2> /dev/null
+"$bin" judge judged_out.json > judge.txt
+check "judge gives the stored verdicts" python3 -c "
+import json
+r = json.load(open('judged_out.json')); j = json.loads(open('judge.txt').read())
+assert j['stored']['primary'] == {'outcome': r['verdict']['outcome'], 't_decided': r['verdict']['t_decided']}, j
+assert j['now']['primary'] == j['stored']['primary'] and j['now']['second'] == j['stored']['second'], j
+assert j['changed'] == {'primary': False, 'second': False} and j['file'] == 'judged_out.json', j"
+python3 -c "
+import json
+r = json.load(open('judged_out.json')); del r['series']['ruptures']; json.dump(r, open('cut.json', 'w'))"
+set +e; "$bin" judge judged_out.json cut.json > judge2.txt 2> err.txt; rc=$?; set -e
+check "judge of a cut series fails" test "$rc" = 1
+check "judge names the file and the column" grep -q "cut.json: series has no column ruptures" err.txt
+check "judge still judges the good file" test "$(wc -l < judge2.txt)" = 1
+set +e; "$bin" judge 2> err.txt; rc=$?; set -e
+check "judge without runs refused" test "$rc" = 2
+check "judge says what it needs" grep -q "give either result files or --db PATH" err.txt
+
+# judge --db: a store's runs made before the series kept the criteria's columns are named, not guessed
+"$bin" import "$src/tests/fuzz/archive_regressions/good.wsa" --db judged.db > /dev/null
+set +e; "$bin" judge --db judged.db > judge3.txt 2> err.txt; rc=$?; set -e
+check "judge --db of an old store fails" test "$rc" = 1
+check "judge --db names the run and the column" grep -q "^error: run [0-9]*: series has no column" err.txt
 
 # threshold at a tiny point: a bracket, an interval around the estimate, every run listed
 echo '{"L": 6, "h": 2, "t_max": 120, "seed": 2, "tolerance": 0.2, "budget": 60}' > point.json

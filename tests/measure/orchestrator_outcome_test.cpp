@@ -176,7 +176,9 @@ Bed near_threshold_bed() {
     b.theta_x = [=](double t) { return hot(t, lerp_log(t, 0.87, 0.19), 40); };
     b.theta_z = [=](double t) { return hot(t, lerp_log(t, 0.82, 0.19), 40); };
     b.ey = [=](double t) { return hot(t, lerp_log(t, 1.7, 0.3), 20); };
-    b.rho = [=](double t) { return hot(t, lerp_log(t, 0.14, 0.002), 0.6); };
+    // Arrested: 3e-4 ruptures per collision, 0.0066 per particle per unit time at 22 collisions
+    // (L = 10, F = 0.9 beds: 0.0072-0.0079 per unit time); the forcing then pays for no more.
+    b.rho = [=](double t) { return hot(t, lerp_log(t, 0.14, 3e-4), 0.6); };
     b.coll_rate = [=](double t) { return hot(t, lerp_log(t, 14.6, 22), 25); };
     b.bridges = [=](double t) { return lerp_log(t + 1, 2.2, 3.5); };
     return b;
@@ -386,6 +388,27 @@ Bed flowing_bed_c1() {
     return b;
 }
 
+TEST(OutcomeSynthetic, ColdBedTheForcingKeepsWorkingOnIsNeverArrested) {
+    // Cold by every local measure (theta 0.16, 0.03 ruptures per particle per unit time: 1.5e-3
+    // per collision, rho and theta far below their thresholds), but the ruptures are paid by the
+    // forcing: its work over a 400-collision window (20 time units) is 0.6 E_cb per particle,
+    // 2.5 times the rattling energy 3 x 0.16 / 2 = 0.24 that could pay for them. That is the
+    // plug-like flow of the large beds (L = 50: 10 to 25 times), which the rho rule without the
+    // unfed test called arrested at t = 29.5. Now never arrested; without a hot stretch it is no
+    // flow either: undecided at t_max.
+    const Fed f = feed(stream(frozen_bed(0.16, 0.03, 0), 300), {});
+    EXPECT_LT(f.t_stop, 0) << f.v.reason;
+    EXPECT_EQ(f.v.outcome, Outcome::Undecided) << f.v.reason;
+    // A third of the rattling energy's worth of work (0.004 per unit time) is arrested.
+    const Fed g = feed(stream(frozen_bed(0.16, 0.004, 0), 300), {});
+    EXPECT_EQ(g.v.outcome, Outcome::Arrested) << g.v.reason;
+    EXPECT_NE(g.v.reason.find("unfed"), std::string::npos) << g.v.reason;
+    // The threshold is the rattling energy: with unfed_budget 3 the 0.6 is allowed again.
+    CriterionParams lax;
+    lax.unfed_budget = 3;
+    EXPECT_EQ(feed(stream(frozen_bed(0.16, 0.03, 0), 300), lax).v.outcome, Outcome::Arrested);
+}
+
 TEST(EyStarSynthetic, RigidSlideOfAFrozenNetworkIsArrested) {
     // Lab-frame E_y grows like t^2 (to 20 N E_cb at t = 300, five times the F = 2 flow's 4.4)
     // while the network rattles at theta = 0.16 and ruptures at the F = 0 rate.
@@ -556,20 +579,53 @@ TEST(ArrestCriterionPair, StopsWhenBothHaveDecidedAndKeepsBothVerdicts) {
     EXPECT_EQ(second.reason, rho.v.reason);
 }
 
-TEST(ArrestCriterionPair, TheTwoRulesDisagreeOnACreepingColdBed) {
-    // theta 0.16 and 0.03 ruptures per particle per unit time (1.5e-3 per collision): cold for
-    // the rho rule (rho < 0.025, theta < 0.4) so arrested; 2.5 times the frozen bound for the
-    // primary, so never arrested. The run is never stopped early (the primary never decides).
-    const std::vector<Sample> ss = stream(frozen_bed(0.16, 0.03, 0), 200);
+TEST(ArrestCriterionPair, AFlowingCallStopsTheRunWithoutWaitingForTheSecondOpinion) {
+    // The F = 2 flow with its profile, but rupturing at 0.04 per collision: below the rho rule's
+    // hot threshold (0.05) and far too warm for its cold one, so the rho rule never decides. The
+    // primary calls it flowing early; the run stops there, the second opinion undecided by then.
+    Bed b = flowing_bed_c1();
+    b.rho = [](double t) { return hot(t, 0.04, 0.6); };
+    const std::vector<Sample> ss = stream(b, 300);
+    const FedPrimary alone = feed_primary(ss);
+    ASSERT_EQ(alone.v.outcome, Outcome::Flowing) << alone.v.reason;
+    ASSERT_GE(alone.t_stop, 0);
+    ASSERT_LT(feed(ss, {}).t_stop, 0);
+    ArrestCriterion c(scene10());
+    double t_stop = -1;
+    for (const Sample& s : ss)
+        if (c.observe(s)) {
+            t_stop = s.t;
+            break;
+        }
+    EXPECT_EQ(t_stop, alone.t_stop);
+    EXPECT_EQ(c.verdict().outcome, Outcome::Flowing);
+    EXPECT_EQ(c.second_opinion(t_stop).outcome, Outcome::Undecided);
+}
+
+TEST(ArrestCriterionPair, TheTwoRulesDisagreeWhenTheRunEndsBetweenTheirCalls) {
+    // A bed arresting after the hot start: the rho rule's unfed test reads the forcing's work,
+    // which is small at once; the primary's frozen test reads the ruptures, and its window holds
+    // the hot start's ~60 per particle until they have left it. So the rho rule calls it first,
+    // and a run ending between the two calls carries two different verdicts, both kept.
+    const std::vector<Sample> ss = stream(frozen_bed(0.16, 3e-4, 0), 300);
+    const FedPrimary alone = feed_primary(ss);
+    const Fed rho = feed(ss, {});
+    ASSERT_EQ(alone.v.outcome, Outcome::Arrested);
+    ASSERT_EQ(rho.v.outcome, Outcome::Arrested);
+    ASSERT_LT(rho.t_stop + 2 * kDt, alone.t_stop);
+    const double t_end = 0.5 * (rho.t_stop + alone.t_stop);
     ArrestCriterion c(scene10());
     bool stopped = false;
-    for (const Sample& s : ss) stopped = stopped || c.observe(s);
+    for (const Sample& s : ss) {
+        if (s.t > t_end) break;
+        stopped = stopped || c.observe(s);
+    }
     EXPECT_FALSE(stopped);
-    const Verdict v = c.finish(200);
+    const Verdict v = c.finish(t_end);
     EXPECT_EQ(v.outcome, Outcome::Undecided) << v.reason;
-    const Verdict w = c.second_opinion(200);
+    const Verdict w = c.second_opinion(t_end);
     EXPECT_EQ(w.outcome, Outcome::Arrested) << w.reason;
-    EXPECT_LT(w.t_decided, 200.0);
+    EXPECT_EQ(w.t_decided, rho.v.t_decided);
 }
 
 // The end of the hot start and the ceiling hits after it (orchestrator/ceiling_watch.*), on a

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "orchestrator/measure/outcome.hpp"
 #include "orchestrator/run/run_contract.hpp"
 
 namespace wetsweep {
@@ -199,6 +200,92 @@ TEST_F(RunContract, AResultOfAnUnknownVersionIsRefusedByName) {
     j.erase("verdict");
     std::ofstream(path("result.json")) << j.dump();
     EXPECT_THROW(read_run_result(dir_), std::runtime_error);
+}
+
+
+// A stored run judged again (`wetsweep judge`): the series kept with the run in the store has
+// every column the criteria read, and replaying it gives the verdicts the live run was written
+// with, at the same times.
+TEST_F(RunContract, AStoredSeriesIsJudgedAgainToTheVerdictsOfTheLiveRun) {
+    spit("scene.json", R"({"L": 6, "h": 2, "F": 0.3, "t_max": 80, "seed": 4})");
+    RunInput in = job_run_input(false, 0, 30, true);
+    for (std::string* p : {&in.scene_path, &in.out_path, &in.checkpoint_path}) *p = path(*p);
+    run_to_result(in);
+    const RunResult r = read_run_result(dir_);
+    ASSERT_EQ(r.outcome, Outcome::Arrested) << r.verdict;  // far below F_ex L ~ 12 at L = 6
+    const RecordedRun rec = read_recorded_run(path("result.json"));
+    const std::vector<Sample> stored = samples_of_series(r.series_json);
+    ASSERT_EQ(stored.size(), rec.samples.size());
+    for (const std::vector<Sample>* ss : {&stored, &rec.samples}) {
+        const Rejudgement again = judge_samples(rec.scene, *ss);
+        EXPECT_EQ(again.primary.outcome, r.outcome);
+        EXPECT_EQ(again.primary.t_decided, r.t_decided);
+        EXPECT_EQ(again.primary.reason, r.verdict);
+        ASSERT_TRUE(r.outcome_rho.has_value());
+        EXPECT_EQ(again.second.outcome, *r.outcome_rho);
+        EXPECT_EQ(again.second.t_decided, r.t_decided_rho);
+        EXPECT_EQ(again.t_stop, r.t_end);
+    }
+    json j = slurp_json("result.json");
+    j["series"].erase("work");
+    std::ofstream(path("no_work.json")) << j.dump();
+    try {
+        read_recorded_run(path("no_work.json"));
+        ADD_FAILURE() << "a series without work was read";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("no column work"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("no_work.json"), std::string::npos) << e.what();
+    }
+}
+
+// Two runs of section (a) at L = 50 from the daemon's run directories (tests/service/recorded_runs,
+// cut to the columns the criteria read; the note in each file says which run). The second
+// opinion written with them is the rho rule before its unfed test.
+std::string recorded(const std::string& name) {
+    return std::string(WETSWEEP_SOURCE_DIR) + "/tests/service/recorded_runs/" + name + ".json";
+}
+
+// The forcing's centre-of-mass-frame work over [t0, t1] per particle in E_cb, against the
+// rattling energy 3 (E_x + E_z) / (2N) at t1: computed here from the series alone.
+double work_over_rattling(const RecordedRun& r, double t0, double t1) {
+    const Sample *a = nullptr, *b = nullptr;
+    for (const Sample& s : r.samples) {
+        if (!a && s.t >= t0) a = &s;
+        if (s.t <= t1) b = &s;
+    }
+    const double n = r.scene.N, slide_a = a->P_y * a->P_y / (2 * n), slide_b = b->P_y * b->P_y / (2 * n);
+    const double work = (b->work - slide_b) - (a->work - slide_a);
+    return work / (1.5 * (b->E_x + b->E_z));  // 3 (E_x + E_z) / (2N) per particle, times N
+}
+
+TEST(RecordedRuns, AnL50PlugFlowIsNoLongerCalledArrestedByTheSecondOpinion) {
+    const RecordedRun r = read_recorded_run(recorded("L50_plug_flow"));
+    ASSERT_EQ(r.scene.L, 50);
+    // As written: the primary undecided at t = 600 (the bed never settled), the rho rule
+    // arrested at t = 29.5, just after the hot start.
+    ASSERT_EQ(r.verdict.outcome, Outcome::Undecided);
+    ASSERT_EQ(r.verdict_rho.outcome, Outcome::Arrested);
+    ASSERT_EQ(r.verdict_rho.t_decided, 29.5);
+    // What the rho rule missed: over the window it called (t = 13.5 to 29.5) the forcing did
+    // about ten times the rattling energy's worth of work: the bed was being sheared.
+    EXPECT_GT(work_over_rattling(r, 13.5, 29.5), 5.0);
+    const Rejudgement now = judge_samples(r.scene, r.samples);
+    EXPECT_EQ(now.primary.outcome, Outcome::Undecided) << now.primary.reason;
+    EXPECT_NE(now.second.outcome, Outcome::Arrested) << now.second.reason;
+    EXPECT_LT(now.t_stop, 0);
+}
+
+TEST(RecordedRuns, AnL50ArrestedBedIsStillCalledArrestedByBoth) {
+    const RecordedRun r = read_recorded_run(recorded("L50_arrested"));
+    ASSERT_EQ(r.verdict.outcome, Outcome::Arrested);
+    // Settled: the work over the last 16 time units is below the rattling energy.
+    EXPECT_LT(work_over_rattling(r, r.samples.back().t - 16, r.samples.back().t), 1.0);
+    const Rejudgement now = judge_samples(r.scene, r.samples);
+    EXPECT_EQ(now.primary.outcome, Outcome::Arrested) << now.primary.reason;
+    EXPECT_EQ(now.primary.t_decided, r.verdict.t_decided);
+    EXPECT_EQ(now.second.outcome, Outcome::Arrested) << now.second.reason;
+    EXPECT_LE(now.second.t_decided, now.primary.t_decided);
+    EXPECT_NE(now.second.reason.find("unfed"), std::string::npos) << now.second.reason;
 }
 
 }  // namespace
