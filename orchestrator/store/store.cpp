@@ -1011,6 +1011,10 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
     // finished) per unit of priority goes first (ties: the older study); within a study,
     // points in order, runs by id. Counting only the runs running now would starve the
     // younger studies whenever there are fewer workers than studies (ties go to the older).
+    // The time is the one the active studies share: runs given before the youngest of them was
+    // submitted do not count. Counting a study's whole history instead gave an imported study
+    // of 134 runs at priority 5 no worker at all for the first 14 runs of a study submitted
+    // beside it at priority 1 (and would have for 27).
     // The queue is not scanned: the studies are put in that order and asked, best first, for
     // their next queued runs (an indexed read each), so a pick costs about the number of active
     // studies, not the number of queued runs.
@@ -1023,13 +1027,16 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
         std::size_t pos = 0;
     };
     std::vector<Share> studies;
+    double since = 0;  // the youngest active study's submission
     {
-        sqlite3_stmt* st = prepare("SELECT id, priority FROM studies WHERE status IN ('queued','running') ORDER BY id");
+        sqlite3_stmt* st =
+            prepare("SELECT id, priority, created_at FROM studies WHERE status IN ('queued','running') ORDER BY id");
         Reset r{st};
         while (sqlite3_step(st) == SQLITE_ROW) {
             Share s;
             s.study = col_int(st, 0);
             s.priority = static_cast<int>(col_int(st, 1));
+            since = std::max(since, sqlite3_column_double(st, 2));
             studies.push_back(std::move(s));
         }
     }
@@ -1038,8 +1045,10 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
         std::map<std::int64_t, int> given;
         sqlite3_stmt* rs = prepare(
             "SELECT p.study_id, count(DISTINCT r.id) FROM runs r JOIN point_runs pr ON pr.run_id=r.id JOIN points p ON "
-            "p.id=pr.point_id WHERE r.status IN ('running','done','failed') GROUP BY p.study_id");
+            "p.id=pr.point_id WHERE r.status IN ('running','done','failed') AND "
+            "IFNULL(r.started_at, IFNULL(r.finished_at, r.created_at)) >= ? GROUP BY p.study_id");
         Reset rr{rs};
+        Binder{rs}(since);
         while (sqlite3_step(rs) == SQLITE_ROW) given[col_int(rs, 0)] = static_cast<int>(col_int(rs, 1));
         for (Share& s : studies) s.given = given.count(s.study) ? given[s.study] : 0;
     }

@@ -509,6 +509,39 @@ TEST(Store, FairShareCountsRunsAlreadyGiven) {
     std::remove(db.c_str());
 }
 
+TEST(Store, FairShareCountsOnlyTheRunsGivenSinceTheYoungestStudyCame) {
+    // A study that had ten runs before another was submitted beside it (an imported study, a
+    // long one) does not wait for the newcomer to catch up on them: from the newcomer's
+    // submission on, priority 5 against 1 gives it 5 of the first 6 picks. Counting its whole
+    // history (11/5 against 1/1 at the first pick) gave it 4, the newcomer first twice.
+    const std::string db = temp_path("since.db");
+    Store s(db);
+    StudySpec old_spec = spec_of(kTwoPoints);
+    old_spec.priority = 5;
+    const std::int64_t a = s.insert_study(old_spec, kTwoPoints);
+    std::uint64_t seed = 1;
+    std::vector<RunRequest> before;
+    for (int i = 0; i < 10; ++i) before.push_back(request(1.0 + 0.01 * i, seed++));
+    RunResult done;
+    done.outcome = Outcome::Arrested;
+    for (std::int64_t r : s.add_runs(s.points(a)[0].id, 1, before, "test")) {
+        ASSERT_TRUE(s.mark_run_started(r, "j", "h"));
+        s.mark_run_done(r, done);
+    }
+    const std::int64_t b = s.insert_study(spec_of(kTwoPoints), kTwoPoints);
+    std::vector<RunRequest> more_a, more_b;
+    for (int i = 0; i < 6; ++i) more_a.push_back(request(1.5 + 0.01 * i, seed++));
+    for (int i = 0; i < 6; ++i) more_b.push_back(request(2.5 + 0.01 * i, seed++));
+    s.add_runs(s.points(a)[1].id, 1, more_a, "test");
+    s.add_runs(s.points(b)[0].id, 1, more_b, "test");
+    const auto order = s.runnable_runs(6);
+    ASSERT_EQ(order.size(), 6u);
+    int of_a = 0;
+    for (const auto& r : order) of_a += s.point(s.points_of_run(r.id)[0])->study_id == a;
+    EXPECT_EQ(of_a, 5);
+    std::remove(db.c_str());
+}
+
 TEST(Store, RaisedPriorityIsSeenAtTheNextPick) {
     // Two studies of priority 1 with a queued run each and none given: a tie, which the older
     // study wins. Raised to 2 through another connection (the API's), the younger one's share
