@@ -275,7 +275,18 @@ Convergence convergence(const PointProtocol& p, const std::vector<RunFate>& done
     const Estimate& at_2T = c.brackets[1].arrest;
     c.checked = near_step(p, done, at_T).empty() && at_2T.bracketed;
     c.drift_allowed = 0.5 * p.estimator.tolerance;
-    if (c.checked) c.drift = at_2T.F_ex / at_T.F_ex - 1;
+    if (!c.checked) return c;
+    // The same runs at both horizons: a run censored at 2 T (not arrested by T, not continued)
+    // is left out of F_arr(T) for the drift too, so the drift is what watching longer changed
+    // (the runs arrested between T and 2 T), not which runs were read. Read against F_arr(T) of
+    // every run, losing the censored runs above the step moved F_arr by itself: at L = 50 a
+    // drift of +3.2% with no run arrested between 300 and 600.
+    std::vector<RunFate> paired;
+    for (const RunFate& f : done)
+        if (fate_at(f, 2 * T) != FateAt::Censored) paired.push_back(f);
+    const Estimate at_T_paired = estimate(p.estimator, trials_by_horizon(paired, T, Witness::Arrest));
+    c.checked = at_T_paired.bracketed;
+    if (c.checked) c.drift = at_2T.F_ex / at_T_paired.F_ex - 1;
     c.converged = c.checked && std::fabs(c.drift) <= c.drift_allowed;
     return c;
 }

@@ -125,7 +125,9 @@ struct PointProtocol {
 
 // F_arr's convergence at a point measured by ArrestByHorizon: F_arr and F_flow at T, 2 T, 4 T
 // (as far as t_max_long goes); checked once 2 T is within t_max_long and every run near the step
-// was watched through 2 T. drift = F_arr(2 T) / F_arr(T) - 1 (the same runs read at two horizons).
+// was watched through 2 T. drift = F_arr(2 T) / F_arr(T) - 1 on the same runs read at two
+// horizons: those censored at 2 T are left out at T too, so a drift is made only by runs arrested
+// between T and 2 T (with none, it is 0).
 // Converged when |drift| is at most half the tolerance: a doubling of T then moves F_arr by less
 // than half the interval's stated half-width. (Inside F_arr(T)'s interval, the rule before, lets
 // a drift as large as the tolerance itself pass: the 1% drift seen at L = 10 and 40 at a 3%
@@ -153,7 +155,8 @@ Convergence convergence(const PointProtocol& p, const std::vector<RunFate>& done
 // on every run the point has, those at 2 T too: the drift measured on more runs is the better
 // measurement, so a point whose runs at 2 T bring the drift at T within half the tolerance stops
 // at T, converged, like a point that never doubled (at L = 50 the drift from 300 to 600 was +3.2%
-// on the first runs read at 600 and +1.15% once four more had run there). A check in flight
+// on the first runs read at 600 and +1.15% once four more had run there; both read against F_arr(T)
+// of every run, before the drift was paired: on the same runs it is +1.1%). A check in flight
 // (runs being continued from T) holds the horizon at T until they are back. A pure function of
 // the runs: a daemon resumed, or a store imported elsewhere, finds the same.
 struct WorkingHorizon {

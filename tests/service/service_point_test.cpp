@@ -423,6 +423,26 @@ TEST(PointHorizon, ConvergedMeansADriftOfAtMostHalfTheToleranceNotInsideTheInter
     EXPECT_FALSE(c.converged);
 }
 
+// The drift compares the same runs at both horizons. Two runs above the step were not arrested
+// by T and not continued (outside F_arr(T)'s interval): censored at 2T. No run arrested between T
+// and 2T, so watching longer changed nothing: drift 0, converged. Read against F_arr(T) of every
+// run (the rule before), losing those two runs moved F_arr(2T) by itself.
+TEST(PointHorizon, TheDriftIsMadeOnlyByRunsArrestedBetweenTAndTwiceT) {
+    const PointSpec ps = spec_with(0.04, 50, 100, 400, Observable::ArrestByHorizon);
+    std::vector<SeenRun> runs = undecided_band(200);
+    runs.push_back(done(20, 1.6, 500, Outcome::Undecided, 100));
+    runs.push_back(done(21, 1.8, 501, Outcome::Undecided, 100));
+    const Convergence c = convergence(state(ps, runs));
+    ASSERT_TRUE(c.checked);
+    const Estimate& at_T = c.brackets[0].arrest;
+    const Estimate& at_2T = c.brackets[1].arrest;
+    ASSERT_LT(at_T.hi, 1.6) << "the two runs lie outside the interval: not near the step";
+    ASSERT_EQ(c.brackets[1].censored, 2);
+    ASSERT_GT(std::fabs(at_2T.F_ex / at_T.F_ex - 1), 1e-6) << "the rule before saw a drift";
+    EXPECT_DOUBLE_EQ(c.drift, 0.0);
+    EXPECT_TRUE(c.converged);
+}
+
 // While the convergence check runs, the runs continued past T are queued again; what they were
 // at T (not arrested) is still known, so the point's estimate at T does not change meanwhile.
 TEST(PointHorizon, TheEstimateAtTStaysWhileTheNearStepRunsGoOnToTwiceT) {
