@@ -3,7 +3,9 @@
 // through both rules, stopping where the run loop would have stopped, and printed beside the
 // verdicts it was written with: one JSON object per line, so a changed rule can be checked on
 // runs already made without running them again. Nothing is written anywhere.
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -24,9 +26,10 @@ json verdict_json(const Verdict& v) { return {{"outcome", to_string(v.outcome)},
 
 // One line: what the run was, what it was judged then, what the rules say now.
 json line(const Scene& scene, const std::vector<Sample>& samples, const Verdict* then, const Verdict* then_rho,
-          bool early_stop) {
+          bool early_stop, double theta_safe) {
     CriterionParams params;
     params.early_stop = early_stop;
+    if (theta_safe >= 0) params.theta_safe = params.ey_star.theta_safe = theta_safe;
     const Rejudgement now = judge_samples(scene, samples, params);
     json j = {{"L", scene.L}, {"h", scene.h}, {"E_cb", scene.E_cb}, {"s_cb", scene.s_cb}, {"F", scene.F},
               {"F_L", scene.F * scene.L}, {"t_end", samples.empty() ? 0.0 : samples.back().t}};
@@ -46,12 +49,19 @@ json line(const Scene& scene, const std::vector<Sample>& samples, const Verdict*
 int judge_command(int argc, char** argv) {
     std::vector<std::string> files;
     std::string db;
+    double theta_safe = -1;  // < 0: the rules' own
     try {
         for (int a = 1; a < argc; ++a) {
             const std::string arg = argv[a];
             if (arg == "--db") {
                 if (a + 1 >= argc) throw UsageError("--db needs a value");
                 db = argv[++a];
+            } else if (arg == "--theta-safe") {
+                if (a + 1 >= argc) throw UsageError("--theta-safe needs a value");
+                char* end = nullptr;
+                theta_safe = std::strtod(argv[++a], &end);
+                if (end == argv[a] || *end != '\0' || !(theta_safe >= 0) || !std::isfinite(theta_safe))
+                    throw UsageError(std::string("--theta-safe must be a number >= 0, got '") + argv[a] + "'");
             } else if (!arg.empty() && arg[0] == '-') {
                 throw UsageError("unknown option " + arg);
             } else {
@@ -67,7 +77,7 @@ int judge_command(int argc, char** argv) {
         try {
             const RecordedRun r = read_recorded_run(f);
             json j = line(r.scene, r.samples, r.judged ? &r.verdict : nullptr, r.has_rho ? &r.verdict_rho : nullptr,
-                          r.early_stop);
+                          r.early_stop, theta_safe);
             j["file"] = f;
             std::printf("%s\n", j.dump().c_str());
         } catch (const std::exception& e) {
@@ -88,7 +98,7 @@ int judge_command(int argc, char** argv) {
                     if (full->outcome) then = {*full->outcome, full->t_decided, full->verdict};
                     if (full->outcome_rho) then_rho = {*full->outcome_rho, full->t_decided_rho, full->verdict_rho};
                     json j = line(sp.scene, samples, full->outcome ? &then : nullptr,
-                                  full->outcome_rho ? &then_rho : nullptr, true);
+                                  full->outcome_rho ? &then_rho : nullptr, true, theta_safe);
                     j["run"] = row.id;
                     std::printf("%s\n", j.dump().c_str());
                 } catch (const std::exception& e) {

@@ -100,10 +100,12 @@ const CommandText kCommands[] = {
      "  --dry-run                say what would be freed, remove nothing\n"
      "  --verbose                one line per file\n"},
     {"judge", "recorded runs judged again by this binary's arrest rules (nothing is written)",
-     "usage: wetsweep judge RESULT.json... | --db PATH\n"
+     "usage: wetsweep judge RESULT.json... | --db PATH  [--theta-safe X]\n"
      "  RESULT.json...           result files of `wetsweep run --judge` or of a daemon's run directories\n"
      "  --db PATH                every done run of a store (read only) whose series carries the criteria's\n"
      "                           columns (runs stored before 2026-12-24 do not: they are named on stderr)\n"
+     "  --theta-safe X           both rules' fold margin for a flowing call before t_max (2E_x/(N E_cb) >= X;\n"
+     "                           default 1.1): what an early call would have said with another margin\n"
      "  One JSON object per line: the scene, the verdicts stored with the run and the rules' verdicts now,\n"
      "  replayed sample by sample and stopped where the run would have stopped. A rule that would decide\n"
      "  only after the run's last sample is undecided: a replay sees no further than the run went.\n"

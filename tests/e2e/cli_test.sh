@@ -188,6 +188,13 @@ set +e; "$bin" judge judged_out.json cut.json > judge2.txt 2> err.txt; rc=$?; se
 check "judge of a cut series fails" test "$rc" = 1
 check "judge names the file and the column" grep -q "cut.json: series has no column ruptures" err.txt
 check "judge still judges the good file" test "$(wc -l < judge2.txt)" = 1
+"$bin" judge judged_out.json --theta-safe 0 > judge4.txt
+check "judge: the fold margin leaves an arrest as it was" python3 -c "
+import json; j = json.loads(open('judge4.txt').read())
+assert j['stored']['primary']['outcome'] == 'arrested' and j['now']['primary'] == j['stored']['primary'], j"
+set +e; "$bin" judge judged_out.json --theta-safe -1 2> err.txt; rc=$?; set -e
+check "judge with a negative margin refused" test "$rc" = 2
+check "judge names the bad margin" grep -q "theta-safe must be a number >= 0, got '-1'" err.txt
 set +e; "$bin" judge 2> err.txt; rc=$?; set -e
 check "judge without runs refused" test "$rc" = 2
 check "judge says what it needs" grep -q "give either result files or --db PATH" err.txt
