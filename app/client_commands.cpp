@@ -15,6 +15,7 @@
 #include "app/commands.hpp"
 #include "app/study_id.hpp"
 #include "app/usage.hpp"
+#include "orchestrator/daemon/retention.hpp"
 #include "orchestrator/store/archive.hpp"
 #include "orchestrator/util/files.hpp"
 #include "orchestrator/spec/spec.hpp"
@@ -35,6 +36,7 @@ struct ClientArgs {
     std::string kind = "points";
     std::string archive;             // export --archive FILE
     std::vector<std::string> after;  // export --archive FILE --after BASE (repeatable)
+    std::string checkpoints_from;    // import --checkpoints-from DIR
     SpecLimits limits;
 };
 
@@ -65,6 +67,9 @@ ClientArgs parse_client(int argc, char** argv, std::initializer_list<std::string
         } else if (arg == "--archive") {
             if (a + 1 >= argc) throw UsageError("--archive needs a file name");
             c.archive = argv[++a];
+        } else if (arg == "--checkpoints-from") {
+            if (a + 1 >= argc) throw UsageError("--checkpoints-from needs a directory");
+            c.checkpoints_from = argv[++a];
         } else if (arg == "--after") {
             if (a + 1 >= argc) throw UsageError("--after needs the file name of an archive");
             c.after.push_back(argv[++a]);
@@ -420,7 +425,7 @@ int export_command(int argc, char** argv) {
 
 int import_command(int argc, char** argv) {
     return guarded("import", [&] {
-        const ClientArgs c = parse_client(argc, argv, {"--db"});
+        const ClientArgs c = parse_client(argc, argv, {"--db", "--checkpoints-from"});
         if (c.positional.size() != 1) throw UsageError(c.positional.empty() ? "no FILE given" : "one FILE at a time");
         const std::string& file = c.positional[0];
         std::string bytes;
@@ -430,16 +435,33 @@ int import_command(int argc, char** argv) {
             const CheckedArchive archive = check_archive(bytes);
             Store store(c.db);
             const ImportCounts n = import_archive(store, archive);
-            std::printf("%s\n", json{{"archive", file},
+            // After the import (which committed): a directory that cannot be read leaves the
+            // imported store as it is, and says so.
+            int adopted = 0;
+            std::uintmax_t adopted_bytes = 0;
+            if (!c.checkpoints_from.empty()) {
+                try {
+                    for (const Adopted& a : adopt_checkpoints(store, c.checkpoints_from)) {
+                        ++adopted;
+                        adopted_bytes += a.bytes;
+                    }
+                } catch (const std::exception& e) {
+                    throw std::runtime_error(std::string(e.what()) + " (the archive itself was imported)");
+                }
+            }
+            json out{{"archive", file},
                                      {"studies_added", n.studies_added}, {"studies_matched", n.studies_matched},
                                      {"studies_updated", n.studies_updated},
                                      {"points_added", n.points_added}, {"points_matched", n.points_matched},
                                      {"points_updated", n.points_updated}, {"runs_added", n.runs_added},
                                      {"runs_completed", n.runs_completed}, {"runs_skipped", n.runs_skipped},
                                      {"runs_continued", n.runs_continued}, {"runs_from_base", n.runs_from_base},
-                                     {"links_added", n.links_added}}
-                                     .dump()
-                                     .c_str());
+                                     {"links_added", n.links_added}};
+            if (!c.checkpoints_from.empty()) {
+                out["checkpoints_adopted"] = adopted;
+                out["checkpoints_adopted_bytes"] = adopted_bytes;
+            }
+            std::printf("%s\n", out.dump().c_str());
         } catch (const ArchiveError& e) {
             throw std::invalid_argument("archive " + file + " refused: " + e.what() + "; the store is unchanged");
         }

@@ -1,6 +1,10 @@
 #include "orchestrator/daemon/retention.hpp"
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <stdexcept>
 #include <system_error>
 
 namespace wetsweep {
@@ -91,6 +95,47 @@ GcReport collect_garbage(Store& store, KeepCheckpoints keep, bool dry_run) {
         }
     }
     return rep;
+}
+
+namespace {
+// A scene file as the daemon writes it (the stored scene_json and a newline), without the newline.
+std::string scene_text(const fs::path& p) {
+    std::ifstream in(p);
+    std::string t((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    while (!t.empty() && (t.back() == '\n' || t.back() == '\r')) t.pop_back();
+    return t;
+}
+}  // namespace
+
+std::vector<Adopted> adopt_checkpoints(Store& store, const std::string& from_runs_dir) {
+    std::error_code ec;
+    if (!fs::is_directory(from_runs_dir, ec))
+        throw std::runtime_error("--checkpoints-from " + from_runs_dir + ": not a directory");
+    std::map<std::string, fs::path> by_scene;  // the old directories holding a checkpoint
+    for (const fs::directory_entry& e : fs::directory_iterator(from_runs_dir, ec)) {
+        const fs::path ck = e.path() / "checkpoint.bin", sc = e.path() / "scene.json";
+        if (fs::is_regular_file(ck, ec) && fs::is_regular_file(sc, ec)) by_scene.emplace(scene_text(sc), ck);
+    }
+    std::vector<Adopted> out;
+    std::vector<RunRow> candidates = store.runs_with_status(RunStatus::Queued);
+    for (RunRow& r : store.runs_with_status(RunStatus::Done))
+        if (r.outcome == Outcome::Undecided) candidates.push_back(std::move(r));
+    for (const RunRow& r : candidates) {
+        const fs::path dest = fs::path(r.dir) / "checkpoint.bin";
+        if (fs::exists(dest, ec)) continue;
+        const auto hit = by_scene.find(r.scene_json);
+        if (hit == by_scene.end() || fs::equivalent(hit->second, dest, ec)) continue;
+        fs::create_directories(r.dir, ec);
+        const fs::path tmp = fs::path(r.dir) / "checkpoint.bin.tmp";
+        if (!fs::copy_file(hit->second, tmp, fs::copy_options::overwrite_existing, ec)) continue;
+        fs::rename(tmp, dest, ec);
+        if (ec) {
+            fs::remove(tmp, ec);
+            continue;
+        }
+        out.push_back({r.id, hit->second.string(), size_of(dest)});
+    }
+    return out;
 }
 
 }  // namespace wetsweep

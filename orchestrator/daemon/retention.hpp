@@ -50,4 +50,19 @@ struct GcReport {
 // its files go, so a run that a daemon started again meanwhile is left alone.
 GcReport collect_garbage(Store& store, KeepCheckpoints keep, bool dry_run);
 
+// Checkpoints taken over from another store's run directories. An archive carries no checkpoint,
+// so a store imported from one recomputes from t = 0 every run that was in flight and every
+// continuation of an undecided run (the same trajectory, at the full cost: a continuation of an
+// L = 60 run from 300 to 600 then costs about 600 time units instead of 300). When the old run
+// directories are still at hand (the same machine, or copied), each run of `store` that may use
+// a checkpoint (queued, or done undecided: it may be continued) and has none in its directory
+// gets a copy of the checkpoint.bin of the directory under `from_runs_dir` whose scene.json is
+// its scene. The resume checks the checkpoint against the scene again. Returns the copies made.
+struct Adopted {
+    std::int64_t run_id = 0;
+    std::string from;  // the checkpoint copied
+    std::uintmax_t bytes = 0;
+};
+std::vector<Adopted> adopt_checkpoints(Store& store, const std::string& from_runs_dir);
+
 }  // namespace wetsweep

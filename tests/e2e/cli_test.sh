@@ -201,6 +201,15 @@ check "judge says what it needs" grep -q "give either result files or --db PATH"
 
 # judge --db: a store's runs made before the series kept the criteria's columns are named, not guessed
 "$bin" import "$src/tests/fuzz/archive_regressions/good.wsa" --db judged.db > /dev/null
+# import --checkpoints-from: a directory without checkpoints adopts none; one that is not there is named
+mkdir -p old.runs
+"$bin" import "$src/tests/fuzz/archive_regressions/good.wsa" --db adopt.db --checkpoints-from old.runs > adopt.json
+check "import reports the checkpoints adopted" python3 -c "
+import json; j = json.load(open('adopt.json')); assert j['checkpoints_adopted'] == 0 and j['runs_added'] >= 1, j"
+set +e; "$bin" import "$src/tests/fuzz/archive_regressions/good.wsa" --db adopt2.db --checkpoints-from nowhere 2> err.txt; rc=$?; set -e
+check "import from a missing directory fails" test "$rc" = 1
+check "import names the missing directory" grep -q "checkpoints-from nowhere: not a directory (the archive itself was imported)" err.txt
+check "import from a missing directory kept the archive" test "$(sqlite3 adopt2.db 'SELECT count(*) FROM runs')" -ge 1
 set +e; "$bin" judge --db judged.db > judge3.txt 2> err.txt; rc=$?; set -e
 check "judge --db of an old store fails" test "$rc" = 1
 check "judge --db names the run and the column" grep -q "^error: run [0-9]*: series has no column" err.txt

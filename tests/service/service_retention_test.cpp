@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
 #include <string>
 
 #include "orchestrator/run/run_key.hpp"
@@ -146,6 +148,52 @@ TEST(Retention, ADryRunSaysWhatWouldGoAndChangesNothing) {
     const GcReport real = collect_garbage(s, KeepCheckpoints::None, false);
     ASSERT_EQ(real.freed.size(), dry.freed.size());
     for (std::size_t i = 0; i < real.freed.size(); ++i) EXPECT_EQ(real.freed[i].path, dry.freed[i].path);
+}
+
+
+// A store moved by an archive (which carries no checkpoint) takes the checkpoints of its queued
+// and undecided runs from the old run directories, matched by scene: those runs then resume
+// instead of starting again from t = 0. Decided, failed and running runs take none, a run that
+// has one keeps it, and a directory of another scene gives nothing.
+TEST(Retention, AMovedStoreTakesTheCheckpointsOfItsQueuedAndUndecidedRunsFromTheOldDirectories) {
+    Fixture f;
+    const fs::path old = f.dir / "old.runs";
+    Store s(f.db);
+    std::map<std::int64_t, std::string> scene;
+    for (std::int64_t id : {f.decided, f.undecided, f.running, f.failed, f.queued}) {
+        const RunRow r = *s.run(id);
+        scene[id] = r.scene_json;
+        fs::remove(r.dir + "/checkpoint.bin");
+        const fs::path d = old / ("r" + std::to_string(id));
+        fs::create_directories(d);
+        std::ofstream(d / "scene.json") << r.scene_json << "\n";  // as the daemon writes it
+        std::ofstream(d / "checkpoint.bin") << std::string(500 + id, 'o');
+    }
+    // Another scene's directory, and one without a checkpoint.
+    fs::create_directories(old / "r999");
+    std::ofstream(old / "r999" / "scene.json") << R"({"L":6,"h":2,"F":9,"seed":99})" << "\n";
+    std::ofstream(old / "r999" / "checkpoint.bin") << "x";
+    fs::create_directories(old / "r998");
+    std::ofstream(old / "r998" / "scene.json") << scene[f.queued] << "\n";
+    // The undecided run already has one of its own: kept.
+    std::ofstream(f.file(f.undecided, "checkpoint.bin")) << "mine";
+    const std::vector<Adopted> got = adopt_checkpoints(s, old.string());
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_EQ(got[0].run_id, f.queued);
+    EXPECT_EQ(got[0].bytes, 500u + f.queued);
+    std::ifstream in(f.file(f.queued, "checkpoint.bin"));
+    const std::string copied((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(copied, std::string(500 + f.queued, 'o'));
+    EXPECT_FALSE(f.has(f.queued, "checkpoint.bin.tmp"));
+    for (std::int64_t id : {f.decided, f.running, f.failed}) EXPECT_FALSE(f.has(id, "checkpoint.bin")) << id;
+    std::ifstream mine(f.file(f.undecided, "checkpoint.bin"));
+    EXPECT_EQ(std::string((std::istreambuf_iterator<char>(mine)), std::istreambuf_iterator<char>()), "mine");
+    // Without its own, the undecided run takes the old one too; a second pass copies nothing new.
+    fs::remove(f.file(f.undecided, "checkpoint.bin"));
+    EXPECT_EQ(adopt_checkpoints(s, old.string()).size(), 1u);
+    EXPECT_TRUE(f.has(f.undecided, "checkpoint.bin"));
+    EXPECT_TRUE(adopt_checkpoints(s, old.string()).empty());
+    EXPECT_THROW(adopt_checkpoints(s, (f.dir / "nowhere").string()), std::runtime_error);
 }
 
 }  // namespace
