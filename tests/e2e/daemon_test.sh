@@ -92,6 +92,18 @@ resumed=$(grep -c "resumed from its checkpoint" "$T/b.log")
 killed=$(q "$B" "SELECT count(*) FROM events WHERE kind='run_requeued' AND message LIKE 'killed%'")
 [ "$killed" -ge 1 ] && pass "the killed child was retried" || fail "the killed child was not seen as killed"
 
+# Every stored run, killed and resumed ones too, judged again from its stored series: the same
+# primary verdict at the same time (the series kept whole across resumes, and the columns a
+# criterion reads kept with it).
+"$BIN" judge --db "$B" >"$T/judge.jsonl" 2>"$T/judge.err"; rc=$?
+nj=$(wc -l <"$T/judge.jsonl"); nd=$(q "$B" "SELECT count(*) FROM runs WHERE status='done'")
+same=$(python3 -c "
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1])]
+print(sum(1 for r in rows if r['now']['primary'] == r['stored']['primary']))" "$T/judge.jsonl")
+[ $rc -eq 0 ] && [ "$nj" = "$nd" ] && [ "$same" = "$nd" ] && pass "every stored run judged again to its verdict ($same of $nd)" \
+  || fail "judge --db: rc $rc, $nj lines for $nd done runs, $same the same; $(head -3 "$T/judge.err")"
+
 # ---- a second daemon on the same store is refused ----
 start_daemon "$B" "$T/b2.log"
 first=$DPID
