@@ -590,16 +590,12 @@ TEST(ArrestCriterionPair, AFlowingCallStopsTheRunWithoutWaitingForTheSecondOpini
     ASSERT_EQ(alone.v.outcome, Outcome::Flowing) << alone.v.reason;
     ASSERT_GE(alone.t_stop, 0);
     ASSERT_LT(feed(ss, {}).t_stop, 0);
-    ArrestCriterion c(scene10());
-    double t_stop = -1;
-    for (const Sample& s : ss)
-        if (c.observe(s)) {
-            t_stop = s.t;
-            break;
-        }
-    EXPECT_EQ(t_stop, alone.t_stop);
-    EXPECT_EQ(c.verdict().outcome, Outcome::Flowing);
-    EXPECT_EQ(c.second_opinion(t_stop).outcome, Outcome::Undecided);
+    // The pair as a run loop feeds it (judge_samples, what `wetsweep judge` replays).
+    const Rejudgement r = judge_samples(scene10(), ss);
+    EXPECT_EQ(r.t_stop, alone.t_stop);
+    EXPECT_EQ(r.primary.outcome, Outcome::Flowing);
+    EXPECT_EQ(r.primary.t_decided, alone.v.t_decided);
+    EXPECT_EQ(r.second.outcome, Outcome::Undecided);
 }
 
 TEST(ArrestCriterionPair, TheTwoRulesDisagreeWhenTheRunEndsBetweenTheirCalls) {
