@@ -124,7 +124,7 @@ std::vector<Adopted> adopt_checkpoints(Store& store, const std::string& from_run
         const fs::path dest = fs::path(r.dir) / "checkpoint.bin";
         if (fs::exists(dest, ec)) continue;
         const auto hit = by_scene.find(r.scene_json);
-        if (hit == by_scene.end() || fs::equivalent(hit->second, dest, ec)) continue;
+        if (hit == by_scene.end()) continue;
         fs::create_directories(r.dir, ec);
         const fs::path tmp = fs::path(r.dir) / "checkpoint.bin.tmp";
         if (!fs::copy_file(hit->second, tmp, fs::copy_options::overwrite_existing, ec)) continue;

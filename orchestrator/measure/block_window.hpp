@@ -31,6 +31,15 @@ BlockWindow trailing_window(const std::vector<Block>& all, InState in_state, Amo
     return {};
 }
 
+// The forcing's work between two samples in the bed's centre-of-mass frame (both rules' budget):
+// the work less the change of the rigid slide's energy P_y^2 / 2N, which a finite-N density
+// fluctuation drives on the frictionless floor and which shears nothing. In the units of the
+// samples (divide by N E_cb for per particle in E_cb).
+inline double centre_of_mass_work(const Sample& from, const Sample& to, double n) {
+    auto slide = [n](const Sample& x) { return x.P_y * x.P_y / (2.0 * n); };
+    return to.work - from.work - (slide(to) - slide(from));
+}
+
 // The ruptures of the stretch of blocks in one state at the end of a run, and whether it
 // reaches back to the start (the first block, the hot start itself, may be anything).
 struct Streak {

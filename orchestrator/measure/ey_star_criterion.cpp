@@ -102,8 +102,7 @@ void EyStarCriterion::close_block(const Sample& s) {
     b.c1_noise = 2.0 * std::sqrt(std::max(0.0, b.e_ystar) * n_ * ecb_) / n_ / std::sqrt(static_cast<double>(block_samples_));
     b.ruptures = static_cast<double>(s.ruptures - block_start_.ruptures) / n_;
     b.collisions = static_cast<double>(s.collisions - block_start_.collisions) / n_;
-    auto slide = [&](const Sample& x) { return x.P_y * x.P_y / (2.0 * n_); };
-    b.work = (s.work - block_start_.work - (slide(s) - slide(block_start_))) / (n_ * ecb_);
+    b.work = centre_of_mass_work(block_start_, s, n_) / (n_ * ecb_);
     b.dissipated = (s.dissipated - block_start_.dissipated) / (n_ * ecb_);
     b.bridges = static_cast<double>(s.bridges) / n_;
     b.rattling = b.e_ystar <= p_.rattle_ratio * b.e_perp && 2.0 * b.e_perp <= p_.theta_bond;

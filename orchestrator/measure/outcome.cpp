@@ -189,8 +189,7 @@ void RhoCriterion::close_block(const Sample& s) {
     b.collisions = dc / n_;
     b.work = (s.work - block_start_.work) / (n_ * ecb_);
     b.dissipated = (s.dissipated - block_start_.dissipated) / (n_ * ecb_);
-    auto slide = [&](const Sample& x) { return x.P_y * x.P_y / (2.0 * n_); };
-    b.work_cm = (s.work - slide(s) - (block_start_.work - slide(block_start_))) / (n_ * ecb_);
+    b.work_cm = centre_of_mass_work(block_start_, s, n_) / (n_ * ecb_);
     b.bridges = static_cast<double>(s.bridges) / n_;
     b.cold = b.rho < params_.rho_arrest && b.theta_x < params_.theta_arrest && b.theta_z < params_.theta_arrest;
     b.hot = b.rho > params_.rho_flow;
@@ -364,8 +363,8 @@ Rejudgement judge_samples(const Scene& scene, const std::vector<Sample>& samples
             break;
         }
     }
-    // As run_to_result closes a run: a stop keeps the primary's call, the end closes it.
-    r.primary = r.t_stop >= 0 ? c.verdict() : c.finish(t_end);
+    // As run_to_result closes a run (finish keeps a call already made).
+    r.primary = c.finish(t_end);
     r.second = c.second_opinion(t_end);
     return r;
 }
