@@ -145,7 +145,7 @@ add_test(NAME slurm_daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/slurm_da
 set_tests_properties(slurm_daemon PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 
 # The web page's model (web/src/model.js) under node's built-in test runner: no browser, no npm.
-add_test(NAME web_unit COMMAND node --test ${CMAKE_CURRENT_SOURCE_DIR}/web/model.test.mjs)
+add_test(NAME web_unit COMMAND node --test ${CMAKE_CURRENT_SOURCE_DIR}/web/model.test.mjs ${CMAKE_CURRENT_SOURCE_DIR}/web/route.test.mjs)
 set_tests_properties(web_unit PROPERTIES TIMEOUT 60)
 # Store archives end to end: export a finished smoke study, import it into empty stores (CLI and
 # POST /api/import), the same report, fits and API answers; no run computed again; refusals.

@@ -175,15 +175,22 @@ else
 fi
 [ -n "$PREFIX" ] || find_prefix
 
-# Adopted, not resubmitted: no run_started event since the kill, the same job id, done.
+# Adopted, not resubmitted: no run_started event since the kill but one per continuation (an
+# adopted run that ends undecided is resumed to a longer horizon as a new job, legitimately),
+# the same job id while it was not continued, done.
 if [ "${#QUEUED[@]}" -ge 1 ]; then
   bad=
   for r in "${QUEUED[@]}"; do
     grep -q "run $r still running in the executor: adopted" "$T/a2.log" || bad+=" r$r:not-adopted"
     grep -q "slurm: adopted run $r (job ${ID_AT_KILL[$r]}, PENDING)" "$T/a2.log" || bad+=" r$r:not-adopted-as-pending-job-${ID_AT_KILL[$r]}"
     n=$(q "$A" "SELECT count(*) FROM events WHERE kind='run_started' AND run_id=$r AND id > $events_at_kill")
-    [ "$n" = 0 ] || bad+=" r$r:$n-new-run_started"
-    [ "$(record_id "$r")" = "${ID_AT_KILL[$r]}" ] || bad+=" r$r:job-${ID_AT_KILL[$r]}->$(record_id "$r")"
+    nc=$(q "$A" "SELECT count(*) FROM events WHERE kind='run_continued' AND run_id=$r AND id > $events_at_kill")
+    [ "$n" = "$nc" ] || bad+=" r$r:$n-new-run_started-for-$nc-continuations"
+    # Its first run_done after the kill is the adopted job's: it comes before any new start.
+    first_done=$(q "$A" "SELECT IFNULL(min(id), 0) FROM events WHERE kind='run_done' AND run_id=$r AND id > $events_at_kill")
+    first_start=$(q "$A" "SELECT IFNULL(min(id), 0) FROM events WHERE kind='run_started' AND run_id=$r AND id > $events_at_kill")
+    [ "$first_done" -gt 0 ] && { [ "$first_start" = 0 ] || [ "$first_done" -lt "$first_start" ]; } || bad+=" r$r:started-again-before-its-job-ended"
+    [ "$nc" -gt 0 ] || [ "$(record_id "$r")" = "${ID_AT_KILL[$r]}" ] || bad+=" r$r:job-${ID_AT_KILL[$r]}->$(record_id "$r")"
     [ "$(q "$A" "SELECT status FROM runs WHERE id=$r")" = done ] || bad+=" r$r:not-done"
   done
   [ -z "$bad" ] && pass "queued jobs adopted, not resubmitted: $(grep 'slurm: adopted' "$T/a2.log" | sed 's/.*slurm: //' | paste -sd';' -)" \

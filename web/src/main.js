@@ -5,6 +5,7 @@ import { listView } from './views/list.js';
 import { studyView } from './views/study.js';
 import { submitView } from './views/submit.js';
 import { h } from './util.js';
+import { parseHash as parse } from './route.js';
 
 const POLL_MS = 3000;
 const app = document.getElementById('app');
@@ -14,12 +15,7 @@ let current = null;   // { view, token }
 let timer = null;
 let token = 0;
 
-function parseHash() {
-  const raw = location.hash.replace(/^#\/?/, '');
-  const [path, query = ''] = raw.split('?');
-  const parts = path.split('/').filter(Boolean);
-  return { parts, query: new URLSearchParams(query) };
-}
+const parseHash = () => parse(location.hash);
 
 function route() {
   const { parts, query } = parseHash();

@@ -6,6 +6,7 @@ import { api, ApiError, workers } from '../api.js';
 import { FINAL_RUN } from '../util.js';
 import { pointsOf, runsOf, fitOf, defaultTraceRuns } from '../model.js';
 import { destroyPlot } from '../plots.js';
+import { studyHash } from '../route.js';
 import { studyHeader } from './study_header.js';
 import { studyFit } from './study_fit.js';
 import { pointsTable } from './study_points.js';
@@ -75,8 +76,8 @@ export function studyView(root, id, query) {
     const q = new URLSearchParams();
     if (state.pointId) q.set('point', state.pointId);
     if (state.chosen.size) q.set('runs', [...state.chosen].join(','));
-    const hash = `#/study/${id}${q.toString() ? `?${q}` : ''}`;
-    if (location.hash !== hash) history.replaceState(null, '', hash);
+    const hash = studyHash(location.hash, id, q);
+    if (hash && location.hash !== hash) history.replaceState(null, '', hash);
   }
 
   const chosenPoint = () => state.points.find((p) => String(p.id) === String(state.pointId));
