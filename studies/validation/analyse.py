@@ -58,17 +58,46 @@ def main(dirs):
             ok = call == "undecided" or call == f
             wrong += not ok
             ceil = long["ceiling"]["hits_after_settling"]
+            lv = long["verdict"]
             rows.append((sc["L"], sc["F"], sc["seed"], call, v["t_decided"] if call != "undecided" else math.nan,
-                         long["verdict"]["outcome"], f, nu, c1, eys, t_end, ceil, ok))
+                         lv["outcome"], f, nu, c1, eys, t_end, ceil, ok, lv.get("t_decided")))
     print("| L | F | F L | seed | call at t_max 300 | t_call | long run's call | fate at 2000 | nu (last 200) | c1 | E_y*/(N E_cb) | ceiling hits after settling | right |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    for (L, F, seed, call, tc, lcall, f, nu, c1, eys, t_end, ceil, ok) in rows:
+    for (L, F, seed, call, tc, lcall, f, nu, c1, eys, t_end, ceil, ok, _) in rows:
         tcs = "-" if math.isnan(tc) else "%.1f" % tc
         print("| %g | %.5f | %.3f | %d | %s | %s | %s | %s%s | %.2g | %.3f | %.3f | %d | %s |" % (
             L, F, F * L, seed, call, tcs, lcall, f, "" if t_end >= 2000 else " (t = %g)" % t_end,
             nu, c1, eys, ceil, "yes" if ok else "**no**"))
     print("\n%d runs, %d wrong early calls (an undecided call is never wrong: it is continued)." % (len(rows), wrong))
+    horizons(rows)
     return 1 if wrong else 0
+
+
+def arrest_time(call, tc, lcall, long_tc):
+    """When the criterion first called the run arrested (the protocol's run, else its
+    continuation), or None."""
+    if call == "arrested":
+        return tc
+    if lcall == "arrested":
+        return long_tc
+    return None
+
+
+def horizons(rows):
+    """The horizon observable on the same runs: per amplitude, how many runs are arrested by
+    T = 300, 600, 1200 and 2000, and how many of those not arrested by 300 arrest later."""
+    by_f = {}
+    for r in rows:
+        by_f.setdefault((r[0], r[1]), []).append(r)
+    ts = (300.0, 600.0, 1200.0, 2000.0)
+    print("\nArrested by the horizon T (the criterion's first arrest call, in the protocol's run or its continuation):\n")
+    print("| L | F | runs | " + " | ".join("by %g" % t for t in ts) + " | not arrested by 300, arrested later |")
+    print("| --- | --- | --- | " + " | ".join("---" for _ in ts) + " | --- |")
+    for (L, F), rs in sorted(by_f.items()):
+        times = [arrest_time(r[3], r[4], r[5], r[13]) for r in rs]
+        counts = [sum(1 for t in times if t is not None and t <= T) for T in ts]
+        later = sum(1 for t in times if t is not None and t > ts[0])
+        print("| %g | %.5f | %d | %s | %d |" % (L, F, len(rs), " | ".join(str(c) for c in counts), later))
 
 
 if __name__ == "__main__":
