@@ -13,7 +13,10 @@ A run is FLOWING at t = 2000 when nu > 0.01 (ten times the most an arrested bed 
 to rupture) and ARRESTED when nu < 0.003; anything between is reported as "creeping" and
 counts as a mismatch for either call (the criterion must not call such a bed arrested).
 
-  studies/validation/analyse.py DIR...   (prints a Markdown table; exit 1 on a wrong call)
+  studies/validation/analyse.py [--write-summaries] DIR...   (Markdown tables; exit 1 on a wrong call)
+
+--write-summaries writes each finished run's summary.json (what the tables read, a few kB)
+beside its short.json and long.json; a directory holding only summary.json is read from it.
 """
 import glob
 import json
@@ -43,16 +46,42 @@ def fate(long):
     return f, nu, c1, eys, t_end
 
 
-def main(dirs):
+def summary_of(short, long):
+    """What the tables read of one run: the scene, both verdicts, the ceiling hits and the long
+    run's series over its last WINDOW time units (summary.json keeps just this, a few kB, so a
+    finished run can be committed and skipped by run.sh on another machine)."""
+    s = long["series"]
+    t = s["t"]
+    i0 = next(i for i, x in enumerate(t) if x >= t[-1] - WINDOW)
+    return {"scene": short["scene"], "verdict": short["verdict"],
+            "long": {"scene": long["scene"], "verdict": long["verdict"], "ceiling": long["ceiling"],
+                     "series": {k: s[k][i0:] for k in ("t", "ruptures", "c1", "E_y_star")}}}
+
+
+def load(d, write):
+    sp, lp, sm = (os.path.join(d, f) for f in ("short.json", "long.json", "summary.json"))
+    if os.path.exists(sp) and os.path.exists(lp):
+        summ = summary_of(json.load(open(sp)), json.load(open(lp)))
+        if write:
+            json.dump(summ, open(sm, "w"), separators=(",", ":"))
+        return summ
+    if os.path.exists(sm):
+        return json.load(open(sm))
+    return None
+
+
+def main(args):
+    write = "--write-summaries" in args
+    dirs = [a for a in args if a != "--write-summaries"] or ["."]
     rows, wrong = [], 0
     for top in dirs:
         for d in sorted(glob.glob(os.path.join(top, "L*_F*_s*"))):
-            sp, lp = os.path.join(d, "short.json"), os.path.join(d, "long.json")
-            if not (os.path.exists(sp) and os.path.exists(lp)):
+            summ = load(d, write)
+            if summ is None:
                 continue
-            short, long = json.load(open(sp)), json.load(open(lp))
-            sc = short["scene"]
-            v = short["verdict"]
+            long = summ["long"]
+            sc = summ["scene"]
+            v = summ["verdict"]
             call = v["outcome"]
             f, nu, c1, eys, t_end = fate(long)
             ok = call == "undecided" or call == f
@@ -101,4 +130,4 @@ def horizons(rows):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:] or ["."]))
+    sys.exit(main(sys.argv[1:]))

@@ -19,7 +19,8 @@ for x in ${FACTORS:-0.98 1.02 0.95 1.05 0.90 1.10}; do
     F=$(python3 -c "print(round($fex * $x, 6))")
     d="$out/L${L}_F${F}_s${seed}"
     mkdir -p "$d"
-    [ -f "$d/long.json" ] && continue
+    # A finished run: its outputs here, or only its summary (analyse.py --write-summaries, committed).
+    { [ -f "$d/long.json" ] || [ -f "$d/summary.json" ]; } && continue
     python3 - "$d/scene.json" "$L" "$F" "$seed" "$kick_dt" <<'PY'
 import json, sys
 path, L, F, seed, kick_dt = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4]), float(sys.argv[5])
