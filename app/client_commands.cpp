@@ -426,44 +426,61 @@ int export_command(int argc, char** argv) {
 int import_command(int argc, char** argv) {
     return guarded("import", [&] {
         const ClientArgs c = parse_client(argc, argv, {"--db", "--checkpoints-from"});
-        if (c.positional.size() != 1) throw UsageError(c.positional.empty() ? "no FILE given" : "one FILE at a time");
-        const std::string& file = c.positional[0];
-        std::string bytes;
-        if (!read_file(file, bytes)) throw std::invalid_argument("cannot read archive file " + file);
-        try {
-            // Checked before the store is opened, so a refused file does not even create one.
-            const CheckedArchive archive = check_archive(bytes);
-            Store store(c.db);
-            const ImportCounts n = import_archive(store, archive);
-            // After the import (which committed): a directory that cannot be read leaves the
-            // imported store as it is, and says so.
-            int adopted = 0;
-            std::uintmax_t adopted_bytes = 0;
-            if (!c.checkpoints_from.empty()) {
+        if (c.positional.empty()) throw UsageError("no FILE given");
+        // Every file is read and checked before the store is opened, so a refused file (any of
+        // a chain) does not even create one; they are then imported in the order given, as
+        // separate calls would (a continuation after its base).
+        std::vector<CheckedArchive> archives;
+        for (const std::string& file : c.positional) {
+            std::string bytes;
+            if (!read_file(file, bytes)) throw std::invalid_argument("cannot read archive file " + file);
+            try {
+                archives.push_back(check_archive(bytes));
+            } catch (const ArchiveError& e) {
+                throw std::invalid_argument("archive " + file + " refused: " + e.what() + "; the store is unchanged");
+            }
+        }
+        Store store(c.db);
+        for (std::size_t k = 0; k < archives.size(); ++k) {
+            const std::string& file = c.positional[k];
+            ImportCounts n;
+            try {
+                n = import_archive(store, archives[k]);
+            } catch (const ArchiveError& e) {
+                std::string kept = "the store is unchanged";
+                if (k > 0) {
+                    kept = "the store keeps the archive(s) imported before it:";
+                    for (std::size_t j = 0; j < k; ++j) kept += " " + c.positional[j];
+                }
+                throw std::invalid_argument("archive " + file + " refused: " + e.what() + "; " + kept);
+            }
+            json out{{"archive", file},
+                     {"studies_added", n.studies_added}, {"studies_matched", n.studies_matched},
+                     {"studies_updated", n.studies_updated},
+                     {"points_added", n.points_added}, {"points_matched", n.points_matched},
+                     {"points_updated", n.points_updated}, {"runs_added", n.runs_added},
+                     {"runs_completed", n.runs_completed}, {"runs_skipped", n.runs_skipped},
+                     {"runs_continued", n.runs_continued}, {"runs_from_base", n.runs_from_base},
+                     {"links_added", n.links_added}};
+            // After the last import (each one committed): a directory that cannot be read
+            // leaves the imported store as it is, and says so.
+            if (k + 1 == archives.size() && !c.checkpoints_from.empty()) {
+                int adopted = 0;
+                std::uintmax_t adopted_bytes = 0;
                 try {
                     for (const Adopted& a : adopt_checkpoints(store, c.checkpoints_from)) {
                         ++adopted;
                         adopted_bytes += a.bytes;
                     }
                 } catch (const std::exception& e) {
-                    throw std::runtime_error(std::string(e.what()) + " (the archive itself was imported)");
+                    throw std::runtime_error(std::string(e.what()) + (archives.size() == 1
+                                                                          ? " (the archive itself was imported)"
+                                                                          : " (the archives themselves were imported)"));
                 }
-            }
-            json out{{"archive", file},
-                                     {"studies_added", n.studies_added}, {"studies_matched", n.studies_matched},
-                                     {"studies_updated", n.studies_updated},
-                                     {"points_added", n.points_added}, {"points_matched", n.points_matched},
-                                     {"points_updated", n.points_updated}, {"runs_added", n.runs_added},
-                                     {"runs_completed", n.runs_completed}, {"runs_skipped", n.runs_skipped},
-                                     {"runs_continued", n.runs_continued}, {"runs_from_base", n.runs_from_base},
-                                     {"links_added", n.links_added}};
-            if (!c.checkpoints_from.empty()) {
                 out["checkpoints_adopted"] = adopted;
                 out["checkpoints_adopted_bytes"] = adopted_bytes;
             }
             std::printf("%s\n", out.dump().c_str());
-        } catch (const ArchiveError& e) {
-            throw std::invalid_argument("archive " + file + " refused: " + e.what() + "; the store is unchanged");
         }
         return 0;
     });

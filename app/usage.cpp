@@ -88,13 +88,16 @@ const CommandText kCommands[] = {
      "  --after BASE             a continuation of the archive BASE (repeatable): the finished runs BASE\n"
      "                           holds as they are travel as their keys only; import BASE before FILE\n"
      "  --db PATH                the store (default wetsweep.db)\n"},
-    {"import", "merge an archive made by export --archive into a store",
-     "usage: wetsweep import FILE [--db PATH] [--checkpoints-from DIR]\n"
-     "  FILE                     an archive; runs already in the store are matched by run key, never duplicated\n"
+    {"import", "merge archives made by export --archive into a store",
+     "usage: wetsweep import FILE... [--db PATH] [--checkpoints-from DIR]\n"
+     "  FILE...                  archives, imported in the order given (a base before its continuations), one\n"
+     "                           line of counts each; every file is checked before the store is opened. Runs\n"
+     "                           already in the store are matched by run key, never duplicated\n"
      "  --db PATH                the store (default wetsweep.db; created if absent)\n"
      "  --checkpoints-from DIR   the run directories of the store the archive was made from (e.g. OLD.db.runs):\n"
      "                           a queued or undecided run without a checkpoint takes a copy of the one of\n"
-     "                           the same scene there, so it resumes instead of starting again from t = 0\n"},
+     "                           the same scene there, so it resumes instead of starting again from t = 0\n"
+     "                           (after the last archive)\n"},
     {"gc", "reclaim the disk of finished runs: checkpoints no longer needed, temporary leftovers",
      "usage: wetsweep gc [--db PATH] [--keep-checkpoints undecided|all|none] [--dry-run] [--verbose]\n"
      "  --db PATH                the store (default wetsweep.db); it is only read: no result or series is deleted\n"

@@ -100,6 +100,22 @@ check "the continuation on its base: every run found, none added" \
   jqe --argjson n "$(jq .runs_done "$T/export.json")" '.runs_from_base == $n and .runs_added == 0 and .points_updated == 0' "$T/import-cont.json"
 check "and the rows are as they were" test "$(rows "$B")" = "$before"
 
+# ---- a chain in one call: the base and its continuation, as the two calls above gave them
+"$BIN" import "$AR" "$CONT" --db "$T/chain.db" >"$T/import-chain.json" 2>"$T/err.txt"
+check "import of a chain exits 0 ($(head -2 "$T/err.txt"))" test $? = 0
+check "one line of counts per archive, in order" test "$(jq -r .archive "$T/import-chain.json" | paste -sd' ')" = "$AR $CONT"
+check "the chain's counts are those of the separate calls" \
+  test "$(jq -c 'del(.archive)' "$T/import-chain.json" | paste -sd' ')" = "$(cat "$T/import.json" "$T/import-cont.json" | jq -c 'del(.archive)' | paste -sd' ')"
+check "the chain's store says the same (status --json)" cmp -s <("$BIN" status 1 --json --db "$T/chain.db") <("$BIN" status 1 --json --db "$B")
+printf 'not an archive' >"$T/junk.wsa"
+"$BIN" import "$AR" "$T/junk.wsa" --db "$T/chain2.db" 2>"$T/err.txt"
+rc=$?
+check "a bad file anywhere in the chain refuses the whole call (rc $rc)" test $rc = 2
+check "the refusal names that file" grep -q "archive $T/junk.wsa refused" "$T/err.txt"
+check "and no store was made, not even for the good archive before it" test ! -e "$T/chain2.db"
+"$BIN" import "$CONT" "$AR" --db "$T/chain3.db" 2>"$T/err.txt"
+check "a continuation before its base in the chain is refused, naming the base" grep -q "continues smoke.wsa.*import that first" "$T/err.txt"
+
 # ---- import through the API into a daemon's empty store: the same fit and points
 C=$T/c.db
 export TOKEN=archive-test-token
