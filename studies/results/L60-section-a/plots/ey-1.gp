@@ -31,9 +31,9 @@ set title "point 5:  L 50, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.2386 [0.
 plot 'ey-point-5-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (2)', \
      'ey-point-5-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (15)', \
      'ey-point-5-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (9)'
-set title "point 6:  L 60, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.1988 [0.1938, 0.2125]" font ',10'
-plot 'ey-point-6-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (13)', \
-     'ey-point-6-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (7)'
+set title "point 6:  L 60, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.1978 [0.1942, 0.2016]" font ',10'
+plot 'ey-point-6-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (15)', \
+     'ey-point-6-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (11)'
 set title "point 7:  L 10, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 1.275 [1.249, 1.312]" font ',10'
 plot 'ey-point-7-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (5)', \
      'ey-point-7-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (13)'

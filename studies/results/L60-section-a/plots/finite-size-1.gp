@@ -14,10 +14,10 @@ set x2tics ("10" 0.1, "20" 0.05, "30" 0.03333333333, "40" 0.025, "50" 0.02, "60"
 set key top left Left reverse box opaque samplen 2
 set xrange [0:0.11]
 set x2range [0:0.11]
-set yrange [10.08637201:14.63830954]   # room at the top for the key
+set yrange [10.24090244:14.53323363]   # room at the top for the key
 set samples 200
-g(x) = 11.87476467 + 11.25714226 * x
+g(x) = 11.82011877 + 12.00415229 * x
 plot 'finite-size-1-band.dat' using 1:3:4 with filledcurves lc rgb '#B0D62728' title '95% band of the fit', \
-     'finite-size-1-band.dat' using 1:2 with lines lw 2 lc rgb '#D62728' title "chosen: F_{ex} L = c0 + c1 / L + c2 / L^2, c_0 = 10.75 ± 0.21", \
+     'finite-size-1-band.dat' using 1:2 with lines lw 2 lc rgb '#D62728' title "chosen: F_{ex} L = c0 + c1 / L + c2 / L^2, c_0 = 10.83 ± 0.18", \
      g(x) with lines dt 2 lw 1.5 lc rgb '#555555' title "not chosen: F_{ex} L = c0 + c1 / L", \
      'finite-size-1.dat' using 2:3:4:5 with yerrorbars pt 7 ps 1.4 lw 1.5 lc rgb '#1F77B4' title 'measured F_{ex} L, 95% interval'

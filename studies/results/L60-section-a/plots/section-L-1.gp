@@ -13,10 +13,10 @@ set key top left Left reverse box opaque samplen 2
 set xrange [6:64]
 set yrange [11.40356969:13.98101944]   # room at the top for the key
 set samples 200
-intercept = 13.19328657
-slope = -0.02454280794
+intercept = 13.15529564
+slope = -0.0230537312
 f(x) = intercept + slope * x
-mean = 12.30804906
+mean = 12.24453016
 plot 'section-L-1.dat' using 2:3:4:5 with yerrorbars pt 7 ps 1.4 lw 1.5 lc rgb '#1F77B4' title 'measured F_{ex} L, 95% interval', \
-     f(x) with lines lw 2 lc rgb '#D62728' title "fit: F_{ex} L = 13.19 - 0.02454 L", \
-     mean with lines dt 2 lw 1.5 lc rgb '#555555' title "weighted mean 12.31"
+     f(x) with lines lw 2 lc rgb '#D62728' title "fit: F_{ex} L = 13.16 - 0.02305 L", \
+     mean with lines dt 2 lw 1.5 lc rgb '#555555' title "weighted mean 12.24"

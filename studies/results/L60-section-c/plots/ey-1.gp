@@ -12,10 +12,10 @@ set format y '10^{%L}'
 set xlabel 't  [(d/g)^{1/2}]'
 set ylabel 'E_y / N  [m g d]'
 set key top right Left reverse box opaque samplen 1.5 font ',9'
-set title "point 13:  L 60, h 5, E_{cb} 0.1, s_{cb} 0.0625\nF_{ex} = 0.0851 [0.0760, 0.0919]" font ',10'
+set title "point 13:  L 60, h 5, E_{cb} 0.1, s_{cb} 0.0625\nF_{ex} = 0.0822 [0.0760, 0.0880]" font ',10'
 plot 'ey-point-13-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (5)', \
-     'ey-point-13-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (7)', \
-     'ey-point-13-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (6)'
+     'ey-point-13-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (9)', \
+     'ey-point-13-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (9)'
 set title "point 14:  L 60, h 5, E_{cb} 0.225, s_{cb} 0.0625\nF_{ex} = 0.1342 [0.1210, 0.1522]" font ',10'
 plot 'ey-point-14-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (1)', \
      'ey-point-14-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (4)', \
