@@ -82,13 +82,17 @@ def main():
     ap.add_argument('--growth', type=float, action='append')
     ap.add_argument('--level', type=float, action='append')
     ap.add_argument('--streak', type=float, action='append', help='ruptures per particle of unbroken flow')
+    ap.add_argument('--horizon', type=float, default=300.0,
+                    help='the protocol\'s first horizon T: a wrong call is counted by T or after it')
     ap.add_argument('--list', action='store_true', help='list the runs each rule calls wrongly')
     a = ap.parse_args()
-    rules = [] if a.streak and not (a.growth or a.level) else [
-        (g, b) for g in (a.growth or [1.5, 2, 3]) for b in (a.level or [0.2])]
-    if not a.growth and not a.level and not a.streak:
+    default = not (a.growth or a.level or a.streak)  # no rule named: the whole grid
+    rules = []
+    if default or a.growth or a.level:
+        rules += [(g, b) for g in (a.growth or [1.5, 2, 3]) for b in (a.level or [0.2])]
+    if default:
         rules += [(1, b) for b in (2, 4, 8)]
-    rules += [('streak', r) for r in (a.streak or ([150, 300, 600] if not (a.growth or a.level) else []))]
+    rules += [('streak', r) for r in (a.streak or ([150, 300, 600] if default else []))]
     db = sqlite3.connect(f'file:{a.db}?mode=ro', uri=True)
     rows = db.execute(
         "SELECT r.id, r.F, r.outcome, r.t_decided, r.t_end, r.cpu_s, r.series_json, p.N, p.E_cb, p.L, "
@@ -102,14 +106,14 @@ def main():
             continue
         e = [v / (N * E_cb) for v in d[key]]
         streak_ok = all(k in d for k in ('collisions', 'ruptures', 'c1', 'E_y_star'))
-        runs.append(dict(series=d if streak_ok else None, N=N, E_cb=E_cb,id=rid, F=F, outcome=outcome, t_arrest=t_dec if outcome == 'arrested' else None,
-                         t_end=t_end or 0, cpu=cpu or 0, L=L, F_rel=F / F_ex if F_ex else float('nan'),
+        runs.append(dict(series=d if streak_ok else None, N=N, E_cb=E_cb, id=rid, F=F, outcome=outcome,
+                         t_arrest=t_dec if outcome == 'arrested' else None, t_end=t_end or 0, cpu=cpu or 0, L=L, F_rel=F / F_ex if F_ex else float('nan'),
                          horizon=horizon or t_end or 0, blocks=block_means(d['t'], e)))
     if not runs:
         sys.exit(f'{a.db}: no finished run with a stored series')
     print(f'{len(runs)} runs with series, L = {sorted({r["L"] for r in runs})}, '
           f'{sum(r["cpu"] for r in runs):.0f} CPU s')
-    print('rule | called | arrested later: by T / after T | per L (arrested later of called) | CPU saved')
+    print(f'rule | called | arrested later: by T = {a.horizon:g} / after it | per L (arrested later of called) | CPU saved')
     for g, b in rules:
         called, by_t, after_t, saved = 0, [], [], 0.0
         per_l = defaultdict(lambda: [0, 0])
@@ -124,7 +128,7 @@ def main():
             per_l[r['L']][0] += 1
             if r['t_arrest'] is not None and r['t_arrest'] > tc:
                 per_l[r['L']][1] += 1
-                (by_t if r['t_arrest'] <= r['horizon'] else after_t).append((r, tc))
+                (by_t if r['t_arrest'] <= a.horizon else after_t).append((r, tc))
             if r['t_end'] > tc:
                 saved += r['cpu'] * (r['t_end'] - tc) / r['t_end']
         name = (f'streak {b:g}' if g == 'streak' else f'growth {g:g}, level {b:g}' if g > 1 else f'level {b:g}')
