@@ -84,6 +84,8 @@ std::string md_point_row(const ReportData& rep, const PointInfo& pi) {
         const PointSpec spec = point_spec_from_json(p.point_json);
         if (spec.observable == Observable::ArrestByHorizon)
             status += "; F_ex is F_arr(T = " + significant(spec.scene.t_max, 6) + ")";
+        // Its runs (and their CPU) were made for a point of another study: not this one's cost.
+        if (!spec.runs_from.empty()) status += "; its runs are those of " + spec.runs_from;
     } catch (const std::exception&) {
     }
     std::ostringstream o;

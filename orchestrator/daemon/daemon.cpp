@@ -33,7 +33,36 @@ const PointSpec& Daemon::spec_of(const PointRow& p) {
 PointState Daemon::state_of(const PointRow& p) {
     const PointSpec& spec = spec_of(p);
     const std::vector<RunRow> runs = store_.point_runs(p.id);
-    return point_state(p, spec, runs);
+    PointState state = point_state(p, spec, runs);
+    if (runs.empty() && !is_terminal(p.status)) state.twin = twin_of(p, spec);
+    return state;
+}
+
+// The oldest finished point of another study that measures what p does (point.hpp,
+// same_measurement), with every run done on this daemon's engine (a run of another engine
+// version is another run: its key differs); none when there is no such point. Looked for only
+// while p has no run, so once per point.
+std::optional<Twin> Daemon::twin_of(const PointRow& p, const PointSpec& spec) {
+    for (const PointRow& q : store_.complete_points_like(p)) {
+        try {
+            if (!same_measurement(spec_of(q), spec)) continue;
+        } catch (const std::exception&) {  // a damaged row is nobody's twin
+            continue;
+        }
+        const std::vector<RunRow> runs = store_.point_runs(q.id);
+        const bool usable = !runs.empty() && std::all_of(runs.begin(), runs.end(), [&](const RunRow& r) {
+            return r.status == RunStatus::Done && r.engine_version == opt_.engine_version;
+        });
+        if (!usable) continue;
+        Twin t;
+        t.point_id = q.id;
+        t.study_id = q.study_id;
+        const auto study = store_.study(q.study_id);
+        t.study_name = study ? study->name : std::string();
+        t.runs = static_cast<int>(runs.size());
+        return t;
+    }
+    return std::nullopt;
 }
 
 // The states of a study's points whose settings can be read (a damaged row fails its point on
@@ -177,6 +206,10 @@ void Daemon::advance(const PointRow& p) {
         return;
     }
     if (d.study_prior_may_freeze) prior_studies_.insert(p.study_id);
+    if (d.adopt_runs_of > 0) {
+        specs_.erase(p.id);  // its settings now name the twin
+        spdlog::info("point {} (study {}): {}", p.id, p.study_id, d.update.message);
+    }
     const Estimate& est = d.estimate;
     switch (d.kind) {
         case Decision::Kind::Wait: break;

@@ -75,6 +75,7 @@ private:
     void start(const RunRow& r);
     const PointSpec& spec_of(const PointRow& p);
     PointState state_of(const PointRow& p);
+    std::optional<Twin> twin_of(const PointRow& p, const PointSpec& spec);
     bool freeze_study_priors(std::int64_t study_id);
     std::vector<PointState> study_states(std::int64_t study_id);
 

@@ -8,6 +8,7 @@
 #include <spdlog/fmt/fmt.h>
 
 #include "orchestrator/run/run_key.hpp"
+#include "orchestrator/spec/point_json.hpp"
 #include "orchestrator/spec/scene_json.hpp"
 
 namespace wetsweep {
@@ -259,6 +260,20 @@ Decision decide(const PointState& pt) {
     // A study's location prior: its pilots' end may let the others start.
     const bool location_pilot = ps.location_prior == LocationPriorRole::Pilot;
 
+    // A point with no run yet whose twin (a finished point of another study measuring the same
+    // thing) is at hand starts from the twin's runs: the same seeds would make the same runs, so
+    // its first rounds would only re-ask for what the store has, at other amplitudes. It then
+    // decides on them by its own rules (tolerance, priors), which may ask for more. Before the
+    // wait for the study's pilots: those runs need no prediction of where the step lies.
+    if (pt.runs.empty() && pt.twin) {
+        d.kind = Decision::Kind::Round;
+        d.adopt_runs_of = pt.twin->point_id;
+        d.runs_from = "the same point of study " + pt.twin->study_name;
+        u.message = fmt::format("started from the {} runs of {} (point id {}, study id {}): the same measurement",
+                                pt.twin->runs, d.runs_from, pt.twin->point_id, pt.twin->study_id);
+        return d;
+    }
+
     // A point that starts from the study's prediction waits, with no run, for the pilots (the
     // daemon freezes the prediction into its settings once they have all finished).
     if (awaits_pilots) {
@@ -297,7 +312,18 @@ Decision decide(const PointState& pt) {
                                                       : decide_by_verdicts(pt, a, m, std::move(d));
     if (location_pilot && (d.kind == Decision::Kind::Stop || d.kind == Decision::Kind::Fail))
         d.study_prior_may_freeze = true;
+    if (d.kind == Decision::Kind::Stop && !ps.runs_from.empty())
+        u.message = "started from the runs of " + ps.runs_from +
+                    (u.message.empty() ? std::string() : "; " + u.message);
     return d;
+}
+
+bool same_measurement(const PointSpec& a, const PointSpec& b) {
+    nlohmann::json sa = scene_to_input_json(a.scene), sb = scene_to_input_json(b.scene);
+    sa["seed"] = a.scene.seed;  // a uint64, compared exactly
+    sb["seed"] = b.scene.seed;
+    return sa == sb && a.criterion.early_stop == b.criterion.early_stop && a.observable == b.observable &&
+           a.t_max_long == b.t_max_long;
 }
 
 bool waits_for_location_prior(const PointSpec& spec) {
@@ -311,6 +337,12 @@ PointChange change_of(const Decision& d, const PointSpec& spec, const std::strin
     c.reopen_study = d.reopen_study;
     c.watch = d.continued;
     c.new_runs = run_requests(spec, d.new_runs, engine_version, d.new_runs_horizon);
+    if (d.adopt_runs_of > 0) {
+        c.adopt_runs_of = d.adopt_runs_of;
+        PointSpec with = spec;
+        with.runs_from = d.runs_from;
+        c.point_json = point_spec_json(with);
+    }
     c.refresh_study = d.kind == Decision::Kind::Fail || d.kind == Decision::Kind::Stop;
     return c;
 }

@@ -30,7 +30,8 @@ namespace wetsweep {
 //          point waiting for its study's location prior); the estimate is recorded.
 //   Fail:  a run failed (failed_run), or the estimator proposed nothing although not done.
 //   Stop:  the point is complete (update.stop_reason says why, update.message more).
-//   Round: continue `continued` runs to longer horizons and add `new_runs`; a complete point
+//   Round: continue `continued` runs to longer horizons and add `new_runs` (or, for a point with
+//          no run yet, take its finished twin's runs: adopt_runs_of); a complete point
 //          reopened by the undecided-share rule reopens its study too (reopen_study).
 struct Decision {
     enum class Kind { Wait, Fail, Stop, Round };
@@ -40,6 +41,10 @@ struct Decision {
     std::int64_t failed_run = 0;         // Fail because of this run (0: the estimator)
     std::vector<std::pair<std::int64_t, double>> continued;  // (run id, new horizon)
     std::vector<Proposal> new_runs;
+    // > 0: a Round that links this point's twin's runs (PointState::twin) to it, in their rounds
+    // and at their horizons, instead of asking for runs; the point decides on them next.
+    std::int64_t adopt_runs_of = 0;
+    std::string runs_from;               // then: which point that is, kept in the point's settings
     double new_runs_horizon = 0;         // > 0: the new runs go to this horizon, not their scene's t_max
     std::string reopen_study;            // non-empty: reopen the study, with this reason
     // The study's priors may be frozen now (protocol.w_prior or location_prior "study"): this
@@ -72,6 +77,13 @@ std::vector<RunRequest> run_requests(const PointSpec& spec, const std::vector<Pr
 WorkingHorizon working_horizon(const PointState& point);
 WorkingHorizon working_horizon(const PointSpec& spec, const std::vector<RunRow>& runs);  // the point's runs
 Convergence convergence(const PointState& point);
+
+// Two points whose runs are interchangeable: the same scene (box, forcing, engine settings,
+// t_max) and point seed, so the same seeds give the same runs, judged the same way
+// (early_stop), seen through the same observable and allowed the same longest horizon. Their
+// tolerances, budgets and priors may differ: those decide how many runs a point wants, not what
+// a run is.
+bool same_measurement(const PointSpec& a, const PointSpec& b);
 
 // A point that can serve the others as a pilot of the study's width prior.
 bool is_pilot(const Estimate& e);

@@ -28,6 +28,15 @@ struct SeenRun {
     bool earlier = false;
 };
 
+// A finished point of another study that measures what this one does (point.hpp,
+// same_measurement), every run of it done on this engine: the daemon finds one for a point that
+// has no run yet, and its runs may start this one (decide).
+struct Twin {
+    std::int64_t point_id = 0, study_id = 0;
+    std::string study_name;
+    int runs = 0;  // its runs (all done)
+};
+
 struct PointState {
     std::int64_t id = 0, study_id = 0;
     WorkStatus status = WorkStatus::Queued;
@@ -35,6 +44,7 @@ struct PointState {
     std::string message;        // as stored (a complete point restated by today's rules: worth_reopening)
     PointSpec spec;
     std::vector<SeenRun> runs;  // in the store's order (the decision sorts what it needs)
+    std::optional<Twin> twin;   // looked for only while the point has no run
 };
 
 // The state from stored rows.

@@ -58,6 +58,8 @@ std::string point_spec_json(const PointSpec& p) {
                                                  : json{{"points", l.points}, {"none", p.location_model}};
         }
     }
+    // Written only for a point that started from a twin's runs, likewise.
+    if (!p.runs_from.empty()) j["runs_from"] = p.runs_from;
     return j.dump();
 }
 
@@ -129,6 +131,7 @@ PointSpec point_spec_from_json(const std::string& text) {
         if (obs == "arrest_by_horizon") p.observable = Observable::ArrestByHorizon;
         else if (obs == "verdict") p.observable = Observable::Verdict;
         else throw std::runtime_error("stored point has observable '" + obs + "', not arrest_by_horizon or verdict");
+        p.runs_from = j.value("runs_from", std::string());
     } catch (const json::exception& ex) {
         throw std::runtime_error(std::string("stored point is damaged: ") + ex.what());
     }

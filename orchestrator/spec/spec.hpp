@@ -60,6 +60,10 @@ struct PointSpec {
     // A point built by hand (or read from a row without the key) measures the verdicts; a spec's
     // protocol sets it (PointSettings::observable, default ArrestByHorizon).
     Observable observable = Observable::Verdict;
+    // Set when the point started from the runs of a finished point of another study that
+    // measures the same thing (point.hpp, same_measurement): which one, for the point's message
+    // ("the same point of study NAME": a name survives an import, ids may not).
+    std::string runs_from;
     // How the point is measured, as measure/ takes it (horizons.hpp).
     PointProtocol protocol() const { return {settings, scene.seed, observable, scene.t_max, t_max_long, batch}; }
 };

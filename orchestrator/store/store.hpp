@@ -164,6 +164,10 @@ struct PointChange {
     std::string reopen_study;           // non-empty: a complete study runs again, this in its event log
     std::vector<std::pair<std::int64_t, double>> watch;  // (run, longer horizon), as watch_runs
     std::vector<RunRequest> new_runs;   // added in round update.round + 1, as add_runs
+    // > 0: the point takes every run link of this point (its twin: same rounds, same horizons),
+    // its round becomes the twin's, and its settings become point_json (which names the twin).
+    std::int64_t adopt_runs_of = 0;
+    std::string point_json;
     bool refresh_study = false;         // the point finished: the study's status from its points
 };
 
@@ -287,6 +291,9 @@ public:
     void mark_run_canceled(std::int64_t run_id, const std::string& why);
     // Running runs that no active point wants any more (their studies were canceled).
     std::vector<RunRow> orphaned_running_runs();
+    // The complete points of other studies (not canceled) at the same L, h, E_cb, s_cb and seed
+    // as `like`, oldest first: the candidates for its twin (point.hpp, same_measurement).
+    std::vector<PointRow> complete_points_like(const PointRow& like);
     // Points (active ones) linked to a run.
     std::vector<std::int64_t> points_of_run(std::int64_t run_id);
     void log(const std::string& kind, const std::string& message, std::int64_t study_id = 0,
@@ -344,6 +351,7 @@ private:
     // The study's status from its points' when every one has finished (its new status), or none.
     std::optional<WorkStatus> settle_study(std::int64_t study_id);
     void write_study_reopened(std::int64_t study_id, const std::string& why);
+    void write_adopted_runs(std::int64_t point_id, std::int64_t twin_id, const std::string& point_json);
     int depth_ = 0;  // nested transaction() calls join the outermost one
     std::map<std::int64_t, EstimatorSettings> settings_;  // parsed from point_json, by point id (set_point_json drops one)
 

@@ -844,6 +844,80 @@ TEST(DaemonContinuation, AStudySubmittedAgainSeesContinuedRunsAsItsRoundsAskAndC
     EXPECT_EQ(la, lb) << "the same runs, each watched as long";
 }
 
+// A study with the points h of spec_text's protocol at L = 6 (the twin tests).
+std::string spec_with_h(const std::string& name, int seed, const std::vector<double>& h) {
+    json j = json::parse(spec_text(name, seed));
+    j["grid"]["h"] = h;
+    return j.dump();
+}
+
+TEST(DaemonTwin, APointAFinishedStudyHasMeasuredTakesItsRunsAndComputesNoneOfItsOwn) {
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t first = submit(store, spec_with_h("first", 7, {2, 3}));
+    FakeExecutor ex(2);
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    const PointRow a = store.points(first).at(1);  // h = 3
+    ASSERT_EQ(a.status, WorkStatus::Complete);
+    const std::size_t starts = ex.starts.size();
+    // The same protocol and seed at h = 3 and 4: h = 3 is the first study's point again.
+    const std::int64_t second = submit(store, spec_with_h("second", 7, {3, 4}));
+    drive(d, ex, store);
+    const PointRow b = store.points(second).at(0), other = store.points(second).at(1);
+    ASSERT_EQ(b.h, 3);
+    EXPECT_EQ(b.status, WorkStatus::Complete) << b.message;
+    EXPECT_EQ(b.F_ex, a.F_ex);
+    EXPECT_EQ(b.lo, a.lo);
+    EXPECT_EQ(b.hi, a.hi);
+    EXPECT_EQ(b.runs, a.runs);
+    std::vector<std::pair<std::int64_t, int>> la, lb;
+    for (const RunRow& r : store.point_runs(a.id)) la.push_back({r.id, r.round});
+    for (const RunRow& r : store.point_runs(b.id)) lb.push_back({r.id, r.round});
+    std::sort(la.begin(), la.end());
+    std::sort(lb.begin(), lb.end());
+    EXPECT_EQ(la, lb) << "the twin's runs, in their rounds";
+    EXPECT_NE(b.message.find("started from the runs of the same point of study first; F_arr"), std::string::npos) << b.message;
+    EXPECT_EQ(point_spec_from_json(b.point_json).runs_from, "the same point of study first");
+    // What was computed is h = 4's runs and nothing else.
+    const std::vector<RunRow> h4 = store.point_runs(other.id);
+    EXPECT_EQ(other.status, WorkStatus::Complete);
+    EXPECT_EQ(ex.starts.size() - starts, h4.size());
+    bool logged = false;
+    for (const EventRow& e : store.events(0, 10000))
+        logged = logged || (e.kind == "adopted" && e.point_id == b.id);
+    EXPECT_TRUE(logged) << "the event log says which runs the point took";
+
+    // Another seed is another measurement: its runs are its own.
+    const std::size_t before = ex.starts.size();
+    const std::int64_t third = submit(store, spec_with_h("third", 8, {3}));
+    drive(d, ex, store);
+    const PointRow c = store.points(third).at(0);
+    EXPECT_EQ(c.status, WorkStatus::Complete);
+    EXPECT_EQ(point_spec_from_json(c.point_json).runs_from, "");
+    EXPECT_EQ(ex.starts.size() - before, store.point_runs(c.id).size());
+}
+
+TEST(DaemonTwin, APointWhoseTwinIsStillGoingMeasuresOnItsOwn) {
+    // Submitted together: neither point has finished when the other starts, so neither takes
+    // the other's runs (what a point holds never depends on which finished first); their first
+    // rounds are the same runs all the same (the same keys).
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t first = submit(store, spec_with_h("first", 7, {3}));
+    const std::int64_t second = submit(store, spec_with_h("second", 7, {3}));
+    FakeExecutor ex(2);
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    const PointRow a = store.points(first).at(0), b = store.points(second).at(0);
+    EXPECT_EQ(a.status, WorkStatus::Complete);
+    EXPECT_EQ(b.status, WorkStatus::Complete);
+    EXPECT_EQ(point_spec_from_json(b.point_json).runs_from, "");
+    EXPECT_EQ(b.F_ex, a.F_ex);
+}
+
 // The study of `text` (its runs near F_ex undecided at their horizons) ends with the same runs,
 // horizons and estimate whatever the workers' order, and after a kill -9 with each continuation
 // in flight.

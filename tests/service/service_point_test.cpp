@@ -11,6 +11,7 @@
 
 #include "orchestrator/point/point.hpp"
 #include "orchestrator/point/study_prior.hpp"
+#include "orchestrator/spec/point_json.hpp"
 #include "orchestrator/store/states.hpp"
 
 namespace wetsweep {
@@ -183,6 +184,83 @@ TEST(PointDecision, UndecidedRunsAtTheLongestHorizonLetThePointStopAndSaySo) {
     ASSERT_EQ(d.kind, Decision::Kind::Stop);
     EXPECT_EQ(d.update.stop_reason, "tolerance");
     EXPECT_NE(d.update.message.find("3 of 11 runs still undecided"), std::string::npos);
+}
+
+// ---- a twin: a finished point of another study measuring the same thing ----
+
+Twin twin_with(int runs) {
+    Twin t;
+    t.point_id = 42;
+    t.study_id = 9;
+    t.study_name = "section-a";
+    t.runs = runs;
+    return t;
+}
+
+TEST(PointDecision, AFreshPointWithAFinishedTwinTakesItsRunsInsteadOfAskingForAny) {
+    PointState pt = state(spec_with(0.05, 50), {}, WorkStatus::Queued);
+    pt.round = 0;
+    pt.twin = twin_with(26);
+    const Decision d = decide(pt);
+    ASSERT_EQ(d.kind, Decision::Kind::Round);
+    EXPECT_EQ(d.adopt_runs_of, 42);
+    EXPECT_TRUE(d.new_runs.empty()) << "no run is asked for: the twin's are the point's";
+    EXPECT_TRUE(d.continued.empty());
+    EXPECT_NE(d.update.message.find("26 runs of the same point of study section-a (point id 42, study id 9)"), std::string::npos) << d.update.message;
+    // The store is told to link them and to keep, in the point's settings, where they came from.
+    const PointChange c = change_of(d, pt.spec, "engine-x");
+    EXPECT_EQ(c.adopt_runs_of, 42);
+    EXPECT_TRUE(c.new_runs.empty());
+    const PointSpec stored = point_spec_from_json(c.point_json);
+    EXPECT_EQ(stored.runs_from, "the same point of study section-a");
+    EXPECT_TRUE(same_measurement(stored, point_spec_from_json(point_spec_json(pt.spec))))
+        << "naming the twin changes nothing of what the point measures";
+    // A point waiting for its study's pilots takes them too: they need no prediction of the step.
+    PointSpec waiting = spec_with(0.05, 50);
+    waiting.location_prior = LocationPriorRole::FromPilots;
+    PointState w = state(waiting, {}, WorkStatus::Queued);
+    w.twin = twin_with(3);
+    EXPECT_EQ(decide(w).adopt_runs_of, 42);
+}
+
+TEST(PointDecision, APointWithRunsIgnoresATwinAndAStartedPointNamesItWhenItStops) {
+    std::vector<SeenRun> runs;
+    for (int i = 0; i < 4; ++i) runs.push_back(done(1 + i, 0.5 + 0.1 * i, 101 + i, Outcome::Arrested));
+    for (int i = 0; i < 4; ++i) runs.push_back(done(5 + i, 1.05 + 0.1 * i, 105 + i, Outcome::Flowing));
+    PointState pt = state(spec_with(0.2, 50), runs);
+    pt.twin = twin_with(8);
+    Decision d = decide(pt);
+    EXPECT_EQ(d.adopt_runs_of, 0);
+    ASSERT_EQ(d.kind, Decision::Kind::Stop);
+    EXPECT_EQ(d.update.message.find("started from"), std::string::npos) << d.update.message;
+    pt.spec.runs_from = "the same point of study section-a";
+    d = decide(pt);
+    ASSERT_EQ(d.kind, Decision::Kind::Stop);
+    EXPECT_EQ(d.update.message.rfind("started from the runs of the same point of study section-a", 0), 0u) << d.update.message;
+}
+
+TEST(PointDecision, TwinsShareSceneSeedJudgingObservableAndLongestHorizonNotTolerances) {
+    const PointSpec a = spec_with(0.05, 50, 100, 400, Observable::ArrestByHorizon);
+    PointSpec b = a;
+    b.settings.tolerance = 0.02;
+    b.settings.max_runs = 10;
+    b.settings.F_guess = 3;
+    b.location_prior = LocationPriorRole::FromPilots;
+    EXPECT_TRUE(same_measurement(a, b)) << "how many runs a point wants is not what a run is";
+    auto differs = [&](auto change, const char* what) {
+        PointSpec c = a;
+        change(c);
+        EXPECT_FALSE(same_measurement(a, c)) << what;
+        EXPECT_FALSE(same_measurement(c, a)) << what;
+    };
+    differs([](PointSpec& c) { c.scene.seed = 8; }, "seed");
+    differs([](PointSpec& c) { c.scene.E_cb = 0.3; }, "E_cb");
+    differs([](PointSpec& c) { c.scene.H = 10.5; }, "box height");
+    differs([](PointSpec& c) { c.scene.kick_dt = 0.05; }, "kick_dt");
+    differs([](PointSpec& c) { c.scene.t_max = 200; }, "t_max");
+    differs([](PointSpec& c) { c.t_max_long = 800; }, "t_max_long");
+    differs([](PointSpec& c) { c.criterion.early_stop = !c.criterion.early_stop; }, "early_stop");
+    differs([](PointSpec& c) { c.observable = Observable::Verdict; }, "observable");
 }
 
 TEST(PointDecision, APilotOfAStudyPriorWaitsForTheOthers) {
