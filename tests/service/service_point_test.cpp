@@ -129,8 +129,14 @@ TEST(PointDecision, ABracketNarrowerThanTheToleranceStopsThePoint) {
     // [0.95, 1.05] (half-width at most 5%), so a tolerance of 20% is met.
     std::vector<SeenRun> runs;
     std::int64_t id = 1;
-    for (double F : {0.5, 0.8, 0.9, 0.95}) runs.push_back(done(id++, F, 100 + id, Outcome::Arrested));
-    for (double F : {1.05, 1.1, 1.2, 2.0}) runs.push_back(done(id++, F, 100 + id, Outcome::Flowing));
+    for (double F : {0.5, 0.8, 0.9, 0.95}) {
+        runs.push_back(done(id, F, 100 + id, Outcome::Arrested));
+        ++id;
+    }
+    for (double F : {1.05, 1.1, 1.2, 2.0}) {
+        runs.push_back(done(id, F, 100 + id, Outcome::Flowing));
+        ++id;
+    }
     const Decision d = decide(state(spec_with(0.2, 50), runs));
     ASSERT_EQ(d.kind, Decision::Kind::Stop);
     EXPECT_EQ(d.update.status, WorkStatus::Complete);
@@ -153,9 +159,18 @@ TEST(PointDecision, TheRunCapStopsThePointWhateverItsInterval) {
 std::vector<SeenRun> bracket_with_undecided(int undecided, double horizon) {
     std::vector<SeenRun> runs;
     std::int64_t id = 1;
-    for (double F : {0.5, 0.8, 0.9, 0.95}) runs.push_back(done(id++, F, 100 + id, Outcome::Arrested));
-    for (double F : {1.05, 1.1, 1.2, 2.0}) runs.push_back(done(id++, F, 100 + id, Outcome::Flowing));
-    for (int i = 0; i < undecided; ++i) runs.push_back(done(id++, 1.0 + 0.001 * i, 100 + id, Outcome::Undecided, horizon));
+    for (double F : {0.5, 0.8, 0.9, 0.95}) {
+        runs.push_back(done(id, F, 100 + id, Outcome::Arrested));
+        ++id;
+    }
+    for (double F : {1.05, 1.1, 1.2, 2.0}) {
+        runs.push_back(done(id, F, 100 + id, Outcome::Flowing));
+        ++id;
+    }
+    for (int i = 0; i < undecided; ++i) {
+        runs.push_back(done(id, 1.0 + 0.001 * i, 100 + id, Outcome::Undecided, horizon));
+        ++id;
+    }
     return runs;
 }
 
@@ -268,8 +283,14 @@ TEST(PointDecision, APilotOfAStudyPriorWaitsForTheOthers) {
     ps.w_prior_study = true;
     std::vector<SeenRun> runs;
     std::int64_t id = 1;
-    for (double F : {0.5, 0.8, 0.9, 0.95}) runs.push_back(done(id++, F, 100 + id, Outcome::Arrested));
-    for (double F : {1.05, 1.1, 1.2, 2.0}) runs.push_back(done(id++, F, 100 + id, Outcome::Flowing));
+    for (double F : {0.5, 0.8, 0.9, 0.95}) {
+        runs.push_back(done(id, F, 100 + id, Outcome::Arrested));
+        ++id;
+    }
+    for (double F : {1.05, 1.1, 1.2, 2.0}) {
+        runs.push_back(done(id, F, 100 + id, Outcome::Flowing));
+        ++id;
+    }
     const Decision d = decide(state(ps, runs));
     EXPECT_EQ(d.kind, Decision::Kind::Wait);  // 8 decided, bracketed: a pilot
     EXPECT_TRUE(d.study_prior_may_freeze);
@@ -309,9 +330,18 @@ TEST(PointDecision, TrialsAreSeenInCanonicalOrderWhateverOrderRunsFinishedIn) {
 std::vector<SeenRun> undecided_band(double horizon_of_undecided) {
     std::vector<SeenRun> runs;
     std::int64_t id = 1;
-    for (double F : {0.5, 0.8, 0.9, 0.95}) runs.push_back(done(id++, F, 100 + id, Outcome::Arrested));
-    for (double F : {1.0, 1.02, 1.04}) runs.push_back(done(id++, F, 100 + id, Outcome::Undecided, horizon_of_undecided));
-    for (double F : {1.2, 2.0}) runs.push_back(done(id++, F, 100 + id, Outcome::Flowing));
+    for (double F : {0.5, 0.8, 0.9, 0.95}) {
+        runs.push_back(done(id, F, 100 + id, Outcome::Arrested));
+        ++id;
+    }
+    for (double F : {1.0, 1.02, 1.04}) {
+        runs.push_back(done(id, F, 100 + id, Outcome::Undecided, horizon_of_undecided));
+        ++id;
+    }
+    for (double F : {1.2, 2.0}) {
+        runs.push_back(done(id, F, 100 + id, Outcome::Flowing));
+        ++id;
+    }
     return runs;
 }
 
@@ -399,10 +429,18 @@ TEST(PointHorizon, ADriftOfMoreThanHalfTheToleranceDoublesTheHorizonAndNewRunsGo
     const PointSpec ps = spec_with(0.05, 50, 100, 400, Observable::ArrestByHorizon);
     std::vector<SeenRun> runs;
     std::int64_t id = 1;
-    for (double F : {0.5, 0.8, 0.85, 0.9, 0.92, 0.93, 0.94, 0.95}) runs.push_back(done(id++, F, 100 + id, Outcome::Arrested));
-    for (double F : {0.96, 0.97, 0.98, 0.99, 1.0, 1.01, 1.02, 1.05, 1.1, 1.15})
-        runs.push_back(done(id++, F, 100 + id, Outcome::Undecided, 100));
-    for (double F : {1.3, 2.0}) runs.push_back(done(id++, F, 100 + id, Outcome::Flowing));
+    for (double F : {0.5, 0.8, 0.85, 0.9, 0.92, 0.93, 0.94, 0.95}) {
+        runs.push_back(done(id, F, 100 + id, Outcome::Arrested));
+        ++id;
+    }
+    for (double F : {0.96, 0.97, 0.98, 0.99, 1.0, 1.01, 1.02, 1.05, 1.1, 1.15}) {
+        runs.push_back(done(id, F, 100 + id, Outcome::Undecided, 100));
+        ++id;
+    }
+    for (double F : {1.3, 2.0}) {
+        runs.push_back(done(id, F, 100 + id, Outcome::Flowing));
+        ++id;
+    }
     const Decision first = decide(state(ps, runs));
     ASSERT_EQ(first.kind, Decision::Kind::Round) << first.update.message;
     ASSERT_TRUE(first.new_runs.empty()) << first.update.F_ex << " [" << first.update.lo << ", " << first.update.hi << "]";
