@@ -199,13 +199,6 @@ ImportCounts import_into(const std::string& db, const std::string& bytes) {
     return import_archive(s, bytes);
 }
 
-// The rows of points, runs and links (dump_rows without the studies: a merged study's row has
-// the importing store's times, by the merge rule).
-std::string dump_results(const std::string& db) {
-    const std::string all = dump_rows(db);
-    return all.substr(all.find("--\n") + 3);
-}
-
 // sha256sum's answer for the bytes, an independent computation of the digest an archive names.
 std::string sha256sum(const std::string& bytes) {
     const std::string f = temp_path("digest.bin");

@@ -1035,7 +1035,9 @@ TEST(DaemonHorizon, EveryRunIsDecidedByTheHorizonWhichDoublesUntilFArrConvergesB
     EXPECT_GT(continued, 0) << "the runs near the step were continued for the convergence checks";
     EXPECT_GT(started_at_200, 0) << "new runs go to the doubled horizon";
     for (const FakeExecutor::Start& s : ex.starts)
-        if (!s.resume) EXPECT_TRUE(s.t_max == 0 || s.t_max == 200) << "a fresh run went to " << s.t_max;
+        if (!s.resume) {
+            EXPECT_TRUE(s.t_max == 0 || s.t_max == 200) << "a fresh run went to " << s.t_max;
+        }
     // F_arr(200) lies about 2% below F_ex, inside a 95% interval of half-width 3%: its interval
     // must not lie above F_ex, nor wholly below 0.96 F_ex (where F_arr(100) lay).
     EXPECT_LT(p.lo, true_F_ex(p.h)) << "F_arr(T) approaches F_ex from below";
