@@ -13,7 +13,7 @@ A run is FLOWING at t = 2000 when nu > 0.01 (ten times the most an arrested bed 
 to rupture) and ARRESTED when nu < 0.003; anything between is reported as "creeping" and
 counts as a mismatch for either call (the criterion must not call such a bed arrested).
 
-  studies/validation/analyse.py [--write-summaries] DIR...   (Markdown tables; exit 1 on a wrong call)
+  studies/validation/analyse.py [--write-summaries] [--w-rel W] DIR...   (Markdown tables; exit 1 on a wrong call)
 
 --write-summaries writes each finished run's summary.json (what the tables read, a few kB)
 beside its short.json and long.json; a directory holding only summary.json is read from it.
@@ -25,6 +25,9 @@ import os
 import sys
 
 T_PROTOCOL = 300.0
+# The step's relative width for the F_arr(T) fit (--w-rel): 0.03 is about what section (a)'s
+# L = 40 points measured (0.023 and 0.032, studies/results/L60-section-a).
+W_REL = 0.03
 WINDOW = 200.0
 
 
@@ -71,7 +74,12 @@ def load(d, write):
 
 
 def main(args):
+    global W_REL
     write = "--write-summaries" in args
+    if "--w-rel" in args:
+        i = args.index("--w-rel")
+        W_REL = float(args[i + 1])
+        args = args[:i] + args[i + 2:]
     dirs = [a for a in args if a != "--write-summaries"] or ["."]
     rows, wrong = [], 0
     for top in dirs:
@@ -112,6 +120,34 @@ def arrest_time(call, tc, lcall, long_tc):
     return None
 
 
+def phi(x):
+    return 0.5 * math.erfc(-x / math.sqrt(2.0))
+
+
+def step_fit(points, w_rel):
+    """F_arr from (F, arrested) pairs: the maximum-likelihood step of P(arrested | F) =
+    Phi((F_arr - F) / (w_rel F_arr)) with its width held at w_rel (a dozen runs cannot also
+    learn it), and the likelihood-ratio 95% interval (2 Delta ln L <= 3.84); a bound the grid
+    reaches is open (None). Written here, apart from the project's estimator, as a check of it."""
+    fs = [f for f, _ in points]
+    lo_g, hi_g = 0.8 * min(fs), 1.25 * max(fs)
+    grid = [lo_g * (hi_g / lo_g) ** (i / 4000.0) for i in range(4001)]
+
+    def loglik(fa):
+        ll = 0.0
+        for f, arrested in points:
+            p = min(max(phi((fa - f) / (w_rel * fa)), 1e-300), 1 - 1e-16)
+            ll += math.log(p if arrested else 1 - p)
+        return ll
+
+    lls = [loglik(g) for g in grid]
+    best = max(range(len(grid)), key=lambda i: lls[i])
+    inside = [i for i, ll in enumerate(lls) if 2 * (lls[best] - ll) <= 3.84]
+    lo = grid[inside[0]] if inside[0] > 0 else None
+    hi = grid[inside[-1]] if inside[-1] < len(grid) - 1 else None
+    return grid[best], lo, hi
+
+
 def horizons(rows):
     """The horizon observable on the same runs: per amplitude, how many runs are arrested by
     T = 300, 600, 1200 and 2000, and how many of those not arrested by 300 arrest later."""
@@ -127,6 +163,27 @@ def horizons(rows):
         counts = [sum(1 for t in times if t is not None and t <= T) for T in ts]
         later = sum(1 for t in times if t is not None and t > ts[0])
         print("| %g | %.5f | %d | %s | %d |" % (L, F, len(rs), " | ".join(str(c) for c in counts), later))
+    w_rel = W_REL
+    print("\nF_arr(T) from the same runs (probit step, width held at w/F = %.3g; likelihood-ratio 95%%"
+          " interval; open: none on that side):\n" % w_rel)
+    print("| L | runs | " + " | ".join("F_arr(%g)" % t for t in ts) + " |")
+    print("| --- | --- | " + " | ".join("---" for _ in ts) + " |")
+    by_l = {}
+    for r in rows:
+        by_l.setdefault(r[0], []).append(r)
+    for L, rs in sorted(by_l.items()):
+        cells = []
+        for T in ts:
+            pts = []
+            for r in rs:
+                t = arrest_time(r[3], r[4], r[5], r[13])
+                pts.append((r[1], t is not None and t <= T))
+            if all(a for _, a in pts) or not any(a for _, a in pts):
+                cells.append("no step")
+                continue
+            fa, lo, hi = step_fit(pts, w_rel)
+            cells.append("%.5g [%s, %s]" % (fa, "open" if lo is None else "%.5g" % lo, "open" if hi is None else "%.5g" % hi))
+        print("| %g | %d | %s |" % (L, len(rs), " | ".join(cells)))
 
 
 if __name__ == "__main__":
