@@ -23,8 +23,11 @@ import json
 import math
 import os
 import sys
+from collections import namedtuple
 
 T_PROTOCOL = 300.0
+# One run: its scene, the protocol's call (and when), the long run's call and fate at 2000.
+Row = namedtuple("Row", "L F seed call t_call long_call fate nu c1 eys t_end ceiling right long_tc")
 # The step's relative width for the F_arr(T) fit (--w-rel): 0.03 is about what section (a)'s
 # L = 40 points measured (0.023 and 0.032, studies/results/L60-section-a).
 W_REL = 0.03
@@ -96,8 +99,8 @@ def main(args):
             wrong += not ok
             ceil = long["ceiling"]["hits_after_settling"]
             lv = long["verdict"]
-            rows.append((sc["L"], sc["F"], sc["seed"], call, v["t_decided"] if call != "undecided" else math.nan,
-                         lv["outcome"], f, nu, c1, eys, t_end, ceil, ok, lv.get("t_decided")))
+            rows.append(Row(sc["L"], sc["F"], sc["seed"], call, v["t_decided"] if call != "undecided" else math.nan,
+                            lv["outcome"], f, nu, c1, eys, t_end, ceil, ok, lv.get("t_decided")))
     print("| L | F | F L | seed | call at t_max 300 | t_call | long run's call | fate at 2000 | nu (last 200) | c1 | E_y*/(N E_cb) | ceiling hits after settling | right |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for (L, F, seed, call, tc, lcall, f, nu, c1, eys, t_end, ceil, ok, _) in rows:
@@ -110,13 +113,13 @@ def main(args):
     return 1 if wrong else 0
 
 
-def arrest_time(call, tc, lcall, long_tc):
+def arrest_time(r):
     """When the criterion first called the run arrested (the protocol's run, else its
     continuation), or None."""
-    if call == "arrested":
-        return tc
-    if lcall == "arrested":
-        return long_tc
+    if r.call == "arrested":
+        return r.t_call
+    if r.long_call == "arrested":
+        return r.long_tc
     return None
 
 
@@ -153,13 +156,13 @@ def horizons(rows):
     T = 300, 600, 1200 and 2000, and how many of those not arrested by 300 arrest later."""
     by_f = {}
     for r in rows:
-        by_f.setdefault((r[0], r[1]), []).append(r)
+        by_f.setdefault((r.L, r.F), []).append(r)
     ts = (300.0, 600.0, 1200.0, 2000.0)
     print("\nArrested by the horizon T (the criterion's first arrest call, in the protocol's run or its continuation):\n")
     print("| L | F | runs | " + " | ".join("by %g" % t for t in ts) + " | not arrested by 300, arrested later |")
     print("| --- | --- | --- | " + " | ".join("---" for _ in ts) + " | --- |")
     for (L, F), rs in sorted(by_f.items()):
-        times = [arrest_time(r[3], r[4], r[5], r[13]) for r in rs]
+        times = [arrest_time(r) for r in rs]
         counts = [sum(1 for t in times if t is not None and t <= T) for T in ts]
         later = sum(1 for t in times if t is not None and t > ts[0])
         print("| %g | %.5f | %d | %s | %d |" % (L, F, len(rs), " | ".join(str(c) for c in counts), later))
@@ -170,14 +173,14 @@ def horizons(rows):
     print("| --- | --- | " + " | ".join("---" for _ in ts) + " |")
     by_l = {}
     for r in rows:
-        by_l.setdefault(r[0], []).append(r)
+        by_l.setdefault(r.L, []).append(r)
     for L, rs in sorted(by_l.items()):
         cells = []
         for T in ts:
             pts = []
             for r in rs:
-                t = arrest_time(r[3], r[4], r[5], r[13])
-                pts.append((r[1], t is not None and t <= T))
+                t = arrest_time(r)
+                pts.append((r.F, t is not None and t <= T))
             if all(a for _, a in pts) or not any(a for _, a in pts):
                 cells.append("no step")
                 continue
