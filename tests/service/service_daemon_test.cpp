@@ -899,6 +899,33 @@ TEST(DaemonTwin, APointAFinishedStudyHasMeasuredTakesItsRunsAndComputesNoneOfIts
     EXPECT_EQ(ex.starts.size() - before, store.point_runs(c.id).size());
 }
 
+TEST(DaemonTwin, ATwinMeasuredByAnotherEngineIsNotTaken) {
+    // Its runs are other runs (their keys name the engine): a point of this engine makes its own.
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t first = submit(store, spec_with_h("first", 7, {3}));
+    {
+        FakeExecutor ex(1);
+        DaemonOptions old;
+        old.engine_version = "an-older-engine";
+        Daemon d(store, ex, old);
+        d.recover();
+        drive(d, ex, store);
+    }
+    ASSERT_EQ(store.points(first).at(0).status, WorkStatus::Complete);
+    const std::int64_t second = submit(store, spec_with_h("second", 7, {3}));
+    FakeExecutor ex(1);
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    const PointRow b = store.points(second).at(0);
+    EXPECT_EQ(b.status, WorkStatus::Complete);
+    EXPECT_EQ(point_spec_from_json(b.point_json).runs_from, "");
+    const std::vector<RunRow> runs = store.point_runs(b.id);
+    EXPECT_EQ(ex.starts.size(), runs.size()) << "every run of the point computed by this engine";
+    for (const RunRow& r : runs) EXPECT_EQ(r.engine_version, kEngineVersion);
+}
+
 TEST(DaemonTwin, APointWhoseTwinIsStillGoingMeasuresOnItsOwn) {
     // Submitted together: neither point has finished when the other starts, so neither takes
     // the other's runs (what a point holds never depends on which finished first); their first
