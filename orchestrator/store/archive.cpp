@@ -472,26 +472,32 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
 
 namespace {
 
-// Two stored rows of one point agree: the same text, or the same but for the study priors (width,
-// location) one of them has frozen since (a study with w_prior or location_prior "study",
-// orchestrator/point/study_prior.hpp). 1: agree, the archive's holds frozen priors the store's
-// lacks; 0: agree; -1: differ.
+// Two stored rows of one point agree: the same text, or the same but for what the daemon writes
+// into a point's settings once as it goes, which one of them has since and the other not yet: the
+// study priors (width, location) frozen into it (a study with w_prior or location_prior "study",
+// orchestrator/point/study_prior.hpp), and the twin whose runs it started from (runs_from,
+// orchestrator/point/point.hpp). 1: agree, the archive's holds such keys the store's lacks;
+// 0: agree; -1: differ.
 int compare_point_json(const std::string& store_row, const std::string& archive_row) {
     if (store_row == archive_row) return 0;
     try {
         json a = parse_stored_json(store_row), b = parse_stored_json(archive_row);
         if (a.is_discarded() || b.is_discarded()) return -1;
-        json& ea = a.at("estimator");
-        json& eb = b.at("estimator");
         bool store_more = false, archive_more = false;
-        for (const char* key : {"w_prior_frozen", "location_prior_frozen"}) {
-            const bool fa = ea.contains(key), fb = eb.contains(key);
-            if (fa && fb && ea[key] != eb[key]) return -1;
+        auto written_once = [&](json& in_store, json& in_archive, const char* key) {
+            const bool fa = in_store.contains(key), fb = in_archive.contains(key);
+            if (fa && fb && in_store[key] != in_archive[key]) return false;
             store_more = store_more || (fa && !fb);
             archive_more = archive_more || (fb && !fa);
-            ea.erase(key);
-            eb.erase(key);
-        }
+            in_store.erase(key);
+            in_archive.erase(key);
+            return true;
+        };
+        json& ea = a.at("estimator");
+        json& eb = b.at("estimator");
+        for (const char* key : {"w_prior_frozen", "location_prior_frozen"})
+            if (!written_once(ea, eb, key)) return -1;
+        if (!written_once(a, b, "runs_from")) return -1;
         if (a != b || (store_more && archive_more)) return -1;
         if (!store_more && !archive_more) return -1;  // the texts differ, the rows do not: another writer's
         return archive_more ? 1 : 0;

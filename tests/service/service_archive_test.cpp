@@ -783,6 +783,63 @@ TEST(Archive, AStudyWhoseLocationPriorWasFrozenElsewhereMergesBack) {
     remove_store(b);
 }
 
+// A point that took its twin's runs elsewhere (its settings then name the twin: runs_from),
+// exported before it had, merges back: the same point but for the key the daemon wrote once.
+TEST(Archive, APointThatTookItsTwinsRunsElsewhereMergesBack) {
+    const char* twin = R"({"name": "twin", "grid": {"L": 6, "h": 3},
+      "protocol": {"t_max": 60, "tolerance": 0.1, "batch": 2, "seed": 3, "cpu_budget_s": 0, "max_runs": 24}})";
+    const char* again = R"({"name": "again", "grid": {"L": 6, "h": [3, 4]},
+      "protocol": {"t_max": 60, "tolerance": 0.1, "batch": 2, "seed": 3, "cpu_budget_s": 0, "max_runs": 24}})";
+    const std::string a = temp_path("a.db"), b = temp_path("b.db");
+    std::string early;
+    {
+        Store s(a);
+        s.insert_study(spec_of(twin), twin);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        run_daemon(s, d);
+        ASSERT_TRUE(all_finished(s));
+        s.insert_study(spec_of(again), again);  // not looked at here
+        early = write_archive(s, {});
+    }
+    std::string late, taken;
+    {
+        Store s(b);
+        import_archive(s, early);
+        InstantExecutor ex;
+        Daemon d(s, ex);
+        d.recover();
+        run_daemon(s, d);
+        ASSERT_TRUE(all_finished(s));
+        taken = s.points(2).at(0).point_json;
+        ASSERT_NE(taken.find("\"runs_from\""), std::string::npos) << taken;
+        late = write_archive(s, {});
+    }
+    {
+        Store s(a);
+        const ImportCounts n = import_archive(s, late);
+        EXPECT_EQ(n.points_matched, 3);
+        const PointRow p = s.points(2).at(0);
+        EXPECT_EQ(p.point_json, taken);
+        EXPECT_EQ(p.status, WorkStatus::Complete);
+        EXPECT_EQ(s.point_runs(p.id).size(), s.point_runs(s.points(1).at(0).id).size()) << "the twin's runs, linked";
+    }
+    // Named differently on the two sides, it is a conflict.
+    {
+        sqlite3* h = nullptr;
+        ASSERT_EQ(sqlite3_open(b.c_str(), &h), SQLITE_OK);
+        sqlite3_exec(h, "UPDATE points SET point_json=replace(point_json, 'study twin', 'study other') WHERE study_id=2",
+                     nullptr, nullptr, nullptr);
+        sqlite3_close(h);
+        Store sb(b);
+        Store sa(a);
+        EXPECT_THROW(import_archive(sa, write_archive(sb, {})), ArchiveError);
+    }
+    remove_store(a);
+    remove_store(b);
+}
+
 // A daemon's pass has picked two queued runs to start when an import
 // completes them. The first is running already (it goes on); the second is not started.
 TEST(Archive, ARunCompletedByAnImportWhileBeingPickedIsNotStarted) {
