@@ -1,0 +1,26 @@
+# E_y(t) / N of the runs, by point
+# Written by wetsweep report; redraw with: gnuplot ey-1.gp
+set terminal pngcairo size 1120,900 enhanced font 'Sans,10' linewidth 1.2
+set output 'ey-1.png'
+set encoding utf8
+set datafile missing '?'
+set grid lc rgb '#D0D0D0'
+set border lw 1
+set multiplot layout 2,2 title "E_y(t) / N of every run" font ',12'
+set logscale y
+set format y '10^{%L}'
+set xlabel 't  [(d/g)^{1/2}]'
+set ylabel 'E_y / N  [m g d]'
+set key top right Left reverse box opaque samplen 1.5 font ',9'
+set title "point 19:  L 60, h 5, E_{cb} 0.1875, s_{cb} 0.03125\nF_{ex} = 0.175 [0.130, 0.256]" font ',10'
+plot 'ey-point-19-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (1)', \
+     'ey-point-19-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (3)', \
+     'ey-point-19-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (1)'
+set title "point 21:  L 60, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.1978 [0.1947, 0.2010]" font ',10'
+plot 'ey-point-21-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (15)', \
+     'ey-point-21-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (11)'
+set title "point 24:  L 60, h 5, E_{cb} 0.1875, s_{cb} 0.03125\nF_{ex} = 0.105 [0.067, 0.163]" font ',10'
+plot 'ey-point-24-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (1)', \
+     'ey-point-24-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (2)', \
+     'ey-point-24-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (1)'
+unset multiplot
