@@ -41,7 +41,8 @@ PointState Daemon::state_of(const PointRow& p) {
 // The oldest finished point of another study that measures what p does (point.hpp,
 // same_measurement), with every run done on this daemon's engine (a run of another engine
 // version is another run: its key differs); none when there is no such point. Looked for only
-// while p has no run, so once per point.
+// while p has no run: once for a point that finds one, at each look for one that waits without
+// (one scan of the points table, which holds tens to hundreds of rows).
 std::optional<Twin> Daemon::twin_of(const PointRow& p, const PointSpec& spec) {
     for (const PointRow& q : store_.complete_points_like(p)) {
         try {

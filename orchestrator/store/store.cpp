@@ -903,7 +903,8 @@ void Store::set_point_json(std::int64_t point_id, const std::string& point_json)
     settings_.erase(point_id);
 }
 
-void Store::write_adopted_runs(std::int64_t point_id, std::int64_t twin_id, const std::string& point_json) {
+void Store::write_adopted_runs(std::int64_t point_id, std::int64_t study_id, std::int64_t twin_id,
+                               const std::string& point_json) {
     sqlite3_stmt* link = prepare(
         "INSERT OR IGNORE INTO point_runs(point_id, run_id, round, horizon) "
         "SELECT ?, run_id, round, horizon FROM point_runs WHERE point_id=?");
@@ -914,17 +915,16 @@ void Store::write_adopted_runs(std::int64_t point_id, std::int64_t twin_id, cons
     }
     const int linked = sqlite3_changes(db_);
     sqlite3_stmt* up = prepare(
-        "UPDATE points SET round=(SELECT IFNULL(max(round), 0) FROM point_runs WHERE point_id=?), status='running', "
-        "point_json=?, updated_at=? WHERE id=?");
+        "UPDATE points SET round=(SELECT IFNULL(max(round), 0) FROM point_runs WHERE point_id=?), point_json=?, "
+        "updated_at=? WHERE id=?");
     {
         Reset r{up};
         Binder{up}(point_id)(point_json)(now_s())(point_id);
         if (sqlite3_step(up) != SQLITE_DONE) throw StoreError(sqlite3_errmsg(db_));
     }
     settings_.erase(point_id);
-    const auto p = point(point_id);
     log("adopted", fmt::format("{} runs of point {} (the same measurement) taken as this point's", linked, twin_id),
-        p ? p->study_id : 0, point_id);
+        study_id, point_id);
 }
 
 std::vector<PointRow> Store::complete_points_like(const PointRow& like) {
@@ -973,7 +973,7 @@ bool Store::apply(std::int64_t point_id, std::int64_t study_id, const PointChang
     write_point_update(point_id, study_id, c.update);
     if (!c.watch.empty()) write_watch(point_id, c.watch);
     if (!c.new_runs.empty()) write_new_runs(point_id, c.update.round + 1, c.new_runs, engine_version);
-    if (c.adopt_runs_of > 0) write_adopted_runs(point_id, c.adopt_runs_of, c.point_json);
+    if (c.adopt_runs_of > 0) write_adopted_runs(point_id, study_id, c.adopt_runs_of, c.point_json);
     if (c.refresh_study) settle_study(study_id);
     t.commit();
     return true;

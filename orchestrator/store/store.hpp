@@ -351,7 +351,8 @@ private:
     // The study's status from its points' when every one has finished (its new status), or none.
     std::optional<WorkStatus> settle_study(std::int64_t study_id);
     void write_study_reopened(std::int64_t study_id, const std::string& why);
-    void write_adopted_runs(std::int64_t point_id, std::int64_t twin_id, const std::string& point_json);
+    void write_adopted_runs(std::int64_t point_id, std::int64_t study_id, std::int64_t twin_id,
+                            const std::string& point_json);
     int depth_ = 0;  // nested transaction() calls join the outermost one
     std::map<std::int64_t, EstimatorSettings> settings_;  // parsed from point_json, by point id (set_point_json drops one)
 

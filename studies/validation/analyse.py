@@ -28,7 +28,7 @@ from collections import namedtuple
 T_PROTOCOL = 300.0
 # One run: its scene, the protocol's call (and when), the long run's call and fate at 2000.
 Row = namedtuple("Row", "L F seed call t_call long_call fate nu c1 eys t_end ceiling right long_tc")
-# The step's relative width for the F_arr(T) fit (--w-rel): 0.03 is about what section (a)'s
+# The step's relative width for the F_arr(T) fit (default of --w-rel): 0.03 is about what section (a)'s
 # L = 40 points measured (0.023 and 0.032, studies/results/L60-section-a).
 W_REL = 0.03
 WINDOW = 200.0
@@ -77,11 +77,11 @@ def load(d, write):
 
 
 def main(args):
-    global W_REL
     write = "--write-summaries" in args
+    w_rel = W_REL
     if "--w-rel" in args:
         i = args.index("--w-rel")
-        W_REL = float(args[i + 1])
+        w_rel = float(args[i + 1])
         args = args[:i] + args[i + 2:]
     dirs = [a for a in args if a != "--write-summaries"] or ["."]
     rows, wrong = [], 0
@@ -109,7 +109,7 @@ def main(args):
             L, F, F * L, seed, call, tcs, lcall, f, "" if t_end >= 2000 else " (t = %g)" % t_end,
             nu, c1, eys, ceil, "yes" if ok else "**no**"))
     print("\n%d runs, %d wrong early calls (an undecided call is never wrong: it is continued)." % (len(rows), wrong))
-    horizons(rows)
+    horizons(rows, w_rel)
     return 1 if wrong else 0
 
 
@@ -151,7 +151,7 @@ def step_fit(points, w_rel):
     return grid[best], lo, hi
 
 
-def horizons(rows):
+def horizons(rows, w_rel):
     """The horizon observable on the same runs: per amplitude, how many runs are arrested by
     T = 300, 600, 1200 and 2000, and how many of those not arrested by 300 arrest later."""
     by_f = {}
@@ -166,7 +166,6 @@ def horizons(rows):
         counts = [sum(1 for t in times if t is not None and t <= T) for T in ts]
         later = sum(1 for t in times if t is not None and t > ts[0])
         print("| %g | %.5f | %d | %s | %d |" % (L, F, len(rs), " | ".join(str(c) for c in counts), later))
-    w_rel = W_REL
     print("\nF_arr(T) from the same runs (probit step, width held at w/F = %.3g; likelihood-ratio 95%%"
           " interval; open: none on that side):\n" % w_rel)
     print("| L | runs | " + " | ".join("F_arr(%g)" % t for t in ts) + " |")

@@ -50,6 +50,15 @@ SeenRun done(std::int64_t id, double F, std::uint64_t seed, Outcome o, double ho
     return r;
 }
 
+// Done runs at each F, with ids (and seeds 100 + id) counted on from `id`.
+void add_done(std::vector<SeenRun>& runs, std::int64_t& id, std::initializer_list<double> Fs, Outcome o,
+              double horizon = 100) {
+    for (double F : Fs) {
+        runs.push_back(done(id, F, 100 + id, o, horizon));
+        ++id;
+    }
+}
+
 PointState state(const PointSpec& ps, std::vector<SeenRun> runs, WorkStatus status = WorkStatus::Running) {
     PointState pt;
     pt.id = 3;
@@ -129,14 +138,8 @@ TEST(PointDecision, ABracketNarrowerThanTheToleranceStopsThePoint) {
     // [0.95, 1.05] (half-width at most 5%), so a tolerance of 20% is met.
     std::vector<SeenRun> runs;
     std::int64_t id = 1;
-    for (double F : {0.5, 0.8, 0.9, 0.95}) {
-        runs.push_back(done(id, F, 100 + id, Outcome::Arrested));
-        ++id;
-    }
-    for (double F : {1.05, 1.1, 1.2, 2.0}) {
-        runs.push_back(done(id, F, 100 + id, Outcome::Flowing));
-        ++id;
-    }
+    add_done(runs, id, {0.5, 0.8, 0.9, 0.95}, Outcome::Arrested);
+    add_done(runs, id, {1.05, 1.1, 1.2, 2.0}, Outcome::Flowing);
     const Decision d = decide(state(spec_with(0.2, 50), runs));
     ASSERT_EQ(d.kind, Decision::Kind::Stop);
     EXPECT_EQ(d.update.status, WorkStatus::Complete);
@@ -159,14 +162,8 @@ TEST(PointDecision, TheRunCapStopsThePointWhateverItsInterval) {
 std::vector<SeenRun> bracket_with_undecided(int undecided, double horizon) {
     std::vector<SeenRun> runs;
     std::int64_t id = 1;
-    for (double F : {0.5, 0.8, 0.9, 0.95}) {
-        runs.push_back(done(id, F, 100 + id, Outcome::Arrested));
-        ++id;
-    }
-    for (double F : {1.05, 1.1, 1.2, 2.0}) {
-        runs.push_back(done(id, F, 100 + id, Outcome::Flowing));
-        ++id;
-    }
+    add_done(runs, id, {0.5, 0.8, 0.9, 0.95}, Outcome::Arrested);
+    add_done(runs, id, {1.05, 1.1, 1.2, 2.0}, Outcome::Flowing);
     for (int i = 0; i < undecided; ++i) {
         runs.push_back(done(id, 1.0 + 0.001 * i, 100 + id, Outcome::Undecided, horizon));
         ++id;
@@ -240,8 +237,9 @@ TEST(PointDecision, AFreshPointWithAFinishedTwinTakesItsRunsInsteadOfAskingForAn
 
 TEST(PointDecision, APointWithRunsIgnoresATwinAndAStartedPointNamesItWhenItStops) {
     std::vector<SeenRun> runs;
-    for (int i = 0; i < 4; ++i) runs.push_back(done(1 + i, 0.5 + 0.1 * i, 101 + i, Outcome::Arrested));
-    for (int i = 0; i < 4; ++i) runs.push_back(done(5 + i, 1.05 + 0.1 * i, 105 + i, Outcome::Flowing));
+    std::int64_t id = 1;
+    add_done(runs, id, {0.5, 0.6, 0.7, 0.8}, Outcome::Arrested);
+    add_done(runs, id, {1.05, 1.15, 1.25, 1.35}, Outcome::Flowing);
     PointState pt = state(spec_with(0.2, 50), runs);
     pt.twin = twin_with(8);
     Decision d = decide(pt);
@@ -283,14 +281,8 @@ TEST(PointDecision, APilotOfAStudyPriorWaitsForTheOthers) {
     ps.w_prior_study = true;
     std::vector<SeenRun> runs;
     std::int64_t id = 1;
-    for (double F : {0.5, 0.8, 0.9, 0.95}) {
-        runs.push_back(done(id, F, 100 + id, Outcome::Arrested));
-        ++id;
-    }
-    for (double F : {1.05, 1.1, 1.2, 2.0}) {
-        runs.push_back(done(id, F, 100 + id, Outcome::Flowing));
-        ++id;
-    }
+    add_done(runs, id, {0.5, 0.8, 0.9, 0.95}, Outcome::Arrested);
+    add_done(runs, id, {1.05, 1.1, 1.2, 2.0}, Outcome::Flowing);
     const Decision d = decide(state(ps, runs));
     EXPECT_EQ(d.kind, Decision::Kind::Wait);  // 8 decided, bracketed: a pilot
     EXPECT_TRUE(d.study_prior_may_freeze);
@@ -330,18 +322,9 @@ TEST(PointDecision, TrialsAreSeenInCanonicalOrderWhateverOrderRunsFinishedIn) {
 std::vector<SeenRun> undecided_band(double horizon_of_undecided) {
     std::vector<SeenRun> runs;
     std::int64_t id = 1;
-    for (double F : {0.5, 0.8, 0.9, 0.95}) {
-        runs.push_back(done(id, F, 100 + id, Outcome::Arrested));
-        ++id;
-    }
-    for (double F : {1.0, 1.02, 1.04}) {
-        runs.push_back(done(id, F, 100 + id, Outcome::Undecided, horizon_of_undecided));
-        ++id;
-    }
-    for (double F : {1.2, 2.0}) {
-        runs.push_back(done(id, F, 100 + id, Outcome::Flowing));
-        ++id;
-    }
+    add_done(runs, id, {0.5, 0.8, 0.9, 0.95}, Outcome::Arrested);
+    add_done(runs, id, {1.0, 1.02, 1.04}, Outcome::Undecided, horizon_of_undecided);
+    add_done(runs, id, {1.2, 2.0}, Outcome::Flowing);
     return runs;
 }
 
@@ -429,18 +412,9 @@ TEST(PointHorizon, ADriftOfMoreThanHalfTheToleranceDoublesTheHorizonAndNewRunsGo
     const PointSpec ps = spec_with(0.05, 50, 100, 400, Observable::ArrestByHorizon);
     std::vector<SeenRun> runs;
     std::int64_t id = 1;
-    for (double F : {0.5, 0.8, 0.85, 0.9, 0.92, 0.93, 0.94, 0.95}) {
-        runs.push_back(done(id, F, 100 + id, Outcome::Arrested));
-        ++id;
-    }
-    for (double F : {0.96, 0.97, 0.98, 0.99, 1.0, 1.01, 1.02, 1.05, 1.1, 1.15}) {
-        runs.push_back(done(id, F, 100 + id, Outcome::Undecided, 100));
-        ++id;
-    }
-    for (double F : {1.3, 2.0}) {
-        runs.push_back(done(id, F, 100 + id, Outcome::Flowing));
-        ++id;
-    }
+    add_done(runs, id, {0.5, 0.8, 0.85, 0.9, 0.92, 0.93, 0.94, 0.95}, Outcome::Arrested);
+    add_done(runs, id, {0.96, 0.97, 0.98, 0.99, 1.0, 1.01, 1.02, 1.05, 1.1, 1.15}, Outcome::Undecided, 100);
+    add_done(runs, id, {1.3, 2.0}, Outcome::Flowing);
     const Decision first = decide(state(ps, runs));
     ASSERT_EQ(first.kind, Decision::Kind::Round) << first.update.message;
     ASSERT_TRUE(first.new_runs.empty()) << first.update.F_ex << " [" << first.update.lo << ", " << first.update.hi << "]";
