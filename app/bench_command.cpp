@@ -64,6 +64,9 @@ json finish(const Engine& e, double wall, double cpu, double sim_time, const Cou
             {"peak_rss_bytes_per_particle", ru.ru_maxrss * 1024.0 / n}};
 }
 
+// --list-frame: every bed of the run in the fixed or the flow list frame
+std::string bench_list_frame = "fixed";
+
 // The bench's beds: h = 5, E_cb = 3/8, s_cb = 1/16, T0 = 40 E_cb, seed 1, sampled every unit.
 Scene bench_scene(double L, double F, const std::string& field, double t_max, double nl_skin) {
     Scene s;
@@ -74,6 +77,7 @@ Scene bench_scene(double L, double F, const std::string& field, double t_max, do
     s.t_max = t_max;
     s.sample_dt = 1.0;
     s.nl_skin = nl_skin;
+    s.list_frame = bench_list_frame;
     s.seed = 1;
     if (!complete_and_validate(s).empty()) throw std::logic_error("bench scene invalid");
     return s;
@@ -119,7 +123,8 @@ json bench_spun_up(const SpunUpScene& sc, const std::string& cache_dir, double n
     const Scene s = bench_scene(sc.L, sc.F, sc.field, sc.t_spin + sc.t_run, nl_skin);
     std::ostringstream name;
     name << cache_dir << "/spinup-engine" << kEngineVersion << "-L" << sc.L << "-F" << sc.F << "-" << sc.field << "-skin"
-         << nl_skin << "-t" << sc.t_spin << ".ckpt";
+         << nl_skin << "-t" << sc.t_spin << (bench_list_frame == "fixed" ? "" : "-" + bench_list_frame);
+    name << ".ckpt";
     const std::string path = name.str();
     double spin_cpu = -1;  // -1: read from the cache
     auto engine = [&]() -> Engine {
@@ -257,10 +262,16 @@ int bench_command(int argc, char** argv) {
                                           "uniform", "flowing", "settled_large", "flowing_large"};
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
-        const bool takes_value = arg == "--events" || arg == "--only" || arg == "--nl-skin" || arg == "--cache";
+        const bool takes_value =
+            arg == "--events" || arg == "--only" || arg == "--nl-skin" || arg == "--cache" || arg == "--list-frame";
         if (!takes_value) return usage_error("bench", (arg.empty() || arg[0] != '-' ? "unexpected argument " : "unknown option ") + arg);
         if (a + 1 >= argc) return usage_error("bench", arg + " needs a value");
         const std::string v = argv[++a];
+        if (arg == "--list-frame") {
+            if (v != "fixed" && v != "flow") return usage_error("bench", "--list-frame must be fixed or flow, got '" + v + "'");
+            bench_list_frame = v;
+            continue;
+        }
         if (arg == "--cache") {
             if (v.empty()) return usage_error("bench", "--cache needs a directory");
             cache_dir = v;

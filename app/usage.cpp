@@ -122,7 +122,7 @@ const CommandText kCommands[] = {
      "  --out DIR                where report.md and its files go\n"
      "  --db PATH                the store (default wetsweep.db)\n"},
     {"bench", "the engine's speed on fixed scenes, as JSON",
-     "usage: wetsweep bench [--only SCENE] [--events N] [--nl-skin X] [--cache DIR]\n"
+     "usage: wetsweep bench [--only SCENE] [--events N] [--nl-skin X] [--list-frame fixed|flow] [--cache DIR]\n"
      "  --only SCENE             one scene (default: all):\n"
      "                             reference      L = 20, F = 0, the hot start to t = 50 (mostly settled)\n"
      "                             hardspheres    5,000 hard spheres, phi = 0.43, periodic cube\n"
@@ -134,6 +134,7 @@ const CommandText kCommands[] = {
      "                             flowing_large  L = 50, F = 0.33, spun up to t = 40, timed to t = 44\n"
      "  --events N               events of the hard-sphere scene (default 5000000)\n"
      "  --nl-skin X              the neighbour lists' skin (default: each scene's own)\n"
+     "  --list-frame MODE        fixed (default) or flow: list regions that move with the flow\n"
      "  --cache DIR              where spun-up states are kept (default state/bench)\n"},
 };
 

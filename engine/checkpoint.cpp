@@ -17,6 +17,9 @@ namespace wetsweep {
 namespace {
 constexpr char kMagic[8] = {'W', 'E', 'T', 'S', 'W', 'C', 'K', '\0'};
 constexpr std::uint32_t kFormatVersion = 3;  // 2: kick-drift-kick forcing; 3: Sample gained P_y, E_y_star, c1, ceiling_hits
+// Format 3 followed by the flow frame's state; written only by runs in the flow frame, so that
+// every other run's checkpoint stays byte for byte what it was.
+constexpr std::uint32_t kFormatFlowFrame = 4;
 
 struct Writer {
     std::string buf;
@@ -100,9 +103,20 @@ void Engine::save(std::ostream& out, const std::string& meta) const {
     w.pod(ceiling_hits_sampled_);
     w.vec(series_);
     w.vec(profile_log_);
+    if (frame_on_) {
+        w.pod(frame_t_);
+        w.pod(frame_v0_);
+        w.pod(frame_u_);
+        w.pod(frame_strain_);
+        w.vec(frame_v_);
+        w.vec(frame_cos_);
+        w.vec(strain_due_);
+        w.vec(frame_rho_);
+    }
+    const std::uint32_t version = frame_on_ ? kFormatFlowFrame : kFormatVersion;
     const std::uint64_t size = w.buf.size(), sum = fnv1a(w.buf);
     out.write(kMagic, sizeof kMagic);
-    out.write(reinterpret_cast<const char*>(&kFormatVersion), sizeof kFormatVersion);
+    out.write(reinterpret_cast<const char*>(&version), sizeof version);
     out.write(reinterpret_cast<const char*>(&size), sizeof size);
     out.write(w.buf.data(), static_cast<std::streamsize>(w.buf.size()));
     out.write(reinterpret_cast<const char*>(&sum), sizeof sum);
@@ -115,9 +129,10 @@ Engine Engine::load(std::istream& in, std::string* meta) {
     std::uint64_t size = 0, sum = 0;
     if (!in.read(magic, sizeof magic) || std::memcmp(magic, kMagic, sizeof magic) != 0)
         throw std::runtime_error("not a wetsweep checkpoint (bad magic)");
-    if (!in.read(reinterpret_cast<char*>(&version), sizeof version) || version != kFormatVersion)
+    if (!in.read(reinterpret_cast<char*>(&version), sizeof version) ||
+        (version != kFormatVersion && version != kFormatFlowFrame))
         throw std::runtime_error("checkpoint format version " + std::to_string(version) + ", this engine reads " +
-                                 std::to_string(kFormatVersion));
+                                 std::to_string(kFormatVersion) + " and " + std::to_string(kFormatFlowFrame));
     if (!in.read(reinterpret_cast<char*>(&size), sizeof size)) throw std::runtime_error("checkpoint header truncated");
     // Read what the stream holds before trusting the size field: a damaged field must not
     // make the reader allocate gigabytes.
@@ -142,7 +157,12 @@ Engine Engine::load(std::istream& in, std::string* meta) {
     r.str(m);
     if (meta) *meta = m;
     r.pod(e.cfg_);
+    // format 3 predates the flag (its byte may hold the struct's old padding)
+    if (version == kFormatVersion) e.cfg_.flow_frame = false;
     e.setup_derived();
+    if (e.frame_on_ != (version == kFormatFlowFrame))
+        throw std::runtime_error("checkpoint of format " + std::to_string(version) +
+                                 (e.frame_on_ ? " without" : " with") + " the flow frame its settings say");
     r.pod(e.now_);
     r.vec(e.p_);
     r.vec(e.ev_);
@@ -174,9 +194,21 @@ Engine Engine::load(std::istream& in, std::string* meta) {
     r.pod(e.ceiling_hits_sampled_);
     r.vec(e.series_);
     r.vec(e.profile_log_);
+    if (e.frame_on_) {
+        r.pod(e.frame_t_);
+        r.pod(e.frame_v0_);
+        r.pod(e.frame_u_);
+        r.pod(e.frame_strain_);
+        r.vec(e.frame_v_);
+        r.vec(e.frame_cos_);
+        r.vec(e.strain_due_);
+        r.vec(e.frame_rho_);
+    }
     if (r.at != buf.size()) throw std::runtime_error("checkpoint has trailing data");
     const std::size_t n = e.p_.size();
-    if (e.ev_.size() != n || e.kick_force_.size() != n || e.nl_.size() != n * e.nl_cap_ || e.cell_of_.size() != n)
+    if (e.ev_.size() != n || e.kick_force_.size() != n || e.nl_.size() != n * e.nl_cap_ || e.cell_of_.size() != n ||
+        (e.frame_on_ && (e.frame_v_.size() != n || e.frame_cos_.size() != n || e.strain_due_.size() != n ||
+                         e.frame_rho_.size() != n)))
         throw std::runtime_error("checkpoint arrays disagree in size");
     // Marks only matter relative to the epoch; a fresh start of both behaves the same.
     e.mark_.assign(n, 0);

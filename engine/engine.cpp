@@ -16,6 +16,7 @@ namespace {
 constexpr std::uint32_t kBridgedBit = 0x80000000u;
 constexpr std::uint32_t kIdMask = 0x7fffffffu;
 constexpr std::uint32_t kNoPartner = 0xffffffffu;
+constexpr std::uint32_t kExpiry = 0xfffffffeu;  // partner of a Rebuild event: the list expired (flow frame)
 constexpr double kTwoPi = 6.283185307179586476925;
 constexpr double kPi = 3.14159265358979323846;
 // A particle that meets the floor with a normal speed below this leaves it at this speed.
@@ -25,6 +26,13 @@ constexpr double kPi = 3.14159265358979323846;
 // and it only arises for a particle that really sits on the floor, as in a resting column.
 constexpr double kFloorRestSpeed = 1e-8;
 constexpr double kEdgeRestSpeed = 1e-8;  // the same at a bridge edge under forcing (pair_event)
+// The flow frame's list regions (engine/README.md, "A list frame that moves with the flow"):
+// their angle, and how each list's region changes from the previous one's: larger after the
+// particle left its region, smaller after its list expired. The steps settle where expiries are
+// about a fifth as frequent as exits (ln 1.02 / ln(1 / 0.9)); measured on flowing and settled
+// beds at L = 20 and 50 against steps of 1.1 and 0.9 and of 1.05 and 0.8.
+constexpr double kFrameRegionTheta = 25.0;
+constexpr double kFrameGrow = 1.02, kFrameShrink = 0.9;
 
 void fail(const std::string& what) { throw std::logic_error("invariant broken: " + what); }
 }  // namespace
@@ -91,11 +99,16 @@ void Engine::setup_derived() {
     // at all: 8% less CPU per event on a flowing bed at L = 20, 13% at L = 50, 4.5% more on the
     // settled reference (engine/README.md, "The list region's shape"; engine version 3).
     // Without gravity the region is simply a sphere of radius nl_skin / 2.
+    // In the flow frame each list chooses its own region (frame_take_centre), at its own angle.
+    frame_on_ = c.flow_frame && c.F != 0.0;
     constexpr double kRegionTheta = 20.0 * kPi / 180.0;
     region_r_ = 0.5 * c.nl_skin * std::cos(kRegionTheta);
     region_r2_xy_ = region_r_ * region_r_;
     region_h_ = 0.5 * c.nl_skin * std::sin(kRegionTheta);
     region_r2_ = 0.25 * c.nl_skin * c.nl_skin;
+    frame_cos_theta_ = std::cos(kFrameRegionTheta * kPi / 180.0);
+    frame_sin_theta_ = std::sin(kFrameRegionTheta * kPi / 180.0);
+
     kwave_ = kTwoPi / c.Lx;
     ncx_ = geom::cells_along(c.Lx, rnl);
     ncy_ = geom::cells_along(c.Ly, rnl);
@@ -138,10 +151,13 @@ Vec3 Engine::separation(const Vec3& from, const Vec3& to) const {
 }
 
 // Calls f(k) for every particle k != i whose list centre lies within the list radius of i's,
-// scanning the 27 cells (fewer at the walls) around i's cell, in the order dz, dy, dx.
-template <class F>
+// scanning the 27 cells (fewer at the walls) around i's cell, in the order dz, dy, dx. i's
+// centre must be in its cell (it was just placed). Moving: the flow frame's centres, which
+// have drifted along y since they were put in their cells by at most the frame's slack; the
+// rows along y reach that much further, and each candidate is taken where it is now.
+template <bool Moving, class F>
 void Engine::for_centres_near(std::uint32_t i, F&& f) const {
-    const Vec3 c = centre_[i];
+    const Vec3 c = Moving ? Vec3{centre_[i].x, centre_y(i), centre_[i].z} : centre_[i];
     const std::uint32_t ci = cell_of_[i];
     const int nx = ncx_, ny = ncy_, nz = ncz_;
     const int ix = static_cast<int>(ci % static_cast<std::uint32_t>(nx)),
@@ -151,7 +167,6 @@ void Engine::for_centres_near(std::uint32_t i, F&& f) const {
     // where it is periodic)
     auto wrap = [](int j, int n) { return j < 0 ? j + n : (j >= n ? j - n : j); };
     const int xs[3] = {wrap(ix - 1, nx), ix, wrap(ix + 1, nx)};
-    const int ys[3] = {wrap(iy - 1, ny), iy, wrap(iy + 1, ny)};
     // The squared distance from the centre to each neighbouring cell's box, per axis (lower
     // neighbour, own cell, upper neighbour): a cell farther than the list radius holds no
     // centre that could pass the test below, so it is not scanned (a corner cell is out for
@@ -164,9 +179,8 @@ void Engine::for_centres_near(std::uint32_t i, F&& f) const {
         out[1] = 0.0;
         out[2] = hi * hi;
     };
-    double gx[3], gy[3], gz3[3], gz[3];
+    double gx[3], gz3[3], gz[3];
     gaps(c.x - ix * csx_, csx_, gx);
-    gaps(c.y - iy * csy_, csy_, gy);
     gaps(c.z - iz * csz_, csz_, gz3);
     int zs[3], nzs = 0;
     for (int dz = -1; dz <= 1; ++dz) {
@@ -175,13 +189,47 @@ void Engine::for_centres_near(std::uint32_t i, F&& f) const {
         gz[nzs] = gz3[dz + 1];
         zs[nzs++] = cfg_.walls ? jz : wrap(jz, nz);
     }
+    // rows along y: the three around i's, and in the flow frame as many more on each side as
+    // the slack needs (every row once if that is the whole box)
+    constexpr int kMaxRows = 15;
+    int ys[kMaxRows], nys = 0;
+    double gy[kMaxRows];
+    double dt_frame = 0.0;
+    if constexpr (!Moving) {
+        gaps(c.y - iy * csy_, csy_, gy);
+        ys[0] = wrap(iy - 1, ny);
+        ys[1] = iy;
+        ys[2] = wrap(iy + 1, ny);
+        nys = 3;
+    } else {
+        dt_frame = now_ - frame_t_;
+        const double slack = (std::fabs(frame_v0_) + std::fabs(frame_u_)) * (1.0 + 1e-6) * dt_frame;
+        const int extra = slack > 0.0 ? static_cast<int>(std::ceil(slack / csy_)) : 0;
+        const double lo = c.y - iy * csy_, hi = csy_ - lo;
+        if (3 + 2 * extra >= ny || 3 + 2 * extra > kMaxRows) {
+            // (refit keeps the slack below a tenth of the box, so this takes narrow boxes only)
+            for (int r = 0; r < ny && r < kMaxRows; ++r) {
+                ys[nys] = r;
+                gy[nys++] = 0.0;
+            }
+            if (ny > kMaxRows) fail("flow frame: rows along y beyond the scan's reach");
+        } else {
+            for (int o = -(1 + extra); o <= 1 + extra; ++o) {
+                const double gap = o < 0 ? lo + (-o - 1) * csy_ : (o > 0 ? hi + (o - 1) * csy_ : 0.0);
+                const double g = std::max(0.0, gap - slack - 1e-9);
+                ys[nys] = wrap(iy + o, ny);
+                gy[nys++] = g * g;
+            }
+        }
+    }
     const bool walls = cfg_.walls;
     const double Lx = cfg_.Lx, hLx = hLx_, Ly = cfg_.Ly, hLy = hLy_, Lz = cfg_.H, hLz = hLz_, rnl2 = rnl2_;
     const Vec3* C = centre_.data();
+    const float* V = Moving ? frame_v_.data() : nullptr;
     const std::int32_t* head = cell_head_.data();
     const std::int32_t* next = cell_next_.data();
     for (int a = 0; a < nzs; ++a)
-        for (int b = 0; b < 3; ++b) {
+        for (int b = 0; b < nys; ++b) {
             const double gzy = gz[a] + gy[b];
             if (gzy >= rnl2) continue;
             const int row = (zs[a] * ny + ys[b]) * nx;
@@ -191,7 +239,9 @@ void Engine::for_centres_near(std::uint32_t i, F&& f) const {
                     if (static_cast<std::uint32_t>(k) == i) continue;
                     const Vec3& o = C[k];
                     const double dx = geom::min_image(o.x - c.x, Lx, hLx);
-                    const double dy = geom::min_image(o.y - c.y, Ly, hLy);
+                    double oy = o.y;
+                    if constexpr (Moving) oy += static_cast<double>(V[k]) * dt_frame;
+                    const double dy = geom::min_image(oy - c.y, Ly, hLy);
                     const double dz = walls ? o.z - c.z : geom::min_image(o.z - c.z, Lz, hLz);
                     if (dx * dx + dy * dy + dz * dz < rnl2) f(static_cast<std::uint32_t>(k));
                 }
@@ -217,8 +267,15 @@ void Engine::build_cells_and_lists() {
     epoch_ = 0;
     std::vector<std::vector<std::uint32_t>> lists(n);
     std::uint32_t longest = 0;
+    if (frame_on_) {  // at the start the frame is at rest (V0 = U = 0 until the first kick)
+        frame_v_.assign(n, 0.0f);
+        frame_cos_.assign(n, 0.0);
+        strain_due_.assign(n, 0.0);
+        frame_rho_.assign(n, 0.0f);
+        for (std::uint32_t i = 0; i < n; ++i) frame_take_centre(i, false);
+    }
     for (std::uint32_t i = 0; i < n; ++i) {
-        for_centres_near(i, [&](std::uint32_t k) { lists[i].push_back(k); });
+        for_centres_near<false>(i, [&](std::uint32_t k) { lists[i].push_back(k); });
         longest = std::max<std::uint32_t>(longest, static_cast<std::uint32_t>(lists[i].size()));
     }
     while (nl_cap_ < longest + 8) nl_cap_ *= 2;
@@ -332,6 +389,7 @@ double Engine::predict_time(std::uint32_t i) {
     double best = next_kick_t_ - now_;
     EventKind kind = EventKind::None;
     std::uint32_t partner = kNoPartner;
+    bool expires = false;  // the rebuild, if it comes first, is the list's expiry
     {   // large beds: the neighbours' records are rarely in cache; ask for all of them now,
         // while the region and wall times are computed (reads only: results unchanged)
         const std::uint32_t* l = &nl_[static_cast<std::size_t>(i) * nl_cap_];
@@ -341,17 +399,36 @@ double Engine::predict_time(std::uint32_t i) {
 
     {   // leaving the neighbour-list region around the list centre
         const Vec3& c = centre_[i];
+        double cy = c.y, vy = a.vy;  // the flow frame: where the centre is now, and i's speed relative to it
+        double r2 = region_r2_, r2xy = region_r2_xy_, hz = region_h_;
+        if (frame_on_) {
+            const double vf = frame_v_[i];
+            cy += vf * (now_ - frame_t_);
+            vy -= vf;
+            const double rho = frame_rho_[i], rxy = rho * frame_cos_theta_;
+            r2 = rho * rho;
+            r2xy = rxy * rxy;
+            hz = rho * frame_sin_theta_;
+        }
         const double dx = geom::min_image(a.x - c.x, cfg_.Lx, hLx_);
-        const double dy = geom::min_image(a.y - c.y, cfg_.Ly, hLy_);
+        const double dy = geom::min_image(a.y - cy, cfg_.Ly, hLy_);
         const double dz = cfg_.walls ? a.z - c.z : geom::min_image(a.z - c.z, cfg_.H, hLz_);
         double t;
         if (g == 0.0) {  // straight flight: a sphere of radius nl_skin / 2, one quadratic
-            t = geom::exit_time(dx * dx + dy * dy + dz * dz, dx * a.vx + dy * a.vy + dz * a.vz,
-                                a.vx * a.vx + a.vy * a.vy + a.vz * a.vz, region_r2_);
+            t = geom::exit_time(dx * dx + dy * dy + dz * dz, dx * a.vx + dy * vy + dz * a.vz,
+                                a.vx * a.vx + vy * vy + a.vz * a.vz, r2);
         } else {
-            t = geom::exit_time(dx * dx + dy * dy, dx * a.vx + dy * a.vy, a.vx * a.vx + a.vy * a.vy, region_r2_xy_);
-            const double tz = geom::leave_slab_time(dz, a.vz, g, region_h_);
+            t = geom::exit_time(dx * dx + dy * dy, dx * a.vx + dy * vy, a.vx * a.vx + vy * vy, r2xy);
+            const double tz = geom::leave_slab_time(dz, a.vz, g, hz);
             if (tz < t) t = tz;
+        }
+        if (frame_on_ && frame_u_ != 0.0) {  // the list expires when the frame's strain uses up its margin
+            const double left = strain_due_[i] - strain_now();
+            const double te = left > 0.0 ? left / std::fabs(frame_u_) : 0.0;
+            if (te < t) {
+                t = te;
+                expires = true;
+            }
         }
         if (t < best) {
             best = t;
@@ -387,7 +464,8 @@ double Engine::predict_time(std::uint32_t i) {
     best = c.best;
     kind = static_cast<EventKind>(c.kind);
     partner = c.partner;
-    ev_[i] = Event{kind, partner, partner != kNoPartner ? p_[partner].count : 0};
+    if (kind == EventKind::Rebuild && expires) partner = kExpiry;
+    ev_[i] = Event{kind, partner, kind != EventKind::Rebuild && partner != kNoPartner ? p_[partner].count : 0};
     // no event before the kick instant: its exact time, so that the kick comes first
     return kind == EventKind::None ? next_kick_t_ : now_ + best;
 }
@@ -418,7 +496,7 @@ void Engine::process_next() {
         case EventKind::Ceiling: wall_event(i, false); break;
         case EventKind::Rebuild:
             advance(i);
-            rebuild_list(i);
+            rebuild_list(i, e.partner == kExpiry);
             predict(i);
             break;
         case EventKind::None: throw std::logic_error("event queue holds a particle with no event");
@@ -546,17 +624,26 @@ void Engine::kick_all() {
     now_ = next_kick_t_;
     const double w = kick_index_ == 0 ? 0.5 * cfg_.kick_dt : cfg_.kick_dt;
     long double work = 0;
+    FrameSums sums;  // the flow frame's fit
     for (std::uint32_t i = 0; i < n; ++i) {
         advance(i);
         Particle& a = p_[i];
-        const double f = cfg_.uniform_field ? cfg_.F : cfg_.F * std::cos(kwave_ * a.x);
+        const double cos_kx = cfg_.uniform_field && !frame_on_ ? 0.0 : std::cos(kwave_ * a.x);
+        const double f = cfg_.uniform_field ? cfg_.F : cfg_.F * cos_kx;
         const double vy_new = a.vy + f * w;
         work += 0.5L * (static_cast<long double>(vy_new) * vy_new - static_cast<long double>(a.vy) * a.vy);
         a.vy = vy_new;
         kick_force_[i] = f;
         ++a.count;
+        if (frame_on_) {
+            const long double vy_l = vy_new, c_l = cos_kx;
+            sums.vy += vy_l;
+            sums.vy_cos += vy_l * c_l;
+            sums.cos += c_l;
+        }
     }
     work_ += work;
+    if (frame_on_) frame_refit(sums);
     covered_until_ = now_ + 0.5 * cfg_.kick_dt;
     ++kick_index_;
     next_kick_t_ = static_cast<double>(kick_index_) * cfg_.kick_dt;
@@ -568,9 +655,79 @@ void Engine::kick_all() {
     queue_.build(keys_);
 }
 
+// The flow frame at a kick instant: every centre brought to now, the frame fitted anew to the
+// kicked velocities (the same mode as the forcing, plus the centre of mass, which a bed
+// sliding as one block needs), and every centre put in the cell where it now is. Any frame
+// would be exact; this one follows the flow so that particles stay long inside their regions.
+void Engine::frame_refit(const FrameSums& sums) {
+    const std::size_t n = p_.size();
+    const double dt = now_ - frame_t_;
+    frame_strain_ += std::fabs(frame_u_) * dt;
+    const double nn = static_cast<double>(n);
+    double v0 = static_cast<double>(sums.vy) / nn;
+    double u = 2.0 * static_cast<double>(sums.vy_cos - static_cast<long double>(v0) * sums.cos) / nn;
+    // A centre may drift from its cell by (|V0| + |U|) kick_dt before the next refit; keep that
+    // under a tenth of the box so that the rows scanned along y stay few and distinct.
+    const double limit = 0.1 * cfg_.Ly / cfg_.kick_dt, speed = std::fabs(v0) + std::fabs(u);
+    if (speed > limit) {
+        v0 *= limit / speed;
+        u *= limit / speed;
+    }
+    for (std::uint32_t i = 0; i < n; ++i) {
+        Vec3& c = centre_[i];
+        double y = c.y + static_cast<double>(frame_v_[i]) * dt;
+        y -= cfg_.Ly * std::floor(y / cfg_.Ly);
+        if (y >= cfg_.Ly) y = 0.0;
+        c.y = y;
+        frame_v_[i] = static_cast<float>(v0 + u * frame_cos_[i]);
+        const std::uint32_t cell = cell_index(c.x, y, c.z);
+        if (cell != cell_of_[i]) {
+            cell_erase(i);
+            cell_insert(i, cell);
+        }
+    }
+    frame_v0_ = v0;
+    frame_u_ = u;
+    frame_t_ = now_;
+}
+
+// A new list centre in the flow frame (x and z set, y set by the caller): its velocity, its
+// region and the strain at which its list expires.
+//   The bound: particles i and j lie within rho_i and rho_j of their centres, and centres the
+// list radius rnl apart along x drift apart along y at most k rnl s |U| per unit time, s the
+// largest |sin(k x)| between them (the frame's cosine has slope U k sin). Since their pair was
+// last looked at (the later of their two rebuilds) the drift is at most D_i = k rnl s_i times
+// the strain since i's rebuild, and the same for j. Each list expires when D_i reaches
+// m_i = nl_skin - 2 rho_i; then rho_i + rho_j + drift <= rho_i + rho_j + (m_i + m_j) / 2 =
+// nl_skin, and a pair whose centres were the list radius apart cannot have come within the
+// interaction range: unlisted pairs never interact.
+//   The region's size trades one kind of rebuild for the other: a larger region is left later,
+// but leaves less margin, so the list expires sooner. How long a particle stays in a region
+// depends on the bed (caged in a settled one, carried in a flowing one), so each list learns
+// from its previous one: a region the particle left grows by kFrameGrow, one whose list
+// expired shrinks by kFrameShrink. Where the frame does not shear, lists never expire and the
+// regions grow to the fixed frame's nl_skin / 2.
+void Engine::frame_take_centre(std::uint32_t i, bool expired) {
+    const double x = centre_[i].x, skin = cfg_.nl_skin, rnl = r_int_ + skin;
+    const double ck = std::cos(kwave_ * x);
+    frame_cos_[i] = ck;
+    frame_v_[i] = static_cast<float>(frame_v0_ + frame_u_ * ck);
+    const double s = geom::max_abs_sin(kwave_ * (x - rnl), kwave_ * (x + rnl));
+    const double rate = kwave_ * rnl * s;  // drift per unit strain
+    double rho = frame_rho_[i];
+    if (rho == 0.0) rho = 0.35 * skin;  // a first list
+    else rho *= expired ? kFrameShrink : kFrameGrow;
+    rho = std::clamp(rho, 0.1 * skin, 0.5 * skin * (1.0 - 1e-6));
+    float rho_f = static_cast<float>(rho);
+    if (static_cast<double>(rho_f) > rho) rho_f = std::nextafter(rho_f, 0.0f);  // never above the bound
+    frame_rho_[i] = rho_f;
+    const double margin = skin - 2.0 * static_cast<double>(rho_f);
+    strain_due_[i] = rate > 0.0 ? strain_now() + margin / rate : geom::kNever;
+}
+
 // Rebuild of one particle's neighbour list around its current position; the lists stay
 // symmetric (j in list(i) iff i in list(j)) and keep their bridge flags.
-void Engine::rebuild_list(std::uint32_t i) {
+void Engine::rebuild_list(std::uint32_t i, bool expired) {
     ++ctr_.rebuilds;
     const std::uint64_t old_mark = 4 * ++epoch_;  // mark: old_mark + bridged, +2 once kept
     std::uint32_t* l = &nl_[static_cast<std::size_t>(i) * nl_cap_];
@@ -579,13 +736,17 @@ void Engine::rebuild_list(std::uint32_t i) {
 
     const Particle& a = p_[i];
     centre_[i] = {a.x, a.y, a.z};
+    if (frame_on_) {  // kept as where the centre was at frame_t_, which puts it at i now
+        frame_take_centre(i, expired);
+        centre_[i].y = a.y - static_cast<double>(frame_v_[i]) * (now_ - frame_t_);
+    }
     const std::uint32_t c = cell_index(a.x, a.y, a.z);
     if (c != cell_of_[i]) {
         cell_erase(i);
         cell_insert(i, c);
     }
     scratch_new_.clear();
-    for_centres_near(i, [&](std::uint32_t k) {
+    auto take = [&](std::uint32_t k) {
         std::uint64_t& m = mark_[k];
         if ((m & ~std::uint64_t{3}) == old_mark) {  // already a neighbour: keep, with its flag
             const bool br = (m & 1) != 0;
@@ -595,7 +756,9 @@ void Engine::rebuild_list(std::uint32_t i) {
             list_append(k, i);
             scratch_new_.push_back(k);
         }
-    });
+    };
+    if (frame_on_) for_centres_near<true>(i, take);
+    else for_centres_near<false>(i, take);
     for (std::uint32_t e : scratch_old_) {
         const std::uint32_t j = e & kIdMask;
         if ((mark_[j] & 2) == 0) {
@@ -824,6 +987,27 @@ void Engine::check_invariants() const {
         }
     }
     if (flagged != 2 * bridges_) fail("bridge count differs from the flagged pairs");
+    // Each particle inside its list region around its centre (moving, in the flow frame): the
+    // bound that lets an unlisted pair never interact.
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const Vec3 r = position(i);
+        const Vec3 c{centre_[i].x, frame_on_ ? centre_y(i) : centre_[i].y, centre_[i].z};
+        const Vec3 d = separation(c, r);
+        double r2 = region_r2_, r2xy = region_r2_xy_, hz = region_h_;
+        if (frame_on_) {
+            const double rho = frame_rho_[i], rxy = rho * frame_cos_theta_;
+            r2 = rho * rho;
+            r2xy = rxy * rxy;
+            hz = rho * frame_sin_theta_;
+            if (!(rho > 0.0 && 2.0 * rho < cfg_.nl_skin)) fail("list region outside (0, nl_skin / 2)");
+        }
+        const bool out = cfg_.g == 0.0 ? d.x * d.x + d.y * d.y + d.z * d.z > r2 + tol
+                                       : d.x * d.x + d.y * d.y > r2xy + tol || std::fabs(d.z) > hz + tol;
+        if (out) fail("particle " + std::to_string(i) + " outside its list region");
+    }
+    if (frame_on_)
+        for (std::uint32_t i = 0; i < n; ++i)
+            if (frame_u_ != 0.0 && strain_due_[i] < strain_now() - tol) fail("a list past its expiry");
     if (bridges_ != static_cast<std::int64_t>(ctr_.bridges_formed - ctr_.ruptures)) fail("bridges != formed - ruptured");
     // Every pair, by brute force over the cell grid of current positions (list completeness
     // is checked too: a pair closer than the interaction range must be in both lists).

@@ -6,6 +6,7 @@
 // contact or a bridge edge does.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
@@ -35,6 +36,11 @@ struct EngineConfig {
     double E_cb = 0.375, s_cb = 1.0 / 16.0;
     double F = 0.0;          // shear forcing amplitude
     bool uniform_field = false;  // force F along y whatever x (tests, plain body force)
+    // List regions and centres move along y with the bed's flow, u(x) = V0 + U cos(2 pi x / Lx)
+    // fitted at each kick instant (engine/README.md, "A list frame that moves with the flow").
+    // Bookkeeping only: the same physics, other rounding, far fewer list rebuilds in a flowing
+    // bed. (Declared here, beside the other flags, so that the struct keeps its size and layout.)
+    bool flow_frame = false;
     double kick_dt = 0.1;    // interval of the forcing's kick instants (all particles at once)
     double nl_skin = 0.4;    // neighbour-list radius minus interaction range
     double sample_dt = 0.5;  // observables sampled every sample_dt (0: never)
@@ -152,9 +158,17 @@ private:
     void process_next();
     void kick_all();  // the impulses of one kick instant, then every prediction anew
     double vy_offset(std::uint32_t i) const;  // internal v_y minus the observed one
+    // The flow frame (cfg_.flow_frame): a list centre's y now, and the frame's strain so far
+    double centre_y(std::uint32_t i) const { return centre_[i].y + double(frame_v_[i]) * (now_ - frame_t_); }
+    double strain_now() const { return frame_strain_ + std::fabs(frame_u_) * (now_ - frame_t_); }
+    struct FrameSums {  // over the kicked velocities of a kick instant
+        long double vy = 0, vy_cos = 0, cos = 0;
+    };
+    void frame_refit(const FrameSums& s);  // at a kick instant
+    void frame_take_centre(std::uint32_t i, bool expired);  // at a rebuild: the new centre's velocity, region, expiry
     void pair_event(std::uint32_t i, const Event& e);
     void wall_event(std::uint32_t i, bool floor);
-    void rebuild_list(std::uint32_t i);
+    void rebuild_list(std::uint32_t i, bool expired);  // expired: the flow frame's list expiry, not an exit
     void build_cells_and_lists();
     void take_sample();
     void set_bridge(std::uint32_t i, std::uint32_t j, bool on);
@@ -163,7 +177,7 @@ private:
     void grow_lists();
     std::uint32_t cell_index(double x, double y, double z) const;
     Vec3 separation(const Vec3& from, const Vec3& to) const;  // minimum image of to - from
-    template <class F>
+    template <bool Moving, class F>
     void for_centres_near(std::uint32_t i, F&& f) const;
     void cell_insert(std::uint32_t i, std::uint32_t c);
     void cell_erase(std::uint32_t i);
@@ -187,7 +201,23 @@ private:
     std::uint64_t kick_index_ = 0;    // k of the next kick instant
     double next_kick_t_ = 0;          // t_k of the next kick instant (kNever without forcing)
     std::vector<double> keys_;        // scratch: every particle's event time at a kick
-    std::vector<Vec3> centre_;        // position at the last list rebuild
+    std::vector<Vec3> centre_;        // position at the last list rebuild (flow frame: y at frame_t_)
+    // The flow frame (empty without it). Between two kick instants the frame is fixed: centre i
+    // moves along y at frame_v_[i] = V0 + U cos(k x_i) (kept as a float: only its consistent use
+    // matters, and the array is read for every candidate of a rebuild). Two centres drift apart
+    // by at most k |dx| max|sin| times the frame's strain S = integral of |U| dt, so each list
+    // expires when S reaches strain_due_[i]; the list radius keeps a margin for that drift.
+    bool frame_on_ = false;
+    double frame_t_ = 0;       // when the frame was last refitted (centre_ y's are at this time)
+    double frame_v0_ = 0, frame_u_ = 0;
+    double frame_strain_ = 0;  // S at frame_t_
+    std::vector<float> frame_v_;
+    std::vector<double> frame_cos_;   // cos(k x) at each centre
+    std::vector<double> strain_due_;  // S at which each particle's list expires
+    // Each list's region radius rho_i (a vertical cylinder at the frame's angle): the list holds
+    // the rest of nl_skin / 2 for the drift, so two lists' regions and drift never sum past nl_skin.
+    std::vector<float> frame_rho_;
+    double frame_cos_theta_ = 1, frame_sin_theta_ = 0;  // the regions' angle (kFrameRegionTheta)
     EventQueue queue_;
     void (*pair_loops_)(const predict::Frame&, predict::Choice&) = nullptr;  // chosen in setup_derived
     const char* simd_ = "";

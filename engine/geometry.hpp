@@ -104,6 +104,16 @@ typename S::D bond_time(typename S::D rr, typename S::D b, typename S::D vv, typ
     return t;
 }
 
+// The largest |sin| over the interval [a, b] (radians, a <= b): 1 if it holds an odd multiple of
+// pi / 2, else the larger of the ends (sin is monotonic between its extrema).
+inline double max_abs_sin(double a, double b) {
+    constexpr double pi = 3.14159265358979323846;
+    if (b - a >= pi) return 1.0;
+    const double n = std::ceil((a - 0.5 * pi) / pi);  // first extremum at or after a
+    if (0.5 * pi + n * pi <= b) return 1.0;
+    return std::fmax(std::fabs(std::sin(a)), std::fabs(std::sin(b)));
+}
+
 // Time until z(t) = z + vz t - g t^2 / 2 comes down to the floor plane z = zf (g >= 0).
 inline double floor_time(double z, double vz, double g, double zf) {
     const double dz = z - zf;

@@ -38,6 +38,7 @@ EngineConfig config_for(const Scene& s) {
     c.uniform_field = s.field == "uniform";
     c.kick_dt = s.kick_dt;
     c.nl_skin = s.nl_skin;
+    c.flow_frame = s.list_frame == "flow";
     c.sample_dt = s.sample_dt;
     return c;
 }

@@ -38,6 +38,8 @@ std::vector<FieldError> complete_and_validate(Scene& s) {
     need_positive("T0_over_Ecb", s.T0_over_Ecb);
     need_positive("kick_dt", s.kick_dt);
     need_positive("nl_skin", s.nl_skin);
+    if (s.list_frame != "fixed" && s.list_frame != "flow")
+        err.push_back({"list_frame", "must be \"fixed\" or \"flow\", got \"" + s.list_frame + "\""});
     if (s.field != "cosine" && s.field != "uniform")
         err.push_back({"field", "must be \"cosine\" or \"uniform\", got \"" + s.field + "\""});
     if (!std::isfinite(s.F) || s.F < 0.0) err.push_back({"F", "must be a finite number >= 0, got " + str(s.F)});

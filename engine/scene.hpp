@@ -37,6 +37,9 @@ struct Scene {
     double kick_dt = 0.1;
     // Engine knob, not physics: neighbour lists hold pairs within 1 + s_cb + nl_skin.
     double nl_skin = 0.4;
+    // Engine knob, not physics: "fixed" list regions, or regions that move with the bed's flow
+    // along y ("flow": far fewer list rebuilds in a flowing bed; other rounding, so other runs).
+    std::string list_frame = "fixed";
 };
 
 struct FieldError {

@@ -6,6 +6,7 @@
 add_executable(engine_tests
   engine/engine_checkpoint_test.cpp
   engine/engine_event_queue_test.cpp
+  engine/engine_flow_frame_test.cpp
   engine/engine_forcing_bed_test.cpp
   engine/engine_forcing_test.cpp
   engine/engine_hard_cases_test.cpp

@@ -63,6 +63,10 @@ SceneParse parse_scene(const json& j, const std::vector<std::string>& allow) {
             if (v.is_string()) s.field = v.get<std::string>();
             else err.push_back({k, std::string("must be a string, got ") + type_name(v)});
         }
+        else if (k == "list_frame") {
+            if (v.is_string()) s.list_frame = v.get<std::string>();
+            else err.push_back({k, std::string("must be a string, got ") + type_name(v)});
+        }
         else if (k == "seed") integer(k, v, s.seed, 1.9e19);
         else if (k == "t_max") number(k, v, s.t_max);
         else if (k == "sample_dt") number(k, v, s.sample_dt);
@@ -111,6 +115,7 @@ json scene_to_json(const Scene& s) {
                 {"T0_over_Ecb", s.T0_over_Ecb}, {"kick_dt", s.kick_dt}, {"nl_skin", s.nl_skin}};
     // Only when set: a scene without it keeps its JSON, and so its run key.
     if (s.start_height != 0.0) j["start_height"] = s.start_height;
+    if (s.list_frame != "fixed") j["list_frame"] = s.list_frame;
     return j;
 }
 

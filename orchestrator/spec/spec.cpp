@@ -324,7 +324,7 @@ void check_settings(const PointSettings& s, const std::string& prefix, Errors& e
 // ---- the protocol ---------------------------------------------------------------------------
 
 struct Protocol {
-    Scene scene;  // T0_over_Ecb, t_max, sample_dt, kick_dt, nl_skin
+    Scene scene;  // T0_over_Ecb, t_max, sample_dt, kick_dt, nl_skin, list_frame
     std::uint64_t seed = 1;
     PointSettings settings;
 };
@@ -341,6 +341,10 @@ void parse_protocol(const json& p, Protocol& pr, Errors& e) {
         else if (k == "sample_dt") read_number(v, path, 0, false, 1e7, pr.scene.sample_dt, e);
         else if (k == "kick_dt") read_number(v, path, 0, false, 1e3, pr.scene.kick_dt, e);
         else if (k == "nl_skin") read_number(v, path, 0, false, 100, pr.scene.nl_skin, e);
+        else if (k == "list_frame") {
+            if (v.is_string()) pr.scene.list_frame = v.get<std::string>();
+            else e.add(path, "must be a string (\"fixed\" or \"flow\")");
+        }
         else if (k == "seed") read_seed(v, path, pr.seed, e);
         else if (k == "budget") e.add(path, "unknown key (the CPU budget of a point is cpu_budget_s)");
         else e.add(path, unknown_key_reason(k, " (see studies/SPEC.md for the protocol's keys)"));
@@ -557,7 +561,8 @@ bool parse_points(const json& p, const Link& link, const SpecLimits& limits, std
 std::pair<std::string, std::string> spec_field(const std::string& f, const std::string& point_path,
                                                const Geometry& geo, const Scene& s) {
     if (f == "aspect") return {"geometry.aspect", ""};
-    if (f == "t_max" || f == "sample_dt" || f == "T0_over_Ecb" || f == "kick_dt" || f == "nl_skin")
+    if (f == "t_max" || f == "sample_dt" || f == "T0_over_Ecb" || f == "kick_dt" || f == "nl_skin" ||
+        f == "list_frame")
         return {"protocol." + f, ""};
     if (f == "H")
         return {point_path + ".H", geo.H_absolute ? " (H = geometry.H)"

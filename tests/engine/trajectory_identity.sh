@@ -10,7 +10,8 @@
 #
 # The expected digests were printed by the engine-3 binary (the flat list region and kick_dt 0.1;
 # engine 2's were printed at commit 7b451ac) on x86-64, Debian 12, g++ 12, glibc's cos, when the
-# version was bumped, not by the code under a later test; another libm or compiler may
+# version was bumped (the flow frame's three lines, flow_L20, flowslide_L10 and flowresumed_L10,
+# by the commit that added the frame), not by the code under a later test; another libm or compiler may
 # round differently and then fails here, as its runs would differ from the stored ones.
 set -euo pipefail
 bin=${1:?usage: trajectory_identity.sh WETSWEEP [--print]}
@@ -28,17 +29,20 @@ scenes=(
   'forced_L20 {"L": 20, "h": 5, "F": 0.7, "t_max": 8, "seed": 1}'
   'uniform_L10 {"L": 10, "h": 5, "F": 0.5, "field": "uniform", "t_max": 10, "seed": 2}'
   'kick02_L10 {"L": 10, "h": 5, "F": 1.3, "kick_dt": 0.2, "t_max": 10, "seed": 4}'
+  'flow_L20 {"L": 20, "h": 5, "F": 0.85, "t_max": 8, "seed": 2, "list_frame": "flow"}'
+  'flowslide_L10 {"L": 10, "h": 4, "F": 1.5, "field": "uniform", "t_max": 10, "seed": 6, "list_frame": "flow"}'
 )
 
-# sha256 of the particle array of a checkpoint (format 3): x, y, z, t, vx, vy, vz, count of
-# every particle, and the engine time. Padding bytes elsewhere in the file are not deterministic.
+# sha256 of the particle array of a checkpoint (format 3, or 4: the flow frame's, which only
+# appends to 3): x, y, z, t, vx, vy, vz, count of every particle, and the engine time. Padding
+# bytes elsewhere in the file are not deterministic.
 state_digest() {
   python3 - "$1" <<'EOF'
 import hashlib, struct, sys
 b = open(sys.argv[1], 'rb').read()
 assert b[:8] == b'WETSWCK\0', 'not a checkpoint'
 (version,) = struct.unpack_from('<I', b, 8)
-assert version == 3, f'checkpoint format {version}: this script reads 3'
+assert version in (3, 4), f'checkpoint format {version}: this script reads 3 and 4'
 at = 8 + 4 + 8
 (meta_len,) = struct.unpack_from('<Q', b, at)
 at += 8 + meta_len + 128          # meta, then EngineConfig (128 bytes)
@@ -75,6 +79,11 @@ echo '{"L": 10, "h": 5, "F": 0.7, "t_max": 12, "seed": 3}' >"$tmp/resume.json"
 "$bin" run "$tmp/resume.json" --out "$tmp/half.json" --t-max 6 --checkpoint "$tmp/resume.ck" >/dev/null 2>&1
 "$bin" run "$tmp/resume.json" --out "$tmp/resumed.json" --resume "$tmp/resume.ck" --checkpoint "$tmp/resumed.ck" >/dev/null 2>&1
 echo "resumed_L10 result $(result_digest "$tmp/resumed.json") state $(state_digest "$tmp/resumed.ck")" >>"$out"
+# the same in the flow frame, whose checkpoint also holds the frame
+echo '{"L": 10, "h": 5, "F": 1.3, "t_max": 12, "seed": 3, "list_frame": "flow"}' >"$tmp/fresume.json"
+"$bin" run "$tmp/fresume.json" --out "$tmp/fhalf.json" --t-max 6 --checkpoint "$tmp/fresume.ck" >/dev/null 2>&1
+"$bin" run "$tmp/fresume.json" --out "$tmp/fresumed.json" --resume "$tmp/fresume.ck" --checkpoint "$tmp/fresumed.ck" >/dev/null 2>&1
+echo "flowresumed_L10 result $(result_digest "$tmp/fresumed.json") state $(state_digest "$tmp/fresumed.ck")" >>"$out"
 # hard spheres (periodic cube, no gravity): the bench's figures that do not depend on timing
 "$bin" bench --only hardspheres --events 300000 >"$tmp/hs.json"
 python3 - "$tmp/hs.json" >>"$out" <<'EOF'
@@ -89,8 +98,8 @@ if [ "$mode" = --print ]; then
   exit 0
 fi
 if diff -u "$here/trajectory_identity.expected" "$out"; then
-  echo "trajectory identity: $(wc -l <"$out") scenes bit for bit as engine 2 of main"
+  echo "trajectory identity: $(wc -l <"$out") scenes bit for bit as engine 3 recorded them"
 else
-  echo "trajectory identity FAILED: the engine's trajectories differ from engine 2 (lines above)" >&2
+  echo "trajectory identity FAILED: the engine's trajectories differ from engine 3's recorded ones (lines above)" >&2
   exit 1
 fi

@@ -72,6 +72,21 @@ TEST(SceneValidation, StartHeightIsCheckedAndWrittenOnlyWhenSet) {
     EXPECT_EQ(scene_to_json(plain.scene).size(), 15u);
 }
 
+TEST(SceneValidation, ListFrameIsCheckedAndWrittenOnlyWhenNotFixed) {
+    expect_refused(R"({"L": 10, "h": 3, "F": 1, "list_frame": "moving"})", "list_frame");
+    expect_refused(R"({"L": 10, "h": 3, "F": 1, "list_frame": 1})", "list_frame");
+    const SceneParse flow = parse_scene_text(R"({"L": 10, "h": 3, "F": 1, "list_frame": "flow"})");
+    ASSERT_TRUE(flow.errors.empty()) << format_errors(flow.errors);
+    EXPECT_EQ(scene_to_json(flow.scene).at("list_frame"), "flow");
+    EXPECT_TRUE(config_for(flow.scene).flow_frame);
+    // "fixed" is the default: the scene's JSON, and so its run key, is what it was before
+    const SceneParse fixed = parse_scene_text(R"({"L": 10, "h": 3, "F": 1, "list_frame": "fixed"})");
+    ASSERT_TRUE(fixed.errors.empty());
+    EXPECT_FALSE(scene_to_json(fixed.scene).contains("list_frame"));
+    EXPECT_EQ(scene_to_json(fixed.scene), scene_to_json(parse_scene_text(R"({"L": 10, "h": 3, "F": 1})").scene));
+    EXPECT_FALSE(config_for(fixed.scene).flow_frame);
+}
+
 TEST(SceneValidation, NotANumberNamesItsField) {
     // JSON has no NaN or infinity: a string stands in for them, and so does a number that
     // overflows a double
