@@ -203,6 +203,7 @@ Engine Engine::load(std::istream& in, std::string* meta) {
         r.vec(e.frame_cos_);
         r.vec(e.strain_due_);
         r.vec(e.frame_rho_);
+        e.set_column_speeds();
     }
     if (r.at != buf.size()) throw std::runtime_error("checkpoint has trailing data");
     const std::size_t n = e.p_.size();

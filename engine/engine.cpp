@@ -151,13 +151,10 @@ Vec3 Engine::separation(const Vec3& from, const Vec3& to) const {
 }
 
 // Calls f(k) for every particle k != i whose list centre lies within the list radius of i's,
-// scanning the 27 cells (fewer at the walls) around i's cell, in the order dz, dy, dx. i's
-// centre must be in its cell (it was just placed). Moving: the flow frame's centres, which
-// have drifted along y since they were put in their cells by at most the frame's slack; the
-// rows along y reach that much further, and each candidate is taken where it is now.
-template <bool Moving, class F>
+// scanning the 27 cells (fewer at the walls) around i's cell, in the order dz, dy, dx.
+template <class F>
 void Engine::for_centres_near(std::uint32_t i, F&& f) const {
-    const Vec3 c = Moving ? Vec3{centre_[i].x, centre_y(i), centre_[i].z} : centre_[i];
+    const Vec3 c = centre_[i];
     const std::uint32_t ci = cell_of_[i];
     const int nx = ncx_, ny = ncy_, nz = ncz_;
     const int ix = static_cast<int>(ci % static_cast<std::uint32_t>(nx)),
@@ -167,6 +164,7 @@ void Engine::for_centres_near(std::uint32_t i, F&& f) const {
     // where it is periodic)
     auto wrap = [](int j, int n) { return j < 0 ? j + n : (j >= n ? j - n : j); };
     const int xs[3] = {wrap(ix - 1, nx), ix, wrap(ix + 1, nx)};
+    const int ys[3] = {wrap(iy - 1, ny), iy, wrap(iy + 1, ny)};
     // The squared distance from the centre to each neighbouring cell's box, per axis (lower
     // neighbour, own cell, upper neighbour): a cell farther than the list radius holds no
     // centre that could pass the test below, so it is not scanned (a corner cell is out for
@@ -179,8 +177,9 @@ void Engine::for_centres_near(std::uint32_t i, F&& f) const {
         out[1] = 0.0;
         out[2] = hi * hi;
     };
-    double gx[3], gz3[3], gz[3];
+    double gx[3], gy[3], gz3[3], gz[3];
     gaps(c.x - ix * csx_, csx_, gx);
+    gaps(c.y - iy * csy_, csy_, gy);
     gaps(c.z - iz * csz_, csz_, gz3);
     int zs[3], nzs = 0;
     for (int dz = -1; dz <= 1; ++dz) {
@@ -189,47 +188,13 @@ void Engine::for_centres_near(std::uint32_t i, F&& f) const {
         gz[nzs] = gz3[dz + 1];
         zs[nzs++] = cfg_.walls ? jz : wrap(jz, nz);
     }
-    // rows along y: the three around i's, and in the flow frame as many more on each side as
-    // the slack needs (every row once if that is the whole box)
-    constexpr int kMaxRows = 15;
-    int ys[kMaxRows], nys = 0;
-    double gy[kMaxRows];
-    double dt_frame = 0.0;
-    if constexpr (!Moving) {
-        gaps(c.y - iy * csy_, csy_, gy);
-        ys[0] = wrap(iy - 1, ny);
-        ys[1] = iy;
-        ys[2] = wrap(iy + 1, ny);
-        nys = 3;
-    } else {
-        dt_frame = now_ - frame_t_;
-        const double slack = (std::fabs(frame_v0_) + std::fabs(frame_u_)) * (1.0 + 1e-6) * dt_frame;
-        const int extra = slack > 0.0 ? static_cast<int>(std::ceil(slack / csy_)) : 0;
-        const double lo = c.y - iy * csy_, hi = csy_ - lo;
-        if (3 + 2 * extra >= ny || 3 + 2 * extra > kMaxRows) {
-            // (refit keeps the slack below a tenth of the box, so this takes narrow boxes only)
-            for (int r = 0; r < ny && r < kMaxRows; ++r) {
-                ys[nys] = r;
-                gy[nys++] = 0.0;
-            }
-            if (ny > kMaxRows) fail("flow frame: rows along y beyond the scan's reach");
-        } else {
-            for (int o = -(1 + extra); o <= 1 + extra; ++o) {
-                const double gap = o < 0 ? lo + (-o - 1) * csy_ : (o > 0 ? hi + (o - 1) * csy_ : 0.0);
-                const double g = std::max(0.0, gap - slack - 1e-9);
-                ys[nys] = wrap(iy + o, ny);
-                gy[nys++] = g * g;
-            }
-        }
-    }
     const bool walls = cfg_.walls;
     const double Lx = cfg_.Lx, hLx = hLx_, Ly = cfg_.Ly, hLy = hLy_, Lz = cfg_.H, hLz = hLz_, rnl2 = rnl2_;
     const Vec3* C = centre_.data();
-    const float* V = Moving ? frame_v_.data() : nullptr;
     const std::int32_t* head = cell_head_.data();
     const std::int32_t* next = cell_next_.data();
     for (int a = 0; a < nzs; ++a)
-        for (int b = 0; b < nys; ++b) {
+        for (int b = 0; b < 3; ++b) {
             const double gzy = gz[a] + gy[b];
             if (gzy >= rnl2) continue;
             const int row = (zs[a] * ny + ys[b]) * nx;
@@ -239,10 +204,85 @@ void Engine::for_centres_near(std::uint32_t i, F&& f) const {
                     if (static_cast<std::uint32_t>(k) == i) continue;
                     const Vec3& o = C[k];
                     const double dx = geom::min_image(o.x - c.x, Lx, hLx);
-                    double oy = o.y;
-                    if constexpr (Moving) oy += static_cast<double>(V[k]) * dt_frame;
-                    const double dy = geom::min_image(oy - c.y, Ly, hLy);
+                    const double dy = geom::min_image(o.y - c.y, Ly, hLy);
                     const double dz = walls ? o.z - c.z : geom::min_image(o.z - c.z, Lz, hLz);
+                    if (dx * dx + dy * dy + dz * dz < rnl2) f(static_cast<std::uint32_t>(k));
+                }
+            }
+        }
+}
+
+// The same in the flow frame. Centres are kept, and put in cells, where they were at the
+// frame's last refit (frame_t_); since then each has moved along y at its frame velocity, which
+// in a column of cells lies within [col_umin_, col_umax_] (the frame's cosine over the
+// column's width). So for each neighbouring column the rows scanned are those whose centres
+// can now be within the list radius: the window along y widens only by the spread of the
+// frame's velocity across one column (the centre of mass's motion cancels), and each candidate
+// is taken where it is now.
+template <class F>
+void Engine::for_moving_centres_near(std::uint32_t i, F&& f) const {
+    const Vec3 s = centre_[i];
+    const double dt = now_ - frame_t_;
+    const double yc = s.y + static_cast<double>(frame_v_[i]) * dt;  // i's centre now
+    const std::uint32_t ci = cell_of_[i];
+    const int nx = ncx_, ny = ncy_, nz = ncz_;
+    const int ix = static_cast<int>(ci % static_cast<std::uint32_t>(nx)),
+              iz = static_cast<int>(ci / (static_cast<std::uint32_t>(nx) * static_cast<std::uint32_t>(ny)));
+    auto wrap = [](int j, int n) { return j < 0 ? j + n : (j >= n ? j - n : j); };
+    const int xs[3] = {wrap(ix - 1, nx), ix, wrap(ix + 1, nx)};
+    auto gaps = [](double u, double side, double out[3]) {
+        const double lo = std::max(0.0, u - 1e-9), hi = std::max(0.0, side - u - 1e-9);
+        out[0] = lo * lo;
+        out[1] = 0.0;
+        out[2] = hi * hi;
+    };
+    double gx[3], gz3[3], gz[3];
+    gaps(s.x - ix * csx_, csx_, gx);
+    gaps(s.z - iz * csz_, csz_, gz3);
+    int zs[3], nzs = 0;
+    for (int dz = -1; dz <= 1; ++dz) {
+        const int jz = iz + dz;
+        if (cfg_.walls && (jz < 0 || jz >= nz)) continue;
+        gz[nzs] = gz3[dz + 1];
+        zs[nzs++] = cfg_.walls ? jz : wrap(jz, nz);
+    }
+    const bool walls = cfg_.walls;
+    const double Lx = cfg_.Lx, hLx = hLx_, Ly = cfg_.Ly, hLy = hLy_, Lz = cfg_.H, hLz = hLz_, rnl2 = rnl2_;
+    const double rnl = r_int_ + cfg_.nl_skin, csy = csy_;
+    const Vec3* C = centre_.data();
+    const float* V = frame_v_.data();
+    const std::int32_t* head = cell_head_.data();
+    const std::int32_t* next = cell_next_.data();
+    // per column: the frame's velocity range, and the rows (unwrapped) its candidates can be in
+    double umin[3], umax[3];
+    int rlo = 0, rhi = -1;
+    for (int d = 0; d < 3; ++d) {
+        umin[d] = col_umin_[xs[d]];
+        umax[d] = col_umax_[xs[d]];
+        const int lo = static_cast<int>(std::floor((yc - rnl - umax[d] * dt - 1e-9) / csy));
+        const int hi = static_cast<int>(std::floor((yc + rnl - umin[d] * dt + 1e-9) / csy));
+        rlo = d == 0 ? lo : std::min(rlo, lo);
+        rhi = d == 0 ? hi : std::max(rhi, hi);
+    }
+    const bool whole = rhi - rlo + 1 >= ny;  // a box a few cells long along y: every row once
+    if (whole) {
+        rlo = 0;
+        rhi = ny - 1;
+    }
+    for (int a = 0; a < nzs; ++a)
+        for (int r = rlo; r <= rhi; ++r) {
+            const int row = (zs[a] * ny + (whole ? r : ((r % ny) + ny) % ny)) * nx;
+            for (int d = 0; d < 3; ++d) {
+                // the row's centres in this column are now within [r csy + umin dt, (r + 1) csy + umax dt)
+                double g = whole ? 0.0 : std::max({0.0, r * csy + umin[d] * dt - yc, yc - ((r + 1) * csy + umax[d] * dt)});
+                g = std::max(0.0, g - 1e-9);
+                if (gz[a] + gx[d] + g * g >= rnl2) continue;
+                for (std::int32_t k = head[row + xs[d]]; k >= 0; k = next[k]) {
+                    if (static_cast<std::uint32_t>(k) == i) continue;
+                    const Vec3& o = C[k];
+                    const double dx = geom::min_image(o.x - s.x, Lx, hLx);
+                    const double dy = geom::min_image(o.y + static_cast<double>(V[k]) * dt - yc, Ly, hLy);
+                    const double dz = walls ? o.z - s.z : geom::min_image(o.z - s.z, Lz, hLz);
                     if (dx * dx + dy * dy + dz * dz < rnl2) f(static_cast<std::uint32_t>(k));
                 }
             }
@@ -272,10 +312,11 @@ void Engine::build_cells_and_lists() {
         frame_cos_.assign(n, 0.0);
         strain_due_.assign(n, 0.0);
         frame_rho_.assign(n, 0.0f);
+        set_column_speeds();
         for (std::uint32_t i = 0; i < n; ++i) frame_take_centre(i, false);
     }
     for (std::uint32_t i = 0; i < n; ++i) {
-        for_centres_near<false>(i, [&](std::uint32_t k) { lists[i].push_back(k); });
+        for_centres_near(i, [&](std::uint32_t k) { lists[i].push_back(k); });
         longest = std::max<std::uint32_t>(longest, static_cast<std::uint32_t>(lists[i].size()));
     }
     while (nl_cap_ < longest + 8) nl_cap_ *= 2;
@@ -689,6 +730,22 @@ void Engine::frame_refit(const FrameSums& sums) {
     frame_v0_ = v0;
     frame_u_ = u;
     frame_t_ = now_;
+    set_column_speeds();
+}
+
+// The frame's velocity range over each column of cells (x from ix csx to (ix + 1) csx), widened
+// for the float each centre keeps its velocity in.
+void Engine::set_column_speeds() {
+    col_umin_.resize(static_cast<std::size_t>(ncx_));
+    col_umax_.resize(static_cast<std::size_t>(ncx_));
+    const double eps = 1e-6 * (std::fabs(frame_v0_) + std::fabs(frame_u_)) + 1e-12;
+    for (int ix = 0; ix < ncx_; ++ix) {
+        double cmin = 0, cmax = 0;
+        geom::cos_range(kwave_ * (ix * csx_ - 1e-9), kwave_ * ((ix + 1) * csx_ + 1e-9), cmin, cmax);
+        const double a = frame_v0_ + frame_u_ * cmin, b = frame_v0_ + frame_u_ * cmax;
+        col_umin_[static_cast<std::size_t>(ix)] = std::min(a, b) - eps;
+        col_umax_[static_cast<std::size_t>(ix)] = std::max(a, b) + eps;
+    }
 }
 
 // A new list centre in the flow frame (x and z set, y set by the caller): its velocity, its
@@ -736,11 +793,14 @@ void Engine::rebuild_list(std::uint32_t i, bool expired) {
 
     const Particle& a = p_[i];
     centre_[i] = {a.x, a.y, a.z};
-    if (frame_on_) {  // kept as where the centre was at frame_t_, which puts it at i now
+    if (frame_on_) {  // kept, and put in its cell, as where the centre was at frame_t_
         frame_take_centre(i, expired);
-        centre_[i].y = a.y - static_cast<double>(frame_v_[i]) * (now_ - frame_t_);
+        double y = a.y - static_cast<double>(frame_v_[i]) * (now_ - frame_t_);
+        y -= cfg_.Ly * std::floor(y / cfg_.Ly);
+        if (y >= cfg_.Ly) y = 0.0;
+        centre_[i].y = y;
     }
-    const std::uint32_t c = cell_index(a.x, a.y, a.z);
+    const std::uint32_t c = cell_index(a.x, centre_[i].y, a.z);
     if (c != cell_of_[i]) {
         cell_erase(i);
         cell_insert(i, c);
@@ -757,8 +817,8 @@ void Engine::rebuild_list(std::uint32_t i, bool expired) {
             scratch_new_.push_back(k);
         }
     };
-    if (frame_on_) for_centres_near<true>(i, take);
-    else for_centres_near<false>(i, take);
+    if (frame_on_) for_moving_centres_near(i, take);
+    else for_centres_near(i, take);
     for (std::uint32_t e : scratch_old_) {
         const std::uint32_t j = e & kIdMask;
         if ((mark_[j] & 2) == 0) {

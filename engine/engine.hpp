@@ -177,8 +177,11 @@ private:
     void grow_lists();
     std::uint32_t cell_index(double x, double y, double z) const;
     Vec3 separation(const Vec3& from, const Vec3& to) const;  // minimum image of to - from
-    template <bool Moving, class F>
+    template <class F>
     void for_centres_near(std::uint32_t i, F&& f) const;
+    template <class F>
+    void for_moving_centres_near(std::uint32_t i, F&& f) const;  // the flow frame's
+    void set_column_speeds();
     void cell_insert(std::uint32_t i, std::uint32_t c);
     void cell_erase(std::uint32_t i);
     void record_profiles();
@@ -217,6 +220,7 @@ private:
     // Each list's region radius rho_i (a vertical cylinder at the frame's angle): the list holds
     // the rest of nl_skin / 2 for the drift, so two lists' regions and drift never sum past nl_skin.
     std::vector<float> frame_rho_;
+    std::vector<double> col_umin_, col_umax_;  // the frame's velocity range in each column of cells (derived)
     double frame_cos_theta_ = 1, frame_sin_theta_ = 0;  // the regions' angle (kFrameRegionTheta)
     EventQueue queue_;
     void (*pair_loops_)(const predict::Frame&, predict::Choice&) = nullptr;  // chosen in setup_derived

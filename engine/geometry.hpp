@@ -114,6 +114,25 @@ inline double max_abs_sin(double a, double b) {
     return std::fmax(std::fabs(std::sin(a)), std::fabs(std::sin(b)));
 }
 
+// The range [lo, hi] of cos over the interval [a, b] (radians, a <= b): an extremum where the
+// interval holds a multiple of pi, else the ends (cos is monotonic between its extrema).
+inline void cos_range(double a, double b, double& lo, double& hi) {
+    constexpr double pi = 3.14159265358979323846;
+    const double ca = std::cos(a), cb = std::cos(b);
+    lo = std::fmin(ca, cb);
+    hi = std::fmax(ca, cb);
+    if (b - a >= 2.0 * pi) {
+        lo = -1.0;
+        hi = 1.0;
+        return;
+    }
+    const double n = std::ceil(a / pi);  // first multiple of pi at or after a
+    for (double m = n; m * pi <= b; m += 1.0) {
+        if (std::fmod(std::fabs(m), 2.0) == 0.0) hi = 1.0;
+        else lo = -1.0;
+    }
+}
+
 // Time until z(t) = z + vz t - g t^2 / 2 comes down to the floor plane z = zf (g >= 0).
 inline double floor_time(double z, double vz, double g, double zf) {
     const double dz = z - zf;

@@ -66,6 +66,27 @@ TEST(FlowFrame, MaxAbsSinAgreesWithDenseSampling) {
     EXPECT_EQ(geom::max_abs_sin(1.0, 1.0 + 3.2), 1.0);  // wider than pi
 }
 
+TEST(FlowFrame, CosRangeAgreesWithDenseSampling) {
+    std::mt19937_64 rng(4);
+    std::uniform_real_distribution<double> start(-20.0, 20.0), width(0.0, 7.0);
+    for (int k = 0; k < 2000; ++k) {
+        const double a = start(rng), b = a + (k % 10 == 0 ? 0.0 : width(rng));
+        double lo_s = 2, hi_s = -2;
+        constexpr int kSamples = 20000;
+        for (int j = 0; j <= kSamples; ++j) {
+            const double c = std::cos(a + (b - a) * j / kSamples);
+            lo_s = std::min(lo_s, c);
+            hi_s = std::max(hi_s, c);
+        }
+        double lo = 0, hi = 0;
+        geom::cos_range(a, b, lo, hi);
+        EXPECT_LE(lo, lo_s + 1e-15) << a << " " << b;
+        EXPECT_GE(hi, hi_s - 1e-15) << a << " " << b;
+        EXPECT_GE(lo, lo_s - 1e-6) << a << " " << b;
+        EXPECT_LE(hi, hi_s + 1e-6) << a << " " << b;
+    }
+}
+
 // A forced bed in a box of 16 particles: the same physics in either frame, event for event.
 TEST(FlowFrame, SameEventsAsTheFixedFrameOverAShortHorizon) {
     EngineConfig c;
