@@ -270,6 +270,7 @@ TEST(PointDecision, TwinsShareSceneSeedJudgingObservableAndLongestHorizonNotTole
     differs([](PointSpec& c) { c.scene.E_cb = 0.3; }, "E_cb");
     differs([](PointSpec& c) { c.scene.H = 10.5; }, "box height");
     differs([](PointSpec& c) { c.scene.kick_dt = 0.05; }, "kick_dt");
+    differs([](PointSpec& c) { c.scene.list_frame = "flow"; }, "list_frame (other rounding, other runs)");
     differs([](PointSpec& c) { c.scene.t_max = 200; }, "t_max");
     differs([](PointSpec& c) { c.t_max_long = 800; }, "t_max_long");
     differs([](PointSpec& c) { c.criterion.early_stop = !c.criterion.early_stop; }, "early_stop");

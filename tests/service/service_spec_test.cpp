@@ -188,7 +188,7 @@ TEST(Spec, ProtocolAndGeometryAreApplied) {
     j["protocol"] = {{"T0_over_Ecb", 20}, {"t_max", 150}, {"sample_dt", 0.25}, {"kick_dt", 0.02},
                      {"nl_skin", 0.3}, {"seed", 18446744073709551615ull}, {"tolerance", 0.05},
                      {"cpu_budget_s", 0}, {"max_runs", 50}, {"method", "bisection"}, {"F_guess_L", 12},
-                     {"batch", 4}, {"early_stop", false}};
+                     {"batch", 4}, {"early_stop", false}, {"list_frame", "flow"}};
     const SpecParse p = parse_spec(j);
     ASSERT_TRUE(p.errors.empty()) << all(p.errors);
     EXPECT_EQ(p.spec.priority, 7);
@@ -202,6 +202,7 @@ TEST(Spec, ProtocolAndGeometryAreApplied) {
         EXPECT_EQ(pt.scene.sample_dt, 0.25);
         EXPECT_EQ(pt.scene.kick_dt, 0.02);
         EXPECT_EQ(pt.scene.nl_skin, 0.3);
+        EXPECT_EQ(pt.scene.list_frame, "flow");
         EXPECT_EQ(pt.settings.tolerance, 0.05);
         EXPECT_EQ(pt.settings.cpu_budget_s, 0);
         EXPECT_EQ(pt.settings.max_runs, 50);
@@ -485,6 +486,8 @@ TEST(Spec, EveryErrorNamesItsField) {
         {[](json& j) { j["protocol"] = {{"sample_dt", "0.5"}}; }, "protocol.sample_dt", "number"},
         {[](json& j) { j["protocol"] = {{"kick_dt", 0}}; }, "protocol.kick_dt", ""},
         {[](json& j) { j["protocol"] = {{"nl_skin", 1e300}}; }, "protocol.nl_skin", ""},
+        {[](json& j) { j["protocol"] = {{"list_frame", "moving"}}; }, "protocol.list_frame", "\"fixed\" or \"flow\""},
+        {[](json& j) { j["protocol"] = {{"list_frame", true}}; }, "protocol.list_frame", "string"},
         {[](json& j) { j["protocol"] = {{"T0_over_Ecb", -40}}; }, "protocol.T0_over_Ecb", ""},
         {[](json& j) { j["protocol"] = {{"seed", -1}}; }, "protocol.seed", "18446744073709551615"},
         {[](json& j) { j["protocol"] = {{"seed", 1.5}}; }, "protocol.seed", "integer"},
