@@ -99,7 +99,8 @@ void Engine::setup_derived() {
     // at all: 8% less CPU per event on a flowing bed at L = 20, 13% at L = 50, 4.5% more on the
     // settled reference (engine/README.md, "The list region's shape"; engine version 3).
     // Without gravity the region is simply a sphere of radius nl_skin / 2.
-    // In the flow frame each list chooses its own region (frame_take_centre), at its own angle.
+    // In the flow frame each list chooses its own region's radius (frame_take_centre), at the
+    // angle kFrameRegionTheta.
     frame_on_ = c.flow_frame && c.F != 0.0;
     constexpr double kRegionTheta = 20.0 * kPi / 180.0;
     region_r_ = 0.5 * c.nl_skin * std::cos(kRegionTheta);
@@ -707,8 +708,8 @@ void Engine::frame_refit(const FrameSums& sums) {
     const double nn = static_cast<double>(n);
     double v0 = static_cast<double>(sums.vy) / nn;
     double u = 2.0 * static_cast<double>(sums.vy_cos - static_cast<long double>(v0) * sums.cos) / nn;
-    // A centre may drift from its cell by (|V0| + |U|) kick_dt before the next refit; keep that
-    // under a tenth of the box so that the rows scanned along y stay few and distinct.
+    // Keep every centre's drift between two refits, (|V0| + |U|) kick_dt, under a tenth of the box:
+    // the minimum images of the centres' separations assume it.
     const double limit = 0.1 * cfg_.Ly / cfg_.kick_dt, speed = std::fabs(v0) + std::fabs(u);
     if (speed > limit) {
         v0 *= limit / speed;
