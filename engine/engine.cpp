@@ -151,44 +151,66 @@ Vec3 Engine::separation(const Vec3& from, const Vec3& to) const {
             cfg_.walls ? to.z - from.z : geom::min_image(to.z - from.z, cfg_.H, hLz_)};
 }
 
-// Calls f(k) for every particle k != i whose list centre lies within the list radius of i's,
-// scanning the 27 cells (fewer at the walls) around i's cell, in the order dz, dy, dx.
-template <class F>
-void Engine::for_centres_near(std::uint32_t i, F&& f) const {
-    const Vec3 c = centre_[i];
-    const std::uint32_t ci = cell_of_[i];
+// The cells around a list centre c in cell `cell`: the three columns along x and rows along y
+// (wrapped without divisions: every side has >= 3 cells where it is periodic), the layers along
+// z (fewer at the walls), and the squared distance from c to each of them per axis (lower
+// neighbour, own cell, upper neighbour): a cell farther than the list radius holds no centre
+// that could pass the distance test, so it is not scanned (a corner cell is out for about half
+// of the centres). The gaps are shrunk by 1e-9 so that a centre the cell index rounded into a
+// cell is never skipped.
+struct Engine::CellWindow {
+    int ix, iy, iz;
+    int xs[3], ys[3], zs[3], nzs;
+    double gx[3], gy[3], gz[3];
+};
+
+Engine::CellWindow Engine::cell_window(const Vec3& c, std::uint32_t cell) const {
+    CellWindow w{};
     const int nx = ncx_, ny = ncy_, nz = ncz_;
-    const int ix = static_cast<int>(ci % static_cast<std::uint32_t>(nx)),
-              iy = static_cast<int>((ci / static_cast<std::uint32_t>(nx)) % static_cast<std::uint32_t>(ny)),
-              iz = static_cast<int>(ci / (static_cast<std::uint32_t>(nx) * static_cast<std::uint32_t>(ny)));
-    // neighbouring cell coordinates, wrapped without divisions (every side has >= 3 cells
-    // where it is periodic)
+    w.ix = static_cast<int>(cell % static_cast<std::uint32_t>(nx));
+    w.iy = static_cast<int>((cell / static_cast<std::uint32_t>(nx)) % static_cast<std::uint32_t>(ny));
+    w.iz = static_cast<int>(cell / (static_cast<std::uint32_t>(nx) * static_cast<std::uint32_t>(ny)));
     auto wrap = [](int j, int n) { return j < 0 ? j + n : (j >= n ? j - n : j); };
-    const int xs[3] = {wrap(ix - 1, nx), ix, wrap(ix + 1, nx)};
-    const int ys[3] = {wrap(iy - 1, ny), iy, wrap(iy + 1, ny)};
-    // The squared distance from the centre to each neighbouring cell's box, per axis (lower
-    // neighbour, own cell, upper neighbour): a cell farther than the list radius holds no
-    // centre that could pass the test below, so it is not scanned (a corner cell is out for
-    // about half of the centres). The gaps are shrunk by 1e-9 so that a centre the cell index
-    // rounded into a cell is never skipped; the scan order of the cells kept is unchanged, so
-    // the lists come out the same.
+    w.xs[0] = wrap(w.ix - 1, nx);
+    w.xs[1] = w.ix;
+    w.xs[2] = wrap(w.ix + 1, nx);
+    w.ys[0] = wrap(w.iy - 1, ny);
+    w.ys[1] = w.iy;
+    w.ys[2] = wrap(w.iy + 1, ny);
     auto gaps = [](double u, double side, double out[3]) {
         const double lo = std::max(0.0, u - 1e-9), hi = std::max(0.0, side - u - 1e-9);
         out[0] = lo * lo;
         out[1] = 0.0;
         out[2] = hi * hi;
     };
-    double gx[3], gy[3], gz3[3], gz[3];
-    gaps(c.x - ix * csx_, csx_, gx);
-    gaps(c.y - iy * csy_, csy_, gy);
-    gaps(c.z - iz * csz_, csz_, gz3);
-    int zs[3], nzs = 0;
+    double gz3[3];
+    gaps(c.x - w.ix * csx_, csx_, w.gx);
+    gaps(c.y - w.iy * csy_, csy_, w.gy);
+    gaps(c.z - w.iz * csz_, csz_, gz3);
+    w.nzs = 0;
     for (int dz = -1; dz <= 1; ++dz) {
-        const int jz = iz + dz;
+        const int jz = w.iz + dz;
         if (cfg_.walls && (jz < 0 || jz >= nz)) continue;
-        gz[nzs] = gz3[dz + 1];
-        zs[nzs++] = cfg_.walls ? jz : wrap(jz, nz);
+        w.gz[w.nzs] = gz3[dz + 1];
+        w.zs[w.nzs++] = cfg_.walls ? jz : wrap(jz, nz);
     }
+    return w;
+}
+
+// Calls f(k) for every particle k != i whose list centre lies within the list radius of i's,
+// scanning the 27 cells (fewer at the walls) around i's cell, in the order dz, dy, dx.
+template <class F>
+void Engine::for_centres_near(std::uint32_t i, F&& f) const {
+    const Vec3 c = centre_[i];
+    const CellWindow w = cell_window(c, cell_of_[i]);
+    const int ny = ncy_, nx = ncx_;
+    const int* xs = w.xs;
+    const int* ys = w.ys;
+    const int* zs = w.zs;
+    const int nzs = w.nzs;
+    const double* gx = w.gx;
+    const double* gy = w.gy;
+    const double* gz = w.gz;
     const bool walls = cfg_.walls;
     const double Lx = cfg_.Lx, hLx = hLx_, Ly = cfg_.Ly, hLy = hLy_, Lz = cfg_.H, hLz = hLz_, rnl2 = rnl2_;
     const Vec3* C = centre_.data();
@@ -225,28 +247,13 @@ void Engine::for_moving_centres_near(std::uint32_t i, F&& f) const {
     const Vec3 s = centre_[i];
     const double dt = now_ - frame_t_;
     const double yc = s.y + static_cast<double>(frame_v_[i]) * dt;  // i's centre now
-    const std::uint32_t ci = cell_of_[i];
-    const int nx = ncx_, ny = ncy_, nz = ncz_;
-    const int ix = static_cast<int>(ci % static_cast<std::uint32_t>(nx)),
-              iz = static_cast<int>(ci / (static_cast<std::uint32_t>(nx) * static_cast<std::uint32_t>(ny)));
-    auto wrap = [](int j, int n) { return j < 0 ? j + n : (j >= n ? j - n : j); };
-    const int xs[3] = {wrap(ix - 1, nx), ix, wrap(ix + 1, nx)};
-    auto gaps = [](double u, double side, double out[3]) {
-        const double lo = std::max(0.0, u - 1e-9), hi = std::max(0.0, side - u - 1e-9);
-        out[0] = lo * lo;
-        out[1] = 0.0;
-        out[2] = hi * hi;
-    };
-    double gx[3], gz3[3], gz[3];
-    gaps(s.x - ix * csx_, csx_, gx);
-    gaps(s.z - iz * csz_, csz_, gz3);
-    int zs[3], nzs = 0;
-    for (int dz = -1; dz <= 1; ++dz) {
-        const int jz = iz + dz;
-        if (cfg_.walls && (jz < 0 || jz >= nz)) continue;
-        gz[nzs] = gz3[dz + 1];
-        zs[nzs++] = cfg_.walls ? jz : wrap(jz, nz);
-    }
+    const CellWindow w = cell_window(s, cell_of_[i]);  // its rows along y are not used
+    const int nx = ncx_, ny = ncy_;
+    const int* xs = w.xs;
+    const int* zs = w.zs;
+    const int nzs = w.nzs;
+    const double* gx = w.gx;
+    const double* gz = w.gz;
     const bool walls = cfg_.walls;
     const double Lx = cfg_.Lx, hLx = hLx_, Ly = cfg_.Ly, hLy = hLy_, Lz = cfg_.H, hLz = hLz_, rnl2 = rnl2_;
     const double rnl = r_int_ + cfg_.nl_skin, csy = csy_;

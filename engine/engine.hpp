@@ -177,6 +177,8 @@ private:
     void grow_lists();
     std::uint32_t cell_index(double x, double y, double z) const;
     Vec3 separation(const Vec3& from, const Vec3& to) const;  // minimum image of to - from
+    struct CellWindow;  // the cells around a centre (engine.cpp)
+    CellWindow cell_window(const Vec3& c, std::uint32_t cell) const;
     template <class F>
     void for_centres_near(std::uint32_t i, F&& f) const;
     template <class F>
