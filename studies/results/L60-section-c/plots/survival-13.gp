@@ -10,15 +10,15 @@ set title "Point 13: runs not yet called arrested"
 set xlabel 't'
 set ylabel 'fraction not yet arrested'
 set yrange [-0.02:1.05]
-set xrange [0:306]
+set xrange [0:612]
 set key outside right top Left reverse samplen 2
-plot 'survival-13.dat' index 0 using 1:2 with lines lw 3 title "F = 0.081018 (1)", \
-     'survival-13.dat' index 1 using 1:2 with lines lw 3 title "F = 0.082151 (1)", \
-     'survival-13.dat' index 2 using 1:2 with lines lw 3 title "F = 0.082277 (1)", \
-     'survival-13.dat' index 3 using 1:2 with lines lw 3 title "F = 0.083096 (1)", \
-     'survival-13.dat' index 4 using 1:2 with lines lw 3 title "F = 0.083396 (1)", \
-     'survival-13.dat' index 5 using 1:2 with lines lw 3 title "F = 0.083808 (1)", \
-     'survival-13.dat' index 6 using 1:2 with lines lw 3 title "F = 0.084047 (1)", \
-     'survival-13.dat' index 7 using 1:2 with lines lw 3 title "F = 0.084139 (1)", \
-     'survival-13.dat' index 8 using 1:2 with lines lw 1.5 title "F = 0.08416 (1)", \
-     'survival-13.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.084192 (1)"
+plot 'survival-13.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.088635 (1)", \
+     'survival-13.dat' index 1 using 1:2 with lines lw 3 title "F = 0.089182 (1)", \
+     'survival-13.dat' index 2 using 1:2 with lines lw 3 title "F = 0.089489 (1)", \
+     'survival-13.dat' index 3 using 1:2 with lines lw 3 title "F = 0.089547 (1)", \
+     'survival-13.dat' index 4 using 1:2 with lines lw 3 title "F = 0.090603 (1)", \
+     'survival-13.dat' index 5 using 1:2 with lines lw 3 title "F = 0.091285 (1)", \
+     'survival-13.dat' index 6 using 1:2 with lines lw 3 title "F = 0.092145 (1)", \
+     'survival-13.dat' index 7 using 1:2 with lines lw 3 title "F = 0.092193 (1)", \
+     'survival-13.dat' index 8 using 1:2 with lines lw 1.5 title "F = 0.092957 (1)", \
+     'survival-13.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.093674 (1)"
