@@ -64,11 +64,14 @@ json finish(const Engine& e, double wall, double cpu, double sim_time, const Cou
             {"peak_rss_bytes_per_particle", ru.ru_maxrss * 1024.0 / n}};
 }
 
-// --list-frame: every bed of the run in the fixed or the flow list frame
-std::string bench_list_frame = "fixed";
+// The engine's knobs of a bench run (--nl-skin, --list-frame), the same for every bed.
+struct EngineKnobs {
+    double nl_skin;
+    std::string list_frame;  // "fixed" or "flow"
+};
 
 // The bench's beds: h = 5, E_cb = 3/8, s_cb = 1/16, T0 = 40 E_cb, seed 1, sampled every unit.
-Scene bench_scene(double L, double F, const std::string& field, double t_max, double nl_skin) {
+Scene bench_scene(double L, double F, const std::string& field, double t_max, const EngineKnobs& k) {
     Scene s;
     s.L = L;
     s.h = 5;
@@ -76,8 +79,8 @@ Scene bench_scene(double L, double F, const std::string& field, double t_max, do
     s.field = field;
     s.t_max = t_max;
     s.sample_dt = 1.0;
-    s.nl_skin = nl_skin;
-    s.list_frame = bench_list_frame;
+    s.nl_skin = k.nl_skin;
+    s.list_frame = k.list_frame;
     s.seed = 1;
     if (!complete_and_validate(s).empty()) throw std::logic_error("bench scene invalid");
     return s;
@@ -86,8 +89,8 @@ Scene bench_scene(double L, double F, const std::string& field, double t_max, do
 // Reference scene of the issue: L = 20, h = 5, E_cb = 3/8, s_cb = 1/16, T0 = 40 E_cb, F = 0,
 // t = 0 to 50 (the setup of the random start is not timed). `forced`: the same with F = 0.7
 // (a flowing bed) to t = 100; `large`: L = 60 (about 44,000 particles) to t = 5.
-json bench_reference(double nl_skin, double L = 20, double t_max = 50, double F = 0, const char* field = "cosine") {
-    const Scene s = bench_scene(L, F, field, t_max, nl_skin);
+json bench_reference(const EngineKnobs& k, double L = 20, double t_max = 50, double F = 0, const char* field = "cosine") {
+    const Scene s = bench_scene(L, F, field, t_max, k);
     const InitialState st = initial_state(s);
     Engine e(config_for(s), st.pos, st.vel);
     const auto t0 = Clock::now();
@@ -119,12 +122,11 @@ struct SpunUpScene {
     double t_run;       // timed segment
 };
 
-json bench_spun_up(const SpunUpScene& sc, const std::string& cache_dir, double nl_skin) {
-    const Scene s = bench_scene(sc.L, sc.F, sc.field, sc.t_spin + sc.t_run, nl_skin);
+json bench_spun_up(const SpunUpScene& sc, const std::string& cache_dir, const EngineKnobs& k) {
+    const Scene s = bench_scene(sc.L, sc.F, sc.field, sc.t_spin + sc.t_run, k);
     std::ostringstream name;
     name << cache_dir << "/spinup-engine" << kEngineVersion << "-L" << sc.L << "-F" << sc.F << "-" << sc.field << "-skin"
-         << nl_skin << "-t" << sc.t_spin << (bench_list_frame == "fixed" ? "" : "-" + bench_list_frame);
-    name << ".ckpt";
+         << k.nl_skin << "-t" << sc.t_spin << (k.list_frame == "fixed" ? "" : "-" + k.list_frame) << ".ckpt";
     const std::string path = name.str();
     double spin_cpu = -1;  // -1: read from the cache
     auto engine = [&]() -> Engine {
@@ -258,6 +260,7 @@ int bench_command(int argc, char** argv) {
     std::string only;
     std::string cache_dir = "state/bench";
     double skin = 0;  // 0: each scene's own default
+    std::string list_frame = "fixed";
     static const char* const kScenes[] = {"reference", "hardspheres", "forced", "large", "memory",
                                           "uniform", "flowing", "settled_large", "flowing_large"};
     for (int a = 1; a < argc; ++a) {
@@ -269,7 +272,7 @@ int bench_command(int argc, char** argv) {
         const std::string v = argv[++a];
         if (arg == "--list-frame") {
             if (v != "fixed" && v != "flow") return usage_error("bench", "--list-frame must be fixed or flow, got '" + v + "'");
-            bench_list_frame = v;
+            list_frame = v;
             continue;
         }
         if (arg == "--cache") {
@@ -296,26 +299,26 @@ int bench_command(int argc, char** argv) {
         }
     }
     auto wanted = [&](const char* scene) { return only.empty() || only == scene; };
-    const double ref_skin = skin > 0 ? skin : Scene{}.nl_skin;
+    const EngineKnobs knobs{skin > 0 ? skin : Scene{}.nl_skin, list_frame};
     json out;
-    if (wanted("reference")) out["reference"] = in_child([&] { return bench_reference(ref_skin); });
+    if (wanted("reference")) out["reference"] = in_child([&] { return bench_reference(knobs); });
     if (wanted("hardspheres")) out["hardspheres"] = in_child([&] { return bench_hardspheres(events, skin > 0 ? skin : 0.5); });
-    if (wanted("forced")) out["forced"] = in_child([&] { return bench_reference(ref_skin, 20, 100, 0.7); });
+    if (wanted("forced")) out["forced"] = in_child([&] { return bench_reference(knobs, 20, 100, 0.7); });
     // The literature's reference size (L = 60, about 44,000 particles), short run: cache
     // behaviour and memory at scale ("memory" is its former name).
-    if (wanted("large") || only == "memory") out["large"] = in_child([&] { return bench_reference(ref_skin, 60, 5); });
+    if (wanted("large") || only == "memory") out["large"] = in_child([&] { return bench_reference(knobs, 60, 5); });
     // The forcing's own cost: the reference scene under a uniform field so weak (the bed's
     // centre of mass gains 0.05 by t = 50) that it changes no collision statistics, against
     // F = 0: the difference is the kick instants.
-    if (wanted("uniform")) out["uniform"] = in_child([&] { return bench_reference(ref_skin, 20, 50, 1e-3, "uniform"); });
+    if (wanted("uniform")) out["uniform"] = in_child([&] { return bench_reference(knobs, 20, 50, 1e-3, "uniform"); });
     // Spun-up beds, timed after the hot start has gone: flowing at L = 20 (F = 0.85, about
     // 1.3 F_ex) and at L = 50 (F = 0.33, about 1.3 F_ex), settled at L = 50 (F = 0).
     if (wanted("flowing"))
-        out["flowing"] = in_child([&] { return bench_spun_up({20, 0.85, "cosine", 60, 20}, cache_dir, ref_skin); });
+        out["flowing"] = in_child([&] { return bench_spun_up({20, 0.85, "cosine", 60, 20}, cache_dir, knobs); });
     if (wanted("settled_large"))
-        out["settled_large"] = in_child([&] { return bench_spun_up({50, 0, "cosine", 40, 10}, cache_dir, ref_skin); });
+        out["settled_large"] = in_child([&] { return bench_spun_up({50, 0, "cosine", 40, 10}, cache_dir, knobs); });
     if (wanted("flowing_large"))
-        out["flowing_large"] = in_child([&] { return bench_spun_up({50, 0.33, "cosine", 40, 4}, cache_dir, ref_skin); });
+        out["flowing_large"] = in_child([&] { return bench_spun_up({50, 0.33, "cosine", 40, 4}, cache_dir, knobs); });
 
     // Ratios within this one run (the machine is shared: compare only within a run).
     auto ratio = [&](const char* key, const char* a, const char* b, const char* field, bool inverse = false) {

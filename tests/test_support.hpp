@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "engine/engine.hpp"
+#include "engine/scene.hpp"
 
 namespace wetsweep::testing {
 
@@ -24,6 +25,19 @@ inline std::uint64_t bits(double v) {
 }
 
 inline double wrap_image(double d, double L) { return d - L * std::round(d / L); }
+
+// A bed of the model's defaults (E_cb = 3/8, s_cb = 1/16, H = 1.5 h, aspect 2), sampled every
+// half time unit; the scene must be valid.
+inline Scene bed_scene(double L, double h, double F, std::uint64_t seed) {
+    Scene s;
+    s.L = L;
+    s.h = h;
+    s.F = F;
+    s.seed = seed;
+    s.sample_dt = 0.5;
+    EXPECT_TRUE(complete_and_validate(s).empty());
+    return s;
+}
 
 // Separation j - i of two engine particles at the current time, minimum image on the periodic axes.
 inline Vec3 separation(const Engine& e, std::uint32_t i, std::uint32_t j) {

@@ -38,17 +38,6 @@ Engine start(const Scene& s, bool flow, std::uint64_t check_every = 0) {
     return Engine(c, st.pos, st.vel);
 }
 
-Scene bed(double L, double h, double F, std::uint64_t seed) {
-    Scene s;
-    s.L = L;
-    s.h = h;
-    s.F = F;
-    s.seed = seed;
-    s.sample_dt = 0.5;
-    EXPECT_TRUE(complete_and_validate(s).empty());
-    return s;
-}
-
 TEST(FlowFrame, MaxAbsSinAgreesWithDenseSampling) {
     std::mt19937_64 rng(3);
     std::uniform_real_distribution<double> start(-20.0, 20.0), width(0.0, 4.0);
@@ -125,7 +114,7 @@ TEST(FlowFrame, SameEventsAsTheFixedFrameOverAShortHorizon) {
 }
 
 TEST(FlowFrame, InvariantsHoldInAFlowingBed) {
-    Engine e = start(bed(10, 4, 1.3, 4), true, 400);
+    Engine e = start(testing::bed_scene(10, 4, 1.3, 4), true, 400);
     EXPECT_NO_THROW(e.run(8.0));
     EXPECT_GT(e.counters().rebuilds, 10000u);
     EXPECT_GT(e.series().back().c1, 0.2) << "the bed must flow for the frame to move";
@@ -136,7 +125,7 @@ TEST(FlowFrame, InvariantsHoldInAFlowingBed) {
 // (F t = 12 by t = 6). In the fixed frame every particle leaves its region again and again; in a
 // frame that slides with the block only the bed's own motion takes them out.
 TEST(FlowFrame, ASlidingBlockStaysInItsRegions) {
-    Scene s = bed(10, 4, 2.0, 5);
+    Scene s = testing::bed_scene(10, 4, 2.0, 5);
     s.field = "uniform";
     Engine fixed = start(s, false), flow = start(s, true, 1000);
     fixed.run(6.0);
@@ -188,7 +177,7 @@ std::uint32_t format_of(const std::string& bytes) {
 }
 
 TEST(FlowFrame, CheckpointContinuesBitForBit) {
-    const Scene s = bed(10, 4, 1.3, 7);
+    const Scene s = testing::bed_scene(10, 4, 1.3, 7);
     Engine orig = start(s, true), straight = start(s, true);
     orig.run(3.37);
     std::stringstream buf;

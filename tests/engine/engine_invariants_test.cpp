@@ -17,17 +17,6 @@
 namespace wetsweep {
 namespace {
 
-Scene make_scene(double L, double h, double F, std::uint64_t seed) {
-    Scene s;
-    s.L = L;
-    s.h = h;
-    s.F = F;
-    s.seed = seed;
-    s.sample_dt = 0.5;
-    EXPECT_TRUE(complete_and_validate(s).empty());
-    return s;
-}
-
 double sum_abs_vx(const Engine& e) {
     double s = 0;
     for (std::uint32_t i = 0; i < e.size(); ++i) s += std::fabs(e.velocity(i).x);
@@ -96,12 +85,12 @@ void long_run(const Scene& s, double t_end, std::uint64_t min_events) {
     testing::expect_sound_state(e, "end of the long run");
 }
 
-TEST(Invariants, LongFlowingRunL10h4) { long_run(make_scene(10, 4, 2.0, 11), 220.0, 5'000'000); }
+TEST(Invariants, LongFlowingRunL10h4) { long_run(testing::bed_scene(10, 4, 2.0, 11), 220.0, 5'000'000); }
 
-TEST(Invariants, LongRunL12h3) { long_run(make_scene(12, 3, 1.2, 12), 220.0, 5'000'000); }
+TEST(Invariants, LongRunL12h3) { long_run(testing::bed_scene(12, 3, 1.2, 12), 220.0, 5'000'000); }
 
 TEST(Invariants, CheckEveryOnAShorterRun) {
-    const Scene s = make_scene(10, 5, 1.5, 13);
+    const Scene s = testing::bed_scene(10, 5, 1.5, 13);
     const InitialState st = initial_state(s);
     EngineConfig cfg = config_for(s);
     cfg.check_every = 4000;
@@ -114,7 +103,7 @@ TEST(Invariants, CheckEveryOnAShorterRun) {
 // A settled bed with no forcing: the time-averaged floor force minus the ceiling force is the
 // weight N m g = N, within the statistical error of the finite average.
 TEST(Invariants, FloorCarriesTheWeightOfTheSettledBed) {
-    const Scene s = make_scene(10, 4, 0.0, 14);
+    const Scene s = testing::bed_scene(10, 4, 0.0, 14);
     const InitialState st = initial_state(s);
     Engine e(config_for(s), st.pos, st.vel);
     const double n = static_cast<double>(e.size());
@@ -153,7 +142,7 @@ TEST(Invariants, FloorCarriesTheWeightOfTheSettledBed) {
 // step() passed over (their observables would describe no state the system was ever in:
 // every particle back-extrapolated along its current flight, through its past collisions).
 TEST(Sampling, RunAfterStepNeverGoesBackInTime) {
-    const Scene s = make_scene(6, 2, 0.5, 3);
+    const Scene s = testing::bed_scene(6, 2, 0.5, 3);
     const InitialState st = initial_state(s);
     Engine e(config_for(s), st.pos, st.vel);
     e.step(60000);
