@@ -10,7 +10,7 @@ set title 'Measured flow-profile shape C_{f} against L (every fitted point)'
 set xlabel 'L  [d]'
 set ylabel 'C_{f}'
 set key top right Left reverse box opaque samplen 2
-set xrange [9.2:20.8]
+set xrange [7.6:42.4]
 set yrange [0.4957275365:0.5555420253]   # room at the top for the key
 plot 'C_f-L.dat' using 2:3 with points pt 7 ps 1.4 lc rgb '#1F77B4' title 'measured C_{f}', \
      0.5 with lines dt 2 lw 1.5 lc rgb '#555555' title "stated C_{f} = 0.5 (cosine profile)"

@@ -10,11 +10,14 @@ set title "Finite size: F_{ex} L against 1/L   (h = 5, E_{cb} = 0.375, s_{cb} = 
 set xlabel '1/L  [1/d]     (top axis: L  [d])'
 set ylabel 'F_{ex} L  [m g d]'
 set xtics nomirror
-set x2tics ("10" 0.1, "20" 0.05)
+set x2tics ("10" 0.1, "20" 0.05, "40" 0.025)
 set key top left Left reverse box opaque samplen 2
 set xrange [0:0.11]
 set x2range [0:0.11]
-set yrange [12.29607817:13.87277487]   # room at the top for the key
+set yrange [2.585373162:27.62667957]   # room at the top for the key
 set samples 200
-plot 'finite-size-1-band.dat' using 1:2 with lines lw 2 lc rgb '#D62728' title "chosen: F_{ex} L = c0 + c1 / L, c_0 = 13.42", \
+g(x) = 10.70108219 + 74.02264207 * x + -543.8216328 * x**2
+plot 'finite-size-1-band.dat' using 1:3:4 with filledcurves lc rgb '#B0D62728' title '95% band of the fit', \
+     'finite-size-1-band.dat' using 1:2 with lines lw 2 lc rgb '#D62728' title "chosen: F_{ex} L = c0 + c1 / L, c_0 = 12.40 ± 0.67", \
+     g(x) with lines dt 2 lw 1.5 lc rgb '#555555' title "not chosen: F_{ex} L = c0 + c1 / L + c2 / L^2", \
      'finite-size-1.dat' using 2:3:4:5 with yerrorbars pt 7 ps 1.4 lw 1.5 lc rgb '#1F77B4' title 'measured F_{ex} L, 95% interval'

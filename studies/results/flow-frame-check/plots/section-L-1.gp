@@ -10,13 +10,13 @@ set title "Section (a): F_{ex} L against L   (h = 5, E_{cb} = 0.375, s_{cb} = 0.
 set xlabel "L  [d]"
 set ylabel "F_{ex} L  [m g d]"
 set key top left Left reverse box opaque samplen 2
-set xrange [9.2:20.8]
-set yrange [12.29607817:13.81950809]   # room at the top for the key
+set xrange [7.6:42.4]
+set yrange [11.73664422:14.00080613]   # room at the top for the key
 set samples 200
-intercept = 12.28759993
-slope = 0.0377530143
+intercept = 13.07760136
+slope = -0.01882667241
 f(x) = intercept + slope * x
-mean = 12.85242338
+mean = 12.63861449
 plot 'section-L-1.dat' using 2:3:4:5 with yerrorbars pt 7 ps 1.4 lw 1.5 lc rgb '#1F77B4' title 'measured F_{ex} L, 95% interval', \
-     f(x) with lines lw 2 lc rgb '#D62728' title "fit: F_{ex} L = 12.29 + 0.03775 L  (exact: no degree of freedom)", \
-     mean with lines dt 2 lw 1.5 lc rgb '#555555' title "weighted mean 12.85"
+     f(x) with lines lw 2 lc rgb '#D62728' title "fit: F_{ex} L = 13.08 - 0.01883 L", \
+     mean with lines dt 2 lw 1.5 lc rgb '#555555' title "weighted mean 12.64"
