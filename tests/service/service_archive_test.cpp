@@ -48,6 +48,16 @@ void remove_store(const std::string& db) {
     fs::remove_all(db + ".runs", ec);
 }
 
+// Changes a store behind its back (one SQL statement), as another program or a bad copy would.
+void edit_store(const std::string& db, const char* sql) {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+    char* err = nullptr;
+    EXPECT_EQ(sqlite3_exec(h, sql, nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "") << ": " << sql;
+    sqlite3_free(err);
+    sqlite3_close(h);
+}
+
 StudySpec spec_of(const std::string& text) {
     SpecParse sp = parse_spec_text(text);
     EXPECT_TRUE(sp.errors.empty()) << (sp.errors.empty() ? "" : sp.errors[0].field + ": " + sp.errors[0].reason);
@@ -242,13 +252,8 @@ TEST(Archive, RoundTripIntoAnEmptyStoreKeepsEveryRowAndTheBytes) {
     EXPECT_EQ(n.links_added, 5);
     EXPECT_EQ(n.runs_skipped + n.runs_completed + n.studies_matched + n.points_matched, 0);
     // Every column of every row, ids included, except the queued run's (a request only).
-    sqlite3* h = nullptr;
-    ASSERT_EQ(sqlite3_open(a.c_str(), &h), SQLITE_OK);
-    sqlite3_exec(h,
-                 "UPDATE runs SET attempts=0, failures=0, cpu_s=0, wall_s=0, host='', started_at=NULL WHERE "
-                 "status!='done'",
-                 nullptr, nullptr, nullptr);
-    sqlite3_close(h);
+    edit_store(a, "UPDATE runs SET attempts=0, failures=0, cpu_s=0, wall_s=0, host='', started_at=NULL "
+                  "WHERE status!='done'");
     EXPECT_EQ(dump_rows(b), dump_rows(a));
     EXPECT_EQ(export_all(b), bytes) << "an imported store exports to the archive it came from";
     Store s(b, true);
@@ -453,10 +458,7 @@ TEST(Archive, AConflictingStudyRollsBackTheWholeImport) {
         const auto id = s.add_runs(f.p1, 2, {request(5.5, 15)}, "test");
         s.mark_run_done(id[0], result("flowing", 1, 10));
     }
-    sqlite3* h = nullptr;
-    ASSERT_EQ(sqlite3_open(b.c_str(), &h), SQLITE_OK);
-    sqlite3_exec(h, "UPDATE points SET point_json='{}' WHERE idx=1", nullptr, nullptr, nullptr);
-    sqlite3_close(h);
+    edit_store(b, "UPDATE points SET point_json='{}' WHERE idx=1");
     const std::string before = fingerprint(b);
     try {
         Store s(b);
@@ -703,28 +705,26 @@ TEST(Archive, AStudyExportedHalfWayFinishesElsewhereAsIfUninterrupted) {
     remove_store(b);
 }
 
-// A study exported before the daemon froze one of its study priors into the points' stored
-// settings (`frozen_key`, absent from every point after `early_ticks` ticks), finished elsewhere
-// (where it was frozen: point `probe` has the key then), and imported back into the first store:
-// the points are the same but for the frozen prior, so the import is no conflict, and the store
-// takes the frozen settings with the further estimate. The study has n_points points. Leaves the
-// two stores at a and b.
-void expect_frozen_elsewhere_merges_back(const char* spec, std::size_t n_points, int early_ticks,
-                                         const std::string& frozen_key, std::size_t probe, const std::string& a,
-                                         const std::string& b) {
+// What a study finished elsewhere brings back: the settings of its points there, and what the
+// import into the first store counted.
+struct FinishedElsewhere {
+    std::vector<std::string> point_json;  // of `study`'s points in the second store, finished
+    ImportCounts imported;                // the second store's archive imported into the first
+};
+
+// `prepare` fills store a, which is exported as it stands; the archive is imported into b, where
+// the daemon finishes every study; b's archive is imported back into a. Leaves the two stores at
+// a and b; the caller checks what the settings written in b must hold.
+FinishedElsewhere finish_elsewhere_and_merge_back(const std::function<void(Store&)>& prepare, std::int64_t study,
+                                                  const std::string& a, const std::string& b) {
+    FinishedElsewhere out;
     std::string early;
     {
         Store s(a);
-        s.insert_study(spec_of(spec), spec);
-        InstantExecutor ex;
-        Daemon d(s, ex);
-        d.recover();
-        for (int i = 0; i < early_ticks; ++i) d.tick();
-        for (const PointRow& p : s.points(1)) ASSERT_EQ(p.point_json.find(frozen_key), std::string::npos);
+        prepare(s);
         early = write_archive(s, {});
     }
     std::string late;
-    std::vector<std::string> frozen;
     {
         Store s(b);
         import_archive(s, early);
@@ -732,21 +732,49 @@ void expect_frozen_elsewhere_merges_back(const char* spec, std::size_t n_points,
         Daemon d(s, ex);
         d.recover();
         run_daemon(s, d);
-        ASSERT_TRUE(all_finished(s));
-        for (const PointRow& p : s.points(1)) frozen.push_back(p.point_json);
-        ASSERT_EQ(frozen.size(), n_points);
-        ASSERT_NE(frozen[probe].find(frozen_key), std::string::npos) << frozen[probe];
+        EXPECT_TRUE(all_finished(s));
+        for (const PointRow& p : s.points(study)) out.point_json.push_back(p.point_json);
         late = write_archive(s, {});
     }
     Store s(a);
-    const ImportCounts n = import_archive(s, late);
-    EXPECT_EQ(n.points_matched, static_cast<int>(n_points));
-    const auto points = s.points(1);
-    ASSERT_EQ(points.size(), n_points);
+    out.imported = import_archive(s, late);
+    return out;
+}
+
+// The points of `study` in store a are those finished elsewhere, settings and all, and complete.
+void expect_points_as_finished_elsewhere(const std::string& a, std::int64_t study,
+                                         const std::vector<std::string>& finished) {
+    Store s(a);
+    const auto points = s.points(study);
+    ASSERT_EQ(points.size(), finished.size());
     for (std::size_t i = 0; i < points.size(); ++i) {
-        EXPECT_EQ(points[i].point_json, frozen[i]);
+        EXPECT_EQ(points[i].point_json, finished[i]);
         EXPECT_EQ(points[i].status, WorkStatus::Complete);
     }
+}
+
+// A study exported before the daemon froze one of its study priors into the points' stored
+// settings (`frozen_key`, absent from every point after `early_ticks` ticks), finished elsewhere
+// (where it was frozen: point `probe` has the key then), and imported back into the first store:
+// the points are the same but for the frozen prior, so the import is no conflict, and the store
+// takes the frozen settings with the further estimate. The study has n_points points.
+void expect_frozen_elsewhere_merges_back(const char* spec, std::size_t n_points, int early_ticks,
+                                         const std::string& frozen_key, std::size_t probe, const std::string& a,
+                                         const std::string& b) {
+    const FinishedElsewhere r = finish_elsewhere_and_merge_back(
+        [&](Store& s) {
+            s.insert_study(spec_of(spec), spec);
+            InstantExecutor ex;
+            Daemon d(s, ex);
+            d.recover();
+            for (int i = 0; i < early_ticks; ++i) d.tick();
+            for (const PointRow& p : s.points(1)) ASSERT_EQ(p.point_json.find(frozen_key), std::string::npos);
+        },
+        1, a, b);
+    ASSERT_EQ(r.point_json.size(), n_points);
+    ASSERT_NE(r.point_json[probe].find(frozen_key), std::string::npos) << r.point_json[probe];
+    EXPECT_EQ(r.imported.points_matched, static_cast<int>(n_points));
+    expect_points_as_finished_elsewhere(a, 1, r.point_json);
 }
 
 // The study width prior (w_prior "study"), exported before its prior was frozen.
@@ -759,11 +787,7 @@ TEST(Archive, AStudyWhoseWidthPriorWasFrozenElsewhereMergesBack) {
     // A point whose other settings differ is still a conflict.
     {
         Store s(b);
-        sqlite3* h = nullptr;
-        ASSERT_EQ(sqlite3_open(a.c_str(), &h), SQLITE_OK);
-        sqlite3_exec(h, "UPDATE points SET point_json=replace(point_json, '\"batch\":2', '\"batch\":3') WHERE idx=1",
-                     nullptr, nullptr, nullptr);
-        sqlite3_close(h);
+        edit_store(a, "UPDATE points SET point_json=replace(point_json, '\"batch\":2', '\"batch\":3') WHERE idx=1");
         Store sa(a);
         EXPECT_THROW(import_archive(s, write_archive(sa, {})), ArchiveError);
     }
@@ -791,47 +815,29 @@ TEST(Archive, APointThatTookItsTwinsRunsElsewhereMergesBack) {
     const char* again = R"({"name": "again", "grid": {"L": 6, "h": [3, 4]},
       "protocol": {"t_max": 60, "tolerance": 0.1, "batch": 2, "seed": 3, "cpu_budget_s": 0, "max_runs": 24}})";
     const std::string a = temp_path("a.db"), b = temp_path("b.db");
-    std::string early;
+    const FinishedElsewhere r = finish_elsewhere_and_merge_back(
+        [&](Store& s) {
+            s.insert_study(spec_of(twin), twin);
+            InstantExecutor ex;
+            Daemon d(s, ex);
+            d.recover();
+            run_daemon(s, d);
+            ASSERT_TRUE(all_finished(s));
+            s.insert_study(spec_of(again), again);  // not looked at here
+        },
+        2, a, b);
+    ASSERT_EQ(r.point_json.size(), 2u);
+    ASSERT_NE(r.point_json[0].find("\"runs_from\""), std::string::npos) << r.point_json[0];
+    EXPECT_EQ(r.imported.points_matched, 3);
+    expect_points_as_finished_elsewhere(a, 2, r.point_json);
     {
         Store s(a);
-        s.insert_study(spec_of(twin), twin);
-        InstantExecutor ex;
-        Daemon d(s, ex);
-        d.recover();
-        run_daemon(s, d);
-        ASSERT_TRUE(all_finished(s));
-        s.insert_study(spec_of(again), again);  // not looked at here
-        early = write_archive(s, {});
-    }
-    std::string late, taken;
-    {
-        Store s(b);
-        import_archive(s, early);
-        InstantExecutor ex;
-        Daemon d(s, ex);
-        d.recover();
-        run_daemon(s, d);
-        ASSERT_TRUE(all_finished(s));
-        taken = s.points(2).at(0).point_json;
-        ASSERT_NE(taken.find("\"runs_from\""), std::string::npos) << taken;
-        late = write_archive(s, {});
-    }
-    {
-        Store s(a);
-        const ImportCounts n = import_archive(s, late);
-        EXPECT_EQ(n.points_matched, 3);
-        const PointRow p = s.points(2).at(0);
-        EXPECT_EQ(p.point_json, taken);
-        EXPECT_EQ(p.status, WorkStatus::Complete);
-        EXPECT_EQ(s.point_runs(p.id).size(), s.point_runs(s.points(1).at(0).id).size()) << "the twin's runs, linked";
+        EXPECT_EQ(s.point_runs(s.points(2).at(0).id).size(), s.point_runs(s.points(1).at(0).id).size())
+            << "the twin's runs, linked";
     }
     // Named differently on the two sides, it is a conflict.
     {
-        sqlite3* h = nullptr;
-        ASSERT_EQ(sqlite3_open(b.c_str(), &h), SQLITE_OK);
-        sqlite3_exec(h, "UPDATE points SET point_json=replace(point_json, 'study twin', 'study other') WHERE study_id=2",
-                     nullptr, nullptr, nullptr);
-        sqlite3_close(h);
+        edit_store(b, "UPDATE points SET point_json=replace(point_json, 'study twin', 'study other') WHERE study_id=2");
         Store sb(b);
         Store sa(a);
         EXPECT_THROW(import_archive(sa, write_archive(sb, {})), ArchiveError);
