@@ -1044,9 +1044,14 @@ void Store::reopen_study(std::int64_t study_id, const std::string& why) {
 
 std::vector<RunRow> Store::runnable_runs(int limit) {
     // Fair share over time: the study that has been given the fewest runs (running or
-    // finished) per unit of priority goes first (ties: the older study); within a study,
-    // points in order, runs by id. Counting only the runs running now would starve the
-    // younger studies whenever there are fewer workers than studies (ties go to the older).
+    // finished) per unit of priority goes first (ties: the older study); within a study, the
+    // run queued first (lowest id) goes first, whatever its point. Taking the points in order
+    // instead starved a study's later points while an earlier one kept proposing rounds: at
+    // L = 60 the second pilot of section (c), which the study's other points wait for, had two
+    // runs queued for 2.7 hours while the first pilot's newer rounds ran. (A continued run keeps
+    // its id, so it goes before the newer rounds: its point waits for it.)
+    // Counting only the runs running now would starve the younger studies whenever there are
+    // fewer workers than studies (ties go to the older).
     // The time is the one the active studies share: runs given before the youngest of them was
     // submitted do not count. Counting a study's whole history instead gave an imported study
     // of 134 runs at priority 5 no worker at all for the first 14 runs of a study submitted
@@ -1089,8 +1094,11 @@ std::vector<RunRow> Store::runnable_runs(int limit) {
         for (Share& s : studies) s.given = given.count(s.study) ? given[s.study] : 0;
     }
     sqlite3_stmt* q = prepare(
-        "SELECT r.id FROM points p JOIN point_runs pr ON pr.point_id=p.id JOIN runs r ON r.id=pr.run_id "
-        "WHERE p.study_id=? AND p.status IN ('queued','running') AND r.status='queued' ORDER BY p.idx, r.id LIMIT ?");
+        // The join order is forced (CROSS JOIN): from the study's points, not from every queued
+        // run of the store, which SQLite's planner picks for ORDER BY r.id otherwise.
+        "SELECT DISTINCT r.id FROM points p CROSS JOIN point_runs pr CROSS JOIN runs r WHERE p.study_id=? AND "
+        "p.status IN ('queued','running') AND pr.point_id=p.id AND r.id=pr.run_id AND r.status='queued' "
+        "ORDER BY r.id LIMIT ?");
     std::unordered_set<std::int64_t> taken;  // a run wanted by two points (or studies) is given once
     std::vector<RunRow> out;
     while (static_cast<int>(out.size()) < limit) {

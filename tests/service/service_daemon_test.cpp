@@ -682,6 +682,38 @@ TEST(DaemonScheduler, WorkersAreSharedBetweenStudiesByPriority) {
 }
 
 
+// Within a study the run queued first starts first, whatever its point: a point that keeps
+// proposing rounds does not hold the study's other points back (at L = 60 a study's second
+// pilot once waited 2.7 hours that way, and the points waiting for both pilots with it).
+TEST(DaemonScheduler, WithinAStudyTheRunQueuedFirstStartsFirstSoNoPointWaitsForAnother) {
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t study = submit(store, spec_text("two", 1, 0.01));  // two points, tight: many rounds
+    FakeExecutor ex(1);
+    Daemon d(store, ex);
+    d.recover();
+    drive(d, ex, store);
+    const auto points = store.points(study);
+    ASSERT_EQ(points.size(), 2u);
+    std::map<std::int64_t, std::size_t> point_of;
+    for (std::size_t i = 0; i < points.size(); ++i)
+        for (const RunRow& r : store.point_runs(points[i].id)) point_of[r.id] = i;
+    // Run ids grow as runs are queued, so oldest-first on one worker starts them in id order.
+    std::vector<std::int64_t> started;
+    for (const auto& s : ex.starts) started.push_back(s.run_id);
+    ASSERT_GT(started.size(), 8u);
+    EXPECT_TRUE(std::is_sorted(started.begin(), started.end())) << "a run started before an older queued one";
+    // The symptom: the second point's rounds run between the first point's, not after them.
+    std::size_t first_of_second = started.size(), last_of_first = 0;
+    for (std::size_t k = 0; k < started.size(); ++k) {
+        if (point_of.at(started[k]) == 1) first_of_second = std::min(first_of_second, k);
+        else last_of_first = k;
+    }
+    EXPECT_LT(first_of_second, 4u) << "the second point's first round waited";
+    EXPECT_LT(first_of_second, last_of_first);
+    EXPECT_EQ(store.study(study)->status, WorkStatus::Complete);
+}
+
 // ---- continuations of undecided runs ----
 
 // One point (L = 6, h = 2) whose runs within ~1% of F_ex end undecided at t_max = 100
