@@ -82,8 +82,10 @@ std::string md_point_row(const ReportData& rep, const PointInfo& pi) {
     // What the F_ex column holds: the verdicts' F_ex, or F_arr at the point's horizon.
     try {
         const PointSpec spec = point_spec_from_json(p.point_json);
+        // At the horizon the point works at, which doubles from t_max while F_arr has not
+        // converged (the same working_horizon as the daemon's and the convergence sentence's).
         if (spec.observable == Observable::ArrestByHorizon)
-            status += "; F_ex is F_arr(T = " + significant(spec.scene.t_max, 6) + ")";
+            status += "; F_ex is F_arr(T = " + significant(working_horizon(spec, pi.runs).at.t_max, 6) + ")";
         // Its runs (and their CPU) were made for a point of another study: not this one's cost.
         if (!spec.runs_from.empty()) status += "; its runs are those of " + spec.runs_from;
     } catch (const std::exception&) {

@@ -12,13 +12,13 @@ set ylabel 'fraction not yet arrested'
 set yrange [-0.02:1.05]
 set xrange [0:612]
 set key outside right top Left reverse samplen 2
-plot 'survival-13.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.088635 (1)", \
+plot 'survival-13.dat' index 0 using 1:2 with lines lw 3 title "F = 0.088941 (1)", \
      'survival-13.dat' index 1 using 1:2 with lines lw 3 title "F = 0.089182 (1)", \
-     'survival-13.dat' index 2 using 1:2 with lines lw 3 title "F = 0.089489 (1)", \
-     'survival-13.dat' index 3 using 1:2 with lines lw 3 title "F = 0.089547 (1)", \
-     'survival-13.dat' index 4 using 1:2 with lines lw 3 title "F = 0.090603 (1)", \
-     'survival-13.dat' index 5 using 1:2 with lines lw 3 title "F = 0.091285 (1)", \
-     'survival-13.dat' index 6 using 1:2 with lines lw 3 title "F = 0.092145 (1)", \
-     'survival-13.dat' index 7 using 1:2 with lines lw 3 title "F = 0.092193 (1)", \
-     'survival-13.dat' index 8 using 1:2 with lines lw 1.5 title "F = 0.092957 (1)", \
-     'survival-13.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.093674 (1)"
+     'survival-13.dat' index 2 using 1:2 with lines lw 3 title "F = 0.089474 (1)", \
+     'survival-13.dat' index 3 using 1:2 with lines lw 3 title "F = 0.089489 (1)", \
+     'survival-13.dat' index 4 using 1:2 with lines lw 3 title "F = 0.089547 (1)", \
+     'survival-13.dat' index 5 using 1:2 with lines lw 3 title "F = 0.089622 (1)", \
+     'survival-13.dat' index 6 using 1:2 with lines lw 3 title "F = 0.08972 (1)", \
+     'survival-13.dat' index 7 using 1:2 with lines lw 3 title "F = 0.089893 (1)", \
+     'survival-13.dat' index 8 using 1:2 with lines lw 3 title "F = 0.090603 (1)", \
+     'survival-13.dat' index 9 using 1:2 with lines lw 3 title "F = 0.091285 (1)"
