@@ -35,7 +35,8 @@ inline Scene bed_scene(double L, double h, double F, std::uint64_t seed) {
     s.F = F;
     s.seed = seed;
     s.sample_dt = 0.5;
-    EXPECT_TRUE(complete_and_validate(s).empty());
+    const auto err = complete_and_validate(s);
+    EXPECT_TRUE(err.empty()) << (err.empty() ? "" : err.front().field + ": " + err.front().reason);
     return s;
 }
 
