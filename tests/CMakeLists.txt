@@ -73,6 +73,7 @@ target_compile_definitions(server_tests PRIVATE WETSWEEP_SOURCE_DIR="${CMAKE_SOU
 
 # app/: the command-line layer: the report's model and views on synthetic stores.
 add_executable(app_tests
+  app/report_ceiling_test.cpp
   app/report_finite_size_test.cpp)
 target_link_libraries(app_tests PRIVATE wetsweep_app GTest::gtest GTest::gtest_main)
 target_include_directories(app_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

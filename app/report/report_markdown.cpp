@@ -230,6 +230,37 @@ void write_points(std::ostringstream& md, const ReportData& rep) {
     }
 }
 
+// The fits take every complete point (orchestrator/views/fit_points.hpp), a point whose bed
+// touched the lid near F_ex too: its F_ex is still a measurement of the box it ran in, and
+// whether the lid moved it is a question for the same point in a taller box (the studies run
+// one where the flag says so). So the fits keep it, and say which of their points are flagged,
+// beside the taller box's point when the report holds one.
+void write_ceiling_flagged_in_fits(std::ostringstream& md, const ReportData& rep) {
+    std::vector<std::string> flagged;
+    for (const PointInfo& pi : rep.points) {
+        if (!pi.fitted || !ceiling_warns(point_ceiling(pi.runs, pi.row.F_ex, pi.row.lo, pi.row.hi))) continue;
+        const double H = stored_box_height(pi.row.point_json);
+        std::string line = point_name(pi.row) + " in H = " + significant(H, 4) + ": F_ex L = " +
+                           significant(pi.row.F_ex * pi.row.L, 4) + " " +
+                           interval(pi.row.lo * pi.row.L, pi.row.hi * pi.row.L);
+        for (const PointInfo& tall : rep.points) {
+            const double H_tall = stored_box_height(tall.row.point_json);
+            if (!tall.fitted || !(H_tall > H) || tall.row.L != pi.row.L || tall.row.h != pi.row.h ||
+                tall.row.E_cb != pi.row.E_cb || tall.row.s_cb != pi.row.s_cb)
+                continue;
+            line += "; in H = " + significant(H_tall, 4) + " (point " + std::to_string(tall.row.id) +
+                    "): " + significant(tall.row.F_ex * tall.row.L, 4) + " " +
+                    interval(tall.row.lo * tall.row.L, tall.row.hi * tall.row.L);
+        }
+        flagged.push_back(line);
+    }
+    if (flagged.empty()) return;
+    md << "Fitted points whose bed touched the ceiling near F_ex (flagged in Points: not measuring the model's "
+          "F_ex, whose flows never touch it), kept in the fits:\n\n";
+    for (const std::string& f : flagged) md << "- " << f << "\n";
+    md << "\n";
+}
+
 // The models' constants, their consistency and what they mean.
 void write_constants(std::ostringstream& md, const ReportData& rep) {
     const FitReport& fr = rep.fits;
@@ -239,6 +270,7 @@ void write_constants(std::ostringstream& md, const ReportData& rep) {
           "the wider of the stated intervals' (+-1.96 of that error) and the scatter's (Student's t at the fit's "
           "degrees of freedom) (orchestrator/measure/fits.hpp). "
        << fr.points_used << " of " << fr.points_given << " points used.\n\n";
+    write_ceiling_flagged_in_fits(md, rep);
     if (!fr.excluded.empty()) {
         md << "Excluded:\n\n";
         for (const std::string& e : fr.excluded) md << "- " << e << "\n";

@@ -1,0 +1,142 @@
+// The report says which of its fitted points were flagged at the ceiling (the bed touched the
+// lid near F_ex), beside the same point in a taller box (app/report/report_markdown.cpp). A
+// synthetic store: one point in a low box whose runs near F_ex hit the lid at 0.1 per particle
+// per unit time (a bed against the ceiling; the flag's threshold is 0.02), the same point in a
+// taller box whose runs never hit it.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "app/report/report_markdown.hpp"
+#include "app/report/report_model.hpp"
+#include "app/report/report_plots.hpp"
+#include "orchestrator/spec/spec.hpp"
+#include "orchestrator/store/store.hpp"
+
+namespace {
+
+using namespace wetsweep;
+namespace report = wetsweep::app::report;
+
+bool has(const std::string& md, const std::string& s) { return md.find(s) != std::string::npos; }
+
+void remove_store(const std::string& db) {
+    for (const char* tail : {"", "-wal", "-shm"}) std::remove((db + tail).c_str());
+}
+
+std::string section_of(const std::string& md, const std::string& from, const std::string& to) {
+    const auto a = md.find(from);
+    if (a == std::string::npos) return "";
+    return md.substr(a, md.find(to, a) - a);
+}
+
+// L = 10, h = 3: the run's scene gives N = 733 particles (particles_for_height), so 3,665 hits
+// from t_settled = 1 to t_end = 51 are 3665 / (733 x 50) = 0.1 per particle per unit time.
+std::int64_t study_with_one_point(Store& s, const std::string& name, double H, bool against_lid, double F_ex) {
+    const std::string text = R"({"name": ")" + name +
+                             R"(", "grid": {"L": 10, "h": 3, "E_cb": 0.375, "s_cb": 0.0625},
+            "protocol": {"seed": 3}, "geometry": {"H": )" + std::to_string(H) + "}}";
+    SpecParse sp = parse_spec_text(text);
+    EXPECT_TRUE(sp.errors.empty());
+    const std::int64_t id = s.insert_study(sp.spec, text);
+    const PointRow p = s.points(id).at(0);
+    // The arrested run just below F_ex and the flowing one just above: the pair it comes from.
+    const double Fs[2] = {0.98 * F_ex, 1.02 * F_ex};
+    std::vector<RunRequest> requests;
+    for (double F : Fs) {
+        RunRequest r;
+        r.F = F;
+        r.seed = 3;
+        r.run_key = name + std::to_string(F);
+        r.scene_json = nlohmann::json{{"L", 10}, {"h", 3}, {"F", F}, {"H", H}}.dump();
+        requests.push_back(r);
+    }
+    const auto run_ids = s.add_runs(p.id, 1, requests, "test");
+    for (std::size_t k = 0; k < run_ids.size(); ++k) {
+        EXPECT_TRUE(s.mark_run_started(run_ids[k], "1", "here"));
+        RunResult r;
+        r.outcome = k == 0 ? Outcome::Arrested : Outcome::Flowing;
+        r.stop_reason = "decided";
+        r.t_decided = r.t_end = 51;
+        nlohmann::json ceiling = {{"t_settled", 1.0}, {"hits_hot_start", 10}};
+        ceiling["hits_after_settling"] = against_lid ? 3665 : 0;
+        ceiling["t_first_hit"] = against_lid ? nlohmann::json(2.0) : nlohmann::json(nullptr);
+        r.summary_json = nlohmann::json{{"ceiling", ceiling}}.dump();
+        s.mark_run_done(run_ids[k], r);
+    }
+    PointUpdate u;
+    u.status = WorkStatus::Complete;
+    u.bracketed = true;
+    u.F_ex = F_ex;
+    u.lo = 0.97 * F_ex;
+    u.hi = 1.03 * F_ex;
+    u.w = u.w_rel = std::nan("");
+    u.runs = 2;
+    s.update_point(p.id, u);
+    return id;
+}
+
+TEST(ReportCeiling, FittedPointsAgainstTheLidAreNamedBesideTheTallerBoxs) {
+    const std::string db = "/tmp/wetsweep-report-ceiling-" + std::to_string(getpid()) + ".db";
+    remove_store(db);
+    std::int64_t low = 0, tall = 0;
+    {
+        Store s(db);
+        low = study_with_one_point(s, "low lid", 4.5, true, 1.3);
+        tall = study_with_one_point(s, "taller", 10.5, false, 1.1);
+    }
+    const report::ReportData rep = [&] {
+        Store s(db, true);
+        return report::load_report(s, {low, tall});
+    }();
+    const std::int64_t low_point = rep.studies.at(0).row.id == low ? rep.points.at(rep.studies[0].points[0]).row.id : 0;
+    const std::int64_t tall_point = rep.points.at(rep.studies.at(1).points.at(0)).row.id;
+    ASSERT_NE(low_point, 0);
+    report::ReportOutput out;
+    out.db_abs = db;
+    out.command = "wetsweep report";
+    out.generated_at = "now";
+    const std::string md = report::make_markdown(rep, out, report::PlotSet{});
+
+    // Both points are fitted (two boxes, two measurements); the low one is flagged in Points...
+    EXPECT_TRUE(has(md, "2 of 2 points used.")) << md;
+    EXPECT_TRUE(has(section_of(md, "### Study " + std::to_string(low), "### Study " + std::to_string(tall)),
+                    "**warning**: point " + std::to_string(low_point)));
+    // ...and the fits name it, with F_ex L = 13 in H = 4.5 and the taller box's 11 beside it.
+    const std::string fits = section_of(md, "## Fitted constants", "### Naive model");
+    EXPECT_TRUE(has(fits, "Fitted points whose bed touched the ceiling near F_ex")) << fits;
+    EXPECT_TRUE(has(fits, "- point " + std::to_string(low_point) +
+                              " (L = 10, h = 3, E_cb = 0.375, s_cb = 0.0625) in H = 4.5: F_ex L = 13 ["))
+        << fits;
+    EXPECT_TRUE(has(fits, "; in H = 10.5 (point " + std::to_string(tall_point) + "): 11 [")) << fits;
+    // The taller box's point is not flagged itself.
+    EXPECT_FALSE(has(fits, "- point " + std::to_string(tall_point))) << fits;
+    remove_store(db);
+}
+
+TEST(ReportCeiling, NoLineWhenNoFittedPointTouchedTheLid) {
+    const std::string db = "/tmp/wetsweep-report-ceiling2-" + std::to_string(getpid()) + ".db";
+    remove_store(db);
+    std::int64_t tall = 0;
+    {
+        Store s(db);
+        tall = study_with_one_point(s, "taller", 10.5, false, 1.1);
+    }
+    const report::ReportData rep = [&] {
+        Store s(db, true);
+        return report::load_report(s, {tall});
+    }();
+    report::ReportOutput out;
+    out.db_abs = db;
+    const std::string md = report::make_markdown(rep, out, report::PlotSet{});
+    EXPECT_TRUE(has(md, "1 of 1 points used.")) << md;
+    EXPECT_FALSE(has(md, "touched the ceiling near F_ex")) << md;
+    remove_store(db);
+}
+
+}  // namespace
