@@ -205,7 +205,7 @@ void write_ceiling_warnings(std::ostringstream& md, const ReportData& rep, const
     for (std::size_t i : s.points) {
         const PointInfo& pi = rep.points[i];
         const PointCeiling c = point_ceiling(pi.runs, pi.row.F_ex, pi.row.lo, pi.row.hi);
-        if (c.flag == "unknown") ++unknown;
+        if (c.flag == CeilingFlag::Unknown) ++unknown;
         const std::string note = point_ceiling_note(c);
         if (note.empty()) continue;
         md << (flagged++ ? "" : "Ceiling (hits after the hot start while the criterion judged the run):\n\n");

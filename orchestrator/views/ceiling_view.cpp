@@ -94,11 +94,23 @@ PointCeiling point_ceiling(const std::vector<RunRow>& runs, double F_ex, double 
         }
     }
     if (rated > 0) p.near_hit_rate = rate_sum / rated;
-    if (p.runs_known == 0) p.flag = "unknown";
-    else if (p.runs_near_touched > 0) p.flag = p.near_hit_rate < kBedHitRate ? "stray" : "near_F_ex";  // NaN: near_F_ex
-    else if (p.runs_touched > 0) p.flag = "touched";
-    else p.flag = "none";
+    if (p.runs_known == 0) p.flag = CeilingFlag::Unknown;
+    else if (p.runs_near_touched > 0)
+        p.flag = p.near_hit_rate < kBedHitRate ? CeilingFlag::Stray : CeilingFlag::NearFEx;  // NaN: NearFEx
+    else if (p.runs_touched > 0) p.flag = CeilingFlag::Touched;
+    else p.flag = CeilingFlag::None;
     return p;
+}
+
+const char* ceiling_flag_word(CeilingFlag f) {
+    switch (f) {
+        case CeilingFlag::Unknown: return "unknown";
+        case CeilingFlag::None: return "none";
+        case CeilingFlag::Touched: return "touched";
+        case CeilingFlag::Stray: return "stray";
+        case CeilingFlag::NearFEx: return "near_F_ex";
+    }
+    return "unknown";
 }
 
 namespace {
@@ -117,11 +129,11 @@ std::string point_ceiling_note(const PointCeiling& c) {
                " of the " + std::to_string(c.runs_near) +
                " near F_ex (" + rate_words(c.near_hit_rate) +
                "): this point is not measuring the model's F_ex (the literature's flows never touch the ceiling)";
-    if (c.flag == "stray")
+    if (c.flag == CeilingFlag::Stray)
         return "stray particles reached the ceiling while being judged in " + of + ", " +
                std::to_string(c.runs_near_touched) + " of the " + std::to_string(c.runs_near) + " near F_ex (" +
                rate_words(c.near_hit_rate) + ", below the bed's 0.02)";
-    if (c.flag == "touched")
+    if (c.flag == CeilingFlag::Touched)
         return "the bed touched the ceiling while being judged in " + of + ", none of them near F_ex";
     return "";
 }

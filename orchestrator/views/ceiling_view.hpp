@@ -41,15 +41,21 @@ struct RunCeiling {
 };
 RunCeiling run_ceiling(const RunRow& r);
 
+// What a point's runs say about the ceiling. Unknown: no run has a ceiling record; None: no run
+// touched it while judged; Touched: some did, none near F_ex; Stray: runs near F_ex touched it at
+// a mean hit rate below kBedHitRate (stray particles above the bed); NearFEx: at or above it, or
+// at a rate not known (the bed against the ceiling).
+enum class CeilingFlag { Unknown, None, Touched, Stray, NearFEx };
+// The API's word for it (server/API.md): unknown, none, touched, stray, near_F_ex.
+const char* ceiling_flag_word(CeilingFlag f);
+
 struct PointCeiling {
     int runs_known = 0;            // done runs with a ceiling record
     int runs_touched = 0;          // of them, touched the ceiling while judged
     int runs_near = 0;             // done, decided runs near F_ex (see point_ceiling)
     int runs_near_touched = 0;
     double near_hit_rate = std::numeric_limits<double>::quiet_NaN();  // mean hit_rate of the runs near F_ex
-    // unknown; none; touched (none near F_ex); stray (runs near F_ex touched, at a mean hit rate
-    // below kBedHitRate: stray particles above the bed); near_F_ex (at or above it, or rate unknown)
-    std::string flag = "unknown";
+    CeilingFlag flag = CeilingFlag::Unknown;
 };
 // Hits per particle per unit time that tell a bed against the ceiling from stray particles: at
 // L = 10, h = 3 the runs near F_ex hit at 0.08 - 0.10 in H = 4.5 (F_ex L shifted by +20%) and at
@@ -63,6 +69,6 @@ std::string point_ceiling_note(const PointCeiling& c);
 // A bed pressed against the lid near F_ex (flag near_F_ex): the point is not measuring the
 // model's F_ex, which the report, the API and `wetsweep status` call a warning (the other
 // flags' notes are notes).
-inline bool ceiling_warns(const PointCeiling& c) { return c.flag == "near_F_ex"; }
+inline bool ceiling_warns(const PointCeiling& c) { return c.flag == CeilingFlag::NearFEx; }
 
 }  // namespace wetsweep

@@ -248,8 +248,8 @@ json point_ceiling_view(const PointRow& p, const std::vector<RunRow>& runs) {
             {"runs_near_F_ex", c.runs_near},
             {"runs_near_F_ex_touched", c.runs_near_touched},
             {"near_F_ex_hit_rate", num_or_null(c.near_hit_rate)},
-            {"flag", c.flag},
-            {"measuring_model_F_ex", c.flag == "unknown" ? json(nullptr) : json(!ceiling_warns(c))},
+            {"flag", ceiling_flag_word(c.flag)},
+            {"measuring_model_F_ex", c.flag == CeilingFlag::Unknown ? json(nullptr) : json(!ceiling_warns(c))},
             {"note", point_ceiling_note(c)}};
 }
 

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# States are types (orchestrator/store/states.hpp): outside the conversion functions no C++ code
+# States are types (orchestrator/store/states.hpp; the ceiling flag, orchestrator/views/ceiling_view.hpp): outside the conversion functions no C++ code
 # compares a status or a verdict with its word. This greps the sources for such a comparison
 # (`status == "done"`, `outcome != "undecided"`, `"failed" == x.status`, ...); SQL text and the
 # JSON of the API (compared in tests) are boundaries and are not C++ comparisons of a state.
 # Usage: check_state_strings.sh SOURCE_DIR [--self-test]
 set -euo pipefail
 src=${1:?usage: check_state_strings.sh SOURCE_DIR [--self-test]}
-words='queued|running|complete|failed|canceled|done|flowing|arrested|undecided'
-pattern="(status|outcome|outcome_rho|was)[[:space:]]*(==|!=)[[:space:]]*\"($words)\"|\"($words)\"[[:space:]]*(==|!=)[[:space:]]*[A-Za-z_]"
+words='queued|running|complete|failed|canceled|done|flowing|arrested|undecided|near_F_ex|stray|touched'
+pattern="(status|outcome|outcome_rho|was|flag)[[:space:]]*(==|!=)[[:space:]]*\"($words)\"|\"($words)\"[[:space:]]*(==|!=)[[:space:]]*[A-Za-z_]"
 
 scan() {
   grep -rnE "$pattern" --include='*.cpp' --include='*.hpp' "$@" 2>/dev/null |
@@ -23,7 +23,7 @@ fi
 
 out=$(scan "$src/engine" "$src/orchestrator" "$src/server" "$src/app")
 if [ -n "$out" ]; then
-  echo "states compared as strings (use the enums of orchestrator/store/states.hpp):" >&2
+  echo "states compared as strings (use the enums of orchestrator/store/states.hpp, CeilingFlag of orchestrator/views/ceiling_view.hpp):" >&2
   echo "$out" >&2
   exit 1
 fi

@@ -101,7 +101,7 @@ TEST(CeilingView, PointFlagsRunsNearFExThatTouched) {
     EXPECT_EQ(p.runs_touched, 3);
     EXPECT_EQ(p.runs_near, 2);
     EXPECT_EQ(p.runs_near_touched, 2);
-    EXPECT_EQ(p.flag, "near_F_ex");
+    EXPECT_EQ(p.flag, CeilingFlag::NearFEx);
     EXPECT_NE(point_ceiling_note(p).find("not measuring the model's F_ex"), std::string::npos);
     // a wider interval [0.85, 1.05] takes the same two; [0.75, 1.2] adds 0.8 and 1.1
     EXPECT_EQ(point_ceiling(runs, 0.95, 0.75, 1.2).runs_near, 4);
@@ -112,21 +112,21 @@ TEST(CeilingView, PointFlagsRunsNearFExThatTouched) {
     p = point_ceiling(runs, 0.95, 0.92, 0.98);
     EXPECT_EQ(p.runs_touched, 1);
     EXPECT_EQ(p.runs_near_touched, 0);
-    EXPECT_EQ(p.flag, "touched");
+    EXPECT_EQ(p.flag, CeilingFlag::Touched);
     EXPECT_NE(point_ceiling_note(p).find("none of them near F_ex"), std::string::npos);
     // an open interval (hi = +inf) holds every run above lo
     EXPECT_EQ(point_ceiling(runs, 0.95, 0.92, INFINITY).runs_near, 4);
     runs.pop_back();
-    EXPECT_EQ(point_ceiling(runs, 0.95, 0.92, 0.98).flag, "none");
+    EXPECT_EQ(point_ceiling(runs, 0.95, 0.92, 0.98).flag, CeilingFlag::None);
     EXPECT_EQ(point_ceiling_note(point_ceiling(runs, 0.95, 0.92, 0.98)), "");
     // no F_ex yet: nothing is near, touched runs still count
     runs[3] = run(1.1, "flowing", 40, 3);
     p = point_ceiling(runs, nan, nan, nan);
     EXPECT_EQ(p.runs_near, 0);
-    EXPECT_EQ(p.flag, "touched");
+    EXPECT_EQ(p.flag, CeilingFlag::Touched);
     // no run with a record
     for (RunRow& r : runs) r.summary_json = "{}";
-    EXPECT_EQ(point_ceiling(runs, 0.95, 0.92, 0.98).flag, "unknown");
+    EXPECT_EQ(point_ceiling(runs, 0.95, 0.92, 0.98).flag, CeilingFlag::Unknown);
 }
 
 // The hit rate near F_ex tells a bed against the ceiling (>= 0.02 hits per particle per unit
@@ -144,11 +144,11 @@ TEST(CeilingView, PointTellsABedAgainstTheCeilingFromStrayParticles) {
     // 50 and 160 hits over 50 time units among 100 particles: 0.01 and 0.032, mean 0.021: a bed
     PointCeiling p = point_ceiling({rated(0.9, "arrested", 50), rated(1.0, "flowing", 160)}, 0.95, 0.92, 0.98);
     EXPECT_DOUBLE_EQ(p.near_hit_rate, 0.021);
-    EXPECT_EQ(p.flag, "near_F_ex");
+    EXPECT_EQ(p.flag, CeilingFlag::NearFEx);
     // 20 and 30 hits: 0.004 and 0.006, mean 0.005: stray particles
     p = point_ceiling({rated(0.9, "arrested", 20), rated(1.0, "flowing", 30)}, 0.95, 0.92, 0.98);
     EXPECT_DOUBLE_EQ(p.near_hit_rate, 0.005);
-    EXPECT_EQ(p.flag, "stray");
+    EXPECT_EQ(p.flag, CeilingFlag::Stray);
     EXPECT_EQ(p.runs_near_touched, 2);
     EXPECT_NE(point_ceiling_note(p).find("stray particles"), std::string::npos);
     PointRow pt;
