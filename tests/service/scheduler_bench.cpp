@@ -10,7 +10,9 @@
 //      freed at the moment of the submission (its turn is then the next free worker's).
 // One line of JSON on stdout. Exit code 0, or 1 when something did not work (never a speed).
 //
-//   scheduler_bench [--studies S] [--workers W] [--run-s D] [--seconds T] [--probes K]
+//   scheduler_bench [--studies S] [--points P] [--workers W] [--run-s D] [--seconds T] [--probes K]
+// (P points per study, default 4; a study of many points has all its queued runs ordered on each
+// pick: within a study the run queued first starts first.)
 #include <httplib.h>  // Debian's build options come from pkg-config (PkgConfig::HTTPLIB)
 
 #include <spdlog/spdlog.h>
@@ -63,10 +65,15 @@ std::string slurp(const std::string& p) {
 }
 
 // A study of 4 points at L = 6 (h = 2, 3, 4, 5).
-std::string spec_text(const std::string& name, int seed, int priority = 1) {
+// points_per_study 4: h = 2 to 5 (the figures of docs/speed.md); any other number: h = 2 and
+// that many values of E_cb (one large grid, as a single study of a fine sweep would be).
+std::string spec_text(const std::string& name, int seed, int priority = 1, int points_per_study = 4) {
+    const json grid = points_per_study == 4
+                          ? json{{"L", 6}, {"h", {2, 3, 4, 5}}}
+                          : json{{"L", 6}, {"h", 2}, {"E_cb", {{"from", 0.1}, {"to", 0.6}, {"steps", points_per_study}}}};
     return json{{"name", name},
                 {"priority", priority},
-                {"grid", {{"L", 6}, {"h", {2, 3, 4, 5}}}},
+                {"grid", grid},
                 {"protocol", {{"t_max", 100}, {"tolerance", 0.05}, {"batch", 2}, {"seed", seed}, {"max_runs", 40}}}}
         .dump();
 }
@@ -173,17 +180,18 @@ double quantile(std::vector<double> v, double q) {
 
 int main(int argc, char** argv) {
     using namespace wetsweep;
-    int studies = 2500, workers = 2, probes = 5;
+    int studies = 2500, workers = 2, probes = 5, points_per_study = 4;
     double run_s = 2, seconds = 30;
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string k = argv[i], v = argv[i + 1];
         if (k == "--studies") studies = std::stoi(v);
+        else if (k == "--points") points_per_study = std::stoi(v);
         else if (k == "--workers") workers = std::stoi(v);
         else if (k == "--run-s") run_s = std::stod(v);
         else if (k == "--seconds") seconds = std::stod(v);
         else if (k == "--probes") probes = std::stoi(v);
         else {
-            std::fprintf(stderr, "usage: scheduler_bench [--studies S] [--workers W] [--run-s D] [--seconds T] [--probes K]\n");
+            std::fprintf(stderr, "usage: scheduler_bench [--studies S] [--points P] [--workers W] [--run-s D] [--seconds T] [--probes K]\n");
             return 2;
         }
     }
@@ -205,13 +213,13 @@ int main(int argc, char** argv) {
         Store store(db);
         auto t0 = Clock::now();
         for (int i = 0; i < studies; ++i) {
-            const std::string text = spec_text("bench-" + std::to_string(i), i + 1);
+            const std::string text = spec_text("bench-" + std::to_string(i), i + 1, 1, points_per_study);
             const SpecParse sp = parse_spec_text(text);
             if (!sp.errors.empty()) throw std::runtime_error(format_spec_errors(sp.errors));
             store.insert_study(sp.spec, text);
         }
         out["studies"] = studies;
-        out["points"] = studies * 4;
+        out["points"] = studies * points_per_study;
         out["submit_s"] = std::chrono::duration<double>(Clock::now() - t0).count();
 
         SlowExecutor exec(workers, run_s, tmpl);
