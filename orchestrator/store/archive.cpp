@@ -870,15 +870,27 @@ struct Importer {
         std::optional<Outcome> outcome;
         double reached = 0;   // how far its result goes (0: no result)
         double horizon = 0;   // the horizon it is (or was last) computed to (0: its scene's t_max)
+        double continued = 0;  // the longest horizon its record of earlier ones holds (0: none)
     };
     std::optional<StoredRun> stored_run(const std::string& key) {
-        Stmt f(db, "SELECT id, status, IFNULL(outcome, ''), IFNULL(horizon, IFNULL(t_end, 0)), IFNULL(horizon, 0) "
-                   "FROM runs WHERE run_key=?");
+        Stmt f(db, "SELECT id, status, IFNULL(outcome, ''), IFNULL(horizon, IFNULL(t_end, 0)), IFNULL(horizon, 0), "
+                   "IFNULL(continued_from, '') FROM runs WHERE run_key=?");
         f.bind(1, key);
         if (!f.row()) return std::nullopt;
         return StoredRun{f.integer(0), parse_run_status(f.text(1), "run status"), parse_outcome(f.text(2), "run outcome"),
                          sqlite3_column_double(f.st, 3),
-                         sqlite3_column_double(f.st, 4)};
+                         sqlite3_column_double(f.st, 4), furthest_continued(f.text(5))};
+    }
+    // The longest horizon T of a run's continued_from record ([{"T": 300, ...}, ...]; 0 when it
+    // has none or is not such a list: the archive's rows were validated when read).
+    static double furthest_continued(const std::string& text) {
+        if (text.empty()) return 0;
+        const json j = json::parse(text, nullptr, false);
+        double T = 0;
+        if (j.is_array())
+            for (const json& e : j)
+                if (e.is_object() && e.contains("T") && e["T"].is_number()) T = std::max(T, e["T"].get<double>());
+        return T;
     }
     static bool at_least(double a, double b) { return a >= b * (1 - 1e-12); }
 
@@ -942,6 +954,12 @@ struct Importer {
                 // An undecided run the archive is continuing to a longer horizon: queued to it,
                 // as the daemon would (Store::watch_runs); its earlier result stays until then.
                 const bool follow = !done && T > 0 && s->status == RunStatus::Done && s->outcome == Outcome::Undecided && T > s->reached;
+                // A run waiting in the store (queued as it was in flight when the base was made,
+                // or failed) that the archive ran to a horizon since and is continuing further:
+                // taken as the archive has it, queued, so its earlier horizons' record is not lost.
+                const json& cf = r.contains("continued_from") ? r["continued_from"] : json();
+                const bool advance = !done && (s->status == RunStatus::Queued || s->status == RunStatus::Failed) &&
+                                     cf.is_string() && furthest_continued(cf.get<std::string>()) > s->continued;
                 if (take) {
                     update("runs", s->id, r, {"id", "run_key", "created_at"}, what);
                     Stmt j(db, "UPDATE runs SET job_id='' WHERE id=?");
@@ -952,6 +970,12 @@ struct Importer {
                     Stmt q(db, "UPDATE runs SET status='queued', job_id='', horizon=?, continued_from=? WHERE id=?");
                     sqlite3_bind_double(q.st, 1, T);
                     q.bind(2, r.value("continued_from", std::string())).bind(3, s->id);
+                    step(q.st, what);
+                    ++n.runs_continued;
+                } else if (advance) {
+                    update("runs", s->id, r, {"id", "run_key", "created_at"}, what);
+                    Stmt q(db, "UPDATE runs SET status='queued', job_id='' WHERE id=?");
+                    q.bind(1, s->id);
                     step(q.st, what);
                     ++n.runs_continued;
                 } else {

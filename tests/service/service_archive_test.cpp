@@ -946,6 +946,46 @@ RunResult undecided_at(double T, double cpu_s) {
     return r;
 }
 
+// A run in flight when the base was made (queued there, no result) that ran to its horizon and
+// was queued to a longer one before the continuation was made: on the base, the continuation
+// queues it to the longer horizon with its record of the earlier one, as the whole archive
+// would. (Section (c) at L = 60, run 390: skipped as "queued on both sides", it lost its
+// t = 300 record and 1,088 CPU s of it.)
+TEST(Archive, ARunInFlightInTheBaseAndContinuedSinceArrivesQueuedToItsLongerHorizon) {
+    const std::string a = temp_path("a.db"), merged = temp_path("m.db"), whole = temp_path("w.db");
+    Filled f;
+    std::int64_t late = 0;
+    {
+        Store s(a);
+        f = fill(s);
+        late = s.add_runs(f.p1, 1, {request(6.5, 16)}, "test")[0];
+        ASSERT_TRUE(s.mark_run_started(late, "42", "node7"));  // in flight at the export
+    }
+    const std::string base = export_all(a);
+    {
+        Store s(a);
+        s.mark_run_done(late, undecided_at(50, 3));
+        ASSERT_EQ(s.watch_runs(f.p1, {{late, 100}}), 1);  // queued to t = 100, not yet run
+    }
+    const std::string cont = export_after(a, {{"round1.wsa", base}}, nullptr);
+    import_into(merged, base);
+    EXPECT_EQ(count(merged, "SELECT count(*) FROM runs WHERE status='queued' AND continued_from=''"), 2)
+        << "4.5 and 6.5 wait in the base as requests";
+    const ImportCounts n = import_into(merged, cont);
+    EXPECT_EQ(n.runs_continued, 1) << "6.5";
+    import_into(whole, export_all(a));
+    EXPECT_EQ(dump_as_archived(merged), dump_as_archived(whole));
+    EXPECT_EQ(count(merged, "SELECT count(*) FROM runs WHERE status='queued' AND horizon=100 AND "
+                            "continued_from LIKE '[{\"T\":50,%'"),
+              1)
+        << "queued to t = 100 with the record of its t = 50";
+    // Imported again, nothing moves (the store's record now goes as far as the archive's).
+    const std::string before = dump_as_archived(merged);
+    EXPECT_EQ(import_into(merged, cont).runs_continued, 0);
+    EXPECT_EQ(dump_as_archived(merged), before);
+    for (const std::string& db : {a, merged, whole}) remove_store(db);
+}
+
 TEST(Archive, AContinuationHoldsWhatItsBaseLacksAndOnItsBaseGivesWhatTheWholeArchiveWould) {
     const std::string a = temp_path("a.db"), base_only = temp_path("b.db"), merged = temp_path("m.db"),
                       whole = temp_path("w.db"), empty = temp_path("e.db"), own = temp_path("o.db");
