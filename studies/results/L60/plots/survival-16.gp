@@ -10,10 +10,14 @@ set title "Point 16: runs not yet called arrested"
 set xlabel 't'
 set ylabel 'fraction not yet arrested'
 set yrange [-0.02:1.05]
-set xrange [0:306]
+set xrange [0:612]
 set key outside right top Left reverse samplen 2
 plot 'survival-16.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.23267 (1)", \
      'survival-16.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.23307 (1)", \
-     'survival-16.dat' index 2 using 1:2 with lines lw 3 title "F = 0.24371 (1)", \
-     'survival-16.dat' index 3 using 1:2 with lines lw 3 title "F = 0.24964 (1)", \
-     'survival-16.dat' index 4 using 1:2 with lines lw 1.5 title "F = 0.26408 (1)"
+     'survival-16.dat' index 2 using 1:2 with lines lw 1.5 title "F = 0.24164 (1)", \
+     'survival-16.dat' index 3 using 1:2 with lines lw 3 title "F = 0.24371 (1)", \
+     'survival-16.dat' index 4 using 1:2 with lines lw 3 title "F = 0.24467 (1)", \
+     'survival-16.dat' index 5 using 1:2 with lines lw 3 title "F = 0.24584 (1)", \
+     'survival-16.dat' index 6 using 1:2 with lines lw 3 title "F = 0.24964 (1)", \
+     'survival-16.dat' index 7 using 1:2 with lines lw 1.5 title "F = 0.25551 (1)", \
+     'survival-16.dat' index 8 using 1:2 with lines lw 1.5 title "F = 0.26408 (1)"
