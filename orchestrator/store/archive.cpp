@@ -5,6 +5,7 @@
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cstdint>
 #include <cstring>
 #include <map>
@@ -710,6 +711,18 @@ void check_columns(const json& rows, const std::string& name) {
     refuse(Kind::invalid, "the archive's " + field + " " + why, field);
 }
 
+// A seed column: the decimal digits of an unsigned 64-bit integer, as the store writes it (a
+// value past 2^64 - 1 would be refused by every read of the row).
+void check_seed(const json& row, const std::string& field) {
+    const auto it = row.find("seed");
+    if (it == row.end() || !it->is_string()) return;
+    const std::string& text = it->get_ref<const std::string&>();
+    std::uint64_t v = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (text.empty() || ec != std::errc() || end != text.data() + text.size())
+        invalid(field + ".seed", "is '" + text.substr(0, 40) + "', not an unsigned 64-bit integer (0 to 18446744073709551615)");
+}
+
 // A text column holding JSON: within the bounds of every stored JSON value (spec.hpp).
 void check_stored_json(const json& row, const char* key, const std::string& field) {
     const auto it = row.find(key);
@@ -760,6 +773,7 @@ void check_rows(const json& j) {
     for (const json& p : j["points"]) {
         const std::string f = "points[" + std::to_string(i++) + "]";
         check_stored_json(p, "point_json", f);
+        check_seed(p, f);
         try {
             (void)point_spec_from_json(p["point_json"].get<std::string>());
         } catch (const std::exception& e) {
@@ -778,6 +792,7 @@ void check_rows(const json& j) {
     for (const json& r : j["runs"]) {
         const std::string f = "runs[" + std::to_string(i++) + "]";
         for (const char* k : {"scene_json", "summary_json", "series_json", "continued_from"}) check_stored_json(r, k, f);
+        check_seed(r, f);
         if (r.contains("scene_json") && r["scene_json"].is_string()) {
             const SceneParse sc = parse_scene_text(r["scene_json"].get<std::string>());
             if (!sc.errors.empty())

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
 
+#include <charconv>
 #include <chrono>
 #include <filesystem>
 #include <cstdio>
@@ -90,7 +91,14 @@ double col_double(sqlite3_stmt* st, int c, double if_null = kNaN) {
     return sqlite3_column_type(st, c) == SQLITE_NULL ? if_null : sqlite3_column_double(st, c);
 }
 std::int64_t col_int(sqlite3_stmt* st, int c) { return sqlite3_column_int64(st, c); }
-std::uint64_t col_u64(sqlite3_stmt* st, int c) { return std::stoull("0" + col_text(st, c)); }
+// A seed as the store writes it (decimal digits); anything else (a damaged or hand-edited row)
+// reads as 0 rather than throwing out of every read of the row.
+std::uint64_t col_u64(sqlite3_stmt* st, int c) {
+    const std::string text = col_text(st, c);
+    std::uint64_t v = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    return ec == std::errc() && end == text.data() + text.size() ? v : 0;
+}
 
 // Resets the statement on every exit path, so a throw never leaves it half-stepped.
 struct Reset {

@@ -1352,6 +1352,11 @@ TEST(ArchiveInput, RowsAreValidatedAsTheSubmissionTheyCameFromWouldBe) {
             "not a JSON array");
     refused([](json& p) { p["runs"][0]["summary_json"] = std::string(100, '{') + std::string(100, '}'); },
             "runs[0].summary_json", "nested deeper than 64 levels");
+    // 2^64 + 2,741,149,071,912,150,000: past an unsigned 64-bit seed (the archive fuzzer's find;
+    // it was imported and then every read of the point threw).
+    refused([](json& p) { p["points"][0]["seed"] = "21187893145622701560"; }, "points[0].seed",
+            "not an unsigned 64-bit integer");
+    refused([](json& p) { p["runs"][0]["seed"] = "12x"; }, "runs[0].seed", "not an unsigned 64-bit integer");
     refused([](json& p) { p["links"][0]["round"] = -2; }, "links[0].round", "negative");
     refused([](json& p) { p["engine_version"] = json::array(); }, "engine_version", "not a string");
     EXPECT_EQ(fingerprint(b), before);
