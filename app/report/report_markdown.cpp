@@ -244,10 +244,11 @@ void write_ceiling_flagged_in_fits(std::ostringstream& md, const ReportData& rep
                            significant(pi.row.F_ex * pi.row.L, 4) + " " +
                            interval(pi.row.lo * pi.row.L, pi.row.hi * pi.row.L);
         for (const PointInfo& tall : rep.points) {
-            const double H_tall = stored_box_height(tall.row.point_json);
-            if (!tall.fitted || !(H_tall > H) || tall.row.L != pi.row.L || tall.row.h != pi.row.h ||
-                tall.row.E_cb != pi.row.E_cb || tall.row.s_cb != pi.row.s_cb)
+            if (!tall.fitted || tall.row.L != pi.row.L || tall.row.h != pi.row.h || tall.row.E_cb != pi.row.E_cb ||
+                tall.row.s_cb != pi.row.s_cb)
                 continue;
+            const double H_tall = stored_box_height(tall.row.point_json);
+            if (!(H_tall > H)) continue;
             line += "; in H = " + significant(H_tall, 4) + " (point " + std::to_string(tall.row.id) +
                     "): " + significant(tall.row.F_ex * tall.row.L, 4) + " " +
                     interval(tall.row.lo * tall.row.L, tall.row.hi * tall.row.L);

@@ -8,19 +8,6 @@ namespace wetsweep {
 
 using nlohmann::json;
 
-
-std::vector<double> continued_horizons(const std::string& continued_from) {
-    std::vector<double> out;
-    if (continued_from.empty()) return out;
-    const json j = parse_stored_json(continued_from);
-    if (!j.is_array()) return out;
-    for (const json& e : j) {
-        if (e.is_number()) out.push_back(e.get<double>());
-        else if (e.is_object() && e.contains("T") && e["T"].is_number()) out.push_back(e["T"].get<double>());
-    }
-    return out;
-}
-
 std::optional<RunFate> earlier_fate(const RunRow& r) {
     if (!is_open(r.status) || r.continued_from.empty()) return std::nullopt;
     const json j = parse_stored_json(r.continued_from);

@@ -58,7 +58,6 @@ std::vector<RunFate> run_fates(const std::vector<RunRow>& runs, double t_max);
 // A run queued or running again to a longer horizon, as it was at the last horizon it reached
 // (undecided there, or it would not have been continued); none for any other run.
 std::optional<RunFate> earlier_fate(const RunRow& run);
-// The horizons a run was continued from (continued_from's "T"s; plain numbers are read too).
-std::vector<double> continued_horizons(const std::string& continued_from);
+// continued_horizons (the horizons a run was continued from): orchestrator/store/store.hpp.
 
 }  // namespace wetsweep

@@ -896,16 +896,10 @@ struct Importer {
                          sqlite3_column_double(f.st, 3),
                          sqlite3_column_double(f.st, 4), furthest_continued(f.text(5))};
     }
-    // The longest horizon T of a run's continued_from record ([{"T": 300, ...}, ...]; 0 when it
-    // has none or is not such a list: the archive's rows were validated when read).
-    static double furthest_continued(const std::string& text) {
-        if (text.empty()) return 0;
-        const json j = json::parse(text, nullptr, false);
-        double T = 0;
-        if (j.is_array())
-            for (const json& e : j)
-                if (e.is_object() && e.contains("T") && e["T"].is_number()) T = std::max(T, e["T"].get<double>());
-        return T;
+    // The longest horizon of a run's continued_from record (0: none).
+    static double furthest_continued(const std::string& continued_from) {
+        const std::vector<double> T = continued_horizons(continued_from);
+        return T.empty() ? 0 : *std::max_element(T.begin(), T.end());
     }
     static bool at_least(double a, double b) { return a >= b * (1 - 1e-12); }
 

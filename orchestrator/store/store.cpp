@@ -1,5 +1,6 @@
 #include "orchestrator/store/store.hpp"
 
+#include <nlohmann/json.hpp>
 #include <sqlite3.h>
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
@@ -1277,6 +1278,18 @@ void Store::log(const std::string& kind, const std::string& message, std::int64_
     Reset r{st};
     Binder{st}(now_s())(kind)(study_id)(point_id)(run_id)(message);
     if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(std::string("event log: ") + sqlite3_errmsg(db_));
+}
+
+std::vector<double> continued_horizons(const std::string& continued_from) {
+    std::vector<double> out;
+    if (continued_from.empty()) return out;
+    const nlohmann::json j = parse_stored_json(continued_from);
+    if (!j.is_array()) return out;
+    for (const nlohmann::json& e : j) {
+        if (e.is_number()) out.push_back(e.get<double>());
+        else if (e.is_object() && e.contains("T") && e["T"].is_number()) out.push_back(e["T"].get<double>());
+    }
+    return out;
 }
 
 }  // namespace wetsweep

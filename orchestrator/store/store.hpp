@@ -98,6 +98,10 @@ struct RunRow {
     double watched_to = -1;
 };
 
+// The horizons a run was continued from (continued_from's "T"s; plain numbers are read too;
+// none when it is empty or not such a list).
+std::vector<double> continued_horizons(const std::string& continued_from);
+
 struct EventRow {
     std::int64_t id = 0;
     double at = 0;

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# States are types (orchestrator/store/states.hpp; the ceiling flag, orchestrator/views/ceiling_view.hpp): outside the conversion functions no C++ code
-# compares a status or a verdict with its word. This greps the sources for such a comparison
+# States are types (orchestrator/store/states.hpp; the ceiling flag: CeilingFlag of
+# orchestrator/views/ceiling_view.hpp): outside the conversion functions no C++ code compares a
+# status, a verdict or a ceiling flag with its word. This greps the sources for such a comparison
 # (`status == "done"`, `outcome != "undecided"`, `"failed" == x.status`, ...); SQL text and the
 # JSON of the API (compared in tests) are boundaries and are not C++ comparisons of a state.
 # Usage: check_state_strings.sh SOURCE_DIR [--self-test]
