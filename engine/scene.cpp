@@ -1,5 +1,6 @@
 #include "engine/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -52,9 +53,17 @@ std::vector<FieldError> complete_and_validate(Scene& s) {
     if (s.N < 0) err.push_back({"N", "must be > 0"});
     if (h_given && s.N > 0) err.push_back({"N", "give either h or N, not both"});
     if (!h_given && s.N == 0) err.push_back({"h", "one of h or N is required"});
+    // Sides past kMaxSide are refused before any is divided into cells or particles: a cell
+    // count must fit an int, and N (about L^2 h) an int64, long before the particle limit says no.
+    const bool sides_ok = L_ok && A_ok && s.L <= kMaxSide && s.aspect * s.L <= kMaxSide;
+    if (L_ok && A_ok && !sides_ok)
+        err.push_back({"L", "L and aspect*L must be <= " + std::to_string(static_cast<long long>(kMaxSide)) + " diameters, got L = " + str(s.L) +
+                                " and aspect*L = " + str(s.aspect * s.L)});
+    if (h_given && finite_positive(s.h) && s.h > kMaxSide)
+        err.push_back({"h", "must be <= " + std::to_string(static_cast<long long>(kMaxSide)) + " diameters, got " + str(s.h)});
     const double cell = 1.0 + s.s_cb + s.nl_skin;
     // the engine's own test (engine.cpp, setup_derived): at least 3 whole cells per side
-    if (L_ok && A_ok && std::isfinite(cell) && (geom::cells_along(s.L, cell) < 3 || geom::cells_along(s.aspect * s.L, cell) < 3))
+    if (sides_ok && std::isfinite(cell) && (geom::cells_along(s.L, cell) < 3 || geom::cells_along(s.aspect * s.L, cell) < 3))
         err.push_back({"L", "box too small for the cell list: L and aspect*L must be >= 3 (1 + s_cb + nl_skin) = " +
                                 str(3.0 * cell)});
     if (!err.empty()) return err;
@@ -69,6 +78,17 @@ std::vector<FieldError> complete_and_validate(Scene& s) {
         return err;
     }
     if (s.H < 2.0) err.push_back({"H", "must be >= 2 (room for a particle to move between floor and ceiling)"});
+    if (s.H > kMaxSide) {
+        err.push_back({"H", "must be <= " + std::to_string(static_cast<long long>(kMaxSide)) + " diameters, got " + str(s.H)});
+        return err;
+    }
+    if (std::isfinite(cell)) {  // the engine's cell list (engine.cpp, setup_derived), one int head per cell
+        const double cells = static_cast<double>(geom::cells_along(s.L, cell)) * geom::cells_along(s.aspect * s.L, cell) *
+                             std::max(1, geom::cells_along(s.H, cell));
+        if (cells > kMaxCells)
+            err.push_back({"L", "the box needs " + std::to_string(static_cast<long long>(cells)) + " cells of its cell list, above the engine's limit of " +
+                                    std::to_string(static_cast<long long>(kMaxCells))});
+    }
     const double volume = s.L * s.aspect * s.L * s.H;
     const double phi_box = s.N * kSphereVolume / volume;
     if (s.N * kSphereVolume > kPhiRcp * volume)

@@ -12,6 +12,8 @@ inline constexpr double kPhiRcp = 0.64;          // random close packing, define
 inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double kSphereVolume = kPi / 6.0;  // d = 1
 inline constexpr double kMaxBoxPacking = 0.5;    // random start needs room (see init.cpp)
+inline constexpr double kMaxSide = 1e6;          // longest side (L, aspect L, H, h) a scene may ask for
+inline constexpr double kMaxCells = 1e8;         // cells of the engine's cell list a scene may need
 
 struct Scene {
     double L = 0.0;           // box length along x (the forcing wavelength); required

@@ -666,6 +666,41 @@ TEST(HardCases, BoxTwoCellsWideIsRefused) {
     EXPECT_NO_THROW(Engine(c, {{1, 1, 1}}, {{0, 0, 0}}));
 }
 
+// A scene whose sides are past any the engine can divide into cells is refused by name, before
+// a side is turned into a cell count (the archive fuzzer's find: a stored point with
+// L = 4.5584e96 reached the int conversion of its cell count, undefined behaviour).
+std::string reason_for(Scene s, const std::string& field) {
+    for (const auto& e : complete_and_validate(s))
+        if (e.field == field) return e.reason;
+    return "";
+}
+
+TEST(SceneLimits, SidesPastTheEngineAreRefusedByName) {
+    Scene s;
+    s.F = 0.3;
+    s.h = 5;
+    s.L = 4.5584e96;
+    EXPECT_NE(reason_for(s, "L").find("<= 1000000 diameters"), std::string::npos) << reason_for(s, "L");
+    s.L = 6e5;  // aspect 2: L_y = 1.2e6
+    EXPECT_NE(reason_for(s, "L").find("aspect*L = 1.2e+06"), std::string::npos) << reason_for(s, "L");
+    s.L = 10;
+    s.h = 1e300;  // N = 0.64 L^2 aspect h / (pi/6) would overflow int64
+    EXPECT_NE(reason_for(s, "h").find("<= 1000000"), std::string::npos) << reason_for(s, "h");
+    s.h = 3;
+    s.H = 2e6;
+    EXPECT_NE(reason_for(s, "H").find("<= 1000000"), std::string::npos) << reason_for(s, "H");
+    // Sides within the limit, few particles, but a cell list too large: cells of 1 + 1/16 + 0.4 =
+    // 1.4625 give floor(5000 / 1.4625) = 3418, floor(10000 / 1.4625) = 6837 and floor(10 / 1.4625)
+    // = 6 of them, 1.402e8 in all, above 1e8; N = 0.64 x 5000 x 10000 x 0.001 / (pi/6) = 61,115.
+    s.L = 5000;
+    s.h = 0.001;
+    s.H = 10;
+    EXPECT_NE(reason_for(s, "L").find("needs 140213196 cells"), std::string::npos) << reason_for(s, "L");
+    s.H = 5;  // floor(5 / 1.4625) = 3: 7.01e7 cells, within the limit
+    EXPECT_TRUE(complete_and_validate(s).empty()) << reason_for(s, "L");
+    EXPECT_EQ(s.N, 61115);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Very hot and very cold starts of a full scene (L = 6, h = 2: N = 176, H = 3).
 

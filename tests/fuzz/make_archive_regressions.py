@@ -3,8 +3,9 @@
 today's reader (tests: service_archive_test ArchiveInput.*, the archive fuzzer's seeds).
 
 An independent writer of the format of orchestrator/README.md ("Archives"), with Python's lzma
-and hashlib: good.wsa, one study, one point, one run and their link taken from the committed
-studies/results/archives/section_a_L-engine2.wsa, imports; each other file changes one thing.
+and hashlib: good.wsa, one study, one point, one run and their link (first taken from the
+archive section_a_L-engine2.wsa, in the git history at f33cfa7), imports; each other file changes
+one thing of it.
 
     python3 tests/fuzz/make_archive_regressions.py SOURCE_DIR
 """
@@ -37,15 +38,7 @@ def pack(payload, claimed=None, fmt=1):
     return body + hashlib.sha256(body).digest()
 
 
-whole = unpack(open(os.path.join(src, "studies/results/archives/section_a_L-engine2.wsa"), "rb").read())
-study = whole["studies"][0]
-point = [p for p in whole["points"] if p["study_id"] == study["id"]][0]
-link = [l for l in whole["links"] if l["point_id"] == point["id"]][0]
-run = [r for r in whole["runs"] if r["id"] == link["run_id"]][0]
-# its first 8 samples, to keep the files small (the series is shown, not used, by the store)
-run["series_json"] = json.dumps({k: v[:8] for k, v in json.loads(run["series_json"]).items()}, separators=(",", ":"))
-good = {k: whole[k] for k in ("format", "format_version", "wetsweep_version", "engine_version", "schema_version")}
-good.update(studies=[study], points=[point], runs=[run], links=[link])
+good = unpack(open(os.path.join(out, "good.wsa"), "rb").read())
 
 DEEP = "[" * 1000000 + "]" * 1000000  # a million levels: once a stack overflow wherever it was read
 
@@ -62,8 +55,13 @@ def spec_with_negative_L(p):
     p["studies"][0]["spec_json"] = json.dumps(spec)
 
 
+def point_with_huge_L(p):
+    point = json.loads(p["points"][0]["point_json"])
+    point["scene"]["L"] = 4.5584e96
+    p["points"][0]["point_json"] = json.dumps(point)
+
+
 files = [
-    ("good.wsa", pack(good)),
     variant("deep-spec.wsa", lambda p: p["studies"][0].update(spec_json=DEEP)),
     variant("deep-point.wsa", lambda p: p["points"][0].update(point_json=DEEP)),
     variant("deep-series.wsa", lambda p: p["runs"][0].update(series_json=DEEP)),
@@ -74,6 +72,8 @@ files = [
     variant("run-id-max.wsa", lambda p: (p["runs"][0].update(id=2**63 - 1), p["links"][0].update(run_id=2**63 - 1))),
     variant("spec-L-negative.wsa", spec_with_negative_L),
     variant("point-round-text.wsa", lambda p: p["points"][0].update(round="two")),
+    # a side no cell list holds: once undefined behaviour (a cell count past int) while checked
+    variant("point-L-huge.wsa", point_with_huge_L),
     # 175 bytes announcing 512 MiB: once 537 MB of memory and 1.6 s of the write lock
     ("claims-512MiB.wsa", pack(b"{}", claimed=512 << 20)),
 ]

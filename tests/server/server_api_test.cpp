@@ -1757,13 +1757,16 @@ TEST_F(ApiTest, HandMadeArchivesAreRefusedNamingTheFieldAndTheDaemonStaysUp) {
         {"run-id-max.wsa", 422, "invalid_archive", "runs[0].id"},
         {"spec-L-negative.wsa", 422, "invalid_archive", "studies[0].spec_json"},
         {"point-round-text.wsa", 422, "invalid_archive", "points[0].round"},
+        {"point-L-huge.wsa", 422, "invalid_archive", "points[0].point_json"},
         {"claims-512MiB.wsa", 413, "archive_too_large", nullptr},
     };
     for (const Case& c : cases) {
         const std::string bytes = source_file(std::string("tests/fuzz/archive_regressions/") + c.file);
         ASSERT_FALSE(bytes.empty()) << c.file;
         json e = expect_error(cli->Post("/api/import", bytes, "application/octet-stream"), c.status, c.code);
-        if (c.field) EXPECT_EQ(e.value("field", ""), c.field) << c.file << ": " << e;
+        if (c.field) {
+            EXPECT_EQ(e.value("field", ""), c.field) << c.file << ": " << e;
+        }
         EXPECT_NE(e.value("message", "").find("nothing was imported"), std::string::npos) << e;
         auto h = cli->Get("/healthz");
         ASSERT_TRUE(h) << c.file << ": the daemon is down";

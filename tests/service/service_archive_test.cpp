@@ -1202,6 +1202,7 @@ TEST(ArchiveInput, TheHandMadeArchivesOfIssue29AreRefusedNamingTheField) {
         {"run-id-max.wsa", K::invalid, "runs[0].id", "from 1 to 9007199254740991"},
         {"spec-L-negative.wsa", K::invalid, "studies[0].spec_json", "grid.L"},
         {"point-round-text.wsa", K::invalid, "points[0].round", "must be an integer"},
+        {"point-L-huge.wsa", K::invalid, "points[0].point_json", "<= 1000000 diameters"},
         {"claims-512MiB.wsa", K::too_large, "", "more than 1000 times the archive's 171 bytes"},
     };
     for (const Case& c : cases) {
