@@ -183,12 +183,14 @@ int serve_command(int argc, char** argv) {
                          ? "stopping: runs in flight will be resumed from their checkpoints at the next start"
                          : "stopping: the jobs in the cluster's queue go on and are adopted at the next start");
         server.stop();
-        // The executor goes before the event is written: a local child is killed and reaped
-        // here (its last checkpoint is whole: checkpoints are written to a file and renamed),
-        // and its run stays recorded as running, to be resumed by recover() at the next start.
+        // A local child is killed and reaped here (its last checkpoint is whole: checkpoints
+        // are written to a file and renamed), its run queued again with the CPU it used, to be
+        // resumed at the next start. A cluster's jobs go on, their runs recorded as running.
         const int in_flight = daemon.stats().busy;
+        const int stopped = daemon.stop();
         exec.reset();
-        store.log("daemon_stopped", "signal; " + std::to_string(in_flight) + " runs in flight");
+        store.log("daemon_stopped", "signal; " + std::to_string(in_flight) + " runs in flight, " +
+                                        std::to_string(stopped) + " of them stopped and queued again");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return 1;

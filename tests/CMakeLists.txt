@@ -50,6 +50,7 @@ add_executable(service_tests
   service/service_ceiling_view_test.cpp
   service/service_archive_test.cpp
   service/service_csv_test.cpp
+  service/service_local_executor_test.cpp
   service/service_daemon_test.cpp
   service/service_point_settings_test.cpp
   service/service_point_test.cpp

@@ -146,6 +146,21 @@ void Daemon::recover() {
     all_dirty_ = true;
 }
 
+int Daemon::stop() {
+    int stopped = 0;
+    for (const Finished& f : exec_.stop()) {
+        if (f.end != JobEnd::Stopped) {  // it had ended by itself, unpolled
+            finish(f);
+            continue;
+        }
+        in_flight_.erase(f.run_id);
+        canceling_.erase(f.run_id);
+        store_.mark_run_requeued(f.run_id, f.cpu_s, "the daemon stopped while the run was in flight", false);
+        ++stopped;
+    }
+    return stopped;
+}
+
 void Daemon::finish(const Finished& f) {
     in_flight_.erase(f.run_id);
     const bool asked_to_stop = canceling_.erase(f.run_id) > 0;

@@ -66,6 +66,10 @@ public:
     // One pass: collect finished jobs, cancel unwanted ones, advance points, start runs.
     // Returns true when something changed.
     bool tick();
+    // Call once as the daemon stops (a signal), before the executor goes: the runs that die with
+    // the daemon are queued again, with the CPU of their interrupted attempt booked (a restart
+    // resumes them from their last checkpoint). Returns how many were stopped so.
+    int stop();
     const DaemonStats& stats() const { return stats_; }
 
 private:

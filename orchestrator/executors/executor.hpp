@@ -29,6 +29,7 @@ enum class JobEnd {
     Killed,      // ended by a signal (or vanished from the cluster's queue)
     TimedOut,    // exceeded timeout_s and was killed by the executor
     Canceled,    // stopped through cancel()
+    Stopped,     // ended by stop(), as the daemon stops: its run resumes at the next start
 };
 
 struct Finished {
@@ -56,6 +57,11 @@ public:
     // flight is gone and must be started again. (A local executor's children die with their
     // daemon, so it returns none.)
     virtual std::vector<std::int64_t> adopt(const std::vector<Job>& in_flight) = 0;
+    // The daemon stops: the jobs that die with it are ended now and reported as Stopped, with
+    // the CPU they used, so that an interrupted attempt's CPU is booked; a job that had ended by
+    // itself first is reported as poll() would. Jobs that go on without the daemon (a cluster's,
+    // adopted at the next start) are neither touched nor reported.
+    virtual std::vector<Finished> stop() { return {}; }
 };
 
 }  // namespace wetsweep

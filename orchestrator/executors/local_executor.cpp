@@ -22,6 +22,7 @@ const char* to_string(JobEnd e) {
         case JobEnd::Killed: return "killed";
         case JobEnd::TimedOut: return "timed out";
         case JobEnd::Canceled: return "canceled";
+        case JobEnd::Stopped: return "stopped with the daemon";
     }
     return "?";
 }
@@ -90,31 +91,56 @@ std::vector<Finished> LocalExecutor::poll() {
             ++it;
             continue;
         }
-        Finished f;
-        f.run_id = it->first;
-        f.host = host_;
-        f.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-                  1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-        if (r < 0) {
-            f.end = JobEnd::Killed;
-            f.detail = std::string("lost the child: ") + std::strerror(errno);
-        } else if (c.canceled) {
-            f.end = JobEnd::Canceled;
-            f.detail = "canceled";
-        } else if (c.timed_out) {
-            f.end = JobEnd::TimedOut;
-            f.detail = "killed after " + std::to_string(static_cast<long>(c.timeout_s)) + " s";
-        } else if (WIFEXITED(status)) {
-            const int code = WEXITSTATUS(status);
-            f.end = code == 0 ? JobEnd::Succeeded : JobEnd::EngineError;
-            f.detail = "exit code " + std::to_string(code);
-        } else {
-            f.end = JobEnd::Killed;
-            f.detail = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) : "ended abnormally";
-        }
-        out.push_back(std::move(f));
+        out.push_back(ended(it->first, c, r, status, ru));
         it = children_.erase(it);
     }
+    return out;
+}
+
+Finished LocalExecutor::ended(std::int64_t run_id, const Child& c, pid_t r, int status, const rusage& ru) const {
+    Finished f;
+    f.run_id = run_id;
+    f.host = host_;
+    f.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+              1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    if (r < 0) {
+        f.end = JobEnd::Killed;
+        f.detail = std::string("lost the child: ") + std::strerror(errno);
+    } else if (c.canceled) {
+        f.end = JobEnd::Canceled;
+        f.detail = "canceled";
+    } else if (c.timed_out) {
+        f.end = JobEnd::TimedOut;
+        f.detail = "killed after " + std::to_string(static_cast<long>(c.timeout_s)) + " s";
+    } else if (WIFEXITED(status)) {
+        const int code = WEXITSTATUS(status);
+        f.end = code == 0 ? JobEnd::Succeeded : JobEnd::EngineError;
+        f.detail = "exit code " + std::to_string(code);
+    } else if (c.stopped) {
+        f.end = JobEnd::Stopped;
+        f.detail = "killed as the daemon stopped";
+    } else {
+        f.end = JobEnd::Killed;
+        f.detail = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) : "ended abnormally";
+    }
+    return f;
+}
+
+std::vector<Finished> LocalExecutor::stop() {
+    for (auto& [id, c] : children_) {
+        c.stopped = true;
+        kill(c.pid, SIGKILL);
+    }
+    std::vector<Finished> out;
+    for (const auto& [id, c] : children_) {
+        int status = 0;
+        rusage ru{};
+        pid_t r;
+        do r = wait4(c.pid, &status, 0, &ru);
+        while (r < 0 && errno == EINTR);
+        out.push_back(ended(id, c, r, status, ru));
+    }
+    children_.clear();
     return out;
 }
 

@@ -4,6 +4,7 @@
 // writing a checkpoint it is about to resume. CPU time per attempt comes from wait4's rusage.
 #pragma once
 
+#include <sys/resource.h>
 #include <sys/types.h>
 
 #include <map>
@@ -28,14 +29,17 @@ public:
     std::vector<Finished> poll() override;
     void cancel(std::int64_t run_id) override;
     std::vector<std::int64_t> adopt(const std::vector<Job>&) override { return {}; }
+    std::vector<Finished> stop() override;  // kills and reaps every child
 
 private:
     struct Child {
         pid_t pid;
         double started;  // steady clock, seconds
         double timeout_s;
-        bool canceled = false, timed_out = false;
+        bool canceled = false, timed_out = false, stopped = false;
     };
+    // The child's end once wait4 returned r (its pid, or -1) with status and ru.
+    Finished ended(std::int64_t run_id, const Child& c, pid_t r, int status, const rusage& ru) const;
     LocalExecutorOptions opt_;
     std::string host_;
     std::map<std::int64_t, Child> children_;

@@ -169,6 +169,24 @@ public:
             }
         return out;
     }
+    // A local executor's stop: every job is killed, leaving its last checkpoint, and reported
+    // with the CPU it had used (stopped_cpu_s each); one that had ended (ended_before_stop)
+    // is reported as poll() would.
+    double stopped_cpu_s = 0;
+    std::set<std::int64_t> ended_before_stop;
+    std::vector<Finished> stop() override {
+        std::vector<Finished> out;
+        for (const Job& job : running_) {
+            if (ended_before_stop.count(job.run_id)) {
+                out.push_back(end(job, Attempt::Succeeds));
+                continue;
+            }
+            std::ofstream(job.dir + "/checkpoint.bin") << "checkpoint of run " << job.run_id;
+            out.push_back({job.run_id, JobEnd::Stopped, "killed as the daemon stopped", stopped_cpu_s, "fake"});
+        }
+        running_.clear();
+        return out;
+    }
     std::size_t in_flight() const { return running_.size(); }
     std::vector<std::int64_t> running_ids() const {
         std::vector<std::int64_t> v;
@@ -617,6 +635,53 @@ TEST(DaemonScheduler, RecoveryRecordsFinishedRunsAndRequeuesTheRest) {
     drive(d, ex, store);
     for (const auto& s : ex.starts) EXPECT_NE(s.run_id, k.a);
     const auto got = record(store, k.study), want = reference(text);
+    EXPECT_TRUE(got == want) << describe(got) << "want:\n" << describe(want);
+}
+
+// A daemon stopped by a signal with jobs in flight: each is queued again at once with the CPU
+// its attempt used (before, the next start requeued it with 0 CPU s, and a run's cpu_s left out
+// every attempt a stop interrupted); one that had ended unpolled is recorded as done. The next
+// daemon resumes the stopped ones from their checkpoints, and the study ends as uninterrupted.
+TEST(DaemonScheduler, AStopBooksTheCpuOfTheInterruptedAttemptsAndTheNextStartResumesThem) {
+    const std::string text = spec_text("stop", 7);
+    TempDb db;
+    Store store(db.path);
+    const std::int64_t study = submit(store, text);
+    std::int64_t a = 0, b = 0, c = 0;
+    {
+        FakeExecutor ex(3);
+        ex.hold = true;
+        Daemon d(store, ex);
+        d.recover();
+        d.tick();
+        const auto ids = ex.running_ids();
+        ASSERT_EQ(ids.size(), 3u);
+        a = ids[0], b = ids[1], c = ids[2];
+        ex.stopped_cpu_s = 12.5;
+        ex.ended_before_stop = {c};
+        EXPECT_EQ(d.stop(), 2);
+    }
+    for (std::int64_t id : {a, b}) {
+        const auto r = store.run(id);
+        EXPECT_EQ(r->status, RunStatus::Queued) << "run " << id;
+        EXPECT_DOUBLE_EQ(r->cpu_s, 12.5) << "run " << id << ": the interrupted attempt's CPU";
+        EXPECT_EQ(r->failures, 0) << "a stop is not the run's fault";
+    }
+    EXPECT_EQ(store.run(c)->status, RunStatus::Done) << "a run that ended before the stop is recorded";
+    EXPECT_EQ(store.runs_with_status(RunStatus::Running).size(), 0u);
+
+    FakeExecutor ex(2);
+    Daemon d(store, ex);
+    d.recover();
+    d.tick();
+    std::map<std::int64_t, bool> resumed;
+    for (const auto& s : ex.starts) resumed[s.run_id] = s.resume;
+    EXPECT_TRUE(resumed.count(a) && resumed[a]) << "a goes on from its checkpoint";
+    EXPECT_TRUE(resumed.count(b) && resumed[b]) << "b goes on from its checkpoint";
+    EXPECT_EQ(resumed.count(c), 0u) << "a finished run is never run again";
+    drive(d, ex, store);
+    for (std::int64_t id : {a, b}) EXPECT_GT(store.run(id)->cpu_s, 12.5) << "both attempts' CPU, run " << id;
+    const auto got = record(store, study), want = reference(text);
     EXPECT_TRUE(got == want) << describe(got) << "want:\n" << describe(want);
 }
 

@@ -661,7 +661,7 @@ namespace wetsweep {
 namespace {
 // The job scripts' quoting: whatever a word holds, bash reads back the same word.
 TEST(ShellQuote, BashReadsBackEveryWordAsItWas) {
-    for (const std::string w : {std::string("plain/path-1.0"), std::string("with space"), std::string("it's"),
+    for (const std::string& w : {std::string("plain/path-1.0"), std::string("with space"), std::string("it's"),
                                 std::string("$HOME `x` \"q\" \\ ;|&*?"), std::string("")}) {
         const std::string cmd = "bash -c " + shell_quote("printf %s " + shell_quote(w));
         FILE* p = ::popen(cmd.c_str(), "r");
