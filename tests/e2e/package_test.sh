@@ -187,6 +187,7 @@ caught=
 for attempt in 1 2 3 4 5; do
   wait_for 60 running_with_checkpoint || break
   children=$(pgrep -P "$DPID" | tr '\n' ' ')
+  last_event=$(q 'SELECT max(id) FROM events')
   stop_daemon
   check "SIGTERM: exit code 0 (attempt $attempt)" [ "$RC" = 0 ]
   check "store passes PRAGMA integrity_check" [ "$(q 'PRAGMA integrity_check')" = ok ]
@@ -194,21 +195,20 @@ for attempt in 1 2 3 4 5; do
   left=
   for c in $children; do kill -0 "$c" 2>/dev/null && left="$left $c"; done
   check "no child left running after the stop (had: ${children:-none})" [ -z "$left" ]
-  # A run recorded as running whose checkpoint exists is one to resume.
+  check "no run is left recorded as running after the stop" [ "$(q "SELECT count(*) FROM runs WHERE status='running'")" = 0 ]
+  # A run the stop cut short is queued again, with its checkpoint, to be resumed.
   caught=
-  for id in $(q "SELECT id FROM runs WHERE status='running'"); do
-    [ -s "$(q "SELECT dir FROM runs WHERE id=$id")/checkpoint.bin" ] && caught=$id && break
+  for id in $(q "SELECT run_id FROM events WHERE id > $last_event AND kind='run_requeued' AND message LIKE 'the daemon stopped%'"); do
+    [ "$(q "SELECT status FROM runs WHERE id=$id")" = queued ] &&
+      [ -s "$(q "SELECT dir FROM runs WHERE id=$id")/checkpoint.bin" ] && caught=$id && break
   done
+  booked=$( [ -n "$caught" ] && q "SELECT cpu_s FROM runs WHERE id=$caught")
   start_daemon
   base=http://127.0.0.1:$PORT
   if [ -n "$caught" ]; then
-    # Resumed when the scheduler starts it again; or, had its child written its result just
-    # before the stop, recorded from that result (then nothing was resumed: try again).
-    resumed_or_recorded() { grep -q -e "run $caught .*started (resumed from its checkpoint)" \
-      -e "run $caught finished while the daemon was down" "$T/daemon.log"; }
-    wait_for 30 resumed_or_recorded
-    grep -q "run $caught .*started (resumed from its checkpoint)" "$T/daemon.log" && break
-    say "run $caught had finished at the stop: nothing to resume; again"
+    resumed() { grep -q "run $caught .*started (resumed from its checkpoint)" "$T/daemon.log"; }
+    wait_for 30 resumed && break
+    say "run $caught was not resumed; again"
     caught=
   else
     say "no run with a checkpoint was in flight at the stop; again"
@@ -216,10 +216,10 @@ for attempt in 1 2 3 4 5; do
 done
 if [ -n "$caught" ]; then
   pass "run $caught, in flight at SIGTERM, resumed from its checkpoint after the restart"
-  check "recorded as cut short by the stop, not as a failed attempt" \
-    [ "$(q "SELECT count(*) FROM events WHERE run_id=$caught AND kind='run_requeued' AND message LIKE 'daemon restarted%'")" -ge 1 ]
+  check "the CPU of its attempts until the stop is booked ($booked s)" python3 -c "import sys; sys.exit(not float('$booked') > 0)"
   check "the stop did not count as a failed attempt of any run" \
     [ "$(q "SELECT count(*) FROM events WHERE kind='run_requeued' AND message LIKE 'killed%'")" = 0 ]
+  check "nor as a failure" [ "$(q "SELECT failures FROM runs WHERE id=$caught")" = 0 ]
 else
   fail "no run was in flight with a checkpoint at any of the SIGTERMs"
 fi
