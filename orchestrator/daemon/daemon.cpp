@@ -156,6 +156,8 @@ int Daemon::stop() {
         in_flight_.erase(f.run_id);
         canceling_.erase(f.run_id);
         store_.mark_run_requeued(f.run_id, f.cpu_s, "the daemon stopped while the run was in flight", false);
+        spdlog::info("run {} stopped with the daemon ({:.1f} CPU s booked): queued, to resume from its checkpoint", f.run_id,
+                     f.cpu_s);
         ++stopped;
     }
     return stopped;
