@@ -31,16 +31,16 @@ plot 'ey-point-15-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' t
      'ey-point-15-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (11)'
 set title "point 16:  L 60, h 5, E_{cb} 0.5, s_{cb} 0.0625\nF_{ex} = 0.2479 [0.2423, 0.2572]" font ',10'
 plot 'ey-point-16-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (6)', \
-     'ey-point-16-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (3)'
+     'ey-point-16-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (4)'
 set title "point 17:  L 60, h 5, E_{cb} 0.6, s_{cb} 0.0625\nF_{ex} = 0.2858 [0.2794, 0.2965]" font ',10'
 plot 'ey-point-17-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (6)', \
-     'ey-point-17-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (2)'
-set title "point 18:  L 60, h 5, E_{cb} 0.225, s_{cb} 0.0625\nF_{ex} = 0.1362 [0.1321, 0.1423]" font ',10'
-plot 'ey-point-18-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (7)', \
+     'ey-point-17-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (4)'
+set title "point 18:  L 60, h 5, E_{cb} 0.225, s_{cb} 0.0625\nF_{ex} = 0.1354 [0.1316, 0.1395]" font ',10'
+plot 'ey-point-18-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (8)', \
      'ey-point-18-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (17)', \
-     'ey-point-18-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (4)'
-set title "point 19:  L 60, h 5, E_{cb} 0.1875, s_{cb} 0.03125\nF_{ex} = 0.144 [0.106, 0.163]" font ',10'
-plot 'ey-point-19-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (1)', \
-     'ey-point-19-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (3)', \
-     'ey-point-19-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (4)'
+     'ey-point-18-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (5)'
+set title "point 19:  L 60, h 5, E_{cb} 0.1875, s_{cb} 0.03125\nF_{ex} = 0.1460 [0.1414, 0.1514]" font ',10'
+plot 'ey-point-19-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (2)', \
+     'ey-point-19-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (6)', \
+     'ey-point-19-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (5)'
 unset multiplot

@@ -12,13 +12,13 @@ set ylabel 'fraction not yet arrested'
 set yrange [-0.02:1.05]
 set xrange [0:612]
 set key outside right top Left reverse samplen 2
-plot 'survival-18.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.13273 (1)", \
-     'survival-18.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.13333 (1)", \
+plot 'survival-18.dat' index 0 using 1:2 with lines lw 3 title "F = 0.13273 (1)", \
+     'survival-18.dat' index 1 using 1:2 with lines lw 3 title "F = 0.13333 (1)", \
      'survival-18.dat' index 2 using 1:2 with lines lw 3 title "F = 0.13415 (1)", \
-     'survival-18.dat' index 3 using 1:2 with lines lw 3 title "F = 0.13668 (1)", \
-     'survival-18.dat' index 4 using 1:2 with lines lw 3 title "F = 0.13679 (1)", \
-     'survival-18.dat' index 5 using 1:2 with lines lw 3 title "F = 0.13729 (1)", \
-     'survival-18.dat' index 6 using 1:2 with lines lw 3 title "F = 0.13765 (1)", \
-     'survival-18.dat' index 7 using 1:2 with lines lw 3 title "F = 0.13823 (1)", \
-     'survival-18.dat' index 8 using 1:2 with lines lw 3 title "F = 0.13869 (1)", \
-     'survival-18.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.14018 (1)"
+     'survival-18.dat' index 3 using 1:2 with lines lw 3 title "F = 0.13617 (1)", \
+     'survival-18.dat' index 4 using 1:2 with lines lw 3 title "F = 0.13668 (1)", \
+     'survival-18.dat' index 5 using 1:2 with lines lw 3 title "F = 0.13679 (1)", \
+     'survival-18.dat' index 6 using 1:2 with lines lw 3 title "F = 0.13729 (1)", \
+     'survival-18.dat' index 7 using 1:2 with lines lw 3 title "F = 0.13765 (1)", \
+     'survival-18.dat' index 8 using 1:2 with lines lw 1.5 title "F = 0.13823 (1)", \
+     'survival-18.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.13869 (1)"

@@ -10,15 +10,15 @@ set title "Point 24: runs not yet called arrested"
 set xlabel 't'
 set ylabel 'fraction not yet arrested'
 set yrange [-0.02:1.05]
-set xrange [0:306]
+set xrange [0:612]
 set key outside right top Left reverse samplen 2
-plot 'survival-24.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.074167 (1)", \
-     'survival-24.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.091891 (1)", \
-     'survival-24.dat' index 2 using 1:2 with lines lw 1.5 title "F = 0.1077 (1)", \
-     'survival-24.dat' index 3 using 1:2 with lines lw 1.5 title "F = 0.12564 (1)", \
-     'survival-24.dat' index 4 using 1:2 with lines lw 1.5 title "F = 0.13495 (1)", \
-     'survival-24.dat' index 5 using 1:2 with lines lw 3 title "F = 0.13698 (1)", \
-     'survival-24.dat' index 6 using 1:2 with lines lw 3 title "F = 0.13934 (1)", \
-     'survival-24.dat' index 7 using 1:2 with lines lw 1.5 title "F = 0.14261 (1)", \
-     'survival-24.dat' index 8 using 1:2 with lines lw 1.5 title "F = 0.14833 (1)", \
-     'survival-24.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.15725 (1)"
+plot 'survival-24.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.13495 (1)", \
+     'survival-24.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.13497 (1)", \
+     'survival-24.dat' index 2 using 1:2 with lines lw 1.5 title "F = 0.13569 (1)", \
+     'survival-24.dat' index 3 using 1:2 with lines lw 3 title "F = 0.13671 (1)", \
+     'survival-24.dat' index 4 using 1:2 with lines lw 3 title "F = 0.13698 (1)", \
+     'survival-24.dat' index 5 using 1:2 with lines lw 3 title "F = 0.1372 (1)", \
+     'survival-24.dat' index 6 using 1:2 with lines lw 3 title "F = 0.13884 (1)", \
+     'survival-24.dat' index 7 using 1:2 with lines lw 1.5 title "F = 0.14145 (1)", \
+     'survival-24.dat' index 8 using 1:2 with lines lw 1.5 title "F = 0.14261 (1)", \
+     'survival-24.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.14556 (1)"
