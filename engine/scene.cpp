@@ -55,12 +55,11 @@ std::vector<FieldError> complete_and_validate(Scene& s) {
     if (!h_given && s.N == 0) err.push_back({"h", "one of h or N is required"});
     // Sides past kMaxSide are refused before any is divided into cells or particles: a cell
     // count must fit an int, and N (about L^2 h) an int64, long before the particle limit says no.
+    const std::string max_side = "<= " + std::to_string(static_cast<long long>(kMaxSide)) + " diameters";
     const bool sides_ok = L_ok && A_ok && s.L <= kMaxSide && s.aspect * s.L <= kMaxSide;
     if (L_ok && A_ok && !sides_ok)
-        err.push_back({"L", "L and aspect*L must be <= " + std::to_string(static_cast<long long>(kMaxSide)) + " diameters, got L = " + str(s.L) +
-                                " and aspect*L = " + str(s.aspect * s.L)});
-    if (h_given && finite_positive(s.h) && s.h > kMaxSide)
-        err.push_back({"h", "must be <= " + std::to_string(static_cast<long long>(kMaxSide)) + " diameters, got " + str(s.h)});
+        err.push_back({"L", "L and aspect*L must be " + max_side + ", got L = " + str(s.L) + " and aspect*L = " + str(s.aspect * s.L)});
+    if (h_given && finite_positive(s.h) && s.h > kMaxSide) err.push_back({"h", "must be " + max_side + ", got " + str(s.h)});
     const double cell = 1.0 + s.s_cb + s.nl_skin;
     // the engine's own test (engine.cpp, setup_derived): at least 3 whole cells per side
     if (sides_ok && std::isfinite(cell) && (geom::cells_along(s.L, cell) < 3 || geom::cells_along(s.aspect * s.L, cell) < 3))
@@ -79,7 +78,7 @@ std::vector<FieldError> complete_and_validate(Scene& s) {
     }
     if (s.H < 2.0) err.push_back({"H", "must be >= 2 (room for a particle to move between floor and ceiling)"});
     if (s.H > kMaxSide) {
-        err.push_back({"H", "must be <= " + std::to_string(static_cast<long long>(kMaxSide)) + " diameters, got " + str(s.H)});
+        err.push_back({"H", "must be " + max_side + ", got " + str(s.H)});
         return err;
     }
     if (std::isfinite(cell)) {  // the engine's cell list (engine.cpp, setup_derived), one int head per cell

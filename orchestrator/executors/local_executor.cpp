@@ -39,12 +39,7 @@ LocalExecutor::LocalExecutor(LocalExecutorOptions opt) : opt_(std::move(opt)) {
     host_ = buf;
 }
 
-LocalExecutor::~LocalExecutor() {
-    for (auto& [id, c] : children_) {
-        kill(c.pid, SIGKILL);
-        waitpid(c.pid, nullptr, 0);
-    }
-}
+LocalExecutor::~LocalExecutor() { stop(); }  // the children die with the executor
 
 void LocalExecutor::start(const Job& job) {
     // Everything the child needs is built before fork: after it, only async-signal-safe calls.
