@@ -274,9 +274,10 @@ void bind_value(sqlite3_stmt* st, int i, const json& v, const std::string& where
 bool machine_column(const std::string& c) { return c == "dir" || c == "job_id"; }
 // What a run that had not finished keeps: what is needed to compute it again.
 // A run queued to be continued keeps its horizon and its record of the earlier ones (it is
-// computed to that horizon, from its start where its checkpoint is not at hand).
+// computed to that horizon, from its start where its checkpoint is not at hand), and the CPU
+// already spent on it (attempts a stop or a lost job cut short), which the budget counts.
 const std::set<std::string> kRequestColumns = {"id", "run_key", "engine_version", "scene_json", "F", "seed",
-                                               "status", "created_at", "horizon", "continued_from"};
+                                               "status", "created_at", "horizon", "continued_from", "cpu_s"};
 
 // The checked payload of an archive (import's checks, the header's format returned too).
 json read_payload(const std::string& bytes, std::uint32_t* format);
@@ -886,15 +887,16 @@ struct Importer {
         double reached = 0;   // how far its result goes (0: no result)
         double horizon = 0;   // the horizon it is (or was last) computed to (0: its scene's t_max)
         double continued = 0;  // the longest horizon its record of earlier ones holds (0: none)
+        double cpu_s = 0;      // the CPU spent on it so far
     };
     std::optional<StoredRun> stored_run(const std::string& key) {
         Stmt f(db, "SELECT id, status, IFNULL(outcome, ''), IFNULL(horizon, IFNULL(t_end, 0)), IFNULL(horizon, 0), "
-                   "IFNULL(continued_from, '') FROM runs WHERE run_key=?");
+                   "IFNULL(continued_from, ''), IFNULL(cpu_s, 0) FROM runs WHERE run_key=?");
         f.bind(1, key);
         if (!f.row()) return std::nullopt;
         return StoredRun{f.integer(0), parse_run_status(f.text(1), "run status"), parse_outcome(f.text(2), "run outcome"),
                          sqlite3_column_double(f.st, 3),
-                         sqlite3_column_double(f.st, 4), furthest_continued(f.text(5))};
+                         sqlite3_column_double(f.st, 4), furthest_continued(f.text(5)), sqlite3_column_double(f.st, 6)};
     }
     // The longest horizon of a run's continued_from record (0: none).
     static double furthest_continued(const std::string& continued_from) {
@@ -989,6 +991,18 @@ struct Importer {
                     ++n.runs_continued;
                 } else {
                     ++n.runs_skipped;
+                }
+                // The CPU spent on the run: the larger of the two records. Both sides usually
+                // hold the same computation at two stages (a stop's booked attempt here, its
+                // finish there); adding them would count it twice, so the budget reads a lower
+                // bound. A run running here is the daemon's to book, a finished one its own.
+                const json& cpu = r.contains("cpu_s") ? r["cpu_s"] : json();
+                const bool merge_cpu = take || follow || advance || s->status == RunStatus::Queued || s->status == RunStatus::Failed;
+                if (merge_cpu && cpu.is_number() && cpu.get<double>() != s->cpu_s) {
+                    Stmt c(db, "UPDATE runs SET cpu_s=? WHERE id=?");
+                    sqlite3_bind_double(c.st, 1, std::max(cpu.get<double>(), s->cpu_s));
+                    c.bind(2, s->id);
+                    step(c.st, what);
                 }
                 continue;
             }

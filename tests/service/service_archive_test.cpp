@@ -228,6 +228,9 @@ TEST(Archive, RoundTripIntoAnEmptyStoreKeepsEveryRowAndTheBytes) {
     {
         Store s(a);
         f = fill(s);
+        // 4.5 was in flight when a daemon stopped: queued again with the CPU of its attempt.
+        ASSERT_TRUE(s.mark_run_started(f.runs[3], "job-4", "node7"));
+        s.mark_run_requeued(f.runs[3], 4.75, "stopped with the daemon", false);
     }
     ArchiveSummary sum;
     std::string bytes;
@@ -251,8 +254,8 @@ TEST(Archive, RoundTripIntoAnEmptyStoreKeepsEveryRowAndTheBytes) {
     EXPECT_EQ(n.runs_added, 4);
     EXPECT_EQ(n.links_added, 5);
     EXPECT_EQ(n.runs_skipped + n.runs_completed + n.studies_matched + n.points_matched, 0);
-    // Every column of every row, ids included, except the queued run's (a request only).
-    edit_store(a, "UPDATE runs SET attempts=0, failures=0, cpu_s=0, wall_s=0, host='', started_at=NULL "
+    // Every column of every row, ids included, except the queued run's (a request and its CPU).
+    edit_store(a, "UPDATE runs SET attempts=0, failures=0, wall_s=0, host='', started_at=NULL "
                   "WHERE status!='done'");
     EXPECT_EQ(dump_rows(b), dump_rows(a));
     EXPECT_EQ(export_all(b), bytes) << "an imported store exports to the archive it came from";
@@ -267,6 +270,7 @@ TEST(Archive, RoundTripIntoAnEmptyStoreKeepsEveryRowAndTheBytes) {
     const auto queued = s.run(f.runs[3]);
     EXPECT_EQ(queued->status, RunStatus::Queued);
     EXPECT_FALSE(queued->outcome.has_value());
+    EXPECT_DOUBLE_EQ(queued->cpu_s, 4.75) << "the CPU already spent on a queued run travels with it";
     const auto p1 = s.point(f.p1);
     EXPECT_TRUE(std::isinf(p1->hi)) << "an open bound stays open";
     EXPECT_TRUE(std::isnan(p1->w));
@@ -933,7 +937,7 @@ std::string dump_as_archived(const std::string& db) {
     dump("SELECT * FROM studies ORDER BY id", {});
     dump("SELECT * FROM points ORDER BY id", {});
     dump("SELECT * FROM runs ORDER BY id", {"id", "run_key", "engine_version", "scene_json", "F", "seed", "status",
-                                            "created_at", "horizon", "continued_from"});
+                                            "created_at", "horizon", "continued_from", "cpu_s"});
     dump("SELECT * FROM point_runs ORDER BY point_id, run_id", {});
     sqlite3_close(h);
     return out;
@@ -984,6 +988,55 @@ TEST(Archive, ARunInFlightInTheBaseAndContinuedSinceArrivesQueuedToItsLongerHori
     EXPECT_EQ(import_into(merged, cont).runs_continued, 0);
     EXPECT_EQ(dump_as_archived(merged), before);
     for (const std::string& db : {a, merged, whole}) remove_store(db);
+}
+
+// A run a daemon's stop cut short is queued with the CPU of its attempt (711 s); it finishes
+// after the export (300 s more). A store rebuilt from the chain reads the 1,011 s the whole
+// archive does, not the 300 s of the last attempt. (L = 60, session 22: runs 370 and 428 lost
+// 1,028 CPU s this way, 25.18 CPU-h from the chain against 25.47 in the live store.)
+TEST(Archive, TheCpuAStopBookedTravelsAndAChainImportKeepsTheLargerRecord) {
+    const std::string a = temp_path("a.db"), chain = temp_path("c.db"), busy = temp_path("b.db"),
+                      whole = temp_path("w.db");
+    Filled f;
+    std::int64_t late = 0;
+    {
+        Store s(a);
+        f = fill(s);
+        late = s.add_runs(f.p1, 1, {request(6.5, 16)}, "test")[0];
+        ASSERT_TRUE(s.mark_run_started(late, "42", "node7"));
+        s.mark_run_requeued(late, 711, "stopped with the daemon", false);
+    }
+    const std::string base = export_all(a);
+    const std::string cpu_of_late = "SELECT count(*) FROM runs WHERE run_key='" + request(6.5, 16).run_key + "' AND ";
+    import_into(chain, base);
+    EXPECT_EQ(count(chain, cpu_of_late + "status='queued' AND cpu_s=711"), 1) << "the booked CPU arrives with the request";
+    import_into(busy, base);
+    {
+        // This store's daemon took the run up and was stopped too: 500 s more booked here.
+        Store s(busy);
+        std::int64_t id = 0;
+        for (const RunRow& r : s.runs_with_status(RunStatus::Queued))
+            if (r.run_key == request(6.5, 16).run_key) id = r.id;
+        ASSERT_TRUE(s.mark_run_started(id, "7", "here"));
+        s.mark_run_requeued(id, 500, "stopped with the daemon", false);
+    }
+    {
+        Store s(a);
+        ASSERT_TRUE(s.mark_run_started(late, "43", "node7"));
+        s.mark_run_done(late, result("flowing", 300, 40));
+    }
+    const std::string cont = export_after(a, {{"round1.wsa", base}}, nullptr);
+    EXPECT_EQ(import_into(chain, cont).runs_completed, 1);
+    EXPECT_EQ(count(chain, cpu_of_late + "status='done' AND cpu_s=1011"), 1) << "711 booked there, then 300 to finish";
+    import_into(whole, export_all(a));
+    EXPECT_EQ(dump_as_archived(chain), dump_as_archived(whole));
+    EXPECT_EQ(import_into(busy, cont).runs_completed, 1);
+    EXPECT_EQ(count(busy, cpu_of_late + "status='done' AND cpu_s=1211"), 1)
+        << "711 + 500 booked here against 711 + 300 there: the larger record, never the sum of both";
+    // The base again on the finished run: skipped, its CPU stays that of the finished record.
+    EXPECT_EQ(import_into(chain, base).runs_skipped, 5);
+    EXPECT_EQ(count(chain, cpu_of_late + "cpu_s=1011"), 1);
+    for (const std::string& db : {a, chain, busy, whole}) remove_store(db);
 }
 
 TEST(Archive, AContinuationHoldsWhatItsBaseLacksAndOnItsBaseGivesWhatTheWholeArchiveWould) {
