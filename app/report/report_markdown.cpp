@@ -506,7 +506,10 @@ std::string location_prior_text(const PointSpec& spec, const PointRow& row) {
 }
 
 // The convergence check of a point measuring F_arr(T) (orchestrator/measure/horizons.hpp), one
-// sentence: the drift F_arr(2T) / F_arr(T) - 1 against half the tolerance.
+// sentence: the drift F_arr(2T) / F_arr(T) - 1 against half the tolerance. F_arr(T) is named
+// because it is that of the runs read at both horizons, not the table's row at T, which also
+// counts the runs above the step that were not continued (point 20 at L = 60: 0.17301 in the
+// table, 0.17345 at both horizons, drift +0%).
 std::string convergence_text(const WorkingHorizon& wh, const Convergence& c) {
     std::string doubled;
     for (std::size_t i = 0; i < wh.passed.size(); ++i)
@@ -520,7 +523,8 @@ std::string convergence_text(const WorkingHorizon& wh, const Convergence& c) {
         return "Convergence: " + doubled + "not checked (F_arr(T) not bracketed, 2T beyond t_max_long, or runs near the step not "
                "watched through 2T).\n\n";
     return "Convergence: " + doubled + "F_arr(2T) / F_arr(T) - 1 = " + std::string(c.drift >= 0 ? "+" : "") +
-           significant(100 * c.drift, 2) + "%, " + (c.converged ? "within" : "more than") + " half the tolerance (" +
+           significant(100 * c.drift, 2) + "% on the same runs (F_arr(T) = " + significant(c.F_arr_T_same_runs, 5) +
+           " without those not watched through 2T), " + (c.converged ? "within" : "more than") + " half the tolerance (" +
            significant(100 * c.drift_allowed, 2) + "%): " + (c.converged ? "converged" : "NOT converged") + ".\n\n";
 }
 

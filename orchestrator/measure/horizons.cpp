@@ -286,7 +286,10 @@ Convergence convergence(const PointProtocol& p, const std::vector<RunFate>& done
         if (fate_at(f, 2 * T) != FateAt::Censored) paired.push_back(f);
     const Estimate at_T_paired = estimate(p.estimator, trials_by_horizon(paired, T, Witness::Arrest));
     c.checked = at_T_paired.bracketed;
-    if (c.checked) c.drift = at_2T.F_ex / at_T_paired.F_ex - 1;
+    if (c.checked) {
+        c.F_arr_T_same_runs = at_T_paired.F_ex;
+        c.drift = at_2T.F_ex / at_T_paired.F_ex - 1;
+    }
     c.converged = c.checked && std::fabs(c.drift) <= c.drift_allowed;
     return c;
 }

@@ -136,6 +136,7 @@ struct Convergence {
     std::vector<ThresholdBracket> brackets;
     bool checked = false, converged = false;
     double drift = 0;          // when checked
+    double F_arr_T_same_runs = 0;  // when checked: F_arr(T) of the runs read at 2T, the drift's reference
     double drift_allowed = 0;  // half the tolerance
 };
 Convergence convergence(const PointProtocol& p, const std::vector<RunFate>& done);

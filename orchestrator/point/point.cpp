@@ -148,8 +148,9 @@ Decision decide_by_horizon(const PointState& pt, const Assessment& a, const Meas
     std::string msg = doublings_text(a.horizon) + fmt::format("F_arr(T = {:g}) = {}", T, estimate_text(est));
     if (!c.brackets.empty()) msg += fmt::format(", F_flow(T) = {}", estimate_text(c.brackets[0].flow));
     if (c.checked)
-        msg += fmt::format("; F_arr(2T = {:g}) = {}: drift {:+.2f}%, {} half the tolerance ({:.2g}%)", 2 * T,
-                           estimate_text(c.brackets[1].arrest), 100 * c.drift,
+        msg += fmt::format("; F_arr(2T = {:g}) = {}: drift {:+.2f}% from F_arr(T) = {:.5g} of the same runs, {} half the "
+                           "tolerance ({:.2g}%)",
+                           2 * T, estimate_text(c.brackets[1].arrest), 100 * c.drift, c.F_arr_T_same_runs,
                            c.converged ? "converged: within" : "NOT converged: more than", 100 * c.drift_allowed);
     else
         msg += ps.t_max_long < 2 * T * (1 - 1e-9) ? "; convergence not checked (t_max_long < 2T)" : "; convergence not checked";

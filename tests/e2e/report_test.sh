@@ -207,7 +207,7 @@ check "location prior: the two pilots say so" test "$(grep -c "A pilot of the st
 check "location prior: the third point says its prediction and how far it landed" \
   grep -Eq "Started from the study's location prior: F_ex L = [0-9.]+ predicted \(\+-[0-9.]+%, section:h, from 2 points\); the point measured [0-9.]+, -?[0-9.]+% from it\." "$LMD"
 check "convergence: one sentence per point measuring F_arr(T), the drift or why not checked" \
-  test "$(grep -cE '^Convergence: (the horizon doubled to T = [0-9.]+ \(F_arr\([0-9.]+\) drifted [-+][0-9.]+% by [0-9.]+.*; at T = [0-9.]+, )?(F_arr\(2T\) / F_arr\(T\) - 1 = [-+][0-9.]+%, (within|more than) half the tolerance \(4%\): (converged|NOT converged)|not checked)' "$LMD")" = 3
+  test "$(grep -cE '^Convergence: (the horizon doubled to T = [0-9.]+ \(F_arr\([0-9.]+\) drifted [-+][0-9.]+% by [0-9.]+.*; at T = [0-9.]+, )?(F_arr\(2T\) / F_arr\(T\) - 1 = [-+][0-9.]+% on the same runs \(F_arr\(T\) = [0-9.e-]+ without those not watched through 2T\), (within|more than) half the tolerance \(4%\): (converged|NOT converged)|not checked)' "$LMD")" = 3
 # The points table names the horizon each point's F_ex is read at: t_max (60), or the one its
 # convergence sentence says the horizon doubled to.
 table_T=$(grep -oE 'F_ex is F_arr\(T = [0-9.]+\)' "$LMD" | sed -E 's/.*= ([0-9.]+)\)/\1/' | tr '\n' ' ')

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -359,8 +360,12 @@ TEST(PointHorizon, AfterTheCheckAtTwiceTheHorizonThePointStopsIfConvergedElseMea
     ASSERT_EQ(d.kind, Decision::Kind::Stop);
     EXPECT_EQ(d.update.stop_reason, "tolerance");
     EXPECT_NE(d.update.message.find("F_arr(T = 100)"), std::string::npos) << d.update.message;
-    EXPECT_NE(d.update.message.find("drift +0.00%, converged: within half the tolerance (10%)"), std::string::npos)
-        << d.update.message;
+    // Every run read at both horizons: the drift's F_arr(T) is the point's.
+    char same_runs[160];
+    std::snprintf(same_runs, sizeof same_runs,
+                  "drift +0.00%% from F_arr(T) = %.5g of the same runs, converged: within half the tolerance (10%%)",
+                  d.update.F_ex);
+    EXPECT_NE(d.update.message.find(same_runs), std::string::npos) << d.update.message;
     EXPECT_TRUE(convergence(state(ps, runs)).converged);
     // The three arrest between T and 2T: "arrested by 2T" moves the step up past 1.04, outside
     // F_arr(T)'s interval (which lies below 1.0), a drift of more than the 10% allowed: not
@@ -531,6 +536,8 @@ TEST(PointHorizon, TheDriftIsMadeOnlyByRunsArrestedBetweenTAndTwiceT) {
     ASSERT_EQ(c.brackets[1].censored, 2);
     ASSERT_GT(std::fabs(at_2T.F_ex / at_T.F_ex - 1), 1e-6) << "the rule before saw a drift";
     EXPECT_DOUBLE_EQ(c.drift, 0.0);
+    EXPECT_DOUBLE_EQ(c.F_arr_T_same_runs, at_2T.F_ex) << "the reference the drift names: F_arr(T) without the two";
+    EXPECT_NE(c.F_arr_T_same_runs, at_T.F_ex);
     EXPECT_TRUE(c.converged);
 }
 
