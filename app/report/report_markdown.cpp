@@ -424,8 +424,30 @@ void write_finite_size(std::ostringstream& md, const ReportData& rep, const Plot
                << k("b~") << " | " << (m && m->dof > 0 ? significant(m->chi2_red, 3) : std::string(kDash)) << " | "
                << markdown_cell(r.consistency.verdict) << " |\n";
         };
-        row("L = " + significant(rep.largest_L, 4) + " alone", rep.fits_largest_L);
-        row("all (" + std::to_string(rep.n_L_values) + " values of L)", fr);
+        const std::string at_largest = "L = " + significant(rep.largest_L, 4) + " alone";
+        const std::string on_all = "all (" + std::to_string(rep.n_L_values) + " values of L)";
+        row(at_largest, rep.fits_largest_L);
+        row(on_all, fr);
+        md << "\n";
+        // The interpretation of each master fit: the constants the theory names, where finite
+        // size is smallest beside those of every size mixed.
+        md << "The interpretation of each (as in Interpretation above: nu = a~ C_f / 4, C_U dh = b~ C_f / 2):\n\n"
+           << "| points | nu (stated C_f = " << significant(fr.interpretation.C_f, 3) << ") | C_U dh (stated C_f) | "
+           << "C_f measured | nu (measured C_f) | C_U dh (measured C_f) |\n|---|---|---|---|---|---|\n";
+        auto interpretation_row = [&](const std::string& what, const Interpretation& in) {
+            auto k = [&](const FitConstant& c) {
+                if (!in.available || !c.identified) return std::string("not identified");
+                return c.has_error ? value_with_error(c.value, c.std_error) : significant(c.value, 5);
+            };
+            const bool measured = in.n_C_f_measured > 0;
+            md << "| " << what << " | " << k(in.nu) << " | " << k(in.CU_dh) << " | "
+               << (measured ? k(in.C_f_measured) + " (" + std::to_string(in.n_C_f_measured) + " points)"
+                            : std::string("none measured"))
+               << " | " << (measured ? k(in.nu_measured) : std::string(kDash)) << " | "
+               << (measured ? k(in.CU_dh_measured) : std::string(kDash)) << " |\n";
+        };
+        interpretation_row(at_largest, rep.fits_largest_L.interpretation);
+        interpretation_row(on_all, fr.interpretation);
         md << "\n";
         const Fit* ml = rep.fits_largest_L.find("master");
         if (ml && !ml->message.empty()) md << "> At L = " << significant(rep.largest_L, 4) << ": " << ml->message << "\n\n";

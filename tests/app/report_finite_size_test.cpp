@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <string>
 
+#include "app/report/report_format.hpp"
 #include "app/report/report_markdown.hpp"
 #include "app/report/report_model.hpp"
 #include "app/report/report_plots.hpp"
@@ -108,6 +109,25 @@ TEST(ReportFiniteSize, SectionsAtThreeSizes) {
     EXPECT_TRUE(has(md, "| L = 20 alone | 4 | "));
     EXPECT_TRUE(has(md, "| all (3 values of L) | 12 | "));
     EXPECT_TRUE(has(md, "No fitted point has a measured C_f."));
+    // The interpretation of the fit at L = 20 alone: nu = a~ C_f / 4 and C_U dh = b~ C_f / 2
+    // with the stated C_f = 1/2, from that fit's own a~ and b~ (not the all-sizes fit's).
+    const FitConstant* a20 = m20->constant("a~");
+    const FitConstant* b20 = m20->constant("b~");
+    ASSERT_TRUE(a20 && b20 && a20->identified && b20->identified);
+    EXPECT_NEAR(rep.fits_largest_L.interpretation.nu.value, a20->value / 8, 1e-12);
+    EXPECT_NEAR(rep.fits_largest_L.interpretation.CU_dh.value, b20->value / 4, 1e-12);
+    EXPECT_TRUE(has(md, "| points | nu (stated C_f = 0.5) | C_U dh (stated C_f) | C_f measured |"));
+    const auto line_of = [&](const std::string& start) {
+        const std::size_t at = md.find("\n" + start);
+        return at == std::string::npos ? std::string() : md.substr(at + 1, md.find('\n', at + 1) - at - 1);
+    };
+    const std::string alone = line_of("| L = 20 alone | " + report::value_with_error(
+        rep.fits_largest_L.interpretation.nu.value, rep.fits_largest_L.interpretation.nu.std_error));
+    EXPECT_FALSE(alone.empty()) << md;
+    EXPECT_TRUE(has(alone, "| none measured | ")) << alone;
+    EXPECT_FALSE(line_of("| all (3 values of L) | " + report::value_with_error(rep.fits.interpretation.nu.value,
+                                                                              rep.fits.interpretation.nu.std_error))
+                     .empty());
     // The sections' own slope of h at L = 10: F_ex L = c0(h) + 2, slope chi a~ E_cb / s_cb + b~
     // = 0.02 x 3.1 x 0.2 / 0.0625 + 1.7 = 1.8984 exactly.
     bool found = false;
