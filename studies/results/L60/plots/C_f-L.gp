@@ -11,6 +11,6 @@ set xlabel 'L  [d]'
 set ylabel 'C_{f}'
 set key top right Left reverse box opaque samplen 2
 set xrange [6:64]
-set yrange [0.4873226997:0.6089534996]   # room at the top for the key
+set yrange [0.4867914156:0.6158601926]   # room at the top for the key
 plot 'C_f-L.dat' using 2:3 with points pt 7 ps 1.4 lc rgb '#1F77B4' title 'measured C_{f}', \
      0.5 with lines dt 2 lw 1.5 lc rgb '#555555' title "stated C_{f} = 0.5 (cosine profile)"

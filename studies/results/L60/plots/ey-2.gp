@@ -39,8 +39,8 @@ set title "point 18:  L 60, h 5, E_{cb} 0.225, s_{cb} 0.0625\nF_{ex} = 0.1354 [0
 plot 'ey-point-18-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (8)', \
      'ey-point-18-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (17)', \
      'ey-point-18-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (5)'
-set title "point 19:  L 60, h 5, E_{cb} 0.1875, s_{cb} 0.03125\nF_{ex} = 0.1460 [0.1414, 0.1514]" font ',10'
-plot 'ey-point-19-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (2)', \
-     'ey-point-19-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (6)', \
-     'ey-point-19-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (5)'
+set title "point 19:  L 60, h 5, E_{cb} 0.1875, s_{cb} 0.03125\nF_{ex} = 0.1455 [0.1427, 0.1498]" font ',10'
+plot 'ey-point-19-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (5)', \
+     'ey-point-19-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (8)', \
+     'ey-point-19-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (3)'
 unset multiplot
