@@ -18,6 +18,12 @@ namespace wetsweep::app::report {
 
 namespace {
 
+// A constant in one cell of a table of fits: value +- error, the value alone, or "not identified".
+std::string constant_cell(const FitConstant* c) {
+    if (!c || !c->identified) return "not identified";
+    return c->has_error ? value_with_error(c->value, c->std_error) : significant(c->value, 5);
+}
+
 std::string constant_row(const FitConstant& c) {
     if (!c.identified) return "| " + markdown_cell(c.name) + " | not identified | " + kDash + " | " + kDash + " |\n";
     std::string plain = finite(c.std_error_plain) ? significant(c.std_error_plain, 2) : kDash;
@@ -415,11 +421,7 @@ void write_finite_size(std::ostringstream& md, const ReportData& rep, const Plot
               "|---|---:|---|---|---|---:|---|\n";
         auto row = [&](const std::string& what, const FitReport& r) {
             const Fit* m = r.find("master");
-            auto k = [&](const char* name) {
-                const FitConstant* c = m ? m->constant(name) : nullptr;
-                if (!c || !c->identified) return std::string("not identified");
-                return c->has_error ? value_with_error(c->value, c->std_error) : significant(c->value, 5);
-            };
+            auto k = [&](const char* name) { return constant_cell(m ? m->constant(name) : nullptr); };
             md << "| " << what << " | " << (m ? m->n_used : 0) << " | " << k("a~") << " | " << k("chi") << " | "
                << k("b~") << " | " << (m && m->dof > 0 ? significant(m->chi2_red, 3) : std::string(kDash)) << " | "
                << markdown_cell(r.consistency.verdict) << " |\n";
@@ -435,10 +437,7 @@ void write_finite_size(std::ostringstream& md, const ReportData& rep, const Plot
            << "| points | nu (stated C_f = " << significant(fr.interpretation.C_f, 3) << ") | C_U dh (stated C_f) | "
            << "C_f measured | nu (measured C_f) | C_U dh (measured C_f) |\n|---|---|---|---|---|---|\n";
         auto interpretation_row = [&](const std::string& what, const Interpretation& in) {
-            auto k = [&](const FitConstant& c) {
-                if (!in.available || !c.identified) return std::string("not identified");
-                return c.has_error ? value_with_error(c.value, c.std_error) : significant(c.value, 5);
-            };
+            auto k = [&](const FitConstant& c) { return constant_cell(in.available ? &c : nullptr); };
             const bool measured = in.n_C_f_measured > 0;
             md << "| " << what << " | " << k(in.nu) << " | " << k(in.CU_dh) << " | "
                << (measured ? k(in.C_f_measured) + " (" + std::to_string(in.n_C_f_measured) + " points)"
