@@ -416,8 +416,16 @@ void write_finite_size(std::ostringstream& md, const ReportData& rep, const Plot
         md << "\n";
     }
     if (rep.n_L_values >= 2) {
-        md << "### Master fit at the largest L alone and on all points\n\n"
-           << "| points | n | a~ | chi | b~ | chi2/dof | consistency of the naive model |\n"
+        md << "### Master fit at the largest L alone and on all points\n\n";
+        const std::string L_text = "L = " + significant(rep.largest_L, 4);
+        if (!rep.largest_L_by_box.empty()) {
+            md << "The points at " << L_text << " are in " << rep.largest_L_by_box.size() << " boxes (H =";
+            for (std::size_t i = 0; i < rep.largest_L_by_box.size(); ++i)
+                md << (i ? ", " : " ") << significant(rep.largest_L_by_box[i].H, 4);
+            md << "): each box is fitted alone too, as a section is one box; boxes whose flows stay clear of "
+                  "the lid should give the same constants.\n\n";
+        }
+        md << "| points | n | a~ | chi | b~ | chi2/dof | consistency of the naive model |\n"
               "|---|---:|---|---|---|---:|---|\n";
         auto row = [&](const std::string& what, const FitReport& r) {
             const Fit* m = r.find("master");
@@ -426,9 +434,14 @@ void write_finite_size(std::ostringstream& md, const ReportData& rep, const Plot
                << k("b~") << " | " << (m && m->dof > 0 ? significant(m->chi2_red, 3) : std::string(kDash)) << " | "
                << markdown_cell(r.consistency.verdict) << " |\n";
         };
-        const std::string at_largest = "L = " + significant(rep.largest_L, 4) + " alone";
+        const std::string at_largest = L_text + (rep.largest_L_by_box.empty() ? " alone" : " alone, every box");
         const std::string on_all = "all (" + std::to_string(rep.n_L_values) + " values of L)";
+        auto box_label = [&](const ReportData::BoxFit& b) {
+            return L_text + ", H = " + significant(b.H, 4) + " alone";
+        };
         row(at_largest, rep.fits_largest_L);
+        for (const ReportData::BoxFit& b : rep.largest_L_by_box)
+            if (b.enough) row(box_label(b), b.fits);
         row(on_all, fr);
         md << "\n";
         // The interpretation of each master fit: the constants the theory names, where finite
@@ -446,10 +459,31 @@ void write_finite_size(std::ostringstream& md, const ReportData& rep, const Plot
                << (measured ? k(in.CU_dh_measured) : std::string(kDash)) << " |\n";
         };
         interpretation_row(at_largest, rep.fits_largest_L.interpretation);
+        for (const ReportData::BoxFit& b : rep.largest_L_by_box)
+            if (b.enough) interpretation_row(box_label(b), b.fits.interpretation);
         interpretation_row(on_all, fr.interpretation);
         md << "\n";
         const Fit* ml = rep.fits_largest_L.find("master");
-        if (ml && !ml->message.empty()) md << "> At L = " << significant(rep.largest_L, 4) << ": " << ml->message << "\n\n";
+        if (ml && !ml->message.empty()) md << "> At " << L_text << ": " << ml->message << "\n\n";
+        for (const ReportData::BoxFit& b : rep.largest_L_by_box) {
+            const Fit* mb = b.enough ? b.fits.find("master") : nullptr;
+            if (mb && !mb->message.empty())
+                md << "> At " << L_text << " in H = " << significant(b.H, 4) << ": " << mb->message << "\n\n";
+        }
+        bool some_box_too_few = false;
+        for (const ReportData::BoxFit& b : rep.largest_L_by_box) some_box_too_few = some_box_too_few || !b.enough;
+        if (some_box_too_few) {
+            md << "> Boxes at " << L_text << " whose points cannot fix the master model alone (3 constants and a "
+                  "degree of freedom):";
+            bool first = true;
+            for (const ReportData::BoxFit& b : rep.largest_L_by_box)
+                if (!b.enough) {
+                    md << (first ? " " : ", ") << "H = " << significant(b.H, 4) << " (" << b.n_points
+                       << (b.n_points == 1 ? " point)" : " points)");
+                    first = false;
+                }
+            md << ".\n\n";
+        }
         if (!rep.larger_L_too_few.empty()) {
             md << "> Larger sizes' points cannot fix the master model alone (3 constants and a degree of freedom):";
             for (std::size_t i = 0; i < rep.larger_L_too_few.size(); ++i)

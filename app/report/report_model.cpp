@@ -115,7 +115,39 @@ ReportData load_report(Store& store, const std::vector<std::int64_t>& ids) {
             rep.larger_L_too_few.emplace_back(*L, static_cast<int>(at.size()));
         }
         if (rep.larger_L_too_few.size() == Ls.size()) rep.larger_L_too_few.clear();  // none can: the largest, as it is
-        rep.fits_largest_L = fit_all(points_at(rep.largest_L), FitOptions{});
+        const std::vector<FitPoint> at_largest = points_at(rep.largest_L);
+        rep.fits_largest_L = fit_all(at_largest, FitOptions{});
+        // Boxes that follow h one to one (the default H = 1.5 h) are one geometry, fitted as
+        // one; a box holding several h, or an h in several boxes, makes each box its own.
+        std::vector<double> Hs, hs;
+        std::vector<std::pair<double, double>> h_in_H;
+        bool box_known = true;
+        for (const FitPoint& p : at_largest) {
+            box_known = box_known && finite(p.H);
+            Hs.push_back(p.H);
+            hs.push_back(p.h);
+            h_in_H.emplace_back(p.h, p.H);
+        }
+        auto distinct = [](auto& v) {
+            std::sort(v.begin(), v.end());
+            v.erase(std::unique(v.begin(), v.end()), v.end());
+            return v.size();
+        };
+        const std::size_t n_H = distinct(Hs), n_h = distinct(hs), n_pairs = distinct(h_in_H);
+        const bool box_follows_h = n_pairs == n_H && n_pairs == n_h;
+        if (box_known && n_H >= 2 && !box_follows_h)
+            for (const double H : Hs) {
+                std::vector<FitPoint> in_box;
+                for (const FitPoint& p : at_largest)
+                    if (p.H == H) in_box.push_back(p);
+                ReportData::BoxFit box;
+                box.H = H;
+                box.n_points = static_cast<int>(in_box.size());
+                const Fit m = fit_master(in_box, FitOptions{});
+                box.enough = m.ok && m.dof >= 1;
+                if (box.enough) box.fits = fit_all(in_box, FitOptions{});
+                rep.largest_L_by_box.push_back(std::move(box));
+            }
     }
     return rep;
 }

@@ -49,6 +49,17 @@ struct ReportData {
     double largest_L = std::numeric_limits<double>::quiet_NaN();
     std::vector<std::pair<double, int>> larger_L_too_few;
     FitReport fits_largest_L;
+    // When the points at largest_L are in more than one box (H), each box alone as well: a
+    // section is one box (MODEL.md), and a box whose flows stay clear of its lid should give
+    // the constants of the others. Empty when all are in one box, when the box follows h one
+    // to one (H = 1.5 h: one geometry), or when a box is not known.
+    struct BoxFit {
+        double H = std::numeric_limits<double>::quiet_NaN();
+        int n_points = 0;
+        bool enough = false;  // the master model fixed (3 constants and a degree of freedom)
+        FitReport fits;       // fitted only when enough
+    };
+    std::vector<BoxFit> largest_L_by_box;
 };
 
 // Reads the studies in one read transaction (a consistent snapshot of a store the daemon is

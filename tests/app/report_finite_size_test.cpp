@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "app/report/report_format.hpp"
 #include "app/report/report_markdown.hpp"
@@ -78,6 +79,8 @@ TEST(ReportFiniteSize, SectionsAtThreeSizes) {
     const Fit* m20 = rep.fits_largest_L.find("master");
     ASSERT_NE(m20, nullptr);
     EXPECT_EQ(m20->n_used, 4);
+    // The default box H = 1.5 h follows h one to one: one geometry, not a fit per box.
+    EXPECT_TRUE(rep.largest_L_by_box.empty());
     // At L = 20 alone F_ex L = c0 + 1 exactly: the master model's a~ and chi are the generating
     // ones, b~ h absorbs the constant 1 only approximately (1 is not proportional to h), so
     // the fit is not exact and the consistency check is made.
@@ -176,6 +179,90 @@ TEST(ReportFiniteSize, LargestLWithPointsEnoughForTheMasterFit) {
     const std::string md = report::make_markdown(rep, out, plots);
     EXPECT_TRUE(has(md, "| L = 20 alone | 4 | ")) << md;
     EXPECT_TRUE(has(md, "> Larger sizes' points cannot fix the master model alone (3 constants and a degree of freedom): L = 30 (1 point)."));
+    std::remove(db.c_str());
+}
+
+// The points at the largest L in three boxes, each on its own master model (F_ex L exactly
+// (1 + chi h / s_cb) a~ E_cb + b~ h with the box's constants): each box that can fix the model
+// is fitted alone and recovers its own constants; the box of one point is named; the fit of
+// every box together is the mix and fits none exactly.
+TEST(ReportFiniteSize, TheLargestLFittedInEachBoxAlone) {
+    const std::string db = "/tmp/wetsweep-report-fs3-" + std::to_string(getpid()) + ".db";
+    std::remove(db.c_str());
+    struct Box {
+        double H, a, chi, b;
+    };
+    const Box low{7.5, kA, kChi, kB}, tall{10.5, 4.0, 0.01, 1.2}, odd{9, 1, 0, 1};
+    auto box_of = [&](double H) { return H == low.H ? low : H == tall.H ? tall : odd; };
+    const std::string specs[] = {
+        R"({"name": "low", "grid": {"L": [10, 20], "h": [3, 5], "E_cb": [0.2, 0.375], "s_cb": 0.0625},
+            "geometry": {"H": 7.5}, "protocol": {"seed": 3}})",
+        R"({"name": "tall", "grid": {"L": 20, "h": [3, 5], "E_cb": [0.2, 0.375], "s_cb": 0.0625},
+            "geometry": {"H": 10.5}, "protocol": {"seed": 3}})",
+        R"({"name": "odd", "grid": {"L": 20, "h": 5, "E_cb": 0.375, "s_cb": 0.0625},
+            "geometry": {"H": 9}, "protocol": {"seed": 3}})"};
+    std::vector<std::int64_t> ids;
+    {
+        Store s(db);
+        for (const std::string& text : specs) {
+            SpecParse sp = parse_spec_text(text);
+            ASSERT_TRUE(sp.errors.empty()) << sp.errors[0].field << ": " << sp.errors[0].reason;
+            ids.push_back(s.insert_study(sp.spec, text));
+        }
+        const Box study_box[] = {low, tall, odd};  // as the specs' geometry says
+        for (std::size_t k = 0; k < ids.size(); ++k)
+            for (const PointRow& p : s.points(ids[k])) {
+                const Box b = study_box[k];
+                PointUpdate u;
+                u.status = WorkStatus::Complete;
+                u.bracketed = true;
+                u.F_ex = ((1 + b.chi * p.h / p.s_cb) * b.a * p.E_cb + b.b * p.h) / p.L;
+                u.lo = u.F_ex * 0.98;
+                u.hi = u.F_ex * 1.02;
+                u.w = u.w_rel = std::nan("");
+                u.runs = 10;
+                s.update_point(p.id, u);
+            }
+    }
+    Store s(db, true);
+    const report::ReportData rep = report::load_report(s, ids);
+    EXPECT_EQ(rep.largest_L, 20);
+    ASSERT_EQ(rep.largest_L_by_box.size(), 3u);
+    EXPECT_EQ(rep.largest_L_by_box[0].H, 7.5);
+    EXPECT_EQ(rep.largest_L_by_box[1].H, 9);
+    EXPECT_EQ(rep.largest_L_by_box[2].H, 10.5);
+    EXPECT_EQ(rep.largest_L_by_box[1].n_points, 1);
+    EXPECT_FALSE(rep.largest_L_by_box[1].enough);
+    for (const std::size_t i : {0u, 2u}) {
+        const auto& box = rep.largest_L_by_box[i];
+        const Box b = box_of(box.H);
+        ASSERT_TRUE(box.enough) << box.H;
+        EXPECT_EQ(box.n_points, 4);
+        const Fit* m = box.fits.find("master");
+        ASSERT_NE(m, nullptr);
+        EXPECT_NEAR(m->constant("a~")->value, b.a, 1e-9 * b.a) << box.H;
+        EXPECT_NEAR(m->constant("chi")->value, b.chi, 1e-9) << box.H;
+        EXPECT_NEAR(m->constant("b~")->value, b.b, 1e-9 * b.b) << box.H;
+        EXPECT_NEAR(box.fits.interpretation.nu.value, b.a / 8, 1e-9) << box.H;
+    }
+    // Every box together: 9 points on two models (and one on a third) leave residuals.
+    const Fit* mix = rep.fits_largest_L.find("master");
+    ASSERT_NE(mix, nullptr);
+    EXPECT_EQ(mix->n_used, 9);
+    EXPECT_GT(mix->chi2_red, 1);
+
+    report::ReportOutput out;
+    out.generated_at = "now";
+    const std::string md = report::make_markdown(rep, out, report::PlotSet{});
+    EXPECT_TRUE(has(md, "The points at L = 20 are in 3 boxes (H = 7.5, 9, 10.5): each box is fitted alone too")) << md;
+    EXPECT_TRUE(has(md, "| L = 20 alone, every box | 9 | "));
+    EXPECT_TRUE(has(md, "| L = 20, H = 7.5 alone | 4 | " + report::value_with_error(
+        rep.largest_L_by_box[0].fits.find("master")->constant("a~")->value,
+        rep.largest_L_by_box[0].fits.find("master")->constant("a~")->std_error)));
+    EXPECT_TRUE(has(md, "| L = 20, H = 10.5 alone | 4 | "));
+    EXPECT_FALSE(has(md, "| L = 20, H = 9 alone |"));
+    EXPECT_TRUE(has(md, "> Boxes at L = 20 whose points cannot fix the master model alone (3 constants and a "
+                        "degree of freedom): H = 9 (1 point)."));
     std::remove(db.c_str());
 }
 
