@@ -162,6 +162,11 @@ set_tests_properties(archive_input PROPERTIES TIMEOUT 300)
 # into an empty store gives its committed report and the same fit over the API.
 add_test(NAME committed_results COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/committed_results_test.sh $<TARGET_FILE:wetsweep> ${CMAKE_SOURCE_DIR})
 set_tests_properties(committed_results PROPERTIES TIMEOUT 300)
+# The committed reports' naive and master fits (fits.json, and report.md's master fit at the
+# largest L, each box alone) computed again from their points.csv by an independent weighted
+# least squares in plain Python.
+add_test(NAME committed_fits_independent COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e/committed_fits_check.py ${CMAKE_SOURCE_DIR})
+set_tests_properties(committed_fits_independent PROPERTIES TIMEOUT 60)
 
 # The .deb: cpack, then the installed daemon (unpacked, or dpkg -i in CI) started as its
 # systemd unit would, the smoke study through it, SIGTERM and resume, the man page.

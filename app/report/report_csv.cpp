@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/report/report_format.hpp"
+#include "orchestrator/spec/point_json.hpp"
 #include "orchestrator/views/store_csv.hpp"
 
 namespace wetsweep::app::report {
@@ -27,7 +28,9 @@ double run_C_f(const RunRow& r) {
 }  // namespace
 
 std::string points_csv(const ReportData& rep) {
-    CsvWriter w(with_columns(point_csv_columns(), {"study_id", "F_ex_L_lo", "F_ex_L_hi", "rel_half_width", "tolerance",
+    // H: the box's height, which the API's points leave to the study's spec; a report mixing
+    // boxes (fixed H = 7.5 and 10.5) needs it to say which box a row ran in.
+    CsvWriter w(with_columns(point_csv_columns(), {"study_id", "H", "F_ex_L_lo", "F_ex_L_hi", "rel_half_width", "tolerance",
                                                    "C_f", "C_f_runs", "in_fits", "same_as", "message"}));
     for (const StudyInfo& s : rep.studies)
         for (std::size_t i : s.points) {
@@ -35,7 +38,7 @@ std::string points_csv(const ReportData& rep) {
             const PointRow& p = pi.row;
             point_csv_fields(w, p);
             const bool known = finite(p.F_ex);
-            w.integer(s.row.id).number(known ? p.lo * p.L : kNaN).number(known ? p.hi * p.L : kNaN);
+            w.integer(s.row.id).number(stored_box_height(p.point_json)).number(known ? p.lo * p.L : kNaN).number(known ? p.hi * p.L : kNaN);
             w.number(rel_half_width(p)).number(pi.tolerance).number(pi.C_f).integer(pi.n_C_f).boolean(pi.fitted);
             if (pi.same_as)
                 w.integer(pi.same_as);

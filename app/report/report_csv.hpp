@@ -9,7 +9,7 @@
 
 namespace wetsweep::app::report {
 
-// export.csv?kind=points's columns, then study_id, F_ex_L_lo, F_ex_L_hi, rel_half_width,
+// export.csv?kind=points's columns, then study_id, H (the box), F_ex_L_lo, F_ex_L_hi, rel_half_width,
 // tolerance, C_f, C_f_runs, in_fits (given to the fits), same_as (the point standing for it),
 // message.
 std::string points_csv(const ReportData& rep);
