@@ -7,6 +7,7 @@
 
 #include "app/report/report_format.hpp"
 #include "orchestrator/spec/point_json.hpp"
+#include "orchestrator/views/ceiling_view.hpp"
 #include "orchestrator/views/store_csv.hpp"
 
 namespace wetsweep::app::report {
@@ -52,7 +53,8 @@ std::string points_csv(const ReportData& rep) {
 
 std::string runs_csv(const ReportData& rep) {
     CsvWriter w(with_columns(
-        run_csv_columns(), {"study_id", "failures", "started_at", "finished_at", "C_f", "engine_version", "verdict"}));
+        run_csv_columns(), {"study_id", "failures", "started_at", "finished_at", "C_f", "lid_hits", "lid_hit_rate",
+                            "engine_version", "verdict"}));
     for (const StudyInfo& s : rep.studies)
         for (std::size_t i : s.points) {
             const PointInfo& pi = rep.points[i];
@@ -60,7 +62,16 @@ std::string runs_csv(const ReportData& rep) {
                 run_csv_fields(w, pi.row.id, r);
                 w.integer(s.row.id).integer(r.failures);
                 w.number(r.started_at > 0 ? r.started_at : kNaN).number(r.finished_at > 0 ? r.finished_at : kNaN);
-                w.number(run_C_f(r)).text(r.engine_version).text(r.verdict);
+                w.number(run_C_f(r));
+                // The lid after the hot start (orchestrator/views/ceiling_view.hpp): its hits, and
+                // per particle per unit time; empty for a run without the record.
+                const RunCeiling lid = run_ceiling(r);
+                if (lid.known)
+                    w.unsigned_integer(lid.hits_after_settling);
+                else
+                    w.empty();
+                w.number(lid.known ? lid.hit_rate : kNaN);
+                w.text(r.engine_version).text(r.verdict);
                 w.end_row();
             }
         }

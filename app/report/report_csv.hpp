@@ -14,7 +14,8 @@ namespace wetsweep::app::report {
 // message.
 std::string points_csv(const ReportData& rep);
 // export.csv?kind=runs's columns, then study_id, failures, started_at, finished_at (unix
-// seconds), C_f, engine_version, verdict.
+// seconds), C_f, lid_hits and lid_hit_rate (ceiling hits after the hot start, and per particle
+// per unit time), engine_version, verdict.
 std::string runs_csv(const ReportData& rep);
 
 }  // namespace wetsweep::app::report

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/report/report_csv.hpp"
 #include "app/report/report_markdown.hpp"
 #include "app/report/report_model.hpp"
 #include "app/report/report_plots.hpp"
@@ -116,6 +117,31 @@ TEST(ReportCeiling, FittedPointsAgainstTheLidAreNamedBesideTheTallerBoxs) {
     EXPECT_TRUE(has(fits, "; in H = 10.5 (point " + std::to_string(tall_point) + "): 11 [")) << fits;
     // The taller box's point is not flagged itself.
     EXPECT_FALSE(has(fits, "- point " + std::to_string(tall_point))) << fits;
+
+    // runs.csv carries each run's lid: 3,665 hits, 3665 / (733 x 50) = 0.1 per particle per
+    // unit time in the low box; none in the taller one; and points.csv each point's box.
+    const std::string runs = report::runs_csv(rep);
+    const std::string head = runs.substr(0, runs.find('\n'));
+    EXPECT_TRUE(has(head, ",C_f,lid_hits,lid_hit_rate,engine_version,verdict")) << head;
+    int low_rows = 0, tall_rows = 0;
+    for (std::size_t at = runs.find('\n') + 1; at < runs.size();) {
+        const std::size_t end = runs.find('\n', at);
+        const std::string row = runs.substr(at, end - at);
+        at = end + 1;
+        if (row.rfind(std::to_string(low_point) + ",", 0) == 0) {
+            ++low_rows;
+            EXPECT_TRUE(has(row, ",3665,0.1,")) << row;
+        } else if (row.rfind(std::to_string(tall_point) + ",", 0) == 0) {
+            ++tall_rows;
+            EXPECT_TRUE(has(row, ",0,0,")) << row;
+        }
+    }
+    EXPECT_EQ(low_rows, 2);
+    EXPECT_EQ(tall_rows, 2);
+    const std::string points = report::points_csv(rep);
+    EXPECT_TRUE(has(points, ",study_id,H,F_ex_L_lo,")) << points.substr(0, points.find('\n'));
+    EXPECT_TRUE(has(points, "," + std::to_string(low) + ",4.5,")) << points;
+    EXPECT_TRUE(has(points, "," + std::to_string(tall) + ",10.5,")) << points;
     remove_store(db);
 }
 
