@@ -261,6 +261,24 @@ std::vector<std::size_t> near_step(const PointProtocol& p, const std::vector<Run
             out.push_back(i);
     }
     sort_canonically(out, done);
+    if (!out.empty()) return out;
+    // F_arr(2T) needs a run not arrested by 2T too. When the runs inside the interval are back
+    // from 2T all arrested and no run is called flowing, none is left on the step's upper side at
+    // 2T (the rule before stopped there, "convergence not checked", with F_arr(2T) already above
+    // every one of them: point 25 at L = 60, h = 3). The lowest run above the interval that was
+    // not arrested by T goes to 2T as well, one at a time until one is not arrested there.
+    const bool upper_side_at_2T = std::any_of(done.begin(), done.end(), [&](const RunFate& f) {
+        const FateAt at = fate_at(f, T2);
+        return at == FateAt::Flowing || at == FateAt::Undecided;
+    });
+    if (upper_side_at_2T) return out;
+    std::size_t next = done.size();
+    for (std::size_t i = 0; i < done.size(); ++i) {
+        const RunFate& f = done[i];
+        if (fate_at(f, T) != FateAt::Undecided || f.F <= at_T.hi || watched_through(f, T2)) continue;
+        if (next == done.size() || canonical(f, done[next])) next = i;
+    }
+    if (next < done.size()) out.push_back(next);
     return out;
 }
 

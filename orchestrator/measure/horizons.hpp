@@ -171,7 +171,9 @@ struct WorkingHorizon {
 WorkingHorizon working_horizon(const PointProtocol& p, const std::vector<RunFate>& done,
                                const std::vector<RunFate>& continuing);
 // The runs F_arr(2 T) needs (indices into done, in canonical order): not arrested by T and not
-// called flowing (a call is final), inside F_arr(T)'s 95% interval, not yet watched through 2 T.
+// called flowing (a call is final), inside F_arr(T)'s 95% interval, not yet watched through 2 T;
+// once those are watched, if every run seen at 2 T is arrested (no upper side), the lowest run
+// above the interval not arrested by T and not watched through 2 T, alone.
 std::vector<std::size_t> near_step(const PointProtocol& p, const std::vector<RunFate>& done, const Estimate& at_T);
 
 // The trials the estimator sees at a point: the done runs at its horizon in canonical order

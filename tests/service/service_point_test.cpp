@@ -541,6 +541,68 @@ TEST(PointHorizon, TheDriftIsMadeOnlyByRunsArrestedBetweenTAndTwiceT) {
     EXPECT_TRUE(c.converged);
 }
 
+// F_arr(2T) needs a run on the step's upper side at 2T. No run is ever called flowing here (as
+// at L = 60, h = 3, where the beds above the step stay undecided): arrested up to 0.95, not
+// arrested by T at 1.0-1.04 (inside F_arr(T)'s interval) and at 1.2 and 2.0 (outside it). The
+// three inside arrest between T and 2T: nothing seen at 2T is left above the step. The rule
+// before stopped there, "convergence not checked", at F_arr(T) below 1.0 though F_arr(2T) lies
+// above 1.04; now the lowest run above the interval, 1.2, goes to 2T too, alone; then 2.0 if 1.2
+// arrests as well; and once one is not arrested by 2T the check is made, and here it fails (the
+// step moved from below 1.0 to above 1.04: more than half of a 20% tolerance), so the horizon
+// doubles.
+TEST(PointHorizon, WithEveryRunSeenAtTwiceTArrestedTheNextRunAboveGoesThereToo) {
+    const PointSpec ps = spec_with(0.2, 50, 100, 400, Observable::ArrestByHorizon);
+    std::vector<SeenRun> runs;
+    std::int64_t id = 1;
+    add_done(runs, id, {0.5, 0.8, 0.9, 0.95}, Outcome::Arrested);
+    add_done(runs, id, {1.0, 1.02, 1.04}, Outcome::Undecided, 100);  // ids 5 to 7
+    add_done(runs, id, {1.2, 2.0}, Outcome::Undecided, 100);         // ids 8 and 9
+    const Decision first = decide(state(ps, runs));
+    ASSERT_EQ(first.kind, Decision::Kind::Round);
+    ASSERT_EQ(first.continued.size(), 3u) << "the three inside F_arr(T)'s interval";
+    for (const auto& [rid, T] : first.continued) {
+        EXPECT_GE(rid, 5);
+        EXPECT_LE(rid, 7);
+        EXPECT_DOUBLE_EQ(T, 200);
+    }
+    const double F_arr_T = first.update.F_ex;
+    ASSERT_LT(F_arr_T, 1.0);
+    // Back from 200, all three arrested by 150.
+    for (SeenRun& r : runs)
+        if (r.id >= 5 && r.id <= 7) {
+            r.fate.outcome = Outcome::Arrested;
+            r.fate.t_decided = r.fate.t_end = 150;
+            r.fate.horizon = 200;
+        }
+    const Decision second = decide(state(ps, runs));
+    ASSERT_EQ(second.kind, Decision::Kind::Round) << second.update.message;
+    ASSERT_EQ(second.continued.size(), 1u);
+    EXPECT_EQ(second.continued[0].first, 8) << "the lowest run above the interval";
+    EXPECT_DOUBLE_EQ(second.continued[0].second, 200);
+    EXPECT_TRUE(second.new_runs.empty());
+    EXPECT_FALSE(convergence(state(ps, runs)).checked);
+    // Stored complete by the rule before: worth reopening.
+    EXPECT_TRUE(worth_reopening(state(ps, runs, WorkStatus::Complete)));
+    // 1.2 arrests by 200 too: 2.0 goes next.
+    runs[7].fate.outcome = Outcome::Arrested;
+    runs[7].fate.t_decided = runs[7].fate.t_end = 180;
+    runs[7].fate.horizon = 200;
+    const Decision third = decide(state(ps, runs));
+    ASSERT_EQ(third.continued.size(), 1u);
+    EXPECT_EQ(third.continued[0].first, 9);
+    // 1.2 not arrested by 200 instead: the check is made, with the step at 2T above 1.04.
+    runs[7].fate.outcome = Outcome::Undecided;
+    runs[7].fate.t_decided = 0;
+    runs[7].fate.t_end = 200;
+    const WorkingHorizon wh = working_horizon(state(ps, runs));
+    EXPECT_DOUBLE_EQ(wh.at.t_max, 200);
+    ASSERT_EQ(wh.drifts.size(), 1u);
+    EXPECT_GT(wh.drifts[0], 0.1);
+    const Decision fourth = decide(state(ps, runs));
+    EXPECT_GT(fourth.update.F_ex, 1.04) << "F_arr(200): between 1.04 (arrested) and 1.2 (not)";
+    EXPECT_LT(fourth.update.F_ex, 1.2);
+}
+
 // While the convergence check runs, the runs continued past T are queued again; what they were
 // at T (not arrested) is still known, so the point's estimate at T does not change meanwhile.
 TEST(PointHorizon, TheEstimateAtTStaysWhileTheNearStepRunsGoOnToTwiceT) {
