@@ -151,8 +151,9 @@ def check_report(folder, name):
         fit = wls(sel, MASTER)
         check(int(m.group(3)) == len(sel), f"{what}: {len(sel)} rows (report {m.group(3)})")
         if fit is None:
-            check(all(m.group(g).strip() == "not identified" for g in (4, 5, 6)),
-                  f"{what}: rank deficient here, not identified in the report")
+            # Some combination is not fixed by these points: the report must not state all three.
+            check(any(m.group(g).strip() == "not identified" for g in (4, 5, 6)),
+                  f"{what}: rank deficient here, not all identified in the report")
             continue
         consts, chi2, dof = master_constants(fit)
         scale = max(1.0, math.sqrt(chi2 / dof))

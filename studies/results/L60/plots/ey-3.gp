@@ -1,12 +1,12 @@
 # E_y(t) / N of the runs, by point
 # Written by wetsweep report; redraw with: gnuplot ey-3.gp
-set terminal pngcairo size 1680,900 enhanced font 'Sans,10' linewidth 1.2
+set terminal pngcairo size 1680,1330 enhanced font 'Sans,10' linewidth 1.2
 set output 'ey-3.png'
 set encoding utf8
 set datafile missing '?'
 set grid lc rgb '#D0D0D0'
 set border lw 1
-set multiplot layout 2,3 title "E_y(t) / N of every run  (page 3 of 3)" font ',12'
+set multiplot layout 3,3 title "E_y(t) / N of every run  (page 3 of 3)" font ',12'
 set logscale y
 set format y '10^{%L}'
 set xlabel 't  [(d/g)^{1/2}]'
@@ -27,10 +27,14 @@ set title "point 24:  L 60, h 5, E_{cb} 0.1875, s_{cb} 0.03125\nF_{ex} = 0.1386 
 plot 'ey-point-24-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (6)', \
      'ey-point-24-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (12)', \
      'ey-point-24-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (2)'
-set title "point 25:  L 60, h 3, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.152 [0.132, 0.177]" font ',10'
-plot 'ey-point-25-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (4)', \
-     'ey-point-25-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (4)'
-set title "point 26:  L 60, h 4, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.191 [0.154, 0.285]" font ',10'
-plot 'ey-point-26-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (4)', \
-     'ey-point-26-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (2)'
+set title "point 25:  L 60, h 3, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.1646 [0.1605, 0.1697]" font ',10'
+plot 'ey-point-25-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (12)', \
+     'ey-point-25-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (6)'
+set title "point 26:  L 60, h 4, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.1826 [0.1789, 0.1890]" font ',10'
+plot 'ey-point-26-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (10)', \
+     'ey-point-26-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (8)'
+set title "point 28:  L 60, h 3, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.105 [0.000, 0.210]" font ',10'
+plot 'ey-point-28-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (2)'
+set title "point 29:  L 60, h 4, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.105 [0.000, 0.210]" font ',10'
+plot 'ey-point-29-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (2)'
 unset multiplot

@@ -10,13 +10,15 @@ set title "Point 25: runs not yet called arrested"
 set xlabel 't'
 set ylabel 'fraction not yet arrested'
 set yrange [-0.02:1.05]
-set xrange [0:306]
+set xrange [0:1224]
 set key outside right top Left reverse samplen 2
-plot 'survival-25.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.0525 (1)", \
-     'survival-25.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.105 (1)", \
-     'survival-25.dat' index 2 using 1:2 with lines lw 1.5 title "F = 0.14415 (1)", \
-     'survival-25.dat' index 3 using 1:2 with lines lw 1.5 title "F = 0.14462 (1)", \
-     'survival-25.dat' index 4 using 1:2 with lines lw 1.5 title "F = 0.158 (1)", \
-     'survival-25.dat' index 5 using 1:2 with lines lw 1.5 title "F = 0.16949 (1)", \
-     'survival-25.dat' index 6 using 1:2 with lines lw 1.5 title "F = 0.21 (1)", \
-     'survival-25.dat' index 7 using 1:2 with lines lw 1.5 title "F = 0.42 (1)"
+plot 'survival-25.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.15482 (1)", \
+     'survival-25.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.15605 (1)", \
+     'survival-25.dat' index 2 using 1:2 with lines lw 1.5 title "F = 0.15743 (1)", \
+     'survival-25.dat' index 3 using 1:2 with lines lw 1.5 title "F = 0.158 (1)", \
+     'survival-25.dat' index 4 using 1:2 with lines lw 1.5 title "F = 0.16055 (1)", \
+     'survival-25.dat' index 5 using 1:2 with lines lw 3 title "F = 0.16431 (1)", \
+     'survival-25.dat' index 6 using 1:2 with lines lw 3 title "F = 0.16541 (1)", \
+     'survival-25.dat' index 7 using 1:2 with lines lw 3 title "F = 0.16732 (1)", \
+     'survival-25.dat' index 8 using 1:2 with lines lw 1.5 title "F = 0.16949 (1)", \
+     'survival-25.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.1748 (1)"
