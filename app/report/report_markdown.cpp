@@ -470,27 +470,21 @@ void write_finite_size(std::ostringstream& md, const ReportData& rep, const Plot
             if (mb && !mb->message.empty())
                 md << "> At " << L_text << " in H = " << significant(b.H, 4) << ": " << mb->message << "\n\n";
         }
-        bool some_box_too_few = false;
-        for (const ReportData::BoxFit& b : rep.largest_L_by_box) some_box_too_few = some_box_too_few || !b.enough;
-        if (some_box_too_few) {
-            md << "> Boxes at " << L_text << " whose points cannot fix the master model alone (3 constants and a "
-                  "degree of freedom):";
-            bool first = true;
-            for (const ReportData::BoxFit& b : rep.largest_L_by_box)
-                if (!b.enough) {
-                    md << (first ? " " : ", ") << "H = " << significant(b.H, 4) << " (" << b.n_points
-                       << (b.n_points == 1 ? " point)" : " points)");
-                    first = false;
-                }
+        // Boxes, and larger sizes, whose points cannot fix the master model alone: named with their counts.
+        auto too_few = [&](const std::string& whose, const std::vector<std::pair<std::string, int>>& named) {
+            if (named.empty()) return;
+            md << "> " << whose << " cannot fix the master model alone (3 constants and a degree of freedom):";
+            for (std::size_t i = 0; i < named.size(); ++i)
+                md << (i ? "," : "") << " " << named[i].first << " (" << named[i].second
+                   << (named[i].second == 1 ? " point)" : " points)");
             md << ".\n\n";
-        }
-        if (!rep.larger_L_too_few.empty()) {
-            md << "> Larger sizes' points cannot fix the master model alone (3 constants and a degree of freedom):";
-            for (std::size_t i = 0; i < rep.larger_L_too_few.size(); ++i)
-                md << (i ? "," : "") << " L = " << significant(rep.larger_L_too_few[i].first, 4) << " ("
-                   << rep.larger_L_too_few[i].second << (rep.larger_L_too_few[i].second == 1 ? " point)" : " points)");
-            md << ".\n\n";
-        }
+        };
+        std::vector<std::pair<std::string, int>> boxes, sizes;
+        for (const ReportData::BoxFit& b : rep.largest_L_by_box)
+            if (!b.enough) boxes.emplace_back("H = " + significant(b.H, 4), b.n_points);
+        for (const auto& [L, n] : rep.larger_L_too_few) sizes.emplace_back("L = " + significant(L, 4), n);
+        too_few("Boxes at " + L_text + " whose points", boxes);
+        too_few("Larger sizes' points", sizes);
         md << "### Measured C_f against L\n\n";
         if (plots.C_f_L)
             md << md_image("measured C_f against L", "C_f-L.png")

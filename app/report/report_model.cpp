@@ -143,9 +143,9 @@ ReportData load_report(Store& store, const std::vector<std::int64_t>& ids) {
                 ReportData::BoxFit box;
                 box.H = H;
                 box.n_points = static_cast<int>(in_box.size());
-                const Fit m = fit_master(in_box, FitOptions{});
-                box.enough = m.ok && m.dof >= 1;
-                if (box.enough) box.fits = fit_all(in_box, FitOptions{});
+                box.fits = fit_all(in_box, FitOptions{});
+                const Fit* m = box.fits.find("master");
+                box.enough = m && m->ok && m->dof >= 1;
                 rep.largest_L_by_box.push_back(std::move(box));
             }
     }

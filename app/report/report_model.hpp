@@ -57,7 +57,7 @@ struct ReportData {
         double H = std::numeric_limits<double>::quiet_NaN();
         int n_points = 0;
         bool enough = false;  // the master model fixed (3 constants and a degree of freedom)
-        FitReport fits;       // fitted only when enough
+        FitReport fits;       // shown only when enough
     };
     std::vector<BoxFit> largest_L_by_box;
 };

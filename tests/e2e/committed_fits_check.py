@@ -39,7 +39,8 @@ def check(ok, what):
 
 def wls(rows, regressors):
     """Weighted least squares by modified Gram-Schmidt on the sqrt-weighted design.
-    Returns (coefficients, plain standard errors, chi2, dof) or None when rank deficient."""
+    Returns (coefficients, plain standard errors, chi2, dof, covariance) or None when rank
+    deficient or without a degree of freedom."""
     n, k = len(rows), len(regressors)
     if n <= k:
         return None
