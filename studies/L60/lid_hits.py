@@ -33,4 +33,6 @@ for pid in args.points:
             continue
         seen.add(r['run_id'])
         rate = f"{float(r['lid_hit_rate']):.2e}" if r['lid_hit_rate'] else '-'
-        print(f"  {float(r['F']) * L:7.3f}  {r['outcome']:<9} {float(r['t_end']):6.1f} {r['lid_hits'] or '-':>9} {rate:>22}")
+        # A run still queued or in flight at the snapshot has no outcome or end time yet.
+        t_end = f"{float(r['t_end']):6.1f}" if r['t_end'] else f"{'-':>6}"
+        print(f"  {float(r['F']) * L:7.3f}  {r['outcome'] or r['status']:<9} {t_end} {r['lid_hits'] or '-':>9} {rate:>22}")
