@@ -278,6 +278,20 @@ bool machine_column(const std::string& c) { return c == "dir" || c == "job_id"; 
 // already spent on it (attempts a stop or a lost job cut short), which the budget counts.
 const std::set<std::string> kRequestColumns = {"id", "run_key", "engine_version", "scene_json", "F", "seed",
                                                "status", "created_at", "horizon", "continued_from", "cpu_s"};
+// A continuation (a request whose continued_from is not empty) keeps the result of the horizon
+// it was last computed to as well: the store shows it until the longer horizon's arrives, and
+// a store rebuilt from the archive shows the same (without it, L = 60's point 26 read two of
+// its runs as never run while they were being continued from 600 to 1,200). Which machine ran
+// the attempts (host, times, attempts, failures) stays behind as for any request.
+const std::set<std::string> kEarlierResultColumns = {"outcome", "stop_reason", "verdict", "outcome_rho",
+                                                     "verdict_rho", "t_decided_rho", "t_decided", "t_end",
+                                                     "events", "wall_s", "summary_json", "series_json"};
+// A request row holds a continuation's earlier result.
+bool carries_earlier_result(const json& row) {
+    const json cf = row.value("continued_from", json()), o = row.value("outcome", json());
+    return cf.is_string() && !cf.get_ref<const std::string&>().empty() && cf.get_ref<const std::string&>() != "[]" &&
+           o.is_string() && !o.get_ref<const std::string&>().empty();
+}
 
 // The checked payload of an archive (import's checks, the header's format returned too).
 json read_payload(const std::string& bytes, std::uint32_t* format);
@@ -353,7 +367,8 @@ struct BaseIndex {
 //    "studies": [{column: value, ...}], "points": [...], "runs": [...],
 //    "links": [{"point_id", "run_id", "round"}]}
 // Runs that are done carry every column but dir and job_id; any other run is a request
-// (kRequestColumns) with status "queued". A continuation (format 2) adds
+// (kRequestColumns; a continued run also its earlier result, kEarlierResultColumns) with
+// status "queued". A continuation (format 2) adds
 //   "base": [{"file", "sha256"}], "base_runs": [{"id", "run_key", "reached"}],
 //   "base_studies": [{"id", "updated_at"}], "base_points": [{"id", "updated_at"}]
 // and leaves out of "runs" the finished runs its bases hold as they are, which links still
@@ -415,8 +430,10 @@ std::string write_archive(Store& store, const std::vector<std::int64_t>& ids_in,
             json row = row_object(s, "runs");
             const bool done = row.value("status", "") == to_string(RunStatus::Done);
             json out = json::object();
+            const bool earlier = !done && carries_earlier_result(row);
             for (auto& [k, v] : row.items())
-                if (!machine_column(k) && (done || kRequestColumns.count(k))) out[k] = v;
+                if (!machine_column(k) && (done || kRequestColumns.count(k) || (earlier && kEarlierResultColumns.count(k))))
+                    out[k] = v;
             if (!done) out["status"] = to_string(RunStatus::Queued);
             if (done && !bases.empty() && base.holds(out)) {
                 base_runs.push_back({{"id", out["id"]}, {"run_key", out["run_key"]}, {"reached", reached(out)}});
@@ -812,6 +829,29 @@ void check_rows(const json& j) {
         const json cf = r.value("continued_from", json());
         if (cf.is_string() && !cf.get_ref<const std::string&>().empty() && !parse_stored_json(cf.get<std::string>()).is_array())
             invalid(f + ".continued_from", "is not a JSON array");
+        if (r["status"] != to_string(RunStatus::Done)) {
+            // A request holds a result only as a continuation's earlier one: an outcome of the
+            // vocabulary, ended no later than the longest horizon its record names.
+            const json o = r.value("outcome", json());
+            if (!o.is_null() && !(o.is_string() && o.get_ref<const std::string&>().empty())) {
+                bool ok = o.is_string();
+                try {
+                    if (ok) (void)parse_outcome(o.get<std::string>());
+                } catch (const StateError&) {
+                    ok = false;
+                }
+                if (!ok) invalid(f + ".outcome", "is " + o.dump().substr(0, 40) + ": not flowing, arrested or undecided");
+                const std::vector<double> T = cf.is_string() ? continued_horizons(cf.get<std::string>()) : std::vector<double>{};
+                if (T.empty())
+                    invalid(f + ".outcome", "is set on a queued run with no earlier horizon (continued_from): a request "
+                                            "carries only a continuation's earlier result");
+                const double furthest = *std::max_element(T.begin(), T.end());
+                const json t = r.value("t_end", json());
+                if (t.is_number() && t.get<double>() > furthest * (1 + 1e-12))
+                    invalid(f + ".t_end", "is " + t.dump() + ", past the longest earlier horizon of the queued run (" +
+                                              json(furthest).dump() + ")");
+            }
+        }
         for (const char* k : {"events", "cpu_s", "wall_s", "attempts", "failures", "horizon", "t_end"})
             if (r.contains(k) && r[k].is_number() && !(r[k].get<double>() >= 0))
                 invalid(f + "." + k, "is negative");
@@ -963,7 +1003,8 @@ struct Importer {
                     done && (((s->status == RunStatus::Queued || s->status == RunStatus::Failed) && (s->horizon == 0 || at_least(T, s->horizon))) ||
                              (s->status == RunStatus::Done && s->outcome == Outcome::Undecided && T > s->reached));
                 // An undecided run the archive is continuing to a longer horizon: queued to it,
-                // as the daemon would (Store::watch_runs); its earlier result stays until then.
+                // as the daemon would (Store::watch_runs); its earlier result stays until then
+                // (the store's, or the archive's where that goes further).
                 const bool follow = !done && T > 0 && s->status == RunStatus::Done && s->outcome == Outcome::Undecided && T > s->reached;
                 // A run waiting in the store (queued as it was in flight when the base was made,
                 // or failed) that the archive ran to a horizon since and is continuing further:
@@ -977,6 +1018,13 @@ struct Importer {
                     j.bind(1, s->id);
                     step(j.st, what);
                     ++n.runs_completed;
+                } else if (follow && carries_earlier_result(r) && furthest_continued(cf.get<std::string>()) > s->reached) {
+                    // ... and its earlier result goes further than the store's: taken too.
+                    update("runs", s->id, r, {"id", "run_key", "created_at"}, what);
+                    Stmt q(db, "UPDATE runs SET status='queued', job_id='' WHERE id=?");
+                    q.bind(1, s->id);
+                    step(q.st, what);
+                    ++n.runs_continued;
                 } else if (follow) {
                     Stmt q(db, "UPDATE runs SET status='queued', job_id='', horizon=?, continued_from=? WHERE id=?");
                     sqlite3_bind_double(q.st, 1, T);

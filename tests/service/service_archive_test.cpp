@@ -899,7 +899,9 @@ std::set<std::string> keys_of(const json& rows) {
 }
 
 // Every row as an archive carries it: studies, points and links whole; a finished run with
-// every column but the machine's (dir, job_id); any other run as the request it travels as.
+// every column but the machine's (dir, job_id); any other run as the request it travels as,
+// which for a run being continued (a record of earlier horizons and an outcome) holds the
+// result of its last horizon as well, but not the attempts' machine, times and counts.
 std::string dump_as_archived(const std::string& db) {
     sqlite3* h = nullptr;
     sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
@@ -908,13 +910,21 @@ std::string dump_as_archived(const std::string& db) {
         sqlite3_stmt* st = nullptr;
         sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr);
         while (sqlite3_step(st) == SQLITE_ROW) {
-            bool done = true;
-            for (int c = 0; c < sqlite3_column_count(st); ++c)
-                if (std::string(sqlite3_column_name(st, c)) == "status" && !only_if_not_done.empty())
-                    done = std::string(reinterpret_cast<const char*>(sqlite3_column_text(st, c))) == "done";
+            bool done = true, continued = false, has_outcome = false;
             for (int c = 0; c < sqlite3_column_count(st); ++c) {
                 const std::string name = sqlite3_column_name(st, c);
-                if (!only_if_not_done.empty() && (name == "dir" || name == "job_id" || (!done && !only_if_not_done.count(name))))
+                const char* text = reinterpret_cast<const char*>(sqlite3_column_text(st, c));
+                if (name == "status" && !only_if_not_done.empty()) done = std::string(text) == "done";
+                if (name == "continued_from") continued = text && std::string(text) != "" && std::string(text) != "[]";
+                if (name == "outcome") has_outcome = text && std::string(text) != "";
+            }
+            const bool request_only = !done && !(continued && has_outcome);
+            static const std::set<std::string> kAttempts = {"attempts", "failures", "host", "started_at", "finished_at"};
+            for (int c = 0; c < sqlite3_column_count(st); ++c) {
+                const std::string name = sqlite3_column_name(st, c);
+                if (!only_if_not_done.empty() &&
+                    (name == "dir" || name == "job_id" ||
+                     (!done && !only_if_not_done.count(name) && (request_only || kAttempts.count(name)))))
                     continue;
                 char buf[64];
                 out += name + "=";
@@ -988,6 +998,67 @@ TEST(Archive, ARunInFlightInTheBaseAndContinuedSinceArrivesQueuedToItsLongerHori
     EXPECT_EQ(import_into(merged, cont).runs_continued, 0);
     EXPECT_EQ(dump_as_archived(merged), before);
     for (const std::string& db : {a, merged, whole}) remove_store(db);
+}
+
+// A run being continued travels with the result of the horizon it reached (what the store shows
+// until the longer one's arrives): imported into an empty store it reads as in the store it came
+// from, and on a base that has it at an earlier horizon the further result is taken. (L = 60,
+// session 24: runs 491 and 533, being continued from 600 to 1,200 at the stop, arrived as
+// requests with no outcome, and the imported daemon's point 26 read two fewer runs.)
+TEST(Archive, ARunBeingContinuedTravelsWithTheResultOfItsLastHorizon) {
+    const std::string a = temp_path("a.db"), empty = temp_path("e.db"), merged = temp_path("m.db"),
+                      whole = temp_path("w.db");
+    Filled f;
+    std::int64_t slow = 0;
+    {
+        Store s(a);
+        f = fill(s);
+        slow = s.add_runs(f.p1, 1, {request(6.5, 16)}, "test")[0];
+        s.mark_run_started(slow, "job-9", "node7");
+        s.mark_run_done(slow, undecided_at(50, 3));
+    }
+    const std::string base = export_all(a);  // 6.5 done, undecided at t = 50
+    {
+        Store s(a);
+        ASSERT_EQ(s.watch_runs(f.p1, {{slow, 100}}), 1);
+        s.mark_run_done(slow, undecided_at(100, 5));
+        ASSERT_EQ(s.watch_runs(f.p1, {{slow, 200}}), 1);  // queued to t = 200, not yet run
+    }
+    const char* kResult = "SELECT status, horizon, outcome, stop_reason, verdict, t_decided, t_end, events, wall_s, "
+                          "summary_json, series_json, continued_from, cpu_s FROM runs WHERE run_key='";
+    auto row_text = [&](const std::string& db) {
+        sqlite3* h = nullptr;
+        sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
+        sqlite3_stmt* st = nullptr;
+        sqlite3_prepare_v2(h, (kResult + request(6.5, 16).run_key + "'").c_str(), -1, &st, nullptr);
+        std::string out;
+        if (sqlite3_step(st) == SQLITE_ROW)
+            for (int c = 0; c < sqlite3_column_count(st); ++c) {
+                const unsigned char* t = sqlite3_column_text(st, c);
+                out += std::string(t ? reinterpret_cast<const char*>(t) : "NULL") + "|";
+            }
+        sqlite3_finalize(st);
+        sqlite3_close(h);
+        return out;
+    };
+    const std::string live = row_text(a);
+    ASSERT_EQ(live.rfind("queued|200.0|undecided|t_max|", 0), 0u) << live;
+
+    import_into(empty, export_all(a));
+    EXPECT_EQ(row_text(empty), live) << "queued to t = 200 with its result at t = 100, as in the store it came from";
+    EXPECT_EQ(count(empty, "SELECT count(*) FROM runs WHERE status='queued' AND host='' AND attempts=0 AND "
+                           "t_end=100 AND events=123456789012"),
+              1)
+        << "the result travels, the attempts' machine does not";
+
+    // On its base (done there at t = 50): the continuation's further result is taken.
+    import_into(merged, base);
+    const ImportCounts n = import_into(merged, export_after(a, {{"round1.wsa", base}}, nullptr));
+    EXPECT_EQ(n.runs_continued, 1);
+    EXPECT_EQ(row_text(merged), live);
+    import_into(whole, export_all(a));
+    EXPECT_EQ(dump_as_archived(merged), dump_as_archived(whole));
+    for (const std::string& db : {a, empty, merged, whole}) remove_store(db);
 }
 
 // A run a daemon's stop cut short is queued with the CPU of its attempt (711 s); it finishes
@@ -1404,6 +1475,22 @@ TEST(ArchiveInput, RowsAreValidatedAsTheSubmissionTheyCameFromWouldBe) {
     refused([](json& p) { p["runs"][0]["F"] = "1.5"; }, "runs[0].F", "must be a number");
     refused([](json& p) { p["runs"][0]["continued_from"] = R"({"T": 40})"; }, "runs[0].continued_from",
             "not a JSON array");
+    // A request (run 4.5, queued) holds a result only as a continuation's earlier one.
+    ASSERT_EQ(good["runs"][3]["status"], "queued");
+    refused([](json& p) { p["runs"][3]["outcome"] = "arrested"; }, "runs[3].outcome", "no earlier horizon");
+    refused(
+        [](json& p) {
+            p["runs"][3]["continued_from"] = R"([{"T": 40, "events": 7, "cpu_s": 1}])";
+            p["runs"][3]["outcome"] = "melted";
+        },
+        "runs[3].outcome", "not flowing, arrested or undecided");
+    refused(
+        [](json& p) {
+            p["runs"][3]["continued_from"] = R"([{"T": 40, "events": 7, "cpu_s": 1}])";
+            p["runs"][3]["outcome"] = "undecided";
+            p["runs"][3]["t_end"] = 60.0;
+        },
+        "runs[3].t_end", "past the longest earlier horizon");
     refused([](json& p) { p["runs"][0]["summary_json"] = std::string(100, '{') + std::string(100, '}'); },
             "runs[0].summary_json", "nested deeper than 64 levels");
     // 2^64 + 2,741,149,071,912,150,000: past an unsigned 64-bit seed (the archive fuzzer's find;
