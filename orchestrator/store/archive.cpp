@@ -5,6 +5,7 @@
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <cmath>
 #include <charconv>
 #include <cstdint>
 #include <cstring>
@@ -830,26 +831,34 @@ void check_rows(const json& j) {
         if (cf.is_string() && !cf.get_ref<const std::string&>().empty() && !parse_stored_json(cf.get<std::string>()).is_array())
             invalid(f + ".continued_from", "is not a JSON array");
         if (r["status"] != to_string(RunStatus::Done)) {
-            // A request holds a result only as a continuation's earlier one: an outcome of the
-            // vocabulary, ended no later than the longest horizon its record names.
+            // A request holds what computing the run needs and, only as a continuation, the
+            // result of its last horizon: undecided there (only undecided runs are continued),
+            // ended at or before the last horizon its record names. Nothing else: a queued
+            // row's other columns (a result without its outcome, a host) would be shown as if
+            // the run had them.
             const json o = r.value("outcome", json());
-            if (!o.is_null() && !(o.is_string() && o.get_ref<const std::string&>().empty())) {
-                bool ok = o.is_string();
-                try {
-                    if (ok) (void)parse_outcome(o.get<std::string>());
-                } catch (const StateError&) {
-                    ok = false;
-                }
-                if (!ok) invalid(f + ".outcome", "is " + o.dump().substr(0, 40) + ": not flowing, arrested or undecided");
+            const bool with_result = !o.is_null() && !(o.is_string() && o.get_ref<const std::string&>().empty());
+            for (auto it = r.begin(); it != r.end(); ++it)
+                if (!kRequestColumns.count(it.key()) && !(with_result && kEarlierResultColumns.count(it.key())) &&
+                    !it.value().is_null())
+                    invalid(f + "." + it.key(), with_result || !kEarlierResultColumns.count(it.key())
+                                                    ? "is set on a queued run: a request carries only what computing it needs"
+                                                    : "is set on a queued run without an outcome: a request carries a result "
+                                                      "only as a continuation's earlier one");
+            if (with_result) {
+                if (o != to_string(Outcome::Undecided))
+                    invalid(f + ".outcome", "is " + o.dump().substr(0, 40) + " on a queued run: a continuation's earlier "
+                                            "result is undecided (only undecided runs are continued)");
                 const std::vector<double> T = cf.is_string() ? continued_horizons(cf.get<std::string>()) : std::vector<double>{};
                 if (T.empty())
                     invalid(f + ".outcome", "is set on a queued run with no earlier horizon (continued_from): a request "
                                             "carries only a continuation's earlier result");
-                const double furthest = *std::max_element(T.begin(), T.end());
                 const json t = r.value("t_end", json());
-                if (t.is_number() && t.get<double>() > furthest * (1 + 1e-12))
-                    invalid(f + ".t_end", "is " + t.dump() + ", past the longest earlier horizon of the queued run (" +
-                                              json(furthest).dump() + ")");
+                if (!t.is_number())
+                    invalid(f + ".t_end", "is " + t.dump().substr(0, 40) + ": a continuation's earlier result ends at a time");
+                if (t.get<double>() > T.back() * (1 + 1e-12))
+                    invalid(f + ".t_end", "is " + t.dump() + ", past the last earlier horizon of the queued run (" +
+                                              json(T.back()).dump() + ")");
             }
         }
         for (const char* k : {"events", "cpu_s", "wall_s", "attempts", "failures", "horizon", "t_end"})
@@ -945,6 +954,50 @@ struct Importer {
     }
     static bool at_least(double a, double b) { return a >= b * (1 - 1e-12); }
 
+    // The record of earlier horizons of a run the archive continues from an earlier result than
+    // the store's own: the archive's, with the store's entries it lacks and the store's own
+    // result (reached, its events and CPU) as one more, in order of T, each written as
+    // Store::watch_runs writes one. The archive's text as it is when it lacks none of them.
+    std::string merged_record(std::int64_t id, const std::string& archive_record, double reached) {
+        Stmt f(db, "SELECT IFNULL(events, 0), IFNULL(cpu_s, 0), IFNULL(continued_from, '') FROM runs WHERE id=?");
+        f.bind(1, id);
+        if (!f.row()) return archive_record;
+        std::vector<std::pair<double, json>> entries;
+        auto holds = [&](double T) {
+            for (const auto& e : entries)
+                if (std::abs(e.first - T) <= 1e-12 * std::max(1.0, T)) return true;
+            return false;
+        };
+        auto add = [&](const std::string& record) {
+            if (record.empty()) return;
+            const json list = parse_stored_json(record);
+            if (!list.is_array()) return;
+            for (const json& e : list)
+                if (e.is_object() && e.contains("T") && e["T"].is_number() && !holds(e["T"].get<double>()))
+                    entries.emplace_back(e["T"].get<double>(), e);
+        };
+        add(archive_record);
+        const std::size_t from_archive = entries.size();
+        add(f.text(2));
+        if (!holds(reached))
+            entries.emplace_back(reached, json{{"T", reached}, {"events", f.integer(0)}, {"cpu_s", sqlite3_column_double(f.st, 1)}});
+        if (entries.size() == from_archive) return archive_record;
+        std::stable_sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        std::string out = "[";
+        for (const auto& [T, e] : entries) {
+            const json ev = e.value("events", json(0)), cpu = e.value("cpu_s", json(0));
+            const unsigned long long events = ev.is_number_unsigned() ? ev.get<unsigned long long>()
+                                              : ev.is_number_integer() && ev.get<long long>() > 0
+                                                  ? static_cast<unsigned long long>(ev.get<long long>())
+                                                  : 0;
+            char snap[160];
+            std::snprintf(snap, sizeof snap, "{\"T\":%.17g,\"events\":%llu,\"cpu_s\":%.17g}", T, events,
+                          cpu.is_number() ? cpu.get<double>() : 0);
+            out += (out.size() > 1 ? "," : "") + std::string(snap);
+        }
+        return out + "]";
+    }
+
     // The runs a continuation takes from its base must be in the store at least as far as the
     // base had them: finished (decided, or undecided as late), or queued or running to a
     // horizon as long. Their store ids, for the links.
@@ -1026,9 +1079,12 @@ struct Importer {
                     step(q.st, what);
                     ++n.runs_continued;
                 } else if (follow) {
+                    // The store's result stays; the record keeps its horizon too (without it the
+                    // row would end past its record's last horizon, which no archive may hold).
                     Stmt q(db, "UPDATE runs SET status='queued', job_id='', horizon=?, continued_from=? WHERE id=?");
                     sqlite3_bind_double(q.st, 1, T);
-                    q.bind(2, r.value("continued_from", std::string())).bind(3, s->id);
+                    q.bind(2, merged_record(s->id, cf.is_string() ? cf.get<std::string>() : std::string(), s->reached))
+                        .bind(3, s->id);
                     step(q.st, what);
                     ++n.runs_continued;
                 } else if (advance) {
@@ -1036,6 +1092,15 @@ struct Importer {
                     Stmt q(db, "UPDATE runs SET status='queued', job_id='' WHERE id=?");
                     q.bind(1, s->id);
                     step(q.st, what);
+                    ++n.runs_continued;
+                } else if (!done && (s->status == RunStatus::Queued || s->status == RunStatus::Failed) && !s->outcome &&
+                           carries_earlier_result(r) && furthest_continued(cf.get<std::string>()) == s->continued) {
+                    // Queued here to the same record without its earlier result (an archive
+                    // written before requests carried it): the result only.
+                    json result = json::object();
+                    for (const std::string& k : kEarlierResultColumns)
+                        if (r.contains(k)) result[k] = r[k];
+                    update("runs", s->id, result, {}, what);
                     ++n.runs_continued;
                 } else {
                     ++n.runs_skipped;

@@ -1000,6 +1000,27 @@ TEST(Archive, ARunInFlightInTheBaseAndContinuedSinceArrivesQueuedToItsLongerHori
     for (const std::string& db : {a, merged, whole}) remove_store(db);
 }
 
+// A run's state and result as the store shows them, and its record of earlier horizons.
+std::string result_row(const std::string& db, const std::string& key) {
+    sqlite3* h = nullptr;
+    sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(h,
+                       ("SELECT status, horizon, outcome, stop_reason, verdict, t_decided, t_end, events, wall_s, "
+                        "summary_json, series_json, continued_from, cpu_s FROM runs WHERE run_key='" + key + "'")
+                           .c_str(),
+                       -1, &st, nullptr);
+    std::string out;
+    if (sqlite3_step(st) == SQLITE_ROW)
+        for (int c = 0; c < sqlite3_column_count(st); ++c) {
+            const unsigned char* t = sqlite3_column_text(st, c);
+            out += std::string(t ? reinterpret_cast<const char*>(t) : "NULL") + "|";
+        }
+    sqlite3_finalize(st);
+    sqlite3_close(h);
+    return out;
+}
+
 // A run being continued travels with the result of the horizon it reached (what the store shows
 // until the longer one's arrives): imported into an empty store it reads as in the store it came
 // from, and on a base that has it at an earlier horizon the further result is taken. (L = 60,
@@ -1024,23 +1045,7 @@ TEST(Archive, ARunBeingContinuedTravelsWithTheResultOfItsLastHorizon) {
         s.mark_run_done(slow, undecided_at(100, 5));
         ASSERT_EQ(s.watch_runs(f.p1, {{slow, 200}}), 1);  // queued to t = 200, not yet run
     }
-    const char* kResult = "SELECT status, horizon, outcome, stop_reason, verdict, t_decided, t_end, events, wall_s, "
-                          "summary_json, series_json, continued_from, cpu_s FROM runs WHERE run_key='";
-    auto row_text = [&](const std::string& db) {
-        sqlite3* h = nullptr;
-        sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
-        sqlite3_stmt* st = nullptr;
-        sqlite3_prepare_v2(h, (kResult + request(6.5, 16).run_key + "'").c_str(), -1, &st, nullptr);
-        std::string out;
-        if (sqlite3_step(st) == SQLITE_ROW)
-            for (int c = 0; c < sqlite3_column_count(st); ++c) {
-                const unsigned char* t = sqlite3_column_text(st, c);
-                out += std::string(t ? reinterpret_cast<const char*>(t) : "NULL") + "|";
-            }
-        sqlite3_finalize(st);
-        sqlite3_close(h);
-        return out;
-    };
+    auto row_text = [](const std::string& db) { return result_row(db, request(6.5, 16).run_key); };
     const std::string live = row_text(a);
     ASSERT_EQ(live.rfind("queued|200.0|undecided|t_max|", 0), 0u) << live;
 
@@ -1059,6 +1064,71 @@ TEST(Archive, ARunBeingContinuedTravelsWithTheResultOfItsLastHorizon) {
     import_into(whole, export_all(a));
     EXPECT_EQ(dump_as_archived(merged), dump_as_archived(whole));
     for (const std::string& db : {a, empty, merged, whole}) remove_store(db);
+}
+
+// The store ran a run further (to t = 100) than the archive that continues it from t = 50 to
+// 200: the store's result stays and its record keeps t = 100, so the merged store exports an
+// archive that imports (a row ending past its record's last horizon would be refused).
+TEST(Archive, AContinuationFromAnEarlierResultThanTheStoresKeepsTheStoresHorizonInItsRecord) {
+    const std::string a = temp_path("a.db"), b = temp_path("b.db"), c = temp_path("c.db");
+    Filled f;
+    std::int64_t slow = 0;
+    {
+        Store s(a);
+        f = fill(s);
+        slow = s.add_runs(f.p1, 1, {request(6.5, 16)}, "test")[0];
+        s.mark_run_done(slow, undecided_at(50, 3));
+    }
+    const std::string base = export_all(a);
+    import_into(b, base);
+    {
+        Store s(b);
+        ASSERT_EQ(s.watch_runs(f.p1, {{slow, 100}}), 1);
+        s.mark_run_done(slow, undecided_at(100, 5));
+    }
+    {
+        Store s(a);
+        ASSERT_EQ(s.watch_runs(f.p1, {{slow, 200}}), 1);
+    }
+    EXPECT_EQ(import_into(b, export_after(a, {{"round1.wsa", base}}, nullptr)).runs_continued, 1);
+    const std::string merged = result_row(b, request(6.5, 16).run_key);
+    EXPECT_EQ(merged.rfind("queued|200.0|undecided|t_max|", 0), 0u) << merged;
+    EXPECT_NE(merged.find("|100.0|123456789012|"), std::string::npos) << "the store's result at t = 100 stays: " << merged;
+    // Each entry holds the CPU spent to reach its horizon: 3 s to t = 50, 3 + 5 s to t = 100.
+    EXPECT_NE(merged.find(R"([{"T":50,"events":123456789012,"cpu_s":3},{"T":100,"events":123456789012,"cpu_s":8}])"),
+              std::string::npos)
+        << merged;
+    import_into(c, export_all(b));
+    EXPECT_EQ(result_row(c, request(6.5, 16).run_key), merged);
+    for (const std::string& db : {a, b, c}) remove_store(db);
+}
+
+// A chain whose older archive carried a continuation as a bare request (before requests carried
+// the earlier result) and whose newer one carries it with the same record: the result arrives.
+TEST(Archive, AnEarlierResultArrivesOnARequestAnOlderArchiveLeftBare) {
+    const std::string a = temp_path("a.db"), m = temp_path("m.db");
+    Filled f;
+    std::int64_t slow = 0;
+    {
+        Store s(a);
+        f = fill(s);
+        slow = s.add_runs(f.p1, 1, {request(6.5, 16)}, "test")[0];
+        s.mark_run_done(slow, undecided_at(50, 3));
+        ASSERT_EQ(s.watch_runs(f.p1, {{slow, 100}}), 1);
+    }
+    const std::string whole = export_all(a);
+    json old = json::parse(unpack_archive(whole));
+    for (json& r : old["runs"])
+        if (r["status"] == "queued")
+            for (const char* k : {"outcome", "stop_reason", "verdict", "outcome_rho", "verdict_rho", "t_decided_rho",
+                                  "t_decided", "t_end", "events", "wall_s", "summary_json", "series_json"})
+                r.erase(k);
+    import_into(m, pack_archive(old.dump()));
+    EXPECT_EQ(count(m, "SELECT count(*) FROM runs WHERE status='queued' AND outcome IS NULL AND horizon=100"), 1);
+    EXPECT_EQ(import_into(m, whole).runs_continued, 1);
+    EXPECT_EQ(result_row(m, request(6.5, 16).run_key), result_row(a, request(6.5, 16).run_key));
+    EXPECT_EQ(import_into(m, whole).runs_continued, 0) << "once";
+    for (const std::string& db : {a, m}) remove_store(db);
 }
 
 // A run a daemon's stop cut short is queued with the CPU of its attempt (711 s); it finishes
@@ -1477,20 +1547,40 @@ TEST(ArchiveInput, RowsAreValidatedAsTheSubmissionTheyCameFromWouldBe) {
             "not a JSON array");
     // A request (run 4.5, queued) holds a result only as a continuation's earlier one.
     ASSERT_EQ(good["runs"][3]["status"], "queued");
-    refused([](json& p) { p["runs"][3]["outcome"] = "arrested"; }, "runs[3].outcome", "no earlier horizon");
+    refused([](json& p) { p["runs"][3]["outcome"] = "undecided"; }, "runs[3].outcome", "no earlier horizon");
+    auto continued = [](json& p) { p["runs"][3]["continued_from"] = R"([{"T": 40, "events": 7, "cpu_s": 1}])"; };
+    for (const char* o : {"melted", "arrested", "flowing"})
+        refused(
+            [&](json& p) {
+                continued(p);
+                p["runs"][3]["outcome"] = o;
+                p["runs"][3]["t_end"] = 40.0;
+            },
+            "runs[3].outcome", "a continuation's earlier result is undecided");
     refused(
-        [](json& p) {
-            p["runs"][3]["continued_from"] = R"([{"T": 40, "events": 7, "cpu_s": 1}])";
-            p["runs"][3]["outcome"] = "melted";
-        },
-        "runs[3].outcome", "not flowing, arrested or undecided");
-    refused(
-        [](json& p) {
-            p["runs"][3]["continued_from"] = R"([{"T": 40, "events": 7, "cpu_s": 1}])";
+        [&](json& p) {
+            continued(p);
             p["runs"][3]["outcome"] = "undecided";
             p["runs"][3]["t_end"] = 60.0;
         },
-        "runs[3].t_end", "past the longest earlier horizon");
+        "runs[3].t_end", "past the last earlier horizon of the queued run (40");
+    refused(
+        [&](json& p) {
+            continued(p);
+            p["runs"][3]["outcome"] = "undecided";
+        },
+        "runs[3].t_end", "ends at a time");
+    refused([](json& p) { p["runs"][3]["verdict"] = "arrested at t = 3"; }, "runs[3].verdict",
+            "without an outcome: a request carries a result only as a continuation's earlier one");
+    refused([](json& p) { p["runs"][3]["host"] = "node7"; }, "runs[3].host", "only what computing it needs");
+    refused(
+        [&](json& p) {
+            continued(p);
+            p["runs"][3]["outcome"] = "undecided";
+            p["runs"][3]["t_end"] = 40.0;
+            p["runs"][3]["attempts"] = 2;
+        },
+        "runs[3].attempts", "only what computing it needs");
     refused([](json& p) { p["runs"][0]["summary_json"] = std::string(100, '{') + std::string(100, '}'); },
             "runs[0].summary_json", "nested deeper than 64 levels");
     // 2^64 + 2,741,149,071,912,150,000: past an unsigned 64-bit seed (the archive fuzzer's find;
