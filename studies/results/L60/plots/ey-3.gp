@@ -32,9 +32,12 @@ plot 'ey-point-25-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' t
      'ey-point-25-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (6)'
 set title "point 26:  L 60, h 4, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.1826 [0.1789, 0.1890]" font ',10'
 plot 'ey-point-26-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (10)', \
-     'ey-point-26-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (8)'
-set title "point 28:  L 60, h 3, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.105 [0.000, 0.210]" font ',10'
-plot 'ey-point-28-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (2)'
-set title "point 29:  L 60, h 4, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.105 [0.000, 0.210]" font ',10'
-plot 'ey-point-29-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (2)'
+     'ey-point-26-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (10)'
+set title "point 28:  L 60, h 3, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.1650 [0.1609, 0.1702]" font ',10'
+plot 'ey-point-28-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (18)', \
+     'ey-point-28-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (6)'
+set title "point 29:  L 60, h 4, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.1843 [0.1794, 0.1894]" font ',10'
+plot 'ey-point-29-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (1)', \
+     'ey-point-29-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (16)', \
+     'ey-point-29-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (5)'
 unset multiplot

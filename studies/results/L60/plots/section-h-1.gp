@@ -13,8 +13,8 @@ set key top left Left reverse box opaque samplen 2
 set xrange [2.84:5.16]
 set yrange [9.425646302:13.11028903]   # room at the top for the key
 set samples 200
-intercept = 6.894985025
-slope = 0.9936782685
+intercept = 6.954921933
+slope = 0.9834420802
 f(x) = intercept + slope * x
 plot 'section-h-1.dat' using 2:3:4:5 with yerrorbars pt 7 ps 1.4 lw 1.5 lc rgb '#1F77B4' title 'measured F_{ex} L, 95% interval', \
-     f(x) with lines lw 2 lc rgb '#D62728' title "fit: F_{ex} L = 6.895 + 0.9937 h"
+     f(x) with lines lw 2 lc rgb '#D62728' title "fit: F_{ex} L = 6.955 + 0.9834 h"

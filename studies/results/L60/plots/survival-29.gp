@@ -10,7 +10,15 @@ set title "Point 29: runs not yet called arrested"
 set xlabel 't'
 set ylabel 'fraction not yet arrested'
 set yrange [-0.02:1.05]
-set xrange [0:306]
+set xrange [0:1224]
 set key outside right top Left reverse samplen 2
-plot 'survival-29.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.21 (1)", \
-     'survival-29.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.42 (1)"
+plot 'survival-29.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.1689 (1)", \
+     'survival-29.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.16949 (1)", \
+     'survival-29.dat' index 2 using 1:2 with lines lw 1.5 title "F = 0.17231 (1)", \
+     'survival-29.dat' index 3 using 1:2 with lines lw 1.5 title "F = 0.17631 (1)", \
+     'survival-29.dat' index 4 using 1:2 with lines lw 3 title "F = 0.18205 (1)", \
+     'survival-29.dat' index 5 using 1:2 with lines lw 3 title "F = 0.18336 (1)", \
+     'survival-29.dat' index 6 using 1:2 with lines lw 3 title "F = 0.1856 (1)", \
+     'survival-29.dat' index 7 using 1:2 with lines lw 3 title "F = 0.18707 (1)", \
+     'survival-29.dat' index 8 using 1:2 with lines lw 1.5 title "F = 0.18844 (1)", \
+     'survival-29.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.1943 (1)"
