@@ -956,8 +956,8 @@ struct Importer {
 
     // The record of earlier horizons of a run the archive continues from an earlier result than
     // the store's own: the archive's, with the store's entries it lacks and the store's own
-    // result (reached, its events and CPU) as one more, in order of T, each written as
-    // Store::watch_runs writes one. The archive's text as it is when it lacks none of them.
+    // result (reached, its events and CPU) as one more, in order of T, each as continued_entry
+    // writes one. The archive's text as it is when it lacks none of them.
     std::string merged_record(std::int64_t id, const std::string& archive_record, double reached) {
         Stmt f(db, "SELECT IFNULL(events, 0), IFNULL(cpu_s, 0), IFNULL(continued_from, '') FROM runs WHERE id=?");
         f.bind(1, id);
@@ -990,10 +990,7 @@ struct Importer {
                                               : ev.is_number_integer() && ev.get<long long>() > 0
                                                   ? static_cast<unsigned long long>(ev.get<long long>())
                                                   : 0;
-            char snap[160];
-            std::snprintf(snap, sizeof snap, "{\"T\":%.17g,\"events\":%llu,\"cpu_s\":%.17g}", T, events,
-                          cpu.is_number() ? cpu.get<double>() : 0);
-            out += (out.size() > 1 ? "," : "") + std::string(snap);
+            out += (out.size() > 1 ? "," : "") + continued_entry(T, events, cpu.is_number() ? cpu.get<double>() : 0);
         }
         return out + "]";
     }

@@ -1189,11 +1189,9 @@ int Store::write_watch(std::int64_t point_id, const std::vector<std::pair<std::i
         const double reached = row ? (row->horizon > 0 ? row->horizon : row->t_end) : 0;
         // Already run that far (for another point), or on its way: nothing to compute.
         if (!row || row->status != RunStatus::Done || row->outcome != Outcome::Undecided || reached >= T * (1 - 1e-12)) continue;
-        char snap[160];
-        std::snprintf(snap, sizeof snap, "{\"T\":%.17g,\"events\":%llu,\"cpu_s\":%.17g}", reached,
-                      static_cast<unsigned long long>(row->events), row->cpu_s);
+        const std::string snap = continued_entry(reached, static_cast<unsigned long long>(row->events), row->cpu_s);
         const std::string list = row->continued_from.empty() || row->continued_from == "[]"
-                                     ? "[" + std::string(snap) + "]"
+                                     ? "[" + snap + "]"
                                      : row->continued_from.substr(0, row->continued_from.size() - 1) + "," + snap + "]";
         Reset r{st};
         Binder{st}(T)(list)(id);
@@ -1278,6 +1276,12 @@ void Store::log(const std::string& kind, const std::string& message, std::int64_
     Reset r{st};
     Binder{st}(now_s())(kind)(study_id)(point_id)(run_id)(message);
     if (sqlite3_step(st) != SQLITE_DONE) throw StoreError(std::string("event log: ") + sqlite3_errmsg(db_));
+}
+
+std::string continued_entry(double T, unsigned long long events, double cpu_s) {
+    char snap[160];
+    std::snprintf(snap, sizeof snap, "{\"T\":%.17g,\"events\":%llu,\"cpu_s\":%.17g}", T, events, cpu_s);
+    return snap;
 }
 
 std::vector<double> continued_horizons(const std::string& continued_from) {

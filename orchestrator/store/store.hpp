@@ -101,6 +101,9 @@ struct RunRow {
 // The horizons a run was continued from (continued_from's "T"s; plain numbers are read too;
 // none when it is empty or not such a list).
 std::vector<double> continued_horizons(const std::string& continued_from);
+// One entry of continued_from: the horizon T a run reached, its events and the CPU spent to
+// reach it, as the record holds them ({"T":..,"events":..,"cpu_s":..}).
+std::string continued_entry(double T, unsigned long long events, double cpu_s);
 
 struct EventRow {
     std::int64_t id = 0;

@@ -1021,6 +1021,15 @@ std::string result_row(const std::string& db, const std::string& key) {
     return out;
 }
 
+// Run 6.5 of point 1 of fill(), run on node7 and undecided at t = 50 (3 CPU s): the run the
+// continuation tests continue.
+std::int64_t undecided_at_50(Store& s, const Filled& f) {
+    const std::int64_t id = s.add_runs(f.p1, 1, {request(6.5, 16)}, "test")[0];
+    s.mark_run_started(id, "job-9", "node7");
+    s.mark_run_done(id, undecided_at(50, 3));
+    return id;
+}
+
 // A run being continued travels with the result of the horizon it reached (what the store shows
 // until the longer one's arrives): imported into an empty store it reads as in the store it came
 // from, and on a base that has it at an earlier horizon the further result is taken. (L = 60,
@@ -1034,9 +1043,7 @@ TEST(Archive, ARunBeingContinuedTravelsWithTheResultOfItsLastHorizon) {
     {
         Store s(a);
         f = fill(s);
-        slow = s.add_runs(f.p1, 1, {request(6.5, 16)}, "test")[0];
-        s.mark_run_started(slow, "job-9", "node7");
-        s.mark_run_done(slow, undecided_at(50, 3));
+        slow = undecided_at_50(s, f);
     }
     const std::string base = export_all(a);  // 6.5 done, undecided at t = 50
     {
@@ -1076,8 +1083,7 @@ TEST(Archive, AContinuationFromAnEarlierResultThanTheStoresKeepsTheStoresHorizon
     {
         Store s(a);
         f = fill(s);
-        slow = s.add_runs(f.p1, 1, {request(6.5, 16)}, "test")[0];
-        s.mark_run_done(slow, undecided_at(50, 3));
+        slow = undecided_at_50(s, f);
     }
     const std::string base = export_all(a);
     import_into(b, base);
@@ -1112,8 +1118,7 @@ TEST(Archive, AnEarlierResultArrivesOnARequestAnOlderArchiveLeftBare) {
     {
         Store s(a);
         f = fill(s);
-        slow = s.add_runs(f.p1, 1, {request(6.5, 16)}, "test")[0];
-        s.mark_run_done(slow, undecided_at(50, 3));
+        slow = undecided_at_50(s, f);
         ASSERT_EQ(s.watch_runs(f.p1, {{slow, 100}}), 1);
     }
     const std::string whole = export_all(a);
