@@ -357,6 +357,66 @@ void write_sections(std::ostringstream& md, const std::vector<SectionPlot>& sect
     }
 }
 
+// The same point measured in two boxes: what the lid did to its F_ex, beside what the ceiling
+// flag of the lower box said. The flag reads hit rates near F_ex; the pair reads F_ex itself, so
+// the pair is the measurement and the flag the prediction it checks. One row per pair of fitted
+// points with the same L, h, E_cb and s_cb in different boxes (the lower box first); points of
+// different study seeds pair too, each a measurement of its own.
+void write_two_boxes(std::ostringstream& md, const ReportData& rep) {
+    struct Pair {
+        const PointInfo* low;
+        const PointInfo* tall;
+    };
+    std::vector<Pair> pairs;
+    for (const PointInfo& low : rep.points) {
+        if (!low.fitted) continue;
+        for (const PointInfo& tall : rep.points) {
+            if (!tall.fitted || tall.row.L != low.row.L || tall.row.h != low.row.h || tall.row.E_cb != low.row.E_cb ||
+                tall.row.s_cb != low.row.s_cb)
+                continue;
+            if (stored_box_height(tall.row.point_json) > stored_box_height(low.row.point_json))
+                pairs.push_back({&low, &tall});
+        }
+    }
+    if (pairs.empty()) return;
+    md << "## Points in two boxes\n\n"
+          "The same point in a lower and a taller box: Delta = F_ex L (lower) - F_ex L (taller), sigma of each "
+          "from its 95% interval as in the fits, z = Delta / sqrt(sigma_lower^2 + sigma_taller^2); the lid moved "
+          "F_ex when |z| > 1.96. Beside it the lower box's ceiling flag near F_ex (a bed against the lid at "
+          "0.02 hits per particle per unit time or more: a warning; below: stray particles), which predicts "
+          "a move when it warns and none when it does not.\n\n"
+          "| point (lower) | point (taller) | L | h | E_cb | s_cb | H lower | F_ex L lower | H taller | F_ex L taller "
+          "| Delta | z | lower box's flag near F_ex | lid moved F_ex | flag agrees |\n"
+          "|---:|---:|---:|---:|---:|---:|---:|---|---:|---|---:|---:|---|---|---|\n";
+    int disagree = 0;
+    for (const Pair& p : pairs) {
+        const PointRow& a = p.low->row;
+        const PointRow& b = p.tall->row;
+        const double delta = (a.F_ex - b.F_ex) * a.L;
+        const double sa = (a.hi - a.lo) * a.L / (2 * 1.96);
+        const double sb = (b.hi - b.lo) * b.L / (2 * 1.96);
+        const double z = delta / std::sqrt(sa * sa + sb * sb);
+        const PointCeiling c = point_ceiling(p.low->runs, a.F_ex, a.lo, a.hi);
+        const bool moved = std::abs(z) > 1.96;
+        const bool known = c.flag != CeilingFlag::Unknown;
+        const bool agree = moved == ceiling_warns(c);
+        if (known && !agree) ++disagree;
+        md << "| " << a.id << " | " << b.id << " | " << significant(a.L, 4) << " | " << significant(a.h, 4) << " | "
+           << significant(a.E_cb, 4) << " | " << significant(a.s_cb, 4) << " | "
+           << significant(stored_box_height(a.point_json), 4) << " | " << significant(a.F_ex * a.L, 4) << " "
+           << interval(a.lo * a.L, a.hi * a.L) << " | " << significant(stored_box_height(b.point_json), 4) << " | "
+           << significant(b.F_ex * b.L, 4) << " " << interval(b.lo * b.L, b.hi * b.L) << " | "
+           << significant(delta, 3) << " (" << significant(100 * delta / (b.F_ex * b.L), 2) << "%) | "
+           << significant(z, 2) << " | " << ceiling_flag_word(c.flag) << " ("
+           << significant(c.near_hit_rate, 2) << ") | " << (moved ? "yes" : "no") << " | "
+           << (!known ? "-" : agree ? "yes" : "no") << " |\n";
+    }
+    md << "\n";
+    if (disagree > 0)
+        md << "The flag and the measured move disagree at " << disagree << " of " << pairs.size()
+           << " pairs: there the hit rate near F_ex did not say whether the lid moved F_ex.\n\n";
+}
+
 // Finite size: the 1/L models of each section of L, the same sections at several L side by
 // side, the master fit at the largest L alone and on all points, C_f against L.
 void write_finite_size(std::ostringstream& md, const ReportData& rep, const PlotSet& plots) {
@@ -705,6 +765,7 @@ std::string make_markdown(const ReportData& rep, const ReportOutput& out, const 
     write_constants(md, rep);
     write_collapse(md, plots.collapse);
     write_sections(md, plots.sections);
+    write_two_boxes(md, rep);
     write_finite_size(md, rep, plots);
     write_observation_time(md, rep, plots.survival);
     write_disagreements(md, rep);

@@ -118,6 +118,17 @@ TEST(ReportCeiling, FittedPointsAgainstTheLidAreNamedBesideTheTallerBoxs) {
     // The taller box's point is not flagged itself.
     EXPECT_FALSE(has(fits, "- point " + std::to_string(tall_point))) << fits;
 
+    // The pair's row: Delta = 13 - 11 = 2 (2 / 11 = 18%); sigma from the 95% intervals
+    // (+-3% of F_ex): 0.06 x 13 / 3.92 = 0.1990 and 0.06 x 11 / 3.92 = 0.1684, so
+    // z = 2 / sqrt(0.1990^2 + 0.1684^2) = 7.67; the lower box warns (0.1 hits per particle per
+    // unit time) and the lid moved F_ex: the flag agrees.
+    const std::string pairs = section_of(md, "## Points in two boxes", "## F_ex against observation time");
+    EXPECT_TRUE(has(pairs, "| " + std::to_string(low_point) + " | " + std::to_string(tall_point) +
+                               " | 10 | 3 | 0.375 | 0.0625 | 4.5 | 13 ["))
+        << pairs;
+    EXPECT_TRUE(has(pairs, "| 2 (18%) | 7.7 | near_F_ex (0.1) | yes | yes |")) << pairs;
+    EXPECT_FALSE(has(pairs, "disagree")) << pairs;
+
     // runs.csv carries each run's lid: 3,665 hits, 3665 / (733 x 50) = 0.1 per particle per
     // unit time in the low box; none in the taller one; and points.csv each point's box.
     const std::string runs = report::runs_csv(rep);
@@ -145,6 +156,31 @@ TEST(ReportCeiling, FittedPointsAgainstTheLidAreNamedBesideTheTallerBoxs) {
     remove_store(db);
 }
 
+// A bed against the lower lid whose F_ex the taller box measures the same: the flag warned of a
+// move that did not happen, and the report says the two disagree.
+TEST(ReportCeiling, APairSaysWhenTheFlagWarnedOfAMoveThatDidNotHappen) {
+    const std::string db = "/tmp/wetsweep-report-ceiling3-" + std::to_string(getpid()) + ".db";
+    remove_store(db);
+    std::int64_t low = 0, tall = 0;
+    {
+        Store s(db);
+        low = study_with_one_point(s, "low lid", 7.5, true, 1.1);
+        tall = study_with_one_point(s, "taller", 10.5, false, 1.1);
+    }
+    const report::ReportData rep = [&] {
+        Store s(db, true);
+        return report::load_report(s, {low, tall});
+    }();
+    report::ReportOutput out;
+    out.db_abs = db;
+    const std::string md = report::make_markdown(rep, out, report::PlotSet{});
+    const std::string pairs = section_of(md, "## Points in two boxes", "## F_ex against observation time");
+    EXPECT_TRUE(has(pairs, "| 7.5 | 11 [")) << pairs;
+    EXPECT_TRUE(has(pairs, "| 0 (0%) | 0 | near_F_ex (0.1) | no | no |")) << pairs;
+    EXPECT_TRUE(has(pairs, "The flag and the measured move disagree at 1 of 1 pairs")) << pairs;
+    remove_store(db);
+}
+
 TEST(ReportCeiling, NoLineWhenNoFittedPointTouchedTheLid) {
     const std::string db = "/tmp/wetsweep-report-ceiling2-" + std::to_string(getpid()) + ".db";
     remove_store(db);
@@ -162,6 +198,7 @@ TEST(ReportCeiling, NoLineWhenNoFittedPointTouchedTheLid) {
     const std::string md = report::make_markdown(rep, out, report::PlotSet{});
     EXPECT_TRUE(has(md, "1 of 1 points used.")) << md;
     EXPECT_FALSE(has(md, "touched the ceiling near F_ex")) << md;
+    EXPECT_FALSE(has(md, "## Points in two boxes")) << md;
     remove_store(db);
 }
 
