@@ -6,7 +6,7 @@ set encoding utf8
 set datafile missing '?'
 set grid lc rgb '#D0D0D0'
 set border lw 1
-set multiplot layout 3,3 title "E_y(t) / N of every run  (page 2 of 3)" font ',12'
+set multiplot layout 3,3 title "E_y(t) / N of every run  (page 2 of 4)" font ',12'
 set logscale y
 set format y '10^{%L}'
 set xlabel 't  [(d/g)^{1/2}]'

@@ -6,7 +6,7 @@ set encoding utf8
 set datafile missing '?'
 set grid lc rgb '#D0D0D0'
 set border lw 1
-set multiplot layout 3,3 title "E_y(t) / N of every run  (page 3 of 3)" font ',12'
+set multiplot layout 3,3 title "E_y(t) / N of every run  (page 3 of 4)" font ',12'
 set logscale y
 set format y '10^{%L}'
 set xlabel 't  [(d/g)^{1/2}]'
@@ -35,9 +35,12 @@ plot 'ey-point-26-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' t
      'ey-point-26-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (10)'
 set title "point 28:  L 60, h 3, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.1650 [0.1609, 0.1702]" font ',10'
 plot 'ey-point-28-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (18)', \
-     'ey-point-28-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (6)'
+     'ey-point-28-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (8)'
 set title "point 29:  L 60, h 4, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.1843 [0.1794, 0.1894]" font ',10'
 plot 'ey-point-29-flowing.dat' using 1:2 with lines lw 1.2 lc rgb '#501F77B4' title 'flowing (1)', \
      'ey-point-29-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (16)', \
      'ey-point-29-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (5)'
+set title "point 30:  L 60, h 5, E_{cb} 0.375, s_{cb} 0.0625\nF_{ex} = 0.1897 [0.1856, 0.1996]" font ',10'
+plot 'ey-point-30-arrested.dat' using 1:2 with lines lw 1.2 lc rgb '#50D62728' title 'arrested (7)', \
+     'ey-point-30-undecided.dat' using 1:2 with lines lw 1.2 lc rgb '#607F7F7F' title 'undecided (5)'
 unset multiplot

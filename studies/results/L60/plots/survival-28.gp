@@ -12,13 +12,13 @@ set ylabel 'fraction not yet arrested'
 set yrange [-0.02:1.05]
 set xrange [0:612]
 set key outside right top Left reverse samplen 2
-plot 'survival-28.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.15729 (1)", \
-     'survival-28.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.15968 (1)", \
-     'survival-28.dat' index 2 using 1:2 with lines lw 1.5 title "F = 0.16064 (1)", \
-     'survival-28.dat' index 3 using 1:2 with lines lw 3 title "F = 0.16234 (1)", \
-     'survival-28.dat' index 4 using 1:2 with lines lw 3 title "F = 0.16365 (1)", \
-     'survival-28.dat' index 5 using 1:2 with lines lw 3 title "F = 0.16417 (1)", \
-     'survival-28.dat' index 6 using 1:2 with lines lw 3 title "F = 0.16457 (1)", \
-     'survival-28.dat' index 7 using 1:2 with lines lw 3 title "F = 0.1652 (1)", \
+plot 'survival-28.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.16064 (1)", \
+     'survival-28.dat' index 1 using 1:2 with lines lw 3 title "F = 0.16234 (1)", \
+     'survival-28.dat' index 2 using 1:2 with lines lw 3 title "F = 0.16365 (1)", \
+     'survival-28.dat' index 3 using 1:2 with lines lw 3 title "F = 0.16417 (1)", \
+     'survival-28.dat' index 4 using 1:2 with lines lw 3 title "F = 0.16457 (1)", \
+     'survival-28.dat' index 5 using 1:2 with lines lw 3 title "F = 0.1652 (1)", \
+     'survival-28.dat' index 6 using 1:2 with lines lw 3 title "F = 0.16582 (1)", \
+     'survival-28.dat' index 7 using 1:2 with lines lw 3 title "F = 0.16657 (1)", \
      'survival-28.dat' index 8 using 1:2 with lines lw 3 title "F = 0.16757 (1)", \
      'survival-28.dat' index 9 using 1:2 with lines lw 1.5 title "F = 0.16949 (1)"

@@ -1,0 +1,23 @@
+# Survival of the runs of point 31
+# Written by wetsweep report; redraw with: gnuplot survival-31.gp
+set terminal pngcairo size 900,560 enhanced font 'Sans,12' linewidth 1.2
+set output 'survival-31.png'
+set encoding utf8
+set datafile missing '?'
+set grid lc rgb '#D0D0D0'
+set border lw 1
+set title "Point 31: runs not yet called arrested"
+set xlabel 't'
+set ylabel 'fraction not yet arrested'
+set yrange [-0.02:1.05]
+set xrange [0:612]
+set key outside right top Left reverse samplen 2
+plot 'survival-31.dat' index 0 using 1:2 with lines lw 1.5 title "F = 0.18928 (1)", \
+     'survival-31.dat' index 1 using 1:2 with lines lw 1.5 title "F = 0.19105 (1)", \
+     'survival-31.dat' index 2 using 1:2 with lines lw 1.5 title "F = 0.19797 (1)", \
+     'survival-31.dat' index 3 using 1:2 with lines lw 3 title "F = 0.20047 (1)", \
+     'survival-31.dat' index 4 using 1:2 with lines lw 3 title "F = 0.20142 (1)", \
+     'survival-31.dat' index 5 using 1:2 with lines lw 3 title "F = 0.20331 (1)", \
+     'survival-31.dat' index 6 using 1:2 with lines lw 3 title "F = 0.20533 (1)", \
+     'survival-31.dat' index 7 using 1:2 with lines lw 1.5 title "F = 0.22274 (1)", \
+     'survival-31.dat' index 8 using 1:2 with lines lw 1.5 title "F = 0.24162 (1)"
