@@ -9,6 +9,7 @@
 
 #include "app/report/report_format.hpp"
 #include "app/report/report_views.hpp"
+#include "orchestrator/measure/fits.hpp"
 #include "orchestrator/views/ceiling_view.hpp"
 #include "orchestrator/spec/point_json.hpp"
 #include "orchestrator/point/point.hpp"
@@ -236,6 +237,11 @@ void write_points(std::ostringstream& md, const ReportData& rep) {
     }
 }
 
+// The same point (L, h, E_cb, s_cb), whatever its box and seed.
+bool same_parameters(const PointRow& a, const PointRow& b) {
+    return a.L == b.L && a.h == b.h && a.E_cb == b.E_cb && a.s_cb == b.s_cb;
+}
+
 // The fits take every complete point (orchestrator/views/fit_points.hpp), a point whose bed
 // touched the lid near F_ex too: its F_ex is still a measurement of the box it ran in, and
 // whether the lid moved it is a question for the same point in a taller box (the studies run
@@ -250,9 +256,7 @@ void write_ceiling_flagged_in_fits(std::ostringstream& md, const ReportData& rep
                            significant(pi.row.F_ex * pi.row.L, 4) + " " +
                            interval(pi.row.lo * pi.row.L, pi.row.hi * pi.row.L);
         for (const PointInfo& tall : rep.points) {
-            if (!tall.fitted || tall.row.L != pi.row.L || tall.row.h != pi.row.h || tall.row.E_cb != pi.row.E_cb ||
-                tall.row.s_cb != pi.row.s_cb)
-                continue;
+            if (!tall.fitted || !same_parameters(tall.row, pi.row)) continue;
             const double H_tall = stored_box_height(tall.row.point_json);
             if (!(H_tall > H)) continue;
             line += "; in H = " + significant(H_tall, 4) + " (point " + std::to_string(tall.row.id) +
@@ -363,21 +367,17 @@ void write_sections(std::ostringstream& md, const std::vector<SectionPlot>& sect
 // points with the same L, h, E_cb and s_cb in different boxes (the lower box first); points of
 // different study seeds pair too, each a measurement of its own.
 void write_two_boxes(std::ostringstream& md, const ReportData& rep) {
+    std::vector<double> H;  // each point's box, read once
+    for (const PointInfo& pi : rep.points) H.push_back(stored_box_height(pi.row.point_json));
     struct Pair {
-        const PointInfo* low;
-        const PointInfo* tall;
+        std::size_t low, tall;  // indices into rep.points
     };
     std::vector<Pair> pairs;
-    for (const PointInfo& low : rep.points) {
-        if (!low.fitted) continue;
-        for (const PointInfo& tall : rep.points) {
-            if (!tall.fitted || tall.row.L != low.row.L || tall.row.h != low.row.h || tall.row.E_cb != low.row.E_cb ||
-                tall.row.s_cb != low.row.s_cb)
-                continue;
-            if (stored_box_height(tall.row.point_json) > stored_box_height(low.row.point_json))
-                pairs.push_back({&low, &tall});
-        }
-    }
+    for (std::size_t i = 0; i < rep.points.size(); ++i)
+        for (std::size_t j = 0; j < rep.points.size(); ++j)
+            if (rep.points[i].fitted && rep.points[j].fitted && H[j] > H[i] &&
+                same_parameters(rep.points[i].row, rep.points[j].row))
+                pairs.push_back({i, j});
     if (pairs.empty()) return;
     md << "## Points in two boxes\n\n"
           "The same point in a lower and a taller box: Delta = F_ex L (lower) - F_ex L (taller), sigma of each "
@@ -390,21 +390,20 @@ void write_two_boxes(std::ostringstream& md, const ReportData& rep) {
           "|---:|---:|---:|---:|---:|---:|---:|---|---:|---|---:|---:|---|---|---|\n";
     int disagree = 0;
     for (const Pair& p : pairs) {
-        const PointRow& a = p.low->row;
-        const PointRow& b = p.tall->row;
+        const PointRow& a = rep.points[p.low].row;
+        const PointRow& b = rep.points[p.tall].row;
         const double delta = (a.F_ex - b.F_ex) * a.L;
-        const double sa = (a.hi - a.lo) * a.L / (2 * 1.96);
-        const double sb = (b.hi - b.lo) * b.L / (2 * 1.96);
+        const double sa = fit_sigma(a.lo, a.hi, a.L), sb = fit_sigma(b.lo, b.hi, b.L);
         const double z = delta / std::sqrt(sa * sa + sb * sb);
-        const PointCeiling c = point_ceiling(p.low->runs, a.F_ex, a.lo, a.hi);
-        const bool moved = std::abs(z) > 1.96;
+        const PointCeiling c = point_ceiling(rep.points[p.low].runs, a.F_ex, a.lo, a.hi);
+        const bool moved = std::abs(z) > 1.96;  // two-sided, at the 5% level
         const bool known = c.flag != CeilingFlag::Unknown;
         const bool agree = moved == ceiling_warns(c);
         if (known && !agree) ++disagree;
         md << "| " << a.id << " | " << b.id << " | " << significant(a.L, 4) << " | " << significant(a.h, 4) << " | "
            << significant(a.E_cb, 4) << " | " << significant(a.s_cb, 4) << " | "
-           << significant(stored_box_height(a.point_json), 4) << " | " << significant(a.F_ex * a.L, 4) << " "
-           << interval(a.lo * a.L, a.hi * a.L) << " | " << significant(stored_box_height(b.point_json), 4) << " | "
+           << significant(H[p.low], 4) << " | " << significant(a.F_ex * a.L, 4) << " "
+           << interval(a.lo * a.L, a.hi * a.L) << " | " << significant(H[p.tall], 4) << " | "
            << significant(b.F_ex * b.L, 4) << " " << interval(b.lo * b.L, b.hi * b.L) << " | "
            << significant(delta, 3) << " (" << significant(100 * delta / (b.F_ex * b.L), 2) << "%) | "
            << significant(z, 2) << " | " << ceiling_flag_word(c.flag) << " ("

@@ -167,6 +167,13 @@ namespace {
 // The 95% interval is taken as +-1.96 sigma of a Gaussian (the estimator's 2.5% and 97.5%
 // quantiles).
 constexpr double kZ95 = 1.96;
+
+}  // namespace
+
+double fit_sigma(double lo, double hi, double L) { return (hi - lo) / (2 * kZ95) * L; }
+
+namespace {
+
 // Widths below this fraction of F_ex are a degenerate interval, not a measurement.
 constexpr double kZeroWidthRel = 1e-12;
 
@@ -228,7 +235,7 @@ std::string point_problem(const FitPoint& p) {
 std::string point_label(const FitPoint& p) { return "point " + std::to_string(p.id); }
 
 double y_of(const FitPoint& p) { return p.F_ex * p.L; }
-double sigma_of(const FitPoint& p) { return (p.hi - p.lo) / (2 * kZ95) * p.L; }
+double sigma_of(const FitPoint& p) { return fit_sigma(p.lo, p.hi, p.L); }
 
 // All values of f over the points within a relative rel of the first one.
 bool single_value(const std::vector<FitPoint>& pts, const std::function<double(const FitPoint&)>& f, double rel,

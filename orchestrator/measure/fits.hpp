@@ -101,6 +101,10 @@ struct FitPoint {
     double C_f = kFitNaN;  // measured flow-profile shape at the point; NaN: not measured
 };
 
+// The error of y = F_ex L a point brings to every fit: its 95% interval [lo L, hi L] read as
+// +-1.96 sigma of a Gaussian, sigma = (hi - lo) / (2 x 1.96) x L (the fits' weights are 1 / sigma^2).
+double fit_sigma(double lo, double hi, double L);
+
 struct FitOptions {
     double C_f = 0.5;             // stated C_f for the interpretation (a cosine profile)
     double test_level = 0.05;     // the consistency check rejects the naive model below this p

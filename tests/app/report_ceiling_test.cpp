@@ -82,19 +82,24 @@ std::int64_t study_with_one_point(Store& s, const std::string& name, double H, b
     return id;
 }
 
-TEST(ReportCeiling, FittedPointsAgainstTheLidAreNamedBesideTheTallerBoxs) {
-    const std::string db = "/tmp/wetsweep-report-ceiling-" + std::to_string(getpid()) + ".db";
+// The same point in a low box against the lid (F_ex = F_low) and in H = 10.5 clear of it
+// (F_ex = F_tall), loaded as the report loads them; the studies' ids in low and tall.
+report::ReportData two_boxes(const std::string& db, double H_low, double F_low, double F_tall, std::int64_t& low,
+                             std::int64_t& tall) {
     remove_store(db);
-    std::int64_t low = 0, tall = 0;
     {
         Store s(db);
-        low = study_with_one_point(s, "low lid", 4.5, true, 1.3);
-        tall = study_with_one_point(s, "taller", 10.5, false, 1.1);
+        low = study_with_one_point(s, "low lid", H_low, true, F_low);
+        tall = study_with_one_point(s, "taller", 10.5, false, F_tall);
     }
-    const report::ReportData rep = [&] {
-        Store s(db, true);
-        return report::load_report(s, {low, tall});
-    }();
+    Store s(db, true);
+    return report::load_report(s, {low, tall});
+}
+
+TEST(ReportCeiling, FittedPointsAgainstTheLidAreNamedBesideTheTallerBoxs) {
+    const std::string db = "/tmp/wetsweep-report-ceiling-" + std::to_string(getpid()) + ".db";
+    std::int64_t low = 0, tall = 0;
+    const report::ReportData rep = two_boxes(db, 4.5, 1.3, 1.1, low, tall);
     const std::int64_t low_point = rep.studies.at(0).row.id == low ? rep.points.at(rep.studies[0].points[0]).row.id : 0;
     const std::int64_t tall_point = rep.points.at(rep.studies.at(1).points.at(0)).row.id;
     ASSERT_NE(low_point, 0);
@@ -160,17 +165,8 @@ TEST(ReportCeiling, FittedPointsAgainstTheLidAreNamedBesideTheTallerBoxs) {
 // move that did not happen, and the report says the two disagree.
 TEST(ReportCeiling, APairSaysWhenTheFlagWarnedOfAMoveThatDidNotHappen) {
     const std::string db = "/tmp/wetsweep-report-ceiling3-" + std::to_string(getpid()) + ".db";
-    remove_store(db);
     std::int64_t low = 0, tall = 0;
-    {
-        Store s(db);
-        low = study_with_one_point(s, "low lid", 7.5, true, 1.1);
-        tall = study_with_one_point(s, "taller", 10.5, false, 1.1);
-    }
-    const report::ReportData rep = [&] {
-        Store s(db, true);
-        return report::load_report(s, {low, tall});
-    }();
+    const report::ReportData rep = two_boxes(db, 7.5, 1.1, 1.1, low, tall);
     report::ReportOutput out;
     out.db_abs = db;
     const std::string md = report::make_markdown(rep, out, report::PlotSet{});
